@@ -1,0 +1,234 @@
+//! The hydraulic steady state with the piston held (SPEC §9, "Initial state"), and the
+//! friction dead band around a target that follows from it.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::controls::Controls;
+use super::damper;
+use super::hydraulics::throttle_flow;
+use super::piston::{pressure_force, Friction};
+use super::state::{ix, State, N_FULL, SCALES};
+use super::system::CylinderModel;
+use crate::solver::{OdeSystem, Radau5, Step, Tolerances};
+
+/// The steady state could not be found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("no hydraulic steady state found with the piston held at z = {z} m: {why}")]
+pub struct SteadyError {
+    pub z: f64,
+    pub why: String,
+}
+
+/// The held-piston system used to relax the pressures.
+struct Held<'a> {
+    model: &'a CylinderModel,
+    controls: Controls,
+    rest: State,
+}
+
+impl OdeSystem for Held<'_> {
+    fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        let x = State::from_slice(y, &self.rest);
+        self.model
+            .derivatives(&x, &self.controls, Friction::Stuck, dy);
+    }
+}
+
+/// The unknowns of the steady state: every state but v_z and z (which are held).
+fn unknowns(damper: bool) -> Vec<usize> {
+    let mut u = vec![ix::P_L1, ix::P_L2, ix::Q_L1, ix::Q_L2, ix::P1, ix::P2];
+    if damper {
+        u.extend([ix::Y, ix::V_Y, ix::P_A]);
+    }
+    u
+}
+
+/// The steady state with the piston held at `z` under `controls`: all derivatives zero.
+/// With the damper off, the damper's states are set to the steady state it would have when
+/// connected, so switching it on later starts from a charged accumulator.
+pub fn steady_state(
+    model: &CylinderModel,
+    controls: &Controls,
+    z: f64,
+) -> Result<State, SteadyError> {
+    let p = &model.params;
+    let fail = |why: String| SteadyError { z, why };
+    // A first guess: full supply pressure, flows as through a fully open throttle.
+    let q0 = throttle_flow(p, 0.99 * p.p0).abs().min(1e-3);
+    let mut x = State {
+        p_l1: p.p0,
+        p_l2: p.p0,
+        Q_l1: q0,
+        Q_l2: q0,
+        p1: 0.99 * p.p0,
+        p2: 0.99 * p.p0,
+        z,
+        ..State::default()
+    };
+    // Relax the base hydraulics (8 states, piston held) with the stiff solver.
+    let base = Controls {
+        damper: false,
+        ..*controls
+    };
+    let sys = Held {
+        model,
+        controls: base,
+        rest: x,
+    };
+    let mut solver = Radau5::new(8, Tolerances::relative_to(1e-6, &SCALES[..8]), &SCALES[..8]);
+    let mut y = x.to_array()[..8].to_vec();
+    let (mut t, t_end) = (0.0, 0.5);
+    let mut step = Step::default();
+    while t < t_end {
+        solver
+            .step(&sys, t, &y, t_end, &mut step)
+            .map_err(|e| fail(e.to_string()))?;
+        t = step.t1();
+        y = step.y1();
+    }
+    x = State::from_slice(&y, &x);
+    // The damper's start values (SPEC §9), then one Newton solve of everything together.
+    let pa = x.p2 * p.R_a / (p.R_a + p.R_td);
+    let d = damper::flows(p, &model.derived, x.p1, x.p2, 0.0, 0.0, pa);
+    x.p_a = pa;
+    x.y = (p.C_s * (p.A_t * d.dp_bridge - p.F_s0)).max(0.0);
+    x.v_y = 0.0;
+    let with_damper = Controls {
+        damper: true,
+        ..*controls
+    };
+    newton(model, &base, &mut x, false).map_err(fail)?;
+    let mut xd = x;
+    newton(model, &with_damper, &mut xd, true).map_err(fail)?;
+    if controls.damper {
+        Ok(xd)
+    } else {
+        Ok(State {
+            y: xd.y,
+            v_y: xd.v_y,
+            p_a: xd.p_a,
+            ..x
+        })
+    }
+}
+
+/// Damped Newton on the held-piston residual, with a finite-difference Jacobian.
+fn newton(
+    model: &CylinderModel,
+    controls: &Controls,
+    x: &mut State,
+    damper: bool,
+) -> Result<(), String> {
+    let idx = unknowns(damper);
+    let k = idx.len();
+    let resid = |x: &State| -> Vec<f64> {
+        let mut dx = [0.0; N_FULL];
+        model.derivatives(x, controls, Friction::Stuck, &mut dx);
+        idx.iter().map(|&i| dx[i]).collect()
+    };
+    let put = |x: &State, u: &[f64]| -> State {
+        let mut a = x.to_array();
+        for (j, &i) in idx.iter().enumerate() {
+            a[i] = u[j];
+        }
+        State::from_slice(&a, x)
+    };
+    let mut u: Vec<f64> = idx.iter().map(|&i| x.to_array()[i]).collect();
+    let mut r = resid(x);
+    for _ in 0..60 {
+        let mut jac = DMatrix::<f64>::zeros(k, k);
+        for j in 0..k {
+            let h = 1e-7 * u[j].abs().max(SCALES[idx[j]] * 1e-6);
+            let mut up = u.clone();
+            up[j] += h;
+            let rp = resid(&put(x, &up));
+            for i in 0..k {
+                jac[(i, j)] = (rp[i] - r[i]) / h;
+            }
+        }
+        // Weigh residuals by the diagonal so the line search compares like with like.
+        let w: Vec<f64> = (0..k)
+            .map(|i| 1.0 / (jac[(i, i)].abs() * SCALES[idx[i]]).max(1e-300))
+            .collect();
+        let norm = |r: &[f64]| {
+            r.iter()
+                .zip(&w)
+                .map(|(a, b)| (a * b).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let mut delta = DVector::from_iterator(k, r.iter().map(|v| -v));
+        if !jac.lu().solve_mut(&mut delta) {
+            return Err("singular Jacobian".into());
+        }
+        let n0 = norm(&r);
+        let mut lambda = 1.0;
+        let mut accepted = false;
+        for _ in 0..30 {
+            let trial: Vec<f64> = u
+                .iter()
+                .zip(delta.iter())
+                .map(|(a, d)| a + lambda * d)
+                .collect();
+            let rt = resid(&put(x, &trial));
+            if rt.iter().all(|v| v.is_finite()) && norm(&rt) <= n0 * (1.0 - 1e-4 * lambda)
+                || n0 == 0.0
+            {
+                u = trial;
+                r = rt;
+                accepted = true;
+                break;
+            }
+            lambda *= 0.5;
+        }
+        *x = put(x, &u);
+        let step: f64 = delta
+            .iter()
+            .zip(&idx)
+            .map(|(d, &i)| (lambda * d / SCALES[i]).abs())
+            .fold(0.0, f64::max);
+        if step < 1e-15 || (!accepted && norm(&r) < 1e-9) {
+            return Ok(());
+        }
+        if !accepted {
+            return Err(format!("Newton stalled (residual {:.3e})", norm(&r)));
+        }
+    }
+    Err("Newton did not converge in 60 iterations".into())
+}
+
+/// The pressure force A·(p1 − p2) of the held steady state at z [N].
+pub fn held_force(model: &CylinderModel, controls: &Controls, z: f64) -> Result<f64, SteadyError> {
+    let x = steady_state(model, controls, z)?;
+    Ok(pressure_force(&model.params, x.p1, x.p2))
+}
+
+/// The friction dead band around the commanded target: the interval of z in which the held
+/// steady state's pressure force does not overcome Coulomb friction, so a piston that stops
+/// there stays stuck [m]. Found by bisection within one slot width of the target.
+pub fn dead_band(model: &CylinderModel, controls: &Controls) -> Result<(f64, f64), SteadyError> {
+    let p = &model.params;
+    let target = controls.target().ok_or_else(|| SteadyError {
+        z: f64::NAN,
+        why: "no target is commanded".into(),
+    })?;
+    let zk = target.position(p);
+    let reach = p.b;
+    let inside = |z: f64| held_force(model, controls, z).map(|f| f.abs() <= p.F_c);
+    let edge = |dir: f64| -> Result<f64, SteadyError> {
+        let (mut a, mut b) = (zk, zk + dir * reach);
+        if inside(b)? {
+            return Ok(b);
+        }
+        for _ in 0..40 {
+            let m = 0.5 * (a + b);
+            if inside(m)? {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        Ok(a)
+    };
+    Ok((edge(-1.0)?, edge(1.0)?))
+}

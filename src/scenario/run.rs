@@ -1,0 +1,219 @@
+//! Running a scenario as a batch: events applied at their times, samples on a grid, moves
+//! and their quality factors.
+
+use crate::analysis::quality::{quality_factors, QualityFactors};
+use crate::model::geometry::Target;
+use crate::model::state::State;
+use crate::model::Params;
+use crate::sim::{SimConfig, SimError, Simulation, Snapshot, StepView};
+
+use super::Scenario;
+
+/// One positioning move: from the commanded target's switch to the next change.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Move {
+    /// The target commanded before the switch (None if none was).
+    pub from: Option<u8>,
+    pub to: u8,
+    /// Switching instant and end of the move's window [s].
+    pub t_start: f64,
+    pub t_end: f64,
+    pub z_start: f64,
+    pub z_target: f64,
+    pub z_end: f64,
+    pub factors: QualityFactors,
+}
+
+/// Step of the fine grid on which quality factors are evaluated (SPEC §7: ≤ 2e-5 s) [s].
+pub const FINE_DT: f64 = 1e-5;
+
+/// What a finished (or failed) run produced.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    pub moves: Vec<Move>,
+    pub last: Snapshot,
+    pub sim_stats: crate::solver::SolverStats,
+    pub segments: Vec<crate::sim::Segment>,
+}
+
+/// A run that failed part way: the error and everything up to the failure.
+#[derive(Debug)]
+pub struct RunFailure {
+    pub error: SimError,
+    pub partial: Option<RunResult>,
+}
+
+struct OpenMove {
+    from: Option<Target>,
+    to: Target,
+    t_start: f64,
+    z_start: f64,
+    trace: Vec<(f64, f64)>,
+}
+
+/// Emits samples on the grid k·dt within each piece of trajectory.
+pub struct GridSampler {
+    dt: f64,
+    next: u64,
+    end: f64,
+}
+
+impl GridSampler {
+    pub fn new(dt: f64, end: f64) -> Self {
+        Self { dt, next: 0, end }
+    }
+
+    /// Calls `f(t, state)` for every grid time in (t0, t1] (and t = 0 on the first piece),
+    /// and for `end` itself if it is not on the grid.
+    pub fn feed(&mut self, view: &StepView, f: &mut dyn FnMut(f64, &State)) {
+        let t1 = view.t1();
+        let slack = 1e-9 * self.dt;
+        loop {
+            let t = self.next as f64 * self.dt;
+            if t > self.end + slack || t > t1 + slack {
+                break;
+            }
+            f(t.min(self.end), &view.state_at(t.min(t1)));
+            self.next += 1;
+        }
+        let last_grid = (self.next as f64 - 1.0) * self.dt;
+        if (t1 - self.end).abs() <= slack
+            && (self.end - last_grid).abs() > slack
+            && self.next as f64 * self.dt > self.end + slack
+        {
+            f(self.end, &view.state_at(t1));
+            self.next = u64::MAX / 2;
+        }
+    }
+}
+
+/// Runs a scenario. `on_sample(t, snapshot)` is called every `sample_dt` from 0 to the
+/// duration (both included); an error it returns stops the run.
+pub fn run_scenario(
+    params: &Params,
+    scenario: &Scenario,
+    config: SimConfig,
+    sample_dt: Option<f64>,
+    on_sample: &mut dyn FnMut(&Snapshot) -> anyhow::Result<()>,
+) -> Result<RunResult, RunFailure> {
+    let mut sim = Simulation::at_rest(params.clone(), scenario.start, scenario.damper, config)
+        .map_err(|error| RunFailure {
+            error,
+            partial: None,
+        })?;
+    let mut moves: Vec<Move> = Vec::new();
+    let mut open: Option<OpenMove> = None;
+    let mut commanded = sim.controls().target();
+    let mut sampler = sample_dt.map(|dt| GridSampler::new(dt, scenario.duration));
+    let mut fine = GridSampler::new(FINE_DT, scenario.duration);
+    let mut sample_error: Option<anyhow::Error> = None;
+
+    let close =
+        |open: &mut Option<OpenMove>, moves: &mut Vec<Move>, t_end: f64, z_end: f64, p: &Params| {
+            if let Some(mut m) = open.take() {
+                if m.trace.last().is_none_or(|&(t, _)| t < t_end) {
+                    m.trace.push((t_end, z_end));
+                }
+                let z_target = m.to.position(p);
+                let factors = quality_factors(&m.trace, m.t_start, m.z_start, z_target);
+                moves.push(Move {
+                    from: m.from.map(Target::number),
+                    to: m.to.number(),
+                    t_start: m.t_start,
+                    t_end,
+                    z_start: m.z_start,
+                    z_target,
+                    z_end,
+                    factors,
+                });
+            }
+        };
+
+    let mut events = scenario.events.iter().peekable();
+    let model = sim.model().clone();
+    loop {
+        // Apply every event due now.
+        while let Some(e) = events.next_if(|e| e.t <= sim.time()) {
+            let c = e.applied_to(*sim.controls());
+            if let Err(error) = sim.set_controls(c) {
+                return Err(RunFailure {
+                    error,
+                    partial: None,
+                });
+            }
+            let now = sim.controls().target();
+            if now != commanded {
+                let (t, z) = (sim.time(), sim.state().z);
+                close(&mut open, &mut moves, t, z, sim.params());
+                if let Some(to) = now {
+                    open = Some(OpenMove {
+                        from: commanded,
+                        to,
+                        t_start: t,
+                        z_start: z,
+                        trace: vec![(t, z)],
+                    });
+                }
+                commanded = now;
+            }
+        }
+        let t_next = events.peek().map_or(scenario.duration, |e| e.t);
+        if sim.time() >= scenario.duration && t_next >= scenario.duration {
+            break;
+        }
+        let res = sim.advance_to(t_next, &mut |view| {
+            if let Some(s) = sampler.as_mut() {
+                if sample_error.is_none() {
+                    s.feed(view, &mut |t, x| {
+                        if sample_error.is_none() {
+                            let snap = Snapshot::new(&model, t, *x, *view.controls, view.friction);
+                            if let Err(e) = on_sample(&snap) {
+                                sample_error = Some(e);
+                            }
+                        }
+                    });
+                }
+            }
+            if let Some(m) = open.as_mut() {
+                fine.feed(view, &mut |t, x| {
+                    if t > m.t_start {
+                        m.trace.push((t, x.z));
+                    }
+                });
+            } else {
+                fine.feed(view, &mut |_, _| {});
+            }
+        });
+        let partial = |sim: &Simulation, moves: &Vec<Move>| RunResult {
+            moves: moves.clone(),
+            last: sim.snapshot(),
+            sim_stats: sim.stats(),
+            segments: sim.segments().to_vec(),
+        };
+        if let Some(e) = sample_error.take() {
+            return Err(RunFailure {
+                error: SimError::Output(format!("{e:#}")),
+                partial: Some(partial(&sim, &moves)),
+            });
+        }
+        if let Err(error) = res {
+            let (t, z) = (sim.time(), sim.state().z);
+            close(&mut open, &mut moves, t, z, sim.params());
+            return Err(RunFailure {
+                error,
+                partial: Some(partial(&sim, &moves)),
+            });
+        }
+        if events.peek().is_none() && sim.time() >= scenario.duration {
+            break;
+        }
+    }
+    let (t, z) = (sim.time(), sim.state().z);
+    close(&mut open, &mut moves, t, z, sim.params());
+    Ok(RunResult {
+        moves,
+        last: sim.snapshot(),
+        sim_stats: sim.stats(),
+        segments: sim.segments().to_vec(),
+    })
+}

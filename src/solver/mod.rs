@@ -1,0 +1,52 @@
+//! The stiff ODE solver: Radau IIA (order 5) with dense output, and event location on it.
+
+pub mod dense;
+pub mod events;
+pub mod radau;
+
+pub use dense::Step;
+pub use radau::Radau5;
+
+/// A system of ODEs y' = f(t, y).
+pub trait OdeSystem {
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]);
+}
+
+/// Relative tolerance and per-state absolute tolerances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tolerances {
+    pub rtol: f64,
+    pub atol: Vec<f64>,
+}
+
+impl Tolerances {
+    /// atol_i = rtol · scale_i: the same relative accuracy on each state's typical magnitude.
+    pub fn relative_to(rtol: f64, scales: &[f64]) -> Self {
+        Self {
+            rtol,
+            atol: scales.iter().map(|s| rtol * s).collect(),
+        }
+    }
+}
+
+/// Counters of the work done.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct SolverStats {
+    pub steps: usize,
+    pub rejected: usize,
+    pub rhs_evals: usize,
+    pub jacobians: usize,
+    pub factorizations: usize,
+    pub newton_iters: usize,
+}
+
+/// Why the solver stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    #[error("the step size fell to {h:.3e} s at t = {t:.9} s, below the smallest allowed step (the equations are too stiff or discontinuous there; loosen --h-min or check the parameters)")]
+    StepSizeUnderflow { t: f64, h: f64 },
+    #[error("the state or its derivative became non-finite (NaN or infinite) at t = {t:.9} s (check the parameters for non-physical values)")]
+    NonFinite { t: f64 },
+    #[error("cannot step from t = {t} s to t = {t_end} s")]
+    BadInterval { t: f64, t_end: f64 },
+}

@@ -1,0 +1,439 @@
+//! Radau IIA of order 5: an adaptive, L-stable implicit Runge–Kutta method for stiff ODEs.
+//!
+//! Why hand-written: the cylinder is a *hybrid* system (stick/slip friction changes the
+//! equations, valves switch instantly) that the program advances in two ways, as one batch run
+//! and one frame at a time with control changes between any two calls. That needs a stepper
+//! that can (a) hand out each accepted step with its collocation polynomial, so the caller can
+//! locate events and sample at any time, (b) be cut back to an event and restarted with another
+//! right-hand side, and (c) continue a live run without restarting at every frame. The Rust
+//! crates looked at (diffsol, ode_solvers, russell) either lack Radau's dense output with
+//! caller-side event handling or bring a large dependency for an 8–11 state system, where a
+//! dense LU of the 3n×3n Newton matrix is the fastest choice anyway.
+//!
+//! The algorithm follows Hairer & Wanner (Solving ODEs II, §IV.8) as implemented in SciPy's
+//! `Radau`: simplified Newton with a Jacobian kept between steps while Newton converges fast,
+//! the embedded error estimate of order 3 with its stiff filter (I − hγ0J)⁻¹, and the
+//! predictive step-size controller. `tests/solver.rs` checks the order of convergence.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::dense::Step;
+use super::{OdeSystem, SolverError, SolverStats, Tolerances};
+
+const SQ6: f64 = 2.449_489_742_783_178;
+/// Collocation nodes c_i.
+pub const C: [f64; 3] = [(4.0 - SQ6) / 10.0, (4.0 + SQ6) / 10.0, 1.0];
+/// Butcher matrix of Radau IIA (s = 3).
+const A: [[f64; 3]; 3] = [
+    [
+        (88.0 - 7.0 * SQ6) / 360.0,
+        (296.0 - 169.0 * SQ6) / 1800.0,
+        (-2.0 + 3.0 * SQ6) / 225.0,
+    ],
+    [
+        (296.0 + 169.0 * SQ6) / 1800.0,
+        (88.0 + 7.0 * SQ6) / 360.0,
+        (-2.0 - 3.0 * SQ6) / 225.0,
+    ],
+    [(16.0 - SQ6) / 36.0, (16.0 + SQ6) / 36.0, 1.0 / 9.0],
+];
+/// Weights b (= last row of A: the method is stiffly accurate).
+pub const B: [f64; 3] = A[2];
+/// Error-estimate coefficients applied to the stage increments.
+const E: [f64; 3] = [
+    (-13.0 - 7.0 * SQ6) / 3.0,
+    (-13.0 + 7.0 * SQ6) / 3.0,
+    -1.0 / 3.0,
+];
+/// Real eigenvalue of A⁻¹, 3 + 3^(2/3) − 3^(1/3).
+const MU_REAL: f64 = 3.637_834_252_744_496;
+
+const NEWTON_MAXITER: usize = 6;
+const MIN_FACTOR: f64 = 0.2;
+const MAX_FACTOR: f64 = 10.0;
+
+/// The Radau IIA stepper. It keeps the step size, the Jacobian and the last step between calls.
+pub struct Radau5 {
+    n: usize,
+    tol: Tolerances,
+    /// Finite-difference step scale per state.
+    typical: Vec<f64>,
+    /// Proposed size of the next step (0 = choose one).
+    h: f64,
+    h_old: Option<f64>,
+    err_old: Option<f64>,
+    /// Smallest step allowed before the run fails.
+    pub h_min: f64,
+    jac: DMatrix<f64>,
+    jac_current: bool,
+    jac_valid: bool,
+    /// Last accepted step, used for Newton's starting values (None after a restart).
+    last: Option<Step>,
+    pub stats: SolverStats,
+}
+
+impl Radau5 {
+    /// A stepper for `n` states; `typical` is each state's magnitude for finite differences.
+    pub fn new(n: usize, tol: Tolerances, typical: &[f64]) -> Self {
+        Self {
+            n,
+            tol,
+            typical: typical[..n].to_vec(),
+            h: 0.0,
+            h_old: None,
+            err_old: None,
+            h_min: 0.0,
+            jac: DMatrix::zeros(n, n),
+            jac_current: false,
+            jac_valid: false,
+            last: None,
+            stats: SolverStats::default(),
+        }
+    }
+
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    pub fn tolerances(&self) -> &Tolerances {
+        &self.tol
+    }
+
+    /// Forget history after a discontinuity (event, control change): the next step chooses its
+    /// size afresh and recomputes the Jacobian.
+    pub fn restart(&mut self) {
+        self.h = 0.0;
+        self.h_old = None;
+        self.err_old = None;
+        self.jac_valid = false;
+        self.last = None;
+    }
+
+    /// Continue after a step was cut back at `t_cut` (the solution up to there is kept): the
+    /// step size stays, the starting values and Jacobian are renewed.
+    pub fn cut_back(&mut self) {
+        self.last = None;
+        self.jac_valid = false;
+    }
+
+    fn scale(&self, y: &[f64], out: &mut [f64]) {
+        for i in 0..self.n {
+            out[i] = self.tol.atol[i] + self.tol.rtol * y[i].abs();
+        }
+    }
+
+    fn rms(v: &[f64], sc: &[f64]) -> f64 {
+        let s: f64 = v.iter().zip(sc).map(|(a, s)| (a / s).powi(2)).sum();
+        (s / v.len() as f64).sqrt()
+    }
+
+    fn jacobian<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], f0: &[f64]) {
+        let n = self.n;
+        let mut yp = y.to_vec();
+        let mut fp = vec![0.0; n];
+        for j in 0..n {
+            let dj = f64::EPSILON.sqrt() * y[j].abs().max(self.typical[j] * 1e-3);
+            yp[j] = y[j] + dj;
+            sys.rhs(t, &yp, &mut fp);
+            for i in 0..n {
+                self.jac[(i, j)] = (fp[i] - f0[i]) / dj;
+            }
+            yp[j] = y[j];
+        }
+        self.stats.rhs_evals += n;
+        self.stats.jacobians += 1;
+        self.jac_current = true;
+        self.jac_valid = true;
+    }
+
+    /// Initial step size (Hairer, Nørsett & Wanner I, §II.4, as in SciPy).
+    fn initial_step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        h_max: f64,
+    ) -> f64 {
+        let n = self.n;
+        let mut sc = vec![0.0; n];
+        self.scale(y, &mut sc);
+        let d0 = Self::rms(y, &sc);
+        let d1 = Self::rms(f0, &sc);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        let h0 = h0.min(h_max);
+        let y1: Vec<f64> = y.iter().zip(f0).map(|(a, b)| a + h0 * b).collect();
+        let mut f1 = vec![0.0; n];
+        sys.rhs(t + h0, &y1, &mut f1);
+        self.stats.rhs_evals += 1;
+        let df: Vec<f64> = f1.iter().zip(f0).map(|(a, b)| a - b).collect();
+        let d2 = Self::rms(&df, &sc) / h0;
+        let h1 = if d1 <= 1e-15 && d2 <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(1.0 / 4.0)
+        };
+        (100.0 * h0).min(h1).min(h_max)
+    }
+
+    /// Takes one accepted step from (t, y), not beyond `t_end`, and writes it to `out`.
+    pub fn step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64],
+        t_end: f64,
+        out: &mut Step,
+    ) -> Result<(), SolverError> {
+        let n = self.n;
+        let span = t_end - t;
+        if span <= 0.0 {
+            return Err(SolverError::BadInterval { t, t_end });
+        }
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::NonFinite { t });
+        }
+        let mut f0 = vec![0.0; n];
+        sys.rhs(t, y, &mut f0);
+        self.stats.rhs_evals += 1;
+        if f0.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::NonFinite { t });
+        }
+        if self.h <= 0.0 {
+            self.h = self.initial_step(sys, t, y, &f0, span);
+        }
+        if !self.jac_valid {
+            self.jacobian(sys, t, y, &f0);
+        }
+        let min_step = (10.0 * (next_up(t) - t)).max(self.h_min);
+        let mut rejected = false;
+        let mut sc = vec![0.0; n];
+        let mut z = vec![0.0; 3 * n];
+        let mut fst = vec![0.0; 3 * n];
+        let mut ys = vec![0.0; n];
+        loop {
+            let mut h = self.h;
+            let clipped = h >= span;
+            if clipped {
+                h = span;
+            }
+            if h < min_step {
+                return Err(SolverError::StepSizeUnderflow { t, h });
+            }
+            // Newton matrix I − h·(A ⊗ J) and its LU.
+            let mut m = DMatrix::<f64>::identity(3 * n, 3 * n);
+            for bi in 0..3 {
+                for bj in 0..3 {
+                    let a = h * A[bi][bj];
+                    for i in 0..n {
+                        for j in 0..n {
+                            m[(bi * n + i, bj * n + j)] -= a * self.jac[(i, j)];
+                        }
+                    }
+                }
+            }
+            let lu = m.lu();
+            self.stats.factorizations += 1;
+
+            // Starting values from the last step's collocation polynomial.
+            match &self.last {
+                Some(prev) => {
+                    for s in 0..3 {
+                        prev.interpolate(t + C[s] * h, &mut ys);
+                        for i in 0..n {
+                            z[s * n + i] = ys[i] - y[i];
+                        }
+                    }
+                }
+                None => z.iter_mut().for_each(|v| *v = 0.0),
+            }
+            self.scale(y, &mut sc);
+            let newton_tol =
+                (10.0 * f64::EPSILON / self.tol.rtol).max(0.03f64.min(self.tol.rtol.sqrt()));
+            let (converged, iters, rate) =
+                self.newton(sys, t, y, h, &lu, &sc, newton_tol, &mut z, &mut fst);
+            self.stats.newton_iters += iters;
+            if !converged {
+                if !self.jac_current {
+                    self.jacobian(sys, t, y, &f0);
+                } else {
+                    self.h = h * 0.5;
+                    self.h_old = None;
+                    self.err_old = None;
+                    self.stats.rejected += 1;
+                }
+                continue;
+            }
+            // y_new = y + Z_3 (stiffly accurate)
+            let y_new: Vec<f64> = (0..n).map(|i| y[i] + z[2 * n + i]).collect();
+            for i in 0..n {
+                sc[i] = self.tol.atol[i] + self.tol.rtol * y[i].abs().max(y_new[i].abs());
+            }
+            // Error estimate: (μ/h·I − J)⁻¹ (f0 + Σ e_i Z_i / h)
+            let ze: Vec<f64> = (0..n)
+                .map(|i| (E[0] * z[i] + E[1] * z[n + i] + E[2] * z[2 * n + i]) / h)
+                .collect();
+            let mut em = -self.jac.clone();
+            for i in 0..n {
+                em[(i, i)] += MU_REAL / h;
+            }
+            let elu = em.lu();
+            let mut err = DVector::from_iterator(n, (0..n).map(|i| f0[i] + ze[i]));
+            elu.solve_mut(&mut err);
+            let mut err_norm = Self::rms(err.as_slice(), &sc);
+            if rejected && err_norm > 1.0 {
+                let yt: Vec<f64> = (0..n).map(|i| y[i] + err[i]).collect();
+                let mut ft = vec![0.0; n];
+                sys.rhs(t, &yt, &mut ft);
+                self.stats.rhs_evals += 1;
+                err = DVector::from_iterator(n, (0..n).map(|i| ft[i] + ze[i]));
+                elu.solve_mut(&mut err);
+                err_norm = Self::rms(err.as_slice(), &sc);
+            }
+            let err_norm = if err_norm.is_finite() {
+                err_norm
+            } else {
+                f64::INFINITY
+            };
+            let safety =
+                0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
+            if err_norm > 1.0 {
+                let factor = self.predict_factor(h, err_norm);
+                self.h = h * MIN_FACTOR.max(safety * factor);
+                self.h_old = None;
+                self.err_old = None;
+                rejected = true;
+                self.stats.rejected += 1;
+                continue;
+            }
+            // Accepted.
+            let factor = if err_norm == 0.0 {
+                MAX_FACTOR
+            } else {
+                MAX_FACTOR.min(safety * self.predict_factor(h, err_norm))
+            };
+            let factor = if rejected { factor.min(1.0) } else { factor };
+            let recompute_jac = iters > 2 && rate > 1e-3;
+            self.h_old = Some(h);
+            self.err_old = Some(err_norm);
+            // A step clipped to t_end does not shrink the proposal for the next one.
+            let h_next = h * factor;
+            self.h = if clipped {
+                h_next.max(self.h.min(h * MAX_FACTOR))
+            } else {
+                h_next
+            };
+            if clipped {
+                self.h_old = None;
+                self.err_old = None;
+            }
+            out.set(t, h, y, &z);
+            self.last = Some(out.clone());
+            self.stats.steps += 1;
+            if recompute_jac {
+                let mut f1 = vec![0.0; n];
+                sys.rhs(t + h, &y_new, &mut f1);
+                self.stats.rhs_evals += 1;
+                self.jacobian(sys, t + h, &y_new, &f1);
+            }
+            self.jac_current = false;
+            return Ok(());
+        }
+    }
+
+    fn predict_factor(&self, h: f64, err: f64) -> f64 {
+        let multiplier = match (self.h_old, self.err_old) {
+            (Some(ho), Some(eo)) if err > 0.0 => h / ho * (eo / err).powf(0.25),
+            _ => 1.0,
+        };
+        multiplier.min(1.0) * err.powf(-0.25)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn newton<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        lu: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+        sc: &[f64],
+        tol: f64,
+        z: &mut [f64],
+        f: &mut [f64],
+    ) -> (bool, usize, f64) {
+        let n = self.n;
+        let mut ys = vec![0.0; n];
+        let mut dz_old: Option<f64> = None;
+        let mut rate = f64::NAN;
+        let mut g = DVector::<f64>::zeros(3 * n);
+        for k in 0..NEWTON_MAXITER {
+            for s in 0..3 {
+                for i in 0..n {
+                    ys[i] = y[i] + z[s * n + i];
+                }
+                sys.rhs(t + C[s] * h, &ys, &mut f[s * n..(s + 1) * n]);
+            }
+            self.stats.rhs_evals += 3;
+            if f.iter().any(|v| !v.is_finite()) {
+                return (false, k + 1, rate);
+            }
+            // −G(Z) = −Z + h·(A ⊗ I)·F
+            for bi in 0..3 {
+                for i in 0..n {
+                    let mut acc = -z[bi * n + i];
+                    for bj in 0..3 {
+                        acc += h * A[bi][bj] * f[bj * n + i];
+                    }
+                    g[bi * n + i] = acc;
+                }
+            }
+            if !lu.solve_mut(&mut g) {
+                return (false, k + 1, rate);
+            }
+            let mut s2 = 0.0;
+            for s in 0..3 {
+                for i in 0..n {
+                    s2 += (g[s * n + i] / sc[i]).powi(2);
+                }
+            }
+            let dz = (s2 / (3 * n) as f64).sqrt();
+            if let Some(old) = dz_old {
+                rate = dz / old;
+            }
+            if rate.is_finite()
+                && (rate >= 1.0 || rate.powi((NEWTON_MAXITER - k) as i32) / (1.0 - rate) * dz > tol)
+            {
+                return (false, k + 1, rate);
+            }
+            for (zi, gi) in z.iter_mut().zip(g.iter()) {
+                *zi += gi;
+            }
+            if dz == 0.0 || (rate.is_finite() && rate / (1.0 - rate) * dz < tol) {
+                return (true, k + 1, rate);
+            }
+            dz_old = Some(dz);
+        }
+        (false, NEWTON_MAXITER, rate)
+    }
+}
+
+/// The next representable f64 above x.
+fn next_up(x: f64) -> f64 {
+    if x.is_nan() || x == f64::INFINITY {
+        return x;
+    }
+    let bits = x.to_bits();
+    let next = if x == 0.0 {
+        1
+    } else if x > 0.0 {
+        bits + 1
+    } else {
+        bits - 1
+    };
+    f64::from_bits(next)
+}
