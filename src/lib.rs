@@ -5,7 +5,9 @@
 //! → a [`sim::Snapshot`] of the state → the plots, the report and the recorders.
 
 pub mod analysis;
+pub mod cli;
 pub mod model;
+pub mod plot;
 pub mod scenario;
 pub mod sim;
 pub mod solver;

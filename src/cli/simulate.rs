@@ -1,0 +1,220 @@
+//! `hydropos simulate`: run a scenario, print quality factors, optionally write CSV.
+
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use anyhow::{anyhow, Context};
+use clap::Args;
+
+use super::common::{create_file, ParamArgs, Switch};
+use crate::scenario::run::{run_scenario, Move, RunResult};
+use crate::scenario::Scenario;
+use crate::sim::{SimConfig, Snapshot};
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Scenario file (TOML), e.g. assets/scenarios/paper_no_damper.toml.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// Start with the damper connected or not (overrides the scenario's start).
+    #[arg(long, value_name = "on|off")]
+    pub damper: Option<Switch>,
+    /// Simulated duration [s] (overrides the scenario's).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Sample interval of the CSV [s].
+    #[arg(long, value_name = "S", default_value_t = 1e-4)]
+    pub sample_dt: f64,
+    /// Write the trajectory as CSV (SI units) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Print the moves and their quality factors as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Relative tolerance of the solver.
+    #[arg(long, value_name = "R", default_value_t = 1e-6)]
+    pub rtol: f64,
+    /// Smallest step the solver may take before the run fails [s].
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    pub h_min: f64,
+}
+
+/// The CSV header (SI units).
+pub const CSV_HEADER: &str = "t,z,v_z,p1,p2,p_l1,p_l2,Q_l1,Q_l2,y,v_y,p_a";
+
+/// One CSV row of a snapshot.
+pub fn csv_row(s: &Snapshot) -> String {
+    let x = &s.state;
+    format!(
+        "{},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}",
+        fmt_t(s.t),
+        x.z,
+        x.v_z,
+        x.p1,
+        x.p2,
+        x.p_l1,
+        x.p_l2,
+        x.Q_l1,
+        x.Q_l2,
+        x.y,
+        x.v_y,
+        x.p_a
+    )
+}
+
+fn fmt_t(t: f64) -> String {
+    // Grid times print without float noise (0.0001, not 0.00010000000000000002).
+    let r = format!("{:.10}", t);
+    let r = r.trim_end_matches('0').trim_end_matches('.');
+    if r.is_empty() {
+        "0".into()
+    } else {
+        r.to_string()
+    }
+}
+
+fn check_positive(name: &str, v: f64) -> anyhow::Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(anyhow!(
+            "{name} {v} is not allowed: it must be a finite number > 0"
+        ))
+    }
+}
+
+/// The scenario with the command line's overrides.
+pub fn load_scenario(
+    path: &std::path::Path,
+    damper: Option<Switch>,
+    duration: Option<f64>,
+) -> anyhow::Result<Scenario> {
+    let mut sc = Scenario::load(path)?;
+    if let Some(d) = duration {
+        sc = sc.with_duration(d, "--duration")?;
+    }
+    if let Some(d) = damper {
+        sc.damper = d == Switch::On;
+    }
+    Ok(sc)
+}
+
+pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
+    check_positive("--sample-dt", a.sample_dt)?;
+    check_positive("--rtol", a.rtol)?;
+    if !(a.h_min.is_finite() && a.h_min >= 0.0) {
+        return Err(anyhow!(
+            "--h-min {} is not allowed: it must be a finite number >= 0",
+            a.h_min
+        ));
+    }
+    let params = a.params.load()?;
+    let sc = load_scenario(&a.scenario, a.damper, a.duration)?;
+    let mut csv = match &a.csv {
+        Some(p) => {
+            let mut w = BufWriter::new(create_file(p, "CSV")?);
+            writeln!(w, "{CSV_HEADER}").with_context(|| format!("writing `{}`", p.display()))?;
+            Some((w, p.clone()))
+        }
+        None => None,
+    };
+    let config = SimConfig {
+        rtol: a.rtol,
+        h_min: a.h_min,
+    };
+    let sample_dt = csv.as_ref().map(|_| a.sample_dt);
+    let result = run_scenario(&params, &sc, config, sample_dt, &mut |s| {
+        if let Some((w, p)) = csv.as_mut() {
+            writeln!(w, "{}", csv_row(s)).with_context(|| format!("writing `{}`", p.display()))?;
+        }
+        Ok(())
+    });
+    if let Some((w, p)) = csv.as_mut() {
+        w.flush()
+            .with_context(|| format!("writing `{}`", p.display()))?;
+    }
+    match result {
+        Ok(res) => {
+            print_result(&sc, &res, a.json);
+            Ok(())
+        }
+        Err(fail) => {
+            if let Some(p) = &fail.partial {
+                if !a.json {
+                    print_result(&sc, p, false);
+                }
+            }
+            let kept = a
+                .csv
+                .as_ref()
+                .map(|p| {
+                    format!(
+                        " (the CSV rows up to the failure are kept in `{}`)",
+                        p.display()
+                    )
+                })
+                .unwrap_or_default();
+            Err(anyhow!(
+                "scenario `{}`: the run failed: {}{kept}",
+                a.scenario.display(),
+                fail.error
+            ))
+        }
+    }
+}
+
+#[derive(serde::Serialize)]
+struct JsonMove<'a> {
+    from: Option<u8>,
+    to: u8,
+    t_start: f64,
+    t_end: f64,
+    factors: &'a crate::analysis::quality::QualityFactors,
+}
+
+fn print_result(sc: &Scenario, res: &RunResult, json: bool) {
+    if json {
+        let moves: Vec<JsonMove> = res
+            .moves
+            .iter()
+            .map(|m| JsonMove {
+                from: m.from,
+                to: m.to,
+                t_start: m.t_start,
+                t_end: m.t_end,
+                factors: &m.factors,
+            })
+            .collect();
+        println!("{}", serde_json::json!({ "moves": moves }));
+        return;
+    }
+    println!(
+        "{} ({} s, {} solver steps)",
+        sc.name, sc.duration, res.sim_stats.steps
+    );
+    if res.moves.is_empty() {
+        println!("  no positioning move (the commanded target never changed)");
+    }
+    for m in &res.moves {
+        print_move(m);
+    }
+}
+
+fn print_move(m: &Move) {
+    let from = m.from.map_or("-".to_string(), |f| f.to_string());
+    let q = &m.factors;
+    println!(
+        "  move {from} -> {} at t = {:.4} s (z {:.2} -> {:.2} mm, target {:.2} mm)",
+        m.to,
+        m.t_start,
+        m.z_start * 1e3,
+        m.z_end * 1e3,
+        m.z_target * 1e3
+    );
+    println!(
+        "    overshoot {:.2} %  setting time {:.1} ms  time constant {:.1} ms  oscillation {:.1} %  deviation {:.3} mm",
+        q.overshoot_pct, q.setting_time_ms, q.time_constant_ms, q.oscillation_pct, q.deviation_mm
+    );
+}
