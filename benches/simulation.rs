@@ -1,1 +1,53 @@
-fn main() {}
+//! Speed of the simulation core: the paper's 0.3 s move (both cases) as one batch run, and
+//! the same move stepped live in 1/60 s frames as the window does.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hydropos::model::{Params, Target};
+use hydropos::sim::{ControlChange, SimConfig, Simulation};
+
+fn paper_move(params: &Params, damper: bool, frame: Option<f64>) -> f64 {
+    let mut sim = Simulation::at_rest(params.clone(), Target::T3, damper, SimConfig::default())
+        .expect("steady state");
+    sim.apply(ControlChange::ReverseValves).expect("valves");
+    match frame {
+        None => sim.advance_to(0.3, &mut |_| {}).expect("run"),
+        Some(dt) => {
+            let mut k = 1;
+            while sim.time() < 0.3 {
+                sim.advance_to((k as f64 * dt).min(0.3), &mut |_| {})
+                    .expect("run");
+                k += 1;
+            }
+        }
+    }
+    sim.state().z
+}
+
+fn bench(c: &mut Criterion) {
+    let params = Params::paper().expect("paper parameters");
+    let mut g = c.benchmark_group("paper_move_0.3s");
+    g.bench_function("no_damper_batch", |b| {
+        b.iter(|| paper_move(&params, false, None))
+    });
+    g.bench_function("damper_batch", |b| {
+        b.iter(|| paper_move(&params, true, None))
+    });
+    g.bench_function("no_damper_live_60fps", |b| {
+        b.iter(|| paper_move(&params, false, Some(1.0 / 60.0)))
+    });
+    g.bench_function("damper_live_60fps", |b| {
+        b.iter(|| paper_move(&params, true, Some(1.0 / 60.0)))
+    });
+    g.finish();
+    c.bench_function("steady_state_at_target_3", |b| {
+        b.iter(|| {
+            Simulation::at_rest(params.clone(), Target::T3, true, SimConfig::default())
+                .expect("steady state")
+                .state()
+                .p1
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

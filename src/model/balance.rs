@@ -20,8 +20,8 @@ pub struct VolumeRates {
     pub outflow: f64,
     /// Stored by compressibility, Σ C_i·dp_i/dt (conduits, chambers, accumulator).
     pub stored: f64,
-    /// Swept by the piston: +A·v_z in chamber 1, −A·v_z in chamber 2.
-    pub swept: f64,
+    /// Swept by the piston in chamber 1 (+A·v_z) and chamber 2 (−A·v_z).
+    pub swept: [f64; 2],
 }
 
 /// Power rates [W].
@@ -57,7 +57,7 @@ pub fn volume_rates(
         inflow: f.Q_th[0] + f.Q_th[1],
         outflow,
         stored,
-        swept: p.A * v - p.A * v,
+        swept: [p.A * v, -p.A * v],
     }
 }
 

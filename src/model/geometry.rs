@@ -187,11 +187,14 @@ pub fn openings_of(target: Target, p: &Params) -> Vec<Opening> {
 }
 
 /// How far a target's holes face the drain channels at a sleeve angle: 1 at its own detent,
-/// falling linearly to 0 at ±45° from it (SPEC §2, continuous sleeve angle).
+/// falling linearly to 0 at the neighbouring detent 90° away (SPEC §2, continuous sleeve
+/// angle). SPEC §2 also says "0 at ±45°", which contradicts its own consequence "at 45° both
+/// groups are half open"; we keep the consequence, so at 45° targets 1 and 2 (and 3 and 4)
+/// are each half open, and at every detent this is exactly the model of §9.
 pub fn detent_weight(target: Target, sleeve_deg: f64) -> f64 {
     let d = (sleeve_deg - target.detent_deg()).rem_euclid(180.0);
     let dist = d.min(180.0 - d);
-    (1.0 - dist / 45.0).max(0.0)
+    (1.0 - dist / 90.0).max(0.0)
 }
 
 /// The openings of the whole sleeve, grouped by target, built once from the parameters.

@@ -68,6 +68,13 @@ pub struct Derived {
 }
 
 impl Derived {
+    /// The piston's physical stroke: where both chambers still hold oil, i.e. the target range
+    /// widened by the dead volume's length V_d/A on each side [m].
+    pub fn stroke(&self, p: &Params) -> (f64, f64) {
+        let extra = self.v_dead / p.A;
+        (self.z_lo - extra, self.z_hi + extra)
+    }
+
     pub fn new(p: &Params) -> Self {
         let l_p = super::geometry::land_length(p);
         let pos = [

@@ -53,40 +53,15 @@ pub fn steady_state(
 ) -> Result<State, SteadyError> {
     let p = &model.params;
     let fail = |why: String| SteadyError { z, why };
-    // A first guess: full supply pressure, flows as through a fully open throttle.
-    let q0 = throttle_flow(p, 0.99 * p.p0).abs().min(1e-3);
-    let mut x = State {
-        p_l1: p.p0,
-        p_l2: p.p0,
-        Q_l1: q0,
-        Q_l2: q0,
-        p1: 0.99 * p.p0,
-        p2: 0.99 * p.p0,
-        z,
-        ..State::default()
-    };
-    // Relax the base hydraulics (8 states, piston held) with the stiff solver.
     let base = Controls {
         damper: false,
         ..*controls
     };
-    let sys = Held {
-        model,
-        controls: base,
-        rest: x,
-    };
-    let mut solver = Radau5::new(8, Tolerances::relative_to(1e-6, &SCALES[..8]), &SCALES[..8]);
-    let mut y = x.to_array()[..8].to_vec();
-    let (mut t, t_end) = (0.0, 0.5);
-    let mut step = Step::default();
-    while t < t_end {
-        solver
-            .step(&sys, t, &y, t_end, &mut step)
-            .map_err(|e| fail(e.to_string()))?;
-        t = step.t1();
-        y = step.y1();
+    let mut x = first_guess(model, &base, z);
+    if newton(model, &base, &mut x, false).is_err() {
+        // Far from the guess: relax the held-piston hydraulics with the stiff solver first.
+        x = relax(model, &base, first_guess(model, &base, z)).map_err(fail)?;
     }
-    x = State::from_slice(&y, &x);
     // The damper's start values (SPEC §9), then one Newton solve of everything together.
     let pa = x.p2 * p.R_a / (p.R_a + p.R_td);
     let d = damper::flows(p, &model.derived, x.p1, x.p2, 0.0, 0.0, pa);
@@ -97,7 +72,6 @@ pub fn steady_state(
         damper: true,
         ..*controls
     };
-    newton(model, &base, &mut x, false).map_err(fail)?;
     let mut xd = x;
     newton(model, &with_damper, &mut xd, true).map_err(fail)?;
     if controls.damper {
@@ -110,6 +84,77 @@ pub fn steady_state(
             ..x
         })
     }
+}
+
+/// A guess per chamber: with p1 = p2 the chambers do not exchange flow, so each chamber's
+/// pressure balances its throttle and conduit against its own outflow; found by bisection.
+fn first_guess(model: &CylinderModel, c: &Controls, z: f64) -> State {
+    let p = &model.params;
+    // Outflows of chambers 1 and 2 with both at pressure pc.
+    let outflow = |pc: f64| -> [f64; 2] {
+        let f = model.flows(
+            &State {
+                p1: pc,
+                p2: pc,
+                z,
+                ..State::default()
+            },
+            c,
+        );
+        [f.Q_out1, f.Q_out2]
+    };
+    let mut chamber = [0.0; 2];
+    for (i, out) in chamber.iter_mut().enumerate() {
+        // g(pc) = supply flow at p_l = pc + R_l·Q − outflow: positive at pc = p_z, negative at p0.
+        let g = |pc: f64| {
+            let q = outflow(pc)[i];
+            throttle_flow(p, pc + p.R_l * q) - q
+        };
+        let (mut lo, mut hi) = (p.p_z, p.p0);
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if g(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        *out = 0.5 * (lo + hi);
+    }
+    let q = [outflow(chamber[0])[0], outflow(chamber[1])[1]];
+    State {
+        p_l1: chamber[0] + p.R_l * q[0],
+        p_l2: chamber[1] + p.R_l * q[1],
+        Q_l1: q[0],
+        Q_l2: q[1],
+        p1: chamber[0],
+        p2: chamber[1],
+        z,
+        ..State::default()
+    }
+}
+
+/// Integrates the held-piston hydraulics (8 states) for 0.5 s towards their steady state.
+fn relax(model: &CylinderModel, base: &Controls, x: State) -> Result<State, String> {
+    let sys = Held {
+        model,
+        controls: *base,
+        rest: x,
+    };
+    let mut solver = Radau5::new(8, Tolerances::relative_to(1e-6, &SCALES[..8]), &SCALES[..8]);
+    let mut y = x.to_array()[..8].to_vec();
+    let (mut t, t_end) = (0.0, 0.5);
+    let mut step = Step::default();
+    while t < t_end {
+        solver
+            .step(&sys, t, &y, t_end, &mut step)
+            .map_err(|e| e.to_string())?;
+        t = step.t1();
+        y = step.y1();
+    }
+    let mut x = State::from_slice(&y, &x);
+    newton(model, base, &mut x, false)?;
+    Ok(x)
 }
 
 /// Damped Newton on the held-piston residual, with a finite-difference Jacobian.

@@ -40,7 +40,7 @@ pub struct RunResult {
 #[derive(Debug)]
 pub struct RunFailure {
     pub error: SimError,
-    pub partial: Option<RunResult>,
+    pub partial: Option<Box<RunResult>>,
 }
 
 struct OpenMove {
@@ -193,7 +193,7 @@ pub fn run_scenario(
         if let Some(e) = sample_error.take() {
             return Err(RunFailure {
                 error: SimError::Output(format!("{e:#}")),
-                partial: Some(partial(&sim, &moves)),
+                partial: Some(Box::new(partial(&sim, &moves))),
             });
         }
         if let Err(error) = res {
@@ -201,7 +201,7 @@ pub fn run_scenario(
             close(&mut open, &mut moves, t, z, sim.params());
             return Err(RunFailure {
                 error,
-                partial: Some(partial(&sim, &moves)),
+                partial: Some(Box::new(partial(&sim, &moves))),
             });
         }
         if events.peek().is_none() && sim.time() >= scenario.duration {

@@ -1,4 +1,7 @@
 //! The stiff ODE solver: Radau IIA (order 5) with dense output, and event location on it.
+//!
+//! The kernels index vectors by state and stage, as the equations in the literature do.
+#![allow(clippy::needless_range_loop)]
 
 pub mod dense;
 pub mod events;

@@ -64,6 +64,8 @@ pub struct Radau5 {
     err_old: Option<f64>,
     /// Smallest step allowed before the run fails.
     pub h_min: f64,
+    /// Take steps of exactly this size without error control (for order-of-convergence tests).
+    pub fixed_step: Option<f64>,
     jac: DMatrix<f64>,
     jac_current: bool,
     jac_valid: bool,
@@ -83,6 +85,7 @@ impl Radau5 {
             h_old: None,
             err_old: None,
             h_min: 0.0,
+            fixed_step: None,
             jac: DMatrix::zeros(n, n),
             jac_current: false,
             jac_valid: false,
@@ -215,6 +218,9 @@ impl Radau5 {
         let mut z = vec![0.0; 3 * n];
         let mut fst = vec![0.0; 3 * n];
         let mut ys = vec![0.0; n];
+        if let Some(hf) = self.fixed_step {
+            self.h = hf;
+        }
         loop {
             let mut h = self.h;
             let clipped = h >= span;
@@ -298,6 +304,12 @@ impl Radau5 {
                 err_norm
             } else {
                 f64::INFINITY
+            };
+            // Fixed steps (order tests) skip the error control.
+            let err_norm = if self.fixed_step.is_some() {
+                0.0
+            } else {
+                err_norm
             };
             let safety =
                 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;

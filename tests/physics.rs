@@ -1,0 +1,148 @@
+//! Physics of the model: steady states, moves into the dead band, volume and power balance.
+
+mod common;
+
+use common::*;
+use hydropos::model::balance::{power_rates, stored_energy, volume_rates};
+use hydropos::model::state::N_FULL;
+use hydropos::model::steady::dead_band;
+use hydropos::model::{Controls, Friction, Target};
+use hydropos::sim::{ControlChange, SimConfig, Simulation, StepView};
+use hydropos::solver::radau::{B, C};
+
+#[test]
+fn steady_state_at_each_target_holds_still() {
+    for target in Target::ALL {
+        let mut sim = Simulation::at_rest(paper(), target, false, SimConfig::default()).unwrap();
+        let x0 = *sim.state();
+        assert!(
+            (x0.p1 - x0.p2).abs() < 1e3,
+            "target {target}: p1 - p2 = {} Pa",
+            x0.p1 - x0.p2
+        );
+        assert_eq!(x0.z, target.position(sim.params()));
+        sim.advance_to(1.0, &mut |_| {}).unwrap();
+        let x1 = sim.state();
+        assert_eq!(x1.z, x0.z, "target {target}: the piston moved");
+        assert_eq!(sim.friction(), Friction::Stuck);
+        for (a, b) in x0.to_array().iter().zip(x1.to_array()).take(6) {
+            assert!(
+                (a - b).abs() <= 1e-6 * a.abs().max(1.0) + 1e-12,
+                "target {target}: state drifted from {a} to {b}"
+            );
+        }
+    }
+}
+
+/// Runs a move from `from` to `to` and returns the final state and the dead band of `to`.
+fn move_between(from: Target, to: Target, damper: bool) -> (f64, (f64, f64), Friction) {
+    let mut sim = Simulation::at_rest(paper(), from, damper, SimConfig::default()).unwrap();
+    sim.apply(ControlChange::Target(to)).unwrap();
+    sim.advance_to(0.4, &mut |_| {}).unwrap();
+    let band = dead_band(sim.model(), &Controls::holding(to, damper)).unwrap();
+    (sim.state().z, band, sim.friction())
+}
+
+#[test]
+fn every_move_between_the_groups_ends_stuck_in_its_dead_band() {
+    // Sleeve 0°: 1 <-> 3; sleeve 90°: 2 <-> 4; and the crossings 1 <-> 4, 2 <-> 3.
+    let pairs = [
+        (3, 1),
+        (1, 3),
+        (4, 2),
+        (2, 4),
+        (1, 4),
+        (4, 1),
+        (2, 3),
+        (3, 2),
+    ];
+    for (a, b) in pairs {
+        let (from, to) = (
+            Target::from_number(a).unwrap(),
+            Target::from_number(b).unwrap(),
+        );
+        let (z, (lo, hi), friction) = move_between(from, to, false);
+        eprintln!(
+            "{a} -> {b}: z = {:.3} mm, dead band [{:.3}, {:.3}] mm",
+            z * 1e3,
+            lo * 1e3,
+            hi * 1e3
+        );
+        assert_eq!(friction, Friction::Stuck, "{a} -> {b} did not stop");
+        assert!(
+            lo <= z && z <= hi,
+            "{a} -> {b}: z = {z} outside the dead band [{lo}, {hi}]"
+        );
+        assert!(hi - lo < 5e-3, "dead band suspiciously wide");
+    }
+}
+
+#[test]
+fn paper_move_with_damper_ends_in_its_dead_band() {
+    let (z, (lo, hi), friction) = move_between(Target::T3, Target::T1, true);
+    assert_eq!(friction, Friction::Stuck);
+    assert!(lo <= z && z <= hi, "z = {z} outside [{lo}, {hi}]");
+}
+
+#[derive(Default, Debug)]
+struct Books {
+    inflow: f64,
+    outflow: f64,
+    stored: f64,
+    swept: f64,
+    supplied: f64,
+    capacitive: f64,
+    dissipated: f64,
+}
+
+/// Integrates the balance rates with the Radau quadrature on each step's collocation nodes.
+fn book(books: &mut Books, sim_model: &hydropos::model::CylinderModel, v: &StepView) {
+    let h = v.t1() - v.t0();
+    let n = v.step.n();
+    for (c, b) in C.iter().zip(B) {
+        let t = v.t0() + c * h;
+        let x = v.state_at(t);
+        let mut d = vec![0.0; n];
+        v.step.derivative(t, &mut d);
+        let mut xdot = [0.0; N_FULL];
+        xdot[..n].copy_from_slice(&d);
+        let vr = volume_rates(sim_model, &x, &xdot, v.controls, v.friction);
+        let pr = power_rates(sim_model, &x, &xdot, v.controls, v.friction);
+        books.inflow += h * b * vr.inflow;
+        books.outflow += h * b * vr.outflow;
+        books.stored += h * b * vr.stored;
+        books.swept += h * b * (vr.swept[0] + vr.swept[1]);
+        books.supplied += h * b * pr.supplied;
+        books.capacitive += h * b * pr.capacitive;
+        books.dissipated += h * b * pr.dissipated;
+    }
+}
+
+#[test]
+fn volume_and_power_balance_close_over_a_move() {
+    for damper in [false, true] {
+        let mut sim = Simulation::at_rest(
+            paper(),
+            Target::T3,
+            damper,
+            SimConfig {
+                rtol: 1e-8,
+                h_min: 0.0,
+            },
+        )
+        .unwrap();
+        let model = sim.model().clone();
+        let e0 = stored_energy(&model, sim.state(), sim.controls());
+        sim.apply(ControlChange::ReverseValves).unwrap();
+        let mut books = Books::default();
+        sim.advance_to(0.3, &mut |v| book(&mut books, &model, v))
+            .unwrap();
+        let e1 = stored_energy(&model, sim.state(), sim.controls());
+        let vol = (books.inflow - books.outflow - books.stored - books.swept) / books.inflow;
+        let pow =
+            (books.supplied - books.capacitive - (e1 - e0) - books.dissipated) / books.supplied;
+        eprintln!("damper {damper}: {books:?}, dE = {:.4} J; volume residual {vol:.2e}, power residual {pow:.2e}", e1 - e0);
+        assert!(vol.abs() < 1e-6, "volume balance off by {vol:e} (relative)");
+        assert!(pow.abs() < 1e-4, "power balance off by {pow:e} (relative)");
+    }
+}
