@@ -7,15 +7,16 @@
 //! locate events and sample at any time, (b) be cut back to an event and restarted with another
 //! right-hand side, and (c) continue a live run without restarting at every frame. The Rust
 //! crates looked at (diffsol, ode_solvers, russell) either lack Radau's dense output with
-//! caller-side event handling or bring a large dependency for an 8–11 state system, where a
-//! dense LU of the 3n×3n Newton matrix is the fastest choice anyway.
+//! caller-side event handling or bring a large dependency for an 8–11 state system, whose
+//! dense n×n LUs nalgebra already does well.
 //!
 //! The algorithm follows Hairer & Wanner (Solving ODEs II, §IV.8) as implemented in SciPy's
-//! `Radau`: simplified Newton with a Jacobian kept between steps while Newton converges fast,
+//! `Radau`: simplified Newton in the eigenbasis of A⁻¹ (one real and one complex n×n LU per
+//! step size), with a Jacobian kept between steps while Newton converges fast,
 //! the embedded error estimate of order 3 with its stiff filter (I − hγ0J)⁻¹, and the
 //! predictive step-size controller. `tests/solver.rs` checks the order of convergence.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 
 use super::dense::Step;
 use super::{OdeSystem, SolverError, SolverStats, Tolerances};
@@ -45,8 +46,46 @@ const E: [f64; 3] = [
     (-13.0 + 7.0 * SQ6) / 3.0,
     -1.0 / 3.0,
 ];
-/// Real eigenvalue of A⁻¹, 3 + 3^(2/3) − 3^(1/3).
+/// Eigenvalues of A⁻¹: the real one γ = 3 + 3^(2/3) − 3^(1/3) and the pair α ± iβ.
 const MU_REAL: f64 = 3.637_834_252_744_496;
+const MU_ALPHA: f64 = 2.681_082_873_627_752_3;
+const MU_BETA: f64 = 3.050_430_199_247_411;
+/// A⁻¹ = T·Λ·T⁻¹ with Λ = [[γ, 0, 0], [0, α, −β], [0, β, α]] (checked in the tests below). In
+/// W = T⁻¹Z the Newton system splits into one real and one complex n×n system (Hairer &
+/// Wanner IV.8), instead of one real 3n×3n system.
+const T: [[f64; 3]; 3] = [
+    [
+        0.094_438_762_488_975_29,
+        -0.141_255_295_020_954_27,
+        -0.030_029_194_105_147_407,
+    ],
+    [
+        0.250_213_122_965_333_4,
+        0.204_129_352_293_799_97,
+        0.382_942_112_757_261_9,
+    ],
+    [1.0, 1.0, 0.0],
+];
+const TI: [[f64; 3]; 3] = [
+    [
+        4.178_718_591_551_902_5,
+        0.327_682_820_761_062_03,
+        0.523_376_445_499_449_6,
+    ],
+    [
+        -4.178_718_591_551_902_5,
+        -0.327_682_820_761_062_03,
+        0.476_623_554_500_550_33,
+    ],
+    [
+        -0.502_872_634_945_786_9,
+        2.571_926_949_855_605,
+        -0.596_039_204_828_225,
+    ],
+];
+
+type RealLu = nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>;
+type ComplexLu = nalgebra::LU<Complex<f64>, nalgebra::Dyn, nalgebra::Dyn>;
 
 const NEWTON_MAXITER: usize = 6;
 const MIN_FACTOR: f64 = 0.2;
@@ -230,19 +269,14 @@ impl Radau5 {
             if h < min_step {
                 return Err(SolverError::StepSizeUnderflow { t, h });
             }
-            // Newton matrix I − h·(A ⊗ J) and its LU.
-            let mut m = DMatrix::<f64>::identity(3 * n, 3 * n);
-            for bi in 0..3 {
-                for bj in 0..3 {
-                    let a = h * A[bi][bj];
-                    for i in 0..n {
-                        for j in 0..n {
-                            m[(bi * n + i, bj * n + j)] -= a * self.jac[(i, j)];
-                        }
-                    }
-                }
+            // The two Newton matrices γ/h·I − J and (α + iβ)/h·I − J, and their LUs.
+            let mut er = -self.jac.clone();
+            let mut ec = self.jac.map(|v| Complex::new(-v, 0.0));
+            for i in 0..n {
+                er[(i, i)] += MU_REAL / h;
+                ec[(i, i)] += Complex::new(MU_ALPHA / h, MU_BETA / h);
             }
-            let lu = m.lu();
+            let (lu_r, lu_c) = (er.lu(), ec.lu());
             self.stats.factorizations += 1;
 
             // Starting values from the last step's collocation polynomial.
@@ -260,8 +294,17 @@ impl Radau5 {
             self.scale(y, &mut sc);
             let newton_tol =
                 (10.0 * f64::EPSILON / self.tol.rtol).max(0.03f64.min(self.tol.rtol.sqrt()));
-            let (converged, iters, rate) =
-                self.newton(sys, t, y, h, &lu, &sc, newton_tol, &mut z, &mut fst);
+            let (converged, iters, rate) = self.newton(
+                sys,
+                t,
+                y,
+                h,
+                (&lu_r, &lu_c),
+                &sc,
+                newton_tol,
+                &mut z,
+                &mut fst,
+            );
             self.stats.newton_iters += iters;
             if !converged {
                 if !self.jac_current {
@@ -283,11 +326,7 @@ impl Radau5 {
             let ze: Vec<f64> = (0..n)
                 .map(|i| (E[0] * z[i] + E[1] * z[n + i] + E[2] * z[2 * n + i]) / h)
                 .collect();
-            let mut em = -self.jac.clone();
-            for i in 0..n {
-                em[(i, i)] += MU_REAL / h;
-            }
-            let elu = em.lu();
+            let elu = &lu_r;
             let mut err = DVector::from_iterator(n, (0..n).map(|i| f0[i] + ze[i]));
             elu.solve_mut(&mut err);
             let mut err_norm = Self::rms(err.as_slice(), &sc);
@@ -365,6 +404,7 @@ impl Radau5 {
         multiplier.min(1.0) * err.powf(-0.25)
     }
 
+    /// Simplified Newton on the collocation system in transformed variables W = T⁻¹Z.
     #[allow(clippy::too_many_arguments)]
     fn newton<S: OdeSystem + ?Sized>(
         &mut self,
@@ -372,7 +412,7 @@ impl Radau5 {
         t: f64,
         y: &[f64],
         h: f64,
-        lu: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+        (lu_r, lu_c): (&RealLu, &ComplexLu),
         sc: &[f64],
         tol: f64,
         z: &mut [f64],
@@ -380,9 +420,17 @@ impl Radau5 {
     ) -> (bool, usize, f64) {
         let n = self.n;
         let mut ys = vec![0.0; n];
+        let mut w = vec![0.0; 3 * n];
+        for s in 0..3 {
+            for i in 0..n {
+                w[s * n + i] = (0..3).map(|k| TI[s][k] * z[k * n + i]).sum();
+            }
+        }
         let mut dz_old: Option<f64> = None;
         let mut rate = f64::NAN;
-        let mut g = DVector::<f64>::zeros(3 * n);
+        let mut gr = DVector::<f64>::zeros(n);
+        let mut gc = DVector::<Complex<f64>>::zeros(n);
+        let (mr, mc) = (MU_REAL / h, Complex::new(MU_ALPHA / h, MU_BETA / h));
         for k in 0..NEWTON_MAXITER {
             for s in 0..3 {
                 for i in 0..n {
@@ -394,24 +442,20 @@ impl Radau5 {
             if f.iter().any(|v| !v.is_finite()) {
                 return (false, k + 1, rate);
             }
-            // −G(Z) = −Z + h·(A ⊗ I)·F
-            for bi in 0..3 {
-                for i in 0..n {
-                    let mut acc = -z[bi * n + i];
-                    for bj in 0..3 {
-                        acc += h * A[bi][bj] * f[bj * n + i];
-                    }
-                    g[bi * n + i] = acc;
-                }
+            for i in 0..n {
+                let fi = [f[i], f[n + i], f[2 * n + i]];
+                let tf = |r: usize| TI[r][0] * fi[0] + TI[r][1] * fi[1] + TI[r][2] * fi[2];
+                gr[i] = tf(0) - mr * w[i];
+                gc[i] = Complex::new(tf(1), tf(2)) - mc * Complex::new(w[n + i], w[2 * n + i]);
             }
-            if !lu.solve_mut(&mut g) {
+            if !lu_r.solve_mut(&mut gr) || !lu_c.solve_mut(&mut gc) {
                 return (false, k + 1, rate);
             }
             let mut s2 = 0.0;
-            for s in 0..3 {
-                for i in 0..n {
-                    s2 += (g[s * n + i] / sc[i]).powi(2);
-                }
+            for i in 0..n {
+                s2 += (gr[i] / sc[i]).powi(2)
+                    + (gc[i].re / sc[i]).powi(2)
+                    + (gc[i].im / sc[i]).powi(2);
             }
             let dz = (s2 / (3 * n) as f64).sqrt();
             if let Some(old) = dz_old {
@@ -422,8 +466,15 @@ impl Radau5 {
             {
                 return (false, k + 1, rate);
             }
-            for (zi, gi) in z.iter_mut().zip(g.iter()) {
-                *zi += gi;
+            for i in 0..n {
+                w[i] += gr[i];
+                w[n + i] += gc[i].re;
+                w[2 * n + i] += gc[i].im;
+            }
+            for s in 0..3 {
+                for i in 0..n {
+                    z[s * n + i] = T[s][0] * w[i] + T[s][1] * w[n + i] + T[s][2] * w[2 * n + i];
+                }
             }
             if dz == 0.0 || (rate.is_finite() && rate / (1.0 - rate) * dz < tol) {
                 return (true, k + 1, rate);
@@ -448,4 +499,32 @@ fn next_up(x: f64) -> f64 {
         bits - 1
     };
     f64::from_bits(next)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn t_diagonalises_the_inverse_butcher_matrix() {
+        let a = nalgebra::Matrix3::from_fn(|i, j| A[i][j]);
+        let ainv = a.try_inverse().unwrap();
+        let t = nalgebra::Matrix3::from_fn(|i, j| T[i][j]);
+        let ti = nalgebra::Matrix3::from_fn(|i, j| TI[i][j]);
+        let l = nalgebra::Matrix3::new(
+            MU_REAL, 0.0, 0.0, 0.0, MU_ALPHA, -MU_BETA, 0.0, MU_BETA, MU_ALPHA,
+        );
+        assert!((ainv * t - t * l).abs().max() < 1e-12);
+        assert!((t * ti - nalgebra::Matrix3::identity()).abs().max() < 1e-12);
+    }
+
+    #[test]
+    fn error_coefficients_vanish_on_low_degree_polynomials() {
+        // y' = 1, 2t, 3t²: the embedded estimate is exact, f0 + Σ e_i Z_i/h = 0 for h = 1.
+        for deg in 1..=3 {
+            let f0 = if deg == 1 { 1.0 } else { 0.0 };
+            let ze: f64 = (0..3).map(|i| E[i] * C[i].powi(deg)).sum();
+            assert!((f0 + ze).abs() < 1e-12, "degree {deg}");
+        }
+    }
 }
