@@ -1,4 +1,5 @@
-//! hydropos: the bond-graph model of a hydraulic positional cylinder (Kosucki et al.), its
+//! hydropos: the bond-graph model of a hydraulic positional cylinder (the paper "Modelling of
+//! the dynamics of a hydraulic positional cylinder"), its
 //! stiff simulation, the paper's quality factors, and the tools built on them.
 //!
 //! Data flows one way: controls → [`sim`] (the model in [`model`], integrated by [`solver`])
