@@ -241,7 +241,10 @@ fn scenario_syntax_error() {
 #[test]
 fn scenario_unknown_field() {
     let d = tempfile::tempdir().unwrap();
-    let s = scenario_file(d.path(), "name = \"x\"\nduration = 0.3\n[start]\nposition = 3\n[[events]]\nt = 0.0\nvalve_3 = true\n");
+    let s = scenario_file(
+        d.path(),
+        "name = \"x\"\nduration = 0.3\n[start]\nposition = 3\n[[events]]\nt = 0.0\nvalve_3 = true\n",
+    );
     fails_with(
         &run(&["simulate", "--scenario", s.to_str().unwrap()]),
         &["s.toml, line 7", "unknown field `valve_3`"],
@@ -251,7 +254,10 @@ fn scenario_unknown_field() {
 #[test]
 fn scenario_event_time_outside_the_run() {
     let d = tempfile::tempdir().unwrap();
-    let s = scenario_file(d.path(), "name = \"x\"\nduration = 0.3\n[start]\nposition = 3\n[[events]]\nt = 0.5\nvalve_1 = true\n");
+    let s = scenario_file(
+        d.path(),
+        "name = \"x\"\nduration = 0.3\n[start]\nposition = 3\n[[events]]\nt = 0.5\nvalve_1 = true\n",
+    );
     fails_with(
         &run(&["simulate", "--scenario", s.to_str().unwrap()]),
         &[

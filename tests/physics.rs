@@ -141,7 +141,10 @@ fn volume_and_power_balance_close_over_a_move() {
         let vol = (books.inflow - books.outflow - books.stored - books.swept) / books.inflow;
         let pow =
             (books.supplied - books.capacitive - (e1 - e0) - books.dissipated) / books.supplied;
-        eprintln!("damper {damper}: {books:?}, dE = {:.4} J; volume residual {vol:.2e}, power residual {pow:.2e}", e1 - e0);
+        eprintln!(
+            "damper {damper}: {books:?}, dE = {:.4} J; volume residual {vol:.2e}, power residual {pow:.2e}",
+            e1 - e0
+        );
         assert!(vol.abs() < 1e-6, "volume balance off by {vol:e} (relative)");
         assert!(pow.abs() < 1e-4, "power balance off by {pow:e} (relative)");
     }

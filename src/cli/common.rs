@@ -46,3 +46,15 @@ pub fn create_file(path: &std::path::Path, what: &str) -> anyhow::Result<std::fs
         )
     })
 }
+
+/// Writes to stdout; a reader that went away (`| head`) ends the output quietly.
+pub fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(e).context("writing to standard output")
+        }
+        _ => Ok(()),
+    }
+}

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::anyhow;
 use clap::Args;
 
-use super::common::ParamArgs;
+use super::common::{emit, ParamArgs};
 use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER, ROWS};
 use crate::analysis::quality::QualityFactors;
 use crate::model::Params;
@@ -104,14 +104,14 @@ pub fn run(a: ReportArgs) -> anyhow::Result<()> {
             "no_damper": { "paper": PAPER_NO_DAMPER, "model": cases.no_damper.0 },
             "damper": { "paper": PAPER_DAMPER, "model": cases.damper.0 },
         });
-        println!("{v}");
+        emit(&format!("{v}\n"))?;
     } else {
-        print!("{}", table_text(&cases.no_damper.0, &cases.damper.0));
+        emit(&table_text(&cases.no_damper.0, &cases.damper.0))?;
     }
     if let Some(p) = &a.plot {
         write_paper_figure(p, &cases.no_damper.1, &cases.damper.1)?;
         if !a.json {
-            println!("\nfigure written to {}", p.display());
+            emit(&format!("\nfigure written to {}\n", p.display()))?;
         }
     }
     Ok(())

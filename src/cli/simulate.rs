@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, Context};
 use clap::Args;
 
-use super::common::{create_file, ParamArgs, Switch};
+use super::common::{create_file, emit, ParamArgs, Switch};
 use crate::scenario::run::{run_scenario, Move, RunResult};
 use crate::scenario::Scenario;
 use crate::sim::{SimConfig, Snapshot};
@@ -124,26 +124,30 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         rtol: a.rtol,
         h_min: a.h_min,
     };
-    let sample_dt = csv.as_ref().map(|_| a.sample_dt);
-    let result = run_scenario(&params, &sc, config, sample_dt, &mut |s| {
+    // Without a CSV the samples only drive the progress bar.
+    let sample_dt = if csv.is_some() { a.sample_dt } else { 1e-3 };
+    let progress = progress_bar(sc.duration);
+    let result = run_scenario(&params, &sc, config, Some(sample_dt), &mut |s| {
+        progress.set_position((s.t * 1e3).round() as u64);
         if let Some((w, p)) = csv.as_mut() {
             writeln!(w, "{}", csv_row(s)).with_context(|| format!("writing `{}`", p.display()))?;
         }
         Ok(())
     });
+    progress.finish_and_clear();
     if let Some((w, p)) = csv.as_mut() {
         w.flush()
             .with_context(|| format!("writing `{}`", p.display()))?;
     }
     match result {
         Ok(res) => {
-            print_result(&sc, &res, a.json);
+            emit(&result_text(&sc, &res, a.json))?;
             Ok(())
         }
         Err(fail) => {
             if let Some(p) = &fail.partial {
                 if !a.json {
-                    print_result(&sc, p, false);
+                    emit(&result_text(&sc, p, false))?;
                 }
             }
             let kept = a
@@ -165,6 +169,17 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     }
 }
 
+/// A progress bar in simulated milliseconds on stderr; hidden when stderr is not a terminal.
+fn progress_bar(duration: f64) -> indicatif::ProgressBar {
+    let pb = indicatif::ProgressBar::new((duration * 1e3).round() as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{spinner} simulating {pos}/{len} ms [{bar:40}] {elapsed} (eta {eta})",
+    ) {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb
+}
+
 #[derive(serde::Serialize)]
 struct JsonMove<'a> {
     from: Option<u8>,
@@ -174,7 +189,7 @@ struct JsonMove<'a> {
     factors: &'a crate::analysis::quality::QualityFactors,
 }
 
-fn print_result(sc: &Scenario, res: &RunResult, json: bool) {
+fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
     if json {
         let moves: Vec<JsonMove> = res
             .moves
@@ -187,34 +202,35 @@ fn print_result(sc: &Scenario, res: &RunResult, json: bool) {
                 factors: &m.factors,
             })
             .collect();
-        println!("{}", serde_json::json!({ "moves": moves }));
-        return;
+        return format!("{}\n", serde_json::json!({ "moves": moves }));
     }
-    println!(
-        "{} ({} s, {} solver steps)",
+    let mut out = format!(
+        "{} ({} s, {} solver steps)\n",
         sc.name, sc.duration, res.sim_stats.steps
     );
     if res.moves.is_empty() {
-        println!("  no positioning move (the commanded target never changed)");
+        out.push_str("  no positioning move (the commanded target never changed)\n");
     }
     for m in &res.moves {
-        print_move(m);
+        out.push_str(&move_text(m));
     }
+    out
 }
 
-fn print_move(m: &Move) {
+fn move_text(m: &Move) -> String {
     let from = m.from.map_or("-".to_string(), |f| f.to_string());
     let q = &m.factors;
-    println!(
-        "  move {from} -> {} at t = {:.4} s (z {:.2} -> {:.2} mm, target {:.2} mm)",
+    format!(
+        "  move {from} -> {} at t = {:.4} s (z {:.2} -> {:.2} mm, target {:.2} mm)\n    overshoot {:.2} %  setting time {:.1} ms  time constant {:.1} ms  oscillation {:.1} %  deviation {:.3} mm\n",
         m.to,
         m.t_start,
         m.z_start * 1e3,
         m.z_end * 1e3,
-        m.z_target * 1e3
-    );
-    println!(
-        "    overshoot {:.2} %  setting time {:.1} ms  time constant {:.1} ms  oscillation {:.1} %  deviation {:.3} mm",
-        q.overshoot_pct, q.setting_time_ms, q.time_constant_ms, q.oscillation_pct, q.deviation_mm
-    );
+        m.z_target * 1e3,
+        q.overshoot_pct,
+        q.setting_time_ms,
+        q.time_constant_ms,
+        q.oscillation_pct,
+        q.deviation_mm
+    )
 }

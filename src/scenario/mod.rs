@@ -160,7 +160,13 @@ impl Scenario {
         };
         for (k, e) in raw.events.iter().enumerate() {
             if !(e.t.is_finite() && (0.0..=raw.duration).contains(&e.t)) {
-                return Err(err(event_line(k), format!("event time `t` = {} s is outside the run: it must lie in [0, duration = {}] s", e.t, raw.duration)));
+                return Err(err(
+                    event_line(k),
+                    format!(
+                        "event time `t` = {} s is outside the run: it must lie in [0, duration = {}] s",
+                        e.t, raw.duration
+                    ),
+                ));
             }
             if let Some(d) = e.sleeve_deg {
                 if !d.is_finite() {
@@ -194,7 +200,10 @@ impl Scenario {
         if let Some(e) = self.events.iter().find(|e| e.t > duration) {
             return Err(ScenarioError {
                 origin: origin.into(),
-                message: format!("--duration {duration} s ends the run before the event at t = {} s; allowed: at least {} s", e.t, e.t),
+                message: format!(
+                    "--duration {duration} s ends the run before the event at t = {} s; allowed: at least {} s",
+                    e.t, e.t
+                ),
             });
         }
         self.duration = duration;

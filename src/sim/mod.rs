@@ -76,7 +76,9 @@ impl ControlChange {
 pub enum SimError {
     #[error(transparent)]
     Steady(#[from] SteadyError),
-    #[error("{source}; stopped at t = {t:.9} s with z = {z:.6} m, v_z = {v_z:.4} m/s, p1 = {p1:.0} Pa, p2 = {p2:.0} Pa")]
+    #[error(
+        "{source}; stopped at t = {t:.9} s with z = {z:.6} m, v_z = {v_z:.4} m/s, p1 = {p1:.0} Pa, p2 = {p2:.0} Pa"
+    )]
     Solver {
         source: SolverError,
         t: f64,
