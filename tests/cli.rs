@@ -45,6 +45,18 @@ fn paper_params_with(edit: impl Fn(String) -> String) -> (tempfile::TempDir, Pat
     (dir, path)
 }
 
+/// Runs the paper's scenario with an edited copy of the paper's parameter file.
+fn simulate_with_params(edit: impl Fn(String) -> String) -> Output {
+    let (_dir, p) = paper_params_with(edit);
+    run(&[
+        "simulate",
+        "--scenario",
+        PAPER,
+        "--params",
+        p.to_str().unwrap(),
+    ])
+}
+
 fn scenario_file(dir: &Path, text: &str) -> PathBuf {
     let path = dir.join("s.toml");
     std::fs::write(&path, text).unwrap();
@@ -136,75 +148,40 @@ fn set_overrides_change_the_result() {
 
 #[test]
 fn params_unknown_key() {
-    let (_d, p) = paper_params_with(|t| t.replace("F_c = 100.0", "F_c = 100.0\nF_cc = 3.0"));
     fails_with(
-        &run(&[
-            "simulate",
-            "--scenario",
-            PAPER,
-            "--params",
-            p.to_str().unwrap(),
-        ]),
+        &simulate_with_params(|t| t.replace("F_c = 100.0", "F_c = 100.0\nF_cc = 3.0")),
         &["p.toml", "F_cc"],
     );
 }
 
 #[test]
 fn params_missing_key() {
-    let (_d, p) = paper_params_with(|t| t.replace("\nm = 12.0", "\n"));
     fails_with(
-        &run(&[
-            "simulate",
-            "--scenario",
-            PAPER,
-            "--params",
-            p.to_str().unwrap(),
-        ]),
+        &simulate_with_params(|t| t.replace("\nm = 12.0", "\n")),
         &["p.toml", "missing field `m`"],
     );
 }
 
 #[test]
 fn params_non_finite_value() {
-    let (_d, p) = paper_params_with(|t| t.replace("E_c = 895000000.0", "E_c = nan"));
     fails_with(
-        &run(&[
-            "simulate",
-            "--scenario",
-            PAPER,
-            "--params",
-            p.to_str().unwrap(),
-        ]),
+        &simulate_with_params(|t| t.replace("E_c = 895000000.0", "E_c = nan")),
         &["p.toml, line", "`E_c`", "finite number > 0"],
     );
 }
 
 #[test]
 fn params_negative_value() {
-    let (_d, p) = paper_params_with(|t| t.replace("F_c = 100.0", "F_c = -5.0"));
     fails_with(
-        &run(&[
-            "simulate",
-            "--scenario",
-            PAPER,
-            "--params",
-            p.to_str().unwrap(),
-        ]),
+        &simulate_with_params(|t| t.replace("F_c = 100.0", "F_c = -5.0")),
         &["p.toml, line 13", "`F_c` = -5 N", ">= 0"],
     );
 }
 
 #[test]
 fn params_out_of_range_value() {
-    let (_d, p) = paper_params_with(|t| t.replace("mu = 0.61", "mu = 1.5"));
     fails_with(
-        &run(&[
-            "simulate",
-            "--scenario",
-            PAPER,
-            "--params",
-            p.to_str().unwrap(),
-        ]),
+        &simulate_with_params(|t| t.replace("mu = 0.61", "mu = 1.5")),
         &["`mu` = 1.5", "(0, 1]"],
     );
 }
