@@ -219,9 +219,19 @@ impl Sleeve {
     /// Open areas (towards chamber 1, towards chamber 2) of a valve's group at z and the
     /// sleeve angle, each opening scaled by its detent weight [m²].
     pub fn group_areas(&self, group: Group, z: f64, sleeve_deg: f64) -> (f64, f64) {
+        // The weights depend on the target only: compute them once, not per opening.
+        let targets = match group {
+            Group::Left => [Target::T1, Target::T2],
+            Group::Right => [Target::T3, Target::T4],
+        };
+        let weights = targets.map(|t| detent_weight(t, sleeve_deg));
         let mut a = (0.0, 0.0);
         for op in self.openings.iter().filter(|o| o.target.group() == group) {
-            let w = detent_weight(op.target, sleeve_deg);
+            let w = if op.target == targets[0] {
+                weights[0]
+            } else {
+                weights[1]
+            };
             if w > 0.0 {
                 a.0 += w * op.area_ch1(z, self.land_length);
                 a.1 += w * op.area_ch2(z, self.land_length);

@@ -21,18 +21,20 @@ fn basis(theta: f64) -> ([f64; 3], [f64; 3]) {
     let mut l = [0.0; 3];
     let mut dl = [0.0; 3];
     for k in 0..3 {
+        // The three nodes other than node k + 1.
+        let mut o = [0.0; 3];
+        let mut m = 0;
+        for (j, &x) in nodes.iter().enumerate() {
+            if j != k + 1 {
+                o[m] = x;
+                m += 1;
+            }
+        }
         let xk = nodes[k + 1];
-        let others: Vec<f64> = nodes
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| *j != k + 1)
-            .map(|(_, &x)| x)
-            .collect();
-        let den: f64 = others.iter().map(|&x| xk - x).product();
-        let (a, b, c) = (others[0], others[1], others[2]);
-        l[k] = (theta - a) * (theta - b) * (theta - c) / den;
-        dl[k] = ((theta - b) * (theta - c) + (theta - a) * (theta - c) + (theta - a) * (theta - b))
-            / den;
+        let den = (xk - o[0]) * (xk - o[1]) * (xk - o[2]);
+        let (a, b, c) = (theta - o[0], theta - o[1], theta - o[2]);
+        l[k] = a * b * c / den;
+        dl[k] = (b * c + a * c + a * b) / den;
     }
     (l, dl)
 }

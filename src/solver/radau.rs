@@ -110,6 +110,8 @@ pub struct Radau5 {
     jac_valid: bool,
     /// Last accepted step, used for Newton's starting values (None after a restart).
     last: Option<Step>,
+    /// The Newton matrices' LUs for the current Jacobian and the step size they were made for.
+    lu: Option<(f64, RealLu, ComplexLu)>,
     pub stats: SolverStats,
 }
 
@@ -129,6 +131,7 @@ impl Radau5 {
             jac_current: false,
             jac_valid: false,
             last: None,
+            lu: None,
             stats: SolverStats::default(),
         }
     }
@@ -186,6 +189,7 @@ impl Radau5 {
         self.stats.jacobians += 1;
         self.jac_current = true;
         self.jac_valid = true;
+        self.lu = None;
     }
 
     /// Initial step size (Hairer, Nørsett & Wanner I, §II.4, as in SciPy).
@@ -269,15 +273,21 @@ impl Radau5 {
             if h < min_step {
                 return Err(SolverError::StepSizeUnderflow { t, h });
             }
-            // The two Newton matrices γ/h·I − J and (α + iβ)/h·I − J, and their LUs.
-            let mut er = -self.jac.clone();
-            let mut ec = self.jac.map(|v| Complex::new(-v, 0.0));
-            for i in 0..n {
-                er[(i, i)] += MU_REAL / h;
-                ec[(i, i)] += Complex::new(MU_ALPHA / h, MU_BETA / h);
+            // The two Newton matrices γ/h·I − J and (α + iβ)/h·I − J, factored once per
+            // Jacobian and step size.
+            if self.lu.as_ref().is_none_or(|(hl, _, _)| *hl != h) {
+                let mut er = -self.jac.clone();
+                let mut ec = self.jac.map(|v| Complex::new(-v, 0.0));
+                for i in 0..n {
+                    er[(i, i)] += MU_REAL / h;
+                    ec[(i, i)] += Complex::new(MU_ALPHA / h, MU_BETA / h);
+                }
+                self.lu = Some((h, er.lu(), ec.lu()));
+                self.stats.factorizations += 1;
             }
-            let (lu_r, lu_c) = (er.lu(), ec.lu());
-            self.stats.factorizations += 1;
+            let Some((_, lu_r, lu_c)) = self.lu.take() else {
+                return Err(SolverError::BadInterval { t, t_end });
+            };
 
             // Starting values from the last step's collocation polynomial.
             match &self.last {
@@ -371,7 +381,13 @@ impl Radau5 {
             let recompute_jac = iters > 2 && rate > 1e-3;
             self.h_old = Some(h);
             self.err_old = Some(err_norm);
-            // A step clipped to t_end does not shrink the proposal for the next one.
+            // Keep h when it would grow only a little, so the LUs can be reused (Hairer's
+            // radau5: quot in [1, 1.2]). A step clipped to t_end does not shrink the proposal.
+            let factor = if !recompute_jac && (1.0..=1.2).contains(&factor) {
+                1.0
+            } else {
+                factor
+            };
             let h_next = h * factor;
             self.h = if clipped {
                 h_next.max(self.h.min(h * MAX_FACTOR))
@@ -390,6 +406,9 @@ impl Radau5 {
                 sys.rhs(t + h, &y_new, &mut f1);
                 self.stats.rhs_evals += 1;
                 self.jacobian(sys, t + h, &y_new, &f1);
+            }
+            if !recompute_jac {
+                self.lu = Some((h, lu_r, lu_c));
             }
             self.jac_current = false;
             return Ok(());
