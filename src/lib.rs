@@ -5,6 +5,9 @@
 //! Data flows one way: controls → [`sim`] (the model in [`model`], integrated by [`solver`])
 //! → a [`sim::Snapshot`] of the state → the plots, the report and the recorders.
 
+// Units are written in brackets after a quantity ([m], [Pa]); they are not links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 pub mod analysis;
 pub mod cli;
 pub mod model;
