@@ -202,39 +202,36 @@ pub fn detent_weight(target: Target, sleeve_deg: f64) -> f64 {
 pub struct Sleeve {
     pub land_length: f64,
     pub openings: Vec<Opening>,
+    /// The same openings by target (in `Target::ALL` order), for the flow computation.
+    by_target: [Vec<Opening>; 4],
 }
 
 impl Sleeve {
     pub fn new(p: &Params) -> Self {
-        let openings = Target::ALL
-            .iter()
-            .flat_map(|&t| openings_of(t, p))
-            .collect();
+        let by_target = Target::ALL.map(|t| openings_of(t, p));
+        let openings = by_target.iter().flatten().copied().collect();
         Self {
             land_length: land_length(p),
             openings,
+            by_target,
         }
     }
 
     /// Open areas (towards chamber 1, towards chamber 2) of a valve's group at z and the
     /// sleeve angle, each opening scaled by its detent weight [m²].
     pub fn group_areas(&self, group: Group, z: f64, sleeve_deg: f64) -> (f64, f64) {
-        // The weights depend on the target only: compute them once, not per opening.
         let targets = match group {
-            Group::Left => [Target::T1, Target::T2],
-            Group::Right => [Target::T3, Target::T4],
+            Group::Left => [0, 1],
+            Group::Right => [2, 3],
         };
-        let weights = targets.map(|t| detent_weight(t, sleeve_deg));
         let mut a = (0.0, 0.0);
-        for op in self.openings.iter().filter(|o| o.target.group() == group) {
-            let w = if op.target == targets[0] {
-                weights[0]
-            } else {
-                weights[1]
-            };
+        for k in targets {
+            let w = detent_weight(Target::ALL[k], sleeve_deg);
             if w > 0.0 {
-                a.0 += w * op.area_ch1(z, self.land_length);
-                a.1 += w * op.area_ch2(z, self.land_length);
+                for op in &self.by_target[k] {
+                    a.0 += w * op.area_ch1(z, self.land_length);
+                    a.1 += w * op.area_ch2(z, self.land_length);
+                }
             }
         }
         a

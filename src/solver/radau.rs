@@ -91,6 +91,40 @@ const NEWTON_MAXITER: usize = 6;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 
+/// Buffers reused from step to step (the hot path allocates nothing).
+#[derive(Debug, Clone, Default)]
+struct Work {
+    f0: Vec<f64>,
+    sc: Vec<f64>,
+    z: Vec<f64>,
+    f: Vec<f64>,
+    ys: Vec<f64>,
+    y_new: Vec<f64>,
+    ze: Vec<f64>,
+    w: Vec<f64>,
+    err: DVector<f64>,
+    gr: DVector<f64>,
+    gc: DVector<Complex<f64>>,
+}
+
+impl Work {
+    fn new(n: usize) -> Self {
+        Self {
+            f0: vec![0.0; n],
+            sc: vec![0.0; n],
+            z: vec![0.0; 3 * n],
+            f: vec![0.0; 3 * n],
+            ys: vec![0.0; n],
+            y_new: vec![0.0; n],
+            ze: vec![0.0; n],
+            w: vec![0.0; 3 * n],
+            err: DVector::zeros(n),
+            gr: DVector::zeros(n),
+            gc: DVector::zeros(n),
+        }
+    }
+}
+
 /// The Radau IIA stepper. It keeps the step size, the Jacobian and the last step between calls.
 pub struct Radau5 {
     n: usize,
@@ -110,6 +144,7 @@ pub struct Radau5 {
     jac_valid: bool,
     /// Last accepted step, used for Newton's starting values (None after a restart).
     last: Option<Step>,
+    work: Work,
     /// The Newton matrices' LUs for the current Jacobian and the step size they were made for.
     lu: Option<(f64, RealLu, ComplexLu)>,
     pub stats: SolverStats,
@@ -131,6 +166,7 @@ impl Radau5 {
             jac_current: false,
             jac_valid: false,
             last: None,
+            work: Work::new(n),
             lu: None,
             stats: SolverStats::default(),
         }
@@ -235,7 +271,35 @@ impl Radau5 {
         t_end: f64,
         out: &mut Step,
     ) -> Result<(), SolverError> {
+        let mut work = std::mem::take(&mut self.work);
+        let r = self.step_with(sys, t, y, t_end, out, &mut work);
+        self.work = work;
+        r
+    }
+
+    fn step_with<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64],
+        t_end: f64,
+        out: &mut Step,
+        wk: &mut Work,
+    ) -> Result<(), SolverError> {
         let n = self.n;
+        let Work {
+            f0,
+            sc,
+            z,
+            f: fst,
+            ys,
+            y_new,
+            ze,
+            w,
+            err,
+            gr,
+            gc,
+        } = wk;
         let span = t_end - t;
         if span <= 0.0 {
             return Err(SolverError::BadInterval { t, t_end });
@@ -243,24 +307,19 @@ impl Radau5 {
         if y.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::NonFinite { t });
         }
-        let mut f0 = vec![0.0; n];
-        sys.rhs(t, y, &mut f0);
+        sys.rhs(t, y, f0);
         self.stats.rhs_evals += 1;
         if f0.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::NonFinite { t });
         }
         if self.h <= 0.0 {
-            self.h = self.initial_step(sys, t, y, &f0, span);
+            self.h = self.initial_step(sys, t, y, f0, span);
         }
         if !self.jac_valid {
-            self.jacobian(sys, t, y, &f0);
+            self.jacobian(sys, t, y, f0);
         }
         let min_step = (10.0 * (next_up(t) - t)).max(self.h_min);
         let mut rejected = false;
-        let mut sc = vec![0.0; n];
-        let mut z = vec![0.0; 3 * n];
-        let mut fst = vec![0.0; 3 * n];
-        let mut ys = vec![0.0; n];
         if let Some(hf) = self.fixed_step {
             self.h = hf;
         }
@@ -293,7 +352,7 @@ impl Radau5 {
             match &self.last {
                 Some(prev) => {
                     for s in 0..3 {
-                        prev.interpolate(t + C[s] * h, &mut ys);
+                        prev.interpolate(t + C[s] * h, ys);
                         for i in 0..n {
                             z[s * n + i] = ys[i] - y[i];
                         }
@@ -301,7 +360,7 @@ impl Radau5 {
                 }
                 None => z.iter_mut().for_each(|v| *v = 0.0),
             }
-            self.scale(y, &mut sc);
+            self.scale(y, sc);
             let newton_tol =
                 (10.0 * f64::EPSILON / self.tol.rtol).max(0.03f64.min(self.tol.rtol.sqrt()));
             let (converged, iters, rate) = self.newton(
@@ -310,15 +369,21 @@ impl Radau5 {
                 y,
                 h,
                 (&lu_r, &lu_c),
-                &sc,
                 newton_tol,
-                &mut z,
-                &mut fst,
+                NewtonWork {
+                    sc,
+                    z,
+                    f: fst,
+                    ys,
+                    w,
+                    gr,
+                    gc,
+                },
             );
             self.stats.newton_iters += iters;
             if !converged {
                 if !self.jac_current {
-                    self.jacobian(sys, t, y, &f0);
+                    self.jacobian(sys, t, y, f0);
                 } else {
                     self.h = h * 0.5;
                     self.h_old = None;
@@ -328,26 +393,31 @@ impl Radau5 {
                 continue;
             }
             // y_new = y + Z_3 (stiffly accurate)
-            let y_new: Vec<f64> = (0..n).map(|i| y[i] + z[2 * n + i]).collect();
+            for i in 0..n {
+                y_new[i] = y[i] + z[2 * n + i];
+            }
             for i in 0..n {
                 sc[i] = self.tol.atol[i] + self.tol.rtol * y[i].abs().max(y_new[i].abs());
             }
             // Error estimate: (μ/h·I − J)⁻¹ (f0 + Σ e_i Z_i / h)
-            let ze: Vec<f64> = (0..n)
-                .map(|i| (E[0] * z[i] + E[1] * z[n + i] + E[2] * z[2 * n + i]) / h)
-                .collect();
+            for i in 0..n {
+                ze[i] = (E[0] * z[i] + E[1] * z[n + i] + E[2] * z[2 * n + i]) / h;
+                err[i] = f0[i] + ze[i];
+            }
             let elu = &lu_r;
-            let mut err = DVector::from_iterator(n, (0..n).map(|i| f0[i] + ze[i]));
-            elu.solve_mut(&mut err);
-            let mut err_norm = Self::rms(err.as_slice(), &sc);
+            elu.solve_mut(err);
+            let mut err_norm = Self::rms(err.as_slice(), sc);
             if rejected && err_norm > 1.0 {
-                let yt: Vec<f64> = (0..n).map(|i| y[i] + err[i]).collect();
-                let mut ft = vec![0.0; n];
-                sys.rhs(t, &yt, &mut ft);
+                for i in 0..n {
+                    ys[i] = y[i] + err[i];
+                }
+                sys.rhs(t, ys, gr.as_mut_slice());
                 self.stats.rhs_evals += 1;
-                err = DVector::from_iterator(n, (0..n).map(|i| ft[i] + ze[i]));
-                elu.solve_mut(&mut err);
-                err_norm = Self::rms(err.as_slice(), &sc);
+                for i in 0..n {
+                    err[i] = gr[i] + ze[i];
+                }
+                elu.solve_mut(err);
+                err_norm = Self::rms(err.as_slice(), sc);
             }
             let err_norm = if err_norm.is_finite() {
                 err_norm
@@ -398,14 +468,16 @@ impl Radau5 {
                 self.h_old = None;
                 self.err_old = None;
             }
-            out.set(t, h, y, &z);
-            self.last = Some(out.clone());
+            out.set(t, h, y, z);
+            match self.last.as_mut() {
+                Some(last) => last.set(t, h, y, z),
+                None => self.last = Some(out.clone()),
+            }
             self.stats.steps += 1;
             if recompute_jac {
-                let mut f1 = vec![0.0; n];
-                sys.rhs(t + h, &y_new, &mut f1);
+                sys.rhs(t + h, y_new, f0);
                 self.stats.rhs_evals += 1;
-                self.jacobian(sys, t + h, &y_new, &f1);
+                self.jacobian(sys, t + h, y_new, f0);
             }
             if !recompute_jac {
                 self.lu = Some((h, lu_r, lu_c));
@@ -422,7 +494,20 @@ impl Radau5 {
         };
         multiplier.min(1.0) * err.powf(-0.25)
     }
+}
 
+/// The buffers Newton works in, borrowed from [`Work`].
+struct NewtonWork<'a> {
+    sc: &'a [f64],
+    z: &'a mut [f64],
+    f: &'a mut [f64],
+    ys: &'a mut [f64],
+    w: &'a mut [f64],
+    gr: &'a mut DVector<f64>,
+    gc: &'a mut DVector<Complex<f64>>,
+}
+
+impl Radau5 {
     /// Simplified Newton on the collocation system in transformed variables W = T⁻¹Z.
     #[allow(clippy::too_many_arguments)]
     fn newton<S: OdeSystem + ?Sized>(
@@ -432,14 +517,18 @@ impl Radau5 {
         y: &[f64],
         h: f64,
         (lu_r, lu_c): (&RealLu, &ComplexLu),
-        sc: &[f64],
         tol: f64,
-        z: &mut [f64],
-        f: &mut [f64],
+        NewtonWork {
+            sc,
+            z,
+            f,
+            ys,
+            w,
+            gr,
+            gc,
+        }: NewtonWork,
     ) -> (bool, usize, f64) {
         let n = self.n;
-        let mut ys = vec![0.0; n];
-        let mut w = vec![0.0; 3 * n];
         for s in 0..3 {
             for i in 0..n {
                 w[s * n + i] = (0..3).map(|k| TI[s][k] * z[k * n + i]).sum();
@@ -447,15 +536,13 @@ impl Radau5 {
         }
         let mut dz_old: Option<f64> = None;
         let mut rate = f64::NAN;
-        let mut gr = DVector::<f64>::zeros(n);
-        let mut gc = DVector::<Complex<f64>>::zeros(n);
         let (mr, mc) = (MU_REAL / h, Complex::new(MU_ALPHA / h, MU_BETA / h));
         for k in 0..NEWTON_MAXITER {
             for s in 0..3 {
                 for i in 0..n {
                     ys[i] = y[i] + z[s * n + i];
                 }
-                sys.rhs(t + C[s] * h, &ys, &mut f[s * n..(s + 1) * n]);
+                sys.rhs(t + C[s] * h, ys, &mut f[s * n..(s + 1) * n]);
             }
             self.stats.rhs_evals += 3;
             if f.iter().any(|v| !v.is_finite()) {
@@ -467,7 +554,7 @@ impl Radau5 {
                 gr[i] = tf(0) - mr * w[i];
                 gc[i] = Complex::new(tf(1), tf(2)) - mc * Complex::new(w[n + i], w[2 * n + i]);
             }
-            if !lu_r.solve_mut(&mut gr) || !lu_c.solve_mut(&mut gc) {
+            if !lu_r.solve_mut(gr) || !lu_c.solve_mut(gc) {
                 return (false, k + 1, rate);
             }
             let mut s2 = 0.0;
