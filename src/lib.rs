@@ -9,5 +9,6 @@ pub mod cli;
 pub mod model;
 pub mod plot;
 pub mod scenario;
+pub mod scene;
 pub mod sim;
 pub mod solver;
