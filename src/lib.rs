@@ -8,6 +8,7 @@ pub mod analysis;
 pub mod cli;
 pub mod model;
 pub mod plot;
+pub mod render;
 pub mod scenario;
 pub mod scene;
 pub mod sim;

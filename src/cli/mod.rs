@@ -1,6 +1,7 @@
 //! Command-line interface: argument parsing and one module per subcommand.
 
 mod common;
+pub mod render;
 mod report;
 mod simulate;
 
@@ -22,6 +23,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Run the paper's two cases and print the quality factors beside the paper's.
     Report(report::ReportArgs),
+    /// Simulate a scenario and render the cutaway off-screen to PNG frames (no window).
+    Render(render::RenderArgs),
 }
 
 /// Runs the parsed command.
@@ -29,5 +32,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Report(a) => report::run(a),
+        Command::Render(a) => render::run(a),
     }
 }

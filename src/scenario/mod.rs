@@ -14,6 +14,7 @@
 //! # damper = true           # optional
 //! ```
 
+pub mod play;
 pub mod run;
 
 use std::path::Path;

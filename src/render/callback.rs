@@ -1,0 +1,210 @@
+//! The scene inside egui: an egui-wgpu paint callback whose `prepare` renders the scene with
+//! the same [`SceneRenderer`] as the headless path into its own target, and whose `paint`
+//! draws that picture into the egui pass (encoding to sRGB on a non-sRGB surface).
+
+use std::num::NonZeroU64;
+use std::sync::Arc;
+
+use eframe::egui_wgpu::{self, wgpu};
+
+use super::{RenderStyle, SceneRenderer, Target};
+use crate::scene::{Camera, SceneMeshes, SceneState};
+
+/// GPU resources of the window's 3D view, kept in egui-wgpu's callback resources.
+pub struct WindowScene {
+    renderer: SceneRenderer,
+    target: Option<Target>,
+    blit: wgpu::RenderPipeline,
+    blit_bgl: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    params: wgpu::Buffer,
+    blit_bg: Option<wgpu::BindGroup>,
+    generation: u64,
+    encode_srgb: bool,
+}
+
+impl WindowScene {
+    /// Creates the resources and stores them in the render state's callback resources.
+    pub fn install(rs: &egui_wgpu::RenderState, scene: &SceneMeshes, generation: u64) {
+        let device = &rs.device;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("blit.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/blit.wgsl").into()),
+        });
+        let blit_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blit"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: NonZeroU64::new(16),
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("blit"),
+            bind_group_layouts: &[Some(&blit_bgl)],
+            immediate_size: 0,
+        });
+        let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("blit"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            // the egui pass: no depth buffer, one sample (NativeOptions in the app)
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(rs.target_format.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("blit"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let encode_srgb = !rs.target_format.is_srgb();
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("blit params"),
+            size: 16,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        rs.queue.write_buffer(
+            &params,
+            0,
+            bytemuck::cast_slice(&[f32::from(u8::from(encode_srgb)), 0.0, 0.0, 0.0]),
+        );
+        let me = Self {
+            renderer: SceneRenderer::new(device, scene),
+            target: None,
+            blit,
+            blit_bgl,
+            sampler,
+            params,
+            blit_bg: None,
+            generation,
+            encode_srgb,
+        };
+        rs.renderer.write().callback_resources.insert(me);
+    }
+
+    /// Whether the window surface needs the shader's sRGB encoding.
+    pub fn encodes_srgb(&self) -> bool {
+        self.encode_srgb
+    }
+}
+
+/// One frame's 3D view: what to draw and at which size.
+pub struct SceneCallback {
+    pub state: SceneState,
+    pub camera: Camera,
+    pub style: RenderStyle,
+    pub size_px: [u32; 2],
+    /// The scene to upload if its generation differs from the one on the GPU.
+    pub scene: Arc<SceneMeshes>,
+    pub generation: u64,
+}
+
+impl egui_wgpu::CallbackTrait for SceneCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(ws) = resources.get_mut::<WindowScene>() else {
+            return Vec::new();
+        };
+        if ws.generation != self.generation {
+            ws.renderer.set_scene(device, &self.scene);
+            ws.generation = self.generation;
+        }
+        let size = [self.size_px[0].max(1), self.size_px[1].max(1)];
+        if ws.target.as_ref().map(|t| t.size) != Some(size) {
+            let t = Target::new(device, size);
+            ws.blit_bg = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("blit"),
+                layout: &ws.blit_bgl,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&t.resolved_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::Sampler(&ws.sampler),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: ws.params.as_entire_binding(),
+                    },
+                ],
+            }));
+            ws.target = Some(t);
+        }
+        if let Some(t) = ws.target.as_ref() {
+            ws.renderer.render(
+                device,
+                queue,
+                encoder,
+                t,
+                &self.camera,
+                &self.state,
+                &self.style,
+            );
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: eframe::egui::PaintCallbackInfo,
+        render_pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(ws) = resources.get::<WindowScene>() else {
+            return;
+        };
+        let Some(bg) = ws.blit_bg.as_ref() else {
+            return;
+        };
+        render_pass.set_pipeline(&ws.blit);
+        render_pass.set_bind_group(0, bg, &[]);
+        render_pass.draw(0..3, 0..1);
+    }
+}
