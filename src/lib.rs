@@ -5,6 +5,7 @@
 //! → a [`sim::Snapshot`] of the state → the plots, the report and the recorders.
 
 pub mod analysis;
+pub mod app;
 pub mod cli;
 pub mod model;
 pub mod plot;

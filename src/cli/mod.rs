@@ -13,8 +13,17 @@ pub use common::ParamArgs;
 #[derive(Debug, Parser)]
 #[command(name = "hydropos", version, about, long_about = None)]
 pub struct Cli {
+    /// Without a subcommand, hydropos opens the interactive window.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    /// Window only: save a screenshot of the window to this PNG file, then exit.
+    #[arg(long, value_name = "FILE.png", requires = "quit_after_frames")]
+    pub screenshot: Option<std::path::PathBuf>,
+    /// Window only: exit after this many frames (with --screenshot: take it then).
+    #[arg(long, value_name = "N")]
+    pub quit_after_frames: Option<u64>,
+    #[command(flatten)]
+    pub params: ParamArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -30,8 +39,13 @@ pub enum Command {
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Simulate(a) => simulate::run(a),
-        Command::Report(a) => report::run(a),
-        Command::Render(a) => render::run(a),
+        Some(Command::Simulate(a)) => simulate::run(a),
+        Some(Command::Report(a)) => report::run(a),
+        Some(Command::Render(a)) => render::run(a),
+        None => crate::app::run_window(crate::app::WindowOptions {
+            params: Some(cli.params.load()?),
+            screenshot: cli.screenshot,
+            quit_after_frames: cli.quit_after_frames,
+        }),
     }
 }

@@ -28,6 +28,20 @@ impl Player {
         Simulation::at_rest(params, self.scenario.start, self.scenario.damper, config)
     }
 
+    /// The next event not yet applied.
+    pub fn next_event(&self) -> Option<&super::Event> {
+        self.scenario.events.get(self.next)
+    }
+
+    /// Marks the next event as applied and returns it.
+    pub fn pop_event(&mut self) -> Option<super::Event> {
+        let e = self.scenario.events.get(self.next).copied();
+        if e.is_some() {
+            self.next += 1;
+        }
+        e
+    }
+
     /// Whether every event has been applied and the duration reached at `t`.
     pub fn finished(&self, t: f64) -> bool {
         self.next >= self.scenario.events.len() && t >= self.scenario.duration

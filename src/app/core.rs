@@ -1,0 +1,594 @@
+//! The interactive program's core, free of window and GPU: the simulation, the one queue of
+//! commands the UI sends (applied between simulation steps), the time ladder, the plotted
+//! history and the quality factors of each move.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use crate::analysis::quality::{quality_factors, QualityFactors};
+use crate::model::geometry::Target;
+use crate::model::{CylinderModel, Params};
+use crate::scenario::play::Player;
+use crate::scenario::run::{Move, FINE_DT};
+use crate::scene::SceneMeshes;
+use crate::sim::{ControlChange, SimConfig, Simulation, StepView};
+
+use super::history::History;
+
+/// Time scales offered, simulated seconds per wall-clock second (a logarithmic ladder).
+pub const TIME_SCALES: [f64; 10] = [1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001];
+/// Default: 1/20, so the paper's 0.3 s move takes 6 s to watch.
+pub const DEFAULT_SCALE_INDEX: usize = 4;
+/// Interval of the plotted history [s].
+pub const HISTORY_DT: f64 = 1e-4;
+/// Simulated time of one "step 1 ms".
+pub const STEP_MS: f64 = 1e-3;
+/// The longest wall time a frame may count (after a stall the simulation does not jump) [s].
+pub const MAX_FRAME_DT: f64 = 0.1;
+
+/// Writes a time scale as a fraction ("1×", "1/20×").
+pub fn scale_label(s: f64) -> String {
+    if s >= 1.0 {
+        format!("{s:.0}×")
+    } else {
+        format!("1/{:.0}×", 1.0 / s)
+    }
+}
+
+/// Everything the UI can ask for. The UI only pushes these; [`AppCore::frame`] applies them
+/// in order between simulation steps, so no input is lost and none lands mid-step.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    Control(ControlChange),
+    Play,
+    Pause,
+    TogglePlay,
+    /// Advance by one frame's worth of simulated time (at the current scale).
+    StepFrame,
+    /// Advance by 1 ms of simulated time.
+    StepMs,
+    /// Back to the hydraulic steady state at a target (time restarts at 0).
+    Reset(Target),
+    SetTimeScale(usize),
+    /// Load a shipped scenario by file name and play it.
+    LoadScenario(String),
+    /// Set a parameter (SI value); refused with the reason if the rule does not allow it.
+    SetParam(String, f64),
+}
+
+/// Samples the trajectory on the grid k·dt from a start time on.
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    dt: f64,
+    next: u64,
+}
+
+impl Grid {
+    fn from(dt: f64, t: f64) -> Self {
+        Self {
+            dt,
+            next: (t / dt - 1e-9).ceil().max(0.0) as u64,
+        }
+    }
+
+    fn feed(&mut self, v: &StepView, f: &mut dyn FnMut(f64, &crate::model::State)) {
+        let t1 = v.t1();
+        loop {
+            let t = self.next as f64 * self.dt;
+            if t > t1 + 1e-12 {
+                break;
+            }
+            f(t, &v.state_at(t.clamp(v.t0(), t1)));
+            self.next += 1;
+        }
+    }
+}
+
+/// A move in progress.
+#[derive(Debug, Clone)]
+struct OpenMove {
+    from: Option<Target>,
+    to: Target,
+    t_start: f64,
+    z_start: f64,
+    trace: Vec<(f64, f64)>,
+}
+
+/// A message for the user: text and whether it is an error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Notice {
+    pub text: String,
+    pub error: bool,
+}
+
+/// Measures the achieved real-time factor (simulated / wall seconds) over about half a second.
+#[derive(Debug, Clone, Default)]
+struct RtfMeter {
+    sim: f64,
+    wall: f64,
+    value: Option<f64>,
+}
+
+impl RtfMeter {
+    fn add(&mut self, sim: f64, wall: f64) {
+        self.sim += sim;
+        self.wall += wall;
+        if self.wall >= 0.5 {
+            self.value = Some(self.sim / self.wall);
+            self.sim = 0.0;
+            self.wall = 0.0;
+        }
+    }
+}
+
+/// The live simulation and what the program shows of it.
+pub struct AppCore {
+    pub params: Params,
+    pub sim: Simulation,
+    pub scene: Arc<SceneMeshes>,
+    /// Bumped whenever `scene` is rebuilt, so the GPU copy follows.
+    pub scene_generation: u64,
+    pending: Vec<Command>,
+    /// Every command applied so far, in order (shown nowhere; tests and logs read it).
+    pub applied: Vec<Command>,
+    pub playing: bool,
+    pub scale_index: usize,
+    pub history: History,
+    sampler: Grid,
+    fine: Grid,
+    /// Finished moves with their quality factors.
+    pub moves: Vec<Move>,
+    open: Option<OpenMove>,
+    commanded: Option<Target>,
+    player: Option<Player>,
+    pub notice: Option<Notice>,
+    rtf: RtfMeter,
+    /// The simulation could not keep up with the requested time scale in the last frame.
+    pub lagging: bool,
+    /// Compute budget of one frame's simulation.
+    pub budget: Duration,
+    last_frame_sim_dt: f64,
+}
+
+impl AppCore {
+    /// At rest at `target` with the given parameters.
+    pub fn new(params: Params, target: Target, damper: bool) -> anyhow::Result<Self> {
+        let sim = Simulation::at_rest(params.clone(), target, damper, SimConfig::default())?;
+        let scene = Arc::new(SceneMeshes::build(&params));
+        let mut me = Self {
+            params,
+            commanded: sim.controls().target(),
+            sim,
+            scene,
+            scene_generation: 1,
+            pending: Vec::new(),
+            applied: Vec::new(),
+            playing: true,
+            scale_index: DEFAULT_SCALE_INDEX,
+            history: History::default(),
+            sampler: Grid::from(HISTORY_DT, HISTORY_DT),
+            fine: Grid::from(FINE_DT, 0.0),
+            moves: Vec::new(),
+            open: None,
+            player: None,
+            notice: None,
+            rtf: RtfMeter::default(),
+            lagging: false,
+            budget: Duration::from_millis(25),
+            last_frame_sim_dt: TIME_SCALES[DEFAULT_SCALE_INDEX] / 60.0,
+        };
+        let s = *me.sim.state();
+        me.history.push_si(0.0, &s);
+        Ok(me)
+    }
+
+    /// Queues a command for the next frame.
+    pub fn push(&mut self, c: Command) {
+        self.pending.push(c);
+    }
+
+    /// Commands waiting for the next frame.
+    pub fn pending(&self) -> &[Command] {
+        &self.pending
+    }
+
+    pub fn time_scale(&self) -> f64 {
+        TIME_SCALES[self.scale_index.min(TIME_SCALES.len() - 1)]
+    }
+
+    /// The achieved real-time factor, once measured.
+    pub fn real_time_factor(&self) -> Option<f64> {
+        self.rtf.value
+    }
+
+    /// The active target (the sleeve at a detent and exactly one valve open).
+    pub fn target(&self) -> Option<Target> {
+        self.sim.controls().target()
+    }
+
+    /// The scenario being played, if any.
+    pub fn scenario_name(&self) -> Option<&str> {
+        self.player.as_ref().map(|p| p.scenario.name.as_str())
+    }
+
+    /// The move in progress: where it goes, when it started, and its factors so far.
+    pub fn current_move(&self) -> Option<Move> {
+        let m = self.open.as_ref()?;
+        let z_target = m.to.position(&self.params);
+        let (t_end, z_end) = m.trace.last().copied().unwrap_or((m.t_start, m.z_start));
+        Some(Move {
+            from: m.from.map(Target::number),
+            to: m.to.number(),
+            t_start: m.t_start,
+            t_end,
+            z_start: m.z_start,
+            z_target,
+            z_end,
+            factors: quality_factors(&m.trace, m.t_start, m.z_start, z_target),
+        })
+    }
+
+    fn say(&mut self, text: impl Into<String>, error: bool) {
+        self.notice = Some(Notice {
+            text: text.into(),
+            error,
+        });
+    }
+
+    /// One frame: applies the queued commands, then advances the simulation by the frame's
+    /// wall time times the time scale, within the compute budget.
+    pub fn frame(&mut self, wall_dt: f64) {
+        let wall_dt = if wall_dt.is_finite() {
+            wall_dt.clamp(0.0, MAX_FRAME_DT)
+        } else {
+            0.0
+        };
+        self.last_frame_sim_dt = if wall_dt > 0.0 {
+            wall_dt * self.time_scale()
+        } else {
+            self.time_scale() / 60.0
+        };
+        let cmds = std::mem::take(&mut self.pending);
+        for c in cmds {
+            self.apply(c.clone());
+            self.applied.push(c);
+        }
+        if self.playing && wall_dt > 0.0 {
+            let goal = self.sim.time() + wall_dt * self.time_scale();
+            let t0 = self.sim.time();
+            let reached = self.advance(goal, true);
+            self.lagging = reached + 1e-12 < goal;
+            self.rtf.add(self.sim.time() - t0, wall_dt);
+        }
+    }
+
+    fn apply(&mut self, c: Command) {
+        match c {
+            Command::Control(ch) => {
+                // the operator takes over from a scenario
+                self.player = None;
+                if let Err(e) = self.sim.apply(ch) {
+                    self.say(format!("{e}"), true);
+                }
+                self.controls_changed();
+            }
+            Command::Play => self.playing = true,
+            Command::Pause => self.playing = false,
+            Command::TogglePlay => self.playing = !self.playing,
+            Command::StepFrame => {
+                self.playing = false;
+                let goal = self.sim.time() + self.last_frame_sim_dt;
+                self.advance(goal, false);
+            }
+            Command::StepMs => {
+                self.playing = false;
+                let goal = self.sim.time() + STEP_MS;
+                self.advance(goal, false);
+            }
+            Command::Reset(t) => {
+                let damper = self.sim.controls().damper;
+                match Simulation::at_rest(self.params.clone(), t, damper, SimConfig::default()) {
+                    Ok(sim) => {
+                        self.restart(sim, None);
+                        self.say(format!("reset to the steady state at target {t}"), false);
+                    }
+                    Err(e) => self.say(format!("cannot reset to target {t}: {e}"), true),
+                }
+            }
+            Command::SetTimeScale(i) => {
+                self.scale_index = i.min(TIME_SCALES.len() - 1);
+            }
+            Command::LoadScenario(name) => match crate::scenario::builtin(&name) {
+                Some(sc) => {
+                    let player = Player::new(sc);
+                    match player.start(self.params.clone(), SimConfig::default()) {
+                        Ok(sim) => {
+                            let msg = format!("playing scenario `{}`", player.scenario.name);
+                            self.restart(sim, Some(player));
+                            self.playing = true;
+                            self.say(msg, false);
+                        }
+                        Err(e) => self.say(format!("scenario {name}: {e}"), true),
+                    }
+                }
+                None => {
+                    let names: Vec<&str> =
+                        crate::scenario::BUILTIN.iter().map(|(n, _)| *n).collect();
+                    self.say(
+                        format!("no scenario named `{name}`; allowed: {}", names.join(", ")),
+                        true,
+                    );
+                }
+            },
+            Command::SetParam(name, value) => {
+                let mut p = self.params.clone();
+                match p.set_scalar(&name, value) {
+                    Ok(()) => {
+                        // the run continues from the present state with the new parameters
+                        let sim = Simulation::from_state(
+                            CylinderModel::new(p.clone()),
+                            *self.sim.state(),
+                            *self.sim.controls(),
+                            self.sim.time(),
+                            SimConfig::default(),
+                        );
+                        self.sim = sim;
+                        self.params = p;
+                        self.scene = Arc::new(SceneMeshes::build(&self.params));
+                        self.scene_generation += 1;
+                        self.say(format!("{name} set to {value}"), false);
+                    }
+                    Err(e) => self.say(format!("refused: {e}"), true),
+                }
+            }
+        }
+    }
+
+    fn restart(&mut self, sim: Simulation, player: Option<Player>) {
+        self.sim = sim;
+        self.player = player;
+        self.history.clear();
+        self.sampler = Grid::from(HISTORY_DT, self.sim.time() + HISTORY_DT);
+        self.fine = Grid::from(FINE_DT, self.sim.time());
+        let s = *self.sim.state();
+        self.history.push_si(self.sim.time(), &s);
+        self.moves.clear();
+        self.open = None;
+        self.commanded = self.sim.controls().target();
+        self.lagging = false;
+    }
+
+    /// A change of the commanded target closes the move in progress and opens a new one.
+    fn controls_changed(&mut self) {
+        let now = self.sim.controls().target();
+        if now == self.commanded {
+            return;
+        }
+        let (t, z) = (self.sim.time(), self.sim.state().z);
+        if let Some(m) = self.current_move() {
+            let mut m = m;
+            m.t_end = t;
+            m.z_end = z;
+            self.moves.push(m);
+        }
+        self.fine = Grid::from(FINE_DT, t + FINE_DT);
+        self.open = now.map(|to| OpenMove {
+            from: self.commanded,
+            to,
+            t_start: t,
+            z_start: z,
+            trace: vec![(t, z)],
+        });
+        self.commanded = now;
+    }
+
+    /// Advances towards `goal`, applying the scenario's events on the way; with `budgeted`,
+    /// stops when the frame's compute budget is spent. Returns the time reached.
+    fn advance(&mut self, goal: f64, budgeted: bool) -> f64 {
+        let started = Instant::now();
+        // slices of simulated time between budget checks
+        let slice = (goal - self.sim.time()).max(0.0) / 8.0;
+        let tol = 1e-12 * goal.abs().max(1.0);
+        while goal - self.sim.time() > tol {
+            if budgeted && started.elapsed() > self.budget {
+                break;
+            }
+            let before = self.sim.time();
+            let mut stop = (self.sim.time() + slice.max(1e-6)).min(goal);
+            let mut event_due = false;
+            if let Some(p) = &self.player {
+                if let Some(e) = p.next_event() {
+                    if e.t <= stop {
+                        stop = e.t.max(self.sim.time());
+                        event_due = true;
+                    }
+                }
+                if !event_due
+                    && stop >= p.scenario.duration
+                    && self.sim.time() < p.scenario.duration
+                {
+                    stop = p.scenario.duration;
+                }
+            }
+            if stop > self.sim.time() {
+                let history = &mut self.history;
+                let sampler = &mut self.sampler;
+                let fine = &mut self.fine;
+                let open = &mut self.open;
+                let mut observer = |v: &StepView| {
+                    sampler.feed(v, &mut |t, s| history.push_si(t, s));
+                    if let Some(m) = open.as_mut() {
+                        fine.feed(v, &mut |t, s| {
+                            if t > m.t_start {
+                                m.trace.push((t, s.z));
+                            }
+                        });
+                    }
+                };
+                if let Err(e) = self.sim.advance_to(stop, &mut observer) {
+                    self.playing = false;
+                    self.say(
+                        format!(
+                            "the simulation stopped: {e}. Press R to reset to the steady state"
+                        ),
+                        true,
+                    );
+                    return self.sim.time();
+                }
+            }
+            if event_due {
+                if let Some(e) = self.player.as_mut().and_then(|p| p.pop_event()) {
+                    let c = e.applied_to(*self.sim.controls());
+                    if let Err(err) = self.sim.set_controls(c) {
+                        self.say(format!("scenario event at t = {} s: {err}", e.t), true);
+                    }
+                    self.controls_changed();
+                }
+            }
+            if self.sim.time() <= before && !event_due {
+                // no progress is possible (the solver stops within its tolerance of `goal`)
+                break;
+            }
+            if let Some(p) = &self.player {
+                if p.finished(self.sim.time()) {
+                    let msg = format!("scenario `{}` finished", p.scenario.name);
+                    self.player = None;
+                    self.playing = false;
+                    self.say(msg, false);
+                    break;
+                }
+            }
+        }
+        self.sim.time()
+    }
+
+    /// The quality factors of the latest finished move, or of the move in progress.
+    pub fn latest_factors(&self) -> Option<(Move, bool)> {
+        if let Some(m) = self.current_move() {
+            return Some((m, false));
+        }
+        self.moves.last().map(|m| (*m, true))
+    }
+}
+
+/// The five quality factors as (label, value with unit) rows.
+pub fn factor_rows(f: &QualityFactors) -> [(&'static str, String); 5] {
+    [
+        ("δp overshoot", format!("{:.2} %", f.overshoot_pct)),
+        (
+            "t_p setting time (2 %)",
+            format!("{:.1} ms", f.setting_time_ms),
+        ),
+        ("T time constant", format!("{:.1} ms", f.time_constant_ms)),
+        ("δ0 oscillation", format!("{:.1} %", f.oscillation_pct)),
+        ("|Δz| deviation", format!("{:.3} mm", f.deviation_mm)),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn core() -> AppCore {
+        AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap()
+    }
+
+    #[test]
+    fn commands_wait_for_the_frame_and_are_applied_in_order() {
+        let mut c = core();
+        c.push(Command::Control(ControlChange::ReverseValves));
+        c.push(Command::Pause);
+        assert!(c.sim.controls().valve_2, "nothing happens before the frame");
+        c.frame(1.0 / 60.0);
+        assert!(c.sim.controls().valve_1 && !c.sim.controls().valve_2);
+        assert!(!c.playing);
+        assert_eq!(c.applied.len(), 2);
+        assert_eq!(c.target(), Some(Target::T1));
+    }
+
+    #[test]
+    fn the_paper_move_gives_the_papers_factors() {
+        let mut c = core();
+        c.push(Command::SetTimeScale(0));
+        c.push(Command::Control(ControlChange::ReverseValves));
+        c.budget = Duration::from_secs(10);
+        for _ in 0..20 {
+            c.frame(1.0 / 60.0);
+        }
+        assert!(c.sim.time() > 0.3);
+        let m = c.current_move().unwrap();
+        assert_eq!((m.from, m.to), (Some(3), 1));
+        assert!(
+            (m.factors.overshoot_pct - 5.03).abs() < 0.3,
+            "{:?}",
+            m.factors
+        );
+        assert!(
+            (m.factors.deviation_mm - 1.20).abs() < 0.05,
+            "{:?}",
+            m.factors
+        );
+        assert!(c.history.len() > 3000);
+        // the next change closes the move
+        c.push(Command::Control(ControlChange::ReverseValves));
+        c.frame(1.0 / 60.0);
+        assert_eq!(c.moves.len(), 1);
+    }
+
+    #[test]
+    fn step_reset_scenario_and_parameters() {
+        let mut c = core();
+        c.push(Command::StepMs);
+        c.frame(0.0);
+        assert!((c.sim.time() - 1e-3).abs() < 1e-12);
+        assert!(!c.playing);
+        c.push(Command::Reset(Target::T2));
+        c.frame(0.0);
+        assert_eq!(c.sim.time(), 0.0);
+        assert_eq!(c.target(), Some(Target::T2));
+        assert!((c.sim.state().z - 0.01).abs() < 1e-9);
+
+        c.push(Command::SetParam("F_c".into(), -5.0));
+        c.frame(0.0);
+        let n = c.notice.clone().unwrap();
+        assert!(n.error && n.text.contains("F_c"), "{n:?}");
+        assert_eq!(c.params.F_c, 100.0);
+        c.push(Command::SetParam("F_c".into(), 50.0));
+        c.frame(0.0);
+        assert_eq!(c.params.F_c, 50.0);
+        assert_eq!(c.scene_generation, 2);
+
+        c.push(Command::LoadScenario("nope.toml".into()));
+        c.frame(0.0);
+        assert!(c
+            .notice
+            .clone()
+            .unwrap()
+            .text
+            .contains("paper_no_damper.toml"));
+        c.push(Command::LoadScenario("paper_no_damper.toml".into()));
+        c.frame(0.0);
+        assert!(c.scenario_name().is_some());
+        assert!(c.playing);
+    }
+
+    #[test]
+    fn a_tight_budget_lags_instead_of_freezing() {
+        let mut c = core();
+        c.push(Command::SetTimeScale(0));
+        c.push(Command::Control(ControlChange::ReverseValves));
+        c.budget = Duration::from_nanos(1);
+        let t = Instant::now();
+        c.frame(0.1);
+        assert!(t.elapsed() < Duration::from_millis(500));
+        assert!(c.lagging);
+        assert!(c.sim.time() < 0.1);
+    }
+
+    #[test]
+    fn labels_of_the_ladder() {
+        assert_eq!(scale_label(1.0), "1×");
+        assert_eq!(scale_label(0.05), "1/20×");
+        assert_eq!(scale_label(0.001), "1/1000×");
+    }
+}

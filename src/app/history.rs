@@ -1,0 +1,170 @@
+//! The plotted history: every sample kept, decimated only for drawing.
+
+/// A plotted quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Series {
+    /// p1 − p2 [MPa].
+    Dp,
+    /// Piston position [mm].
+    Z,
+    /// Piston velocity [m/s].
+    Vz,
+    /// Damper spool position [mm].
+    Y,
+    /// Accumulator pressure [MPa].
+    Pa,
+}
+
+impl Series {
+    pub const ALL: [Series; 5] = [Series::Dp, Series::Z, Series::Vz, Series::Y, Series::Pa];
+
+    /// Values the y axis always includes, so a flat line does not zoom into noise.
+    pub fn min_y_span(self) -> [f64; 2] {
+        match self {
+            Series::Dp => [-0.5, 0.5],
+            Series::Z => [0.0, 40.0],
+            Series::Vz => [-0.1, 0.1],
+            Series::Y => [0.0, 1.0],
+            Series::Pa => [0.0, 15.0],
+        }
+    }
+
+    pub fn title(self) -> &'static str {
+        match self {
+            Series::Dp => "p1 − p2 [MPa]",
+            Series::Z => "z [mm]",
+            Series::Vz => "v_z [m/s]",
+            Series::Y => "spool y [mm]",
+            Series::Pa => "accumulator p_a [MPa]",
+        }
+    }
+}
+
+/// Samples in display units, one vector per series, sorted by time.
+#[derive(Debug, Clone, Default)]
+pub struct History {
+    pub t: Vec<f64>,
+    cols: [Vec<f64>; 5],
+}
+
+impl History {
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    pub fn clear(&mut self) {
+        self.t.clear();
+        for c in &mut self.cols {
+            c.clear();
+        }
+    }
+
+    /// Appends a sample in SI units (converted to the display units of [`Series`]).
+    pub fn push_si(&mut self, t: f64, s: &crate::model::State) {
+        if self.t.last().is_some_and(|&last| t <= last) {
+            return;
+        }
+        self.t.push(t);
+        self.cols[0].push((s.p1 - s.p2) * 1e-6);
+        self.cols[1].push(s.z * 1e3);
+        self.cols[2].push(s.v_z);
+        self.cols[3].push(s.y * 1e3);
+        self.cols[4].push(s.p_a * 1e-6);
+    }
+
+    pub fn values(&self, s: Series) -> &[f64] {
+        &self.cols[s as usize]
+    }
+
+    /// Points to draw for `s` over [t0, t1]: the minimum and the maximum of each of `buckets`
+    /// time buckets (in time order), so no peak is lost; all samples when they are few.
+    pub fn decimated(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {
+        let ys = self.values(s);
+        let lo = self.t.partition_point(|&t| t < t0).saturating_sub(1);
+        let hi = (self.t.partition_point(|&t| t <= t1) + 1).min(self.t.len());
+        if lo >= hi {
+            return Vec::new();
+        }
+        let buckets = buckets.max(1);
+        if hi - lo <= 2 * buckets {
+            return (lo..hi).map(|i| [self.t[i], ys[i]]).collect();
+        }
+        let mut out = Vec::with_capacity(2 * buckets + 2);
+        let span = (t1 - t0).max(f64::MIN_POSITIVE);
+        let mut i = lo;
+        while i < hi {
+            let b = (((self.t[i] - t0) / span) * buckets as f64).floor();
+            let mut j = i;
+            let (mut imin, mut imax) = (i, i);
+            while j < hi && (((self.t[j] - t0) / span) * buckets as f64).floor() == b {
+                if ys[j] < ys[imin] {
+                    imin = j;
+                }
+                if ys[j] > ys[imax] {
+                    imax = j;
+                }
+                j += 1;
+            }
+            let (a, c) = if imin <= imax {
+                (imin, imax)
+            } else {
+                (imax, imin)
+            };
+            out.push([self.t[a], ys[a]]);
+            if c != a {
+                out.push([self.t[c], ys[c]]);
+            }
+            i = j;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::State;
+
+    #[test]
+    fn decimation_keeps_peaks_and_every_sample_is_kept() {
+        let mut h = History::default();
+        let n = 1_000_000;
+        for k in 0..n {
+            let t = k as f64 * 1e-4;
+            let z = if k == 654_321 {
+                0.5
+            } else {
+                (t * 3.0).sin() * 0.01
+            };
+            h.push_si(
+                t,
+                &State {
+                    z,
+                    ..State::default()
+                },
+            );
+        }
+        assert_eq!(h.len(), n);
+        let pts = h.decimated(Series::Z, 0.0, 100.0, 800);
+        assert!(pts.len() <= 1602, "{} points", pts.len());
+        assert!(
+            pts.iter().any(|p| (p[1] - 500.0).abs() < 1e-9),
+            "the spike survives"
+        );
+        assert!(pts.windows(2).all(|w| w[0][0] <= w[1][0]));
+        // a narrow window draws the raw samples
+        let few = h.decimated(Series::Z, 10.0, 10.01, 800);
+        assert!(few.len() >= 100 && few.len() <= 103);
+    }
+
+    #[test]
+    fn out_of_order_samples_are_refused() {
+        let mut h = History::default();
+        h.push_si(1.0, &State::default());
+        h.push_si(0.5, &State::default());
+        assert_eq!(h.len(), 1);
+        assert!(h.decimated(Series::Dp, 2.0, 3.0, 10).len() <= 1);
+    }
+}

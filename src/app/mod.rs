@@ -1,0 +1,184 @@
+//! The interactive program: an eframe window with the live cutaway, controls and plots.
+//!
+//! - [`core`]: the simulation, the command queue and the history (no window, no GPU);
+//! - [`history`]: the plotted samples and their decimation;
+//! - [`ui`]: the egui interface (also driven by the egui_kittest tests).
+
+pub mod core;
+pub mod history;
+pub mod ui;
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use anyhow::anyhow;
+use eframe::egui;
+
+use crate::model::geometry::Target;
+use crate::model::Params;
+use crate::render::callback::WindowScene;
+
+pub use self::core::{AppCore, Command};
+pub use self::ui::HydroUi;
+
+/// How the window is started.
+#[derive(Debug, Clone, Default)]
+pub struct WindowOptions {
+    pub params: Option<Params>,
+    /// Save a screenshot of the window to this PNG file ...
+    pub screenshot: Option<PathBuf>,
+    /// ... after this many frames, then exit.
+    pub quit_after_frames: Option<u64>,
+}
+
+/// What the user needs when no window can be opened.
+pub const NO_DISPLAY: &str =
+    "no display: neither DISPLAY nor WAYLAND_DISPLAY is set, so no window can be opened. \
+Run hydropos inside a desktop session (or ssh -X), or under a virtual display: \
+`xvfb-run -a -s \"-screen 0 1280x800x24\" hydropos` (Debian/Ubuntu: apt-get install xvfb xauth). \
+To make pictures without any window use `hydropos render --scenario FILE --out DIR`";
+
+struct Shot {
+    path: PathBuf,
+    after: u64,
+    requested: bool,
+    result: Arc<Mutex<Option<Result<(), String>>>>,
+}
+
+/// The eframe application around [`HydroUi`].
+pub struct HydroApp {
+    pub ui: HydroUi,
+    frames: u64,
+    shot: Option<Shot>,
+    quit_after: Option<u64>,
+    persist: bool,
+}
+
+impl eframe::App for HydroApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.ui.ui(ui);
+        self.frames += 1;
+        let ctx = ui.ctx().clone();
+        if let Some(shot) = self.shot.as_mut() {
+            if !shot.requested && self.frames >= shot.after {
+                shot.requested = true;
+                let path = shot.path.clone();
+                let result = shot.result.clone();
+                let c2 = ctx.clone();
+                ctx.request_screenshot(move |img: Arc<egui::ColorImage>| {
+                    let [w, h] = img.size;
+                    let bytes: Vec<u8> = img.pixels.iter().flat_map(|p| p.to_array()).collect();
+                    let r = image::save_buffer(&path, &bytes, w as u32, h as u32, image::ColorType::Rgba8)
+                        .map_err(|e| {
+                            format!(
+                                "cannot write the screenshot `{}`: {e}; choose a path in a writable folder",
+                                path.display()
+                            )
+                        });
+                    if let Ok(mut g) = result.lock() {
+                        *g = Some(r);
+                    }
+                    c2.send_viewport_cmd(egui::ViewportCommand::Close);
+                });
+            }
+            ctx.request_repaint();
+        } else if let Some(n) = self.quit_after {
+            if self.frames >= n {
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            ctx.request_repaint();
+        }
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        if self.persist {
+            eframe::set_value(storage, eframe::APP_KEY, &self.ui.persisted());
+        }
+    }
+}
+
+/// Opens the window and runs until it is closed.
+pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
+    let has_display = ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()));
+    if !has_display {
+        return Err(anyhow!(NO_DISPLAY));
+    }
+    if opts.screenshot.is_some() != opts.quit_after_frames.is_some() && opts.screenshot.is_some() {
+        return Err(anyhow!(
+            "--screenshot FILE needs --quit-after-frames N (the frame after which to save it)"
+        ));
+    }
+    let params = match opts.params.clone() {
+        Some(p) => p,
+        None => Params::paper()?,
+    };
+    let core = AppCore::new(params, Target::T3, false)?;
+    let result = Arc::new(Mutex::new(None));
+    let scripted = opts.screenshot.is_some() || opts.quit_after_frames.is_some();
+    let shot = opts.screenshot.clone().map(|path| Shot {
+        path,
+        after: opts.quit_after_frames.unwrap_or(10).max(1),
+        requested: false,
+        result: result.clone(),
+    });
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1280.0, 800.0])
+            .with_title("hydropos — hydraulic positional cylinder"),
+        renderer: eframe::Renderer::Wgpu,
+        // the 3D view has its own depth buffer and multisampling (crate::render)
+        depth_buffer: 0,
+        multisampling: 0,
+        persist_window: !scripted,
+        ..Default::default()
+    };
+    let quit_after = if shot.is_some() {
+        None
+    } else {
+        opts.quit_after_frames
+    };
+    eframe::run_native(
+        "hydropos",
+        native,
+        Box::new(move |cc| {
+            let mut ui = HydroUi::new(core);
+            if !scripted {
+                if let Some(p) = cc
+                    .storage
+                    .and_then(|s| eframe::get_value::<ui::Persisted>(s, eframe::APP_KEY))
+                {
+                    ui.restore(&p);
+                }
+            }
+            if let Some(rs) = cc.wgpu_render_state.as_ref() {
+                WindowScene::install(rs, &ui.core.scene, ui.core.scene_generation);
+                ui.gpu_ready = true;
+            }
+            Ok(Box::new(HydroApp {
+                ui,
+                frames: 0,
+                shot,
+                quit_after,
+                persist: !scripted,
+            }))
+        }),
+    )
+    .map_err(|e| {
+        anyhow!(
+            "the window could not be opened: {e}. If no GPU adapter was found, install software \
+             rendering (Debian/Ubuntu: apt-get install mesa-vulkan-drivers libvulkan1, or \
+             libegl1 libgl1-mesa-dri for GL)"
+        )
+    })?;
+    if opts.screenshot.is_some() {
+        let r = result.lock().ok().and_then(|mut g| g.take());
+        match r {
+            Some(Ok(())) => {}
+            Some(Err(e)) => return Err(anyhow!(e)),
+            None => return Err(anyhow!("the window closed before the screenshot was taken")),
+        }
+    }
+    Ok(())
+}
