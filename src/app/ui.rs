@@ -125,6 +125,9 @@ impl HydroUi {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let dt = ui.input(|i| i.stable_dt) as f64;
         self.core.frame(dt);
+        if self.theme_applied.is_none() {
+            install_fonts(ui.ctx());
+        }
         if self.theme_applied != Some(self.dark) {
             ui.ctx().set_visuals(if self.dark {
                 egui::Visuals::dark()
@@ -218,9 +221,8 @@ impl HydroUi {
                 self.push(Command::StepMs);
             }
             ui.separator();
-            ui.label("Speed");
             let mut idx = self.core.scale_index;
-            egui::ComboBox::from_id_salt("time scale")
+            egui::ComboBox::new("time scale", "speed")
                 .selected_text(scale_label(self.core.time_scale()))
                 .show_ui(ui, |ui| {
                     for (i, s) in TIME_SCALES.iter().enumerate() {
@@ -231,7 +233,7 @@ impl HydroUi {
                 self.push(Command::SetTimeScale(idx));
             }
             ui.separator();
-            egui::ComboBox::from_id_salt("reset target")
+            egui::ComboBox::new("reset target", "reset at")
                 .selected_text(format!("target {}", self.reset_target))
                 .show_ui(ui, |ui| {
                     for t in Target::ALL {
@@ -248,7 +250,7 @@ impl HydroUi {
                 self.push(Command::Reset(self.reset_target));
             }
             ui.separator();
-            egui::ComboBox::from_id_salt("scenario")
+            egui::ComboBox::new("scenario", "scenario")
                 .selected_text(self.scenario_choice.clone())
                 .show_ui(ui, |ui| {
                     for (name, _) in crate::scenario::BUILTIN {
@@ -601,6 +603,22 @@ impl HydroUi {
         }
         legend_ui(&painter, rect, &state, self.core.sim.controls().damper);
     }
+}
+
+/// Adds DejaVu Sans (shipped in assets/fonts) behind egui's fonts for the symbols the
+/// interface uses (→ ↑ − δ Δ ° ² ³ ×).
+pub fn install_fonts(ctx: &egui::Context) {
+    let mut defs = egui::FontDefinitions::default();
+    defs.font_data.insert(
+        "dejavu".into(),
+        std::sync::Arc::new(egui::FontData::from_static(include_bytes!(
+            "../../assets/fonts/DejaVuSans.ttf"
+        ))),
+    );
+    for fam in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+        defs.families.entry(fam).or_default().push("dejavu".into());
+    }
+    ctx.set_fonts(defs);
 }
 
 fn fmt_factor(r: f64) -> String {

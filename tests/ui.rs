@@ -1,0 +1,180 @@
+//! UI tests with egui_kittest: clicks and keys on the real interface change what the
+//! simulation is told. No display is needed; the snapshot renders with wgpu off-screen.
+
+use eframe::egui;
+use egui_kittest::kittest::Queryable as _;
+use egui_kittest::Harness;
+
+use hydropos::app::{AppCore, Command, HydroUi};
+use hydropos::model::geometry::Target;
+use hydropos::model::Params;
+use hydropos::sim::ControlChange;
+
+fn harness() -> Harness<'static, HydroUi> {
+    let core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    Harness::builder()
+        .with_size([1280.0, 800.0])
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core))
+}
+
+/// Two frames: the click is seen in the first, the command applied at the start of the next.
+fn settle(h: &mut Harness<'static, HydroUi>) {
+    h.run_steps(2);
+}
+
+fn applied_since(h: &Harness<'static, HydroUi>, n: usize) -> Vec<Command> {
+    h.state().core.applied[n..].to_vec()
+}
+
+#[test]
+fn valve_i_checkbox_opens_valve_i() {
+    let mut h = harness();
+    settle(&mut h);
+    assert!(!h.state().core.sim.controls().valve_1);
+    let n = h.state().core.applied.len();
+    h.get_by_label("Valve I").click();
+    settle(&mut h);
+    assert!(h.state().core.sim.controls().valve_1);
+    assert_eq!(
+        applied_since(&h, n),
+        vec![Command::Control(ControlChange::Valve1(true))]
+    );
+}
+
+#[test]
+fn sleeve_buttons_turn_the_sleeve() {
+    let mut h = harness();
+    settle(&mut h);
+    h.get_by_label("90°").click();
+    settle(&mut h);
+    assert_eq!(h.state().core.sim.controls().sleeve_deg, 90.0);
+    // valve II open at 90 degrees: target 4
+    assert_eq!(h.state().core.target(), Some(Target::T4));
+    h.get_by_label("270°").click();
+    settle(&mut h);
+    assert_eq!(h.state().core.sim.controls().sleeve_deg, 270.0);
+    h.get_by_label("0°").click();
+    settle(&mut h);
+    assert_eq!(h.state().core.sim.controls().sleeve_deg, 0.0);
+    assert_eq!(h.state().core.target(), Some(Target::T3));
+}
+
+#[test]
+fn reverse_valves_starts_the_papers_move() {
+    let mut h = harness();
+    settle(&mut h);
+    h.get_by_label("Reverse valves").click();
+    settle(&mut h);
+    let c = *h.state().core.sim.controls();
+    assert!(c.valve_1 && !c.valve_2);
+    assert_eq!(h.state().core.target(), Some(Target::T1));
+    // a few frames later the piston has started towards target 1
+    h.run_steps(10);
+    assert!(h.state().core.sim.state().z < 0.04);
+    assert!(h.state().core.current_move().is_some());
+}
+
+#[test]
+fn pause_play_and_reset() {
+    let mut h = harness();
+    settle(&mut h);
+    assert!(h.state().core.playing);
+    h.get_by_label("Pause").click();
+    settle(&mut h);
+    assert!(!h.state().core.playing);
+    let t = h.state().core.sim.time();
+    h.run_steps(5);
+    assert_eq!(h.state().core.sim.time(), t, "paused: time stands still");
+    h.get_by_label("Step 1 ms").click();
+    settle(&mut h);
+    assert!((h.state().core.sim.time() - t - 1e-3).abs() < 1e-9);
+    h.get_by_label("Play").click();
+    settle(&mut h);
+    assert!(h.state().core.playing);
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(6);
+    assert!(h.state().core.sim.time() > 0.0);
+    h.get_by_label("Reset").click();
+    settle(&mut h);
+    assert!(h.state().core.sim.time() < 0.01);
+    assert_eq!(h.state().core.target(), Some(Target::T3));
+    assert!(h
+        .state()
+        .core
+        .applied
+        .iter()
+        .any(|c| *c == Command::Reset(Target::T3)));
+}
+
+#[test]
+fn keyboard_shortcuts_and_help() {
+    let mut h = harness();
+    settle(&mut h);
+    h.key_press(egui::Key::Space);
+    settle(&mut h);
+    assert!(!h.state().core.playing);
+    h.key_press(egui::Key::Num2);
+    settle(&mut h);
+    assert_eq!(h.state().core.target(), Some(Target::T2));
+    h.key_press(egui::Key::V);
+    settle(&mut h);
+    assert!(h.state().core.sim.controls().valve_2);
+    h.key_press(egui::Key::F1);
+    settle(&mut h);
+    assert!(h.state().show_help);
+    assert!(h
+        .query_by_label_contains("reverse valves I and II")
+        .is_some());
+}
+
+#[test]
+fn an_invalid_parameter_is_refused_with_the_reason() {
+    let mut h = harness();
+    settle(&mut h);
+    h.state_mut()
+        .core
+        .push(Command::SetParam("F_c".into(), -1.0));
+    settle(&mut h);
+    let n = h.state().core.notice.clone().unwrap();
+    assert!(n.error && n.text.contains("F_c"));
+    assert!(h.query_by_label_contains("refused").is_some());
+    // the run goes on
+    let t = h.state().core.sim.time();
+    h.run_steps(3);
+    assert!(h.state().core.sim.time() > t);
+}
+
+/// The harness with kittest's wgpu renderer, with the 3D view's resources installed in it,
+/// so the snapshot shows the cutaway drawn by the same paint callback as the window.
+fn harness_with_3d() -> Harness<'static, HydroUi> {
+    use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
+    let rs = create_render_state(
+        default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    let mut app = HydroUi::new(core);
+    hydropos::render::callback::WindowScene::install(
+        &rs,
+        &app.core.scene,
+        app.core.scene_generation,
+    );
+    app.gpu_ready = true;
+    Harness::builder()
+        .with_size([1280.0, 800.0])
+        .with_step_dt(1.0 / 60.0)
+        .renderer(WgpuTestRenderer::from_render_state(rs))
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app)
+}
+
+#[test]
+fn snapshot_of_the_whole_window() {
+    let mut h = harness_with_3d();
+    settle(&mut h);
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(20);
+    h.get_by_label("Pause").click();
+    settle(&mut h);
+    h.snapshot("hydropos_window");
+}
