@@ -9,9 +9,12 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod analysis;
+pub mod app;
 pub mod cli;
 pub mod model;
 pub mod plot;
+pub mod render;
 pub mod scenario;
+pub mod scene;
 pub mod sim;
 pub mod solver;

@@ -1,6 +1,7 @@
 //! Command-line interface: argument parsing and one module per subcommand.
 
 mod common;
+pub mod render;
 mod report;
 mod simulate;
 
@@ -12,8 +13,17 @@ pub use common::ParamArgs;
 #[derive(Debug, Parser)]
 #[command(name = "hydropos", version, about, long_about = None)]
 pub struct Cli {
+    /// Without a subcommand, hydropos opens the interactive window.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    /// Window only: save a screenshot of the window to this PNG file, then exit.
+    #[arg(long, value_name = "FILE.png", requires = "quit_after_frames")]
+    pub screenshot: Option<std::path::PathBuf>,
+    /// Window only: exit after this many frames (with --screenshot: take it then).
+    #[arg(long, value_name = "N")]
+    pub quit_after_frames: Option<u64>,
+    #[command(flatten)]
+    pub params: ParamArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -22,12 +32,20 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Run the paper's two cases and print the quality factors beside the paper's.
     Report(report::ReportArgs),
+    /// Simulate a scenario and render the cutaway off-screen to PNG frames (no window).
+    Render(render::RenderArgs),
 }
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Simulate(a) => simulate::run(a),
-        Command::Report(a) => report::run(a),
+        Some(Command::Simulate(a)) => simulate::run(a),
+        Some(Command::Report(a)) => report::run(a),
+        Some(Command::Render(a)) => render::run(a),
+        None => crate::app::run_window(crate::app::WindowOptions {
+            params: Some(cli.params.load()?),
+            screenshot: cli.screenshot,
+            quit_after_frames: cli.quit_after_frames,
+        }),
     }
 }
