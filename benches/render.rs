@@ -37,9 +37,87 @@ fn scene_frame(c: &mut Criterion) {
     });
 }
 
+/// A full UI frame (interface logic, simulation, plots and the 3D view through the paint
+/// callback, rendered by kittest's wgpu renderer at 1280x800) during the paper's move.
+fn ui_frame(c: &mut Criterion) {
+    use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
+    use egui_kittest::Harness;
+    use hydropos::app::{AppCore, Command, HydroUi};
+    use hydropos::sim::ControlChange;
+
+    for (label, scale_index, move_frames) in [("1x", 0usize, 18u64), ("1/100x", 6, 1800)] {
+        let rs = create_render_state(
+            default_wgpu_setup(),
+            eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+        );
+        let core = AppCore::new(Params::paper().expect("paper"), Target::T3, false).expect("core");
+        let mut app = HydroUi::new(core);
+        hydropos::render::callback::WindowScene::install(
+            &rs,
+            &app.core.scene,
+            app.core.scene_generation,
+        );
+        app.gpu_ready = true;
+        let mut h = Harness::builder()
+            .with_size([1280.0, 800.0])
+            .with_step_dt(1.0 / 60.0)
+            .renderer(WgpuTestRenderer::from_render_state(rs))
+            .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app);
+        let mut frame = 0u64;
+        c.bench_function(
+            &format!("UI frame 1280x800 during the move at {label}"),
+            |b| {
+                b.iter(|| {
+                    if frame % move_frames == 0 {
+                        h.state_mut().core.push(Command::SetTimeScale(scale_index));
+                        h.state_mut().core.push(Command::Reset(Target::T3));
+                        h.state_mut()
+                            .core
+                            .push(Command::Control(ControlChange::ReverseValves));
+                    }
+                    frame += 1;
+                    h.step();
+                    h.render().expect("render")
+                })
+            },
+        );
+        let rtf = h.state().core.real_time_factor();
+        eprintln!("  achieved real-time factor at {label}: {rtf:?} (of frame dt 1/60 s)");
+    }
+}
+
+/// Decimating 10^6 samples of history for a 1200-pixel-wide plot.
+fn plot_decimation(c: &mut Criterion) {
+    use hydropos::app::history::{History, Series};
+    use hydropos::model::State;
+    let mut h = History::default();
+    for k in 0..1_000_000u32 {
+        let t = k as f64 * 1e-4;
+        h.push_si(
+            t,
+            &State {
+                z: (t * 7.0).sin() * 0.02,
+                p1: 1e7,
+                ..State::default()
+            },
+        );
+    }
+    c.bench_function("decimate 10^6 samples to 1200 px (one series)", |b| {
+        b.iter(|| h.decimated(Series::Z, 0.0, 100.0, 1200))
+    });
+    c.bench_function("decimate 10^6 samples to 1200 px (five series)", |b| {
+        b.iter(|| {
+            Series::ALL
+                .iter()
+                .map(|&s| h.decimated(s, 0.0, 100.0, 1200).len())
+                .sum::<usize>()
+        })
+    });
+}
+
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(20);
-    targets = scene_frame
+    config = Criterion::default().sample_size(10).measurement_time(std::time::Duration::from_secs(4));
+    targets = scene_frame, ui_frame, plot_decimation
 }
 criterion_main!(benches);

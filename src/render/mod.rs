@@ -396,9 +396,13 @@ impl SceneRenderer {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &target.msaa,
+                view: if SAMPLES > 1 {
+                    &target.msaa
+                } else {
+                    &target.resolved_view
+                },
                 depth_slice: None,
-                resolve_target: Some(&target.resolved_view),
+                resolve_target: (SAMPLES > 1).then_some(&target.resolved_view),
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color {
                         r: bgc[0] as f64,
@@ -406,7 +410,11 @@ impl SceneRenderer {
                         b: bgc[2] as f64,
                         a: 1.0,
                     }),
-                    store: wgpu::StoreOp::Discard,
+                    store: if SAMPLES > 1 {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
                 },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {

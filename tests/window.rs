@@ -1,0 +1,118 @@
+//! The real window: started under a virtual X display (Xvfb), it saves a screenshot after a
+//! few frames and exits; the screenshot must show the 3D view and the plots. The Xvfb test
+//! skips (with a printed message) only if `xvfb-run` is not installed.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_hydropos")
+}
+
+fn have(cmd: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(cmd).is_file()))
+}
+
+fn run_with_timeout(mut cmd: Command, limit: Duration) -> (i32, String) {
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start the program");
+    let t0 = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            let out = child.wait_with_output().expect("output");
+            let text = String::from_utf8_lossy(&out.stderr).to_string()
+                + &String::from_utf8_lossy(&out.stdout);
+            return (status.code().unwrap_or(-1), text);
+        }
+        if t0.elapsed() > limit {
+            let _ = child.kill();
+            panic!("the program did not finish within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn without_a_display_the_message_says_what_to_do() {
+    let mut cmd = Command::new(bin());
+    cmd.env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET");
+    let (code, text) = run_with_timeout(cmd, Duration::from_secs(60));
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("no display"), "{text}");
+    assert!(text.contains("xvfb-run"), "{text}");
+    assert!(text.contains("hydropos render"), "{text}");
+    assert!(!text.contains("panicked"), "{text}");
+}
+
+#[test]
+fn the_real_window_under_xvfb_shows_the_3d_view_and_the_plots() {
+    if !have("xvfb-run") {
+        println!("SKIPPED: xvfb-run is not installed (Debian/Ubuntu: apt-get install xvfb xauth)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("window.png");
+    let runtime = dir.path().join("xdg");
+    std::fs::create_dir_all(&runtime).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let mut cmd = Command::new("xvfb-run");
+    cmd.args(["-a", "-s", "-screen 0 1280x800x24"])
+        .arg(bin())
+        .arg("--screenshot")
+        .arg(&shot)
+        .args(["--quit-after-frames", "8"])
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .env("HOME", dir.path());
+    let (code, text) = run_with_timeout(cmd, Duration::from_secs(300));
+    assert_eq!(code, 0, "{text}");
+    check_screenshot(&shot);
+}
+
+fn check_screenshot(path: &Path) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("screenshot {} unreadable: {e}", path.display()))
+        .to_rgba8();
+    let (w, h) = img.dimensions();
+    assert!(w >= 800 && h >= 600, "window {w}x{h}");
+    let count = |x0: u32, y0: u32, x1: u32, y1: u32, f: &dyn Fn([u8; 4]) -> bool| {
+        let mut n = 0;
+        for y in y0..y1.min(h) {
+            for x in x0..x1.min(w) {
+                if f(img.get_pixel(x, y).0) {
+                    n += 1;
+                }
+            }
+        }
+        n
+    };
+    // the 3D view (upper middle): oil at supply pressure is the top of viridis (yellow) and
+    // the drains at tank pressure its bottom (purple)
+    let yellow = count(w / 5, 0, w - 110, h * 2 / 3, &|p| {
+        p[0] > 200 && p[1] > 180 && p[2] < 110
+    });
+    let purple = count(w / 5, 0, w - 110, h * 2 / 3, &|p| {
+        p[0] > 45 && p[0] < 120 && p[1] < 40 && p[2] > 60
+    });
+    assert!(
+        yellow > 800,
+        "3D view: only {yellow} pixels of high-pressure oil"
+    );
+    assert!(purple > 300, "3D view: only {purple} pixels of drain oil");
+    // the plot panes (bottom): many pixels off the panel background (lines, grid, labels)
+    let bg = img.get_pixel(w - 3, h - 3).0;
+    let plots = count(w / 4, h * 3 / 4, w, h, &|p| {
+        (0..3).any(|k| (p[k] as i32 - bg[k] as i32).abs() > 40)
+    });
+    assert!(plots > 1500, "plots: only {plots} pixels drawn");
+}
