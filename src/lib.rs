@@ -8,6 +8,7 @@ pub mod analysis;
 pub mod cli;
 pub mod model;
 pub mod plot;
+pub mod record;
 pub mod scenario;
 pub mod sim;
 pub mod solver;

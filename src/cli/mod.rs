@@ -1,6 +1,7 @@
 //! Command-line interface: argument parsing and one module per subcommand.
 
 mod common;
+mod record;
 mod report;
 mod simulate;
 

@@ -7,6 +7,7 @@ use anyhow::{anyhow, Context};
 use clap::Args;
 
 use super::common::{create_file, ParamArgs, Switch};
+use super::record::{self, RecordArgs};
 use crate::scenario::run::{run_scenario, Move, RunResult};
 use crate::scenario::Scenario;
 use crate::sim::{SimConfig, Snapshot};
@@ -39,6 +40,8 @@ pub struct SimulateArgs {
     /// Smallest step the solver may take before the run fails [s].
     #[arg(long, value_name = "S", default_value_t = 0.0)]
     pub h_min: f64,
+    #[command(flatten)]
+    pub rec: RecordArgs,
 }
 
 /// The CSV header (SI units).
@@ -124,16 +127,55 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         rtol: a.rtol,
         h_min: a.h_min,
     };
-    let sample_dt = csv.as_ref().map(|_| a.sample_dt);
+    let stem = a
+        .scenario
+        .file_stem()
+        .map_or("session".into(), |s| s.to_string_lossy());
+    let mut recorder = a.rec.start(&params, Some(&sc), &stem)?;
+    let sample_dt = (csv.is_some() || recorder.is_some()).then_some(a.sample_dt);
+    if sample_dt.is_some() {
+        record::catch_interrupt();
+    }
+    // The scenario's control changes, logged as they are passed.
+    let mut controls = crate::model::controls::Controls::holding(sc.start, sc.damper);
+    let mut events = sc.events.iter().peekable();
     let result = run_scenario(&params, &sc, config, sample_dt, &mut |s| {
+        if record::interrupted() {
+            return Err(anyhow!("interrupted (Ctrl-C)"));
+        }
         if let Some((w, p)) = csv.as_mut() {
             writeln!(w, "{}", csv_row(s)).with_context(|| format!("writing `{}`", p.display()))?;
+        }
+        if let Some(r) = recorder.as_mut() {
+            while let Some(e) = events.next_if(|e| e.t <= s.t) {
+                let after = e.applied_to(controls);
+                r.control_change(e.t, &controls, &after, "scenario");
+                controls = after;
+            }
+            r.sample(s);
         }
         Ok(())
     });
     if let Some((w, p)) = csv.as_mut() {
         w.flush()
             .with_context(|| format!("writing `{}`", p.display()))?;
+    }
+    if let Some(mut r) = recorder {
+        let done = match &result {
+            Ok(res) => Some(res),
+            Err(fail) => fail.partial.as_ref(),
+        };
+        for m in done.map_or(&[][..], |d| &d.moves[..]) {
+            r.move_ended(m);
+        }
+        let t_sim = done.map_or(0.0, |d| d.last.t);
+        record::report(&r.finish(), t_sim);
+    }
+    if record::interrupted() {
+        return Err(anyhow!(
+            "scenario `{}`: interrupted (Ctrl-C); the outputs hold the run up to the interruption",
+            a.scenario.display()
+        ));
     }
     match result {
         Ok(res) => {

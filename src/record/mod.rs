@@ -1,0 +1,841 @@
+//! Experiment logging with Rerun: a [`Recorder`] takes [`Snapshot`]s, control changes and the
+//! moves' quality factors and logs them, on a `sim_time` timeline in seconds, to an `.rrd` file
+//! and/or a live Rerun viewer.
+//!
+//! The simulation never waits for the recorder: samples are gathered into batches on the
+//! caller's thread and handed to a worker thread, which writes them as columns (one chunk per
+//! series and batch) and flushes the file at least every half second of real time. If the
+//! worker falls behind, batches wait in a bounded queue; past its bound samples are dropped
+//! and counted. A failing sink (full disk, viewer gone) is reported once and ends the
+//! recording, never the run.
+
+mod blueprint;
+pub mod readback;
+pub mod scene;
+pub mod signals;
+mod sink;
+
+use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant, SystemTime};
+
+use rerun::sink::LogSink;
+use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
+
+use crate::model::controls::Controls;
+use crate::model::Params;
+use crate::scenario::run::Move;
+use crate::scenario::Scenario;
+use crate::sim::Snapshot;
+
+pub use sink::FileHandle;
+
+/// The Rerun version whose viewer reads our recordings.
+pub const RERUN_VERSION: &str = "0.36.3";
+
+/// The application id the viewer groups recordings under.
+pub const APP_ID: &str = "hydropos";
+
+/// The timeline of every temporal value.
+pub const TIMELINE: &str = "sim_time";
+
+/// Default port of a Rerun viewer's gRPC server.
+pub const DEFAULT_PORT: u16 = 9876;
+
+/// How to install the matching viewer.
+pub fn install_hint() -> String {
+    format!(
+        "install the matching Rerun viewer with `pip install rerun-sdk=={RERUN_VERSION}` \
+         (e.g. `python3 -m venv .venv && .venv/bin/pip install rerun-sdk=={RERUN_VERSION}`, \
+         then put .venv/bin on PATH)"
+    )
+}
+
+/// Where a recording goes.
+#[derive(Debug, Clone, Default)]
+pub struct RecordOptions {
+    /// Save to this `.rrd` file (its folder must exist).
+    pub file: Option<PathBuf>,
+    /// Stream to a viewer listening at this address (`HOST:PORT` or a `rerun+http://…/proxy` URL).
+    pub connect: Option<String>,
+    /// Start a viewer (from PATH) and stream to it.
+    pub spawn: bool,
+    /// Name shown for the recording in the viewer.
+    pub name: String,
+    /// Write the file's chunk index at its end (costs memory growing with the recording;
+    /// turn off for long interactive sessions).
+    pub footer: bool,
+}
+
+/// A recorder that could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("cannot write the recording `{path}`: {reason}; choose a writable folder (e.g. --record FILE)")]
+    File { path: PathBuf, reason: String },
+    #[error("no Rerun viewer is listening at {addr}: {reason}; start one with `rerun` ({hint}) or use --spawn")]
+    NotListening {
+        addr: String,
+        reason: String,
+        hint: String,
+    },
+    #[error("`{0}` is not a viewer address: give HOST:PORT (e.g. 127.0.0.1:9876) or rerun+http://HOST:PORT/proxy")]
+    BadAddress(String),
+    #[error("cannot start the Rerun viewer: {reason}; {hint}")]
+    Spawn { reason: String, hint: String },
+    #[error("the recording could not be set up: {0}")]
+    Rerun(String),
+}
+
+/// What the recorder has done so far (for a status line) or in all (after [`Recorder::finish`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecordStatus {
+    /// The file being written, if any.
+    pub path: Option<PathBuf>,
+    /// The viewer address streamed to, if any.
+    pub viewer: Option<String>,
+    /// Simulated span written so far [s].
+    pub t_first: Option<f64>,
+    pub t_last: Option<f64>,
+    /// Bytes written to the file.
+    pub bytes: u64,
+    /// Samples written and dropped (the worker could not keep up).
+    pub samples: u64,
+    pub dropped: u64,
+    /// The first failure; after it nothing more is recorded.
+    pub error: Option<String>,
+}
+
+impl RecordStatus {
+    /// Recorded simulated span [s].
+    pub fn span(&self) -> f64 {
+        match (self.t_first, self.t_last) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+}
+
+/// One batch handed to the worker.
+#[derive(Default)]
+struct Batch {
+    samples: Vec<Snapshot>,
+    texts: Vec<(f64, String, String)>,
+    moves: Vec<Move>,
+}
+
+impl Batch {
+    fn is_empty(&self) -> bool {
+        self.samples.is_empty() && self.texts.is_empty() && self.moves.is_empty()
+    }
+}
+
+enum Msg {
+    Batch(Batch),
+    Finish,
+}
+
+/// Samples per batch before it is handed over, and the real time after which a smaller one is.
+const BATCH_SAMPLES: usize = 2048;
+const BATCH_AGE: Duration = Duration::from_millis(250);
+/// Batches that may wait for the worker, and the samples that may pile up behind them.
+const QUEUE_BATCHES: usize = 16;
+const MAX_PENDING_SAMPLES: usize = 1 << 17;
+/// The worker flushes the file at least this often.
+const FLUSH_EVERY: Duration = Duration::from_millis(500);
+/// How long a flush to a viewer may take before it counts as failed.
+const FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// Logs a run to Rerun. Create with [`Recorder::start`], feed with [`Recorder::sample`],
+/// [`Recorder::control_change`] and [`Recorder::move_ended`], end with [`Recorder::finish`]
+/// (dropping it finishes too).
+pub struct Recorder {
+    tx: Option<SyncSender<Msg>>,
+    worker: Option<std::thread::JoinHandle<()>>,
+    pending: Batch,
+    since: Instant,
+    dropped: u64,
+    failed: Arc<AtomicBool>,
+    status: Arc<Mutex<RecordStatus>>,
+}
+
+/// The default file for a run: `recordings/<stem>-<UTC timestamp>.rrd`.
+pub fn default_path(stem: &str) -> PathBuf {
+    let stem: String = stem
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    PathBuf::from("recordings").join(format!("{stem}-{}.rrd", utc_stamp(SystemTime::now())))
+}
+
+/// `YYYYMMDDTHHMMSSZ` for a moment.
+pub fn utc_stamp(t: SystemTime) -> String {
+    let secs = t
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let (days, rem) = (secs / 86_400, secs % 86_400);
+    let (y, m, d) = civil_from_days(days as i64);
+    format!(
+        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
+}
+
+/// Gregorian date of a day count since 1970-01-01 (H. Hinnant's algorithm).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    (y, m, d)
+}
+
+/// Parses `HOST:PORT`, `PORT` or `rerun+http://HOST:PORT/proxy` into the proxy URL and the
+/// socket address to probe.
+pub fn parse_viewer_addr(s: &str) -> Result<(String, SocketAddr), RecordError> {
+    let bad = || RecordError::BadAddress(s.to_string());
+    let hostport = if let Some(rest) = s
+        .strip_prefix("rerun+http://")
+        .or_else(|| s.strip_prefix("rerun+https://"))
+        .or_else(|| s.strip_prefix("rerun://"))
+    {
+        rest.split('/').next().unwrap_or_default().to_string()
+    } else if let Ok(port) = s.parse::<u16>() {
+        format!("127.0.0.1:{port}")
+    } else {
+        s.to_string()
+    };
+    let addr = hostport
+        .to_socket_addrs()
+        .map_err(|_| bad())?
+        .next()
+        .ok_or_else(bad)?;
+    Ok((format!("rerun+http://{hostport}/proxy"), addr))
+}
+
+fn grpc_sink(url: &str) -> Result<rerun::sink::GrpcSink, RecordError> {
+    match url.parse::<rerun::external::re_uri::RedapUri>() {
+        Ok(rerun::external::re_uri::RedapUri::Proxy(uri)) => Ok(rerun::sink::GrpcSink::new(uri)),
+        _ => Err(RecordError::BadAddress(url.to_string())),
+    }
+}
+
+impl Recorder {
+    /// Opens the sinks (so an unwritable file or a viewer that is not listening is reported
+    /// now, before the run), logs the layout, the parameter set, the scenario and the scene,
+    /// and starts the worker.
+    pub fn start(
+        opts: &RecordOptions,
+        params: &Params,
+        scenario: Option<&Scenario>,
+    ) -> Result<Self, RecordError> {
+        let file =
+            match &opts.file {
+                Some(path) => Some(sink::RrdFileSink::create(path, opts.footer).map_err(
+                    |reason| RecordError::File {
+                        path: path.clone(),
+                        reason,
+                    },
+                )?),
+                None => None,
+            };
+        Self::start_with(opts, params, scenario, file)
+    }
+
+    fn start_with(
+        opts: &RecordOptions,
+        params: &Params,
+        scenario: Option<&Scenario>,
+        file_sink: Option<(sink::RrdFileSink, FileHandle)>,
+    ) -> Result<Self, RecordError> {
+        let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
+        let mut file = None;
+        let mut viewer = None;
+        if let Some((s, h)) = file_sink {
+            sinks.push(Box::new(s));
+            file = Some(h);
+        }
+        if let Some(addr) = &opts.connect {
+            let (url, sock) = parse_viewer_addr(addr)?;
+            if let Err(e) = TcpStream::connect_timeout(&sock, Duration::from_secs(2)) {
+                return Err(RecordError::NotListening {
+                    addr: sock.to_string(),
+                    reason: e.to_string(),
+                    hint: install_hint(),
+                });
+            }
+            sinks.push(Box::new(grpc_sink(&url)?));
+            viewer = Some(sock.to_string());
+        }
+        if opts.spawn {
+            let spawn_opts = rerun::SpawnOptions::default();
+            let info = rerun::spawn(&spawn_opts).map_err(|e| RecordError::Spawn {
+                reason: match &e {
+                    rerun::SpawnError::ExecutableNotFoundInPath { .. } => {
+                        "the `rerun` program is not on PATH".to_string()
+                    }
+                    other => other.to_string(),
+                },
+                hint: install_hint(),
+            })?;
+            let addr = format!("127.0.0.1:{}", info.port);
+            sinks.push(Box::new(grpc_sink(&format!("rerun+http://{addr}/proxy"))?));
+            viewer = Some(addr);
+        }
+        if sinks.is_empty() {
+            return Err(RecordError::Rerun(
+                "no destination: give a file, a viewer address or spawn".into(),
+            ));
+        }
+        let rec = RecordingStreamBuilder::new(APP_ID)
+            .recording_name(opts.name.clone())
+            .with_blueprint(blueprint::layout())
+            .set_sinks(sinks)
+            .map_err(|e| RecordError::Rerun(e.to_string()))?;
+        log_static(&rec, params, scenario).map_err(|e| RecordError::Rerun(e.to_string()))?;
+        // The layout and the documents reach the file before any sample, so even a run killed
+        // at once leaves them; a file that cannot take them fails here, before the run.
+        if let Err(e) = rec.flush_with_timeout(FLUSH_TIMEOUT) {
+            return Err(match file.as_ref().and_then(|f| Some((f, f.error()?))) {
+                Some((f, reason)) => RecordError::File {
+                    path: f.path.clone(),
+                    reason,
+                },
+                _ => RecordError::Rerun(e.to_string()),
+            });
+        }
+
+        let status = Arc::new(Mutex::new(RecordStatus {
+            path: opts.file.clone(),
+            viewer,
+            ..RecordStatus::default()
+        }));
+        let failed = Arc::new(AtomicBool::new(false));
+        let (tx, rx) = sync_channel(QUEUE_BATCHES);
+        let worker = {
+            let (status, failed) = (status.clone(), failed.clone());
+            let params = params.clone();
+            std::thread::Builder::new()
+                .name("recorder".into())
+                .spawn(move || Worker::new(rec, file, params, status, failed).run(&rx))
+                .map_err(|e| RecordError::Rerun(e.to_string()))?
+        };
+        Ok(Self {
+            tx: Some(tx),
+            worker: Some(worker),
+            pending: Batch::default(),
+            since: Instant::now(),
+            dropped: 0,
+            failed,
+            status,
+        })
+    }
+
+    /// Records one sample. Never blocks.
+    pub fn sample(&mut self, s: &Snapshot) {
+        if self.failed.load(Ordering::Relaxed) {
+            return;
+        }
+        if self.pending.samples.len() >= MAX_PENDING_SAMPLES {
+            self.dropped += 1;
+        } else {
+            self.pending.samples.push(*s);
+        }
+        if self.pending.samples.len() >= BATCH_SAMPLES || self.since.elapsed() >= BATCH_AGE {
+            self.hand_over();
+        }
+    }
+
+    /// Records a change of the controls at time `t` as a text entry (`source`: who made it,
+    /// e.g. "scenario" or "operator").
+    pub fn control_change(&mut self, t: f64, before: &Controls, after: &Controls, source: &str) {
+        let what = describe_change(before, after);
+        if what.is_empty() {
+            return;
+        }
+        self.pending
+            .texts
+            .push((t, "controls/log".into(), format!("{source}: {what}")));
+    }
+
+    /// Records a finished move's quality factors at its end.
+    pub fn move_ended(&mut self, m: &Move) {
+        self.pending.moves.push(*m);
+    }
+
+    /// Hands over what is pending if it is old enough; call once per frame when idle.
+    pub fn tick(&mut self) {
+        if self.since.elapsed() >= BATCH_AGE {
+            self.hand_over();
+        }
+    }
+
+    /// The recorder's progress.
+    pub fn status(&self) -> RecordStatus {
+        let mut s = self.status.lock().map(|s| s.clone()).unwrap_or_default();
+        s.dropped += self.dropped;
+        s
+    }
+
+    fn hand_over(&mut self) {
+        self.since = Instant::now();
+        if self.pending.is_empty() {
+            return;
+        }
+        let Some(tx) = &self.tx else { return };
+        let batch = std::mem::take(&mut self.pending);
+        match tx.try_send(Msg::Batch(batch)) {
+            Ok(()) => {}
+            Err(TrySendError::Full(Msg::Batch(b))) => self.pending = b,
+            Err(_) => {}
+        }
+    }
+
+    /// Writes everything pending, closes the file (with its index) and returns the summary.
+    pub fn finish(mut self) -> RecordStatus {
+        self.finish_inner();
+        self.status()
+    }
+
+    fn finish_inner(&mut self) {
+        if let Some(tx) = self.tx.take() {
+            let batch = std::mem::take(&mut self.pending);
+            if !batch.is_empty() {
+                tx.send(Msg::Batch(batch)).ok();
+            }
+            tx.send(Msg::Finish).ok();
+        }
+        if let Some(w) = self.worker.take() {
+            if w.join().is_err() {
+                if let Ok(mut s) = self.status.lock() {
+                    s.error
+                        .get_or_insert_with(|| "the recorder panicked".into());
+                }
+            }
+        }
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        self.finish_inner();
+    }
+}
+
+/// The change from `a` to `b` in words, e.g. "valve I open, valve II closed".
+pub fn describe_change(a: &Controls, b: &Controls) -> String {
+    let open = |v: bool| if v { "open" } else { "closed" };
+    let mut parts = Vec::new();
+    if a.valve_1 != b.valve_1 {
+        parts.push(format!("valve I {}", open(b.valve_1)));
+    }
+    if a.valve_2 != b.valve_2 {
+        parts.push(format!("valve II {}", open(b.valve_2)));
+    }
+    if a.sleeve_deg != b.sleeve_deg {
+        parts.push(format!("sleeve {} deg", b.sleeve_deg));
+    }
+    if a.damper != b.damper {
+        parts.push(format!(
+            "damper {}",
+            if b.damper {
+                "connected"
+            } else {
+                "disconnected"
+            }
+        ));
+    }
+    if !parts.is_empty() && a.target() != b.target() {
+        parts.push(match b.target() {
+            Some(t) => format!("target {}", t.number()),
+            None => "no target".into(),
+        });
+    }
+    parts.join(", ")
+}
+
+fn markdown_doc(title: &str, lang: &str, body: &str) -> rerun::TextDocument {
+    rerun::TextDocument::new(format!("# {title}\n\n```{lang}\n{body}\n```\n"))
+        .with_media_type(rerun::MediaType::markdown())
+}
+
+/// Everything logged once: series labels, documents, the scene.
+fn log_static(
+    rec: &RecordingStream,
+    params: &Params,
+    scenario: Option<&Scenario>,
+) -> rerun::RecordingStreamResult<()> {
+    for s in signals::signals().iter().chain(signals::controls().iter()) {
+        rec.log_static(
+            s.path.as_str(),
+            &rerun::SeriesLines::new().with_names([s.label.as_str()]),
+        )?;
+    }
+    for (name, label) in QUALITY_SERIES {
+        rec.log_static(
+            format!("quality/{name}"),
+            &rerun::SeriesPoints::new().with_names([*label]),
+        )?;
+    }
+    rec.log_static(
+        "docs/params",
+        &markdown_doc("Parameter set (SI units)", "toml", &params.to_toml()),
+    )?;
+    let sc = match scenario {
+        Some(sc) => markdown_doc(&format!("Scenario: {}", sc.name), "toml", &sc.source),
+        None => rerun::TextDocument::new("# Interactive session\n\nNo scenario: the controls were set by hand (see controls/log).")
+            .with_media_type(rerun::MediaType::markdown()),
+    };
+    rec.log_static("docs/scenario", &sc)?;
+    Ok(())
+}
+
+/// Quality-factor series: name in [`crate::analysis::quality::QualityFactors`] and label.
+const QUALITY_SERIES: &[(&str, &str)] = &[
+    ("overshoot_pct", "overshoot [%]"),
+    ("setting_time_ms", "setting time [ms]"),
+    ("time_constant_ms", "time constant [ms]"),
+    ("oscillation_pct", "oscillation [%]"),
+    ("deviation_mm", "position deviation [mm]"),
+];
+
+struct Worker {
+    rec: RecordingStream,
+    file: Option<FileHandle>,
+    status: Arc<Mutex<RecordStatus>>,
+    failed: Arc<AtomicBool>,
+    signals: Vec<signals::Series>,
+    controls: Vec<signals::Series>,
+    last_flush: Instant,
+    #[allow(dead_code)]
+    params: Params,
+}
+
+impl Worker {
+    fn new(
+        rec: RecordingStream,
+        file: Option<FileHandle>,
+        params: Params,
+        status: Arc<Mutex<RecordStatus>>,
+        failed: Arc<AtomicBool>,
+    ) -> Self {
+        Self {
+            rec,
+            file,
+            status,
+            failed,
+            signals: signals::signals(),
+            controls: signals::controls(),
+            last_flush: Instant::now(),
+            params,
+        }
+    }
+
+    fn run(mut self, rx: &Receiver<Msg>) {
+        loop {
+            match rx.recv_timeout(FLUSH_EVERY) {
+                Ok(Msg::Batch(b)) => {
+                    if !self.failed.load(Ordering::Relaxed) {
+                        if let Err(e) = self.write(&b) {
+                            self.fail(e);
+                        }
+                    }
+                    if self.last_flush.elapsed() >= FLUSH_EVERY {
+                        self.flush();
+                    }
+                }
+                Ok(Msg::Finish) | Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => self.flush(),
+            }
+        }
+        self.flush();
+        if let Some(f) = &self.file {
+            if let Err(e) = f.finish() {
+                self.fail(format!("closing `{}` failed: {e}", f.path.display()));
+            }
+        }
+        self.update_bytes();
+    }
+
+    fn fail(&self, e: String) {
+        if !self.failed.swap(true, Ordering::Relaxed) {
+            let at = self.status.lock().ok().and_then(|s| s.t_last);
+            let msg = match at {
+                Some(t) => format!("{e} (recorded up to t = {t:.4} s; nothing after it)"),
+                None => e,
+            };
+            if let Ok(mut s) = self.status.lock() {
+                s.error.get_or_insert(msg);
+            }
+        }
+    }
+
+    fn update_bytes(&self) {
+        if let (Some(f), Ok(mut s)) = (&self.file, self.status.lock()) {
+            s.bytes = f.bytes();
+        }
+    }
+
+    fn flush(&mut self) {
+        self.last_flush = Instant::now();
+        if self.failed.load(Ordering::Relaxed) {
+            return;
+        }
+        if let Err(e) = self.rec.flush_with_timeout(FLUSH_TIMEOUT) {
+            let what = match (&self.file, self.file.as_ref().and_then(FileHandle::error)) {
+                (Some(f), Some(io)) => format!("writing `{}` failed: {io}", f.path.display()),
+                _ => format!("sending the recording failed: {e}"),
+            };
+            self.fail(what);
+        }
+        self.update_bytes();
+    }
+
+    fn write(&mut self, b: &Batch) -> Result<(), String> {
+        let err = |e: rerun::RecordingStreamError| e.to_string();
+        if !b.samples.is_empty() {
+            let times = TimeColumn::new_duration_secs(TIMELINE, b.samples.iter().map(|s| s.t));
+            for s in self.signals.iter().chain(self.controls.iter()) {
+                let values: Vec<f64> = b.samples.iter().map(s.read).collect();
+                let cols = rerun::Scalars::new(values)
+                    .columns_of_unit_batches()
+                    .map_err(|e| e.to_string())?;
+                self.rec
+                    .send_columns(s.path.as_str(), [times.clone()], cols)
+                    .map_err(err)?;
+            }
+            self.write_scene(&times, &b.samples)?;
+        }
+        for (t, path, text) in &b.texts {
+            self.rec.set_duration_secs(TIMELINE, *t);
+            self.rec
+                .log(path.as_str(), &rerun::TextLog::new(text.as_str()))
+                .map_err(err)?;
+        }
+        for m in &b.moves {
+            self.rec.set_duration_secs(TIMELINE, m.t_end);
+            let q = &m.factors;
+            let values = [
+                q.overshoot_pct,
+                q.setting_time_ms,
+                q.time_constant_ms,
+                q.oscillation_pct,
+                q.deviation_mm,
+            ];
+            for ((name, _), v) in QUALITY_SERIES.iter().zip(values) {
+                self.rec
+                    .log(format!("quality/{name}"), &rerun::Scalars::single(v))
+                    .map_err(err)?;
+            }
+            let from = m.from.map_or("-".to_string(), |f| f.to_string());
+            let text = format!(
+                "move {from} -> {} ({:.4} .. {:.4} s): overshoot {:.2} %, setting time {:.1} ms, \
+                 time constant {:.1} ms, oscillation {:.1} %, deviation {:.3} mm",
+                m.to,
+                m.t_start,
+                m.t_end,
+                q.overshoot_pct,
+                q.setting_time_ms,
+                q.time_constant_ms,
+                q.oscillation_pct,
+                q.deviation_mm
+            );
+            self.rec
+                .log("quality/log", &rerun::TextLog::new(text))
+                .map_err(err)?;
+        }
+        if let Ok(mut s) = self.status.lock() {
+            if let (Some(first), Some(last)) = (b.samples.first(), b.samples.last()) {
+                s.t_first.get_or_insert(first.t);
+                s.t_last = Some(last.t);
+                s.samples += b.samples.len() as u64;
+            }
+        }
+        Ok(())
+    }
+
+    /// Per-sample poses of the moving parts (the meshes are logged once, statically).
+    fn write_scene(&self, times: &TimeColumn, samples: &[Snapshot]) -> Result<(), String> {
+        let send = |path: &str, t: rerun::Transform3D| -> Result<(), String> {
+            let cols = t.columns_of_unit_batches().map_err(|e| e.to_string())?;
+            self.rec
+                .send_columns(path, [times.clone()], cols)
+                .map_err(|e| e.to_string())
+        };
+        // The cylinder's axis is the scene's x axis; z (piston) and y (spool) run along it.
+        send(
+            scene::PISTON,
+            rerun::Transform3D::update_fields()
+                .with_many_translation(samples.iter().map(|s| [s.state.z as f32, 0.0, 0.0])),
+        )?;
+        send(
+            scene::SPOOL,
+            rerun::Transform3D::update_fields()
+                .with_many_translation(samples.iter().map(|s| [s.state.y as f32, 0.0, 0.0])),
+        )?;
+        send(
+            scene::SLEEVE,
+            rerun::Transform3D::update_fields().with_many_rotation_axis_angle(samples.iter().map(
+                |s| {
+                    rerun::RotationAxisAngle::new(
+                        [1.0, 0.0, 0.0],
+                        rerun::Angle::from_degrees(s.controls.sleeve_deg as f32),
+                    )
+                },
+            )),
+        )?;
+        Ok(())
+    }
+}
+
+/// Checks that a folder can take a recording: it exists (or, for the default folder, can be
+/// made) and a file can be created in it.
+pub fn check_folder(path: &Path, create: bool) -> Result<(), RecordError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let fail = |reason: String| RecordError::File {
+        path: path.to_path_buf(),
+        reason,
+    };
+    if create {
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| fail(format!("cannot create the folder `{}`: {e}", dir.display())))?;
+    }
+    if !dir.is_dir() {
+        return Err(fail(format!(
+            "the folder `{}` does not exist",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn utc_stamps_are_calendar_dates() {
+        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(0);
+        assert_eq!(utc_stamp(t), "19700101T000000Z");
+        // 2026-12-14 18:43:12 UTC
+        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(1_797_273_792);
+        assert_eq!(utc_stamp(t), "20261214T184312Z");
+        // a leap day
+        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(951_782_400);
+        assert_eq!(utc_stamp(t), "20000229T000000Z");
+    }
+
+    #[test]
+    fn viewer_addresses_parse() {
+        let (url, a) = parse_viewer_addr("127.0.0.1:9876").unwrap();
+        assert_eq!(url, "rerun+http://127.0.0.1:9876/proxy");
+        assert_eq!(a.port(), 9876);
+        let (url, _) = parse_viewer_addr("rerun+http://127.0.0.1:9000/proxy").unwrap();
+        assert_eq!(url, "rerun+http://127.0.0.1:9000/proxy");
+        let (_, a) = parse_viewer_addr("9100").unwrap();
+        assert_eq!(a.port(), 9100);
+        assert!(matches!(
+            parse_viewer_addr("no port here"),
+            Err(RecordError::BadAddress(_))
+        ));
+    }
+
+    #[test]
+    fn control_changes_read_as_words() {
+        let a = Controls::holding(crate::model::geometry::Target::T3, false);
+        let b = Controls {
+            valve_1: true,
+            valve_2: false,
+            ..a
+        };
+        assert_eq!(
+            describe_change(&a, &b),
+            "valve I open, valve II closed, target 1"
+        );
+        assert_eq!(describe_change(&a, &a), "");
+    }
+
+    /// A disk that fills up after `room` bytes.
+    struct FillingDisk {
+        room: usize,
+    }
+
+    impl std::io::Write for FillingDisk {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.room == 0 {
+                return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
+            }
+            let n = buf.len().min(self.room);
+            self.room -= n;
+            Ok(n)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_disk_filling_up_mid_run_ends_the_recording_not_the_run() {
+        let params = Params::paper().unwrap();
+        let sc = crate::scenario::builtin("paper_no_damper.toml").unwrap();
+        let path = Path::new("filling.rrd");
+        let sink =
+            sink::RrdFileSink::with_writer(path, Box::new(FillingDisk { room: 300_000 }), true)
+                .unwrap();
+        let opts = RecordOptions {
+            name: "filling disk".into(),
+            ..RecordOptions::default()
+        };
+        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), Some(sink)).unwrap();
+        let started = Instant::now();
+        let res = crate::scenario::run::run_scenario(
+            &params,
+            &sc,
+            crate::sim::SimConfig::default(),
+            Some(1e-4),
+            &mut |s| {
+                rec.sample(s);
+                Ok(())
+            },
+        )
+        .unwrap();
+        assert!((res.last.t - 0.3).abs() < 1e-12, "the run went to its end");
+        let st = rec.finish();
+        let err = st.error.expect("the failure is reported");
+        assert!(
+            err.contains("writing `filling.rrd` failed") && err.contains("No space left on device"),
+            "{err}"
+        );
+        assert!(err.contains("recorded up to t = "), "{err}");
+        assert!(started.elapsed() < Duration::from_secs(60));
+    }
+
+    #[test]
+    fn default_paths_are_in_recordings() {
+        let p = default_path("paper no/damper");
+        assert!(p.starts_with("recordings"));
+        let name = p.file_name().unwrap().to_string_lossy().to_string();
+        assert!(
+            name.starts_with("paper_no_damper-") && name.ends_with("Z.rrd"),
+            "{name}"
+        );
+    }
+}

@@ -1,0 +1,112 @@
+//! Reads an `.rrd` back with Rerun's own decoder: per entity the components it holds and its
+//! scalar series and texts on the `sim_time` timeline. Used by the tests and by anyone who
+//! wants to check a recording without a viewer. A file cut short (the writer killed) is read
+//! up to its last complete message.
+
+use std::collections::BTreeMap;
+use std::io::BufReader;
+use std::path::Path;
+
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::external::re_log_types::LogMsg;
+use rerun::log::Chunk;
+
+/// What one entity holds.
+#[derive(Debug, Clone, Default)]
+pub struct EntityData {
+    /// Component identifiers seen (e.g. `Scalars:scalars`, `Mesh3D:vertex_positions`).
+    pub components: Vec<String>,
+    /// Whether any of its data is static.
+    pub is_static: bool,
+    /// Rows on the `sim_time` timeline.
+    pub rows: usize,
+    /// `(sim_time [s], value)` of a scalar series, in time order.
+    pub scalars: Vec<(f64, f64)>,
+    /// Texts (text logs and documents).
+    pub texts: Vec<String>,
+}
+
+/// A recording read back.
+#[derive(Debug, Clone, Default)]
+pub struct Readback {
+    /// Entity path (without the leading `/`) → its data.
+    pub entities: BTreeMap<String, EntityData>,
+    /// Data chunks decoded.
+    pub chunks: usize,
+    /// Whether a blueprint (layout) came with the recording.
+    pub has_blueprint: bool,
+    /// The decoding error that ended the file early, if any (a cut-short file).
+    pub truncated: Option<String>,
+}
+
+impl Readback {
+    pub fn entity(&self, path: &str) -> Option<&EntityData> {
+        self.entities.get(path)
+    }
+
+    /// The `(t, value)` series at `path` (empty if absent).
+    pub fn series(&self, path: &str) -> &[(f64, f64)] {
+        self.entity(path).map_or(&[], |e| &e.scalars)
+    }
+}
+
+/// Reads the file. Fails only if it is not an `.rrd` at all.
+pub fn read_rrd(path: &Path) -> Result<Readback, String> {
+    let f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let it = DecoderApp::decode_eager(BufReader::new(f))
+        .map_err(|e| format!("{}: not a readable .rrd: {e}", path.display()))?;
+    let mut out = Readback::default();
+    let scalars_id = rerun::Scalars::descriptor_scalars().component;
+    let log_text_id = rerun::TextLog::descriptor_text().component;
+    let doc_text_id = rerun::TextDocument::descriptor_text().component;
+    for msg in it {
+        let msg = match msg {
+            Ok(m) => m,
+            Err(e) => {
+                out.truncated = Some(e.to_string());
+                break;
+            }
+        };
+        let LogMsg::ArrowMsg(store, arrow) = &msg else {
+            continue;
+        };
+        if store.is_blueprint() {
+            out.has_blueprint = true;
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(arrow).map_err(|e| e.to_string())?;
+        out.chunks += 1;
+        let name = chunk.entity_path().to_string();
+        let e = out
+            .entities
+            .entry(name.trim_start_matches('/').to_string())
+            .or_default();
+        for d in chunk.component_descriptors() {
+            let c = d.component.to_string();
+            if !e.components.contains(&c) {
+                e.components.push(c);
+            }
+        }
+        e.is_static |= chunk.is_static();
+        let times: Vec<f64> = chunk
+            .timelines()
+            .get(&rerun::TimelineName::from(super::TIMELINE))
+            .map(|tc| tc.times_raw().iter().map(|&ns| ns as f64 * 1e-9).collect())
+            .unwrap_or_default();
+        e.rows += times.len();
+        for (t, v) in times.iter().zip(chunk.iter_slices::<f64>(scalars_id)) {
+            if let Some(&v) = v.first() {
+                e.scalars.push((*t, v));
+            }
+        }
+        for id in [log_text_id, doc_text_id] {
+            for texts in chunk.iter_slices::<String>(id) {
+                e.texts.extend(texts.iter().map(|s| s.to_string()));
+            }
+        }
+    }
+    for e in out.entities.values_mut() {
+        e.scalars.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    Ok(out)
+}

@@ -1,0 +1,171 @@
+//! The `.rrd` file sink: Rerun's encoder writing through a buffer that the recorder flushes at
+//! least once a second, and that keeps the first I/O error so it can be reported in words
+//! (Rerun's own file sink only logs it).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use rerun::external::re_log_encoding::rrd::{CrateVersion, EncodingOptions};
+use rerun::external::re_log_encoding::Encoder;
+use rerun::external::re_log_types::LogMsg;
+use rerun::sink::{LogSink, SinkFlushError};
+
+/// A writer that counts bytes and remembers the first error.
+struct Counting {
+    out: Box<dyn Write + Send>,
+    written: Arc<AtomicU64>,
+    error: Arc<Mutex<Option<String>>>,
+}
+
+impl Counting {
+    fn note<T>(&self, r: std::io::Result<T>) -> std::io::Result<T> {
+        if let Err(e) = &r {
+            if let Ok(mut slot) = self.error.lock() {
+                slot.get_or_insert_with(|| e.to_string());
+            }
+        }
+        r
+    }
+}
+
+impl Write for Counting {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let r = self.out.write(buf);
+        let n = self.note(r)?;
+        self.written.fetch_add(n as u64, Ordering::Relaxed);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        let r = self.out.flush();
+        self.note(r)
+    }
+}
+
+/// Shared view of a file sink: bytes written and the first error.
+#[derive(Clone)]
+pub struct FileHandle {
+    pub path: PathBuf,
+    written: Arc<AtomicU64>,
+    error: Arc<Mutex<Option<String>>>,
+    encoder: Arc<Mutex<Option<Encoder<Counting>>>>,
+}
+
+impl FileHandle {
+    /// Bytes handed to the OS so far.
+    pub fn bytes(&self) -> u64 {
+        self.written.load(Ordering::Relaxed)
+    }
+
+    /// The first write error, if any.
+    pub fn error(&self) -> Option<String> {
+        self.error.lock().ok().and_then(|e| e.clone())
+    }
+
+    /// Writes the end-of-stream marker and footer and closes the file.
+    pub fn finish(&self) -> Result<(), String> {
+        let mut guard = self
+            .encoder
+            .lock()
+            .map_err(|_| "the recording's writer panicked".to_string())?;
+        if let Some(mut enc) = guard.take() {
+            let r = enc.finish().and_then(|()| enc.flush_blocking());
+            if let Err(e) = r {
+                return Err(self.error().unwrap_or_else(|| e.to_string()));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A Rerun [`LogSink`] that encodes into an `.rrd` file.
+pub struct RrdFileSink {
+    handle: FileHandle,
+}
+
+impl RrdFileSink {
+    /// Creates the file (the folder must exist). `footer`: keep an index of every chunk for the
+    /// file's end (its memory grows with the recording, so long sessions go without).
+    pub fn create(path: &Path, footer: bool) -> Result<(Self, FileHandle), String> {
+        let file = File::create(path).map_err(|e| e.to_string())?;
+        Self::with_writer(
+            path,
+            Box::new(BufWriter::with_capacity(1 << 16, file)),
+            footer,
+        )
+    }
+
+    /// The same on any writer; `path` names it in messages.
+    pub fn with_writer(
+        path: &Path,
+        out: Box<dyn Write + Send>,
+        footer: bool,
+    ) -> Result<(Self, FileHandle), String> {
+        let written = Arc::new(AtomicU64::new(0));
+        let error = Arc::new(Mutex::new(None));
+        let w = Counting {
+            out,
+            written: written.clone(),
+            error: error.clone(),
+        };
+        let mut enc =
+            Encoder::new_eager(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, w)
+                .map_err(|e| e.to_string())?;
+        if !footer {
+            enc.do_not_emit_footer();
+        }
+        let handle = FileHandle {
+            path: path.to_path_buf(),
+            written,
+            error,
+            encoder: Arc::new(Mutex::new(Some(enc))),
+        };
+        Ok((
+            Self {
+                handle: handle.clone(),
+            },
+            handle,
+        ))
+    }
+}
+
+impl LogSink for RrdFileSink {
+    fn send(&self, msg: LogMsg) {
+        let Ok(mut guard) = self.handle.encoder.lock() else {
+            return;
+        };
+        if self.handle.error().is_some() {
+            return;
+        }
+        if let Some(enc) = guard.as_mut() {
+            if let Err(e) = enc.append(&msg) {
+                if let Ok(mut slot) = self.handle.error.lock() {
+                    slot.get_or_insert_with(|| e.to_string());
+                }
+            }
+        }
+    }
+
+    fn flush_blocking(&self, _timeout: Duration) -> Result<(), SinkFlushError> {
+        let mut guard = self
+            .handle
+            .encoder
+            .lock()
+            .map_err(|_| SinkFlushError::failed("the recording's writer panicked"))?;
+        if let Some(enc) = guard.as_mut() {
+            if let Err(e) = enc.flush_blocking() {
+                return Err(SinkFlushError::failed(
+                    self.handle.error().unwrap_or_else(|| e.to_string()),
+                ));
+            }
+        }
+        match self.handle.error() {
+            Some(e) => Err(SinkFlushError::failed(e)),
+            None => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,416 @@
+//! Rerun recordings of `hydropos simulate --record`: read back with Rerun's own decoder and
+//! its dataframe query engine (the same version as the writer), compared with the same run's
+//! CSV; a run killed part way and one interrupted with Ctrl-C; bad destinations.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use hydropos::record::readback::{read_rrd, Readback};
+
+fn exe() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_hydropos"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn scenario(name: &str) -> String {
+    format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn run(args: &[&str]) -> Output {
+    exe().args(args).output().expect("run hydropos")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// CSV rows as numbers, by column name.
+fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let s = std::fs::read_to_string(p).unwrap();
+    let mut lines = s.lines();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    (head, rows)
+}
+
+fn col(head: &[String], name: &str) -> usize {
+    head.iter().position(|h| h == name).unwrap()
+}
+
+fn assert_series_eq(rb: &Readback, head: &[String], rows: &[Vec<f64>], name: &str) {
+    let s = rb.series(&format!("signals/{name}"));
+    assert_eq!(s.len(), rows.len(), "signals/{name}: one value per CSV row");
+    let (it, iv) = (col(head, "t"), col(head, name));
+    for (k, ((t, v), r)) in s.iter().zip(rows).enumerate() {
+        assert!((t - r[it]).abs() < 1e-9, "row {k}: t {t} vs {}", r[it]);
+        // The CSV prints 13 significant digits.
+        let tol = 1e-11 * r[iv].abs().max(1e-300);
+        assert!(
+            (v - r[iv]).abs() <= tol,
+            "signals/{name} row {k} (t = {t}): {v} vs CSV {}",
+            r[iv]
+        );
+    }
+}
+
+#[test]
+fn paper_move_recording_matches_its_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, rrd) = (dir.path().join("run.csv"), dir.path().join("run.rrd"));
+    let out = run(&[
+        "simulate",
+        "--scenario",
+        &scenario("paper_no_damper.toml"),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--record",
+        rrd.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rb = read_rrd(&rrd).unwrap();
+    assert!(rb.truncated.is_none(), "{:?}", rb.truncated);
+    assert!(rb.has_blueprint, "the layout travels with the file");
+
+    let (head, rows) = read_csv(&csv);
+    assert_eq!(rows.len(), 3001);
+    for name in ["z", "p1", "p2"] {
+        assert_series_eq(&rb, &head, &rows, name);
+    }
+    // Every CSV column is a series, with its unit in the label, plus p1 - p2.
+    for name in head.iter().skip(1) {
+        let e = rb
+            .entity(&format!("signals/{name}"))
+            .unwrap_or_else(|| panic!("signals/{name} missing"));
+        assert_eq!(e.scalars.len(), rows.len(), "signals/{name}");
+        assert!(e.components.iter().any(|c| c == "SeriesLines:names"));
+    }
+    let dp = rb.series("signals/p1_minus_p2");
+    let (ip1, ip2) = (col(&head, "p1"), col(&head, "p2"));
+    for ((_, v), r) in dp.iter().zip(&rows) {
+        assert!((v - (r[ip1] - r[ip2])).abs() <= 1e-11 * r[ip1].abs());
+    }
+
+    // Controls as series and the scenario's change as a log entry.
+    for c in ["valve_1", "valve_2", "sleeve_deg", "damper", "target"] {
+        assert_eq!(
+            rb.series(&format!("controls/{c}")).len(),
+            rows.len(),
+            "controls/{c}"
+        );
+    }
+    let target = rb.series("controls/target");
+    assert_eq!(target[0].1, 1.0, "the paper's move commands target 1");
+    let log = &rb.entity("controls/log").unwrap().texts;
+    assert_eq!(
+        log,
+        &vec!["scenario: valve I open, valve II closed, target 1".to_string()]
+    );
+
+    // Per-step poses of the moving parts.
+    for p in ["scene/piston", "scene/sleeve", "scene/spool"] {
+        let e = rb.entity(p).unwrap_or_else(|| panic!("{p} missing"));
+        assert_eq!(e.rows, rows.len(), "{p}");
+        assert!(
+            e.components.iter().any(|c| c.starts_with("Transform3D:")),
+            "{p}: {:?}",
+            e.components
+        );
+    }
+
+    // The documents and the quality factors of the move, at its end.
+    let params = &rb.entity("docs/params").unwrap().texts[0];
+    assert!(
+        params.contains("F_c") && params.contains("[positions]"),
+        "{params}"
+    );
+    let sc = &rb.entity("docs/scenario").unwrap().texts[0];
+    assert!(sc.contains("Paper experiment"), "{sc}");
+    let q = &json["moves"][0]["factors"];
+    for name in [
+        "overshoot_pct",
+        "setting_time_ms",
+        "time_constant_ms",
+        "oscillation_pct",
+        "deviation_mm",
+    ] {
+        let s = rb.series(&format!("quality/{name}"));
+        assert_eq!(s.len(), 1, "quality/{name}");
+        // serde_json's float parsing may be off by one ulp.
+        let expect = q[name].as_f64().unwrap();
+        assert!(
+            (s[0].1 - expect).abs() <= 1e-14 * expect.abs(),
+            "quality/{name}: {} vs {expect}",
+            s[0].1
+        );
+        assert!((s[0].0 - 0.3).abs() < 1e-9, "logged when the move ends");
+    }
+    assert_eq!(rb.entity("quality/log").unwrap().texts.len(), 1);
+}
+
+/// The same file through Rerun's dataframe API (the query engine of the viewer's store).
+#[test]
+fn the_query_engine_reads_the_recording() {
+    use rerun::dataframe::{QueryEngine, QueryExpression};
+    use rerun::external::arrow::array::{Array, AsArray};
+    use rerun::external::arrow::datatypes::Float64Type;
+
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, rrd) = (dir.path().join("run.csv"), dir.path().join("run.rrd"));
+    let out = run(&[
+        "simulate",
+        "--scenario",
+        &scenario("paper_damper.toml"),
+        "--duration",
+        "0.05",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--record",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let (head, rows) = read_csv(&csv);
+    let engines = QueryEngine::from_rrd_filepath(&rerun::ChunkStoreConfig::DEFAULT, &rrd).unwrap();
+    let engine = engines
+        .iter()
+        .find(|(id, _)| !id.is_blueprint())
+        .map(|(_, e)| e)
+        .unwrap();
+    let query = QueryExpression {
+        filtered_index: Some(rerun::TimelineName::from("sim_time")),
+        ..Default::default()
+    };
+    for name in ["z", "p1", "p2", "p_a"] {
+        let column = format!("/signals/{name}:Scalars:scalars");
+        let mut values = Vec::new();
+        for batch in engine.query(query.clone()).batch_iter() {
+            let Some(c) = batch.column_by_name(&column) else {
+                panic!("{column} not in {:?}", batch.schema());
+            };
+            let list = c.as_list::<i32>();
+            for i in 0..list.len() {
+                if list.is_valid(i) {
+                    values.push(list.value(i).as_primitive::<Float64Type>().value(0));
+                }
+            }
+        }
+        let ic = col(&head, name);
+        assert_eq!(values.len(), rows.len(), "{column}");
+        for (v, r) in values.iter().zip(&rows) {
+            assert!(
+                (v - r[ic]).abs() <= 1e-11 * r[ic].abs(),
+                "{column}: {v} vs {}",
+                r[ic]
+            );
+        }
+    }
+}
+
+fn spawn_long_recording(rrd: &Path) -> std::process::Child {
+    exe()
+        .args([
+            "simulate",
+            "--scenario",
+            &scenario("tour_all_positions.toml"),
+            "--duration",
+            "30",
+            "--record",
+            rrd.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits until the file holds more than `bytes`.
+fn wait_for_growth(rrd: &Path, bytes: u64) {
+    let start = Instant::now();
+    while std::fs::metadata(rrd).map_or(0, |m| m.len()) <= bytes {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the recording did not grow"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// The samples of signals/z start at 0 and follow the 1e-4 s grid without a gap.
+fn assert_contiguous(rb: &Readback) -> f64 {
+    let z = rb.series("signals/z");
+    assert!(z.len() > 100, "{} samples", z.len());
+    for (k, (t, _)) in z.iter().enumerate() {
+        assert!((t - k as f64 * 1e-4).abs() < 1e-9, "sample {k} at t = {t}");
+    }
+    z.last().unwrap().0
+}
+
+#[test]
+fn a_killed_run_leaves_a_readable_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("killed.rrd");
+    let mut child = spawn_long_recording(&rrd);
+    wait_for_growth(&rrd, 200_000);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let rb = read_rrd(&rrd).unwrap();
+    let t_end = assert_contiguous(&rb);
+    assert!(
+        t_end < 30.0,
+        "killed part way, yet recorded up to {t_end} s"
+    );
+    assert!(rb.entity("docs/params").is_some());
+    eprintln!(
+        "killed run: readable up to t = {t_end} s ({:?})",
+        rb.truncated
+    );
+}
+
+#[test]
+fn ctrl_c_flushes_and_closes_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("interrupted.rrd");
+    let child = spawn_long_recording(&rrd);
+    wait_for_growth(&rrd, 100_000);
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("interrupted (Ctrl-C)"), "{err}");
+    assert!(err.contains("recording: `"), "{err}");
+    let rb = read_rrd(&rrd).unwrap();
+    assert!(rb.truncated.is_none(), "closed cleanly: {:?}", rb.truncated);
+    let t_end = assert_contiguous(&rb);
+    assert!(t_end < 30.0);
+}
+
+#[test]
+fn an_unwritable_destination_is_refused_before_the_run() {
+    let out = run(&[
+        "simulate",
+        "--scenario",
+        &scenario("paper_no_damper.toml"),
+        "--record",
+        "/nonexistent-folder/run.rrd",
+    ]);
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("cannot write the recording `/nonexistent-folder/run.rrd`")
+            && err.contains("does not exist"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty(), "the run must not start");
+}
+
+#[test]
+fn a_viewer_that_is_not_listening_is_reported_before_the_run() {
+    // A port that was free a moment ago.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let out = run(&[
+        "simulate",
+        "--scenario",
+        &scenario("paper_no_damper.toml"),
+        "--connect",
+        &format!("127.0.0.1:{port}"),
+    ]);
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains(&format!("no Rerun viewer is listening at 127.0.0.1:{port}"))
+            && err.contains("pip install rerun-sdk==0.36.3"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn spawn_without_a_viewer_says_how_to_install_one() {
+    let empty = tempfile::tempdir().unwrap();
+    let out = exe()
+        .env("PATH", empty.path())
+        .args([
+            "simulate",
+            "--scenario",
+            &scenario("paper_no_damper.toml"),
+            "--spawn",
+        ])
+        .output()
+        .unwrap();
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("cannot start the Rerun viewer")
+            && err.contains("pip install rerun-sdk==0.36.3"),
+        "{err}"
+    );
+}
+
+#[test]
+fn record_without_a_file_writes_into_recordings() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = dir.path().join("short move.toml");
+    std::fs::copy(scenario("move_3_to_2.toml"), &sc).unwrap();
+    let out = exe()
+        .current_dir(dir.path())
+        .args([
+            "simulate",
+            "--scenario",
+            sc.to_str().unwrap(),
+            "--duration",
+            "0.02",
+            "--record",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let files: Vec<PathBuf> = std::fs::read_dir(dir.path().join("recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let name = files[0].file_name().unwrap().to_string_lossy().to_string();
+    assert!(
+        name.starts_with("short_move-") && name.ends_with("Z.rrd"),
+        "{name}"
+    );
+    assert!(text(&out.stderr).contains(&name));
+    assert_eq!(read_rrd(&files[0]).unwrap().series("signals/z").len(), 201);
+}
+
+#[test]
+fn a_full_disk_is_reported_before_the_run() {
+    let out = run(&[
+        "simulate",
+        "--scenario",
+        &scenario("paper_no_damper.toml"),
+        "--record",
+        "/dev/full",
+    ]);
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("cannot write the recording `/dev/full`")
+            && err.contains("No space left on device"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty(), "the run must not start");
+}

@@ -1,0 +1,68 @@
+//! Benchmark: `hydropos simulate` of the paper's move with and without `--record`.
+//! Run with `cargo test --test record_bench -- --ignored --nocapture`; it prints the wall
+//! times (median of 5 runs each), their ratio and the file size per simulated second, and fails
+//! if recording costs more than 20 % extra wall time.
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn time_run(extra: &[&str]) -> Duration {
+    let start = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_hydropos"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "simulate",
+            "--scenario",
+            "assets/scenarios/paper_no_damper.toml",
+        ])
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    start.elapsed()
+}
+
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+#[test]
+#[ignore = "benchmark: run with --ignored"]
+fn recording_costs_at_most_a_fifth_more_wall_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("bench.rrd");
+    let rrd_s = rrd.to_str().unwrap().to_string();
+    let csv = dir.path().join("bench.csv");
+    let csv_s = csv.to_str().unwrap().to_string();
+    // Without --record the run samples nothing; the fair baseline samples the same grid into
+    // a CSV, so both are shown.
+    let (mut bare, mut with_csv, mut rec) = (vec![], vec![], vec![]);
+    for _ in 0..5 {
+        bare.push(time_run(&[]));
+        with_csv.push(time_run(&["--csv", &csv_s]));
+        rec.push(time_run(&["--record", &rrd_s]));
+    }
+    let (bare, with_csv, rec) = (median(bare), median(with_csv), median(rec));
+    let bytes = std::fs::metadata(&rrd).unwrap().len();
+    let ratio = rec.as_secs_f64() / bare.as_secs_f64();
+    println!(
+        "paper move (0.3 s simulated, samples every 1e-4 s): without --record {:.3} s, \
+         with --csv {:.3} s, with --record {:.3} s, ratio {:.3}; file {} bytes = {:.1} KiB per simulated second",
+        bare.as_secs_f64(),
+        with_csv.as_secs_f64(),
+        rec.as_secs_f64(),
+        ratio,
+        bytes,
+        bytes as f64 / 1024.0 / 0.3
+    );
+    assert!(
+        ratio <= 1.2,
+        "recording costs {:.0} % more",
+        (ratio - 1.0) * 100.0
+    );
+}
