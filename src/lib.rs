@@ -10,5 +10,6 @@ pub mod model;
 pub mod plot;
 pub mod record;
 pub mod scenario;
+pub mod scene;
 pub mod sim;
 pub mod solver;

@@ -117,15 +117,51 @@ fn paper_move_recording_matches_its_csv() {
         &vec!["scenario: valve I open, valve II closed, target 1".to_string()]
     );
 
-    // Per-step poses of the moving parts.
-    for p in ["scene/piston", "scene/sleeve", "scene/spool"] {
-        let e = rb.entity(p).unwrap_or_else(|| panic!("{p} missing"));
-        assert_eq!(e.rows, rows.len(), "{p}");
+    // The cutaway: every part's mesh once (static), built by the renderer's geometry code.
+    let scene = hydropos::scene::SceneMeshes::build(&hydropos::model::Params::paper().unwrap());
+    for pm in &scene.parts {
+        let p = format!("scene/{}", pm.part.name());
+        let e = rb.entity(&p).unwrap_or_else(|| panic!("{p} missing"));
+        assert!(e.is_static, "{p}");
+        for c in [
+            "Mesh3D:vertex_positions",
+            "Mesh3D:triangle_indices",
+            "Mesh3D:albedo_factor",
+        ] {
+            assert!(
+                e.components.iter().any(|x| x == c),
+                "{p}: {c} in {:?}",
+                e.components
+            );
+        }
+    }
+    // Per step: the piston's transform (it moves at every sample) and the chambers' colours
+    // (their pressures change); parts at rest get one entry at the start.
+    let piston = rb.entity("scene/piston").unwrap();
+    assert!(piston
+        .components
+        .iter()
+        .any(|c| c == "Transform3D:translation"));
+    assert!(
+        piston.rows > rows.len() / 2,
+        "piston poses: {}",
+        piston.rows
+    );
+    for p in ["scene/oil/chamber1", "scene/oil/chamber2"] {
+        let e = rb.entity(p).unwrap();
         assert!(
-            e.components.iter().any(|c| c.starts_with("Transform3D:")),
-            "{p}: {:?}",
-            e.components
+            e.rows > rows.len(),
+            "{p}: pose and colour per step, {} rows",
+            e.rows
         );
+    }
+    for p in ["scene/sleeve", "scene/damper/spool"] {
+        let e = rb.entity(p).unwrap();
+        assert!(
+            e.components.iter().any(|c| c == "Transform3D:mat3x3"),
+            "{p}"
+        );
+        assert!(e.rows >= 1, "{p}");
     }
 
     // The documents and the quality factors of the move, at its end.
@@ -233,7 +269,8 @@ fn spawn_long_recording(rrd: &Path) -> std::process::Child {
         .unwrap()
 }
 
-/// Waits until the file holds more than `bytes`.
+/// Waits until the file holds more than `bytes` (the meshes and documents alone take about
+/// 0.9 MB).
 fn wait_for_growth(rrd: &Path, bytes: u64) {
     let start = Instant::now();
     while std::fs::metadata(rrd).map_or(0, |m| m.len()) <= bytes {
@@ -260,7 +297,7 @@ fn a_killed_run_leaves_a_readable_recording() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("killed.rrd");
     let mut child = spawn_long_recording(&rrd);
-    wait_for_growth(&rrd, 200_000);
+    wait_for_growth(&rrd, 2_500_000);
     child.kill().unwrap();
     child.wait().unwrap();
     let rb = read_rrd(&rrd).unwrap();
@@ -281,7 +318,7 @@ fn ctrl_c_flushes_and_closes_the_recording() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("interrupted.rrd");
     let child = spawn_long_recording(&rrd);
-    wait_for_growth(&rrd, 100_000);
+    wait_for_growth(&rrd, 2_000_000);
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -307,18 +307,6 @@ impl Recorder {
             .with_blueprint(blueprint::layout())
             .set_sinks(sinks)
             .map_err(|e| RecordError::Rerun(e.to_string()))?;
-        log_static(&rec, params, scenario).map_err(|e| RecordError::Rerun(e.to_string()))?;
-        // The layout and the documents reach the file before any sample, so even a run killed
-        // at once leaves them; a file that cannot take them fails here, before the run.
-        if let Err(e) = rec.flush_with_timeout(FLUSH_TIMEOUT) {
-            return Err(match file.as_ref().and_then(|f| Some((f, f.error()?))) {
-                Some((f, reason)) => RecordError::File {
-                    path: f.path.clone(),
-                    reason,
-                },
-                _ => RecordError::Rerun(e.to_string()),
-            });
-        }
 
         let status = Arc::new(Mutex::new(RecordStatus {
             path: opts.file.clone(),
@@ -330,9 +318,21 @@ impl Recorder {
         let worker = {
             let (status, failed) = (status.clone(), failed.clone());
             let params = params.clone();
+            let scenario = scenario.cloned();
             std::thread::Builder::new()
                 .name("recorder".into())
-                .spawn(move || Worker::new(rec, file, params, status, failed).run(&rx))
+                .spawn(move || {
+                    let mut w = Worker::new(rec, file, &params, status, failed);
+                    // The documents and the scene go first (while the run starts), flushed at
+                    // once so that even a run killed early leaves them.
+                    let r = log_static(&w.rec, &params, scenario.as_ref())
+                        .and_then(|()| w.scene.log_static(&w.rec));
+                    if let Err(e) = r {
+                        w.fail(e.to_string());
+                    }
+                    w.flush();
+                    w.run(&rx);
+                })
                 .map_err(|e| RecordError::Rerun(e.to_string()))?
         };
         Ok(Self {
@@ -522,15 +522,14 @@ struct Worker {
     signals: Vec<signals::Series>,
     controls: Vec<signals::Series>,
     last_flush: Instant,
-    #[allow(dead_code)]
-    params: Params,
+    scene: scene::SceneLog,
 }
 
 impl Worker {
     fn new(
         rec: RecordingStream,
         file: Option<FileHandle>,
-        params: Params,
+        params: &Params,
         status: Arc<Mutex<RecordStatus>>,
         failed: Arc<AtomicBool>,
     ) -> Self {
@@ -542,7 +541,7 @@ impl Worker {
             signals: signals::signals(),
             controls: signals::controls(),
             last_flush: Instant::now(),
-            params,
+            scene: scene::SceneLog::new(params),
         }
     }
 
@@ -619,7 +618,7 @@ impl Worker {
                     .send_columns(s.path.as_str(), [times.clone()], cols)
                     .map_err(err)?;
             }
-            self.write_scene(&times, &b.samples)?;
+            self.scene.log_batch(&self.rec, &b.samples)?;
         }
         for (t, path, text) in &b.texts {
             self.rec.set_duration_secs(TIMELINE, *t);
@@ -666,39 +665,6 @@ impl Worker {
                 s.samples += b.samples.len() as u64;
             }
         }
-        Ok(())
-    }
-
-    /// Per-sample poses of the moving parts (the meshes are logged once, statically).
-    fn write_scene(&self, times: &TimeColumn, samples: &[Snapshot]) -> Result<(), String> {
-        let send = |path: &str, t: rerun::Transform3D| -> Result<(), String> {
-            let cols = t.columns_of_unit_batches().map_err(|e| e.to_string())?;
-            self.rec
-                .send_columns(path, [times.clone()], cols)
-                .map_err(|e| e.to_string())
-        };
-        // The cylinder's axis is the scene's x axis; z (piston) and y (spool) run along it.
-        send(
-            scene::PISTON,
-            rerun::Transform3D::update_fields()
-                .with_many_translation(samples.iter().map(|s| [s.state.z as f32, 0.0, 0.0])),
-        )?;
-        send(
-            scene::SPOOL,
-            rerun::Transform3D::update_fields()
-                .with_many_translation(samples.iter().map(|s| [s.state.y as f32, 0.0, 0.0])),
-        )?;
-        send(
-            scene::SLEEVE,
-            rerun::Transform3D::update_fields().with_many_rotation_axis_angle(samples.iter().map(
-                |s| {
-                    rerun::RotationAxisAngle::new(
-                        [1.0, 0.0, 0.0],
-                        rerun::Angle::from_degrees(s.controls.sleeve_deg as f32),
-                    )
-                },
-            )),
-        )?;
         Ok(())
     }
 }
@@ -798,7 +764,7 @@ mod tests {
         let sc = crate::scenario::builtin("paper_no_damper.toml").unwrap();
         let path = Path::new("filling.rrd");
         let sink =
-            sink::RrdFileSink::with_writer(path, Box::new(FillingDisk { room: 300_000 }), true)
+            sink::RrdFileSink::with_writer(path, Box::new(FillingDisk { room: 1_500_000 }), true)
                 .unwrap();
         let opts = RecordOptions {
             name: "filling disk".into(),

@@ -115,6 +115,14 @@ impl RrdFileSink {
         let mut enc =
             Encoder::new_eager(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, w)
                 .map_err(|e| e.to_string())?;
+        // The header reaches the file now: a full disk is reported before the run.
+        enc.flush_blocking().map_err(|_| {
+            error
+                .lock()
+                .ok()
+                .and_then(|e| e.clone())
+                .unwrap_or_else(|| "cannot write".into())
+        })?;
         if !footer {
             enc.do_not_emit_footer();
         }
