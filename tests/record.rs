@@ -101,16 +101,27 @@ fn paper_move_recording_matches_its_csv() {
         assert!((v - (r[ip1] - r[ip2])).abs() <= 1e-11 * r[ip1].abs());
     }
 
-    // Controls as series and the scenario's change as a log entry.
+    // Controls as series (a point where one changes and at the end of each batch) and the
+    // scenario's change as a log entry.
     for c in ["valve_1", "valve_2", "sleeve_deg", "damper", "target"] {
-        assert_eq!(
-            rb.series(&format!("controls/{c}")).len(),
-            rows.len(),
-            "controls/{c}"
+        let s = rb.series(&format!("controls/{c}"));
+        assert!(!s.is_empty(), "controls/{c}");
+        assert!(
+            (s.last().unwrap().0 - 0.3).abs() < 1e-9,
+            "controls/{c} reaches the end"
         );
     }
     let target = rb.series("controls/target");
-    assert_eq!(target[0].1, 1.0, "the paper's move commands target 1");
+    assert!(
+        target.iter().all(|&(_, v)| v == 1.0),
+        "the paper's move commands target 1: {target:?}"
+    );
+    assert_eq!(target[0].0, 0.0);
+    let valve_2 = rb.series("controls/valve_2");
+    assert!(
+        valve_2.iter().all(|&(_, v)| v == 0.0),
+        "valve II stays closed"
+    );
     let log = &rb.entity("controls/log").unwrap().texts;
     assert_eq!(
         log,
@@ -450,4 +461,53 @@ fn a_full_disk_is_reported_before_the_run() {
         "{err}"
     );
     assert!(out.stdout.is_empty(), "the run must not start");
+}
+
+/// The latest value of a series at `t` (of the rows at one instant, the last logged).
+fn latest_at(s: &[(f64, f64)], t: f64) -> Option<f64> {
+    s.iter().rev().find(|(ts, _)| *ts <= t + 1e-12).map(|p| p.1)
+}
+
+#[test]
+fn control_changes_are_steps_and_log_entries() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("tour.rrd");
+    let out = run(&[
+        "simulate",
+        "--scenario",
+        &scenario("tour_all_positions.toml"),
+        "--record",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let rb = read_rrd(&rrd).unwrap();
+    let target = rb.series("controls/target");
+    let sleeve = rb.series("controls/sleeve_deg");
+    // Far fewer points than samples, yet the right value at every sample time.
+    assert!(target.len() < 100, "{} points", target.len());
+    for k in 0..=12_000 {
+        let t = k as f64 * 1e-4;
+        // The sample at an event's instant still shows the controls before it.
+        let (want_target, want_sleeve) = match t {
+            t if t < 0.3 + 1e-9 => (1.0, 0.0),
+            t if t < 0.6 + 1e-9 => (4.0, 90.0),
+            t if t < 0.9 + 1e-9 => (2.0, 90.0),
+            _ => (3.0, 0.0),
+        };
+        assert_eq!(latest_at(target, t), Some(want_target), "target at t = {t}");
+        assert_eq!(latest_at(sleeve, t), Some(want_sleeve), "sleeve at t = {t}");
+    }
+    let log = &rb.entity("controls/log").unwrap().texts;
+    assert_eq!(
+        log,
+        &vec![
+            "scenario: valve I open, valve II closed, target 1".to_string(),
+            "scenario: valve I closed, valve II open, sleeve 90 deg, target 4".to_string(),
+            "scenario: valve I open, valve II closed, target 2".to_string(),
+            "scenario: valve I closed, valve II open, sleeve 0 deg, target 3".to_string(),
+        ]
+    );
+    // Four moves, each with its factors at its end.
+    assert_eq!(rb.series("quality/overshoot_pct").len(), 4);
+    assert_eq!(rb.entity("quality/log").unwrap().texts.len(), 4);
 }

@@ -61,7 +61,7 @@ impl RecordArgs {
             }),
             spawn: self.spawn,
             name: scenario.map_or_else(|| "session".to_string(), |s| s.name.clone()),
-            footer: false,
+            footer: true,
         };
         Ok(Some(Recorder::start(&opts, params, scenario)?))
     }

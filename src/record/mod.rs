@@ -521,6 +521,8 @@ struct Worker {
     failed: Arc<AtomicBool>,
     signals: Vec<signals::Series>,
     controls: Vec<signals::Series>,
+    /// The last value written of each control series.
+    last_controls: Vec<Option<f64>>,
     last_flush: Instant,
     scene: scene::SceneLog,
 }
@@ -540,6 +542,7 @@ impl Worker {
             failed,
             signals: signals::signals(),
             controls: signals::controls(),
+            last_controls: vec![None; signals::controls().len()],
             last_flush: Instant::now(),
             scene: scene::SceneLog::new(params),
         }
@@ -605,11 +608,49 @@ impl Worker {
         self.update_bytes();
     }
 
+    /// The controls hold still most of the time, so each series gets a point where it changes
+    /// (the old and the new value at the same instant: a step) and at the end of each batch.
+    fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), String> {
+        for (k, s) in self.controls.iter().enumerate() {
+            let (mut ts, mut vs) = (Vec::new(), Vec::new());
+            let mut prev = self.last_controls.get(k).copied().flatten();
+            for (i, snap) in samples.iter().enumerate() {
+                let v = (s.read)(snap);
+                let changed = prev.is_none_or(|p| p != v);
+                if changed {
+                    if let Some(p) = prev {
+                        ts.push(snap.t);
+                        vs.push(p);
+                    }
+                }
+                if changed || i + 1 == samples.len() {
+                    ts.push(snap.t);
+                    vs.push(v);
+                }
+                prev = Some(v);
+            }
+            if let Some(slot) = self.last_controls.get_mut(k) {
+                *slot = prev;
+            }
+            let cols = rerun::Scalars::new(vs)
+                .columns_of_unit_batches()
+                .map_err(|e| e.to_string())?;
+            self.rec
+                .send_columns(
+                    s.path.as_str(),
+                    [TimeColumn::new_duration_secs(TIMELINE, ts)],
+                    cols,
+                )
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
     fn write(&mut self, b: &Batch) -> Result<(), String> {
         let err = |e: rerun::RecordingStreamError| e.to_string();
         if !b.samples.is_empty() {
             let times = TimeColumn::new_duration_secs(TIMELINE, b.samples.iter().map(|s| s.t));
-            for s in self.signals.iter().chain(self.controls.iter()) {
+            for s in &self.signals {
                 let values: Vec<f64> = b.samples.iter().map(s.read).collect();
                 let cols = rerun::Scalars::new(values)
                     .columns_of_unit_batches()
@@ -618,6 +659,7 @@ impl Worker {
                     .send_columns(s.path.as_str(), [times.clone()], cols)
                     .map_err(err)?;
             }
+            self.write_controls(&b.samples)?;
             self.scene.log_batch(&self.rec, &b.samples)?;
         }
         for (t, path, text) in &b.texts {
