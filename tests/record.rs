@@ -511,3 +511,64 @@ fn control_changes_are_steps_and_log_entries() {
     assert_eq!(rb.series("quality/overshoot_pct").len(), 4);
     assert_eq!(rb.entity("quality/log").unwrap().texts.len(), 4);
 }
+
+/// Live streaming into a real Rerun gRPC server (`rerun --port P --save FILE`, headless).
+/// Needs the Rerun CLI of the same version: set `RERUN_BIN` to it (e.g. the `rerun_cli/rerun`
+/// binary that `pip install rerun-sdk==0.36.3` installs). Without it the test says so and
+/// checks nothing.
+#[test]
+fn connect_streams_the_run_to_a_running_viewer() {
+    let Ok(bin) = std::env::var("RERUN_BIN") else {
+        eprintln!("RERUN_BIN not set: live streaming not checked");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (live, saved) = (dir.path().join("live.rrd"), dir.path().join("saved.rrd"));
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let server = Command::new(&bin)
+        .args([
+            "--port",
+            &port.to_string(),
+            "--save",
+            live.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap_or_else(|e| panic!("RERUN_BIN={bin}: {e}"));
+    let start = Instant::now();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the server did not listen"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = run(&[
+        "simulate",
+        "--scenario",
+        &scenario("paper_no_damper.toml"),
+        "--connect",
+        &format!("127.0.0.1:{port}"),
+        "--record",
+        saved.to_str().unwrap(),
+    ]);
+    // Ctrl-C makes the server close its file.
+    Command::new("kill")
+        .args(["-INT", &server.id().to_string()])
+        .status()
+        .unwrap();
+    let _ = server.wait_with_output();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains(&format!("streamed to the viewer at 127.0.0.1:{port}")));
+    let (a, b) = (read_rrd(&live).unwrap(), read_rrd(&saved).unwrap());
+    for name in ["signals/z", "signals/p1", "signals/p2"] {
+        assert_eq!(a.series(name).len(), 3001, "{name} streamed");
+        assert_eq!(a.series(name), b.series(name), "{name}: streamed = saved");
+    }
+    assert!(a.entity("scene/piston").is_some() && a.entity("docs/params").is_some());
+}
