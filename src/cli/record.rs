@@ -62,6 +62,7 @@ impl RecordArgs {
             spawn: self.spawn,
             name: scenario.map_or_else(|| "session".to_string(), |s| s.name.clone()),
             footer: true,
+            lossless: true,
         };
         Ok(Some(Recorder::start(&opts, params, scenario)?))
     }

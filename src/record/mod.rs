@@ -17,7 +17,7 @@ mod sink;
 
 use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime};
@@ -68,6 +68,10 @@ pub struct RecordOptions {
     /// Write the file's chunk index at its end (costs memory growing with the recording;
     /// turn off for long interactive sessions).
     pub footer: bool,
+    /// When the worker falls behind, wait for it (up to 10 s at a time) instead of dropping
+    /// samples: for batch runs, where a complete file matters more than the pace. Off for the
+    /// interactive program, which must never wait.
+    pub lossless: bool,
 }
 
 /// A recorder that could not start.
@@ -140,9 +144,13 @@ enum Msg {
 /// Samples per batch before it is handed over, and the real time after which a smaller one is.
 const BATCH_SAMPLES: usize = 2048;
 const BATCH_AGE: Duration = Duration::from_millis(250);
-/// Batches that may wait for the worker, and the samples that may pile up behind them.
+/// Batches that may wait for the worker, and the samples that may be on their way to it
+/// (pending and queued together; a sample is a few hundred bytes, so this bounds the memory
+/// to some tens of MB).
 const QUEUE_BATCHES: usize = 16;
-const MAX_PENDING_SAMPLES: usize = 1 << 17;
+const MAX_IN_FLIGHT_SAMPLES: usize = 1 << 17;
+/// How long a lossless recorder waits for room before it drops samples after all.
+const MAX_WAIT: Duration = Duration::from_secs(10);
 /// The worker flushes the file at least this often.
 const FLUSH_EVERY: Duration = Duration::from_millis(500);
 /// How long a flush to a viewer may take before it counts as failed.
@@ -157,6 +165,9 @@ pub struct Recorder {
     pending: Batch,
     since: Instant,
     dropped: u64,
+    lossless: bool,
+    /// Samples handed over and not yet written.
+    in_flight: Arc<AtomicUsize>,
     failed: Arc<AtomicBool>,
     status: Arc<Mutex<RecordStatus>>,
 }
@@ -314,9 +325,11 @@ impl Recorder {
             ..RecordStatus::default()
         }));
         let failed = Arc::new(AtomicBool::new(false));
+        let in_flight = Arc::new(AtomicUsize::new(0));
         let (tx, rx) = sync_channel(QUEUE_BATCHES);
         let worker = {
             let (status, failed) = (status.clone(), failed.clone());
+            let in_flight = in_flight.clone();
             let params = params.clone();
             let scenario = scenario.cloned();
             std::thread::Builder::new()
@@ -331,7 +344,7 @@ impl Recorder {
                         w.fail(e.to_string());
                     }
                     w.flush();
-                    w.run(&rx);
+                    w.run(&rx, &in_flight);
                 })
                 .map_err(|e| RecordError::Rerun(e.to_string()))?
         };
@@ -341,6 +354,8 @@ impl Recorder {
             pending: Batch::default(),
             since: Instant::now(),
             dropped: 0,
+            lossless: opts.lossless,
+            in_flight,
             failed,
             status,
         })
@@ -351,7 +366,14 @@ impl Recorder {
         if self.failed.load(Ordering::Relaxed) {
             return;
         }
-        if self.pending.samples.len() >= MAX_PENDING_SAMPLES {
+        if self.pending.samples.len() + self.in_flight.load(Ordering::Relaxed)
+            >= MAX_IN_FLIGHT_SAMPLES
+        {
+            self.make_room();
+        }
+        if self.pending.samples.len() + self.in_flight.load(Ordering::Relaxed)
+            >= MAX_IN_FLIGHT_SAMPLES
+        {
             self.dropped += 1;
         } else {
             self.pending.samples.push(*s);
@@ -392,6 +414,25 @@ impl Recorder {
         s
     }
 
+    /// A lossless recorder waits (bounded) for the worker to catch up.
+    fn make_room(&mut self) {
+        if !self.lossless {
+            return;
+        }
+        let start = Instant::now();
+        loop {
+            self.hand_over();
+            let used = self.pending.samples.len() + self.in_flight.load(Ordering::Relaxed);
+            if used < MAX_IN_FLIGHT_SAMPLES
+                || self.failed.load(Ordering::Relaxed)
+                || start.elapsed() >= MAX_WAIT
+            {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+
     fn hand_over(&mut self) {
         self.since = Instant::now();
         if self.pending.is_empty() {
@@ -399,10 +440,17 @@ impl Recorder {
         }
         let Some(tx) = &self.tx else { return };
         let batch = std::mem::take(&mut self.pending);
+        let n = batch.samples.len();
+        self.in_flight.fetch_add(n, Ordering::Relaxed);
         match tx.try_send(Msg::Batch(batch)) {
             Ok(()) => {}
-            Err(TrySendError::Full(Msg::Batch(b))) => self.pending = b,
-            Err(_) => {}
+            Err(TrySendError::Full(Msg::Batch(b))) => {
+                self.in_flight.fetch_sub(n, Ordering::Relaxed);
+                self.pending = b;
+            }
+            Err(_) => {
+                self.in_flight.fetch_sub(n, Ordering::Relaxed);
+            }
         }
     }
 
@@ -416,6 +464,8 @@ impl Recorder {
         if let Some(tx) = self.tx.take() {
             let batch = std::mem::take(&mut self.pending);
             if !batch.is_empty() {
+                self.in_flight
+                    .fetch_add(batch.samples.len(), Ordering::Relaxed);
                 tx.send(Msg::Batch(batch)).ok();
             }
             tx.send(Msg::Finish).ok();
@@ -548,7 +598,7 @@ impl Worker {
         }
     }
 
-    fn run(mut self, rx: &Receiver<Msg>) {
+    fn run(mut self, rx: &Receiver<Msg>, in_flight: &AtomicUsize) {
         loop {
             match rx.recv_timeout(FLUSH_EVERY) {
                 Ok(Msg::Batch(b)) => {
@@ -557,6 +607,7 @@ impl Worker {
                             self.fail(e);
                         }
                     }
+                    in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
                     if self.last_flush.elapsed() >= FLUSH_EVERY {
                         self.flush();
                     }
@@ -834,6 +885,57 @@ mod tests {
         );
         assert!(err.contains("recorded up to t = "), "{err}");
         assert!(started.elapsed() < Duration::from_secs(60));
+    }
+
+    /// A disk that takes 5 ms per write.
+    struct SlowDisk;
+
+    impl std::io::Write for SlowDisk {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            std::thread::sleep(Duration::from_millis(5));
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_slow_disk_never_holds_up_the_caller_and_memory_stays_bounded() {
+        let params = Params::paper().unwrap();
+        let sim = crate::sim::Simulation::at_rest(
+            params.clone(),
+            crate::model::geometry::Target::T3,
+            false,
+            crate::sim::SimConfig::default(),
+        )
+        .unwrap();
+        let snap = sim.snapshot();
+        let sink = sink::RrdFileSink::with_writer(Path::new("slow.rrd"), Box::new(SlowDisk), false)
+            .unwrap();
+        let opts = RecordOptions {
+            name: "slow disk".into(),
+            ..RecordOptions::default()
+        };
+        let mut rec = Recorder::start_with(&opts, &params, None, Some(sink)).unwrap();
+        let n = 3 * MAX_IN_FLIGHT_SAMPLES;
+        let started = Instant::now();
+        for k in 0..n {
+            let s = Snapshot {
+                t: k as f64 * 1e-4,
+                ..snap
+            };
+            rec.sample(&s);
+            assert!(
+                rec.pending.samples.len() + rec.in_flight.load(Ordering::Relaxed)
+                    <= MAX_IN_FLIGHT_SAMPLES
+            );
+        }
+        let fed = started.elapsed();
+        assert!(fed < Duration::from_secs(5), "feeding took {fed:?}");
+        let st = rec.status();
+        assert!(st.dropped > 0, "{st:?}");
+        drop(rec);
     }
 
     #[test]
