@@ -14,6 +14,7 @@ pub mod cli;
 pub mod model;
 pub mod plot;
 pub mod render;
+pub mod record;
 pub mod scenario;
 pub mod scene;
 pub mod sim;

@@ -2,6 +2,7 @@
 
 mod common;
 pub mod render;
+mod record;
 mod report;
 mod simulate;
 

@@ -7,6 +7,7 @@ use anyhow::{anyhow, Context};
 use clap::Args;
 
 use super::common::{create_file, emit, ParamArgs, Switch};
+use super::record::{self, RecordArgs};
 use crate::scenario::run::{run_scenario, Move, RunResult};
 use crate::scenario::Scenario;
 use crate::sim::{SimConfig, Snapshot};
@@ -39,6 +40,8 @@ pub struct SimulateArgs {
     /// Smallest step the solver may take before the run fails [s].
     #[arg(long, value_name = "S", default_value_t = 0.0)]
     pub h_min: f64,
+    #[command(flatten)]
+    pub rec: RecordArgs,
 }
 
 /// The CSV header (SI units).
@@ -124,13 +127,36 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         rtol: a.rtol,
         h_min: a.h_min,
     };
-    // Without a CSV the samples only drive the progress bar.
-    let sample_dt = if csv.is_some() { a.sample_dt } else { 1e-3 };
+    let stem = a
+        .scenario
+        .file_stem()
+        .map_or("session".into(), |s| s.to_string_lossy());
+    let mut recorder = a.rec.start(&params, Some(&sc), &stem)?;
+    let outputs = csv.is_some() || recorder.is_some();
+    if outputs {
+        record::catch_interrupt();
+    }
+    // Without outputs the samples only drive the progress bar.
+    let sample_dt = if outputs { a.sample_dt } else { 1e-3 };
     let progress = progress_bar(sc.duration);
+    // The scenario's control changes, logged as they are passed.
+    let mut controls = crate::model::controls::Controls::holding(sc.start, sc.damper);
+    let mut events = sc.events.iter().peekable();
     let result = run_scenario(&params, &sc, config, Some(sample_dt), &mut |s| {
+        if record::interrupted() {
+            return Err(anyhow!("interrupted (Ctrl-C)"));
+        }
         progress.set_position((s.t * 1e3).round() as u64);
         if let Some((w, p)) = csv.as_mut() {
             writeln!(w, "{}", csv_row(s)).with_context(|| format!("writing `{}`", p.display()))?;
+        }
+        if let Some(r) = recorder.as_mut() {
+            while let Some(e) = events.next_if(|e| e.t <= s.t) {
+                let after = e.applied_to(controls);
+                r.control_change(e.t, &controls, &after, "scenario");
+                controls = after;
+            }
+            r.sample(s);
         }
         Ok(())
     });
@@ -138,6 +164,23 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     if let Some((w, p)) = csv.as_mut() {
         w.flush()
             .with_context(|| format!("writing `{}`", p.display()))?;
+    }
+    if let Some(mut r) = recorder {
+        let done = match &result {
+            Ok(res) => Some(res),
+            Err(fail) => fail.partial.as_ref(),
+        };
+        for m in done.map_or(&[][..], |d| &d.moves[..]) {
+            r.move_ended(m);
+        }
+        let t_sim = done.map_or(0.0, |d| d.last.t);
+        record::report(&r.finish(), t_sim);
+    }
+    if record::interrupted() {
+        return Err(anyhow!(
+            "scenario `{}`: interrupted (Ctrl-C); the outputs hold the run up to the interruption",
+            a.scenario.display()
+        ));
     }
     match result {
         Ok(res) => {
