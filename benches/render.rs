@@ -81,8 +81,10 @@ fn ui_frame(c: &mut Criterion) {
                 })
             },
         );
-        let rtf = h.state().core.real_time_factor();
-        eprintln!("  achieved real-time factor at {label}: {rtf:?} (of frame dt 1/60 s)");
+        eprintln!(
+            "  {label}: {frame} frames, simulated time now {:.4} s",
+            h.state().core.sim.time()
+        );
     }
 }
 

@@ -124,7 +124,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     })?;
     let dt = a.time_scale / a.fps;
     let duration = player.scenario.duration;
-    let frames = (duration / dt).floor() as u64 + 1;
+    // the last frame lands on the duration when dt divides it (0.3 / 0.1 is 2.999...)
+    let frames = (duration / dt + 1e-9).floor() as u64 + 1;
     for k in 0..frames {
         let t = (k as f64 * dt).min(duration);
         player.advance_to(&mut sim, t, &mut |_| {})?;

@@ -1,0 +1,100 @@
+//! `hydropos render` from the command line: stills, frame sequences and refused input.
+
+use std::process::Command;
+
+fn hydropos(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hydropos"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run hydropos");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
+}
+
+#[test]
+fn a_still_and_a_frame_sequence() {
+    let dir = tempfile::tempdir().unwrap();
+    let still = dir.path().join("still.png");
+    let (code, err) = hydropos(&[
+        "render",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--at",
+        "0.05",
+        "--size",
+        "160x90",
+        "--camera",
+        "isometric",
+        "--out",
+        still.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let img = image::open(&still).unwrap();
+    assert_eq!((img.width(), img.height()), (160, 90));
+
+    let frames = dir.path().join("frames");
+    let (code, err) = hydropos(&[
+        "render",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--size",
+        "64x36",
+        "--fps",
+        "10",
+        "--time-scale",
+        "1",
+        "--out",
+        frames.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // 0.3 s at 0.1 s per frame: t = 0, 0.1, 0.2, 0.3
+    let n = std::fs::read_dir(&frames).unwrap().count();
+    assert_eq!(n, 4, "{err}");
+    assert!(frames.join("frame_00003.png").is_file());
+}
+
+#[test]
+fn bad_input_is_refused_with_what_is_allowed() {
+    let (code, err) = hydropos(&[
+        "render",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--size",
+        "big",
+        "--out",
+        "x.png",
+    ]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("--size") && err.contains("WIDTHxHEIGHT"),
+        "{err}"
+    );
+    let (code, err) = hydropos(&[
+        "render",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--camera",
+        "top",
+        "--out",
+        "x.png",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("section, isometric, damper"), "{err}");
+    let (code, err) = hydropos(&[
+        "render",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--at",
+        "5",
+        "--out",
+        "x.png",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--at 5") && err.contains("[0, 0.3]"), "{err}");
+    let (code, err) = hydropos(&["render", "--scenario", "no/such.toml", "--out", "x.png"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("no/such.toml"), "{err}");
+}
