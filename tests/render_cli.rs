@@ -98,3 +98,31 @@ fn bad_input_is_refused_with_what_is_allowed() {
     assert_eq!(code, 1);
     assert!(err.contains("no/such.toml"), "{err}");
 }
+
+#[test]
+fn without_an_adapter_the_message_names_the_package() {
+    // WGPU_BACKEND=metal leaves wgpu no backend on Linux: the same path as a machine
+    // without any GPU driver
+    if !cfg!(target_os = "linux") {
+        return;
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_hydropos"))
+        .args([
+            "render",
+            "--scenario",
+            "assets/scenarios/paper_no_damper.toml",
+            "--at",
+            "0",
+            "--out",
+            "never.png",
+        ])
+        .env("WGPU_BACKEND", "metal")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run hydropos");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("no usable GPU adapter"), "{err}");
+    assert!(err.contains("mesa-vulkan-drivers"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -53,6 +53,30 @@ pub struct Persisted {
     pub damper: bool,
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn persisted_state_round_trips_through_json() {
+        let core = AppCore::new(crate::model::Params::paper().unwrap(), Target::T3, false).unwrap();
+        let mut ui = HydroUi::new(core);
+        ui.dark = false;
+        ui.range = PlotRange::Full;
+        ui.camera.orbit(0.4, 0.2);
+        let p = ui.persisted();
+        let text = serde_json::to_string(&p).unwrap();
+        let back: Persisted = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, p);
+        let core = AppCore::new(crate::model::Params::paper().unwrap(), Target::T3, false).unwrap();
+        let mut fresh = HydroUi::new(core);
+        fresh.restore(&back);
+        assert!(!fresh.dark);
+        assert_eq!(fresh.camera, ui.camera);
+        assert_eq!(fresh.range, PlotRange::Full);
+    }
+}
+
 /// The interface state around the core.
 pub struct HydroUi {
     pub core: AppCore,
@@ -475,10 +499,10 @@ impl HydroUi {
         });
         let now = self.core.sim.time();
         let (t0, t1) = match self.range {
-            PlotRange::Follow => (
-                (now - self.follow_window_s).max(0.0),
-                now.max(self.follow_window_s.min(now.max(1e-3))),
-            ),
+            PlotRange::Follow => {
+                let t0 = (now - self.follow_window_s).max(0.0);
+                (t0, now.max(t0 + 1e-3))
+            }
             PlotRange::Full | PlotRange::Free => (0.0, now.max(1e-3)),
         };
         let latest = self.core.latest_factors();
