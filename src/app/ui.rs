@@ -53,30 +53,6 @@ pub struct Persisted {
     pub damper: bool,
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn persisted_state_round_trips_through_json() {
-        let core = AppCore::new(crate::model::Params::paper().unwrap(), Target::T3, false).unwrap();
-        let mut ui = HydroUi::new(core);
-        ui.dark = false;
-        ui.range = PlotRange::Full;
-        ui.camera.orbit(0.4, 0.2);
-        let p = ui.persisted();
-        let text = serde_json::to_string(&p).unwrap();
-        let back: Persisted = serde_json::from_str(&text).unwrap();
-        assert_eq!(back, p);
-        let core = AppCore::new(crate::model::Params::paper().unwrap(), Target::T3, false).unwrap();
-        let mut fresh = HydroUi::new(core);
-        fresh.restore(&back);
-        assert!(!fresh.dark);
-        assert_eq!(fresh.camera, ui.camera);
-        assert_eq!(fresh.range, PlotRange::Full);
-    }
-}
-
 /// The interface state around the core.
 pub struct HydroUi {
     pub core: AppCore,
@@ -764,4 +740,28 @@ fn help_ui(ui: &mut egui::Ui) {
     });
     ui.separator();
     ui.label("Speed: the simulation advances by the frame's wall time × the time scale; when it cannot keep up, the real-time factor turns orange.");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn persisted_state_round_trips_through_json() {
+        let core = AppCore::new(crate::model::Params::paper().unwrap(), Target::T3, false).unwrap();
+        let mut ui = HydroUi::new(core);
+        ui.dark = false;
+        ui.range = PlotRange::Full;
+        ui.camera.orbit(0.4, 0.2);
+        let p = ui.persisted();
+        let text = serde_json::to_string(&p).unwrap();
+        let back: Persisted = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, p);
+        let core = AppCore::new(crate::model::Params::paper().unwrap(), Target::T3, false).unwrap();
+        let mut fresh = HydroUi::new(core);
+        fresh.restore(&back);
+        assert!(!fresh.dark);
+        assert_eq!(fresh.camera, ui.camera);
+        assert_eq!(fresh.range, PlotRange::Full);
+    }
 }
