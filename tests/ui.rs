@@ -176,5 +176,10 @@ fn snapshot_of_the_whole_window() {
     h.run_steps(20);
     h.get_by_label("Pause").click();
     settle(&mut h);
-    h.snapshot("hydropos_window");
+    // lavapipe (Vulkan) made the baseline; llvmpipe (GL) differs in ~170 edge pixels of the
+    // cutaway, so allow 500 of the 1 024 000 pixels to differ beyond the default threshold
+    h.snapshot_options(
+        "hydropos_window",
+        &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
+    );
 }
