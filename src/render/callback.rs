@@ -21,6 +21,8 @@ pub struct WindowScene {
     blit_bg: Option<wgpu::BindGroup>,
     generation: u64,
     encode_srgb: bool,
+    /// What the target shows now; an unchanged frame is not drawn again.
+    drawn: Option<(SceneState, Camera, RenderStyle, u64)>,
 }
 
 impl WindowScene {
@@ -117,6 +119,7 @@ impl WindowScene {
             blit_bg: None,
             generation,
             encode_srgb,
+            drawn: None,
         };
         rs.renderer.write().callback_resources.insert(me);
     }
@@ -176,6 +179,12 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
                 ],
             }));
             ws.target = Some(t);
+            ws.drawn = None;
+        }
+        let key = (self.state.clone(), self.camera, self.style, self.generation);
+        if ws.drawn.as_ref() == Some(&key) {
+            // paused and untouched: the target still holds this picture
+            return Vec::new();
         }
         if let Some(t) = ws.target.as_ref() {
             ws.renderer.render(
@@ -187,6 +196,7 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
                 &self.state,
                 &self.style,
             );
+            ws.drawn = Some(key);
         }
         Vec::new()
     }
