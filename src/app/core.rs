@@ -586,6 +586,26 @@ mod tests {
     }
 
     #[test]
+    fn the_damper_joins_and_leaves_a_running_simulation() {
+        let mut c = core();
+        c.push(Command::SetTimeScale(0));
+        c.push(Command::Control(ControlChange::Damper(true)));
+        c.push(Command::Control(ControlChange::ReverseValves));
+        c.budget = Duration::from_secs(10);
+        for _ in 0..6 {
+            c.frame(1.0 / 60.0);
+        }
+        assert!(c.sim.controls().damper);
+        assert!(c.notice.as_ref().is_none_or(|n| !n.error), "{:?}", c.notice);
+        let st = crate::scene::SceneState::from_snapshot(&c.scene, &c.sim.snapshot());
+        assert!(st.part(crate::scene::Part::Accumulator).color[3] > 0.0);
+        c.push(Command::Control(ControlChange::Damper(false)));
+        c.frame(1.0 / 60.0);
+        assert!(!c.sim.controls().damper);
+        assert!(c.sim.time() > 0.1);
+    }
+
+    #[test]
     fn labels_of_the_ladder() {
         assert_eq!(scale_label(1.0), "1×");
         assert_eq!(scale_label(0.05), "1/20×");
