@@ -25,7 +25,7 @@ pub struct SimulateArgs {
     /// Simulated duration [s] (overrides the scenario's).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// Sample interval of the CSV [s].
+    /// Sample interval of the CSV and of the recording [s].
     #[arg(long, value_name = "S", default_value_t = 1e-4)]
     pub sample_dt: f64,
     /// Write the trajectory as CSV (SI units) to FILE.

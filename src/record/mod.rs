@@ -48,9 +48,9 @@ pub const DEFAULT_PORT: u16 = 9876;
 /// How to install the matching viewer.
 pub fn install_hint() -> String {
     format!(
-        "install the matching Rerun viewer with `pip install rerun-sdk=={RERUN_VERSION}` \
-         (e.g. `python3 -m venv .venv && .venv/bin/pip install rerun-sdk=={RERUN_VERSION}`, \
-         then put .venv/bin on PATH)"
+        "Install the matching Rerun viewer with `pip install rerun-sdk=={RERUN_VERSION}`, \
+         for example `python3 -m venv .venv && .venv/bin/pip install rerun-sdk=={RERUN_VERSION}`, \
+         and put .venv/bin on PATH."
     )
 }
 
@@ -79,7 +79,7 @@ pub struct RecordOptions {
 pub enum RecordError {
     #[error("cannot write the recording `{path}`: {reason}; choose a writable folder (e.g. --record FILE)")]
     File { path: PathBuf, reason: String },
-    #[error("no Rerun viewer is listening at {addr}: {reason}; start one with `rerun` ({hint}) or use --spawn")]
+    #[error("no Rerun viewer is listening at {addr}: {reason}; start one with `rerun`, or use --spawn. {hint}")]
     NotListening {
         addr: String,
         reason: String,
@@ -87,7 +87,7 @@ pub enum RecordError {
     },
     #[error("`{0}` is not a viewer address: give HOST:PORT (e.g. 127.0.0.1:9876) or rerun+http://HOST:PORT/proxy")]
     BadAddress(String),
-    #[error("cannot start the Rerun viewer: {reason}; {hint}")]
+    #[error("cannot start the Rerun viewer: {reason}. {hint}")]
     Spawn { reason: String, hint: String },
     #[error("the recording could not be set up: {0}")]
     Rerun(String),
