@@ -7,14 +7,14 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 fn time_run(extra: &[&str]) -> Duration {
+    time_scenario("assets/scenarios/paper_no_damper.toml", extra)
+}
+
+fn time_scenario(scenario: &str, extra: &[&str]) -> Duration {
     let start = Instant::now();
     let out = Command::new(env!("CARGO_BIN_EXE_hydropos"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([
-            "simulate",
-            "--scenario",
-            "assets/scenarios/paper_no_damper.toml",
-        ])
+        .args(["simulate", "--scenario", scenario])
         .args(extra)
         .output()
         .unwrap();
@@ -49,6 +49,28 @@ fn recording_costs_at_most_a_fifth_more_wall_time() {
     }
     let (bare, with_csv, rec) = (median(bare), median(with_csv), median(rec));
     let bytes = std::fs::metadata(&rrd).unwrap().len();
+    // The fixed part (meshes, documents, layout: a run of one sample) and the part per
+    // simulated second (a 10 s tour of the four targets).
+    let tiny = median(
+        (0..3)
+            .map(|_| time_run(&["--duration", "0.0001", "--record", &rrd_s]))
+            .collect(),
+    );
+    let tiny_bytes = std::fs::metadata(&rrd).unwrap().len();
+    let tour = "assets/scenarios/tour_all_positions.toml";
+    let long_bare = time_scenario(tour, &["--duration", "10"]);
+    let long_rec = time_scenario(tour, &["--duration", "10", "--record", &rrd_s]);
+    let long_bytes = std::fs::metadata(&rrd).unwrap().len();
+    println!(
+        "fixed: {:.3} s and {} bytes for a one-sample run; 10 s tour: {:.3} s without, {:.3} s with --record \
+         ({:.3} s of recording per simulated second), {:.1} KiB per simulated second beyond the fixed part",
+        tiny.as_secs_f64(),
+        tiny_bytes,
+        long_bare.as_secs_f64(),
+        long_rec.as_secs_f64(),
+        (long_rec.as_secs_f64() - long_bare.as_secs_f64()) / 10.0,
+        (long_bytes - tiny_bytes) as f64 / 1024.0 / 10.0
+    );
     let ratio = rec.as_secs_f64() / bare.as_secs_f64();
     println!(
         "paper move (0.3 s simulated, samples every 1e-4 s): without --record {:.3} s, \
