@@ -373,13 +373,18 @@ fn a_viewer_that_is_not_listening_is_reported_before_the_run() {
         .local_addr()
         .unwrap()
         .port();
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("never.rrd");
     let out = run(&[
         "simulate",
         "--scenario",
         &scenario("paper_no_damper.toml"),
         "--connect",
         &format!("127.0.0.1:{port}"),
+        "--record",
+        rrd.to_str().unwrap(),
     ]);
+    assert!(!rrd.exists(), "no empty recording is left behind");
     let err = text(&out.stderr);
     assert!(!out.status.success());
     assert!(

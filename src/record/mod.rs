@@ -265,7 +265,13 @@ impl Recorder {
                 )?),
                 None => None,
             };
-        Self::start_with(opts, params, scenario, file)
+        let created = file.is_some();
+        let r = Self::start_with(opts, params, scenario, file);
+        if let (Err(_), true, Some(path)) = (&r, created, &opts.file) {
+            // Nothing was recorded: leave no empty file behind.
+            let _ = std::fs::remove_file(path);
+        }
+        r
     }
 
     fn start_with(
