@@ -571,8 +571,8 @@ fn sleeve_mesh(m: &mut Mesh, l: &Layout) {
     let [x0, x1] = l.sleeve_x;
     let cells = opening_cells(l);
     let mut xs = vec![x0, x1];
-    let mut fs: Vec<f64> = (0..SEG * 2)
-        .map(|k| std::f64::consts::TAU * k as f64 / (SEG * 2) as f64)
+    let mut fs: Vec<f64> = (0..SEG)
+        .map(|k| std::f64::consts::TAU * k as f64 / SEG as f64)
         .collect();
     for &(s0, s1, c, h) in &cells {
         xs.extend([s0.clamp(x0, x1), s1.clamp(x0, x1)]);
@@ -606,15 +606,22 @@ fn sleeve_mesh(m: &mut Mesh, l: &Layout) {
     let solid_grid: Vec<Vec<bool>> = (0..nx)
         .map(|i| (0..nf).map(|j| solid(i, j)).collect())
         .collect();
-    for i in 0..nx {
-        let (xa, xb) = (xs[i], xs[i + 1]);
-        for j in 0..nf {
+    for j in 0..nf {
+        let (fa, fb) = (f_at(j), f_at(j + 1));
+        let (na, nb) = (polar(0.0, 1.0, fa), polar(0.0, 1.0, fb));
+        let (ia, ib) = (polar(0.0, -1.0, fa), polar(0.0, -1.0, fb));
+        let mut i = 0;
+        while i < nx {
             if !solid_grid[i][j] {
+                i += 1;
                 continue;
             }
-            let (fa, fb) = (f_at(j), f_at(j + 1));
-            let (na, nb) = (polar(0.0, 1.0, fa), polar(0.0, 1.0, fb));
-            let (ia, ib) = (polar(0.0, -1.0, fa), polar(0.0, -1.0, fb));
+            // a run of solid cells along the axis is one quad on each surface
+            let i0 = i;
+            while i < nx && solid_grid[i][j] {
+                i += 1;
+            }
+            let (xa, xb) = (xs[i0], xs[i]);
             m.quad(
                 [
                     polar(xa, r1, fa),
@@ -633,28 +640,30 @@ fn sleeve_mesh(m: &mut Mesh, l: &Layout) {
                 ],
                 [ia, ia, ib, ib],
             );
-            // axial walls: at the sleeve's ends and towards an open neighbour
-            let left_open = i == 0 || !solid_grid[i - 1][j];
-            let right_open = i + 1 == nx || !solid_grid[i + 1][j];
-            for (open, x, s) in [(left_open, xa, -1.0), (right_open, xb, 1.0)] {
-                if open {
-                    m.flat_quad(
-                        [
-                            polar(x, r0, fa),
-                            polar(x, r1, fa),
-                            polar(x, r1, fb),
-                            polar(x, r0, fb),
-                        ],
-                        [s, 0.0, 0.0],
-                    );
-                }
+            // axial walls at the run's ends (an opening or the sleeve's end)
+            for (x, sgn) in [(xa, -1.0), (xb, 1.0)] {
+                m.flat_quad(
+                    [
+                        polar(x, r0, fa),
+                        polar(x, r1, fa),
+                        polar(x, r1, fb),
+                        polar(x, r0, fb),
+                    ],
+                    [sgn, 0.0, 0.0],
+                );
             }
-            // circumferential walls towards an open neighbour
+        }
+        // circumferential walls towards an open neighbour, cell by cell
+        for i in 0..nx {
+            if !solid_grid[i][j] {
+                continue;
+            }
+            let (xa, xb) = (xs[i], xs[i + 1]);
             let prev_open = !solid_grid[i][(j + nf - 1) % nf];
             let next_open = !solid_grid[i][(j + 1) % nf];
-            for (open, f, s) in [(prev_open, fa, -1.0), (next_open, fb, 1.0)] {
+            for (open, f, sgn) in [(prev_open, fa, -1.0), (next_open, fb, 1.0)] {
                 if open {
-                    let t = [0.0, -s * f.sin(), -s * f.cos()];
+                    let t = [0.0, -sgn * f.sin(), -sgn * f.cos()];
                     m.flat_quad(
                         [
                             polar(xa, r0, f),
