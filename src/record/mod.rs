@@ -580,6 +580,8 @@ struct Worker {
     /// The last value written of each control series.
     last_controls: Vec<Option<f64>>,
     last_flush: Instant,
+    /// Simulated time up to which the last successful flush wrote everything.
+    t_safe: Option<f64>,
     scene: scene::SceneLog,
 }
 
@@ -600,6 +602,7 @@ impl Worker {
             controls: signals::controls(),
             last_controls: vec![None; signals::controls().len()],
             last_flush: Instant::now(),
+            t_safe: None,
             scene: scene::SceneLog::new(params),
         }
     }
@@ -633,10 +636,10 @@ impl Worker {
 
     fn fail(&self, e: String) {
         if !self.failed.swap(true, Ordering::Relaxed) {
-            let at = self.status.lock().ok().and_then(|s| s.t_last);
-            let msg = match at {
-                Some(t) => format!("{e} (recorded up to t = {t:.4} s; nothing after it)"),
-                None => e,
+            // What the last successful flush put out is safe; later samples may be lost.
+            let msg = match self.t_safe {
+                Some(t) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
+                None => format!("{e} (the recording holds no samples)"),
             };
             if let Ok(mut s) = self.status.lock() {
                 s.error.get_or_insert(msg);
@@ -655,12 +658,20 @@ impl Worker {
         if self.failed.load(Ordering::Relaxed) {
             return;
         }
-        if let Err(e) = self.rec.flush_with_timeout(FLUSH_TIMEOUT) {
-            let what = match (&self.file, self.file.as_ref().and_then(FileHandle::error)) {
-                (Some(f), Some(io)) => format!("writing `{}` failed: {io}", f.path.display()),
-                _ => format!("sending the recording failed: {e}"),
-            };
-            self.fail(what);
+        let t_now = self.status.lock().ok().and_then(|s| s.t_last);
+        let io_error = self.file.as_ref().and_then(FileHandle::error);
+        match (self.rec.flush_with_timeout(FLUSH_TIMEOUT), io_error) {
+            (Ok(()), None) => self.t_safe = t_now,
+            (r, io) => {
+                let what = match (&self.file, io, r) {
+                    (Some(f), Some(io), _) => {
+                        format!("writing `{}` failed: {io}", f.path.display())
+                    }
+                    (_, _, Err(e)) => format!("sending the recording failed: {e}"),
+                    (_, _, Ok(())) => "the recording failed".to_string(),
+                };
+                self.fail(what);
+            }
         }
         self.update_bytes();
     }
@@ -838,19 +849,17 @@ mod tests {
         assert_eq!(describe_change(&a, &a), "");
     }
 
-    /// A disk that fills up after `room` bytes.
+    /// A disk that is full from `full_at` on.
     struct FillingDisk {
-        room: usize,
+        full_at: Instant,
     }
 
     impl std::io::Write for FillingDisk {
         fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-            if self.room == 0 {
+            if Instant::now() >= self.full_at {
                 return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
             }
-            let n = buf.len().min(self.room);
-            self.room -= n;
-            Ok(n)
+            Ok(buf.len())
         }
         fn flush(&mut self) -> std::io::Result<()> {
             Ok(())
@@ -862,9 +871,14 @@ mod tests {
         let params = Params::paper().unwrap();
         let sc = crate::scenario::builtin("paper_no_damper.toml").unwrap();
         let path = Path::new("filling.rrd");
-        let sink =
-            sink::RrdFileSink::with_writer(path, Box::new(FillingDisk { room: 1_500_000 }), true)
-                .unwrap();
+        let sink = sink::RrdFileSink::with_writer(
+            path,
+            Box::new(FillingDisk {
+                full_at: Instant::now() + Duration::from_millis(1200),
+            }),
+            true,
+        )
+        .unwrap();
         let opts = RecordOptions {
             name: "filling disk".into(),
             ..RecordOptions::default()
@@ -877,6 +891,8 @@ mod tests {
             crate::sim::SimConfig::default(),
             Some(1e-4),
             &mut |s| {
+                // Paced like a live run, so that the worker flushes during it.
+                std::thread::sleep(Duration::from_micros(500));
                 rec.sample(s);
                 Ok(())
             },
@@ -889,7 +905,14 @@ mod tests {
             err.contains("writing `filling.rrd` failed") && err.contains("No space left on device"),
             "{err}"
         );
-        assert!(err.contains("recorded up to t = "), "{err}");
+        // It failed part way: the message says up to where the file holds the run.
+        let at = err
+            .split("holds the run up to t = ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("{err}"));
+        assert!(at > 0.0 && at < 0.3, "{err}");
         assert!(started.elapsed() < Duration::from_secs(60));
     }
 
