@@ -490,6 +490,10 @@ fn control_changes_are_steps_and_log_entries() {
     let sleeve = rb.series("controls/sleeve_deg");
     // Far fewer points than samples, yet the right value at every sample time.
     assert!(target.len() < 100, "{} points", target.len());
+    // One point per instant: the viewer would average points that share one.
+    for s in [target, sleeve] {
+        assert!(s.windows(2).all(|w| w[0].0 < w[1].0), "{s:?}");
+    }
     for k in 0..=12_000 {
         let t = k as f64 * 1e-4;
         // The sample at an event's instant still shows the controls before it.

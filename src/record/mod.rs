@@ -570,6 +570,14 @@ const QUALITY_SERIES: &[(&str, &str)] = &[
     ("deviation_mm", "position deviation [mm]"),
 ];
 
+/// The last sample seen of a control series, and whether it was written.
+#[derive(Debug, Clone, Copy)]
+struct ControlPoint {
+    t: f64,
+    v: f64,
+    logged: bool,
+}
+
 struct Worker {
     rec: RecordingStream,
     file: Option<FileHandle>,
@@ -578,7 +586,7 @@ struct Worker {
     signals: Vec<signals::Series>,
     controls: Vec<signals::Series>,
     /// The last value written of each control series.
-    last_controls: Vec<Option<f64>>,
+    last_controls: Vec<Option<ControlPoint>>,
     last_flush: Instant,
     /// Simulated time up to which the last successful flush wrote everything.
     t_safe: Option<f64>,
@@ -677,28 +685,52 @@ impl Worker {
     }
 
     /// The controls hold still most of the time, so each series gets a point where it changes
-    /// (the old and the new value at the same instant: a step) and at the end of each batch.
+    /// (the last sample before the change and the first after it: a step one sample wide) and
+    /// at the end of each batch.
     fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), String> {
         for (k, s) in self.controls.iter().enumerate() {
             let (mut ts, mut vs) = (Vec::new(), Vec::new());
-            let mut prev = self.last_controls.get(k).copied().flatten();
-            for (i, snap) in samples.iter().enumerate() {
+            let mut state = self.last_controls.get(k).copied().flatten();
+            for snap in samples {
                 let v = (s.read)(snap);
-                let changed = prev.is_none_or(|p| p != v);
-                if changed {
-                    if let Some(p) = prev {
+                match state.as_mut() {
+                    Some(st) if st.v == v => {
+                        st.t = snap.t;
+                        st.logged = false;
+                    }
+                    Some(st) => {
+                        if !st.logged {
+                            ts.push(st.t);
+                            vs.push(st.v);
+                        }
                         ts.push(snap.t);
-                        vs.push(p);
+                        vs.push(v);
+                        *st = ControlPoint {
+                            t: snap.t,
+                            v,
+                            logged: true,
+                        };
+                    }
+                    None => {
+                        ts.push(snap.t);
+                        vs.push(v);
+                        state = Some(ControlPoint {
+                            t: snap.t,
+                            v,
+                            logged: true,
+                        });
                     }
                 }
-                if changed || i + 1 == samples.len() {
-                    ts.push(snap.t);
-                    vs.push(v);
+            }
+            if let Some(st) = state.as_mut() {
+                if !st.logged {
+                    ts.push(st.t);
+                    vs.push(st.v);
+                    st.logged = true;
                 }
-                prev = Some(v);
             }
             if let Some(slot) = self.last_controls.get_mut(k) {
-                *slot = prev;
+                *slot = state;
             }
             let cols = rerun::Scalars::new(vs)
                 .columns_of_unit_batches()
