@@ -48,9 +48,9 @@ pub const DEFAULT_PORT: u16 = 9876;
 /// How to install the matching viewer.
 pub fn install_hint() -> String {
     format!(
-        "install the matching Rerun viewer with `pip install rerun-sdk=={RERUN_VERSION}` \
-         (e.g. `python3 -m venv .venv && .venv/bin/pip install rerun-sdk=={RERUN_VERSION}`, \
-         then put .venv/bin on PATH)"
+        "Install the matching Rerun viewer with `pip install rerun-sdk=={RERUN_VERSION}`, \
+         for example `python3 -m venv .venv && .venv/bin/pip install rerun-sdk=={RERUN_VERSION}`, \
+         and put .venv/bin on PATH."
     )
 }
 
@@ -79,7 +79,7 @@ pub struct RecordOptions {
 pub enum RecordError {
     #[error("cannot write the recording `{path}`: {reason}; choose a writable folder (e.g. --record FILE)")]
     File { path: PathBuf, reason: String },
-    #[error("no Rerun viewer is listening at {addr}: {reason}; start one with `rerun` ({hint}) or use --spawn")]
+    #[error("no Rerun viewer is listening at {addr}: {reason}; start one with `rerun`, or use --spawn. {hint}")]
     NotListening {
         addr: String,
         reason: String,
@@ -87,7 +87,7 @@ pub enum RecordError {
     },
     #[error("`{0}` is not a viewer address: give HOST:PORT (e.g. 127.0.0.1:9876) or rerun+http://HOST:PORT/proxy")]
     BadAddress(String),
-    #[error("cannot start the Rerun viewer: {reason}; {hint}")]
+    #[error("cannot start the Rerun viewer: {reason}. {hint}")]
     Spawn { reason: String, hint: String },
     #[error("the recording could not be set up: {0}")]
     Rerun(String),
@@ -265,7 +265,13 @@ impl Recorder {
                 )?),
                 None => None,
             };
-        Self::start_with(opts, params, scenario, file)
+        let created = file.is_some();
+        let r = Self::start_with(opts, params, scenario, file);
+        if let (Err(_), true, Some(path)) = (&r, created, &opts.file) {
+            // Nothing was recorded: leave no empty file behind.
+            let _ = std::fs::remove_file(path);
+        }
+        r
     }
 
     fn start_with(
@@ -564,6 +570,14 @@ const QUALITY_SERIES: &[(&str, &str)] = &[
     ("deviation_mm", "position deviation [mm]"),
 ];
 
+/// The last sample seen of a control series, and whether it was written.
+#[derive(Debug, Clone, Copy)]
+struct ControlPoint {
+    t: f64,
+    v: f64,
+    logged: bool,
+}
+
 struct Worker {
     rec: RecordingStream,
     file: Option<FileHandle>,
@@ -572,8 +586,10 @@ struct Worker {
     signals: Vec<signals::Series>,
     controls: Vec<signals::Series>,
     /// The last value written of each control series.
-    last_controls: Vec<Option<f64>>,
+    last_controls: Vec<Option<ControlPoint>>,
     last_flush: Instant,
+    /// Simulated time up to which the last successful flush wrote everything.
+    t_safe: Option<f64>,
     scene: scene::SceneLog,
 }
 
@@ -594,6 +610,7 @@ impl Worker {
             controls: signals::controls(),
             last_controls: vec![None; signals::controls().len()],
             last_flush: Instant::now(),
+            t_safe: None,
             scene: scene::SceneLog::new(params),
         }
     }
@@ -627,10 +644,10 @@ impl Worker {
 
     fn fail(&self, e: String) {
         if !self.failed.swap(true, Ordering::Relaxed) {
-            let at = self.status.lock().ok().and_then(|s| s.t_last);
-            let msg = match at {
-                Some(t) => format!("{e} (recorded up to t = {t:.4} s; nothing after it)"),
-                None => e,
+            // What the last successful flush put out is safe; later samples may be lost.
+            let msg = match self.t_safe {
+                Some(t) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
+                None => format!("{e} (the recording holds no samples)"),
             };
             if let Ok(mut s) = self.status.lock() {
                 s.error.get_or_insert(msg);
@@ -649,39 +666,71 @@ impl Worker {
         if self.failed.load(Ordering::Relaxed) {
             return;
         }
-        if let Err(e) = self.rec.flush_with_timeout(FLUSH_TIMEOUT) {
-            let what = match (&self.file, self.file.as_ref().and_then(FileHandle::error)) {
-                (Some(f), Some(io)) => format!("writing `{}` failed: {io}", f.path.display()),
-                _ => format!("sending the recording failed: {e}"),
-            };
-            self.fail(what);
+        let t_now = self.status.lock().ok().and_then(|s| s.t_last);
+        let io_error = self.file.as_ref().and_then(FileHandle::error);
+        match (self.rec.flush_with_timeout(FLUSH_TIMEOUT), io_error) {
+            (Ok(()), None) => self.t_safe = t_now,
+            (r, io) => {
+                let what = match (&self.file, io, r) {
+                    (Some(f), Some(io), _) => {
+                        format!("writing `{}` failed: {io}", f.path.display())
+                    }
+                    (_, _, Err(e)) => format!("sending the recording failed: {e}"),
+                    (_, _, Ok(())) => "the recording failed".to_string(),
+                };
+                self.fail(what);
+            }
         }
         self.update_bytes();
     }
 
     /// The controls hold still most of the time, so each series gets a point where it changes
-    /// (the old and the new value at the same instant: a step) and at the end of each batch.
+    /// (the last sample before the change and the first after it: a step one sample wide) and
+    /// at the end of each batch.
     fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), String> {
         for (k, s) in self.controls.iter().enumerate() {
             let (mut ts, mut vs) = (Vec::new(), Vec::new());
-            let mut prev = self.last_controls.get(k).copied().flatten();
-            for (i, snap) in samples.iter().enumerate() {
+            let mut state = self.last_controls.get(k).copied().flatten();
+            for snap in samples {
                 let v = (s.read)(snap);
-                let changed = prev.is_none_or(|p| p != v);
-                if changed {
-                    if let Some(p) = prev {
+                match state.as_mut() {
+                    Some(st) if st.v == v => {
+                        st.t = snap.t;
+                        st.logged = false;
+                    }
+                    Some(st) => {
+                        if !st.logged {
+                            ts.push(st.t);
+                            vs.push(st.v);
+                        }
                         ts.push(snap.t);
-                        vs.push(p);
+                        vs.push(v);
+                        *st = ControlPoint {
+                            t: snap.t,
+                            v,
+                            logged: true,
+                        };
+                    }
+                    None => {
+                        ts.push(snap.t);
+                        vs.push(v);
+                        state = Some(ControlPoint {
+                            t: snap.t,
+                            v,
+                            logged: true,
+                        });
                     }
                 }
-                if changed || i + 1 == samples.len() {
-                    ts.push(snap.t);
-                    vs.push(v);
+            }
+            if let Some(st) = state.as_mut() {
+                if !st.logged {
+                    ts.push(st.t);
+                    vs.push(st.v);
+                    st.logged = true;
                 }
-                prev = Some(v);
             }
             if let Some(slot) = self.last_controls.get_mut(k) {
-                *slot = prev;
+                *slot = state;
             }
             let cols = rerun::Scalars::new(vs)
                 .columns_of_unit_batches()
@@ -832,19 +881,17 @@ mod tests {
         assert_eq!(describe_change(&a, &a), "");
     }
 
-    /// A disk that fills up after `room` bytes.
+    /// A disk that is full from `full_at` on.
     struct FillingDisk {
-        room: usize,
+        full_at: Instant,
     }
 
     impl std::io::Write for FillingDisk {
         fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-            if self.room == 0 {
+            if Instant::now() >= self.full_at {
                 return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
             }
-            let n = buf.len().min(self.room);
-            self.room -= n;
-            Ok(n)
+            Ok(buf.len())
         }
         fn flush(&mut self) -> std::io::Result<()> {
             Ok(())
@@ -856,9 +903,14 @@ mod tests {
         let params = Params::paper().unwrap();
         let sc = crate::scenario::builtin("paper_no_damper.toml").unwrap();
         let path = Path::new("filling.rrd");
-        let sink =
-            sink::RrdFileSink::with_writer(path, Box::new(FillingDisk { room: 1_500_000 }), true)
-                .unwrap();
+        let sink = sink::RrdFileSink::with_writer(
+            path,
+            Box::new(FillingDisk {
+                full_at: Instant::now() + Duration::from_millis(1200),
+            }),
+            true,
+        )
+        .unwrap();
         let opts = RecordOptions {
             name: "filling disk".into(),
             ..RecordOptions::default()
@@ -871,6 +923,8 @@ mod tests {
             crate::sim::SimConfig::default(),
             Some(1e-4),
             &mut |s| {
+                // Paced like a live run, so that the worker flushes during it.
+                std::thread::sleep(Duration::from_micros(500));
                 rec.sample(s);
                 Ok(())
             },
@@ -883,7 +937,14 @@ mod tests {
             err.contains("writing `filling.rrd` failed") && err.contains("No space left on device"),
             "{err}"
         );
-        assert!(err.contains("recorded up to t = "), "{err}");
+        // It failed part way: the message says up to where the file holds the run.
+        let at = err
+            .split("holds the run up to t = ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("{err}"));
+        assert!(at > 0.0 && at < 0.3, "{err}");
         assert!(started.elapsed() < Duration::from_secs(60));
     }
 
