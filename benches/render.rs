@@ -68,7 +68,7 @@ fn ui_frame(c: &mut Criterion) {
             &format!("UI frame 1280x800 during the move at {label}"),
             |b| {
                 b.iter(|| {
-                    if frame % move_frames == 0 {
+                    if frame.is_multiple_of(move_frames) {
                         h.state_mut().core.push(Command::SetTimeScale(scale_index));
                         h.state_mut().core.push(Command::Reset(Target::T3));
                         h.state_mut()

@@ -99,12 +99,7 @@ fn pause_play_and_reset() {
     settle(&mut h);
     assert!(h.state().core.sim.time() < 0.01);
     assert_eq!(h.state().core.target(), Some(Target::T3));
-    assert!(h
-        .state()
-        .core
-        .applied
-        .iter()
-        .any(|c| *c == Command::Reset(Target::T3)));
+    assert!(h.state().core.applied.contains(&Command::Reset(Target::T3)));
 }
 
 #[test]

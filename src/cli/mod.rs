@@ -1,8 +1,8 @@
 //! Command-line interface: argument parsing and one module per subcommand.
 
 mod common;
-pub mod render;
 mod record;
+pub mod render;
 mod report;
 mod simulate;
 

@@ -168,7 +168,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     if let Some(mut r) = recorder {
         let done = match &result {
             Ok(res) => Some(res),
-            Err(fail) => fail.partial.as_ref(),
+            Err(fail) => fail.partial.as_deref(),
         };
         for m in done.map_or(&[][..], |d| &d.moves[..]) {
             r.move_ended(m);

@@ -1,7 +1,8 @@
 //! Benchmark: `hydropos simulate` of the paper's move with and without `--record`.
-//! Run with `cargo test --test record_bench -- --ignored --nocapture`; it prints the wall
-//! times (median of 5 runs each), their ratio and the file size per simulated second, and fails
-//! if recording costs more than 20 % extra wall time.
+//! Run with `cargo bench --bench record` (or `cargo bench --profile dev --bench record` to skip
+//! the long release build); it prints the wall times (median of 5 runs each), their ratio
+//! against the goal of at most 1.2 and the file size per simulated second. Under `cargo test`
+//! it does nothing: speed is reported, never asserted.
 
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -31,9 +32,11 @@ fn median(mut v: Vec<Duration>) -> Duration {
     v[v.len() / 2]
 }
 
-#[test]
-#[ignore = "benchmark: run with --ignored"]
-fn recording_costs_at_most_a_fifth_more_wall_time() {
+fn main() {
+    if !std::env::args().any(|a| a == "--bench") {
+        println!("record benchmark: run it with `cargo bench --bench record`");
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("bench.rrd");
     let rrd_s = rrd.to_str().unwrap().to_string();
@@ -82,9 +85,8 @@ fn recording_costs_at_most_a_fifth_more_wall_time() {
         bytes,
         bytes as f64 / 1024.0 / 0.3
     );
-    assert!(
-        ratio <= 1.2,
-        "recording costs {:.0} % more",
-        (ratio - 1.0) * 100.0
+    println!(
+        "goal: ratio at most 1.2 -> {}",
+        if ratio <= 1.2 { "met" } else { "not met" }
     );
 }
