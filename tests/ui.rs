@@ -178,3 +178,54 @@ fn snapshot_of_the_whole_window() {
         &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
     );
 }
+
+#[test]
+fn record_button_writes_a_readable_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness();
+    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    settle(&mut h);
+    h.get_by_label("Record").click();
+    settle(&mut h);
+    assert!(
+        h.state().core.recorder.is_some(),
+        "{:?}",
+        h.state().core.notice
+    );
+    // The operator reverses the valves during the recording.
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(30);
+    h.get_by_label("Stop recording").click();
+    settle(&mut h);
+    assert!(h.state().core.recorder.is_none());
+    let status = h
+        .state()
+        .core
+        .last_recording
+        .clone()
+        .expect("a finished recording");
+    assert!(status.error.is_none(), "{status:?}");
+    let path = status.path.expect("a file");
+    let rb = hydropos::record::readback::read_rrd(&path).unwrap();
+    let z = rb.series("/signals/z");
+    let z = if z.is_empty() {
+        rb.series("signals/z")
+    } else {
+        z
+    };
+    assert!(
+        z.len() > 10,
+        "z series: {} samples; entities {:?}",
+        z.len(),
+        rb.entities.keys().collect::<Vec<_>>()
+    );
+    assert!(
+        z.first().unwrap().1 > z.last().unwrap().1,
+        "the piston moved towards target 1"
+    );
+    let log: Vec<&String> = rb.entities.values().flat_map(|e| e.texts.iter()).collect();
+    assert!(
+        log.iter().any(|t| t.contains("valve I open")),
+        "control change logged: {log:?}"
+    );
+}

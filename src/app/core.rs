@@ -2,16 +2,18 @@
 //! commands the UI sends (applied between simulation steps), the time ladder, the plotted
 //! history and the quality factors of each move.
 
+use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime};
 
 use crate::analysis::quality::{quality_factors, QualityFactors};
 use crate::model::geometry::Target;
 use crate::model::{CylinderModel, Params};
+use crate::record::{self, RecordOptions, RecordStatus, Recorder};
 use crate::scenario::play::Player;
 use crate::scenario::run::{Move, FINE_DT};
 use crate::scene::SceneMeshes;
-use crate::sim::{ControlChange, SimConfig, Simulation, StepView};
+use crate::sim::{ControlChange, SimConfig, Simulation, Snapshot, StepView};
 
 use super::history::History;
 
@@ -54,6 +56,10 @@ pub enum Command {
     LoadScenario(String),
     /// Set a parameter (SI value); refused with the reason if the rule does not allow it.
     SetParam(String, f64),
+    /// Start recording the run to a new `.rrd` in [`AppCore::record_dir`].
+    StartRecording,
+    /// Stop recording and close the file.
+    StopRecording,
 }
 
 /// Samples the trajectory on the grid k·dt from a start time on.
@@ -148,6 +154,12 @@ pub struct AppCore {
     /// Compute budget of one frame's simulation.
     pub budget: Duration,
     last_frame_sim_dt: f64,
+    /// The recording in progress (the Record button), fed every history sample.
+    pub recorder: Option<Recorder>,
+    /// Where the Record button puts its files.
+    pub record_dir: PathBuf,
+    /// What the last finished recording holds.
+    pub last_recording: Option<RecordStatus>,
 }
 
 impl AppCore {
@@ -176,6 +188,9 @@ impl AppCore {
             lagging: false,
             budget: Duration::from_millis(25),
             last_frame_sim_dt: TIME_SCALES[DEFAULT_SCALE_INDEX] / 60.0,
+            recorder: None,
+            record_dir: PathBuf::from("recordings"),
+            last_recording: None,
         };
         let s = *me.sim.state();
         me.history.push_si(0.0, &s);
@@ -253,6 +268,9 @@ impl AppCore {
             self.apply(c.clone());
             self.applied.push(c);
         }
+        if let Some(r) = self.recorder.as_mut() {
+            r.tick();
+        }
         if self.playing && wall_dt > 0.0 {
             let goal = self.sim.time() + wall_dt * self.time_scale();
             let t0 = self.sim.time();
@@ -267,11 +285,15 @@ impl AppCore {
             Command::Control(ch) => {
                 // the operator takes over from a scenario
                 self.player = None;
+                let before = *self.sim.controls();
                 if let Err(e) = self.sim.apply(ch) {
                     self.say(format!("{e}"), true);
                 }
+                self.record_change(&before, "operator");
                 self.controls_changed();
             }
+            Command::StartRecording => self.start_recording(),
+            Command::StopRecording => self.stop_recording(None),
             Command::Play => self.playing = true,
             Command::Pause => self.playing = false,
             Command::TogglePlay => self.playing = !self.playing,
@@ -344,7 +366,72 @@ impl AppCore {
         }
     }
 
+    fn start_recording(&mut self) {
+        if self.recorder.is_some() {
+            return;
+        }
+        let file = self.record_dir.join(format!(
+            "session-{}.rrd",
+            record::utc_stamp(SystemTime::now())
+        ));
+        let opts = RecordOptions {
+            file: Some(file.clone()),
+            name: "session".into(),
+            // a window session has no end to index: no footer, bounded memory; drop rather
+            // than stall the frame if the disk is slow
+            footer: false,
+            lossless: false,
+            ..Default::default()
+        };
+        let scenario = self.player.as_ref().map(|p| &p.scenario);
+        match Recorder::start(&opts, &self.params, scenario) {
+            Ok(mut r) => {
+                r.sample(&self.sim.snapshot());
+                self.recorder = Some(r);
+                self.say(format!("recording to {}", file.display()), false);
+            }
+            Err(e) => self.say(format!("cannot record: {e}"), true),
+        }
+    }
+
+    /// Closes the recording; `why` says what stopped it when it was not the user.
+    fn stop_recording(&mut self, why: Option<&str>) {
+        if let Some(r) = self.recorder.take() {
+            let st = r.finish();
+            let file = st
+                .path
+                .as_ref()
+                .map_or("(no file)".into(), |p| p.display().to_string());
+            let mut msg = format!(
+                "recording saved: {file}, {:.3} s simulated, {} kB",
+                st.span(),
+                st.bytes / 1024
+            );
+            if let Some(w) = why {
+                msg = format!("{w}; {msg}");
+            }
+            let failed = st.error.is_some();
+            if let Some(e) = &st.error {
+                msg = format!("{msg}; recording failed: {e}");
+            }
+            self.last_recording = Some(st);
+            self.say(msg, failed);
+        }
+    }
+
+    /// Logs a control change into the recording, if one is running.
+    fn record_change(&mut self, before: &crate::model::Controls, source: &str) {
+        let after = *self.sim.controls();
+        if let Some(r) = self.recorder.as_mut() {
+            if after != *before {
+                r.control_change(self.sim.time(), before, &after, source);
+            }
+        }
+    }
+
     fn restart(&mut self, sim: Simulation, player: Option<Player>) {
+        // A new run starts its own time line: the recording of the old one is closed.
+        self.stop_recording(Some("the run was restarted"));
         self.sim = sim;
         self.player = player;
         self.history.clear();
@@ -369,6 +456,9 @@ impl AppCore {
             let mut m = m;
             m.t_end = t;
             m.z_end = z;
+            if let Some(r) = self.recorder.as_mut() {
+                r.move_ended(&m);
+            }
             self.moves.push(m);
         }
         self.fine = Grid::from(FINE_DT, t + FINE_DT);
@@ -415,8 +505,17 @@ impl AppCore {
                 let sampler = &mut self.sampler;
                 let fine = &mut self.fine;
                 let open = &mut self.open;
+                let mut recorder = self
+                    .recorder
+                    .as_mut()
+                    .map(|r| (r, self.sim.model().clone()));
                 let mut observer = |v: &StepView| {
-                    sampler.feed(v, &mut |t, s| history.push_si(t, s));
+                    sampler.feed(v, &mut |t, s| {
+                        history.push_si(t, s);
+                        if let Some((r, model)) = recorder.as_mut() {
+                            r.sample(&Snapshot::new(model, t, *s, *v.controls, v.friction));
+                        }
+                    });
                     if let Some(m) = open.as_mut() {
                         fine.feed(v, &mut |t, s| {
                             if t > m.t_start {
@@ -438,10 +537,12 @@ impl AppCore {
             }
             if event_due {
                 if let Some(e) = self.player.as_mut().and_then(|p| p.pop_event()) {
-                    let c = e.applied_to(*self.sim.controls());
+                    let before = *self.sim.controls();
+                    let c = e.applied_to(before);
                     if let Err(err) = self.sim.set_controls(c) {
                         self.say(format!("scenario event at t = {} s: {err}", e.t), true);
                     }
+                    self.record_change(&before, "scenario");
                     self.controls_changed();
                 }
             }

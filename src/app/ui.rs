@@ -208,6 +208,43 @@ impl HydroUi {
         }
     }
 
+    /// The Record button and, while recording, the file, the recorded span and its size.
+    fn record_ui(&mut self, ui: &mut egui::Ui) {
+        match self.core.recorder.as_ref().map(|r| r.status()) {
+            None => {
+                if ui
+                    .button("Record")
+                    .on_hover_text("save the run as a Rerun .rrd under recordings/")
+                    .clicked()
+                {
+                    self.push(Command::StartRecording);
+                }
+            }
+            Some(st) => {
+                if ui.button("Stop recording").clicked() {
+                    self.push(Command::StopRecording);
+                }
+                let file = st
+                    .path
+                    .as_ref()
+                    .and_then(|p| p.file_name())
+                    .map_or("".into(), |f| f.to_string_lossy());
+                let text = format!(
+                    "recording {file}: {:.3} s, {:.1} MB",
+                    st.span(),
+                    st.bytes as f64 / 1e6
+                );
+                match &st.error {
+                    Some(e) => ui.colored_label(
+                        Color32::from_rgb(220, 60, 60),
+                        format!("{text} — failed: {e}"),
+                    ),
+                    None => ui.colored_label(Color32::from_rgb(220, 60, 60), text),
+                };
+            }
+        }
+    }
+
     fn toolbar_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             let play = if self.core.playing { "Pause" } else { "Play" };
@@ -260,6 +297,8 @@ impl HydroUi {
             if ui.button("Play scenario").clicked() {
                 self.push(Command::LoadScenario(self.scenario_choice.clone()));
             }
+            ui.separator();
+            self.record_ui(ui);
             ui.separator();
             let theme = if self.dark {
                 "Light theme"
