@@ -126,3 +126,43 @@ fn without_an_adapter_the_message_names_the_package() {
     assert!(err.contains("mesa-vulkan-drivers"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn render_record_saves_the_same_run_as_a_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = dir.path().join("frames");
+    let rrd = dir.path().join("render.rrd");
+    let (code, err) = hydropos(&[
+        "render",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--size",
+        "64x36",
+        "--fps",
+        "10",
+        "--time-scale",
+        "1",
+        "--out",
+        frames.to_str().unwrap(),
+        "--record",
+        rrd.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rb = hydropos::record::readback::read_rrd(&rrd).unwrap();
+    let z = rb.series("signals/z");
+    // every 1e-4 s from 0 to 0.3 s, whatever the frame rate
+    assert_eq!(
+        z.len(),
+        3001,
+        "entities {:?}",
+        rb.entities.keys().collect::<Vec<_>>()
+    );
+    assert!((z[0].1 - 0.04).abs() < 1e-12);
+    assert!(
+        z[3000].1.abs() < 2e-3,
+        "the piston reached target 1: {}",
+        z[3000].1
+    );
+    let log: Vec<&String> = rb.entities.values().flat_map(|e| e.texts.iter()).collect();
+    assert!(log.iter().any(|t| t.contains("valve I open")), "{log:?}");
+}

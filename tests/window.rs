@@ -116,3 +116,39 @@ fn check_screenshot(path: &Path) {
     });
     assert!(plots > 1500, "plots: only {plots} pixels drawn");
 }
+
+#[test]
+fn the_window_records_from_the_start_with_record() {
+    if !have("xvfb-run") {
+        println!("SKIPPED: xvfb-run is not installed (Debian/Ubuntu: apt-get install xvfb xauth)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("session.rrd");
+    let runtime = dir.path().join("xdg");
+    std::fs::create_dir_all(&runtime).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let mut cmd = Command::new("xvfb-run");
+    cmd.args(["-a", "-s", "-screen 0 1280x800x24"])
+        .arg(bin())
+        .arg("--record")
+        .arg(&rrd)
+        .args(["--quit-after-frames", "6"])
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .env("HOME", dir.path());
+    let (code, text) = run_with_timeout(cmd, Duration::from_secs(300));
+    assert_eq!(code, 0, "{text}");
+    // closing the window flushed the file: parameters, meshes and the first samples are in it
+    let rb = hydropos::record::readback::read_rrd(&rrd).unwrap();
+    assert!(
+        rb.entity("docs/params").is_some(),
+        "{:?}",
+        rb.entities.keys().collect::<Vec<_>>()
+    );
+    assert!(rb.entity("scene/piston").is_some());
+    assert!(!rb.series("signals/z").is_empty());
+}

@@ -158,6 +158,8 @@ pub struct AppCore {
     pub recorder: Option<Recorder>,
     /// Where the Record button puts its files.
     pub record_dir: PathBuf,
+    /// The file for the next recording instead of a new one in `record_dir` (`--record FILE`).
+    pub record_file: Option<PathBuf>,
     /// What the last finished recording holds.
     pub last_recording: Option<RecordStatus>,
 }
@@ -190,6 +192,7 @@ impl AppCore {
             last_frame_sim_dt: TIME_SCALES[DEFAULT_SCALE_INDEX] / 60.0,
             recorder: None,
             record_dir: PathBuf::from("recordings"),
+            record_file: None,
             last_recording: None,
         };
         let s = *me.sim.state();
@@ -370,10 +373,21 @@ impl AppCore {
         if self.recorder.is_some() {
             return;
         }
-        let file = self.record_dir.join(format!(
-            "session-{}.rrd",
-            record::utc_stamp(SystemTime::now())
-        ));
+        let file = match self.record_file.take() {
+            Some(f) => f,
+            None => {
+                let f = self.record_dir.join(format!(
+                    "session-{}.rrd",
+                    record::utc_stamp(SystemTime::now())
+                ));
+                // the recordings folder is made on first use
+                if let Err(e) = record::check_folder(&f, true) {
+                    self.say(format!("cannot record: {e}"), true);
+                    return;
+                }
+                f
+            }
+        };
         let opts = RecordOptions {
             file: Some(file.clone()),
             name: "session".into(),
@@ -392,6 +406,11 @@ impl AppCore {
             }
             Err(e) => self.say(format!("cannot record: {e}"), true),
         }
+    }
+
+    /// Closes the recording in progress (the window is closing).
+    pub fn finish_recording(&mut self) {
+        self.stop_recording(Some("the window was closed"));
     }
 
     /// Closes the recording; `why` says what stopped it when it was not the user.

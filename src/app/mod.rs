@@ -29,6 +29,8 @@ pub struct WindowOptions {
     pub screenshot: Option<PathBuf>,
     /// ... after this many frames, then exit.
     pub quit_after_frames: Option<u64>,
+    /// Record from the start (`--record [FILE]`); None inside: a new file under recordings/.
+    pub record: Option<Option<PathBuf>>,
 }
 
 /// What the user needs when no window can be opened.
@@ -90,6 +92,11 @@ impl eframe::App for HydroApp {
         }
     }
 
+    /// Closing the window closes the recording, so the file is complete.
+    fn on_exit(&mut self) {
+        self.ui.core.finish_recording();
+    }
+
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         if self.persist {
             eframe::set_value(storage, eframe::APP_KEY, &self.ui.persisted());
@@ -114,7 +121,16 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         Some(p) => p,
         None => Params::paper()?,
     };
-    let core = AppCore::new(params, Target::T3, false)?;
+    let mut core = AppCore::new(params, Target::T3, false)?;
+    if let Some(file) = &opts.record {
+        // an unwritable folder is reported before the window opens
+        match file {
+            Some(p) => crate::record::check_folder(p, false)?,
+            None => crate::record::check_folder(&core.record_dir.join("session.rrd"), true)?,
+        }
+        core.record_file = file.clone();
+        core.push(Command::StartRecording);
+    }
     let result = Arc::new(Mutex::new(None));
     let scripted = opts.screenshot.is_some() || opts.quit_after_frames.is_some();
     let shot = opts.screenshot.clone().map(|path| Shot {

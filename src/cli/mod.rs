@@ -23,6 +23,10 @@ pub struct Cli {
     /// Window only: exit after this many frames (with --screenshot: take it then).
     #[arg(long, value_name = "N")]
     pub quit_after_frames: Option<u64>,
+    /// Window only: record the session from the start as a Rerun .rrd (default: a new file
+    /// under recordings/); the Record button stops and starts it.
+    #[arg(long, value_name = "FILE")]
+    pub record: Option<Option<std::path::PathBuf>>,
     #[command(flatten)]
     pub params: ParamArgs,
 }
@@ -47,6 +51,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             params: Some(cli.params.load()?),
             screenshot: cli.screenshot,
             quit_after_frames: cli.quit_after_frames,
+            record: cli.record,
         }),
     }
 }

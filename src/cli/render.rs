@@ -9,9 +9,10 @@ use clap::Args;
 use super::common::ParamArgs;
 use crate::render::{Headless, RenderStyle};
 use crate::scenario::play::Player;
+use crate::scenario::run::GridSampler;
 use crate::scenario::Scenario;
 use crate::scene::{CameraPreset, SceneMeshes, SceneState};
-use crate::sim::SimConfig;
+use crate::sim::{SimConfig, Snapshot, StepView};
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -41,6 +42,8 @@ pub struct RenderArgs {
     pub light: bool,
     #[command(flatten)]
     pub params: ParamArgs,
+    #[command(flatten)]
+    pub rec: super::record::RecordArgs,
 }
 
 /// Parses `WxH`.
@@ -97,14 +100,38 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         RenderStyle::dark()
     };
     let mut gpu = Headless::new(&scene)?;
+    let stem = a
+        .scenario
+        .file_stem()
+        .map_or("render".into(), |s| s.to_string_lossy());
+    let mut recorder = a.rec.start(&params, Some(&scenario), &stem)?;
     let mut player = Player::new(scenario);
     let mut sim = player.start(params, SimConfig::default())?;
+    // The recording samples the run on the CSV's grid, whatever the frame rate.
+    let model = sim.model().clone();
+    let mut grid = GridSampler::new(1e-4, player.scenario.duration);
+    let mut controls = *sim.controls();
+    let mut observe = |v: &StepView| {
+        if let Some(r) = recorder.as_mut() {
+            grid.feed(v, &mut |t, x| {
+                if *v.controls != controls {
+                    r.control_change(t, &controls, v.controls, "scenario");
+                    controls = *v.controls;
+                }
+                r.sample(&Snapshot::new(&model, t, *x, *v.controls, v.friction));
+            });
+        }
+    };
 
     if let Some(t) = a.at {
-        player.advance_to(&mut sim, t, &mut |_| {})?;
+        player.advance_to(&mut sim, t, &mut observe)?;
         let state = SceneState::from_snapshot(&scene, &sim.snapshot());
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out)?;
+        drop(observe);
+        if let Some(r) = recorder {
+            super::record::report(&r.finish(), sim.time());
+        }
         eprintln!(
             "wrote {} (t = {:.4} s, {}x{}, {})",
             a.out.display(),
@@ -128,10 +155,14 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let frames = (duration / dt + 1e-9).floor() as u64 + 1;
     for k in 0..frames {
         let t = (k as f64 * dt).min(duration);
-        player.advance_to(&mut sim, t, &mut |_| {})?;
+        player.advance_to(&mut sim, t, &mut observe)?;
         let state = SceneState::from_snapshot(&scene, &sim.snapshot());
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out.join(format!("frame_{k:05}.png")))?;
+    }
+    drop(observe);
+    if let Some(r) = recorder {
+        super::record::report(&r.finish(), sim.time());
     }
     eprintln!(
         "wrote {frames} frames to {} ({:.4} s simulated per frame, {}x{}, {})",
