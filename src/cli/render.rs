@@ -128,7 +128,6 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         let state = SceneState::from_snapshot(&scene, &sim.snapshot());
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out)?;
-        drop(observe);
         if let Some(r) = recorder {
             super::record::report(&r.finish(), sim.time());
         }
@@ -160,7 +159,6 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out.join(format!("frame_{k:05}.png")))?;
     }
-    drop(observe);
     if let Some(r) = recorder {
         super::record::report(&r.finish(), sim.time());
     }
