@@ -37,6 +37,23 @@ fn run_with_timeout(mut cmd: Command, limit: Duration) -> (i32, String) {
     }
 }
 
+/// The program in a virtual display, with its own runtime folder and home under `dir`.
+fn under_xvfb(dir: &Path) -> Command {
+    let runtime = dir.join("xdg");
+    std::fs::create_dir_all(&runtime).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let mut cmd = Command::new("xvfb-run");
+    cmd.args(["-a", "-s", "-screen 0 1280x800x24"])
+        .arg(bin())
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .env("HOME", dir);
+    cmd
+}
+
 #[test]
 fn without_a_display_the_message_says_what_to_do() {
     let mut cmd = Command::new(bin());
@@ -59,21 +76,10 @@ fn the_real_window_under_xvfb_shows_the_3d_view_and_the_plots() {
     }
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("window.png");
-    let runtime = dir.path().join("xdg");
-    std::fs::create_dir_all(&runtime).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    let mut cmd = Command::new("xvfb-run");
-    cmd.args(["-a", "-s", "-screen 0 1280x800x24"])
-        .arg(bin())
-        .arg("--screenshot")
+    let mut cmd = under_xvfb(dir.path());
+    cmd.arg("--screenshot")
         .arg(&shot)
-        .args(["--quit-after-frames", "8"])
-        .env("XDG_RUNTIME_DIR", &runtime)
-        .env("HOME", dir.path());
+        .args(["--quit-after-frames", "8"]);
     let (code, text) = run_with_timeout(cmd, Duration::from_secs(300));
     assert_eq!(code, 0, "{text}");
     check_screenshot(&shot);
@@ -125,21 +131,10 @@ fn the_window_records_from_the_start_with_record() {
     }
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("session.rrd");
-    let runtime = dir.path().join("xdg");
-    std::fs::create_dir_all(&runtime).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    let mut cmd = Command::new("xvfb-run");
-    cmd.args(["-a", "-s", "-screen 0 1280x800x24"])
-        .arg(bin())
-        .arg("--record")
+    let mut cmd = under_xvfb(dir.path());
+    cmd.arg("--record")
         .arg(&rrd)
-        .args(["--quit-after-frames", "6"])
-        .env("XDG_RUNTIME_DIR", &runtime)
-        .env("HOME", dir.path());
+        .args(["--quit-after-frames", "6"]);
     let (code, text) = run_with_timeout(cmd, Duration::from_secs(300));
     assert_eq!(code, 0, "{text}");
     // closing the window flushed the file: parameters, meshes and the first samples are in it

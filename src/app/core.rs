@@ -11,7 +11,7 @@ use crate::model::geometry::Target;
 use crate::model::{CylinderModel, Params};
 use crate::record::{self, RecordOptions, RecordStatus, Recorder};
 use crate::scenario::play::Player;
-use crate::scenario::run::{Move, FINE_DT};
+use crate::scenario::run::{GridSampler, Move, FINE_DT};
 use crate::scene::SceneMeshes;
 use crate::sim::{ControlChange, SimConfig, Simulation, Snapshot, StepView};
 
@@ -60,34 +60,6 @@ pub enum Command {
     StartRecording,
     /// Stop recording and close the file.
     StopRecording,
-}
-
-/// Samples the trajectory on the grid k·dt from a start time on.
-#[derive(Debug, Clone, Copy)]
-struct Grid {
-    dt: f64,
-    next: u64,
-}
-
-impl Grid {
-    fn from(dt: f64, t: f64) -> Self {
-        Self {
-            dt,
-            next: (t / dt - 1e-9).ceil().max(0.0) as u64,
-        }
-    }
-
-    fn feed(&mut self, v: &StepView, f: &mut dyn FnMut(f64, &crate::model::State)) {
-        let t1 = v.t1();
-        loop {
-            let t = self.next as f64 * self.dt;
-            if t > t1 + 1e-12 {
-                break;
-            }
-            f(t, &v.state_at(t.clamp(v.t0(), t1)));
-            self.next += 1;
-        }
-    }
 }
 
 /// A move in progress.
@@ -140,8 +112,8 @@ pub struct AppCore {
     pub playing: bool,
     pub scale_index: usize,
     pub history: History,
-    sampler: Grid,
-    fine: Grid,
+    sampler: GridSampler,
+    fine: GridSampler,
     /// Finished moves with their quality factors.
     pub moves: Vec<Move>,
     open: Option<OpenMove>,
@@ -180,8 +152,8 @@ impl AppCore {
             playing: true,
             scale_index: DEFAULT_SCALE_INDEX,
             history: History::default(),
-            sampler: Grid::from(HISTORY_DT, HISTORY_DT),
-            fine: Grid::from(FINE_DT, 0.0),
+            sampler: GridSampler::from_time(HISTORY_DT, HISTORY_DT),
+            fine: GridSampler::from_time(FINE_DT, 0.0),
             moves: Vec::new(),
             open: None,
             player: None,
@@ -454,8 +426,8 @@ impl AppCore {
         self.sim = sim;
         self.player = player;
         self.history.clear();
-        self.sampler = Grid::from(HISTORY_DT, self.sim.time() + HISTORY_DT);
-        self.fine = Grid::from(FINE_DT, self.sim.time());
+        self.sampler = GridSampler::from_time(HISTORY_DT, self.sim.time() + HISTORY_DT);
+        self.fine = GridSampler::from_time(FINE_DT, self.sim.time());
         let s = *self.sim.state();
         self.history.push_si(self.sim.time(), &s);
         self.moves.clear();
@@ -480,7 +452,7 @@ impl AppCore {
             }
             self.moves.push(m);
         }
-        self.fine = Grid::from(FINE_DT, t + FINE_DT);
+        self.fine = GridSampler::from_time(FINE_DT, t + FINE_DT);
         self.open = now.map(|to| OpenMove {
             from: self.commanded,
             to,

@@ -63,6 +63,15 @@ impl GridSampler {
         Self { dt, next: 0, end }
     }
 
+    /// An open-ended grid whose first sample is the first grid time at or after `t`.
+    pub fn from_time(dt: f64, t: f64) -> Self {
+        Self {
+            dt,
+            next: (t / dt - 1e-9).ceil().max(0.0) as u64,
+            end: f64::INFINITY,
+        }
+    }
+
     /// Calls `f(t, state)` for every grid time in (t0, t1] (and t = 0 on the first piece),
     /// and for `end` itself if it is not on the grid.
     pub fn feed(&mut self, view: &StepView, f: &mut dyn FnMut(f64, &State)) {
