@@ -48,14 +48,23 @@ fn sleeve_buttons_turn_the_sleeve() {
     settle(&mut h);
     h.get_by_label("90°").click();
     settle(&mut h);
+    // running, the sleeve turns through the angles in between
+    let mid = h.state().core.sim.controls().sleeve_deg;
+    assert!(
+        mid > 0.0 && mid < 90.0,
+        "sleeve at {mid}° after the first frames"
+    );
+    assert_eq!(h.state().core.sleeve_goal, Some(90.0));
+    h.run_steps(60);
     assert_eq!(h.state().core.sim.controls().sleeve_deg, 90.0);
+    assert_eq!(h.state().core.sleeve_goal, None);
     // valve II open at 90 degrees: target 4
     assert_eq!(h.state().core.target(), Some(Target::T4));
     h.get_by_label("270°").click();
-    settle(&mut h);
+    h.run_steps(100);
     assert_eq!(h.state().core.sim.controls().sleeve_deg, 270.0);
     h.get_by_label("0°").click();
-    settle(&mut h);
+    h.run_steps(160);
     assert_eq!(h.state().core.sim.controls().sleeve_deg, 0.0);
     assert_eq!(h.state().core.target(), Some(Target::T3));
 }

@@ -25,6 +25,11 @@ pub const DEFAULT_SCALE_INDEX: usize = 4;
 pub const HISTORY_DT: f64 = 1e-4;
 /// Simulated time of one "step 1 ms".
 pub const STEP_MS: f64 = 1e-3;
+/// How fast the operator's sleeve turns while the simulation runs [deg per simulated second]:
+/// a quarter turn in 20 ms, so at the default 1/20× the turn takes 0.4 s to watch.
+pub const SLEEVE_RATE_DEG_S: f64 = 4500.0;
+/// Simulated time between two angles of a turning sleeve [s].
+const SLEEVE_STEP_S: f64 = 5e-4;
 /// The longest wall time a frame may count (after a stall the simulation does not jump) [s].
 pub const MAX_FRAME_DT: f64 = 0.1;
 
@@ -126,6 +131,8 @@ pub struct AppCore {
     /// Compute budget of one frame's simulation.
     pub budget: Duration,
     last_frame_sim_dt: f64,
+    /// The angle the sleeve is turning to (the operator's last sleeve command) [deg].
+    pub sleeve_goal: Option<f64>,
     /// The recording in progress (the Record button), fed every history sample.
     pub recorder: Option<Recorder>,
     /// Where the Record button puts its files.
@@ -162,6 +169,7 @@ impl AppCore {
             lagging: false,
             budget: Duration::from_millis(25),
             last_frame_sim_dt: TIME_SCALES[DEFAULT_SCALE_INDEX] / 60.0,
+            sleeve_goal: None,
             recorder: None,
             record_dir: PathBuf::from("recordings"),
             record_file: None,
@@ -261,7 +269,18 @@ impl AppCore {
                 // the operator takes over from a scenario
                 self.player = None;
                 let before = *self.sim.controls();
-                if let Err(e) = self.sim.apply(ch) {
+                let mut after = ch.applied_to(before);
+                self.sleeve_goal = None;
+                if self.playing
+                    && after.sleeve_deg.is_finite()
+                    && after.sleeve_deg != before.sleeve_deg
+                {
+                    // While running, the sleeve turns at SLEEVE_RATE_DEG_S through the angles
+                    // in between (the model takes any angle); paused, it is set at once.
+                    self.sleeve_goal = Some(after.sleeve_deg);
+                    after.sleeve_deg = before.sleeve_deg;
+                }
+                if let Err(e) = self.sim.set_controls(after) {
                     self.say(format!("{e}"), true);
                 }
                 self.record_change(&before, "operator");
@@ -423,6 +442,7 @@ impl AppCore {
     fn restart(&mut self, sim: Simulation, player: Option<Player>) {
         // A new run starts its own time line: the recording of the old one is closed.
         self.stop_recording(Some("the run was restarted"));
+        self.sleeve_goal = None;
         self.sim = sim;
         self.player = player;
         self.history.clear();
@@ -476,6 +496,9 @@ impl AppCore {
             }
             let before = self.sim.time();
             let mut stop = (self.sim.time() + slice.max(1e-6)).min(goal);
+            if self.sleeve_goal.is_some() {
+                stop = stop.min(self.sim.time() + SLEEVE_STEP_S);
+            }
             let mut event_due = false;
             if let Some(p) = &self.player {
                 if let Some(e) = p.next_event() {
@@ -526,6 +549,7 @@ impl AppCore {
                     return self.sim.time();
                 }
             }
+            self.turn_sleeve(self.sim.time() - before);
             if event_due {
                 if let Some(e) = self.player.as_mut().and_then(|p| p.pop_event()) {
                     let before = *self.sim.controls();
@@ -552,6 +576,34 @@ impl AppCore {
             }
         }
         self.sim.time()
+    }
+
+    /// Turns the sleeve towards its goal by what `dt` of simulated time allows.
+    fn turn_sleeve(&mut self, dt: f64) {
+        let Some(goal) = self.sleeve_goal else { return };
+        if dt <= 0.0 {
+            return;
+        }
+        let before = *self.sim.controls();
+        let left = goal - before.sleeve_deg;
+        let turn = left.clamp(-SLEEVE_RATE_DEG_S * dt, SLEEVE_RATE_DEG_S * dt);
+        let angle = if (left - turn).abs() < 1e-9 {
+            goal
+        } else {
+            before.sleeve_deg + turn
+        };
+        if angle == goal {
+            self.sleeve_goal = None;
+        }
+        if let Err(e) = self.sim.set_controls(crate::model::Controls {
+            sleeve_deg: angle,
+            ..before
+        }) {
+            self.sleeve_goal = None;
+            self.say(format!("{e}"), true);
+        }
+        self.record_change(&before, "operator");
+        self.controls_changed();
     }
 
     /// The quality factors of the latest finished move, or of the move in progress.
