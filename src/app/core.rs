@@ -6,12 +6,12 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
 
-use crate::analysis::quality::{quality_factors, QualityFactors};
+use crate::analysis::quality::QualityFactors;
 use crate::model::geometry::Target;
 use crate::model::{CylinderModel, Params};
 use crate::record::{self, RecordOptions, RecordStatus, Recorder};
 use crate::scenario::play::Player;
-use crate::scenario::run::{GridSampler, Move, FINE_DT};
+use crate::scenario::run::{GridSampler, Move, OpenMove, FINE_DT};
 use crate::scene::SceneMeshes;
 use crate::sim::{ControlChange, SimConfig, Simulation, Snapshot, StepView};
 
@@ -65,16 +65,6 @@ pub enum Command {
     StartRecording,
     /// Stop recording and close the file.
     StopRecording,
-}
-
-/// A move in progress.
-#[derive(Debug, Clone)]
-struct OpenMove {
-    from: Option<Target>,
-    to: Target,
-    t_start: f64,
-    z_start: f64,
-    trace: Vec<(f64, f64)>,
 }
 
 /// A message for the user: text and whether it is an error.
@@ -211,19 +201,7 @@ impl AppCore {
 
     /// The move in progress: where it goes, when it started, and its factors so far.
     pub fn current_move(&self) -> Option<Move> {
-        let m = self.open.as_ref()?;
-        let z_target = m.to.position(&self.params);
-        let (t_end, z_end) = m.trace.last().copied().unwrap_or((m.t_start, m.z_start));
-        Some(Move {
-            from: m.from.map(Target::number),
-            to: m.to.number(),
-            t_start: m.t_start,
-            t_end,
-            z_start: m.z_start,
-            z_target,
-            z_end,
-            factors: quality_factors(&m.trace, m.t_start, m.z_start, z_target),
-        })
+        self.open.as_ref().map(|m| m.so_far(&self.params))
     }
 
     fn say(&mut self, text: impl Into<String>, error: bool) {
@@ -473,13 +451,7 @@ impl AppCore {
             self.moves.push(m);
         }
         self.fine = GridSampler::from_time(FINE_DT, t + FINE_DT);
-        self.open = now.map(|to| OpenMove {
-            from: self.commanded,
-            to,
-            t_start: t,
-            z_start: z,
-            trace: vec![(t, z)],
-        });
+        self.open = now.map(|to| OpenMove::start(self.commanded, to, t, z));
         self.commanded = now;
     }
 

@@ -43,12 +43,48 @@ pub struct RunFailure {
     pub partial: Option<Box<RunResult>>,
 }
 
-struct OpenMove {
-    from: Option<Target>,
-    to: Target,
-    t_start: f64,
-    z_start: f64,
-    trace: Vec<(f64, f64)>,
+/// A move in progress: its switch and the trajectory of z since then, on the fine grid.
+#[derive(Debug, Clone)]
+pub struct OpenMove {
+    pub from: Option<Target>,
+    pub to: Target,
+    pub t_start: f64,
+    pub z_start: f64,
+    /// `(t, z)` from the switching instant on.
+    pub trace: Vec<(f64, f64)>,
+}
+
+impl OpenMove {
+    /// A move that starts now, at time `t` with the piston at `z`.
+    pub fn start(from: Option<Target>, to: Target, t: f64, z: f64) -> Self {
+        Self {
+            from,
+            to,
+            t_start: t,
+            z_start: z,
+            trace: vec![(t, z)],
+        }
+    }
+
+    /// The move with its quality factors over the trace so far; it ends at the last sample.
+    pub fn so_far(&self, p: &Params) -> Move {
+        let z_target = self.to.position(p);
+        let (t_end, z_end) = self
+            .trace
+            .last()
+            .copied()
+            .unwrap_or((self.t_start, self.z_start));
+        Move {
+            from: self.from.map(Target::number),
+            to: self.to.number(),
+            t_start: self.t_start,
+            t_end,
+            z_start: self.z_start,
+            z_target,
+            z_end,
+            factors: quality_factors(&self.trace, self.t_start, self.z_start, z_target),
+        }
+    }
 }
 
 /// Emits samples on the grid k·dt within each piece of trajectory.
@@ -123,17 +159,10 @@ pub fn run_scenario(
                 if m.trace.last().is_none_or(|&(t, _)| t < t_end) {
                     m.trace.push((t_end, z_end));
                 }
-                let z_target = m.to.position(p);
-                let factors = quality_factors(&m.trace, m.t_start, m.z_start, z_target);
                 moves.push(Move {
-                    from: m.from.map(Target::number),
-                    to: m.to.number(),
-                    t_start: m.t_start,
                     t_end,
-                    z_start: m.z_start,
-                    z_target,
                     z_end,
-                    factors,
+                    ..m.so_far(p)
                 });
             }
         };
@@ -155,13 +184,7 @@ pub fn run_scenario(
                 let (t, z) = (sim.time(), sim.state().z);
                 close(&mut open, &mut moves, t, z, sim.params());
                 if let Some(to) = now {
-                    open = Some(OpenMove {
-                        from: commanded,
-                        to,
-                        t_start: t,
-                        z_start: z,
-                        trace: vec![(t, z)],
-                    });
+                    open = Some(OpenMove::start(commanded, to, t, z));
                 }
                 commanded = now;
             }
