@@ -107,6 +107,10 @@ fn plot_decimation(c: &mut Criterion) {
     c.bench_function("decimate 10^6 samples to 1200 px (one series)", |b| {
         b.iter(|| h.decimated(Series::Z, 0.0, 100.0, 1200))
     });
+    c.bench_function(
+        "decimate 10^6 samples to 1200 px by scanning (one series)",
+        |b| b.iter(|| h.decimated_by_scan(Series::Z, 0.0, 100.0, 1200)),
+    );
     c.bench_function("decimate 10^6 samples to 1200 px (five series)", |b| {
         b.iter(|| {
             Series::ALL

@@ -146,26 +146,42 @@ fn paper_move_recording_matches_its_csv() {
             );
         }
     }
-    // Per step: the piston's transform (it moves at every sample) and the chambers' colours
-    // (their pressures change); parts at rest get one entry at the start.
+    // Every SCENE_DT of simulated time (and at the end): the piston's transform (it moves all
+    // through the run) and the chambers' colours (their pressures change); parts at rest get
+    // one entry at the start.
+    let poses = (0.3 / hydropos::record::scene::SCENE_DT).round() as usize + 1;
     let piston = rb.entity("scene/piston").unwrap();
     assert!(piston
         .components
         .iter()
         .any(|c| c == "Transform3D:translation"));
     assert!(
-        piston.rows > rows.len() / 2,
-        "piston poses: {}",
+        piston.rows >= poses / 2 && piston.rows <= poses + 1,
+        "piston poses: {} (at most {poses} + 1)",
         piston.rows
     );
     for p in ["scene/oil/chamber1", "scene/oil/chamber2"] {
         let e = rb.entity(p).unwrap();
         assert!(
-            e.rows > rows.len(),
-            "{p}: pose and colour per step, {} rows",
+            e.rows > poses / 2 && e.rows <= 2 * poses + 2,
+            "{p}: pose once and a colour per scene step, {} rows",
             e.rows
         );
     }
+    // The flow arrows: a set (possibly empty) wherever the flows changed, the first at t = 0.
+    let flows = rb.entity("scene/flows").expect("scene/flows");
+    for c in ["Arrows3D:vectors", "Arrows3D:origins", "Arrows3D:colors"] {
+        assert!(
+            flows.components.iter().any(|x| x == c),
+            "scene/flows: {c} in {:?}",
+            flows.components
+        );
+    }
+    assert!(
+        flows.rows > 10 && flows.rows <= poses + 1,
+        "scene/flows rows {}",
+        flows.rows
+    );
     for p in ["scene/sleeve", "scene/damper/spool"] {
         let e = rb.entity(p).unwrap();
         assert!(

@@ -165,4 +165,33 @@ fn render_record_saves_the_same_run_as_a_recording() {
     );
     let log: Vec<&String> = rb.entities.values().flat_map(|e| e.texts.iter()).collect();
     assert!(log.iter().any(|t| t.contains("valve I open")), "{log:?}");
+
+    // The move's quality factors at its end, as the batch runner finds them (the frames only
+    // change where the solver's steps end, so they agree to well within the figures' digits).
+    let params = hydropos::model::Params::paper().unwrap();
+    let sc = hydropos::scenario::builtin("paper_no_damper.toml").unwrap();
+    let batch = hydropos::scenario::run::run_scenario(
+        &params,
+        &sc,
+        hydropos::sim::SimConfig::default(),
+        None,
+        &mut |_| Ok(()),
+    )
+    .unwrap();
+    let f = &batch.moves[0].factors;
+    for (name, expect, tol) in [
+        ("overshoot_pct", f.overshoot_pct, 0.01),
+        ("setting_time_ms", f.setting_time_ms, 0.05),
+        ("time_constant_ms", f.time_constant_ms, 0.05),
+        ("deviation_mm", f.deviation_mm, 1e-3),
+    ] {
+        let s = rb.series(&format!("quality/{name}"));
+        assert_eq!(s.len(), 1, "quality/{name}");
+        assert!((s[0].0 - 0.3).abs() < 1e-9, "logged at the move's end");
+        assert!(
+            (s[0].1 - expect).abs() <= tol,
+            "quality/{name}: {} vs {expect}",
+            s[0].1
+        );
+    }
 }

@@ -10,8 +10,9 @@ use crate::analysis::quality::QualityFactors;
 use crate::model::geometry::Target;
 use crate::model::{CylinderModel, Params};
 use crate::record::{self, RecordOptions, RecordStatus, Recorder};
+use crate::scenario::moves::{Move, MoveTracker, FINE_DT};
 use crate::scenario::play::Player;
-use crate::scenario::run::{GridSampler, Move, OpenMove, FINE_DT};
+use crate::scenario::run::GridSampler;
 use crate::scene::SceneMeshes;
 use crate::sim::{ControlChange, SimConfig, Simulation, Snapshot, StepView};
 
@@ -108,11 +109,9 @@ pub struct AppCore {
     pub scale_index: usize,
     pub history: History,
     sampler: GridSampler,
-    fine: GridSampler,
     /// Finished moves with their quality factors.
     pub moves: Vec<Move>,
-    open: Option<OpenMove>,
-    commanded: Option<Target>,
+    tracker: MoveTracker,
     player: Option<Player>,
     pub notice: Option<Notice>,
     rtf: RtfMeter,
@@ -140,7 +139,10 @@ impl AppCore {
         let scene = Arc::new(SceneMeshes::build(&params));
         let mut me = Self {
             params,
-            commanded: sim.controls().target(),
+            tracker: MoveTracker::new(
+                sim.controls().target(),
+                GridSampler::from_time(FINE_DT, 0.0),
+            ),
             sim,
             scene,
             scene_generation: 1,
@@ -150,9 +152,7 @@ impl AppCore {
             scale_index: DEFAULT_SCALE_INDEX,
             history: History::default(),
             sampler: GridSampler::from_time(HISTORY_DT, HISTORY_DT),
-            fine: GridSampler::from_time(FINE_DT, 0.0),
             moves: Vec::new(),
-            open: None,
             player: None,
             notice: None,
             rtf: RtfMeter::default(),
@@ -201,7 +201,7 @@ impl AppCore {
 
     /// The move in progress: where it goes, when it started, and its factors so far.
     pub fn current_move(&self) -> Option<Move> {
-        self.open.as_ref().map(|m| m.so_far(&self.params))
+        self.tracker.current(&self.params)
     }
 
     fn say(&mut self, text: impl Into<String>, error: bool) {
@@ -425,34 +425,26 @@ impl AppCore {
         self.player = player;
         self.history.clear();
         self.sampler = GridSampler::from_time(HISTORY_DT, self.sim.time() + HISTORY_DT);
-        self.fine = GridSampler::from_time(FINE_DT, self.sim.time());
+        self.tracker = MoveTracker::new(
+            self.sim.controls().target(),
+            GridSampler::from_time(FINE_DT, self.sim.time()),
+        );
         let s = *self.sim.state();
         self.history.push_si(self.sim.time(), &s);
         self.moves.clear();
-        self.open = None;
-        self.commanded = self.sim.controls().target();
         self.lagging = false;
     }
 
     /// A change of the commanded target closes the move in progress and opens a new one.
     fn controls_changed(&mut self) {
-        let now = self.sim.controls().target();
-        if now == self.commanded {
-            return;
-        }
         let (t, z) = (self.sim.time(), self.sim.state().z);
-        if let Some(m) = self.current_move() {
-            let mut m = m;
-            m.t_end = t;
-            m.z_end = z;
+        let now = self.sim.controls().target();
+        if let Some(m) = self.tracker.controls_changed(now, t, z, &self.params) {
             if let Some(r) = self.recorder.as_mut() {
                 r.move_ended(&m);
             }
             self.moves.push(m);
         }
-        self.fine = GridSampler::from_time(FINE_DT, t + FINE_DT);
-        self.open = now.map(|to| OpenMove::start(self.commanded, to, t, z));
-        self.commanded = now;
     }
 
     /// Advances towards `goal`, applying the scenario's events on the way; with `budgeted`,
@@ -489,8 +481,7 @@ impl AppCore {
             if stop > self.sim.time() {
                 let history = &mut self.history;
                 let sampler = &mut self.sampler;
-                let fine = &mut self.fine;
-                let open = &mut self.open;
+                let tracker = &mut self.tracker;
                 let mut recorder = self
                     .recorder
                     .as_mut()
@@ -502,13 +493,7 @@ impl AppCore {
                             r.sample(&Snapshot::new(model, t, *s, *v.controls, v.friction));
                         }
                     });
-                    if let Some(m) = open.as_mut() {
-                        fine.feed(v, &mut |t, s| {
-                            if t > m.t_start {
-                                m.trace.push((t, s.z));
-                            }
-                        });
-                    }
+                    tracker.feed(v);
                 };
                 if let Err(e) = self.sim.advance_to(stop, &mut observer) {
                     self.playing = false;

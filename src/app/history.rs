@@ -1,5 +1,7 @@
 //! The plotted history: every sample kept, decimated only for drawing.
 
+use super::minmax::MinMaxPyramid;
+
 /// A plotted quantity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Series {
@@ -45,6 +47,8 @@ impl Series {
 pub struct History {
     pub t: Vec<f64>,
     cols: [Vec<f64>; 5],
+    /// Per series, the extremes of its blocks of samples, for drawing.
+    pyramids: [MinMaxPyramid; 5],
 }
 
 impl History {
@@ -59,6 +63,9 @@ impl History {
         for c in &mut self.cols {
             c.clear();
         }
+        for p in &mut self.pyramids {
+            p.clear();
+        }
     }
 
     /// Appends a sample in SI units (converted to the display units of [`Series`]).
@@ -72,6 +79,9 @@ impl History {
         self.cols[2].push(s.v_z);
         self.cols[3].push(s.y * 1e3);
         self.cols[4].push(s.p_a * 1e-6);
+        for (p, c) in self.pyramids.iter_mut().zip(&self.cols) {
+            p.push(c);
+        }
     }
 
     pub fn values(&self, s: Series) -> &[f64] {
@@ -79,8 +89,47 @@ impl History {
     }
 
     /// Points to draw for `s` over [t0, t1]: the minimum and the maximum of each of `buckets`
-    /// time buckets (in time order), so no peak is lost; all samples when they are few.
+    /// time buckets (in time order), so no peak is lost; all samples when they are few. Each
+    /// bucket's samples are found by bisection and their extremes from the min/max pyramid,
+    /// so the cost grows with `buckets`, not with the samples in view.
     pub fn decimated(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {
+        let ys = self.values(s);
+        let lo = self.t.partition_point(|&t| t < t0).saturating_sub(1);
+        let hi = (self.t.partition_point(|&t| t <= t1) + 1).min(self.t.len());
+        if lo >= hi {
+            return Vec::new();
+        }
+        let buckets = buckets.max(1);
+        if hi - lo <= 2 * buckets {
+            return (lo..hi).map(|i| [self.t[i], ys[i]]).collect();
+        }
+        let span = (t1 - t0).max(f64::MIN_POSITIVE);
+        let bucket = |t: f64| (((t - t0) / span) * buckets as f64).floor();
+        let ts = &self.t[lo..hi];
+        let mut out = Vec::with_capacity(2 * buckets + 4);
+        let mut i = lo;
+        while i < hi {
+            // The samples of i's bucket: [i, j).
+            let b = bucket(self.t[i]);
+            let j = i + ts[i - lo..].partition_point(|&t| bucket(t) <= b);
+            let (imin, imax) = self.pyramids[s as usize].extremes(ys, i, j.max(i + 1));
+            let (a, c) = if imin <= imax {
+                (imin, imax)
+            } else {
+                (imax, imin)
+            };
+            out.push([self.t[a], ys[a]]);
+            if c != a {
+                out.push([self.t[c], ys[c]]);
+            }
+            i = j.max(i + 1);
+        }
+        out
+    }
+
+    /// The same by scanning every sample in view: the reference the tests hold
+    /// [`Self::decimated`] to, and the benchmark's baseline.
+    pub fn decimated_by_scan(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {
         let ys = self.values(s);
         let lo = self.t.partition_point(|&t| t < t0).saturating_sub(1);
         let hi = (self.t.partition_point(|&t| t <= t1) + 1).min(self.t.len());
@@ -157,6 +206,36 @@ mod tests {
         // a narrow window draws the raw samples
         let few = h.decimated(Series::Z, 10.0, 10.01, 800);
         assert!(few.len() >= 100 && few.len() <= 103);
+    }
+
+    #[test]
+    fn decimation_equals_the_scan_at_every_zoom() {
+        let mut h = History::default();
+        for k in 0..200_000 {
+            let t = k as f64 * 1e-4;
+            let z = ((t * 7.0).sin() * 3.0).round() * 1e-3 + if k % 9973 == 0 { 0.02 } else { 0.0 };
+            h.push_si(
+                t,
+                &State {
+                    z,
+                    ..State::default()
+                },
+            );
+        }
+        for (t0, t1, px) in [
+            (0.0, 20.0, 1200),
+            (0.0, 20.0, 7),
+            (3.21, 3.9, 640),
+            (-1.0, 25.0, 333),
+            (19.5, 19.99995, 100),
+            (7.0, 7.0001, 50),
+        ] {
+            assert_eq!(
+                h.decimated(Series::Z, t0, t1, px),
+                h.decimated_by_scan(Series::Z, t0, t1, px),
+                "[{t0}, {t1}] at {px} px"
+            );
+        }
     }
 
     #[test]

@@ -6,6 +6,7 @@
 
 pub mod core;
 pub mod history;
+pub mod minmax;
 pub mod ui;
 
 use std::path::PathBuf;

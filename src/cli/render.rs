@@ -7,12 +7,14 @@ use anyhow::{bail, Context};
 use clap::Args;
 
 use super::common::ParamArgs;
+use crate::record::Recorder;
 use crate::render::{Headless, RenderStyle};
+use crate::scenario::moves::{MoveTracker, FINE_DT};
 use crate::scenario::play::Player;
 use crate::scenario::run::GridSampler;
 use crate::scenario::Scenario;
 use crate::scene::{CameraPreset, SceneMeshes, SceneState};
-use crate::sim::{SimConfig, Snapshot, StepView};
+use crate::sim::{SimConfig, Simulation, Snapshot, StepView};
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -111,16 +113,29 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let model = sim.model().clone();
     let mut grid = GridSampler::new(1e-4, player.scenario.duration);
     let mut controls = *sim.controls();
+    // The recording gets each move's quality factors as the move ends.
+    let move_params = sim.params().clone();
+    let mut tracker = MoveTracker::new(
+        sim.controls().target(),
+        GridSampler::new(FINE_DT, player.scenario.duration),
+    );
     let mut observe = |v: &StepView| {
-        if let Some(r) = recorder.as_mut() {
-            grid.feed(v, &mut |t, x| {
-                if *v.controls != controls {
-                    r.control_change(t, &controls, v.controls, "scenario");
-                    controls = *v.controls;
-                }
-                r.sample(&Snapshot::new(&model, t, *x, *v.controls, v.friction));
-            });
+        let Some(r) = recorder.as_mut() else { return };
+        let now = v.controls.target();
+        if now != tracker.commanded() {
+            let z = v.state_at(v.t0()).z;
+            if let Some(m) = tracker.controls_changed(now, v.t0(), z, &move_params) {
+                r.move_ended(&m);
+            }
         }
+        tracker.feed(v);
+        grid.feed(v, &mut |t, x| {
+            if *v.controls != controls {
+                r.control_change(t, &controls, v.controls, "scenario");
+                controls = *v.controls;
+            }
+            r.sample(&Snapshot::new(&model, t, *x, *v.controls, v.friction));
+        });
     };
 
     if let Some(t) = a.at {
@@ -128,9 +143,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         let state = SceneState::from_snapshot(&scene, &sim.snapshot());
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out)?;
-        if let Some(r) = recorder {
-            super::record::report(&r.finish(), sim.time());
-        }
+        end_recording(recorder, &mut tracker, &sim);
         eprintln!(
             "wrote {} (t = {:.4} s, {}x{}, {})",
             a.out.display(),
@@ -159,9 +172,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out.join(format!("frame_{k:05}.png")))?;
     }
-    if let Some(r) = recorder {
-        super::record::report(&r.finish(), sim.time());
-    }
+    end_recording(recorder, &mut tracker, &sim);
     eprintln!(
         "wrote {frames} frames to {} ({:.4} s simulated per frame, {}x{}, {})",
         a.out.display(),
@@ -182,6 +193,16 @@ pub fn save_png(img: &image::RgbaImage, path: &Path) -> anyhow::Result<()> {
                 path.display()
             )
         })
+}
+
+/// Ends the move in progress (its factors go into the recording) and closes the recording.
+fn end_recording(recorder: Option<Recorder>, tracker: &mut MoveTracker, sim: &Simulation) {
+    if let Some(mut r) = recorder {
+        if let Some(m) = tracker.finish(sim.time(), sim.state().z, sim.params()) {
+            r.move_ended(&m);
+        }
+        super::record::report(&r.finish(), sim.time());
+    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,8 @@ use clap::Args;
 
 use super::common::{create_file, emit, ParamArgs, Switch};
 use super::record::{self, RecordArgs};
-use crate::scenario::run::{run_scenario, Move, RunResult};
+use crate::scenario::moves::Move;
+use crate::scenario::run::{run_scenario, RunResult};
 use crate::scenario::Scenario;
 use crate::sim::{SimConfig, Snapshot};
 

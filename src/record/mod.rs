@@ -4,7 +4,8 @@
 //!
 //! The simulation never waits for the recorder: samples are gathered into batches on the
 //! caller's thread and handed to a worker thread, which writes them as columns (one chunk per
-//! series and batch) and flushes the file at least every half second of real time. If the
+//! series and batch) and flushes the file after each batch (at least every half second of real
+//! time when idle). If the
 //! worker falls behind, batches wait in a bounded queue; past its bound samples are dropped
 //! and counted. A failing sink (full disk, viewer gone) is reported once and ends the
 //! recording, never the run.
@@ -27,7 +28,7 @@ use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
 
 use crate::model::controls::Controls;
 use crate::model::Params;
-use crate::scenario::run::Move;
+use crate::scenario::moves::Move;
 use crate::scenario::Scenario;
 use crate::sim::Snapshot;
 
@@ -624,13 +625,18 @@ impl Worker {
                             self.fail(e);
                         }
                     }
+                    // Rerun encodes on a thread of its own behind an unbounded queue: waiting
+                    // for it after each batch keeps the memory bounded by our own queue.
+                    self.flush();
                     in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
-                    if self.last_flush.elapsed() >= FLUSH_EVERY {
-                        self.flush();
-                    }
                 }
                 Ok(Msg::Finish) | Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
                 Err(std::sync::mpsc::RecvTimeoutError::Timeout) => self.flush(),
+            }
+        }
+        if !self.failed.load(Ordering::Relaxed) {
+            if let Err(e) = self.scene.finish(&self.rec) {
+                self.fail(e);
             }
         }
         self.flush();

@@ -1,10 +1,13 @@
 //! The 3D cutaway in a recording: the meshes of [`crate::scene::SceneMeshes`] (the renderer's
-//! geometry) logged once under `scene/<part>`, and per sample each part's transform and colour
-//! from [`SceneState::from_snapshot`], written only when they change.
+//! geometry) logged once under `scene/<part>`, and every [`SCENE_DT`] each part's transform and
+//! colour and the flow arrows (`scene/flows`) from [`SceneState::from_snapshot`], written only
+//! when they change.
 //!
 //! The Rerun viewer has no section plane, so the meshes are cut on the CPU: each keeps the
 //! triangles behind the plane z = 0 of its own frame (the half the renderer keeps). A part
 //! that turns (the sleeve) turns its cut with it.
+
+use std::collections::HashMap;
 
 use rerun::{RecordingStream, TimeColumn};
 
@@ -41,11 +44,12 @@ fn split(m: &[[f32; 4]; 4]) -> ([f32; 3], rerun::components::TransformMat3x3) {
     )
 }
 
-/// The triangles of `m` behind the plane z = 0 (by their centroid), with only the vertices
-/// they use.
+/// The triangles of `m` behind the plane z = 0 (by their centroid), with their vertices
+/// merged where position and normal agree (the renderer's meshes give every triangle its own
+/// three vertices; shared ones make the recording's static part a few times smaller).
 #[allow(clippy::type_complexity)]
 fn cut(m: &crate::scene::Mesh) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>) {
-    let mut map = vec![u32::MAX; m.positions.len()];
+    let mut index: HashMap<[u32; 6], u32> = HashMap::new();
     let (mut pos, mut nor, mut tris) = (Vec::new(), Vec::new(), Vec::new());
     for t in m.indices.chunks_exact(3) {
         let Some(ps) = t
@@ -59,31 +63,77 @@ fn cut(m: &crate::scene::Mesh) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>) 
             continue;
         }
         let mut tri = [0u32; 3];
-        for (slot, &i) in tri.iter_mut().zip(t) {
-            let i = i as usize;
-            if map[i] == u32::MAX {
-                map[i] = pos.len() as u32;
-                pos.push(m.positions[i]);
-                nor.push(m.normals.get(i).copied().unwrap_or([0.0, 0.0, 1.0]));
-            }
-            *slot = map[i];
+        for (slot, (&i, p)) in tri.iter_mut().zip(t.iter().zip(&ps)) {
+            let n = m
+                .normals
+                .get(i as usize)
+                .copied()
+                .unwrap_or([0.0, 0.0, 1.0]);
+            let key = [p[0], p[1], p[2], n[0], n[1], n[2]].map(f32::to_bits);
+            *slot = *index.entry(key).or_insert_with(|| {
+                pos.push(*p);
+                nor.push(n);
+                (pos.len() - 1) as u32
+            });
         }
         tris.push(tri);
     }
     (pos, nor, tris)
 }
 
-/// Logs the scene: meshes once, then the parts' poses and colours.
+/// Simulated time between two logged poses of the scene [s]. The signals keep every sample;
+/// the 3D view needs far fewer: at the window's default 1/20× a frame shows 0.8 ms, so 0.5 ms
+/// scrubs as smoothly as the window plays, at a fifth of the cost of logging every sample.
+pub const SCENE_DT: f64 = 5e-4;
+
+/// Entity of the flow arrows (world frame).
+pub const FLOWS: &str = "scene/flows";
+
+/// Rerun's arrow radius [m].
+const ARROW_RADIUS: f32 = 0.6e-3;
+
+/// One flow arrow as logged: origin, vector and colour.
+type LoggedArrow = ([f32; 3], [f32; 3], rerun::datatypes::Rgba32);
+
+/// The arrows of a scene state: the unit arrow's x axis scaled to the arrow's length.
+fn arrows(st: &SceneState) -> Vec<LoggedArrow> {
+    st.arrows
+        .iter()
+        .map(|a| {
+            let m = &a.transform;
+            (
+                [m[3][0], m[3][1], m[3][2]],
+                [m[0][0], m[0][1], m[0][2]],
+                color(a.color),
+            )
+        })
+        .collect()
+}
+
+/// Logs the scene: meshes once, then the parts' poses and colours and the flow arrows, every
+/// [`SCENE_DT`] of simulated time and each only where it changed; the last sample is logged
+/// too, so the recording ends on the run's final state.
 pub struct SceneLog {
     meshes: SceneMeshes,
     last: Vec<Option<PartState>>,
+    last_arrows: Option<Vec<LoggedArrow>>,
+    /// The next time a pose is due.
+    next_t: Option<f64>,
+    /// The newest sample, when it fell between two poses.
+    unlogged: Option<Snapshot>,
 }
 
 impl SceneLog {
     pub fn new(params: &Params) -> Self {
         let meshes = SceneMeshes::build(params);
         let last = vec![None; meshes.parts.len()];
-        Self { meshes, last }
+        Self {
+            meshes,
+            last,
+            last_arrows: None,
+            next_t: None,
+            unlogged: None,
+        }
     }
 
     /// The view's axes (y up, as the renderer) and every part's cut mesh, static.
@@ -102,12 +152,38 @@ impl SceneLog {
         Ok(())
     }
 
-    /// Poses and colours for a batch of samples, each only where it changed.
+    /// Poses, colours and arrows for a batch of samples (those due by [`SCENE_DT`]).
     pub fn log_batch(&mut self, rec: &RecordingStream, samples: &[Snapshot]) -> Result<(), String> {
+        let mut due = Vec::new();
+        for s in samples {
+            if self.next_t.is_none_or(|t| s.t >= t) {
+                due.push(*s);
+                self.next_t = Some(s.t + SCENE_DT);
+                self.unlogged = None;
+            } else {
+                self.unlogged = Some(*s);
+            }
+        }
+        self.log_poses(rec, &due)
+    }
+
+    /// Logs the newest sample if it fell between two poses; call when the run ends.
+    pub fn finish(&mut self, rec: &RecordingStream) -> Result<(), String> {
+        match self.unlogged.take() {
+            Some(s) => self.log_poses(rec, &[s]),
+            None => Ok(()),
+        }
+    }
+
+    fn log_poses(&mut self, rec: &RecordingStream, samples: &[Snapshot]) -> Result<(), String> {
+        if samples.is_empty() {
+            return Ok(());
+        }
         let states: Vec<SceneState> = samples
             .iter()
             .map(|s| SceneState::from_snapshot(&self.meshes, s))
             .collect();
+        let time = |ts: Vec<f64>| [TimeColumn::new_duration_secs(super::TIMELINE, ts)];
         for (k, part) in Part::ALL.iter().enumerate() {
             let (mut tt, mut tr, mut tm) = (Vec::new(), Vec::new(), Vec::new());
             let (mut ct, mut cc) = (Vec::new(), Vec::new());
@@ -120,7 +196,7 @@ impl SceneLog {
                     tr.push(t);
                     tm.push(m);
                 }
-                if prev.is_none_or(|p| p.color != ps.color) {
+                if prev.is_none_or(|p| color(p.color) != color(ps.color)) {
                     ct.push(s.t);
                     cc.push(color(ps.color));
                 }
@@ -135,26 +211,61 @@ impl SceneLog {
                     .with_many_mat3x3(tm)
                     .columns_of_unit_batches()
                     .map_err(|e| e.to_string())?;
-                rec.send_columns(
-                    p.as_str(),
-                    [TimeColumn::new_duration_secs(super::TIMELINE, tt)],
-                    cols,
-                )
-                .map_err(|e| e.to_string())?;
+                rec.send_columns(p.as_str(), time(tt), cols)
+                    .map_err(|e| e.to_string())?;
             }
             if !ct.is_empty() {
                 let cols = rerun::Mesh3D::update_fields()
                     .with_many_albedo_factor(cc)
                     .columns_of_unit_batches()
                     .map_err(|e| e.to_string())?;
-                rec.send_columns(
-                    p.as_str(),
-                    [TimeColumn::new_duration_secs(super::TIMELINE, ct)],
-                    cols,
-                )
-                .map_err(|e| e.to_string())?;
+                rec.send_columns(p.as_str(), time(ct), cols)
+                    .map_err(|e| e.to_string())?;
             }
         }
+        self.log_arrows(rec, samples, &states)
+    }
+
+    /// The flow arrows, one row (of any length, empty when nothing flows) per change.
+    fn log_arrows(
+        &mut self,
+        rec: &RecordingStream,
+        samples: &[Snapshot],
+        states: &[SceneState],
+    ) -> Result<(), String> {
+        let (mut ts, mut lengths) = (Vec::new(), Vec::new());
+        let (mut origins, mut vectors, mut colors) = (Vec::new(), Vec::new(), Vec::new());
+        for (s, st) in samples.iter().zip(states) {
+            let now = arrows(st);
+            if self.last_arrows.as_ref() == Some(&now) {
+                continue;
+            }
+            ts.push(s.t);
+            lengths.push(now.len());
+            for (o, v, c) in &now {
+                origins.push(*o);
+                vectors.push(*v);
+                colors.push(*c);
+            }
+            self.last_arrows = Some(now);
+        }
+        if ts.is_empty() {
+            return Ok(());
+        }
+        let radii = vec![ARROW_RADIUS; vectors.len()];
+        let cols = rerun::Arrows3D::update_fields()
+            .with_vectors(vectors)
+            .with_origins(origins)
+            .with_colors(colors)
+            .with_radii(radii)
+            .columns(lengths)
+            .map_err(|e| e.to_string())?;
+        rec.send_columns(
+            FLOWS,
+            [TimeColumn::new_duration_secs(super::TIMELINE, ts)],
+            cols,
+        )
+        .map_err(|e| e.to_string())?;
         Ok(())
     }
 }

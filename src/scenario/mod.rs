@@ -14,6 +14,7 @@
 //! # damper = true           # optional
 //! ```
 
+pub mod moves;
 pub mod play;
 pub mod run;
 

@@ -1,31 +1,12 @@
 //! Running a scenario as a batch: events applied at their times, samples on a grid, moves
 //! and their quality factors.
 
-use crate::analysis::quality::{quality_factors, QualityFactors};
-use crate::model::geometry::Target;
 use crate::model::state::State;
 use crate::model::Params;
 use crate::sim::{SimConfig, SimError, Simulation, Snapshot, StepView};
 
+use super::moves::{Move, MoveTracker, FINE_DT};
 use super::Scenario;
-
-/// One positioning move: from the commanded target's switch to the next change.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Move {
-    /// The target commanded before the switch (None if none was).
-    pub from: Option<u8>,
-    pub to: u8,
-    /// Switching instant and end of the move's window [s].
-    pub t_start: f64,
-    pub t_end: f64,
-    pub z_start: f64,
-    pub z_target: f64,
-    pub z_end: f64,
-    pub factors: QualityFactors,
-}
-
-/// Step of the fine grid on which quality factors are evaluated (SPEC §7: ≤ 2e-5 s) [s].
-pub const FINE_DT: f64 = 1e-5;
 
 /// What a finished (or failed) run produced.
 #[derive(Debug, Clone)]
@@ -43,51 +24,8 @@ pub struct RunFailure {
     pub partial: Option<Box<RunResult>>,
 }
 
-/// A move in progress: its switch and the trajectory of z since then, on the fine grid.
-#[derive(Debug, Clone)]
-pub struct OpenMove {
-    pub from: Option<Target>,
-    pub to: Target,
-    pub t_start: f64,
-    pub z_start: f64,
-    /// `(t, z)` from the switching instant on.
-    pub trace: Vec<(f64, f64)>,
-}
-
-impl OpenMove {
-    /// A move that starts now, at time `t` with the piston at `z`.
-    pub fn start(from: Option<Target>, to: Target, t: f64, z: f64) -> Self {
-        Self {
-            from,
-            to,
-            t_start: t,
-            z_start: z,
-            trace: vec![(t, z)],
-        }
-    }
-
-    /// The move with its quality factors over the trace so far; it ends at the last sample.
-    pub fn so_far(&self, p: &Params) -> Move {
-        let z_target = self.to.position(p);
-        let (t_end, z_end) = self
-            .trace
-            .last()
-            .copied()
-            .unwrap_or((self.t_start, self.z_start));
-        Move {
-            from: self.from.map(Target::number),
-            to: self.to.number(),
-            t_start: self.t_start,
-            t_end,
-            z_start: self.z_start,
-            z_target,
-            z_end,
-            factors: quality_factors(&self.trace, self.t_start, self.z_start, z_target),
-        }
-    }
-}
-
 /// Emits samples on the grid k·dt within each piece of trajectory.
+#[derive(Debug, Clone)]
 pub struct GridSampler {
     dt: f64,
     next: u64,
@@ -147,25 +85,12 @@ pub fn run_scenario(
             partial: None,
         })?;
     let mut moves: Vec<Move> = Vec::new();
-    let mut open: Option<OpenMove> = None;
-    let mut commanded = sim.controls().target();
+    let mut tracker = MoveTracker::new(
+        sim.controls().target(),
+        GridSampler::new(FINE_DT, scenario.duration),
+    );
     let mut sampler = sample_dt.map(|dt| GridSampler::new(dt, scenario.duration));
-    let mut fine = GridSampler::new(FINE_DT, scenario.duration);
     let mut sample_error: Option<anyhow::Error> = None;
-
-    let close =
-        |open: &mut Option<OpenMove>, moves: &mut Vec<Move>, t_end: f64, z_end: f64, p: &Params| {
-            if let Some(mut m) = open.take() {
-                if m.trace.last().is_none_or(|&(t, _)| t < t_end) {
-                    m.trace.push((t_end, z_end));
-                }
-                moves.push(Move {
-                    t_end,
-                    z_end,
-                    ..m.so_far(p)
-                });
-            }
-        };
 
     let mut events = scenario.events.iter().peekable();
     let model = sim.model().clone();
@@ -179,15 +104,8 @@ pub fn run_scenario(
                     partial: None,
                 });
             }
-            let now = sim.controls().target();
-            if now != commanded {
-                let (t, z) = (sim.time(), sim.state().z);
-                close(&mut open, &mut moves, t, z, sim.params());
-                if let Some(to) = now {
-                    open = Some(OpenMove::start(commanded, to, t, z));
-                }
-                commanded = now;
-            }
+            let (t, z) = (sim.time(), sim.state().z);
+            moves.extend(tracker.controls_changed(sim.controls().target(), t, z, params));
         }
         let t_next = events.peek().map_or(scenario.duration, |e| e.t);
         if sim.time() >= scenario.duration && t_next >= scenario.duration {
@@ -206,15 +124,7 @@ pub fn run_scenario(
                     });
                 }
             }
-            if let Some(m) = open.as_mut() {
-                fine.feed(view, &mut |t, x| {
-                    if t > m.t_start {
-                        m.trace.push((t, x.z));
-                    }
-                });
-            } else {
-                fine.feed(view, &mut |_, _| {});
-            }
+            tracker.feed(view);
         });
         let partial = |sim: &Simulation, moves: &Vec<Move>| RunResult {
             moves: moves.clone(),
@@ -230,7 +140,7 @@ pub fn run_scenario(
         }
         if let Err(error) = res {
             let (t, z) = (sim.time(), sim.state().z);
-            close(&mut open, &mut moves, t, z, sim.params());
+            moves.extend(tracker.finish(t, z, params));
             return Err(RunFailure {
                 error,
                 partial: Some(Box::new(partial(&sim, &moves))),
@@ -241,7 +151,7 @@ pub fn run_scenario(
         }
     }
     let (t, z) = (sim.time(), sim.state().z);
-    close(&mut open, &mut moves, t, z, sim.params());
+    moves.extend(tracker.finish(t, z, params));
     Ok(RunResult {
         moves,
         last: sim.snapshot(),
