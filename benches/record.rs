@@ -27,6 +27,56 @@ fn time_scenario(scenario: &str, extra: &[&str]) -> Duration {
     start.elapsed()
 }
 
+/// Resident memory of this process [MB].
+fn rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/statm")
+        .ok()
+        .and_then(|s| s.split_whitespace().nth(1)?.parse::<f64>().ok())
+        .map_or(f64::NAN, |pages| pages * 4096.0 / 1e6)
+}
+
+/// A long recording fed as fast as the recorder takes it (lossless, no footer, every sample
+/// moving the piston and changing a pressure): the memory it holds as it goes.
+fn long_recording_memory(path: &std::path::Path) {
+    use hydropos::model::geometry::Target;
+    use hydropos::model::Params;
+    use hydropos::record::{RecordOptions, Recorder};
+    use hydropos::sim::{SimConfig, Simulation, Snapshot};
+    let params = Params::paper().unwrap();
+    let sim = Simulation::at_rest(params.clone(), Target::T3, false, SimConfig::default()).unwrap();
+    let base = sim.snapshot();
+    let opts = RecordOptions {
+        file: Some(path.to_path_buf()),
+        name: "memory".into(),
+        footer: false,
+        lossless: true,
+        ..RecordOptions::default()
+    };
+    let before = rss_mb();
+    let mut rec = Recorder::start(&opts, &params, None).unwrap();
+    let start = Instant::now();
+    let mut line = Vec::new();
+    for k in 0..=600_000u32 {
+        let t = f64::from(k) * 1e-4;
+        let mut s = Snapshot { t, ..base };
+        s.state.z += 1e-3 * (t * 10.0).sin();
+        s.state.p1 += 1e5 * (t * 3.0).sin();
+        rec.sample(&s);
+        if k % 100_000 == 0 && k > 0 {
+            line.push(format!("{:.0} MB at {t:.0} s", rss_mb() - before));
+        }
+    }
+    let st = rec.finish();
+    println!(
+        "memory: 60 s simulated (6e5 samples) recorded in {:.1} s: {} above the start; \
+         {:.1} MB written, {} dropped",
+        start.elapsed().as_secs_f64(),
+        line.join(", "),
+        st.bytes as f64 / 1e6,
+        st.dropped
+    );
+}
+
 fn median(mut v: Vec<Duration>) -> Duration {
     v.sort();
     v[v.len() / 2]
@@ -89,4 +139,5 @@ fn main() {
         "goal: ratio at most 1.2 -> {}",
         if ratio <= 1.2 { "met" } else { "not met" }
     );
+    long_recording_memory(&dir.path().join("memory.rrd"));
 }

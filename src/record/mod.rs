@@ -146,10 +146,10 @@ enum Msg {
 const BATCH_SAMPLES: usize = 2048;
 const BATCH_AGE: Duration = Duration::from_millis(250);
 /// Batches that may wait for the worker, and the samples that may be on their way to it
-/// (pending and queued together; a sample is a few hundred bytes, so this bounds the memory
-/// to some tens of MB).
+/// (pending and queued together: 6.5 s simulated at the window's 1e-4 s grid; a snapshot is
+/// 328 bytes, so 21 MB).
 const QUEUE_BATCHES: usize = 16;
-const MAX_IN_FLIGHT_SAMPLES: usize = 1 << 17;
+const MAX_IN_FLIGHT_SAMPLES: usize = 1 << 16;
 /// How long a lossless recorder waits for room before it drops samples after all.
 const MAX_WAIT: Duration = Duration::from_secs(10);
 /// The worker flushes the file at least this often.
