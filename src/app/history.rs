@@ -42,6 +42,12 @@ impl Series {
     }
 }
 
+/// Which samples a plot shows: all of `[lo, hi)`, or `[lo, hi)` decimated.
+enum InView {
+    Raw(usize, usize),
+    Decimate(usize, usize),
+}
+
 /// Samples in display units, one vector per series, sorted by time.
 #[derive(Debug, Clone, Default)]
 pub struct History {
@@ -88,21 +94,38 @@ impl History {
         &self.cols[s as usize]
     }
 
+    /// The samples that draw [t0, t1] (one either side, so the line runs to the edges), and
+    /// whether there are too many for `buckets` to draw them all.
+    fn in_view(&self, t0: f64, t1: f64, buckets: usize) -> InView {
+        let lo = self.t.partition_point(|&t| t < t0).saturating_sub(1);
+        let hi = (self.t.partition_point(|&t| t <= t1) + 1).min(self.t.len());
+        if hi <= lo || hi - lo <= 2 * buckets {
+            InView::Raw(lo, hi.max(lo))
+        } else {
+            InView::Decimate(lo, hi)
+        }
+    }
+
+    /// A bucket's minimum and maximum, in time order (one point when they coincide).
+    fn push_extremes(&self, out: &mut Vec<[f64; 2]>, ys: &[f64], imin: usize, imax: usize) {
+        let (a, c) = (imin.min(imax), imin.max(imax));
+        out.push([self.t[a], ys[a]]);
+        if c != a {
+            out.push([self.t[c], ys[c]]);
+        }
+    }
+
     /// Points to draw for `s` over [t0, t1]: the minimum and the maximum of each of `buckets`
     /// time buckets (in time order), so no peak is lost; all samples when they are few. Each
     /// bucket's samples are found by bisection and their extremes from the min/max pyramid,
     /// so the cost grows with `buckets`, not with the samples in view.
     pub fn decimated(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {
         let ys = self.values(s);
-        let lo = self.t.partition_point(|&t| t < t0).saturating_sub(1);
-        let hi = (self.t.partition_point(|&t| t <= t1) + 1).min(self.t.len());
-        if lo >= hi {
-            return Vec::new();
-        }
         let buckets = buckets.max(1);
-        if hi - lo <= 2 * buckets {
-            return (lo..hi).map(|i| [self.t[i], ys[i]]).collect();
-        }
+        let (lo, hi) = match self.in_view(t0, t1, buckets) {
+            InView::Decimate(lo, hi) => (lo, hi),
+            InView::Raw(lo, hi) => return (lo..hi).map(|i| [self.t[i], ys[i]]).collect(),
+        };
         let span = (t1 - t0).max(f64::MIN_POSITIVE);
         let bucket = |t: f64| (((t - t0) / span) * buckets as f64).floor();
         let ts = &self.t[lo..hi];
@@ -113,15 +136,7 @@ impl History {
             let b = bucket(self.t[i]);
             let j = i + ts[i - lo..].partition_point(|&t| bucket(t) <= b);
             let (imin, imax) = self.pyramids[s as usize].extremes(ys, i, j.max(i + 1));
-            let (a, c) = if imin <= imax {
-                (imin, imax)
-            } else {
-                (imax, imin)
-            };
-            out.push([self.t[a], ys[a]]);
-            if c != a {
-                out.push([self.t[c], ys[c]]);
-            }
+            self.push_extremes(&mut out, ys, imin, imax);
             i = j.max(i + 1);
         }
         out
@@ -131,15 +146,11 @@ impl History {
     /// [`Self::decimated`] to, and the benchmark's baseline.
     pub fn decimated_by_scan(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {
         let ys = self.values(s);
-        let lo = self.t.partition_point(|&t| t < t0).saturating_sub(1);
-        let hi = (self.t.partition_point(|&t| t <= t1) + 1).min(self.t.len());
-        if lo >= hi {
-            return Vec::new();
-        }
         let buckets = buckets.max(1);
-        if hi - lo <= 2 * buckets {
-            return (lo..hi).map(|i| [self.t[i], ys[i]]).collect();
-        }
+        let (lo, hi) = match self.in_view(t0, t1, buckets) {
+            InView::Decimate(lo, hi) => (lo, hi),
+            InView::Raw(lo, hi) => return (lo..hi).map(|i| [self.t[i], ys[i]]).collect(),
+        };
         let mut out = Vec::with_capacity(2 * buckets + 2);
         let span = (t1 - t0).max(f64::MIN_POSITIVE);
         let mut i = lo;
@@ -156,15 +167,7 @@ impl History {
                 }
                 j += 1;
             }
-            let (a, c) = if imin <= imax {
-                (imin, imax)
-            } else {
-                (imax, imin)
-            };
-            out.push([self.t[a], ys[a]]);
-            if c != a {
-                out.push([self.t[c], ys[c]]);
-            }
+            self.push_extremes(&mut out, ys, imin, imax);
             i = j;
         }
         out

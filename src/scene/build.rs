@@ -369,24 +369,17 @@ fn sleeve_mesh(m: &mut Mesh, l: &Layout) {
                 i += 1;
             }
             let (xa, xb) = (xs[i0], xs[i]);
-            m.quad(
-                [
-                    polar(xa, r1, fa),
-                    polar(xb, r1, fa),
-                    polar(xb, r1, fb),
-                    polar(xa, r1, fb),
-                ],
-                [na, na, nb, nb],
-            );
-            m.quad(
-                [
-                    polar(xa, r0, fa),
-                    polar(xb, r0, fa),
-                    polar(xb, r0, fb),
-                    polar(xa, r0, fb),
-                ],
-                [ia, ia, ib, ib],
-            );
+            for (r, a, b) in [(r1, na, nb), (r0, ia, ib)] {
+                m.quad(
+                    [
+                        polar(xa, r, fa),
+                        polar(xb, r, fa),
+                        polar(xb, r, fb),
+                        polar(xa, r, fb),
+                    ],
+                    [a, a, b, b],
+                );
+            }
             // axial walls at the run's ends (an opening or the sleeve's end)
             for (x, sgn) in [(xa, -1.0), (xb, 1.0)] {
                 m.flat_quad(
