@@ -45,13 +45,24 @@ fn ui_frame(c: &mut Criterion) {
     use hydropos::app::{AppCore, Command, HydroUi};
     use hydropos::sim::ControlChange;
 
-    for (label, scale_index, move_frames) in [("1x", 0usize, 18u64), ("1/100x", 6, 1800)] {
+    use hydropos::app::ui::PlotRange;
+    for (label, scale_index, move_frames, history_s) in [
+        ("1x", 0usize, 18u64, 0.0),
+        ("1/100x", 6, 1800, 0.0),
+        // 100 s held at target 3 first: 10^6 samples of history, drawn whole.
+        ("1x with 10^6 samples in the full-history view", 0, 18, 100.0),
+    ] {
         let rs = create_render_state(
             default_wgpu_setup(),
             eframe::egui_wgpu::RendererOptions::PREDICTABLE,
         );
         let core = AppCore::new(Params::paper().expect("paper"), Target::T3, false).expect("core");
         let mut app = HydroUi::new(core);
+        if history_s > 0.0 {
+            app.core.run_to(history_s);
+            app.range = PlotRange::Full;
+            eprintln!("  {label}: {} samples of history", app.core.history.len());
+        }
         hydropos::render::callback::WindowScene::install(
             &rs,
             &app.core.scene,
@@ -70,7 +81,9 @@ fn ui_frame(c: &mut Criterion) {
                 b.iter(|| {
                     if frame.is_multiple_of(move_frames) {
                         h.state_mut().core.push(Command::SetTimeScale(scale_index));
-                        h.state_mut().core.push(Command::Reset(Target::T3));
+                        if history_s == 0.0 {
+                            h.state_mut().core.push(Command::Reset(Target::T3));
+                        }
                         h.state_mut()
                             .core
                             .push(Command::Control(ControlChange::ReverseValves));

@@ -447,6 +447,12 @@ impl AppCore {
         }
     }
 
+    /// Advances to `goal` [s] at once, without the frame's compute budget, sampling the history
+    /// (and the recording) on the way: for scripts, tests and benchmarks that need a long run.
+    pub fn run_to(&mut self, goal: f64) -> f64 {
+        self.advance(goal, false)
+    }
+
     /// Advances towards `goal`, applying the scenario's events on the way; with `budgeted`,
     /// stops when the frame's compute budget is spent. Returns the time reached.
     fn advance(&mut self, goal: f64, budgeted: bool) -> f64 {
