@@ -50,7 +50,12 @@ fn ui_frame(c: &mut Criterion) {
         ("1x", 0usize, 18u64, 0.0),
         ("1/100x", 6, 1800, 0.0),
         // 100 s held at target 3 first: 10^6 samples of history, drawn whole.
-        ("1x with 10^6 samples in the full-history view", 0, 18, 100.0),
+        (
+            "1x with 10^6 samples in the full-history view",
+            0,
+            18,
+            100.0,
+        ),
     ] {
         let rs = create_render_state(
             default_wgpu_setup(),

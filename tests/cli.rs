@@ -63,6 +63,16 @@ fn scenario_file(dir: &Path, text: &str) -> PathBuf {
     path
 }
 
+/// `simulate` of a scenario file holding `text` fails, saying each of `needles`.
+fn scenario_fails(text: &str, needles: &[&str]) {
+    let d = tempfile::tempdir().unwrap();
+    let s = scenario_file(d.path(), text);
+    fails_with(
+        &run(&["simulate", "--scenario", s.to_str().unwrap()]),
+        needles,
+    );
+}
+
 const PAPER: &str = "assets/scenarios/paper_no_damper.toml";
 
 #[test]
@@ -204,39 +214,24 @@ fn set_unknown_name_and_non_number() {
 
 #[test]
 fn scenario_syntax_error() {
-    let d = tempfile::tempdir().unwrap();
-    let s = scenario_file(
-        d.path(),
+    scenario_fails(
         "name = \"x\"\nduration = 0.3\n[start\nposition = 3\n",
-    );
-    fails_with(
-        &run(&["simulate", "--scenario", s.to_str().unwrap()]),
         &["s.toml, line 3"],
     );
 }
 
 #[test]
 fn scenario_unknown_field() {
-    let d = tempfile::tempdir().unwrap();
-    let s = scenario_file(
-        d.path(),
+    scenario_fails(
         "name = \"x\"\nduration = 0.3\n[start]\nposition = 3\n[[events]]\nt = 0.0\nvalve_3 = true\n",
-    );
-    fails_with(
-        &run(&["simulate", "--scenario", s.to_str().unwrap()]),
         &["s.toml, line 7", "unknown field `valve_3`"],
     );
 }
 
 #[test]
 fn scenario_event_time_outside_the_run() {
-    let d = tempfile::tempdir().unwrap();
-    let s = scenario_file(
-        d.path(),
+    scenario_fails(
         "name = \"x\"\nduration = 0.3\n[start]\nposition = 3\n[[events]]\nt = 0.5\nvalve_1 = true\n",
-    );
-    fails_with(
-        &run(&["simulate", "--scenario", s.to_str().unwrap()]),
         &[
             "s.toml, line 5 (event 1)",
             "t` = 0.5",
@@ -251,13 +246,8 @@ fn scenario_event_time_outside_the_run() {
 
 #[test]
 fn scenario_position_outside_1_to_4() {
-    let d = tempfile::tempdir().unwrap();
-    let s = scenario_file(
-        d.path(),
+    scenario_fails(
         "name = \"x\"\nduration = 0.3\n[start]\nposition = 5\n",
-    );
-    fails_with(
-        &run(&["simulate", "--scenario", s.to_str().unwrap()]),
         &["s.toml, line 4", "1, 2, 3 or 4"],
     );
 }

@@ -362,23 +362,28 @@ fn ctrl_c_flushes_and_closes_the_recording() {
     assert!(t_end < 30.0);
 }
 
-#[test]
-fn an_unwritable_destination_is_refused_before_the_run() {
+/// `simulate --record FILE` of the paper's move is refused before the run starts, with a
+/// message naming the file and saying `why`.
+fn record_refused_before_the_run(file: &str, why: &str) {
     let out = run(&[
         "simulate",
         "--scenario",
         &scenario("paper_no_damper.toml"),
         "--record",
-        "/nonexistent-folder/run.rrd",
+        file,
     ]);
     let err = text(&out.stderr);
     assert!(!out.status.success());
     assert!(
-        err.contains("cannot write the recording `/nonexistent-folder/run.rrd`")
-            && err.contains("does not exist"),
+        err.contains(&format!("cannot write the recording `{file}`")) && err.contains(why),
         "{err}"
     );
     assert!(out.stdout.is_empty(), "the run must not start");
+}
+
+#[test]
+fn an_unwritable_destination_is_refused_before_the_run() {
+    record_refused_before_the_run("/nonexistent-folder/run.rrd", "does not exist");
 }
 
 #[test]
@@ -467,21 +472,7 @@ fn record_without_a_file_writes_into_recordings() {
 
 #[test]
 fn a_full_disk_is_reported_before_the_run() {
-    let out = run(&[
-        "simulate",
-        "--scenario",
-        &scenario("paper_no_damper.toml"),
-        "--record",
-        "/dev/full",
-    ]);
-    let err = text(&out.stderr);
-    assert!(!out.status.success());
-    assert!(
-        err.contains("cannot write the recording `/dev/full`")
-            && err.contains("No space left on device"),
-        "{err}"
-    );
-    assert!(out.stdout.is_empty(), "the run must not start");
+    record_refused_before_the_run("/dev/full", "No space left on device");
 }
 
 /// The latest value of a series at `t` (of the rows at one instant, the last logged).

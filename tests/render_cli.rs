@@ -14,6 +14,28 @@ fn hydropos(args: &[&str]) -> (i32, String) {
     )
 }
 
+/// Renders the paper's move as 64x36 frames, 0.1 s of simulated time apart, into `out`
+/// (with `extra` arguments); returns stderr.
+fn render_paper_frames(out: &std::path::Path, extra: &[&str]) -> String {
+    let mut args = vec![
+        "render",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--size",
+        "64x36",
+        "--fps",
+        "10",
+        "--time-scale",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let (code, err) = hydropos(&args);
+    assert_eq!(code, 0, "{err}");
+    err
+}
+
 #[test]
 fn a_still_and_a_frame_sequence() {
     let dir = tempfile::tempdir().unwrap();
@@ -36,20 +58,7 @@ fn a_still_and_a_frame_sequence() {
     assert_eq!((img.width(), img.height()), (160, 90));
 
     let frames = dir.path().join("frames");
-    let (code, err) = hydropos(&[
-        "render",
-        "--scenario",
-        "assets/scenarios/paper_no_damper.toml",
-        "--size",
-        "64x36",
-        "--fps",
-        "10",
-        "--time-scale",
-        "1",
-        "--out",
-        frames.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    let err = render_paper_frames(&frames, &[]);
     // 0.3 s at 0.1 s per frame: t = 0, 0.1, 0.2, 0.3
     let n = std::fs::read_dir(&frames).unwrap().count();
     assert_eq!(n, 4, "{err}");
@@ -132,22 +141,7 @@ fn render_record_saves_the_same_run_as_a_recording() {
     let dir = tempfile::tempdir().unwrap();
     let frames = dir.path().join("frames");
     let rrd = dir.path().join("render.rrd");
-    let (code, err) = hydropos(&[
-        "render",
-        "--scenario",
-        "assets/scenarios/paper_no_damper.toml",
-        "--size",
-        "64x36",
-        "--fps",
-        "10",
-        "--time-scale",
-        "1",
-        "--out",
-        frames.to_str().unwrap(),
-        "--record",
-        rrd.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    render_paper_frames(&frames, &["--record", rrd.to_str().unwrap()]);
     let rb = hydropos::record::readback::read_rrd(&rrd).unwrap();
     let z = rb.series("signals/z");
     // every 1e-4 s from 0 to 0.3 s, whatever the frame rate
