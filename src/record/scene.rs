@@ -269,3 +269,39 @@ impl SceneLog {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Mesh;
+
+    #[test]
+    fn the_cut_keeps_the_back_half_and_shares_vertices() {
+        let mut m = Mesh::default();
+        m.tube_x(0.0, 0.1, 0.01, 0.02, 48);
+        let (pos, nor, tris) = cut(&m);
+        let kept = tris.len();
+        let all = m.indices.len() / 3;
+        assert!(kept > all / 3 && kept < 2 * all / 3, "{kept} of {all}");
+        for t in &tris {
+            let z: f32 = t.iter().map(|&i| pos[i as usize][2]).sum();
+            assert!(z <= 0.0, "a triangle in front of the section plane");
+        }
+        assert_eq!(pos.len(), nor.len());
+        assert!(tris.iter().flatten().all(|&i| (i as usize) < pos.len()));
+        // Smooth surfaces share their vertices: far fewer than three per triangle.
+        assert!(
+            pos.len() < 2 * kept,
+            "{} vertices for {kept} triangles",
+            pos.len()
+        );
+        // The whole scene: every part keeps some triangles.
+        let scene = SceneMeshes::build(&Params::paper().unwrap());
+        let (v, t) = scene.parts.iter().fold((0, 0), |(v, t), pm| {
+            let (p, _, tr) = cut(&pm.mesh);
+            assert!(!tr.is_empty(), "{:?}", pm.part);
+            (v + p.len(), t + tr.len())
+        });
+        eprintln!("scene cut: {v} vertices, {t} triangles");
+    }
+}
