@@ -320,12 +320,6 @@ impl Recorder {
                 "no destination: give a file, a viewer address or spawn".into(),
             ));
         }
-        let rec = RecordingStreamBuilder::new(APP_ID)
-            .recording_name(opts.name.clone())
-            .with_blueprint(blueprint::layout())
-            .set_sinks(sinks)
-            .map_err(|e| RecordError::Rerun(e.to_string()))?;
-
         let status = Arc::new(Mutex::new(RecordStatus {
             path: opts.file.clone(),
             viewer,
@@ -339,9 +333,26 @@ impl Recorder {
             let in_flight = in_flight.clone();
             let params = params.clone();
             let scenario = scenario.cloned();
+            let name = opts.name.clone();
             std::thread::Builder::new()
                 .name("recorder".into())
                 .spawn(move || {
+                    // The stream and its layout are built here, not on the caller's thread:
+                    // the run starts while they are made.
+                    let rec = match RecordingStreamBuilder::new(APP_ID)
+                        .recording_name(name)
+                        .with_blueprint(blueprint::layout())
+                        .set_sinks(sinks)
+                    {
+                        Ok(rec) => rec,
+                        Err(e) => {
+                            failed.store(true, Ordering::Relaxed);
+                            if let Ok(mut s) = status.lock() {
+                                s.error = Some(format!("the recording could not be set up: {e}"));
+                            }
+                            return;
+                        }
+                    };
                     let mut w = Worker::new(rec, file, &params, status, failed);
                     // The documents and the scene go first (while the run starts), flushed at
                     // once so that even a run killed early leaves them.
