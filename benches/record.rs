@@ -111,27 +111,40 @@ fn main() {
     );
     let tiny_bytes = std::fs::metadata(&rrd).unwrap().len();
     let tour = "assets/scenarios/tour_all_positions.toml";
-    let long_bare = time_scenario(tour, &["--duration", "10"]);
-    let long_rec = time_scenario(tour, &["--duration", "10", "--record", &rrd_s]);
+    let long = |extra: &[&str]| {
+        let args: Vec<&str> = ["--duration", "10"].iter().chain(extra).copied().collect();
+        median((0..3).map(|_| time_scenario(tour, &args)).collect())
+    };
+    let (long_bare, long_csv, long_rec) = (
+        long(&[]),
+        long(&["--csv", &csv_s]),
+        long(&["--record", &rrd_s]),
+    );
     let long_bytes = std::fs::metadata(&rrd).unwrap().len();
     println!(
-        "fixed: {:.3} s and {} bytes for a one-sample run; 10 s tour: {:.3} s without, {:.3} s with --record \
-         ({:.3} s of recording per simulated second), {:.1} KiB per simulated second beyond the fixed part",
+        "fixed: {:.3} s and {} bytes for a one-sample run; 10 s tour of the four targets: {:.3} s without, \
+         {:.3} s with --csv, {:.3} s with --record (ratios {:.2} and {:.2} against the bare run, \
+         {:.2} against --csv), {:.1} KiB per simulated second beyond the fixed part",
         tiny.as_secs_f64(),
         tiny_bytes,
         long_bare.as_secs_f64(),
+        long_csv.as_secs_f64(),
         long_rec.as_secs_f64(),
-        (long_rec.as_secs_f64() - long_bare.as_secs_f64()) / 10.0,
+        long_csv.as_secs_f64() / long_bare.as_secs_f64(),
+        long_rec.as_secs_f64() / long_bare.as_secs_f64(),
+        long_rec.as_secs_f64() / long_csv.as_secs_f64(),
         (long_bytes - tiny_bytes) as f64 / 1024.0 / 10.0
     );
     let ratio = rec.as_secs_f64() / bare.as_secs_f64();
     println!(
         "paper move (0.3 s simulated, samples every 1e-4 s): without --record {:.3} s, \
-         with --csv {:.3} s, with --record {:.3} s, ratio {:.3}; file {} bytes = {:.1} KiB per simulated second",
+         with --csv {:.3} s, with --record {:.3} s, ratio {:.3} (against --csv {:.3}); \
+         file {} bytes = {:.1} KiB per simulated second",
         bare.as_secs_f64(),
         with_csv.as_secs_f64(),
         rec.as_secs_f64(),
         ratio,
+        rec.as_secs_f64() / with_csv.as_secs_f64(),
         bytes,
         bytes as f64 / 1024.0 / 0.3
     );

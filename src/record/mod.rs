@@ -396,7 +396,10 @@ impl Recorder {
         } else {
             self.pending.samples.push(*s);
         }
-        if self.pending.samples.len() >= BATCH_SAMPLES || self.since.elapsed() >= BATCH_AGE {
+        // The clock is read every 64 samples only: at the batch runner's pace a sample takes
+        // a microsecond or two.
+        let n = self.pending.samples.len();
+        if n >= BATCH_SAMPLES || (n.is_multiple_of(64) && self.since.elapsed() >= BATCH_AGE) {
             self.hand_over();
         }
     }

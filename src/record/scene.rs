@@ -7,9 +7,8 @@
 //! triangles behind the plane z = 0 of its own frame (the half the renderer keeps). A part
 //! that turns (the sleeve) turns its cut with it.
 
-use std::collections::HashMap;
-
 use rerun::{RecordingStream, TimeColumn};
+use rustc_hash::FxHashMap;
 
 use crate::model::Params;
 use crate::scene::colormap::linear_to_srgb;
@@ -49,7 +48,7 @@ fn split(m: &[[f32; 4]; 4]) -> ([f32; 3], rerun::components::TransformMat3x3) {
 /// three vertices; shared ones make the recording's static part a few times smaller).
 #[allow(clippy::type_complexity)]
 fn cut(m: &crate::scene::Mesh) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>) {
-    let mut index: HashMap<[u32; 6], u32> = HashMap::new();
+    let mut index: FxHashMap<[u32; 6], u32> = FxHashMap::default();
     let (mut pos, mut nor, mut tris) = (Vec::new(), Vec::new(), Vec::new());
     for t in m.indices.chunks_exact(3) {
         let Some(ps) = t
@@ -115,7 +114,8 @@ fn arrows(st: &SceneState) -> Vec<LoggedArrow> {
 /// too, so the recording ends on the run's final state.
 pub struct SceneLog {
     meshes: SceneMeshes,
-    last: Vec<Option<PartState>>,
+    /// Per part, the state of the last sample seen and the colour last logged.
+    last: Vec<Option<(PartState, rerun::datatypes::Rgba32)>>,
     last_arrows: Option<Vec<LoggedArrow>>,
     /// The next time a pose is due.
     next_t: Option<f64>,
@@ -190,18 +190,24 @@ impl SceneLog {
             for (s, st) in samples.iter().zip(&states) {
                 let Some(ps) = st.parts.get(k) else { continue };
                 let prev = self.last.get(k).copied().flatten();
-                if prev.is_none_or(|p| p.transform != ps.transform) {
+                if prev.is_none_or(|(p, _)| p.transform != ps.transform) {
                     let (t, m) = split(&ps.transform);
                     tt.push(s.t);
                     tr.push(t);
                     tm.push(m);
                 }
-                if prev.is_none_or(|p| color(p.color) != color(ps.color)) {
+                // sRGB bytes (three powf) only when the linear colour moved; logged only
+                // when the bytes changed.
+                let rgba = match prev {
+                    Some((p, logged)) if p.color == ps.color => logged,
+                    _ => color(ps.color),
+                };
+                if prev.is_none_or(|(_, logged)| logged != rgba) {
                     ct.push(s.t);
-                    cc.push(color(ps.color));
+                    cc.push(rgba);
                 }
                 if let Some(slot) = self.last.get_mut(k) {
-                    *slot = Some(*ps);
+                    *slot = Some((*ps, rgba));
                 }
             }
             let p = path(*part);

@@ -120,9 +120,11 @@ impl StepView<'_> {
     }
     /// The full state at t in [t0, t1].
     pub fn state_at(&self, t: f64) -> State {
-        let mut y = vec![0.0; self.step.n()];
-        self.step.interpolate(t, &mut y);
-        let mut s = State::from_slice(&y, self.rest);
+        // On the stack: this runs for every sample of every reader.
+        let mut y = [0.0; crate::model::state::N_FULL];
+        let y = &mut y[..self.step.n().min(crate::model::state::N_FULL)];
+        self.step.interpolate(t, y);
+        let mut s = State::from_slice(y, self.rest);
         if self.friction == Friction::Stuck {
             s.v_z = 0.0;
         }
