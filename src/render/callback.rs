@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use eframe::egui_wgpu::{self, wgpu};
 
-use super::{RenderStyle, SceneRenderer, Target};
+use super::{window_samples, RenderStyle, SceneRenderer, Target};
 use crate::scene::{Camera, SceneMeshes, SceneState};
 
 /// GPU resources of the window's 3D view, kept in egui-wgpu's callback resources.
@@ -110,7 +110,7 @@ impl WindowScene {
             bytemuck::cast_slice(&[f32::from(u8::from(encode_srgb)), 0.0, 0.0, 0.0]),
         );
         let me = Self {
-            renderer: SceneRenderer::new(device, scene),
+            renderer: SceneRenderer::new(device, scene, window_samples(&rs.adapter.get_info())),
             target: None,
             blit,
             blit_bgl,
@@ -159,7 +159,7 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         }
         let size = [self.size_px[0].max(1), self.size_px[1].max(1)];
         if ws.target.as_ref().map(|t| t.size) != Some(size) {
-            let t = Target::new(device, size);
+            let t = ws.renderer.new_target(device, size);
             ws.blit_bg = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("blit"),
                 layout: &ws.blit_bgl,

@@ -54,7 +54,7 @@ impl Headless {
             adapter: adapter_info.name.clone(),
             message: e.to_string(),
         })?;
-        let renderer = SceneRenderer::new(&device, scene);
+        let renderer = SceneRenderer::new(&device, scene, super::SAMPLES);
         Ok(Self {
             device,
             queue,
@@ -82,7 +82,7 @@ impl Headless {
             return Err(RenderError::Size(w, h));
         }
         if self.target.as_ref().map(|t| t.size) != Some(size) {
-            self.target = Some(Target::new(&self.device, size));
+            self.target = Some(self.renderer.new_target(&self.device, size));
         }
         let Some(target) = self.target.as_ref() else {
             return Err(RenderError::Readback("no target".into()));

@@ -18,8 +18,19 @@ use crate::scene::{Camera, Part, SceneMeshes, SceneState};
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 /// Depth format of the scene target.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Multisampling of the scene.
+/// Multisampling of the scene on a GPU, and of every off-screen picture.
 pub const SAMPLES: u32 = 4;
+
+/// Multisampling of the window's 3D view on `adapter`: [`SAMPLES`] on a GPU, none on a
+/// software rasteriser (lavapipe/llvmpipe), where 4× multisampling triples the view's cost
+/// (131 ms against 41 ms for 1280×720 here) and the frame rate matters more than smooth edges.
+pub fn window_samples(adapter: &wgpu::AdapterInfo) -> u32 {
+    if adapter.device_type == wgpu::DeviceType::Cpu {
+        1
+    } else {
+        SAMPLES
+    }
+}
 /// Stride of the per-draw uniforms (the usual minimum uniform offset alignment).
 const DRAW_STRIDE: u64 = 256;
 
@@ -117,10 +128,12 @@ fn upload(device: &wgpu::Device, name: &str, m: &crate::scene::Mesh) -> GpuMesh 
     }
 }
 
-/// The colour (multisampled + resolved) and depth textures the scene is drawn into.
+/// The colour (multisampled + resolved) and depth textures the scene is drawn into; made by
+/// [`SceneRenderer::new_target`], so that its sample count is the pipeline's.
 pub struct Target {
     pub size: [u32; 2],
-    msaa: wgpu::TextureView,
+    /// The multisampled colour, when there is multisampling.
+    msaa: Option<wgpu::TextureView>,
     /// The resolved picture: sampled by the window's blit and copied out by the headless path.
     pub resolved: wgpu::Texture,
     pub resolved_view: wgpu::TextureView,
@@ -128,7 +141,7 @@ pub struct Target {
 }
 
 impl Target {
-    pub fn new(device: &wgpu::Device, size: [u32; 2]) -> Self {
+    fn new(device: &wgpu::Device, size: [u32; 2], samples: u32) -> Self {
         let size = [size[0].max(1), size[1].max(1)];
         let extent = wgpu::Extent3d {
             width: size[0],
@@ -147,12 +160,14 @@ impl Target {
                 view_formats: &[],
             })
         };
-        let msaa = tex(
-            "scene msaa",
-            COLOR_FORMAT,
-            SAMPLES,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
+        let msaa = (samples > 1).then(|| {
+            tex(
+                "scene msaa",
+                COLOR_FORMAT,
+                samples,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+        });
         let resolved = tex(
             "scene resolved",
             COLOR_FORMAT,
@@ -164,12 +179,12 @@ impl Target {
         let depth = tex(
             "scene depth",
             DEPTH_FORMAT,
-            SAMPLES,
+            samples,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         );
         Self {
             size,
-            msaa: msaa.create_view(&Default::default()),
+            msaa: msaa.map(|t| t.create_view(&Default::default())),
             resolved_view: resolved.create_view(&Default::default()),
             resolved,
             depth: depth.create_view(&Default::default()),
@@ -189,10 +204,12 @@ pub struct SceneRenderer {
     parts: Vec<GpuMesh>,
     arrow: GpuMesh,
     staging: Vec<DrawUniform>,
+    samples: u32,
 }
 
 impl SceneRenderer {
-    pub fn new(device: &wgpu::Device, scene: &SceneMeshes) -> Self {
+    /// The pipeline for `samples`-fold multisampling ([`SAMPLES`], or [`window_samples`]).
+    pub fn new(device: &wgpu::Device, scene: &SceneMeshes, samples: u32) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/scene.wgsl").into()),
@@ -245,7 +262,7 @@ impl SceneRenderer {
                 bias: Default::default(),
             }),
             multisample: wgpu::MultisampleState {
-                count: SAMPLES,
+                count: samples,
                 ..Default::default()
             },
             fragment: Some(wgpu::FragmentState {
@@ -283,6 +300,7 @@ impl SceneRenderer {
             parts: Vec::new(),
             arrow: upload(device, "arrow", &scene.arrow),
             staging: Vec::new(),
+            samples,
         };
         r.set_scene(device, scene);
         r
@@ -312,6 +330,16 @@ impl SceneRenderer {
             }],
         });
         (buf, bg)
+    }
+
+    /// A target of `size` pixels for this pipeline.
+    pub fn new_target(&self, device: &wgpu::Device, size: [u32; 2]) -> Target {
+        Target::new(device, size, self.samples)
+    }
+
+    /// Multisampling of the pictures.
+    pub fn samples(&self) -> u32 {
+        self.samples
     }
 
     /// Uploads the meshes of a (re)built scene.
@@ -396,13 +424,9 @@ impl SceneRenderer {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: if SAMPLES > 1 {
-                    &target.msaa
-                } else {
-                    &target.resolved_view
-                },
+                view: target.msaa.as_ref().unwrap_or(&target.resolved_view),
                 depth_slice: None,
-                resolve_target: (SAMPLES > 1).then_some(&target.resolved_view),
+                resolve_target: target.msaa.as_ref().map(|_| &target.resolved_view),
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color {
                         r: bgc[0] as f64,
@@ -410,7 +434,7 @@ impl SceneRenderer {
                         b: bgc[2] as f64,
                         a: 1.0,
                     }),
-                    store: if SAMPLES > 1 {
+                    store: if target.msaa.is_some() {
                         wgpu::StoreOp::Discard
                     } else {
                         wgpu::StoreOp::Store
