@@ -294,3 +294,26 @@ fn sizes_outside_the_limits_are_refused() {
         .unwrap_err();
     assert!(e.to_string().contains("1 to 8192"));
 }
+
+#[test]
+fn the_window_multisamples_on_a_gpu_only() {
+    let (_, gpu, _) = setup();
+    let here = &gpu.adapter_info;
+    let mut discrete = here.clone();
+    discrete.device_type = wgpu::DeviceType::DiscreteGpu;
+    discrete.name = "Some GPU".into();
+    assert_eq!(hydropos::render::window_samples(&discrete), 4);
+    assert_eq!(
+        hydropos::render::describe_adapter(&discrete),
+        "3D: Some GPU, 4× multisampling"
+    );
+    if here.device_type == wgpu::DeviceType::Cpu {
+        // lavapipe, as on CI
+        assert_eq!(hydropos::render::window_samples(here), 1);
+        let d = hydropos::render::describe_adapter(here);
+        assert!(
+            d.contains(&here.name) && d.ends_with("software rasteriser, no multisampling"),
+            "{d}"
+        );
+    }
+}

@@ -172,6 +172,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
             if let Some(rs) = cc.wgpu_render_state.as_ref() {
                 WindowScene::install(rs, &ui.core.scene, ui.core.scene_generation);
                 ui.gpu_ready = true;
+                ui.renderer = Some(crate::render::describe_adapter(&rs.adapter.get_info()));
             }
             Ok(Box::new(HydroApp {
                 ui,

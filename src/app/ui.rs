@@ -64,6 +64,8 @@ pub struct HydroUi {
     pub show_help: bool,
     /// Whether the window's GPU resources for the 3D view are installed.
     pub gpu_ready: bool,
+    /// What draws the 3D view (adapter and multisampling), shown in the status line.
+    pub renderer: Option<String>,
     sleeve_slider: f64,
     param_text: Vec<String>,
     scenario_choice: String,
@@ -85,6 +87,7 @@ impl HydroUi {
             follow_window_s: 0.5,
             show_help: false,
             gpu_ready: false,
+            renderer: None,
             param_text,
             scenario_choice: "paper_no_damper.toml".into(),
             reset_target: Target::T3,
@@ -351,6 +354,10 @@ impl HydroUi {
             if let Some(name) = c.scenario_name() {
                 ui.separator();
                 ui.label(format!("scenario: {name}"));
+            }
+            if let Some(r) = &self.renderer {
+                ui.separator();
+                ui.weak(r);
             }
             if let Some(n) = &c.notice {
                 ui.separator();

@@ -21,6 +21,23 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Multisampling of the scene on a GPU, and of every off-screen picture.
 pub const SAMPLES: u32 = 4;
 
+/// What draws the window's 3D view, for its status line: e.g. "3D: llvmpipe (LLVM 15.0.6,
+/// 256 bits), software rasteriser, no multisampling".
+pub fn describe_adapter(adapter: &wgpu::AdapterInfo) -> String {
+    let samples = window_samples(adapter);
+    let kind = if adapter.device_type == wgpu::DeviceType::Cpu {
+        "software rasteriser, "
+    } else {
+        ""
+    };
+    let msaa = if samples > 1 {
+        format!("{samples}× multisampling")
+    } else {
+        "no multisampling".to_string()
+    };
+    format!("3D: {}, {kind}{msaa}", adapter.name)
+}
+
 /// Multisampling of the window's 3D view on `adapter`: [`SAMPLES`] on a GPU, none on a
 /// software rasteriser (lavapipe/llvmpipe), where 4× multisampling triples the view's cost
 /// (131 ms against 41 ms for 1280×720 here) and the frame rate matters more than smooth edges.
