@@ -189,3 +189,60 @@ fn render_record_saves_the_same_run_as_a_recording() {
         );
     }
 }
+
+#[test]
+fn ctrl_c_ends_a_frame_sequence_with_its_frames_and_recording_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = dir.path().join("frames");
+    let rrd = dir.path().join("render.rrd");
+    // 0.3 s at 1/100x and 30 fps: 901 frames, far more than are drawn before the signal.
+    let child = Command::new(env!("CARGO_BIN_EXE_hydropos"))
+        .args([
+            "render",
+            "--scenario",
+            "assets/scenarios/paper_no_damper.toml",
+            "--size",
+            "32x18",
+            "--time-scale",
+            "0.01",
+            "--out",
+            frames.to_str().unwrap(),
+            "--record",
+            rrd.to_str().unwrap(),
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    let count = || std::fs::read_dir(&frames).map_or(0, |d| d.count());
+    while count() < 5 {
+        assert!(start.elapsed().as_secs() < 120, "no frames appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let written = count();
+    assert!(
+        err.contains(&format!(
+            "interrupted (Ctrl-C) after {written} of 901 frames"
+        )),
+        "{written} frames: {err}"
+    );
+    assert!(frames
+        .join(format!("frame_{:05}.png", written - 1))
+        .is_file());
+    // The recording was flushed and closed: complete up to where the frames stopped.
+    let rb = hydropos::record::readback::read_rrd(&rrd).unwrap();
+    assert!(rb.truncated.is_none(), "{:?}", rb.truncated);
+    let z = rb.series("signals/z");
+    let t_last = z.last().unwrap().0;
+    assert!(t_last > 0.0 && t_last < 0.3, "t_last {t_last}");
+}

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::common::ParamArgs;
+use super::common::{progress_bar, ParamArgs};
 use crate::record::Recorder;
 use crate::render::{Headless, RenderStyle};
 use crate::scenario::moves::{MoveTracker, FINE_DT};
@@ -165,14 +165,36 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let duration = player.scenario.duration;
     // the last frame lands on the duration when dt divides it (0.3 / 0.1 is 2.999...)
     let frames = (duration / dt + 1e-9).floor() as u64 + 1;
+    // Ctrl-C ends the sequence after the frame being drawn: the frames so far and the
+    // recording (flushed and closed) stay usable.
+    super::record::catch_interrupt();
+    let progress = progress_bar(frames, "rendering frame {pos}/{len}");
+    let mut written = 0;
     for k in 0..frames {
+        if super::record::interrupted() {
+            break;
+        }
         let t = (k as f64 * dt).min(duration);
         player.advance_to(&mut sim, t, &mut observe)?;
         let state = SceneState::from_snapshot(&scene, &sim.snapshot());
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out.join(format!("frame_{k:05}.png")))?;
+        written += 1;
+        progress.set_position(written);
     }
+    progress.finish_and_clear();
     end_recording(recorder, &mut tracker, &sim);
+    if written < frames {
+        let kept = match written {
+            0 => "no frames".to_string(),
+            n => format!("frame_00000.png .. frame_{:05}.png", n - 1),
+        };
+        bail!(
+            "interrupted (Ctrl-C) after {written} of {frames} frames (t = {:.4} s); `{}` holds {kept}",
+            sim.time(),
+            a.out.display(),
+        );
+    }
     eprintln!(
         "wrote {frames} frames to {} ({:.4} s simulated per frame, {}x{}, {})",
         a.out.display(),

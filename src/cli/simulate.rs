@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, Context};
 use clap::Args;
 
-use super::common::{create_file, emit, ParamArgs, Switch};
+use super::common::{create_file, emit, progress_bar, ParamArgs, Switch};
 use super::record::{self, RecordArgs};
 use crate::scenario::moves::Move;
 use crate::scenario::run::{run_scenario, RunResult};
@@ -139,7 +139,10 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     }
     // Without outputs the samples only drive the progress bar.
     let sample_dt = if outputs { a.sample_dt } else { 1e-3 };
-    let progress = progress_bar(sc.duration);
+    let progress = progress_bar(
+        (sc.duration * 1e3).round() as u64,
+        "simulating {pos}/{len} ms",
+    );
     // The scenario's control changes, logged as they are passed.
     let mut controls = crate::model::controls::Controls::holding(sc.start, sc.damper);
     let mut events = sc.events.iter().peekable();
@@ -211,17 +214,6 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             ))
         }
     }
-}
-
-/// A progress bar in simulated milliseconds on stderr; hidden when stderr is not a terminal.
-fn progress_bar(duration: f64) -> indicatif::ProgressBar {
-    let pb = indicatif::ProgressBar::new((duration * 1e3).round() as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{spinner} simulating {pos}/{len} ms [{bar:40}] {elapsed} (eta {eta})",
-    ) {
-        pb.set_style(style.progress_chars("=> "));
-    }
-    pb
 }
 
 #[derive(serde::Serialize)]
