@@ -101,3 +101,75 @@ pub fn write_paper_figure(
         .with_context(|| format!("saving `{}`", path.display()))?;
     Ok(())
 }
+
+/// One pane of a stacked figure: its title (with the unit) and `[t [s], value]` points.
+#[derive(Debug, Clone, Default)]
+pub struct Pane {
+    pub title: String,
+    pub points: Vec<[f64; 2]>,
+    /// Values the y axis always includes, so that a flat line does not zoom into noise.
+    pub include_y: Vec<f64>,
+}
+
+/// Writes `panes` stacked over one time axis [s] as a PNG (1400 px wide, 200 px per pane): the
+/// window's plots as a figure for a report.
+pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::Result<()> {
+    register_font();
+    let err = |e: &dyn std::fmt::Display| anyhow!("drawing the figure `{}`: {e}", path.display());
+    let (t0, t1) = panes
+        .iter()
+        .flat_map(|p| p.points.iter())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p[0]), b.max(p[0]))
+        });
+    if panes.is_empty() || !(t0.is_finite() && t1.is_finite()) {
+        return Err(anyhow!("nothing to plot yet: run the simulation first"));
+    }
+    let t1 = if t1 > t0 { t1 } else { t0 + 1e-3 };
+    let height = 60 + 200 * panes.len() as u32;
+    let root = BitMapBackend::new(path, (1400, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let root = root
+        .titled(title, ("sans-serif", 24))
+        .map_err(|e| err(&e))?;
+    let areas = root.split_evenly((panes.len(), 1));
+    for (pane, area) in panes.iter().zip(&areas) {
+        let (lo, hi) = pane
+            .points
+            .iter()
+            .map(|p| p[1])
+            .chain(pane.include_y.iter().copied())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                (a.min(y), b.max(y))
+            });
+        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+            (lo, hi)
+        } else {
+            (0.0, 1.0)
+        };
+        let pad = 0.05 * (hi - lo).max(1e-9);
+        let mut chart = ChartBuilder::on(area)
+            .margin(10)
+            .x_label_area_size(32)
+            .y_label_area_size(80)
+            .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("t [s]")
+            .y_desc(pane.title.as_str())
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(LineSeries::new(
+                pane.points.iter().map(|p| (p[0], p[1])),
+                RGBColor(31, 119, 180).stroke_width(2),
+            ))
+            .map_err(|e| err(&e))?;
+    }
+    root.present()
+        .map_err(|e| err(&e))
+        .with_context(|| format!("saving `{}`", path.display()))?;
+    Ok(())
+}

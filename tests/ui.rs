@@ -238,3 +238,60 @@ fn record_button_writes_a_readable_recording() {
         "control change logged: {log:?}"
     );
 }
+
+#[test]
+fn save_png_writes_the_plots_as_a_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness();
+    h.state_mut().core.record_dir = dir.path().join("figures");
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(20);
+    h.get_by_label("Save PNG").click();
+    settle(&mut h);
+    let notice = h.state().core.notice.clone().expect("a notice");
+    assert!(!notice.error, "{}", notice.text);
+    let files: Vec<_> = std::fs::read_dir(dir.path().join("figures"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let name = files[0].file_name().unwrap().to_string_lossy().to_string();
+    assert!(
+        name.starts_with("plots-") && name.ends_with(".png"),
+        "{name}"
+    );
+    assert!(notice.text.contains(&name), "{}", notice.text);
+    let img = image::open(&files[0]).unwrap().to_rgb8();
+    assert_eq!((img.width(), img.height()), (1400, 60 + 5 * 200));
+    // Each pane has its curve: pixels of the line colour in every fifth of the height.
+    for k in 0..5 {
+        let band = (60 + k * 200)..(60 + (k + 1) * 200);
+        let blue = band
+            .flat_map(|y| (0..1400).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let p = img.get_pixel(x, y).0;
+                p[2] > 150 && p[0] < 90 && p[1] > 90 && p[1] < 150
+            })
+            .count();
+        assert!(blue > 300, "pane {k}: {blue} line pixels");
+    }
+
+    // P does the same: a second figure beside the first, even within the same second.
+    h.key_press(egui::Key::P);
+    settle(&mut h);
+    let n = std::fs::read_dir(dir.path().join("figures"))
+        .unwrap()
+        .count();
+    assert_eq!(n, 2, "{:?}", h.state().core.notice);
+
+    // An unwritable folder is refused with the reason, and the window goes on.
+    h.state_mut().core.record_dir = "/proc/hydropos-figures".into();
+    h.get_by_label("Save PNG").click();
+    settle(&mut h);
+    let notice = h.state().core.notice.clone().expect("a notice");
+    assert!(
+        notice.error && notice.text.contains("/proc/hydropos-figures"),
+        "{}",
+        notice.text
+    );
+}

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, Instant};
 
 use crate::analysis::quality::QualityFactors;
 use crate::model::geometry::Target;
@@ -345,10 +345,7 @@ impl AppCore {
         let file = match self.record_file.take() {
             Some(f) => f,
             None => {
-                let f = self.record_dir.join(format!(
-                    "session-{}.rrd",
-                    record::utc_stamp(SystemTime::now())
-                ));
+                let f = record::stamped_path(&self.record_dir, "session", "rrd");
                 // the recordings folder is made on first use
                 if let Err(e) = record::check_folder(&f, true) {
                     self.say(format!("cannot record: {e}"), true);

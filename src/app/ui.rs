@@ -66,6 +66,8 @@ pub struct HydroUi {
     pub gpu_ready: bool,
     /// What draws the 3D view (adapter and multisampling), shown in the status line.
     pub renderer: Option<String>,
+    /// P was pressed: save the plots at the end of this frame's plot pane.
+    save_plots_requested: bool,
     sleeve_slider: f64,
     param_text: Vec<String>,
     scenario_choice: String,
@@ -88,6 +90,7 @@ impl HydroUi {
             show_help: false,
             gpu_ready: false,
             renderer: None,
+            save_plots_requested: false,
             param_text,
             scenario_choice: "paper_no_damper.toml".into(),
             reset_target: Target::T3,
@@ -208,6 +211,9 @@ impl HydroUi {
         }
         if pressed(Key::F1) {
             self.show_help = !self.show_help;
+        }
+        if pressed(Key::P) {
+            self.save_plots_requested = true;
         }
     }
 
@@ -504,6 +510,7 @@ impl HydroUi {
     }
 
     fn plots_ui(&mut self, ui: &mut egui::Ui) {
+        let mut save = std::mem::take(&mut self.save_plots_requested);
         ui.horizontal(|ui| {
             ui.label("Time axis:");
             ui.selectable_value(&mut self.range, PlotRange::Follow, "follow");
@@ -518,6 +525,13 @@ impl HydroUi {
                 );
             }
             ui.label(format!("{} samples", self.core.history.len()));
+            if ui
+                .button("Save PNG")
+                .on_hover_text("the five plots over the time range shown, as one PNG figure in the recordings folder")
+                .clicked()
+            {
+                save = true;
+            }
         });
         let now = self.core.sim.time();
         let (t0, t1) = match self.range {
@@ -532,6 +546,8 @@ impl HydroUi {
         let n = Series::ALL.len() as f32;
         let h = ((ui.available_height() - 8.0 * n) / n).max(40.0);
         let width_px = ui.available_width().max(50.0) as usize;
+        // The time range the plots show (the free view's comes from the plots themselves).
+        let mut shown = (t0, t1);
         for s in Series::ALL {
             let mut plot = Plot::new(s.title())
                 .height(h)
@@ -549,6 +565,7 @@ impl HydroUi {
             let range = self.range;
             let (vis0, vis1) = (t0, t1);
             let history = &self.core.history;
+            let shown = &mut shown;
             plot.show(ui, |pui| {
                 let (a, b) = if range == PlotRange::Free {
                     let r = pui.plot_bounds().range_x();
@@ -557,6 +574,7 @@ impl HydroUi {
                     pui.set_plot_bounds_x(vis0..=vis1);
                     (vis0, vis1)
                 };
+                *shown = (a, b);
                 let pts = history.decimated(s, a, b, width_px);
                 pui.line(Line::new(s.title(), PlotPoints::from(pts)).width(1.5));
                 if s == Series::Z {
@@ -592,6 +610,41 @@ impl HydroUi {
                 }
             });
         }
+        if save {
+            self.save_plots(shown);
+        }
+    }
+
+    /// Writes the five plots over `range` [s] as one PNG in the recordings folder and says
+    /// where (or why not).
+    fn save_plots(&mut self, (t0, t1): (f64, f64)) {
+        let dir = self.core.record_dir.clone();
+        let path = crate::record::stamped_path(&dir, "plots", "png");
+        let panes: Vec<crate::plot::Pane> = Series::ALL
+            .iter()
+            .map(|&s| crate::plot::Pane {
+                title: s.title().to_string(),
+                points: self.core.history.decimated(s, t0, t1, 1400),
+                include_y: s.min_y_span().to_vec(),
+            })
+            .collect();
+        let title = format!(
+            "hydropos, t = {t0:.4} .. {t1:.4} s{}",
+            self.core
+                .scenario_name()
+                .map_or(String::new(), |n| format!(", scenario {n}"))
+        );
+        let r = std::fs::create_dir_all(&dir)
+            .map_err(|e| anyhow::anyhow!("cannot create the folder `{}`: {e}", dir.display()))
+            .and_then(|()| crate::plot::write_panes_figure(&path, &title, &panes));
+        let error = r.is_err();
+        self.core.notice = Some(super::core::Notice {
+            text: match r {
+                Ok(()) => format!("saved the plots to {}", path.display()),
+                Err(e) => format!("the plots were not saved: {e:#}"),
+            },
+            error,
+        });
     }
 
     fn view_ui(&mut self, ui: &mut egui::Ui) {
@@ -769,6 +822,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("V", "reverse valves I and II"),
     ("R", "reset to the steady state at the active target"),
     ("− / +", "slower / faster on the time ladder"),
+    (
+        "P",
+        "save the plots as a PNG figure (in the recordings folder)",
+    ),
     ("F1", "this help"),
     ("mouse drag", "orbit the camera"),
     ("right or middle drag", "pan"),

@@ -173,8 +173,15 @@ pub struct Recorder {
     status: Arc<Mutex<RecordStatus>>,
 }
 
-/// The default file for a run: `recordings/<stem>-<UTC timestamp>.rrd`.
+/// The default file for a run: `recordings/<stem>-<UTC timestamp>.rrd` (see [`stamped_path`]).
 pub fn default_path(stem: &str) -> PathBuf {
+    stamped_path(Path::new("recordings"), stem, "rrd")
+}
+
+/// `<dir>/<stem>-<UTC timestamp>.<ext>`, with `-2`, `-3`, … added when a file of that name
+/// exists already (two runs within one second must not overwrite each other). The stem is
+/// reduced to letters, digits, `-` and `_`.
+pub fn stamped_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
     let stem: String = stem
         .chars()
         .map(|c| {
@@ -185,7 +192,14 @@ pub fn default_path(stem: &str) -> PathBuf {
             }
         })
         .collect();
-    PathBuf::from("recordings").join(format!("{stem}-{}.rrd", utc_stamp(SystemTime::now())))
+    let base = format!("{stem}-{}", utc_stamp(SystemTime::now()));
+    let mut path = dir.join(format!("{base}.{ext}"));
+    let mut k = 2;
+    while path.exists() {
+        path = dir.join(format!("{base}-{k}.{ext}"));
+        k += 1;
+    }
+    path
 }
 
 /// `YYYYMMDDTHHMMSSZ` for a moment.
@@ -1017,6 +1031,24 @@ mod tests {
         let st = rec.status();
         assert!(st.dropped > 0, "{st:?}");
         drop(rec);
+    }
+
+    #[test]
+    fn stamped_paths_never_overwrite() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = stamped_path(dir.path(), "session", "rrd");
+        std::fs::write(&a, b"x").unwrap();
+        let b = stamped_path(dir.path(), "session", "rrd");
+        assert_ne!(a, b);
+        std::fs::write(&b, b"y").unwrap();
+        let c = stamped_path(dir.path(), "session", "rrd");
+        assert!(c != a && c != b, "{c:?}");
+        // b and c were made within the same second as a, or in the next one
+        let name = c.file_name().unwrap().to_string_lossy().to_string();
+        assert!(
+            name.starts_with("session-") && name.ends_with(".rrd"),
+            "{name}"
+        );
     }
 
     #[test]
