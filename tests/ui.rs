@@ -295,3 +295,32 @@ fn save_png_writes_the_plots_as_a_figure() {
         notice.text
     );
 }
+
+#[test]
+fn a_recorded_sleeve_turn_is_one_log_entry_and_a_continuous_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness();
+    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    settle(&mut h);
+    h.get_by_label("Record").click();
+    settle(&mut h);
+    h.get_by_label("90°").click();
+    h.run_steps(60);
+    assert_eq!(h.state().core.sim.controls().sleeve_deg, 90.0);
+    h.get_by_label("Stop recording").click();
+    settle(&mut h);
+    let path = h.state().core.last_recording.clone().unwrap().path.unwrap();
+    let rb = hydropos::record::readback::read_rrd(&path).unwrap();
+    let log = &rb.entity("controls/log").expect("controls/log").texts;
+    assert_eq!(
+        log,
+        &vec!["operator (the sleeve turns): sleeve 90 deg, target 4".to_string()],
+        "one entry for the command, none per step of the turn"
+    );
+    let angles = rb.series("controls/sleeve_deg");
+    assert!(
+        angles.iter().any(|&(_, a)| a > 0.0 && a < 90.0),
+        "the series passes through the angles in between: {angles:?}"
+    );
+    assert_eq!(angles.last().unwrap().1, 90.0);
+}

@@ -247,7 +247,8 @@ impl AppCore {
                 // the operator takes over from a scenario
                 self.player = None;
                 let before = *self.sim.controls();
-                let mut after = ch.applied_to(before);
+                let commanded = ch.applied_to(before);
+                let mut after = commanded;
                 self.sleeve_goal = None;
                 if self.playing
                     && after.sleeve_deg.is_finite()
@@ -261,7 +262,16 @@ impl AppCore {
                 if let Err(e) = self.sim.set_controls(after) {
                     self.say(format!("{e}"), true);
                 }
-                self.record_change(&before, "operator");
+                if self.sleeve_goal.is_some() {
+                    // The log says what was commanded, once; the turn itself is in the
+                    // controls/sleeve_deg series.
+                    let t = self.sim.time();
+                    if let Some(r) = self.recorder.as_mut() {
+                        r.control_change(t, &before, &commanded, "operator (the sleeve turns)");
+                    }
+                } else {
+                    self.record_change(&before, "operator");
+                }
                 self.controls_changed();
             }
             Command::StartRecording => self.start_recording(),
@@ -562,7 +572,6 @@ impl AppCore {
             self.sleeve_goal = None;
             self.say(format!("{e}"), true);
         }
-        self.record_change(&before, "operator");
         self.controls_changed();
     }
 
