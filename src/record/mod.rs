@@ -143,7 +143,7 @@ enum Msg {
 }
 
 /// Samples per batch before it is handed over, and the real time after which a smaller one is.
-const BATCH_SAMPLES: usize = 2048;
+const BATCH_SAMPLES: usize = 8192;
 const BATCH_AGE: Duration = Duration::from_millis(250);
 /// Batches that may wait for the worker, and the samples that may be on their way to it
 /// (pending and queued together: 6.5 s simulated at the window's 1e-4 s grid; a snapshot is
