@@ -188,14 +188,20 @@ fn snapshot_of_the_whole_window() {
     );
 }
 
-#[test]
-fn record_button_writes_a_readable_recording() {
-    let dir = tempfile::tempdir().unwrap();
+/// A window whose Record button has been clicked, recording into `dir`.
+fn recording_harness(dir: &std::path::Path) -> Harness<'static, HydroUi> {
     let mut h = harness();
-    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    h.state_mut().core.record_dir = dir.to_path_buf();
     settle(&mut h);
     h.get_by_label("Record").click();
     settle(&mut h);
+    h
+}
+
+#[test]
+fn record_button_writes_a_readable_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = recording_harness(dir.path());
     assert!(
         h.state().core.recorder.is_some(),
         "{:?}",
@@ -299,11 +305,7 @@ fn save_png_writes_the_plots_as_a_figure() {
 #[test]
 fn a_recorded_sleeve_turn_is_one_log_entry_and_a_continuous_series() {
     let dir = tempfile::tempdir().unwrap();
-    let mut h = harness();
-    h.state_mut().core.record_dir = dir.path().to_path_buf();
-    settle(&mut h);
-    h.get_by_label("Record").click();
-    settle(&mut h);
+    let mut h = recording_harness(dir.path());
     h.get_by_label("90°").click();
     h.run_steps(60);
     assert_eq!(h.state().core.sim.controls().sleeve_deg, 90.0);
