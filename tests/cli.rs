@@ -48,13 +48,7 @@ fn paper_params_with(edit: impl Fn(String) -> String) -> (tempfile::TempDir, Pat
 /// Runs the paper's scenario with an edited copy of the paper's parameter file.
 fn simulate_with_params(edit: impl Fn(String) -> String) -> Output {
     let (_dir, p) = paper_params_with(edit);
-    run(&[
-        "simulate",
-        "--scenario",
-        PAPER,
-        "--params",
-        p.to_str().unwrap(),
-    ])
+    simulate_paper(&["--params", p.to_str().unwrap()])
 }
 
 fn scenario_file(dir: &Path, text: &str) -> PathBuf {
@@ -75,18 +69,18 @@ fn scenario_fails(text: &str, needles: &[&str]) {
 
 const PAPER: &str = "assets/scenarios/paper_no_damper.toml";
 
+/// `hydropos simulate --scenario PAPER` with `extra` arguments.
+fn simulate_paper(extra: &[&str]) -> Output {
+    let mut args = vec!["simulate", "--scenario", PAPER];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
 #[test]
 fn simulate_writes_csv_and_json() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("run.csv");
-    let o = run(&[
-        "simulate",
-        "--scenario",
-        PAPER,
-        "--csv",
-        csv.to_str().unwrap(),
-        "--json",
-    ]);
+    let o = simulate_paper(&["--csv", csv.to_str().unwrap(), "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let m = &v["moves"][0];
@@ -263,13 +257,7 @@ fn missing_scenario_file() {
 #[test]
 fn unwritable_csv_path() {
     fails_with(
-        &run(&[
-            "simulate",
-            "--scenario",
-            PAPER,
-            "--csv",
-            "/proc/hydropos/run.csv",
-        ]),
+        &simulate_paper(&["--csv", "/proc/hydropos/run.csv"]),
         &["/proc/hydropos/run.csv", "writable"],
     );
 }
@@ -279,15 +267,7 @@ fn solver_failure_keeps_the_rows_written_so_far() {
     let d = tempfile::tempdir().unwrap();
     let csv = d.path().join("part.csv");
     // The valve switch needs steps far below 1e-5 s: the run must stop there.
-    let o = run(&[
-        "simulate",
-        "--scenario",
-        PAPER,
-        "--csv",
-        csv.to_str().unwrap(),
-        "--h-min",
-        "1e-5",
-    ]);
+    let o = simulate_paper(&["--csv", csv.to_str().unwrap(), "--h-min", "1e-5"]);
     fails_with(
         &o,
         &["step size", "stopped at t =", "z =", "p1 =", "part.csv"],

@@ -22,6 +22,14 @@ fn run(args: &[&str]) -> Output {
     exe().args(args).output().expect("run hydropos")
 }
 
+/// `hydropos simulate` of the shipped scenario `name` with `extra` arguments.
+fn simulate(name: &str, extra: &[&str]) -> Output {
+    let sc = scenario(name);
+    let mut args = vec!["simulate", "--scenario", sc.as_str()];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
@@ -66,16 +74,16 @@ fn assert_series_eq(rb: &Readback, head: &[String], rows: &[Vec<f64>], name: &st
 fn paper_move_recording_matches_its_csv() {
     let dir = tempfile::tempdir().unwrap();
     let (csv, rrd) = (dir.path().join("run.csv"), dir.path().join("run.rrd"));
-    let out = run(&[
-        "simulate",
-        "--scenario",
-        &scenario("paper_no_damper.toml"),
-        "--csv",
-        csv.to_str().unwrap(),
-        "--record",
-        rrd.to_str().unwrap(),
-        "--json",
-    ]);
+    let out = simulate(
+        "paper_no_damper.toml",
+        &[
+            "--csv",
+            csv.to_str().unwrap(),
+            "--record",
+            rrd.to_str().unwrap(),
+            "--json",
+        ],
+    );
     assert!(out.status.success(), "{}", text(&out.stderr));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let rb = read_rrd(&rrd).unwrap();
@@ -230,17 +238,17 @@ fn the_query_engine_reads_the_recording() {
 
     let dir = tempfile::tempdir().unwrap();
     let (csv, rrd) = (dir.path().join("run.csv"), dir.path().join("run.rrd"));
-    let out = run(&[
-        "simulate",
-        "--scenario",
-        &scenario("paper_damper.toml"),
-        "--duration",
-        "0.05",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--record",
-        rrd.to_str().unwrap(),
-    ]);
+    let out = simulate(
+        "paper_damper.toml",
+        &[
+            "--duration",
+            "0.05",
+            "--csv",
+            csv.to_str().unwrap(),
+            "--record",
+            rrd.to_str().unwrap(),
+        ],
+    );
     assert!(out.status.success(), "{}", text(&out.stderr));
     let (head, rows) = read_csv(&csv);
     let engines = QueryEngine::from_rrd_filepath(&rerun::ChunkStoreConfig::DEFAULT, &rrd).unwrap();
@@ -365,13 +373,7 @@ fn ctrl_c_flushes_and_closes_the_recording() {
 /// `simulate --record FILE` of the paper's move is refused before the run starts, with a
 /// message naming the file and saying `why`.
 fn record_refused_before_the_run(file: &str, why: &str) {
-    let out = run(&[
-        "simulate",
-        "--scenario",
-        &scenario("paper_no_damper.toml"),
-        "--record",
-        file,
-    ]);
+    let out = simulate("paper_no_damper.toml", &["--record", file]);
     let err = text(&out.stderr);
     assert!(!out.status.success());
     assert!(
@@ -396,15 +398,15 @@ fn a_viewer_that_is_not_listening_is_reported_before_the_run() {
         .port();
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("never.rrd");
-    let out = run(&[
-        "simulate",
-        "--scenario",
-        &scenario("paper_no_damper.toml"),
-        "--connect",
-        &format!("127.0.0.1:{port}"),
-        "--record",
-        rrd.to_str().unwrap(),
-    ]);
+    let out = simulate(
+        "paper_no_damper.toml",
+        &[
+            "--connect",
+            &format!("127.0.0.1:{port}"),
+            "--record",
+            rrd.to_str().unwrap(),
+        ],
+    );
     assert!(!rrd.exists(), "no empty recording is left behind");
     let err = text(&out.stderr);
     assert!(!out.status.success());
@@ -484,13 +486,10 @@ fn latest_at(s: &[(f64, f64)], t: f64) -> Option<f64> {
 fn control_changes_are_steps_and_log_entries() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("tour.rrd");
-    let out = run(&[
-        "simulate",
-        "--scenario",
-        &scenario("tour_all_positions.toml"),
-        "--record",
-        rrd.to_str().unwrap(),
-    ]);
+    let out = simulate(
+        "tour_all_positions.toml",
+        &["--record", rrd.to_str().unwrap()],
+    );
     assert!(out.status.success(), "{}", text(&out.stderr));
     let rb = read_rrd(&rrd).unwrap();
     let target = rb.series("controls/target");
@@ -564,15 +563,15 @@ fn connect_streams_the_run_to_a_running_viewer() {
         );
         std::thread::sleep(Duration::from_millis(100));
     }
-    let out = run(&[
-        "simulate",
-        "--scenario",
-        &scenario("paper_no_damper.toml"),
-        "--connect",
-        &format!("127.0.0.1:{port}"),
-        "--record",
-        saved.to_str().unwrap(),
-    ]);
+    let out = simulate(
+        "paper_no_damper.toml",
+        &[
+            "--connect",
+            &format!("127.0.0.1:{port}"),
+            "--record",
+            saved.to_str().unwrap(),
+        ],
+    );
     // Ctrl-C makes the server close its file.
     Command::new("kill")
         .args(["-INT", &server.id().to_string()])
