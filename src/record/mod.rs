@@ -152,7 +152,7 @@ const QUEUE_BATCHES: usize = 16;
 const MAX_IN_FLIGHT_SAMPLES: usize = 1 << 16;
 /// How long a lossless recorder waits for room before it drops samples after all.
 const MAX_WAIT: Duration = Duration::from_secs(10);
-/// The worker flushes the file at least this often.
+/// The worker flushes after every batch, and after this long without one.
 const FLUSH_EVERY: Duration = Duration::from_millis(500);
 /// How long a flush to a viewer may take before it counts as failed.
 const FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
@@ -616,7 +616,6 @@ struct Worker {
     controls: Vec<signals::Series>,
     /// The last value written of each control series.
     last_controls: Vec<Option<ControlPoint>>,
-    last_flush: Instant,
     /// Simulated time up to which the last successful flush wrote everything.
     t_safe: Option<f64>,
     scene: scene::SceneLog,
@@ -638,7 +637,6 @@ impl Worker {
             signals: signals::signals(),
             controls: signals::controls(),
             last_controls: vec![None; signals::controls().len()],
-            last_flush: Instant::now(),
             t_safe: None,
             scene: scene::SceneLog::new(params),
         }
@@ -696,7 +694,6 @@ impl Worker {
     }
 
     fn flush(&mut self) {
-        self.last_flush = Instant::now();
         if self.failed.load(Ordering::Relaxed) {
             return;
         }

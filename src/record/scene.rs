@@ -23,6 +23,11 @@ pub fn path(part: Part) -> String {
     format!("{ROOT}/{}", part.name())
 }
 
+/// The `sim_time` column of rows at times `ts` [s].
+fn on_timeline(ts: Vec<f64>) -> [TimeColumn; 1] {
+    [TimeColumn::new_duration_secs(super::TIMELINE, ts)]
+}
+
 /// Linear RGB + alpha → the sRGB bytes Rerun takes.
 fn color(c: [f32; 4]) -> rerun::datatypes::Rgba32 {
     let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
@@ -183,7 +188,6 @@ impl SceneLog {
             .iter()
             .map(|s| SceneState::from_snapshot(&self.meshes, s))
             .collect();
-        let time = |ts: Vec<f64>| [TimeColumn::new_duration_secs(super::TIMELINE, ts)];
         for (k, part) in Part::ALL.iter().enumerate() {
             let (mut tt, mut tr, mut tm) = (Vec::new(), Vec::new(), Vec::new());
             let (mut ct, mut cc) = (Vec::new(), Vec::new());
@@ -217,7 +221,7 @@ impl SceneLog {
                     .with_many_mat3x3(tm)
                     .columns_of_unit_batches()
                     .map_err(|e| e.to_string())?;
-                rec.send_columns(p.as_str(), time(tt), cols)
+                rec.send_columns(p.as_str(), on_timeline(tt), cols)
                     .map_err(|e| e.to_string())?;
             }
             if !ct.is_empty() {
@@ -225,7 +229,7 @@ impl SceneLog {
                     .with_many_albedo_factor(cc)
                     .columns_of_unit_batches()
                     .map_err(|e| e.to_string())?;
-                rec.send_columns(p.as_str(), time(ct), cols)
+                rec.send_columns(p.as_str(), on_timeline(ct), cols)
                     .map_err(|e| e.to_string())?;
             }
         }
@@ -266,12 +270,8 @@ impl SceneLog {
             .with_radii(radii)
             .columns(lengths)
             .map_err(|e| e.to_string())?;
-        rec.send_columns(
-            FLOWS,
-            [TimeColumn::new_duration_secs(super::TIMELINE, ts)],
-            cols,
-        )
-        .map_err(|e| e.to_string())?;
+        rec.send_columns(FLOWS, on_timeline(ts), cols)
+            .map_err(|e| e.to_string())?;
         Ok(())
     }
 }

@@ -354,11 +354,6 @@ impl SceneRenderer {
         Target::new(device, size, self.samples)
     }
 
-    /// Multisampling of the pictures.
-    pub fn samples(&self) -> u32 {
-        self.samples
-    }
-
     /// Uploads the meshes of a (re)built scene.
     pub fn set_scene(&mut self, device: &wgpu::Device, scene: &SceneMeshes) {
         self.parts = scene
