@@ -101,7 +101,7 @@ fn ui_frame(c: &mut Criterion) {
         );
         eprintln!(
             "  {label}: {frame} frames, simulated time now {:.4} s",
-            h.state().core.sim.time()
+            h.state().core.time()
         );
     }
 }

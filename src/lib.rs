@@ -2,8 +2,9 @@
 //! the dynamics of a hydraulic positional cylinder"), its
 //! stiff simulation, the paper's quality factors, and the tools built on them.
 //!
-//! Data flows one way: controls → [`sim`] (the model in [`model`], integrated by [`solver`])
-//! → a [`sim::Snapshot`] of the state → the plots, the report and the recorders.
+//! Data flows one way: controls → the run driver [`run`] (advancing [`sim`]: the model in
+//! [`model`], integrated by [`solver`]) → samples ([`sim::Snapshot`]), events and moves →
+//! the sinks: plots, recorder, CSV, frames, reports.
 
 // Units are written in brackets after a quantity ([m], [Pa]); they are not links.
 #![allow(rustdoc::broken_intra_doc_links)]
@@ -15,6 +16,7 @@ pub mod model;
 pub mod plot;
 pub mod record;
 pub mod render;
+pub mod run;
 pub mod scenario;
 pub mod scene;
 pub mod sim;

@@ -97,13 +97,13 @@ struct Books {
 
 /// Integrates the balance rates with the Radau quadrature on each step's collocation nodes.
 fn book(books: &mut Books, sim_model: &hydropos::model::CylinderModel, v: &StepView) {
-    let h = v.t1() - v.t0();
-    let n = v.step.n();
+    let h = v.local_step().h;
+    let n = v.dim();
     for (c, b) in C.iter().zip(B) {
         let t = v.t0() + c * h;
         let x = v.state_at(t);
         let mut d = vec![0.0; n];
-        v.step.derivative(t, &mut d);
+        v.derivative_at(t, &mut d);
         let mut xdot = [0.0; N_FULL];
         xdot[..n].copy_from_slice(&d);
         let vr = volume_rates(sim_model, &x, &xdot, v.controls, v.friction);

@@ -160,16 +160,16 @@ fn render_record_saves_the_same_run_as_a_recording() {
     let log: Vec<&String> = rb.entities.values().flat_map(|e| e.texts.iter()).collect();
     assert!(log.iter().any(|t| t.contains("valve I open")), "{log:?}");
 
-    // The move's quality factors at its end, as the batch runner finds them (the frames only
-    // change where the solver's steps end, so they agree to well within the figures' digits).
+    // The move's quality factors at its end, as the batch runner finds them (one run driver
+    // for both: the frames do not change the solver's steps).
     let params = hydropos::model::Params::paper().unwrap();
     let sc = hydropos::scenario::builtin("paper_no_damper.toml").unwrap();
-    let batch = hydropos::scenario::run::run_scenario(
+    let batch = hydropos::run::run_scenario(
         &params,
         &sc,
         hydropos::sim::SimConfig::default(),
         None,
-        &mut |_| Ok(()),
+        &mut hydropos::run::Log::default(),
     )
     .unwrap();
     let f = &batch.moves[0].factors;

@@ -5,8 +5,9 @@ mod common;
 
 use common::*;
 use hydropos::model::Target;
-use hydropos::scenario::run::GridSampler;
-use hydropos::sim::{ControlChange, SimConfig, Simulation};
+use hydropos::model::Controls;
+use hydropos::run::{on_sample, Runner};
+use hydropos::sim::{SimConfig, Simulation};
 use hydropos::solver::{OdeSystem, Radau5, SolverError, Step, Tolerances};
 
 struct Oscillator;
@@ -152,8 +153,9 @@ fn halving_the_tolerance_changes_z_by_less_than_a_micrometre() {
     }
 }
 
-/// A two-move run stepped in frames of 1/60 s, with the reversal applied between two frames,
-/// against the same events in one batch run.
+/// A two-move run stepped in frames of 1/60 s, with the second reversal made by the operator
+/// between two frames, against the same events in one batch run: the run driver serves frames
+/// from the solver's steps without shortening them, so the samples agree to rounding.
 #[test]
 fn live_stepping_matches_a_batch_run() {
     let params = paper();
@@ -162,35 +164,45 @@ fn live_stepping_matches_a_batch_run() {
         let (_, samples) = run_sampled(&params, &sc, SimConfig::default(), 1e-3);
         samples
     };
-    let mut sim = Simulation::at_rest(params, Target::T3, false, SimConfig::default()).unwrap();
-    let mut sampler = GridSampler::new(1e-3, 0.6);
+    let sim = Simulation::at_rest(params, Target::T3, false, SimConfig::default()).unwrap();
+    let mut runner = Runner::new(sim, Some(1e-3));
     let mut live = Vec::new();
+    let mut sink = on_sample(|s| {
+        live.push(*s);
+        Ok(())
+    });
+    let reversed = |c: Controls| Controls {
+        valve_1: c.valve_2,
+        valve_2: c.valve_1,
+        ..c
+    };
+    let c0 = *runner.controls();
+    runner.operate(reversed(c0), &mut sink).unwrap();
     let mut frame = 0u32;
-    sim.apply(ControlChange::ReverseValves).unwrap();
     loop {
         frame += 1;
         let t = (frame as f64 / 60.0).min(0.6);
-        // the second reversal at exactly 0.3 s: advance to it, apply, then finish the frame
-        let t_stop = if sim.time() < 0.3 && t > 0.3 { 0.3 } else { t };
-        sim.advance_to(t_stop, &mut |v| sampler.feed(v, &mut |_, x| live.push(x.z)))
-            .unwrap();
+        // the second reversal at exactly 0.3 s, between two frames
+        let t_stop = if runner.time() < 0.3 && t > 0.3 { 0.3 } else { t };
+        runner.advance_to(t_stop, None, &mut sink).unwrap();
         if t_stop == 0.3 {
-            sim.apply(ControlChange::ReverseValves).unwrap();
-            sim.advance_to(t, &mut |v| sampler.feed(v, &mut |_, x| live.push(x.z)))
-                .unwrap();
+            let c = *runner.controls();
+            runner.operate(reversed(c), &mut sink).unwrap();
+            runner.advance_to(t, None, &mut sink).unwrap();
         }
         if t >= 0.6 {
             break;
         }
     }
+    drop(sink);
     assert_eq!(live.len(), batch.len());
     let d = live
         .iter()
         .zip(&batch)
-        .map(|(a, b)| (a - b.state.z).abs())
+        .map(|(a, b)| (a.state.z - b.state.z).abs())
         .fold(0.0, f64::max);
     eprintln!("live vs batch: max |dz| = {d:.3e} m over {frame} frames");
-    assert!(d < 1e-6, "max |dz| = {d} m");
+    assert!(d <= 1e-12, "max |dz| = {d} m");
 }
 
 struct GoesNaN;
@@ -221,12 +233,12 @@ fn a_non_finite_derivative_stops_the_run_with_its_time() {
 fn every_shipped_scenario_loads_and_runs() {
     for (name, _) in hydropos::scenario::BUILTIN {
         let sc = scenario(name);
-        let res = hydropos::scenario::run::run_scenario(
+        let res = hydropos::run::run_scenario(
             &paper(),
             &sc,
             SimConfig::default(),
             None,
-            &mut |_| Ok(()),
+            &mut hydropos::run::Log::default(),
         )
         .unwrap_or_else(|f| panic!("{name}: {}", f.error));
         assert!(!res.moves.is_empty(), "{name} has no move");

@@ -31,11 +31,11 @@ fn applied_since(h: &Harness<'static, HydroUi>, n: usize) -> Vec<Command> {
 fn valve_i_checkbox_opens_valve_i() {
     let mut h = harness();
     settle(&mut h);
-    assert!(!h.state().core.sim.controls().valve_1);
+    assert!(!h.state().core.controls().valve_1);
     let n = h.state().core.applied.len();
     h.get_by_label("Valve I").click();
     settle(&mut h);
-    assert!(h.state().core.sim.controls().valve_1);
+    assert!(h.state().core.controls().valve_1);
     assert_eq!(
         applied_since(&h, n),
         vec![Command::Control(ControlChange::Valve1(true))]
@@ -49,23 +49,23 @@ fn sleeve_buttons_turn_the_sleeve() {
     h.get_by_label("90°").click();
     settle(&mut h);
     // running, the sleeve turns through the angles in between
-    let mid = h.state().core.sim.controls().sleeve_deg;
+    let mid = h.state().core.controls().sleeve_deg;
     assert!(
         mid > 0.0 && mid < 90.0,
         "sleeve at {mid}° after the first frames"
     );
-    assert_eq!(h.state().core.sleeve_goal, Some(90.0));
+    assert_eq!(h.state().core.sleeve_goal(), Some(90.0));
     h.run_steps(60);
-    assert_eq!(h.state().core.sim.controls().sleeve_deg, 90.0);
-    assert_eq!(h.state().core.sleeve_goal, None);
+    assert_eq!(h.state().core.controls().sleeve_deg, 90.0);
+    assert_eq!(h.state().core.sleeve_goal(), None);
     // valve II open at 90 degrees: target 4
     assert_eq!(h.state().core.target(), Some(Target::T4));
     h.get_by_label("270°").click();
     h.run_steps(100);
-    assert_eq!(h.state().core.sim.controls().sleeve_deg, 270.0);
+    assert_eq!(h.state().core.controls().sleeve_deg, 270.0);
     h.get_by_label("0°").click();
     h.run_steps(160);
-    assert_eq!(h.state().core.sim.controls().sleeve_deg, 0.0);
+    assert_eq!(h.state().core.controls().sleeve_deg, 0.0);
     assert_eq!(h.state().core.target(), Some(Target::T3));
 }
 
@@ -75,12 +75,12 @@ fn reverse_valves_starts_the_papers_move() {
     settle(&mut h);
     h.get_by_label("Reverse valves").click();
     settle(&mut h);
-    let c = *h.state().core.sim.controls();
+    let c = h.state().core.controls();
     assert!(c.valve_1 && !c.valve_2);
     assert_eq!(h.state().core.target(), Some(Target::T1));
     // a few frames later the piston has started towards target 1
     h.run_steps(10);
-    assert!(h.state().core.sim.state().z < 0.04);
+    assert!(h.state().core.snapshot().state.z < 0.04);
     assert!(h.state().core.current_move().is_some());
 }
 
@@ -92,21 +92,21 @@ fn pause_play_and_reset() {
     h.get_by_label("Pause").click();
     settle(&mut h);
     assert!(!h.state().core.playing);
-    let t = h.state().core.sim.time();
+    let t = h.state().core.time();
     h.run_steps(5);
-    assert_eq!(h.state().core.sim.time(), t, "paused: time stands still");
+    assert_eq!(h.state().core.time(), t, "paused: time stands still");
     h.get_by_label("Step 1 ms").click();
     settle(&mut h);
-    assert!((h.state().core.sim.time() - t - 1e-3).abs() < 1e-9);
+    assert!((h.state().core.time() - t - 1e-3).abs() < 1e-9);
     h.get_by_label("Play").click();
     settle(&mut h);
     assert!(h.state().core.playing);
     h.get_by_label("Reverse valves").click();
     h.run_steps(6);
-    assert!(h.state().core.sim.time() > 0.0);
+    assert!(h.state().core.time() > 0.0);
     h.get_by_label("Reset").click();
     settle(&mut h);
-    assert!(h.state().core.sim.time() < 0.01);
+    assert!(h.state().core.time() < 0.01);
     assert_eq!(h.state().core.target(), Some(Target::T3));
     assert!(h.state().core.applied.contains(&Command::Reset(Target::T3)));
 }
@@ -123,7 +123,7 @@ fn keyboard_shortcuts_and_help() {
     assert_eq!(h.state().core.target(), Some(Target::T2));
     h.key_press(egui::Key::V);
     settle(&mut h);
-    assert!(h.state().core.sim.controls().valve_2);
+    assert!(h.state().core.controls().valve_2);
     h.key_press(egui::Key::F1);
     settle(&mut h);
     assert!(h.state().show_help);
@@ -144,9 +144,9 @@ fn an_invalid_parameter_is_refused_with_the_reason() {
     assert!(n.error && n.text.contains("F_c"));
     assert!(h.query_by_label_contains("refused").is_some());
     // the run goes on
-    let t = h.state().core.sim.time();
+    let t = h.state().core.time();
     h.run_steps(3);
-    assert!(h.state().core.sim.time() > t);
+    assert!(h.state().core.time() > t);
 }
 
 /// The harness with kittest's wgpu renderer, with the 3D view's resources installed in it,
@@ -308,16 +308,30 @@ fn a_recorded_sleeve_turn_is_one_log_entry_and_a_continuous_series() {
     let mut h = recording_harness(dir.path());
     h.get_by_label("90°").click();
     h.run_steps(60);
-    assert_eq!(h.state().core.sim.controls().sleeve_deg, 90.0);
+    assert_eq!(h.state().core.controls().sleeve_deg, 90.0);
     h.get_by_label("Stop recording").click();
     settle(&mut h);
     let path = h.state().core.last_recording.clone().unwrap().path.unwrap();
     let rb = hydropos::record::readback::read_rrd(&path).unwrap();
-    let log = &rb.entity("controls/log").expect("controls/log").texts;
+    assert!(
+        rb.entity("controls/log").is_none_or(|e| e.texts.is_empty()),
+        "no control-log entry per step of the turn"
+    );
+    let log: Vec<String> = rb
+        .entity("events/log")
+        .expect("events/log")
+        .texts
+        .iter()
+        .filter(|t| t.starts_with("sleeve:"))
+        .cloned()
+        .collect();
     assert_eq!(
         log,
-        &vec!["operator (the sleeve turns): sleeve 90 deg, target 4".to_string()],
-        "one entry for the command, none per step of the turn"
+        vec![
+            "sleeve: the operator turns the sleeve from 0° to 90° (target 4)".to_string(),
+            "sleeve: the sleeve is at 90°".to_string()
+        ],
+        "one entry for the command and one for its end, none per step of the turn"
     );
     let angles = rb.series("controls/sleeve_deg");
     assert!(

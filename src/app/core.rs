@@ -8,13 +8,12 @@ use std::time::{Duration, Instant};
 
 use crate::analysis::quality::QualityFactors;
 use crate::model::geometry::Target;
-use crate::model::{CylinderModel, Params};
+use crate::model::{Controls, Params};
 use crate::record::{self, RecordOptions, RecordStatus, Recorder};
-use crate::scenario::moves::{Move, MoveTracker, FINE_DT};
-use crate::scenario::play::Player;
-use crate::scenario::run::GridSampler;
+use crate::run::{Fanout, Log, RunError, Runner, Sink};
+use crate::scenario::moves::Move;
 use crate::scene::SceneMeshes;
-use crate::sim::{ControlChange, SimConfig, Simulation, Snapshot, StepView};
+use crate::sim::{ControlChange, SimConfig, Simulation, Snapshot};
 
 use super::history::History;
 
@@ -26,11 +25,7 @@ pub const DEFAULT_SCALE_INDEX: usize = 4;
 pub const HISTORY_DT: f64 = 1e-4;
 /// Simulated time of one "step 1 ms".
 pub const STEP_MS: f64 = 1e-3;
-/// How fast the operator's sleeve turns while the simulation runs [deg per simulated second]:
-/// a quarter turn in 20 ms, so at the default 1/20× the turn takes 0.4 s to watch.
-pub const SLEEVE_RATE_DEG_S: f64 = 4500.0;
-/// Simulated time between two angles of a turning sleeve [s].
-const SLEEVE_STEP_S: f64 = 5e-4;
+pub use crate::run::SLEEVE_RATE_DEG_S;
 /// The longest wall time a frame may count (after a stall the simulation does not jump) [s].
 pub const MAX_FRAME_DT: f64 = 0.1;
 
@@ -98,7 +93,8 @@ impl RtfMeter {
 /// The live simulation and what the program shows of it.
 pub struct AppCore {
     pub params: Params,
-    pub sim: Simulation,
+    /// The run: the simulation, the scenario being played, the sampling and the moves.
+    pub run: Runner,
     pub scene: Arc<SceneMeshes>,
     /// Bumped whenever `scene` is rebuilt, so the GPU copy follows.
     pub scene_generation: u64,
@@ -107,12 +103,11 @@ pub struct AppCore {
     pub applied: Vec<Command>,
     pub playing: bool,
     pub scale_index: usize,
+    /// The plotted samples (a sink of the run).
     pub history: History,
-    sampler: GridSampler,
-    /// Finished moves with their quality factors.
-    pub moves: Vec<Move>,
-    tracker: MoveTracker,
-    player: Option<Player>,
+    /// Finished moves with their quality factors, the model's events and the control changes
+    /// (a sink of the run).
+    pub log: Log,
     pub notice: Option<Notice>,
     rtf: RtfMeter,
     /// The simulation could not keep up with the requested time scale in the last frame.
@@ -120,9 +115,7 @@ pub struct AppCore {
     /// Compute budget of one frame's simulation.
     pub budget: Duration,
     last_frame_sim_dt: f64,
-    /// The angle the sleeve is turning to (the operator's last sleeve command) [deg].
-    pub sleeve_goal: Option<f64>,
-    /// The recording in progress (the Record button), fed every history sample.
+    /// The recording in progress (the Record button), a sink of the run.
     pub recorder: Option<Recorder>,
     /// Where the Record button puts its files.
     pub record_dir: PathBuf,
@@ -139,11 +132,7 @@ impl AppCore {
         let scene = Arc::new(SceneMeshes::build(&params));
         let mut me = Self {
             params,
-            tracker: MoveTracker::new(
-                sim.controls().target(),
-                GridSampler::from_time(FINE_DT, 0.0),
-            ),
-            sim,
+            run: Runner::new(sim, Some(HISTORY_DT)),
             scene,
             scene_generation: 1,
             pending: Vec::new(),
@@ -151,22 +140,18 @@ impl AppCore {
             playing: true,
             scale_index: DEFAULT_SCALE_INDEX,
             history: History::default(),
-            sampler: GridSampler::from_time(HISTORY_DT, HISTORY_DT),
-            moves: Vec::new(),
-            player: None,
+            log: Log::default(),
             notice: None,
             rtf: RtfMeter::default(),
             lagging: false,
             budget: Duration::from_millis(25),
             last_frame_sim_dt: TIME_SCALES[DEFAULT_SCALE_INDEX] / 60.0,
-            sleeve_goal: None,
             recorder: None,
             record_dir: PathBuf::from("recordings"),
             record_file: None,
             last_recording: None,
         };
-        let s = *me.sim.state();
-        me.history.push_si(0.0, &s);
+        me.advance(0.0, None);
         Ok(me)
     }
 
@@ -189,19 +174,39 @@ impl AppCore {
         self.rtf.value
     }
 
+    /// Simulated time shown: the run's present [s].
+    pub fn time(&self) -> f64 {
+        self.run.time()
+    }
+
+    /// The controls now.
+    pub fn controls(&self) -> Controls {
+        *self.run.controls()
+    }
+
+    /// The state the window shows now.
+    pub fn snapshot(&self) -> Snapshot {
+        self.run.snapshot()
+    }
+
     /// The active target (the sleeve at a detent and exactly one valve open).
     pub fn target(&self) -> Option<Target> {
-        self.sim.controls().target()
+        self.run.controls().target()
+    }
+
+    /// The angle the sleeve is turning to (the operator's last sleeve command) [deg].
+    pub fn sleeve_goal(&self) -> Option<f64> {
+        self.run.sleeve_goal()
     }
 
     /// The scenario being played, if any.
     pub fn scenario_name(&self) -> Option<&str> {
-        self.player.as_ref().map(|p| p.scenario.name.as_str())
+        self.run.scenario().map(|s| s.name.as_str())
     }
 
     /// The move in progress: where it goes, when it started, and its factors so far.
     pub fn current_move(&self) -> Option<Move> {
-        self.tracker.current(&self.params)
+        self.run.current_move()
     }
 
     fn say(&mut self, text: impl Into<String>, error: bool) {
@@ -211,16 +216,21 @@ impl AppCore {
         });
     }
 
+    /// Runs `f` on the run with every sink of the window (history, log, recorder).
+    fn drive<R>(&mut self, f: impl FnOnce(&mut Runner, &mut dyn Sink) -> R) -> R {
+        let mut rec = self.recorder.as_mut();
+        let mut sinks: [&mut dyn Sink; 3] = [&mut self.history, &mut self.log, &mut rec];
+        f(&mut self.run, &mut Fanout(&mut sinks))
+    }
+
     /// One frame: applies the queued commands, then advances the simulation by the frame's
     /// wall time times the time scale, within the compute budget.
     pub fn frame(&mut self, wall_dt: f64) {
-        let wall_dt = if wall_dt.is_finite() {
-            wall_dt.clamp(0.0, MAX_FRAME_DT)
-        } else {
-            0.0
-        };
-        self.last_frame_sim_dt = if wall_dt > 0.0 {
-            wall_dt * self.time_scale()
+        let wall_dt = if wall_dt.is_finite() { wall_dt.max(0.0) } else { 0.0 };
+        // After a stall the simulation does not jump, but the meter counts the real time.
+        let sim_wall_dt = wall_dt.min(MAX_FRAME_DT);
+        self.last_frame_sim_dt = if sim_wall_dt > 0.0 {
+            sim_wall_dt * self.time_scale()
         } else {
             self.time_scale() / 60.0
         };
@@ -232,47 +242,68 @@ impl AppCore {
         if let Some(r) = self.recorder.as_mut() {
             r.tick();
         }
-        if self.playing && wall_dt > 0.0 {
-            let goal = self.sim.time() + wall_dt * self.time_scale();
-            let t0 = self.sim.time();
-            let reached = self.advance(goal, true);
+        if self.playing && sim_wall_dt > 0.0 {
+            let t0 = self.time();
+            let goal = t0 + sim_wall_dt * self.time_scale();
+            let reached = self.advance(goal, Some(Instant::now() + self.budget));
             self.lagging = reached + 1e-12 < goal;
-            self.rtf.add(self.sim.time() - t0, wall_dt);
+            self.rtf.add(reached - t0, wall_dt);
         }
+    }
+
+    /// Advances towards `goal` [s] (within the deadline, if any), sampling the history and
+    /// the recording on the way. Returns the time reached.
+    fn advance(&mut self, goal: f64, deadline: Option<Instant>) -> f64 {
+        let r = self.drive(|run, sink| run.advance_to(goal, deadline, sink));
+        if let Err(e) = r {
+            self.playing = false;
+            self.say(
+                format!("the simulation stopped: {e}. Press R to reset to the steady state"),
+                true,
+            );
+        } else if self.run.finished() {
+            let msg = format!(
+                "scenario `{}` finished",
+                self.scenario_name().unwrap_or_default()
+            );
+            self.run.release_plan();
+            self.playing = false;
+            self.say(msg, false);
+        }
+        self.time()
+    }
+
+    /// Advances to `goal` [s] at once, without the frame's compute budget, sampling the history
+    /// (and the recording) on the way: for scripts, tests and benchmarks that need a long run.
+    pub fn run_to(&mut self, goal: f64) -> f64 {
+        self.advance(goal, None)
     }
 
     fn apply(&mut self, c: Command) {
         match c {
             Command::Control(ch) => {
-                // the operator takes over from a scenario
-                self.player = None;
-                let before = *self.sim.controls();
+                let before = self.controls();
                 let commanded = ch.applied_to(before);
-                let mut after = commanded;
-                self.sleeve_goal = None;
-                if self.playing
-                    && after.sleeve_deg.is_finite()
-                    && after.sleeve_deg != before.sleeve_deg
-                {
-                    // While running, the sleeve turns at SLEEVE_RATE_DEG_S through the angles
-                    // in between (the model takes any angle); paused, it is set at once.
-                    self.sleeve_goal = Some(after.sleeve_deg);
-                    after.sleeve_deg = before.sleeve_deg;
-                }
-                if let Err(e) = self.sim.set_controls(after) {
+                let turning = self.playing
+                    && commanded.sleeve_deg.is_finite()
+                    && commanded.sleeve_deg != before.sleeve_deg;
+                // While running, the sleeve turns at SLEEVE_RATE_DEG_S through the angles in
+                // between (the model takes any angle); paused, it is set at once.
+                let r: Result<(), RunError> = if turning {
+                    let now = Controls {
+                        sleeve_deg: before.sleeve_deg,
+                        ..commanded
+                    };
+                    self.drive(|run, sink| {
+                        run.operate(now, sink)?;
+                        run.turn_sleeve(commanded.sleeve_deg, sink)
+                    })
+                } else {
+                    self.drive(|run, sink| run.operate(commanded, sink))
+                };
+                if let Err(e) = r {
                     self.say(format!("{e}"), true);
                 }
-                if self.sleeve_goal.is_some() {
-                    // The log says what was commanded, once; the turn itself is in the
-                    // controls/sleeve_deg series.
-                    let t = self.sim.time();
-                    if let Some(r) = self.recorder.as_mut() {
-                        r.control_change(t, &before, &commanded, "operator (the sleeve turns)");
-                    }
-                } else {
-                    self.record_change(&before, "operator");
-                }
-                self.controls_changed();
             }
             Command::StartRecording => self.start_recording(),
             Command::StopRecording => self.stop_recording(None),
@@ -281,19 +312,19 @@ impl AppCore {
             Command::TogglePlay => self.playing = !self.playing,
             Command::StepFrame => {
                 self.playing = false;
-                let goal = self.sim.time() + self.last_frame_sim_dt;
-                self.advance(goal, false);
+                let goal = self.time() + self.last_frame_sim_dt;
+                self.advance(goal, None);
             }
             Command::StepMs => {
                 self.playing = false;
-                let goal = self.sim.time() + STEP_MS;
-                self.advance(goal, false);
+                let goal = self.time() + STEP_MS;
+                self.advance(goal, None);
             }
             Command::Reset(t) => {
-                let damper = self.sim.controls().damper;
+                let damper = self.controls().damper;
                 match Simulation::at_rest(self.params.clone(), t, damper, SimConfig::default()) {
                     Ok(sim) => {
-                        self.restart(sim, None);
+                        self.restart(Runner::new(sim, Some(HISTORY_DT)));
                         self.say(format!("reset to the steady state at target {t}"), false);
                     }
                     Err(e) => self.say(format!("cannot reset to target {t}: {e}"), true),
@@ -304,13 +335,16 @@ impl AppCore {
             }
             Command::LoadScenario(name) => match crate::scenario::builtin(&name) {
                 Some(sc) => {
-                    let player = Player::new(sc);
-                    match player.start(self.params.clone(), SimConfig::default()) {
-                        Ok(sim) => {
-                            let msg = format!("playing scenario `{}`", player.scenario.name);
-                            self.restart(sim, Some(player));
+                    match Runner::for_scenario(
+                        self.params.clone(),
+                        &sc,
+                        SimConfig::default(),
+                        Some(HISTORY_DT),
+                    ) {
+                        Ok(run) => {
+                            self.restart(run);
                             self.playing = true;
-                            self.say(msg, false);
+                            self.say(format!("playing scenario `{}`", sc.name), false);
                         }
                         Err(e) => self.say(format!("scenario {name}: {e}"), true),
                     }
@@ -329,14 +363,7 @@ impl AppCore {
                 match p.set_scalar(&name, value) {
                     Ok(()) => {
                         // the run continues from the present state with the new parameters
-                        let sim = Simulation::from_state(
-                            CylinderModel::new(p.clone()),
-                            *self.sim.state(),
-                            *self.sim.controls(),
-                            self.sim.time(),
-                            SimConfig::default(),
-                        );
-                        self.sim = sim;
+                        self.run.set_params(p.clone());
                         self.params = p;
                         self.scene = Arc::new(SceneMeshes::build(&self.params));
                         self.scene_generation += 1;
@@ -373,10 +400,10 @@ impl AppCore {
             lossless: false,
             ..Default::default()
         };
-        let scenario = self.player.as_ref().map(|p| &p.scenario);
+        let scenario = self.run.scenario();
         match Recorder::start(&opts, &self.params, scenario) {
             Ok(mut r) => {
-                r.sample(&self.sim.snapshot());
+                r.sample(&self.run.snapshot());
                 self.recorder = Some(r);
                 self.say(format!("recording to {}", file.display()), false);
             }
@@ -414,165 +441,15 @@ impl AppCore {
         }
     }
 
-    /// Logs a control change into the recording, if one is running.
-    fn record_change(&mut self, before: &crate::model::Controls, source: &str) {
-        let after = *self.sim.controls();
-        if let Some(r) = self.recorder.as_mut() {
-            if after != *before {
-                r.control_change(self.sim.time(), before, &after, source);
-            }
-        }
-    }
-
-    fn restart(&mut self, sim: Simulation, player: Option<Player>) {
+    fn restart(&mut self, run: Runner) {
         // A new run starts its own time line: the recording of the old one is closed.
         self.stop_recording(Some("the run was restarted"));
-        self.sleeve_goal = None;
-        self.sim = sim;
-        self.player = player;
+        self.run = run;
         self.history.clear();
-        self.sampler = GridSampler::from_time(HISTORY_DT, self.sim.time() + HISTORY_DT);
-        self.tracker = MoveTracker::new(
-            self.sim.controls().target(),
-            GridSampler::from_time(FINE_DT, self.sim.time()),
-        );
-        let s = *self.sim.state();
-        self.history.push_si(self.sim.time(), &s);
-        self.moves.clear();
+        self.log = Log::default();
         self.lagging = false;
-    }
-
-    /// A change of the commanded target closes the move in progress and opens a new one.
-    fn controls_changed(&mut self) {
-        let (t, z) = (self.sim.time(), self.sim.state().z);
-        let now = self.sim.controls().target();
-        if let Some(m) = self.tracker.controls_changed(now, t, z, &self.params) {
-            if let Some(r) = self.recorder.as_mut() {
-                r.move_ended(&m);
-            }
-            self.moves.push(m);
-        }
-    }
-
-    /// Advances to `goal` [s] at once, without the frame's compute budget, sampling the history
-    /// (and the recording) on the way: for scripts, tests and benchmarks that need a long run.
-    pub fn run_to(&mut self, goal: f64) -> f64 {
-        self.advance(goal, false)
-    }
-
-    /// Advances towards `goal`, applying the scenario's events on the way; with `budgeted`,
-    /// stops when the frame's compute budget is spent. Returns the time reached.
-    fn advance(&mut self, goal: f64, budgeted: bool) -> f64 {
-        let started = Instant::now();
-        // slices of simulated time between budget checks
-        let slice = (goal - self.sim.time()).max(0.0) / 8.0;
-        let tol = 1e-12 * goal.abs().max(1.0);
-        while goal - self.sim.time() > tol {
-            if budgeted && started.elapsed() > self.budget {
-                break;
-            }
-            let before = self.sim.time();
-            let mut stop = (self.sim.time() + slice.max(1e-6)).min(goal);
-            if self.sleeve_goal.is_some() {
-                stop = stop.min(self.sim.time() + SLEEVE_STEP_S);
-            }
-            let mut event_due = false;
-            if let Some(p) = &self.player {
-                if let Some(e) = p.next_event() {
-                    if e.t <= stop {
-                        stop = e.t.max(self.sim.time());
-                        event_due = true;
-                    }
-                }
-                if !event_due
-                    && stop >= p.scenario.duration
-                    && self.sim.time() < p.scenario.duration
-                {
-                    stop = p.scenario.duration;
-                }
-            }
-            if stop > self.sim.time() {
-                let history = &mut self.history;
-                let sampler = &mut self.sampler;
-                let tracker = &mut self.tracker;
-                let mut recorder = self
-                    .recorder
-                    .as_mut()
-                    .map(|r| (r, self.sim.model().clone()));
-                let mut observer = |v: &StepView| {
-                    sampler.feed(v, &mut |t, s| {
-                        history.push_si(t, s);
-                        if let Some((r, model)) = recorder.as_mut() {
-                            r.sample(&Snapshot::new(model, t, *s, *v.controls, v.friction));
-                        }
-                    });
-                    tracker.feed(v);
-                };
-                if let Err(e) = self.sim.advance_to(stop, &mut observer) {
-                    self.playing = false;
-                    self.say(
-                        format!(
-                            "the simulation stopped: {e}. Press R to reset to the steady state"
-                        ),
-                        true,
-                    );
-                    return self.sim.time();
-                }
-            }
-            self.turn_sleeve(self.sim.time() - before);
-            if event_due {
-                if let Some(e) = self.player.as_mut().and_then(|p| p.pop_event()) {
-                    let before = *self.sim.controls();
-                    let c = e.applied_to(before);
-                    if let Err(err) = self.sim.set_controls(c) {
-                        self.say(format!("scenario event at t = {} s: {err}", e.t), true);
-                    }
-                    self.record_change(&before, "scenario");
-                    self.controls_changed();
-                }
-            }
-            if self.sim.time() <= before && !event_due {
-                // no progress is possible (the solver stops within its tolerance of `goal`)
-                break;
-            }
-            if let Some(p) = &self.player {
-                if p.finished(self.sim.time()) {
-                    let msg = format!("scenario `{}` finished", p.scenario.name);
-                    self.player = None;
-                    self.playing = false;
-                    self.say(msg, false);
-                    break;
-                }
-            }
-        }
-        self.sim.time()
-    }
-
-    /// Turns the sleeve towards its goal by what `dt` of simulated time allows.
-    fn turn_sleeve(&mut self, dt: f64) {
-        let Some(goal) = self.sleeve_goal else { return };
-        if dt <= 0.0 {
-            return;
-        }
-        let before = *self.sim.controls();
-        let left = goal - before.sleeve_deg;
-        let turn = left.clamp(-SLEEVE_RATE_DEG_S * dt, SLEEVE_RATE_DEG_S * dt);
-        let angle = if (left - turn).abs() < 1e-9 {
-            goal
-        } else {
-            before.sleeve_deg + turn
-        };
-        if angle == goal {
-            self.sleeve_goal = None;
-        }
-        if let Err(e) = self.sim.set_controls(crate::model::Controls {
-            sleeve_deg: angle,
-            ..before
-        }) {
-            self.sleeve_goal = None;
-            self.say(format!("{e}"), true);
-        }
-        self.controls_changed();
+        // the start's sample, and the scenario's events at t = 0
+        self.advance(self.time(), None);
     }
 
     /// The quality factors of the latest finished move, or of the move in progress.
@@ -580,7 +457,7 @@ impl AppCore {
         if let Some(m) = self.current_move() {
             return Some((m, false));
         }
-        self.moves.last().map(|m| (*m, true))
+        self.log.moves.last().map(|m| (*m, true))
     }
 }
 
@@ -611,9 +488,9 @@ mod tests {
         let mut c = core();
         c.push(Command::Control(ControlChange::ReverseValves));
         c.push(Command::Pause);
-        assert!(c.sim.controls().valve_2, "nothing happens before the frame");
+        assert!(c.controls().valve_2, "nothing happens before the frame");
         c.frame(1.0 / 60.0);
-        assert!(c.sim.controls().valve_1 && !c.sim.controls().valve_2);
+        assert!(c.controls().valve_1 && !c.controls().valve_2);
         assert!(!c.playing);
         assert_eq!(c.applied.len(), 2);
         assert_eq!(c.target(), Some(Target::T1));
@@ -628,7 +505,7 @@ mod tests {
         for _ in 0..20 {
             c.frame(1.0 / 60.0);
         }
-        assert!(c.sim.time() > 0.3);
+        assert!(c.time() > 0.3);
         let m = c.current_move().unwrap();
         assert_eq!((m.from, m.to), (Some(3), 1));
         assert!(
@@ -645,7 +522,7 @@ mod tests {
         // the next change closes the move
         c.push(Command::Control(ControlChange::ReverseValves));
         c.frame(1.0 / 60.0);
-        assert_eq!(c.moves.len(), 1);
+        assert_eq!(c.log.moves.len(), 1);
     }
 
     #[test]
@@ -653,13 +530,13 @@ mod tests {
         let mut c = core();
         c.push(Command::StepMs);
         c.frame(0.0);
-        assert!((c.sim.time() - 1e-3).abs() < 1e-12);
+        assert!((c.time() - 1e-3).abs() < 1e-12);
         assert!(!c.playing);
         c.push(Command::Reset(Target::T2));
         c.frame(0.0);
-        assert_eq!(c.sim.time(), 0.0);
+        assert_eq!(c.time(), 0.0);
         assert_eq!(c.target(), Some(Target::T2));
-        assert!((c.sim.state().z - 0.01).abs() < 1e-9);
+        assert!((c.snapshot().state.z - 0.01).abs() < 1e-9);
 
         c.push(Command::SetParam("F_c".into(), -5.0));
         c.frame(0.0);
@@ -695,7 +572,7 @@ mod tests {
         c.frame(0.1);
         assert!(t.elapsed() < Duration::from_millis(500));
         assert!(c.lagging);
-        assert!(c.sim.time() < 0.1);
+        assert!(c.time() < 0.1);
     }
 
     #[test]
@@ -708,14 +585,14 @@ mod tests {
         for _ in 0..6 {
             c.frame(1.0 / 60.0);
         }
-        assert!(c.sim.controls().damper);
+        assert!(c.controls().damper);
         assert!(c.notice.as_ref().is_none_or(|n| !n.error), "{:?}", c.notice);
-        let st = crate::scene::SceneState::from_snapshot(&c.scene, &c.sim.snapshot());
+        let st = crate::scene::SceneState::from_snapshot(&c.scene, &c.snapshot());
         assert!(st.part(crate::scene::Part::Accumulator).color[3] > 0.0);
         c.push(Command::Control(ControlChange::Damper(false)));
         c.frame(1.0 / 60.0);
-        assert!(!c.sim.controls().damper);
-        assert!(c.sim.time() > 0.1);
+        assert!(!c.controls().damper);
+        assert!(c.time() > 0.1);
     }
 
     #[test]

@@ -174,6 +174,14 @@ impl History {
     }
 }
 
+/// The history is a sink of the run: it keeps every sample.
+impl crate::run::Sink for History {
+    fn sample(&mut self, s: &crate::sim::Snapshot) -> Result<(), crate::run::SinkError> {
+        self.push_si(s.t, &s.state);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

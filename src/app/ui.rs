@@ -80,7 +80,7 @@ impl HydroUi {
         let camera = core.scene.camera(CameraPreset::Section);
         let param_text = param_texts(&core.params);
         Self {
-            sleeve_slider: core.sim.controls().sleeve_deg,
+            sleeve_slider: core.controls().sleeve_deg,
             core,
             camera,
             preset: CameraPreset::Section,
@@ -106,7 +106,7 @@ impl HydroUi {
             range: self.range,
             follow_window_s: self.follow_window_s,
             scale_index: self.core.scale_index,
-            damper: self.core.sim.controls().damper,
+            damper: self.core.controls().damper,
         }
     }
 
@@ -323,7 +323,7 @@ impl HydroUi {
         });
         ui.horizontal_wrapped(|ui| {
             let c = &self.core;
-            ui.label(format!("t = {:.4} s", c.sim.time()));
+            ui.label(format!("t = {:.4} s", c.time()));
             ui.separator();
             let want = c.time_scale();
             match c.real_time_factor() {
@@ -377,7 +377,7 @@ impl HydroUi {
     }
 
     fn controls_ui(&mut self, ui: &mut egui::Ui) {
-        let c = *self.core.sim.controls();
+        let c = self.core.controls();
         ui.heading("Valves");
         let mut v1 = c.valve_1;
         if ui.checkbox(&mut v1, "Valve I").changed() {
@@ -466,8 +466,8 @@ impl HydroUi {
                 ui.label("no move yet: reverse the valves (V) or choose a target (1–4)");
             }
         }
-        if self.core.moves.len() > 1 {
-            ui.label(format!("{} finished moves", self.core.moves.len()));
+        if self.core.log.moves.len() > 1 {
+            ui.label(format!("{} finished moves", self.core.log.moves.len()));
         }
     }
 
@@ -533,7 +533,7 @@ impl HydroUi {
                 save = true;
             }
         });
-        let now = self.core.sim.time();
+        let now = self.core.time();
         let (t0, t1) = match self.range {
             PlotRange::Follow => {
                 let t0 = (now - self.follow_window_s).max(0.0);
@@ -669,7 +669,7 @@ impl HydroUi {
         if resp.double_clicked() {
             self.camera = self.core.scene.camera(self.preset);
         }
-        let snap = self.core.sim.snapshot();
+        let snap = self.core.snapshot();
         let state = SceneState::from_snapshot(&self.core.scene, &snap);
         let painter = ui.painter_at(rect);
         if self.gpu_ready {
@@ -700,7 +700,7 @@ impl HydroUi {
                 Color32::LIGHT_GRAY,
             );
         }
-        legend_ui(&painter, rect, &state, self.core.sim.controls().damper);
+        legend_ui(&painter, rect, &state, self.core.controls().damper);
     }
 }
 

@@ -9,12 +9,10 @@ use clap::Args;
 use super::common::{progress_bar, ParamArgs};
 use crate::record::Recorder;
 use crate::render::{Headless, RenderStyle};
-use crate::scenario::moves::{MoveTracker, FINE_DT};
-use crate::scenario::play::Player;
-use crate::scenario::run::GridSampler;
+use crate::run::Runner;
 use crate::scenario::Scenario;
 use crate::scene::{CameraPreset, SceneMeshes, SceneState};
-use crate::sim::{SimConfig, Simulation, Snapshot, StepView};
+use crate::sim::SimConfig;
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -107,47 +105,20 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         .file_stem()
         .map_or("render".into(), |s| s.to_string_lossy());
     let mut recorder = a.rec.start(&params, Some(&scenario), &stem)?;
-    let mut player = Player::new(scenario);
-    let mut sim = player.start(params, SimConfig::default())?;
     // The recording samples the run on the CSV's grid, whatever the frame rate.
-    let model = sim.model().clone();
-    let mut grid = GridSampler::new(1e-4, player.scenario.duration);
-    let mut controls = *sim.controls();
-    // The recording gets each move's quality factors as the move ends.
-    let move_params = sim.params().clone();
-    let mut tracker = MoveTracker::new(
-        sim.controls().target(),
-        GridSampler::new(FINE_DT, player.scenario.duration),
-    );
-    let mut observe = |v: &StepView| {
-        let Some(r) = recorder.as_mut() else { return };
-        let now = v.controls.target();
-        if now != tracker.commanded() {
-            let z = v.state_at(v.t0()).z;
-            if let Some(m) = tracker.controls_changed(now, v.t0(), z, &move_params) {
-                r.move_ended(&m);
-            }
-        }
-        tracker.feed(v);
-        grid.feed(v, &mut |t, x| {
-            if *v.controls != controls {
-                r.control_change(t, &controls, v.controls, "scenario");
-                controls = *v.controls;
-            }
-            r.sample(&Snapshot::new(&model, t, *x, *v.controls, v.friction));
-        });
-    };
+    let sample_dt = recorder.as_ref().map(|_| 1e-4);
+    let mut runner = Runner::for_scenario(params, &scenario, SimConfig::default(), sample_dt)?;
 
     if let Some(t) = a.at {
-        player.advance_to(&mut sim, t, &mut observe)?;
-        let state = SceneState::from_snapshot(&scene, &sim.snapshot());
+        runner.advance_to(t, None, &mut recorder.as_mut())?;
+        let state = SceneState::from_snapshot(&scene, &runner.snapshot());
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out)?;
-        end_recording(recorder, &mut tracker, &sim);
+        end_recording(recorder, &mut runner);
         eprintln!(
             "wrote {} (t = {:.4} s, {}x{}, {})",
             a.out.display(),
-            sim.time(),
+            runner.time(),
             size[0],
             size[1],
             gpu.adapter_info.name
@@ -162,7 +133,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         )
     })?;
     let dt = a.time_scale / a.fps;
-    let duration = player.scenario.duration;
+    let duration = scenario.duration;
     // the last frame lands on the duration when dt divides it (0.3 / 0.1 is 2.999...)
     let frames = (duration / dt + 1e-9).floor() as u64 + 1;
     // Ctrl-C ends the sequence after the frame being drawn: the frames so far and the
@@ -175,15 +146,15 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             break;
         }
         let t = (k as f64 * dt).min(duration);
-        player.advance_to(&mut sim, t, &mut observe)?;
-        let state = SceneState::from_snapshot(&scene, &sim.snapshot());
+        runner.advance_to(t, None, &mut recorder.as_mut())?;
+        let state = SceneState::from_snapshot(&scene, &runner.snapshot());
         let img = gpu.render(&state, &camera, size, &style)?;
         save_png(&img, &a.out.join(format!("frame_{k:05}.png")))?;
         written += 1;
         progress.set_position(written);
     }
     progress.finish_and_clear();
-    end_recording(recorder, &mut tracker, &sim);
+    end_recording(recorder, &mut runner);
     if written < frames {
         let kept = match written {
             0 => "no frames".to_string(),
@@ -191,7 +162,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         };
         bail!(
             "interrupted (Ctrl-C) after {written} of {frames} frames (t = {:.4} s); `{}` holds {kept}",
-            sim.time(),
+            runner.time(),
             a.out.display(),
         );
     }
@@ -218,12 +189,10 @@ pub fn save_png(img: &image::RgbaImage, path: &Path) -> anyhow::Result<()> {
 }
 
 /// Ends the move in progress (its factors go into the recording) and closes the recording.
-fn end_recording(recorder: Option<Recorder>, tracker: &mut MoveTracker, sim: &Simulation) {
-    if let Some(mut r) = recorder {
-        if let Some(m) = tracker.finish(sim.time(), sim.state().z, sim.params()) {
-            r.move_ended(&m);
-        }
-        super::record::report(&r.finish(), sim.time());
+fn end_recording(mut recorder: Option<Recorder>, runner: &mut Runner) {
+    runner.finish(&mut recorder.as_mut());
+    if let Some(r) = recorder {
+        super::record::report(&r.finish(), runner.time());
     }
 }
 

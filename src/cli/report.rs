@@ -11,7 +11,7 @@ use crate::analysis::quality::QualityFactors;
 use crate::model::Params;
 use crate::plot::{write_paper_figure, CaseTrace};
 use crate::scenario::builtin;
-use crate::scenario::run::run_scenario;
+use crate::run::{on_sample, run_scenario};
 use crate::sim::SimConfig;
 
 #[derive(Debug, Args)]
@@ -40,13 +40,14 @@ pub fn run_paper_cases(params: &Params) -> anyhow::Result<PaperCases> {
             label: sc.name.clone(),
             ..CaseTrace::default()
         };
-        let res = run_scenario(params, &sc, SimConfig::default(), Some(1e-4), &mut |s| {
+        let mut sink = on_sample(|s| {
             trace.t.push(s.t);
             trace.dp.push(s.dp());
             trace.z.push(s.state.z);
             trace.v.push(s.state.v_z);
             Ok(())
-        })
+        });
+        let res = run_scenario(params, &sc, SimConfig::default(), Some(1e-4), &mut sink)
         .map_err(|f| anyhow!("{}: {}", sc.name, f.error))?;
         let q = res
             .moves

@@ -8,8 +8,8 @@ use clap::Args;
 
 use super::common::{create_file, emit, progress_bar, ParamArgs, Switch};
 use super::record::{self, RecordArgs};
+use crate::run::{run_scenario, Fanout, ModelEvent, RunResult, Sink, SinkError};
 use crate::scenario::moves::Move;
-use crate::scenario::run::{run_scenario, RunResult};
 use crate::scenario::Scenario;
 use crate::sim::{SimConfig, Snapshot};
 
@@ -32,9 +32,13 @@ pub struct SimulateArgs {
     /// Write the trajectory as CSV (SI units) to FILE.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
-    /// Print the moves and their quality factors as JSON.
+    /// Print the moves and their quality factors, and the model's events, as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Write the model's events (valves, sleeve, stick/slip, holes covered, …) as CSV
+    /// `t,kind,text` to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub events: Option<PathBuf>,
     /// Relative tolerance of the solver.
     #[arg(long, value_name = "R", default_value_t = 1e-6)]
     pub rtol: f64,
@@ -105,6 +109,63 @@ pub fn load_scenario(
     Ok(sc)
 }
 
+/// Writes the CSV rows of a run.
+struct CsvSink {
+    w: BufWriter<std::fs::File>,
+    path: PathBuf,
+}
+
+impl CsvSink {
+    fn create(path: &std::path::Path) -> anyhow::Result<Self> {
+        let mut w = BufWriter::new(create_file(path, "CSV")?);
+        writeln!(w, "{CSV_HEADER}").with_context(|| format!("writing `{}`", path.display()))?;
+        Ok(Self {
+            w,
+            path: path.to_path_buf(),
+        })
+    }
+
+    fn flush(&mut self) -> anyhow::Result<()> {
+        self.w
+            .flush()
+            .with_context(|| format!("writing `{}`", self.path.display()))
+    }
+}
+
+impl Sink for CsvSink {
+    fn sample(&mut self, s: &Snapshot) -> Result<(), SinkError> {
+        writeln!(self.w, "{}", csv_row(s)).map_err(|source| SinkError::Write {
+            path: self.path.clone(),
+            source,
+        })
+    }
+}
+
+/// Moves the progress bar and stops the run on Ctrl-C.
+struct Progress(indicatif::ProgressBar);
+
+impl Sink for Progress {
+    fn sample(&mut self, s: &Snapshot) -> Result<(), SinkError> {
+        if record::interrupted() {
+            return Err(SinkError::Interrupted);
+        }
+        self.0.set_position((s.t * 1e3).round() as u64);
+        Ok(())
+    }
+}
+
+/// Writes the model's events as `t,kind,text`.
+fn write_events(path: &std::path::Path, events: &[ModelEvent]) -> anyhow::Result<()> {
+    let what = || format!("writing the events file `{}`", path.display());
+    let mut w = csv::Writer::from_writer(create_file(path, "events")?);
+    w.write_record(["t", "kind", "text"]).with_context(what)?;
+    for e in events {
+        w.write_record([fmt_t(e.t).as_str(), e.kind.name(), e.text.as_str()])
+            .with_context(what)?;
+    }
+    w.flush().with_context(what)
+}
+
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     check_positive("--sample-dt", a.sample_dt)?;
     check_positive("--rtol", a.rtol)?;
@@ -116,14 +177,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     }
     let params = a.params.load()?;
     let sc = load_scenario(&a.scenario, a.damper, a.duration)?;
-    let mut csv = match &a.csv {
-        Some(p) => {
-            let mut w = BufWriter::new(create_file(p, "CSV")?);
-            writeln!(w, "{CSV_HEADER}").with_context(|| format!("writing `{}`", p.display()))?;
-            Some((w, p.clone()))
-        }
-        None => None,
-    };
+    let mut csv = a.csv.as_deref().map(CsvSink::create).transpose()?;
     let config = SimConfig {
         rtol: a.rtol,
         h_min: a.h_min,
@@ -139,46 +193,28 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     }
     // Without outputs the samples only drive the progress bar.
     let sample_dt = if outputs { a.sample_dt } else { 1e-3 };
-    let progress = progress_bar(
+    let mut progress = Progress(progress_bar(
         (sc.duration * 1e3).round() as u64,
         "simulating {pos}/{len} ms",
-    );
-    // The scenario's control changes, logged as they are passed.
-    let mut controls = crate::model::controls::Controls::holding(sc.start, sc.damper);
-    let mut events = sc.events.iter().peekable();
-    let result = run_scenario(&params, &sc, config, Some(sample_dt), &mut |s| {
-        if record::interrupted() {
-            return Err(anyhow!("interrupted (Ctrl-C)"));
-        }
-        progress.set_position((s.t * 1e3).round() as u64);
-        if let Some((w, p)) = csv.as_mut() {
-            writeln!(w, "{}", csv_row(s)).with_context(|| format!("writing `{}`", p.display()))?;
-        }
-        if let Some(r) = recorder.as_mut() {
-            while let Some(e) = events.next_if(|e| e.t <= s.t) {
-                let after = e.applied_to(controls);
-                r.control_change(e.t, &controls, &after, "scenario");
-                controls = after;
-            }
-            r.sample(s);
-        }
-        Ok(())
-    });
-    progress.finish_and_clear();
-    if let Some((w, p)) = csv.as_mut() {
-        w.flush()
-            .with_context(|| format!("writing `{}`", p.display()))?;
+    ));
+    let result = {
+        let mut sinks: [&mut dyn Sink; 3] =
+            [&mut progress, &mut csv.as_mut(), &mut recorder.as_mut()];
+        run_scenario(&params, &sc, config, Some(sample_dt), &mut Fanout(&mut sinks))
+    };
+    progress.0.finish_and_clear();
+    if let Some(c) = csv.as_mut() {
+        c.flush()?;
     }
-    if let Some(mut r) = recorder {
-        let done = match &result {
-            Ok(res) => Some(res),
-            Err(fail) => fail.partial.as_deref(),
-        };
-        for m in done.map_or(&[][..], |d| &d.moves[..]) {
-            r.move_ended(m);
-        }
-        let t_sim = done.map_or(0.0, |d| d.last.t);
-        record::report(&r.finish(), t_sim);
+    let done = match &result {
+        Ok(res) => Some(res),
+        Err(fail) => fail.partial.as_deref(),
+    };
+    if let Some(r) = recorder {
+        record::report(&r.finish(), done.map_or(0.0, |d| d.last.t));
+    }
+    if let (Some(path), Some(d)) = (&a.events, done) {
+        write_events(path, &d.events)?;
     }
     if record::interrupted() {
         return Err(anyhow!(
@@ -238,7 +274,10 @@ fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
                 factors: &m.factors,
             })
             .collect();
-        return format!("{}\n", serde_json::json!({ "moves": moves }));
+        return format!(
+            "{}\n",
+            serde_json::json!({ "moves": moves, "events": res.events })
+        );
     }
     let mut out = format!(
         "{} ({} s, {} solver steps)\n",

@@ -19,8 +19,8 @@ pub fn layout() -> Blueprint {
             .with_origin(super::scene::ROOT)
             .into(),
         Tabs::new([
-            TextLogView::new("Control changes and moves")
-                .with_contents(["/controls/log", "/quality/log"])
+            TextLogView::new("Events, control changes and moves")
+                .with_contents(["/events/log", "/controls/log", "/quality/log"])
                 .into(),
             TextDocumentView::new("Parameters")
                 .with_contents(["/docs/params"])

@@ -12,6 +12,7 @@
 
 mod blueprint;
 pub mod readback;
+mod run_sink;
 pub mod scene;
 pub mod signals;
 mod sink;
@@ -32,6 +33,7 @@ use crate::scenario::moves::Move;
 use crate::scenario::Scenario;
 use crate::sim::Snapshot;
 
+pub use run_sink::EVENTS_LOG;
 pub use sink::FileHandle;
 
 /// The Rerun version whose viewer reads our recordings.
@@ -948,17 +950,17 @@ mod tests {
         };
         let mut rec = Recorder::start_with(&opts, &params, Some(&sc), Some(sink)).unwrap();
         let started = Instant::now();
-        let res = crate::scenario::run::run_scenario(
+        let res = crate::run::run_scenario(
             &params,
             &sc,
             crate::sim::SimConfig::default(),
             Some(1e-4),
-            &mut |s| {
+            &mut crate::run::on_sample(|s| {
                 // Paced like a live run, so that the worker flushes during it.
                 std::thread::sleep(Duration::from_micros(500));
                 rec.sample(s);
                 Ok(())
-            },
+            }),
         )
         .unwrap();
         assert!((res.last.t - 0.3).abs() < 1e-12, "the run went to its end");

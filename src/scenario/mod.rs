@@ -15,8 +15,6 @@
 //! ```
 
 pub mod moves;
-pub mod play;
-pub mod run;
 
 use std::path::Path;
 

@@ -7,7 +7,7 @@ use crate::model::geometry::Target;
 use crate::model::Params;
 use crate::sim::StepView;
 
-use super::run::GridSampler;
+use crate::run::GridSampler;
 
 /// One positioning move: from the commanded target's switch to the next change.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -77,6 +77,8 @@ impl OpenMove {
 #[derive(Debug, Clone)]
 pub struct MoveTracker {
     commanded: Option<Target>,
+    /// The last target commanded (a move through a sleeve turn starts from it).
+    last_target: Option<Target>,
     open: Option<OpenMove>,
     fine: GridSampler,
 }
@@ -86,6 +88,7 @@ impl MoveTracker {
     pub fn new(commanded: Option<Target>, fine: GridSampler) -> Self {
         Self {
             commanded,
+            last_target: commanded,
             open: None,
             fine,
         }
@@ -102,7 +105,9 @@ impl MoveTracker {
     }
 
     /// The controls now command `now` (at time `t`, piston at `z`): if that is another target,
-    /// the move in progress ends here (and is returned) and a move to `now` starts.
+    /// the move in progress ends here (and is returned) and a move to `now` starts, from the
+    /// last target commanded (also when the controls commanded none in between, as while the
+    /// sleeve turns).
     pub fn controls_changed(
         &mut self,
         now: Option<Target>,
@@ -114,21 +119,30 @@ impl MoveTracker {
             return None;
         }
         let ended = self.finish(t, z, p);
-        self.open = now.map(|to| OpenMove::start(self.commanded, to, t, z));
+        self.open = now.map(|to| OpenMove::start(self.last_target, to, t, z));
         self.commanded = now;
+        if now.is_some() {
+            self.last_target = now;
+        }
         ended
     }
 
-    /// Records z of a solver step on the fine grid (for the move in progress).
-    pub fn feed(&mut self, view: &StepView) {
+    /// Records z on the fine grid up to `hi` from a piece of trajectory (for the move in
+    /// progress).
+    pub fn feed_until(&mut self, view: &StepView, hi: f64) {
         match self.open.as_mut() {
-            Some(m) => self.fine.feed(view, &mut |t, x| {
+            Some(m) => self.fine.feed_until(view, hi, &mut |t, x| {
                 if t > m.t_start {
                     m.trace.push((t, x.z));
                 }
             }),
-            None => self.fine.feed(view, &mut |_, _| {}),
+            None => self.fine.feed_until(view, hi, &mut |_, _| {}),
         }
+    }
+
+    /// From `t` on the fine grid has no end (a scenario's run continues under the operator).
+    pub fn open_ended(&mut self, t: f64) {
+        self.fine = GridSampler::from_time(self.fine.dt(), t + 0.5 * self.fine.dt());
     }
 
     /// Ends the move in progress at `t` (piston at `z`), e.g. when the run ends.

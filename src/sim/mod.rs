@@ -87,10 +87,26 @@ pub enum SimError {
         p1: f64,
         p2: f64,
     },
-    #[error("writing the run's output failed: {0}")]
-    Output(String),
+    /// The state left the physical range: a wrong answer is refused rather than printed.
+    #[error(
+        "the state left the physical range at t = {t:.9} s: {what}; stopped with z = {z:.6} m, v_z = {v_z:.4} m/s, p1 = {p1:.0} Pa, p2 = {p2:.0} Pa (a loose tolerance such as --rtol near 1, or non-physical parameters, do this)"
+    )]
+    OutOfRange {
+        what: String,
+        t: f64,
+        z: f64,
+        v_z: f64,
+        p1: f64,
+        p2: f64,
+    },
     #[error("a control value is not allowed: {0}")]
     BadControl(String),
+}
+
+impl SimError {
+    fn at(state: &State, t: f64, what: impl FnOnce(f64, f64, f64, f64, f64) -> SimError) -> Self {
+        what(t, state.z, state.v_z, state.p1, state.p2)
+    }
 }
 
 /// A friction segment: [t0, t1] in one regime.
@@ -101,10 +117,23 @@ pub struct Segment {
     pub friction: Friction,
 }
 
+/// A change of the friction regime at the time the solver located it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrictionSwitch {
+    pub t: f64,
+    pub from: Friction,
+    pub to: Friction,
+    /// Piston position at the switch [m].
+    pub z: f64,
+}
+
 /// What an observer sees of each piece of trajectory: a step (possibly cut at an event) with
-/// the regime and controls that held during it.
+/// the regime and controls that held during it. Times are global (seconds since the run
+/// began); inside, the step counts time from a recent origin.
 pub struct StepView<'a> {
-    pub step: &'a Step,
+    step: &'a Step,
+    /// Global time of the step's local zero [s].
+    origin: f64,
     pub friction: Friction,
     pub controls: &'a Controls,
     /// Values of the states the solver does not carry (the damper's, while it is off).
@@ -113,22 +142,38 @@ pub struct StepView<'a> {
 
 impl StepView<'_> {
     pub fn t0(&self) -> f64 {
-        self.step.t0
+        self.origin + self.step.t0
     }
     pub fn t1(&self) -> f64 {
-        self.step.t1()
+        self.origin + self.step.t1()
+    }
+    /// Number of states the solver carries (8, or 11 with the damper).
+    pub fn dim(&self) -> usize {
+        self.step.n()
+    }
+    /// The step in its own time (local = global − [`Self::origin`]), for event location.
+    pub fn local_step(&self) -> &Step {
+        self.step
+    }
+    /// Global time of the local step's zero [s].
+    pub fn origin(&self) -> f64 {
+        self.origin
     }
     /// The full state at t in [t0, t1].
     pub fn state_at(&self, t: f64) -> State {
         // On the stack: this runs for every sample of every reader.
         let mut y = [0.0; crate::model::state::N_FULL];
         let y = &mut y[..self.step.n().min(crate::model::state::N_FULL)];
-        self.step.interpolate(t, y);
+        self.step.interpolate(t - self.origin, y);
         let mut s = State::from_slice(y, self.rest);
         if self.friction == Friction::Stuck {
             s.v_z = 0.0;
         }
         s
+    }
+    /// The time derivative of the carried states at t (the collocation polynomial's).
+    pub fn derivative_at(&self, t: f64, out: &mut [f64]) {
+        self.step.derivative(t - self.origin, out);
     }
 }
 
@@ -147,18 +192,103 @@ impl OdeSystem for Rhs<'_> {
     }
 }
 
-/// The running simulation.
+/// The piece of trajectory last handed out, kept so that the run driver can serve any time
+/// inside it and cut it where a control changes.
+#[derive(Debug, Clone)]
+struct Piece {
+    step: Step,
+    origin: f64,
+    friction: Friction,
+    controls: Controls,
+    rest: State,
+    /// The regime before a switch located at the piece's end (undone if the piece is cut).
+    switched_from: Option<Friction>,
+}
+
+/// After this much local time the origin moves up to the present, even without a restart [s].
+const REBASE_AFTER: f64 = 1.0;
+
+/// The running simulation. It is `Clone`: a copy is an exact checkpoint.
+#[derive(Clone)]
 pub struct Simulation {
     model: CylinderModel,
     controls: Controls,
     friction: Friction,
+    /// Global time of the state [s].
     t: f64,
+    /// Global time of the solver's local zero [s]: the solver counts time from here, so steps
+    /// as small as the stiff switches need stay representable however long the run (a step
+    /// must exceed 10 ulp of the solver's time).
+    origin: f64,
     x: State,
     solver: Radau5,
     step: Step,
+    piece: Option<Piece>,
     config: SimConfig,
     segments: Vec<Segment>,
+    switches: Vec<FrictionSwitch>,
     stats: SolverStats,
+    /// The physical range the state must stay in (the stroke, a pressure band).
+    bounds: Bounds,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("t", &self.t)
+            .field("controls", &self.controls)
+            .field("friction", &self.friction)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Where the state is physical: z inside the stroke (both chambers hold oil), every pressure
+/// within a band around the supply's range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    pub z: (f64, f64),
+    pub p: (f64, f64),
+}
+
+impl Bounds {
+    /// The stroke of the model, and pressures in [−max(1 MPa, 0.1·p0), 2·p0 + 1 MPa]: below
+    /// the lower end the oil would have cavitated long before, above the upper one no part
+    /// of the circuit can be driven by a supply of p0.
+    pub fn of(model: &CylinderModel) -> Self {
+        let p0 = model.params.p0.abs();
+        Self {
+            z: model.derived.stroke(&model.params),
+            p: (-(1e6f64.max(0.1 * p0)), 2.0 * p0 + 1e6),
+        }
+    }
+
+    /// What is outside the range, in words, or None.
+    pub fn violation(&self, x: &State) -> Option<String> {
+        if !x.is_finite() {
+            return Some(format!("a state is not finite ({x:?})"));
+        }
+        if !(self.z.0..=self.z.1).contains(&x.z) {
+            return Some(format!(
+                "z = {:.6} m is outside the stroke [{:.6}, {:.6}] m",
+                x.z, self.z.0, self.z.1
+            ));
+        }
+        for (name, p) in [
+            ("p1", x.p1),
+            ("p2", x.p2),
+            ("p_l1", x.p_l1),
+            ("p_l2", x.p_l2),
+            ("p_a", x.p_a),
+        ] {
+            if !(self.p.0..=self.p.1).contains(&p) {
+                return Some(format!(
+                    "{name} = {p:.0} Pa is outside [{:.0}, {:.0}] Pa",
+                    self.p.0, self.p.1
+                ));
+            }
+        }
+        None
+    }
 }
 
 impl Simulation {
@@ -191,24 +321,27 @@ impl Simulation {
         } else {
             Friction::sliding_along(x.v_z)
         };
-        let mut s = Self {
+        let bounds = Bounds::of(&model);
+        Self {
             model,
             controls,
             friction,
             t,
+            origin: t,
             x,
             solver,
             step: Step::default(),
+            piece: None,
             config,
             segments: vec![Segment {
                 t0: t,
                 t1: t,
                 friction,
             }],
+            switches: Vec::new(),
             stats: SolverStats::default(),
-        };
-        s.solver.h_min = config.h_min;
-        s
+            bounds,
+        }
     }
 
     fn new_solver(controls: &Controls, config: &SimConfig) -> Radau5 {
@@ -222,6 +355,7 @@ impl Simulation {
         s
     }
 
+    /// Global time of the state: how far the simulation has integrated [s].
     pub fn time(&self) -> f64 {
         self.t
     }
@@ -240,9 +374,20 @@ impl Simulation {
     pub fn params(&self) -> &Params {
         &self.model.params
     }
+    pub fn config(&self) -> SimConfig {
+        self.config
+    }
+    /// The physical range the run is held to.
+    pub fn bounds(&self) -> Bounds {
+        self.bounds
+    }
     /// The friction segments so far (the last one is open).
     pub fn segments(&self) -> &[Segment] {
         &self.segments
+    }
+    /// The friction switches located since the last call (in time order).
+    pub fn take_switches(&mut self) -> Vec<FrictionSwitch> {
+        std::mem::take(&mut self.switches)
     }
     /// Work done by the solver so far.
     pub fn stats(&self) -> SolverStats {
@@ -260,6 +405,18 @@ impl Simulation {
     /// What the renderer, plots and recorder read.
     pub fn snapshot(&self) -> Snapshot {
         Snapshot::new(&self.model, self.t, self.x, self.controls, self.friction)
+    }
+
+    /// The piece of trajectory handed out last (None before the first step and after a
+    /// control change).
+    pub fn last_piece(&self) -> Option<StepView<'_>> {
+        self.piece.as_ref().map(|p| StepView {
+            step: &p.step,
+            origin: p.origin,
+            friction: p.friction,
+            controls: &p.controls,
+            rest: &p.rest,
+        })
     }
 
     /// Applies one control change now.
@@ -285,8 +442,36 @@ impl Simulation {
         } else {
             self.solver.restart();
         }
+        self.piece = None;
         self.recheck_friction();
         Ok(())
+    }
+
+    /// Cuts the last piece at `t` (inside it) and continues from the state there, as if the
+    /// piece had ended at `t`: the run driver does this before a control change at a time the
+    /// solver has already stepped past, so a change lands exactly where it was made.
+    pub fn cut_at(&mut self, t: f64) {
+        let Some(p) = self.piece.as_mut() else { return };
+        let tl = t - p.origin;
+        if !(tl > p.step.t0 && tl < p.step.t1()) {
+            return;
+        }
+        p.step = p.step.truncated(tl);
+        let mut x = State::from_slice(&p.step.y1(), &p.rest);
+        if p.friction == Friction::Stuck {
+            x.v_z = 0.0;
+        }
+        if p.switched_from.take().is_some() {
+            // the switch at the old end never happened
+            self.segments.pop();
+        }
+        self.friction = p.friction;
+        self.x = x;
+        self.t = t;
+        if let Some(last) = self.segments.last_mut() {
+            last.t1 = t;
+        }
+        self.solver.restart();
     }
 
     fn retire_solver(&mut self) {
@@ -318,6 +503,12 @@ impl Simulation {
             t1: self.t,
             friction: f,
         });
+        self.switches.push(FrictionSwitch {
+            t: self.t,
+            from: self.friction,
+            to: f,
+            z: self.x.z,
+        });
         self.friction = f;
         if f == Friction::Stuck {
             self.x.v_z = 0.0;
@@ -335,90 +526,141 @@ impl Simulation {
         }
     }
 
-    /// Integrates to `t_end`, handing every piece of trajectory to `observer`.
+    /// Counts time from the present when the stepper has no history (or has run long).
+    fn rebase(&mut self) {
+        let tau = self.t - self.origin;
+        if tau == 0.0 {
+            return;
+        }
+        if self.solver.is_fresh() {
+            self.origin = self.t;
+        } else if tau > REBASE_AFTER {
+            self.solver.shift_time(tau);
+            self.origin = self.t;
+        }
+    }
+
+    fn error_here(&self, source: SolverError) -> SimError {
+        SimError::at(&self.x, self.t, |t, z, v_z, p1, p2| SimError::Solver {
+            source,
+            t,
+            z,
+            v_z,
+            p1,
+            p2,
+        })
+    }
+
+    /// Takes one step of the solver towards `t_limit` (never past it), cut at a friction
+    /// switch if one lies inside, and keeps it as the last piece ([`Self::last_piece`]).
+    /// Returns false when `t_limit` is already reached.
+    pub fn step_piece(&mut self, t_limit: f64) -> Result<bool, SimError> {
+        let scale = if t_limit.is_finite() { t_limit } else { self.t };
+        if !(t_limit - self.t > 4.0 * f64::EPSILON * scale.abs().max(1e-3)) {
+            return Ok(false);
+        }
+        let n = self.solver.dim();
+        let mut y = [0.0; crate::model::state::N_FULL];
+        y[..n].copy_from_slice(&self.x.to_array()[..n]);
+        let y = &y[..n];
+        if self.friction == Friction::Stuck && self.event_value(y) > 0.0 {
+            self.switch_friction(Friction::sliding_along(pressure_force(
+                &self.model.params,
+                self.x.p1,
+                self.x.p2,
+            )));
+            self.solver.restart();
+        }
+        self.rebase();
+        let tau = self.t - self.origin;
+        let limit = t_limit - self.origin;
+        let sys = Rhs {
+            model: &self.model,
+            controls: self.controls,
+            friction: self.friction,
+            rest: self.x,
+        };
+        if let Err(source) = self.solver.step(&sys, tau, y, limit, &mut self.step) {
+            return Err(self.error_here(source));
+        }
+        let g0 = self.event_value(y);
+        let t_tol = 1e-13 * tau.abs().max(1e-3);
+        let hit = events::locate(&self.step, g0, |yy| self.event_value(yy), t_tol);
+        let mut piece = Piece {
+            step: Step::default(),
+            origin: self.origin,
+            friction: self.friction,
+            controls: self.controls,
+            rest: self.x,
+            switched_from: None,
+        };
+        match hit {
+            Some(te) => {
+                piece.step = self.step.truncated(te);
+                self.x = State::from_slice(&piece.step.y1(), &self.x);
+                self.t = self.origin + te;
+                // Leaving a stick phase the piston slides along the force; a sliding piston
+                // whose velocity reached zero sticks or reverses.
+                let next = match self.friction {
+                    Friction::Stuck => Friction::sliding_along(pressure_force(
+                        &self.model.params,
+                        self.x.p1,
+                        self.x.p2,
+                    )),
+                    _ => regime_at_rest(&self.model.params, self.x.p1, self.x.p2),
+                };
+                self.x.v_z = 0.0;
+                piece.switched_from = Some(self.friction);
+                self.switch_friction(next);
+                self.solver.restart();
+            }
+            None => {
+                piece.step.clone_from(&self.step);
+                self.x = State::from_slice(&self.step.y1(), &self.x);
+                let t1 = self.origin + self.step.t1();
+                self.t = if t_limit.is_finite()
+                    && (t_limit - t1).abs() <= 4.0 * f64::EPSILON * t_limit.abs()
+                {
+                    t_limit
+                } else {
+                    t1
+                };
+            }
+        }
+        if self.friction == Friction::Stuck {
+            self.x.v_z = 0.0;
+        }
+        if let Some(last) = self.segments.last_mut() {
+            last.t1 = self.t;
+        }
+        self.piece = Some(piece);
+        if let Some(what) = self.bounds.violation(&self.x) {
+            return Err(SimError::at(&self.x, self.t, |t, z, v_z, p1, p2| {
+                SimError::OutOfRange {
+                    what,
+                    t,
+                    z,
+                    v_z,
+                    p1,
+                    p2,
+                }
+            }));
+        }
+        Ok(true)
+    }
+
+    /// Integrates to `t_end` (every step limited to end there), handing every piece of
+    /// trajectory to `observer`. The run driver ([`crate::run::Runner`]) is what programs
+    /// use; this is the bare primitive for tests and the steady state.
     pub fn advance_to(
         &mut self,
         t_end: f64,
         observer: &mut dyn FnMut(&StepView),
     ) -> Result<(), SimError> {
-        let n = self.solver.dim();
-        while t_end - self.t > 4.0 * f64::EPSILON * t_end.abs().max(1e-3) {
-            let y: Vec<f64> = self.x.to_array()[..n].to_vec();
-            if self.friction == Friction::Stuck && self.event_value(&y) > 0.0 {
-                self.switch_friction(Friction::sliding_along(pressure_force(
-                    &self.model.params,
-                    self.x.p1,
-                    self.x.p2,
-                )));
-                self.solver.restart();
+        while self.step_piece(t_end)? {
+            if let Some(v) = self.last_piece() {
+                observer(&v);
             }
-            let sys = Rhs {
-                model: &self.model,
-                controls: self.controls,
-                friction: self.friction,
-                rest: self.x,
-            };
-            if let Err(source) = self.solver.step(&sys, self.t, &y, t_end, &mut self.step) {
-                let x = self.x;
-                return Err(SimError::Solver {
-                    source,
-                    t: self.t,
-                    z: x.z,
-                    v_z: x.v_z,
-                    p1: x.p1,
-                    p2: x.p2,
-                });
-            }
-            let g0 = self.event_value(&y);
-            let t_tol = 1e-13 * self.t.abs().max(1e-3);
-            let hit = events::locate(&self.step, g0, |yy| self.event_value(yy), t_tol);
-            match hit {
-                Some(te) => {
-                    let cut = self.step.truncated(te);
-                    observer(&StepView {
-                        step: &cut,
-                        friction: self.friction,
-                        controls: &self.controls,
-                        rest: &self.x,
-                    });
-                    self.x = State::from_slice(&cut.y1(), &self.x);
-                    self.t = te;
-                    // Leaving a stick phase the piston slides along the force; a sliding piston
-                    // whose velocity reached zero sticks or reverses.
-                    let next = match self.friction {
-                        Friction::Stuck => Friction::sliding_along(pressure_force(
-                            &self.model.params,
-                            self.x.p1,
-                            self.x.p2,
-                        )),
-                        _ => regime_at_rest(&self.model.params, self.x.p1, self.x.p2),
-                    };
-                    self.x.v_z = 0.0;
-                    self.switch_friction(next);
-                    self.solver.restart();
-                }
-                None => {
-                    observer(&StepView {
-                        step: &self.step,
-                        friction: self.friction,
-                        controls: &self.controls,
-                        rest: &self.x,
-                    });
-                    let t1 = self.step.t1();
-                    self.x = State::from_slice(&self.step.y1(), &self.x);
-                    self.t = if (t_end - t1).abs() <= 4.0 * f64::EPSILON * t_end.abs() {
-                        t_end
-                    } else {
-                        t1
-                    };
-                }
-            }
-            if self.friction == Friction::Stuck {
-                self.x.v_z = 0.0;
-            }
-        }
-        if let Some(last) = self.segments.last_mut() {
-            last.t1 = self.t;
         }
         Ok(())
     }

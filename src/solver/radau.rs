@@ -126,6 +126,8 @@ impl Work {
 }
 
 /// The Radau IIA stepper. It keeps the step size, the Jacobian and the last step between calls.
+/// It is `Clone`, so a run can be checkpointed and resumed exactly.
+#[derive(Clone)]
 pub struct Radau5 {
     n: usize,
     tol: Tolerances,
@@ -190,11 +192,23 @@ impl Radau5 {
         self.last = None;
     }
 
-    /// Continue after a step was cut back at `t_cut` (the solution up to there is kept): the
-    /// step size stays, the starting values and Jacobian are renewed.
-    pub fn cut_back(&mut self) {
-        self.last = None;
-        self.jac_valid = false;
+    /// Whether the stepper has no history (new, or just restarted): its next step depends
+    /// only on the state, not on where time is counted from.
+    pub fn is_fresh(&self) -> bool {
+        self.last.is_none()
+    }
+
+    /// Moves the origin of time `dt` later (the system is autonomous): the caller then counts
+    /// its time from the new origin, so the resolution of time never degrades as a run grows.
+    pub fn shift_time(&mut self, dt: f64) {
+        if let Some(last) = self.last.as_mut() {
+            last.t0 -= dt;
+        }
+    }
+
+    /// The size of the next step the stepper will try (0: it will choose one) [s].
+    pub fn proposed_step(&self) -> f64 {
+        self.h
     }
 
     fn scale(&self, y: &[f64], out: &mut [f64]) {

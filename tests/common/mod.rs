@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use hydropos::model::Params;
-use hydropos::scenario::run::{run_scenario, RunResult};
+use hydropos::run::{on_sample, run_scenario, RunResult};
 use hydropos::scenario::{builtin, Scenario};
 use hydropos::sim::{SimConfig, Snapshot};
 
@@ -22,10 +22,16 @@ pub fn run_sampled(
     dt: f64,
 ) -> (RunResult, Vec<Snapshot>) {
     let mut samples = Vec::new();
-    let res = run_scenario(params, sc, config, Some(dt), &mut |s| {
-        samples.push(*s);
-        Ok(())
-    })
+    let res = run_scenario(
+        params,
+        sc,
+        config,
+        Some(dt),
+        &mut on_sample(|s| {
+            samples.push(*s);
+            Ok(())
+        }),
+    )
     .map_err(|f| f.error)
     .expect("run succeeds");
     (res, samples)

@@ -1,0 +1,36 @@
+//! The recorder as a sink of the run driver.
+
+use crate::run::{ControlChanged, ModelEvent, Sink, SinkError, Source};
+use crate::scenario::moves::Move;
+use crate::sim::Snapshot;
+
+use super::Recorder;
+
+/// The entity the model's events are logged to (text entries).
+pub const EVENTS_LOG: &str = "events/log";
+
+impl Sink for Recorder {
+    fn sample(&mut self, s: &Snapshot) -> Result<(), SinkError> {
+        // The recorder never stops a run: a failing file is reported when it finishes.
+        Recorder::sample(self, s);
+        Ok(())
+    }
+
+    fn control_changed(&mut self, c: &ControlChanged) {
+        // A turning sleeve is one operator action (its event says so); its steps are in the
+        // controls/sleeve_deg series.
+        if c.source != Source::SleeveTurn {
+            self.control_change(c.t, &c.before, &c.after, c.source.name());
+        }
+    }
+
+    fn model_event(&mut self, e: &ModelEvent) {
+        self.pending
+            .texts
+            .push((e.t, EVENTS_LOG.into(), format!("{}: {}", e.kind.name(), e.text)));
+    }
+
+    fn move_ended(&mut self, m: &Move) {
+        Recorder::move_ended(self, m);
+    }
+}

@@ -1,0 +1,364 @@
+//! The model's events as a stream: what happened, when (located on the solver's dense output,
+//! not sampled), in words.
+
+use crate::model::controls::Controls;
+use crate::model::geometry::{detent_weight, Opening, OpeningKind, Sleeve};
+use crate::model::piston::Friction;
+use crate::model::state::ix;
+use crate::model::Params;
+use crate::sim::{FrictionSwitch, StepView};
+use crate::solver::events::locate;
+
+/// What kind of thing happened.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum EventKind {
+    #[serde(rename = "valve_1")]
+    Valve1,
+    #[serde(rename = "valve_2")]
+    Valve2,
+    #[serde(rename = "sleeve")]
+    Sleeve,
+    #[serde(rename = "damper")]
+    Damper,
+    #[serde(rename = "move_start")]
+    MoveStart,
+    #[serde(rename = "move_end")]
+    MoveEnd,
+    /// The stuck piston starts sliding.
+    #[serde(rename = "slip")]
+    Slip,
+    /// The sliding piston's velocity passes zero and it slides on the other way (the peak of
+    /// an overshoot).
+    #[serde(rename = "turn")]
+    Turn,
+    /// The sliding piston stops and friction holds it.
+    #[serde(rename = "stick")]
+    Stick,
+    /// A travel hole or metering slot is covered by the piston land.
+    #[serde(rename = "hole_covered")]
+    HoleCovered,
+    #[serde(rename = "hole_uncovered")]
+    HoleUncovered,
+    /// The damper spool opens or closes the bypass between the chambers.
+    #[serde(rename = "bypass_open")]
+    BypassOpen,
+    #[serde(rename = "bypass_closed")]
+    BypassClosed,
+    /// The damper spool reaches an end of its stroke.
+    #[serde(rename = "spool_stop")]
+    SpoolStop,
+}
+
+impl EventKind {
+    pub const ALL: [EventKind; 14] = [
+        EventKind::Valve1,
+        EventKind::Valve2,
+        EventKind::Sleeve,
+        EventKind::Damper,
+        EventKind::MoveStart,
+        EventKind::MoveEnd,
+        EventKind::Slip,
+        EventKind::Turn,
+        EventKind::Stick,
+        EventKind::HoleCovered,
+        EventKind::HoleUncovered,
+        EventKind::BypassOpen,
+        EventKind::BypassClosed,
+        EventKind::SpoolStop,
+    ];
+
+    /// The name used in JSON and CSV (`valve_1`, `stick`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            EventKind::Valve1 => "valve_1",
+            EventKind::Valve2 => "valve_2",
+            EventKind::Sleeve => "sleeve",
+            EventKind::Damper => "damper",
+            EventKind::MoveStart => "move_start",
+            EventKind::MoveEnd => "move_end",
+            EventKind::Slip => "slip",
+            EventKind::Turn => "turn",
+            EventKind::Stick => "stick",
+            EventKind::HoleCovered => "hole_covered",
+            EventKind::HoleUncovered => "hole_uncovered",
+            EventKind::BypassOpen => "bypass_open",
+            EventKind::BypassClosed => "bypass_closed",
+            EventKind::SpoolStop => "spool_stop",
+        }
+    }
+}
+
+/// One event of a run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ModelEvent {
+    /// When [s].
+    pub t: f64,
+    pub kind: EventKind,
+    /// What happened, in words (values in display units).
+    pub text: String,
+}
+
+impl ModelEvent {
+    pub fn new(t: f64, kind: EventKind, text: impl Into<String>) -> Self {
+        Self {
+            t,
+            kind,
+            text: text.into(),
+        }
+    }
+}
+
+fn mm(z: f64) -> String {
+    format!("{:.3} mm", z * 1e3)
+}
+
+/// The events of a change of the controls (valves, sleeve, damper).
+pub fn control_events(t: f64, before: &Controls, after: &Controls, out: &mut Vec<ModelEvent>) {
+    let valve = |open: bool| if open { "opened" } else { "closed" };
+    if before.valve_1 != after.valve_1 {
+        out.push(ModelEvent::new(
+            t,
+            EventKind::Valve1,
+            format!("valve I {}", valve(after.valve_1)),
+        ));
+    }
+    if before.valve_2 != after.valve_2 {
+        out.push(ModelEvent::new(
+            t,
+            EventKind::Valve2,
+            format!("valve II {}", valve(after.valve_2)),
+        ));
+    }
+    if before.sleeve_deg != after.sleeve_deg {
+        out.push(ModelEvent::new(
+            t,
+            EventKind::Sleeve,
+            format!("sleeve turned to {}°", after.sleeve_deg),
+        ));
+    }
+    if before.damper != after.damper {
+        out.push(ModelEvent::new(
+            t,
+            EventKind::Damper,
+            if after.damper {
+                "damper connected"
+            } else {
+                "damper isolated"
+            },
+        ));
+    }
+}
+
+fn towards(f: Friction) -> &'static str {
+    match f {
+        Friction::SlidingPos => "towards chamber 2 (+z)",
+        _ => "towards chamber 1 (−z)",
+    }
+}
+
+/// The event of a friction switch located by the solver; `target` is the commanded one [m].
+/// None when the regime did not change (a sliding piston that stops and at once slides on the
+/// same way, which only rounding can produce).
+pub fn friction_event(s: &FrictionSwitch, target: Option<(u8, f64)>) -> Option<ModelEvent> {
+    if s.from == s.to {
+        return None;
+    }
+    Some(match (s.from, s.to) {
+        (Friction::Stuck, to) => ModelEvent::new(
+            s.t,
+            EventKind::Slip,
+            format!("piston slips {} at z = {}", towards(to), mm(s.z)),
+        ),
+        (_, Friction::Stuck) => {
+            let short = match target {
+                Some((n, zt)) => format!(
+                    ": friction holds it {} from target {n}",
+                    mm((s.z - zt).abs())
+                ),
+                None => String::new(),
+            };
+            ModelEvent::new(
+                s.t,
+                EventKind::Stick,
+                format!("piston sticks at z = {}{short}", mm(s.z)),
+            )
+        }
+        (_, to) => ModelEvent::new(
+            s.t,
+            EventKind::Turn,
+            format!(
+                "piston turns at z = {} and slides back {}",
+                mm(s.z),
+                towards(to)
+            ),
+        ),
+    })
+}
+
+/// A watched threshold of the state inside a piece: `g` changes sign when the event happens.
+#[derive(Debug, Clone)]
+enum Watch {
+    /// An opening of the sleeve: g > 0 while the land leaves part of it open.
+    Opening(Opening),
+    /// Bypass opening: g = y − y_ov.
+    Bypass,
+    /// Spool end stops: g = y (lower stop) and g = y_max − y (upper stop).
+    StopLow,
+    StopHigh,
+}
+
+/// Finds, inside each piece of trajectory, the crossings of the sleeve's openings, the
+/// bypass edge and the spool's end stops.
+#[derive(Debug, Clone)]
+pub struct PieceWatch {
+    openings: Vec<Opening>,
+    land_length: f64,
+    y_ov: f64,
+    y_max: f64,
+}
+
+fn opening_name(o: &Opening) -> String {
+    let what = match o.kind {
+        OpeningKind::Slot1 => "slot 1 (chamber 1 side)",
+        OpeningKind::Slot2 => "slot 2 (chamber 2 side)",
+        OpeningKind::HoleLeft => "travel hole (chamber 1 side)",
+        OpeningKind::HoleRight => "travel hole (chamber 2 side)",
+    };
+    format!("{what} of target {}", o.target)
+}
+
+/// How far the land leaves an opening uncovered at z [m] (≤ 0: covered).
+fn exposed(o: &Opening, z: f64, l_p: f64) -> f64 {
+    let e1 = z - 0.5 * l_p;
+    let e2 = z + 0.5 * l_p;
+    (o.s1.min(e1) - o.s0).max(o.s1 - o.s0.max(e2))
+}
+
+impl PieceWatch {
+    pub fn new(p: &Params) -> Self {
+        let sleeve = Sleeve::new(p);
+        Self {
+            openings: sleeve.openings.clone(),
+            land_length: sleeve.land_length,
+            y_ov: p.y_ov,
+            y_max: p.y_max,
+        }
+    }
+
+    fn value(&self, w: &Watch, y: &[f64]) -> f64 {
+        match w {
+            Watch::Opening(o) => exposed(o, y[ix::Z], self.land_length),
+            Watch::Bypass => y[ix::Y] - self.y_ov,
+            Watch::StopLow => y[ix::Y],
+            Watch::StopHigh => self.y_max - y[ix::Y],
+        }
+    }
+
+    /// The events inside `view`, in time order, appended to `out`.
+    pub fn detect(&self, view: &StepView, out: &mut Vec<ModelEvent>) {
+        let step = view.local_step();
+        let n = step.n();
+        let mut watches: Vec<Watch> = self
+            .openings
+            .iter()
+            // only openings that face the drain channels at this sleeve angle matter
+            .filter(|o| detent_weight(o.target, view.controls.sleeve_deg) > 0.0)
+            .map(|o| Watch::Opening(*o))
+            .collect();
+        if view.controls.damper && n > ix::Y {
+            watches.extend([Watch::Bypass, Watch::StopLow, Watch::StopHigh]);
+        }
+        let mut found = Vec::new();
+        let mut y1 = vec![0.0; n];
+        step.interpolate(step.t1(), &mut y1);
+        let t_tol = 1e-13 * step.t1().abs().max(1e-3);
+        for w in &watches {
+            let g0 = self.value(w, &step.y0);
+            let g1 = self.value(w, &y1);
+            // A quick look at the ends first: most watches do not cross in most steps.
+            let maybe = (g0 > 0.0) != (g1 > 0.0)
+                || matches!(w, Watch::Opening(_)) && (g0.abs().min(g1.abs()) < 1e-3);
+            if !maybe {
+                continue;
+            }
+            let Some(tl) = locate(step, g0, |yy| self.value(w, yy), t_tol) else {
+                continue;
+            };
+            let t = view.origin() + tl;
+            let z = view.state_at(t).z;
+            let entering = g0 > 0.0; // g falls through zero
+            let ev = match w {
+                Watch::Opening(o) => {
+                    if entering {
+                        ModelEvent::new(
+                            t,
+                            EventKind::HoleCovered,
+                            format!("{} covered by the land at z = {}", opening_name(o), mm(z)),
+                        )
+                    } else {
+                        ModelEvent::new(
+                            t,
+                            EventKind::HoleUncovered,
+                            format!("{} uncovered at z = {}", opening_name(o), mm(z)),
+                        )
+                    }
+                }
+                Watch::Bypass if !entering => ModelEvent::new(
+                    t,
+                    EventKind::BypassOpen,
+                    "damper bypass opens: the spool passes its overlap, chamber 2 feeds chamber 1",
+                ),
+                Watch::Bypass => ModelEvent::new(
+                    t,
+                    EventKind::BypassClosed,
+                    "damper bypass closes: the spool is back inside its overlap",
+                ),
+                Watch::StopLow if entering => ModelEvent::new(
+                    t,
+                    EventKind::SpoolStop,
+                    "damper spool reaches its lower end stop (y = 0)",
+                ),
+                Watch::StopHigh if entering => ModelEvent::new(
+                    t,
+                    EventKind::SpoolStop,
+                    format!(
+                        "damper spool reaches its upper end stop (y = {})",
+                        mm(self.y_max)
+                    ),
+                ),
+                Watch::StopLow | Watch::StopHigh => continue,
+            };
+            found.push(ev);
+        }
+        found.sort_by(|a, b| a.t.total_cmp(&b.t));
+        out.extend(found);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kinds_have_the_names_of_the_json() {
+        for k in EventKind::ALL {
+            let j = serde_json::to_string(&k).unwrap_or_default();
+            assert_eq!(j, format!("\"{}\"", k.name()));
+        }
+    }
+
+    #[test]
+    fn an_opening_is_exposed_until_the_land_covers_it() {
+        let p = Params::paper().unwrap_or_else(|e| panic!("{e}"));
+        let s = Sleeve::new(&p);
+        let l_p = s.land_length;
+        for o in &s.openings {
+            // far left of the opening the land leaves its chamber-2 side open, far right
+            // its chamber-1 side; centred on it, a land longer than the opening covers it
+            let mid = 0.5 * (o.s0 + o.s1);
+            assert!(exposed(o, mid - l_p, l_p) > 0.0);
+            assert!(exposed(o, mid + l_p, l_p) > 0.0);
+            assert!(exposed(o, mid, l_p) <= 0.0, "{o:?}");
+        }
+    }
+}

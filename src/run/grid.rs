@@ -1,0 +1,77 @@
+//! Sampling a run on a fixed time grid k·dt from the solver's dense output.
+
+use crate::model::State;
+use crate::sim::StepView;
+
+/// Emits samples at the grid times k·dt as the run is served, each from the piece of
+/// trajectory that holds it, and the run's end itself when it is not on the grid.
+#[derive(Debug, Clone)]
+pub struct GridSampler {
+    dt: f64,
+    next: u64,
+    end: f64,
+    end_done: bool,
+}
+
+impl GridSampler {
+    /// The grid 0, dt, 2·dt, … up to `end` (and `end` itself).
+    pub fn new(dt: f64, end: f64) -> Self {
+        Self {
+            dt,
+            next: 0,
+            end,
+            end_done: false,
+        }
+    }
+
+    /// An open-ended grid whose first sample is the first grid time at or after `t`.
+    pub fn from_time(dt: f64, t: f64) -> Self {
+        Self {
+            dt,
+            next: (t / dt - 1e-9).ceil().max(0.0) as u64,
+            end: f64::INFINITY,
+            end_done: false,
+        }
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn slack(&self) -> f64 {
+        1e-9 * self.dt
+    }
+
+    /// The state `x` at time `t` before any piece exists (the start of a run): emitted if
+    /// `t` is the next grid time.
+    pub fn at_start(&mut self, t: f64, x: &State, f: &mut dyn FnMut(f64, &State)) {
+        let tg = self.next as f64 * self.dt;
+        if (tg - t).abs() <= self.slack() && tg <= self.end + self.slack() {
+            f(tg.min(self.end), x);
+            self.next += 1;
+        }
+    }
+
+    /// Calls `f(t, state)` for every grid time not yet emitted up to `hi` (which `view` must
+    /// cover), and for the end of the grid when `hi` reaches it.
+    pub fn feed_until(&mut self, view: &StepView, hi: f64, f: &mut dyn FnMut(f64, &State)) {
+        let slack = self.slack();
+        let hi = hi.min(self.end);
+        let t1 = view.t1();
+        loop {
+            let t = self.next as f64 * self.dt;
+            if t > hi + slack {
+                break;
+            }
+            f(t.min(self.end), &view.state_at(t.min(t1)));
+            self.next += 1;
+        }
+        if !self.end_done && self.end.is_finite() && (hi - self.end).abs() <= slack {
+            self.end_done = true;
+            let last_grid = (self.next as f64 - 1.0) * self.dt;
+            if (self.end - last_grid).abs() > slack {
+                f(self.end, &view.state_at(self.end.min(t1)));
+            }
+        }
+    }
+}
