@@ -232,6 +232,10 @@ impl Runner {
         deadline: Option<Instant>,
         sink: &mut dyn Sink,
     ) -> Result<f64, RunError> {
+        // A scenario's events at the start come first: its first sample shows their controls.
+        if !self.started {
+            self.apply_due(sink)?;
+        }
         self.start(sink)?;
         let goal = self.plan.end().map_or(goal, |e| goal.min(e));
         loop {
