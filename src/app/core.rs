@@ -66,6 +66,11 @@ pub enum Command {
     StartRecording,
     /// Stop recording and close the file.
     StopRecording,
+    /// Save the plots over `t0 .. t1` [s] as one PNG figure in [`AppCore::record_dir`].
+    SavePlots {
+        t0: f64,
+        t1: f64,
+    },
 }
 
 /// A message for the user: text and whether it is an error.
@@ -276,6 +281,7 @@ impl AppCore {
             }
             Command::StartRecording => self.start_recording(),
             Command::StopRecording => self.stop_recording(None),
+            Command::SavePlots { t0, t1 } => self.save_plots(t0, t1),
             Command::Play => self.playing = true,
             Command::Pause => self.playing = false,
             Command::TogglePlay => self.playing = !self.playing,
@@ -381,6 +387,26 @@ impl AppCore {
                 self.say(format!("recording to {}", file.display()), false);
             }
             Err(e) => self.say(format!("cannot record: {e}"), true),
+        }
+    }
+
+    /// Writes the plots over `t0 .. t1` [s] as one PNG in the recordings folder and says
+    /// where (or why not).
+    fn save_plots(&mut self, t0: f64, t1: f64) {
+        let dir = self.record_dir.clone();
+        let path = record::stamped_path(&dir, "plots", "png");
+        let panes = self.history.figure_panes(t0, t1);
+        let title = format!(
+            "hydropos, t = {t0:.4} .. {t1:.4} s{}",
+            self.scenario_name()
+                .map_or(String::new(), |n| format!(", scenario {n}"))
+        );
+        let r = std::fs::create_dir_all(&dir)
+            .map_err(|e| anyhow::anyhow!("cannot create the folder `{}`: {e}", dir.display()))
+            .and_then(|()| crate::plot::write_panes_figure(&path, &title, &panes));
+        match r {
+            Ok(()) => self.say(format!("saved the plots to {}", path.display()), false),
+            Err(e) => self.say(format!("the plots were not saved: {e:#}"), true),
         }
     }
 

@@ -142,6 +142,18 @@ impl History {
         out
     }
 
+    /// The five panes of the saved figure over [t0, t1], decimated to the figure's width.
+    pub fn figure_panes(&self, t0: f64, t1: f64) -> Vec<crate::plot::Pane> {
+        Series::ALL
+            .iter()
+            .map(|&s| crate::plot::Pane {
+                title: s.title().to_string(),
+                points: self.decimated(s, t0, t1, 1400),
+                include_y: s.min_y_span().to_vec(),
+            })
+            .collect()
+    }
+
     /// The same by scanning every sample in view: the reference the tests hold
     /// [`Self::decimated`] to, and the benchmark's baseline.
     pub fn decimated_by_scan(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {

@@ -9,22 +9,29 @@
 //! worker falls behind, batches wait in a bounded queue; past its bound samples are dropped
 //! and counted. A failing sink (full disk, viewer gone) is reported once and ends the
 //! recording, never the run.
+//!
+//! Here: the [`Recorder`] API and its types. `worker`: the thread that writes; `paths`:
+//! file names and folders; `viewer`: viewer addresses, connecting and spawning;
+//! `documents`: what is logged once and control changes in words; [`scene`], [`signals`],
+//! `blueprint`: what the 3D view, the series and the layout hold; `sink`: the file.
 
 mod blueprint;
+mod documents;
+mod paths;
 pub mod readback;
 pub mod scene;
 pub mod signals;
 mod sink;
+mod viewer;
+mod worker;
 
-use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
+use std::sync::mpsc::{sync_channel, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, Instant};
 
 use rerun::sink::LogSink;
-use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
 
 use crate::model::controls::Controls;
 use crate::model::Params;
@@ -32,7 +39,11 @@ use crate::scenario::moves::Move;
 use crate::scenario::Scenario;
 use crate::sim::Snapshot;
 
+pub use documents::describe_change;
+pub use paths::{check_folder, default_path, stamped_path, utc_stamp};
 pub use sink::FileHandle;
+pub use viewer::{install_hint, parse_viewer_addr, DEFAULT_PORT};
+use worker::{Batch, Msg};
 
 /// The Rerun version whose viewer reads our recordings.
 pub const RERUN_VERSION: &str = "0.36.3";
@@ -42,18 +53,6 @@ pub const APP_ID: &str = "hydropos";
 
 /// The timeline of every temporal value.
 pub const TIMELINE: &str = "sim_time";
-
-/// Default port of a Rerun viewer's gRPC server.
-pub const DEFAULT_PORT: u16 = 9876;
-
-/// How to install the matching viewer.
-pub fn install_hint() -> String {
-    format!(
-        "Install the matching Rerun viewer with `pip install rerun-sdk=={RERUN_VERSION}`, \
-         for example `python3 -m venv .venv && .venv/bin/pip install rerun-sdk=={RERUN_VERSION}`, \
-         and put .venv/bin on PATH."
-    )
-}
 
 /// Where a recording goes.
 #[derive(Debug, Clone, Default)]
@@ -123,25 +122,6 @@ impl RecordStatus {
     }
 }
 
-/// One batch handed to the worker.
-#[derive(Default)]
-struct Batch {
-    samples: Vec<Snapshot>,
-    texts: Vec<(f64, String, String)>,
-    moves: Vec<Move>,
-}
-
-impl Batch {
-    fn is_empty(&self) -> bool {
-        self.samples.is_empty() && self.texts.is_empty() && self.moves.is_empty()
-    }
-}
-
-enum Msg {
-    Batch(Batch),
-    Finish,
-}
-
 /// Samples per batch before it is handed over, and the real time after which a smaller one is.
 const BATCH_SAMPLES: usize = 8192;
 const BATCH_AGE: Duration = Duration::from_millis(250);
@@ -152,10 +132,6 @@ const QUEUE_BATCHES: usize = 16;
 const MAX_IN_FLIGHT_SAMPLES: usize = 1 << 16;
 /// How long a lossless recorder waits for room before it drops samples after all.
 const MAX_WAIT: Duration = Duration::from_secs(10);
-/// The worker flushes after every batch, and after this long without one.
-const FLUSH_EVERY: Duration = Duration::from_millis(500);
-/// How long a flush to a viewer may take before it counts as failed.
-const FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
 
 /// Logs a run to Rerun. Create with [`Recorder::start`], feed with [`Recorder::sample`],
 /// [`Recorder::control_change`] and [`Recorder::move_ended`], end with [`Recorder::finish`]
@@ -171,94 +147,6 @@ pub struct Recorder {
     in_flight: Arc<AtomicUsize>,
     failed: Arc<AtomicBool>,
     status: Arc<Mutex<RecordStatus>>,
-}
-
-/// The default file for a run: `recordings/<stem>-<UTC timestamp>.rrd` (see [`stamped_path`]).
-pub fn default_path(stem: &str) -> PathBuf {
-    stamped_path(Path::new("recordings"), stem, "rrd")
-}
-
-/// `<dir>/<stem>-<UTC timestamp>.<ext>`, with `-2`, `-3`, … added when a file of that name
-/// exists already (two runs within one second must not overwrite each other). The stem is
-/// reduced to letters, digits, `-` and `_`.
-pub fn stamped_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
-    let stem: String = stem
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    let base = format!("{stem}-{}", utc_stamp(SystemTime::now()));
-    let mut path = dir.join(format!("{base}.{ext}"));
-    let mut k = 2;
-    while path.exists() {
-        path = dir.join(format!("{base}-{k}.{ext}"));
-        k += 1;
-    }
-    path
-}
-
-/// `YYYYMMDDTHHMMSSZ` for a moment.
-pub fn utc_stamp(t: SystemTime) -> String {
-    let secs = t
-        .duration_since(SystemTime::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    let (days, rem) = (secs / 86_400, secs % 86_400);
-    let (y, m, d) = civil_from_days(days as i64);
-    format!(
-        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
-        rem / 3600,
-        rem / 60 % 60,
-        rem % 60
-    )
-}
-
-/// Gregorian date of a day count since 1970-01-01 (H. Hinnant's algorithm).
-fn civil_from_days(z: i64) -> (i64, u32, u32) {
-    let z = z + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    (y, m, d)
-}
-
-/// Parses `HOST:PORT`, `PORT` or `rerun+http://HOST:PORT/proxy` into the proxy URL and the
-/// socket address to probe.
-pub fn parse_viewer_addr(s: &str) -> Result<(String, SocketAddr), RecordError> {
-    let bad = || RecordError::BadAddress(s.to_string());
-    let hostport = if let Some(rest) = s
-        .strip_prefix("rerun+http://")
-        .or_else(|| s.strip_prefix("rerun+https://"))
-        .or_else(|| s.strip_prefix("rerun://"))
-    {
-        rest.split('/').next().unwrap_or_default().to_string()
-    } else if let Ok(port) = s.parse::<u16>() {
-        format!("127.0.0.1:{port}")
-    } else {
-        s.to_string()
-    };
-    let addr = hostport
-        .to_socket_addrs()
-        .map_err(|_| bad())?
-        .next()
-        .ok_or_else(bad)?;
-    Ok((format!("rerun+http://{hostport}/proxy"), addr))
-}
-
-fn grpc_sink(url: &str) -> Result<rerun::sink::GrpcSink, RecordError> {
-    match url.parse::<rerun::external::re_uri::RedapUri>() {
-        Ok(rerun::external::re_uri::RedapUri::Proxy(uri)) => Ok(rerun::sink::GrpcSink::new(uri)),
-        _ => Err(RecordError::BadAddress(url.to_string())),
-    }
 }
 
 impl Recorder {
@@ -303,30 +191,13 @@ impl Recorder {
             file = Some(h);
         }
         if let Some(addr) = &opts.connect {
-            let (url, sock) = parse_viewer_addr(addr)?;
-            if let Err(e) = TcpStream::connect_timeout(&sock, Duration::from_secs(2)) {
-                return Err(RecordError::NotListening {
-                    addr: sock.to_string(),
-                    reason: e.to_string(),
-                    hint: install_hint(),
-                });
-            }
-            sinks.push(Box::new(grpc_sink(&url)?));
-            viewer = Some(sock.to_string());
+            let (s, addr) = viewer::connect(addr)?;
+            sinks.push(Box::new(s));
+            viewer = Some(addr);
         }
         if opts.spawn {
-            let spawn_opts = rerun::SpawnOptions::default();
-            let info = rerun::spawn(&spawn_opts).map_err(|e| RecordError::Spawn {
-                reason: match &e {
-                    rerun::SpawnError::ExecutableNotFoundInPath { .. } => {
-                        "the `rerun` program is not on PATH".to_string()
-                    }
-                    other => other.to_string(),
-                },
-                hint: install_hint(),
-            })?;
-            let addr = format!("127.0.0.1:{}", info.port);
-            sinks.push(Box::new(grpc_sink(&format!("rerun+http://{addr}/proxy"))?));
+            let (s, addr) = viewer::spawn()?;
+            sinks.push(Box::new(s));
             viewer = Some(addr);
         }
         if sinks.is_empty() {
@@ -342,44 +213,20 @@ impl Recorder {
         let failed = Arc::new(AtomicBool::new(false));
         let in_flight = Arc::new(AtomicUsize::new(0));
         let (tx, rx) = sync_channel(QUEUE_BATCHES);
-        let worker = {
-            let (status, failed) = (status.clone(), failed.clone());
-            let in_flight = in_flight.clone();
-            let params = params.clone();
-            let scenario = scenario.cloned();
-            let name = opts.name.clone();
-            std::thread::Builder::new()
-                .name("recorder".into())
-                .spawn(move || {
-                    // The stream and its layout are built here, not on the caller's thread:
-                    // the run starts while they are made.
-                    let rec = match RecordingStreamBuilder::new(APP_ID)
-                        .recording_name(name)
-                        .with_blueprint(blueprint::layout())
-                        .set_sinks(sinks)
-                    {
-                        Ok(rec) => rec,
-                        Err(e) => {
-                            failed.store(true, Ordering::Relaxed);
-                            if let Ok(mut s) = status.lock() {
-                                s.error = Some(format!("the recording could not be set up: {e}"));
-                            }
-                            return;
-                        }
-                    };
-                    let mut w = Worker::new(rec, file, &params, status, failed);
-                    // The documents and the scene go first (while the run starts), flushed at
-                    // once so that even a run killed early leaves them.
-                    let r = log_static(&w.rec, &params, scenario.as_ref())
-                        .and_then(|()| w.scene.log_static(&w.rec));
-                    if let Err(e) = r {
-                        w.fail(e.to_string());
-                    }
-                    w.flush();
-                    w.run(&rx, &in_flight);
-                })
-                .map_err(|e| RecordError::Rerun(e.to_string()))?
+        let setup = worker::Setup {
+            name: opts.name.clone(),
+            sinks,
+            file,
+            params: params.clone(),
+            scenario: scenario.cloned(),
+            status: status.clone(),
+            failed: failed.clone(),
+            in_flight: in_flight.clone(),
         };
+        let worker = std::thread::Builder::new()
+            .name("recorder".into())
+            .spawn(move || worker::run_thread(setup, &rx))
+            .map_err(|e| RecordError::Rerun(e.to_string()))?;
         Ok(Self {
             tx: Some(tx),
             worker: Some(worker),
@@ -522,395 +369,10 @@ impl Drop for Recorder {
     }
 }
 
-/// The change from `a` to `b` in words, e.g. "valve I open, valve II closed".
-pub fn describe_change(a: &Controls, b: &Controls) -> String {
-    let open = |v: bool| if v { "open" } else { "closed" };
-    let mut parts = Vec::new();
-    if a.valve_1 != b.valve_1 {
-        parts.push(format!("valve I {}", open(b.valve_1)));
-    }
-    if a.valve_2 != b.valve_2 {
-        parts.push(format!("valve II {}", open(b.valve_2)));
-    }
-    if a.sleeve_deg != b.sleeve_deg {
-        parts.push(format!("sleeve {} deg", b.sleeve_deg));
-    }
-    if a.damper != b.damper {
-        parts.push(format!(
-            "damper {}",
-            if b.damper {
-                "connected"
-            } else {
-                "disconnected"
-            }
-        ));
-    }
-    if !parts.is_empty() && a.target() != b.target() {
-        parts.push(match b.target() {
-            Some(t) => format!("target {}", t.number()),
-            None => "no target".into(),
-        });
-    }
-    parts.join(", ")
-}
-
-fn markdown_doc(title: &str, lang: &str, body: &str) -> rerun::TextDocument {
-    rerun::TextDocument::new(format!("# {title}\n\n```{lang}\n{body}\n```\n"))
-        .with_media_type(rerun::MediaType::markdown())
-}
-
-/// Everything logged once: series labels, documents, the scene.
-fn log_static(
-    rec: &RecordingStream,
-    params: &Params,
-    scenario: Option<&Scenario>,
-) -> rerun::RecordingStreamResult<()> {
-    for s in signals::signals().iter().chain(signals::controls().iter()) {
-        rec.log_static(
-            s.path.as_str(),
-            &rerun::SeriesLines::new().with_names([s.label.as_str()]),
-        )?;
-    }
-    for (name, label) in QUALITY_SERIES {
-        rec.log_static(
-            format!("quality/{name}"),
-            &rerun::SeriesPoints::new().with_names([*label]),
-        )?;
-    }
-    rec.log_static(
-        "docs/params",
-        &markdown_doc("Parameter set (SI units)", "toml", &params.to_toml()),
-    )?;
-    let sc = match scenario {
-        Some(sc) => markdown_doc(&format!("Scenario: {}", sc.name), "toml", &sc.source),
-        None => rerun::TextDocument::new("# Interactive session\n\nNo scenario: the controls were set by hand (see controls/log).")
-            .with_media_type(rerun::MediaType::markdown()),
-    };
-    rec.log_static("docs/scenario", &sc)?;
-    Ok(())
-}
-
-/// Quality-factor series: name in [`crate::analysis::quality::QualityFactors`] and label.
-const QUALITY_SERIES: &[(&str, &str)] = &[
-    ("overshoot_pct", "overshoot [%]"),
-    ("setting_time_ms", "setting time [ms]"),
-    ("time_constant_ms", "time constant [ms]"),
-    ("oscillation_pct", "oscillation [%]"),
-    ("deviation_mm", "position deviation [mm]"),
-];
-
-/// The last sample seen of a control series, and whether it was written.
-#[derive(Debug, Clone, Copy)]
-struct ControlPoint {
-    t: f64,
-    v: f64,
-    logged: bool,
-}
-
-struct Worker {
-    rec: RecordingStream,
-    file: Option<FileHandle>,
-    status: Arc<Mutex<RecordStatus>>,
-    failed: Arc<AtomicBool>,
-    signals: Vec<signals::Series>,
-    controls: Vec<signals::Series>,
-    /// The last value written of each control series.
-    last_controls: Vec<Option<ControlPoint>>,
-    /// Simulated time up to which the last successful flush wrote everything.
-    t_safe: Option<f64>,
-    scene: scene::SceneLog,
-}
-
-impl Worker {
-    fn new(
-        rec: RecordingStream,
-        file: Option<FileHandle>,
-        params: &Params,
-        status: Arc<Mutex<RecordStatus>>,
-        failed: Arc<AtomicBool>,
-    ) -> Self {
-        Self {
-            rec,
-            file,
-            status,
-            failed,
-            signals: signals::signals(),
-            controls: signals::controls(),
-            last_controls: vec![None; signals::controls().len()],
-            t_safe: None,
-            scene: scene::SceneLog::new(params),
-        }
-    }
-
-    fn run(mut self, rx: &Receiver<Msg>, in_flight: &AtomicUsize) {
-        loop {
-            match rx.recv_timeout(FLUSH_EVERY) {
-                Ok(Msg::Batch(b)) => {
-                    if !self.failed.load(Ordering::Relaxed) {
-                        if let Err(e) = self.write(&b) {
-                            self.fail(e);
-                        }
-                    }
-                    // Rerun encodes on a thread of its own behind an unbounded queue: waiting
-                    // for it after each batch keeps the memory bounded by our own queue.
-                    self.flush();
-                    in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
-                }
-                Ok(Msg::Finish) | Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
-                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => self.flush(),
-            }
-        }
-        if !self.failed.load(Ordering::Relaxed) {
-            if let Err(e) = self.scene.finish(&self.rec) {
-                self.fail(e);
-            }
-        }
-        self.flush();
-        if let Some(f) = &self.file {
-            if let Err(e) = f.finish() {
-                self.fail(format!("closing `{}` failed: {e}", f.path.display()));
-            }
-        }
-        self.update_bytes();
-    }
-
-    fn fail(&self, e: String) {
-        if !self.failed.swap(true, Ordering::Relaxed) {
-            // What the last successful flush put out is safe; later samples may be lost.
-            let msg = match self.t_safe {
-                Some(t) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
-                None => format!("{e} (the recording holds no samples)"),
-            };
-            if let Ok(mut s) = self.status.lock() {
-                s.error.get_or_insert(msg);
-            }
-        }
-    }
-
-    fn update_bytes(&self) {
-        if let (Some(f), Ok(mut s)) = (&self.file, self.status.lock()) {
-            s.bytes = f.bytes();
-        }
-    }
-
-    fn flush(&mut self) {
-        if self.failed.load(Ordering::Relaxed) {
-            return;
-        }
-        let t_now = self.status.lock().ok().and_then(|s| s.t_last);
-        let io_error = self.file.as_ref().and_then(FileHandle::error);
-        match (self.rec.flush_with_timeout(FLUSH_TIMEOUT), io_error) {
-            (Ok(()), None) => self.t_safe = t_now,
-            (r, io) => {
-                let what = match (&self.file, io, r) {
-                    (Some(f), Some(io), _) => {
-                        format!("writing `{}` failed: {io}", f.path.display())
-                    }
-                    (_, _, Err(e)) => format!("sending the recording failed: {e}"),
-                    (_, _, Ok(())) => "the recording failed".to_string(),
-                };
-                self.fail(what);
-            }
-        }
-        self.update_bytes();
-    }
-
-    /// The controls hold still most of the time, so each series gets a point where it changes
-    /// (the last sample before the change and the first after it: a step one sample wide) and
-    /// at the end of each batch.
-    fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), String> {
-        for (k, s) in self.controls.iter().enumerate() {
-            let (mut ts, mut vs) = (Vec::new(), Vec::new());
-            let mut state = self.last_controls.get(k).copied().flatten();
-            for snap in samples {
-                let v = (s.read)(snap);
-                match state.as_mut() {
-                    Some(st) if st.v == v => {
-                        st.t = snap.t;
-                        st.logged = false;
-                    }
-                    Some(st) => {
-                        if !st.logged {
-                            ts.push(st.t);
-                            vs.push(st.v);
-                        }
-                        ts.push(snap.t);
-                        vs.push(v);
-                        *st = ControlPoint {
-                            t: snap.t,
-                            v,
-                            logged: true,
-                        };
-                    }
-                    None => {
-                        ts.push(snap.t);
-                        vs.push(v);
-                        state = Some(ControlPoint {
-                            t: snap.t,
-                            v,
-                            logged: true,
-                        });
-                    }
-                }
-            }
-            if let Some(st) = state.as_mut() {
-                if !st.logged {
-                    ts.push(st.t);
-                    vs.push(st.v);
-                    st.logged = true;
-                }
-            }
-            if let Some(slot) = self.last_controls.get_mut(k) {
-                *slot = state;
-            }
-            let cols = rerun::Scalars::new(vs)
-                .columns_of_unit_batches()
-                .map_err(|e| e.to_string())?;
-            self.rec
-                .send_columns(
-                    s.path.as_str(),
-                    [TimeColumn::new_duration_secs(TIMELINE, ts)],
-                    cols,
-                )
-                .map_err(|e| e.to_string())?;
-        }
-        Ok(())
-    }
-
-    fn write(&mut self, b: &Batch) -> Result<(), String> {
-        let err = |e: rerun::RecordingStreamError| e.to_string();
-        if !b.samples.is_empty() {
-            let times = TimeColumn::new_duration_secs(TIMELINE, b.samples.iter().map(|s| s.t));
-            for s in &self.signals {
-                let values: Vec<f64> = b.samples.iter().map(s.read).collect();
-                let cols = rerun::Scalars::new(values)
-                    .columns_of_unit_batches()
-                    .map_err(|e| e.to_string())?;
-                self.rec
-                    .send_columns(s.path.as_str(), [times.clone()], cols)
-                    .map_err(err)?;
-            }
-            self.write_controls(&b.samples)?;
-            self.scene.log_batch(&self.rec, &b.samples)?;
-        }
-        for (t, path, text) in &b.texts {
-            self.rec.set_duration_secs(TIMELINE, *t);
-            self.rec
-                .log(path.as_str(), &rerun::TextLog::new(text.as_str()))
-                .map_err(err)?;
-        }
-        for m in &b.moves {
-            self.rec.set_duration_secs(TIMELINE, m.t_end);
-            let q = &m.factors;
-            let values = [
-                q.overshoot_pct,
-                q.setting_time_ms,
-                q.time_constant_ms,
-                q.oscillation_pct,
-                q.deviation_mm,
-            ];
-            for ((name, _), v) in QUALITY_SERIES.iter().zip(values) {
-                self.rec
-                    .log(format!("quality/{name}"), &rerun::Scalars::single(v))
-                    .map_err(err)?;
-            }
-            let from = m.from.map_or("-".to_string(), |f| f.to_string());
-            let text = format!(
-                "move {from} -> {} ({:.4} .. {:.4} s): overshoot {:.2} %, setting time {:.1} ms, \
-                 time constant {:.1} ms, oscillation {:.1} %, deviation {:.3} mm",
-                m.to,
-                m.t_start,
-                m.t_end,
-                q.overshoot_pct,
-                q.setting_time_ms,
-                q.time_constant_ms,
-                q.oscillation_pct,
-                q.deviation_mm
-            );
-            self.rec
-                .log("quality/log", &rerun::TextLog::new(text))
-                .map_err(err)?;
-        }
-        if let Ok(mut s) = self.status.lock() {
-            if let (Some(first), Some(last)) = (b.samples.first(), b.samples.last()) {
-                s.t_first.get_or_insert(first.t);
-                s.t_last = Some(last.t);
-                s.samples += b.samples.len() as u64;
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Checks that a folder can take a recording: it exists (or, for the default folder, can be
-/// made) and a file can be created in it.
-pub fn check_folder(path: &Path, create: bool) -> Result<(), RecordError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let fail = |reason: String| RecordError::File {
-        path: path.to_path_buf(),
-        reason,
-    };
-    if create {
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| fail(format!("cannot create the folder `{}`: {e}", dir.display())))?;
-    }
-    if !dir.is_dir() {
-        return Err(fail(format!(
-            "the folder `{}` does not exist",
-            dir.display()
-        )));
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn utc_stamps_are_calendar_dates() {
-        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(0);
-        assert_eq!(utc_stamp(t), "19700101T000000Z");
-        // 2026-12-14 18:43:12 UTC
-        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(1_797_273_792);
-        assert_eq!(utc_stamp(t), "20261214T184312Z");
-        // a leap day
-        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(951_782_400);
-        assert_eq!(utc_stamp(t), "20000229T000000Z");
-    }
-
-    #[test]
-    fn viewer_addresses_parse() {
-        let (url, a) = parse_viewer_addr("127.0.0.1:9876").unwrap();
-        assert_eq!(url, "rerun+http://127.0.0.1:9876/proxy");
-        assert_eq!(a.port(), 9876);
-        let (url, _) = parse_viewer_addr("rerun+http://127.0.0.1:9000/proxy").unwrap();
-        assert_eq!(url, "rerun+http://127.0.0.1:9000/proxy");
-        let (_, a) = parse_viewer_addr("9100").unwrap();
-        assert_eq!(a.port(), 9100);
-        assert!(matches!(
-            parse_viewer_addr("no port here"),
-            Err(RecordError::BadAddress(_))
-        ));
-    }
-
-    #[test]
-    fn control_changes_read_as_words() {
-        let a = Controls::holding(crate::model::geometry::Target::T3, false);
-        let b = Controls {
-            valve_1: true,
-            valve_2: false,
-            ..a
-        };
-        assert_eq!(
-            describe_change(&a, &b),
-            "valve I open, valve II closed, target 1"
-        );
-        assert_eq!(describe_change(&a, &a), "");
-    }
+    use std::path::Path;
 
     /// A disk that is full from `full_at` on.
     struct FillingDisk {
@@ -1028,34 +490,5 @@ mod tests {
         let st = rec.status();
         assert!(st.dropped > 0, "{st:?}");
         drop(rec);
-    }
-
-    #[test]
-    fn stamped_paths_never_overwrite() {
-        let dir = tempfile::tempdir().unwrap();
-        let a = stamped_path(dir.path(), "session", "rrd");
-        std::fs::write(&a, b"x").unwrap();
-        let b = stamped_path(dir.path(), "session", "rrd");
-        assert_ne!(a, b);
-        std::fs::write(&b, b"y").unwrap();
-        let c = stamped_path(dir.path(), "session", "rrd");
-        assert!(c != a && c != b, "{c:?}");
-        // b and c were made within the same second as a, or in the next one
-        let name = c.file_name().unwrap().to_string_lossy().to_string();
-        assert!(
-            name.starts_with("session-") && name.ends_with(".rrd"),
-            "{name}"
-        );
-    }
-
-    #[test]
-    fn default_paths_are_in_recordings() {
-        let p = default_path("paper no/damper");
-        assert!(p.starts_with("recordings"));
-        let name = p.file_name().unwrap().to_string_lossy().to_string();
-        assert!(
-            name.starts_with("paper_no_damper-") && name.ends_with("Z.rrd"),
-            "{name}"
-        );
     }
 }

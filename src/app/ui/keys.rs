@@ -1,0 +1,59 @@
+//! The keyboard shortcuts (listed for the user in [`super::help::SHORTCUTS`]).
+
+use eframe::egui::{self, Key};
+
+use super::HydroUi;
+use crate::app::core::{Command, TIME_SCALES};
+use crate::model::geometry::Target;
+use crate::sim::ControlChange;
+
+impl HydroUi {
+    pub(super) fn keys(&mut self, ui: &egui::Ui) {
+        if ui.ctx().egui_wants_keyboard_input() {
+            return;
+        }
+        let pressed = |k: Key| ui.input(|i| i.key_pressed(k));
+        if pressed(Key::Space) {
+            self.push(Command::TogglePlay);
+        }
+        if pressed(Key::ArrowRight) {
+            self.push(Command::StepFrame);
+        }
+        if pressed(Key::ArrowUp) {
+            self.push(Command::StepMs);
+        }
+        for (k, t) in [
+            (Key::Num1, Target::T1),
+            (Key::Num2, Target::T2),
+            (Key::Num3, Target::T3),
+            (Key::Num4, Target::T4),
+        ] {
+            if pressed(k) {
+                self.push(Command::Control(ControlChange::Target(t)));
+                self.sleeve_slider = t.detent_deg();
+            }
+        }
+        if pressed(Key::V) {
+            self.push(Command::Control(ControlChange::ReverseValves));
+        }
+        if pressed(Key::R) {
+            let t = self.core.target().unwrap_or(self.reset_target);
+            self.push(Command::Reset(t));
+        }
+        if pressed(Key::Minus) {
+            let i = (self.core.scale_index + 1).min(TIME_SCALES.len() - 1);
+            self.push(Command::SetTimeScale(i));
+        }
+        if pressed(Key::Plus) || pressed(Key::Equals) {
+            self.push(Command::SetTimeScale(
+                self.core.scale_index.saturating_sub(1),
+            ));
+        }
+        if pressed(Key::F1) {
+            self.show_help = !self.show_help;
+        }
+        if pressed(Key::P) {
+            self.save_plots_requested = true;
+        }
+    }
+}

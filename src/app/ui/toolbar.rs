@@ -1,0 +1,177 @@
+//! The toolbar: play/pause and stepping, the time ladder, reset, scenarios, recording, theme,
+//! help; and the status line under it.
+
+use eframe::egui::{self, Color32};
+
+use super::HydroUi;
+use crate::app::core::{scale_label, Command, TIME_SCALES};
+use crate::model::geometry::Target;
+
+impl HydroUi {
+    /// The Record button and, while recording, the file, the recorded span and its size.
+    fn record_ui(&mut self, ui: &mut egui::Ui) {
+        match self.core.recorder.as_ref().map(|r| r.status()) {
+            None => {
+                if ui
+                    .button("Record")
+                    .on_hover_text("save the run as a Rerun .rrd under recordings/")
+                    .clicked()
+                {
+                    self.push(Command::StartRecording);
+                }
+            }
+            Some(st) => {
+                if ui.button("Stop recording").clicked() {
+                    self.push(Command::StopRecording);
+                }
+                let file = st
+                    .path
+                    .as_ref()
+                    .and_then(|p| p.file_name())
+                    .map_or("".into(), |f| f.to_string_lossy());
+                let text = format!(
+                    "recording {file}: {:.3} s, {:.1} MB",
+                    st.span(),
+                    st.bytes as f64 / 1e6
+                );
+                match &st.error {
+                    Some(e) => ui.colored_label(
+                        Color32::from_rgb(220, 60, 60),
+                        format!("{text} — failed: {e}"),
+                    ),
+                    None => ui.colored_label(Color32::from_rgb(220, 60, 60), text),
+                };
+            }
+        }
+    }
+
+    pub(super) fn toolbar_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let play = if self.core.playing { "Pause" } else { "Play" };
+            if ui.button(play).on_hover_text("Space").clicked() {
+                self.push(Command::TogglePlay);
+            }
+            if ui.button("Step frame").on_hover_text("→").clicked() {
+                self.push(Command::StepFrame);
+            }
+            if ui.button("Step 1 ms").on_hover_text("↑").clicked() {
+                self.push(Command::StepMs);
+            }
+            ui.separator();
+            let mut idx = self.core.scale_index;
+            egui::ComboBox::new("time scale", "speed")
+                .selected_text(scale_label(self.core.time_scale()))
+                .show_ui(ui, |ui| {
+                    for (i, s) in TIME_SCALES.iter().enumerate() {
+                        ui.selectable_value(&mut idx, i, scale_label(*s));
+                    }
+                });
+            if idx != self.core.scale_index {
+                self.push(Command::SetTimeScale(idx));
+            }
+            ui.separator();
+            egui::ComboBox::new("reset target", "reset at")
+                .selected_text(format!("target {}", self.reset_target))
+                .show_ui(ui, |ui| {
+                    for t in Target::ALL {
+                        ui.selectable_value(&mut self.reset_target, t, format!("target {t}"));
+                    }
+                });
+            if ui
+                .button("Reset")
+                .on_hover_text(
+                    "back to the steady state at the chosen target (R: at the active target)",
+                )
+                .clicked()
+            {
+                self.push(Command::Reset(self.reset_target));
+            }
+            ui.separator();
+            egui::ComboBox::new("scenario", "scenario")
+                .selected_text(self.scenario_choice.clone())
+                .show_ui(ui, |ui| {
+                    for (name, _) in crate::scenario::BUILTIN {
+                        ui.selectable_value(&mut self.scenario_choice, name.to_string(), *name);
+                    }
+                });
+            if ui.button("Play scenario").clicked() {
+                self.push(Command::LoadScenario(self.scenario_choice.clone()));
+            }
+            ui.separator();
+            self.record_ui(ui);
+            ui.separator();
+            let theme = if self.dark {
+                "Light theme"
+            } else {
+                "Dark theme"
+            };
+            if ui.button(theme).clicked() {
+                self.dark = !self.dark;
+            }
+            if ui.button("Help (F1)").clicked() {
+                self.show_help = !self.show_help;
+            }
+        });
+        ui.horizontal_wrapped(|ui| {
+            let c = &self.core;
+            ui.label(format!("t = {:.4} s", c.sim.time()));
+            ui.separator();
+            let want = c.time_scale();
+            match c.real_time_factor() {
+                Some(r) if c.playing => {
+                    let text = format!(
+                        "real-time factor {} (asked {})",
+                        fmt_factor(r),
+                        scale_label(want)
+                    );
+                    if c.lagging || r < 0.9 * want {
+                        ui.colored_label(
+                            Color32::from_rgb(230, 120, 40),
+                            format!("{text}: the simulation cannot keep up"),
+                        );
+                    } else {
+                        ui.label(text);
+                    }
+                }
+                _ => {
+                    ui.label(format!(
+                        "{} at {}",
+                        if c.playing { "playing" } else { "paused" },
+                        scale_label(want)
+                    ));
+                }
+            }
+            ui.separator();
+            match c.target() {
+                Some(t) => ui.label(format!("active target {t}")),
+                None => {
+                    ui.label("no active target (sleeve between detents or valves not one-open)")
+                }
+            };
+            if let Some(name) = c.scenario_name() {
+                ui.separator();
+                ui.label(format!("scenario: {name}"));
+            }
+            if let Some(r) = &self.renderer {
+                ui.separator();
+                ui.weak(r);
+            }
+            if let Some(n) = &c.notice {
+                ui.separator();
+                if n.error {
+                    ui.colored_label(Color32::from_rgb(235, 80, 80), &n.text);
+                } else {
+                    ui.label(&n.text);
+                }
+            }
+        });
+    }
+}
+
+fn fmt_factor(r: f64) -> String {
+    if r >= 0.95 {
+        format!("{r:.2}×")
+    } else {
+        format!("1/{:.0}×", 1.0 / r.max(1e-9))
+    }
+}

@@ -1,0 +1,106 @@
+//! What a recording logs once or as text: series labels, the parameter and scenario
+//! documents, and control changes in words.
+
+use rerun::RecordingStream;
+
+use super::signals;
+use crate::model::controls::Controls;
+use crate::model::Params;
+use crate::scenario::Scenario;
+
+/// The change from `a` to `b` in words, e.g. "valve I open, valve II closed".
+pub fn describe_change(a: &Controls, b: &Controls) -> String {
+    let open = |v: bool| if v { "open" } else { "closed" };
+    let mut parts = Vec::new();
+    if a.valve_1 != b.valve_1 {
+        parts.push(format!("valve I {}", open(b.valve_1)));
+    }
+    if a.valve_2 != b.valve_2 {
+        parts.push(format!("valve II {}", open(b.valve_2)));
+    }
+    if a.sleeve_deg != b.sleeve_deg {
+        parts.push(format!("sleeve {} deg", b.sleeve_deg));
+    }
+    if a.damper != b.damper {
+        parts.push(format!(
+            "damper {}",
+            if b.damper {
+                "connected"
+            } else {
+                "disconnected"
+            }
+        ));
+    }
+    if !parts.is_empty() && a.target() != b.target() {
+        parts.push(match b.target() {
+            Some(t) => format!("target {}", t.number()),
+            None => "no target".into(),
+        });
+    }
+    parts.join(", ")
+}
+
+fn markdown_doc(title: &str, lang: &str, body: &str) -> rerun::TextDocument {
+    rerun::TextDocument::new(format!("# {title}\n\n```{lang}\n{body}\n```\n"))
+        .with_media_type(rerun::MediaType::markdown())
+}
+
+/// Everything logged once: series labels, documents, the scene.
+pub(super) fn log_static(
+    rec: &RecordingStream,
+    params: &Params,
+    scenario: Option<&Scenario>,
+) -> rerun::RecordingStreamResult<()> {
+    for s in signals::signals().iter().chain(signals::controls().iter()) {
+        rec.log_static(
+            s.path.as_str(),
+            &rerun::SeriesLines::new().with_names([s.label.as_str()]),
+        )?;
+    }
+    for (name, label) in QUALITY_SERIES {
+        rec.log_static(
+            format!("quality/{name}"),
+            &rerun::SeriesPoints::new().with_names([*label]),
+        )?;
+    }
+    rec.log_static(
+        "docs/params",
+        &markdown_doc("Parameter set (SI units)", "toml", &params.to_toml()),
+    )?;
+    let sc = match scenario {
+        Some(sc) => markdown_doc(&format!("Scenario: {}", sc.name), "toml", &sc.source),
+        None => rerun::TextDocument::new("# Interactive session\n\nNo scenario: the controls were set by hand (see controls/log).")
+            .with_media_type(rerun::MediaType::markdown()),
+    };
+    rec.log_static("docs/scenario", &sc)?;
+    Ok(())
+}
+
+/// Quality-factor series: name in [`crate::analysis::quality::QualityFactors`] and label.
+pub(super) const QUALITY_SERIES: &[(&str, &str)] = &[
+    ("overshoot_pct", "overshoot [%]"),
+    ("setting_time_ms", "setting time [ms]"),
+    ("time_constant_ms", "time constant [ms]"),
+    ("oscillation_pct", "oscillation [%]"),
+    ("deviation_mm", "position deviation [mm]"),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn control_changes_read_as_words() {
+        let a = Controls::holding(crate::model::geometry::Target::T3, false);
+        let b = Controls {
+            valve_1: true,
+            valve_2: false,
+            ..a
+        };
+        assert_eq!(
+            describe_change(&a, &b),
+            "valve I open, valve II closed, target 1"
+        );
+        assert_eq!(describe_change(&a, &a), "");
+    }
+}

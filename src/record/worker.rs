@@ -1,0 +1,336 @@
+//! The recorder's worker thread: it builds the recording stream, logs the documents and the
+//! scene, then writes each batch as columns and flushes after it.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::Receiver;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use rerun::sink::LogSink;
+use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
+
+use super::documents::{log_static, QUALITY_SERIES};
+use super::{blueprint, scene, signals, FileHandle, RecordStatus, APP_ID, TIMELINE};
+use crate::model::Params;
+use crate::scenario::moves::Move;
+use crate::scenario::Scenario;
+use crate::sim::Snapshot;
+
+/// One batch handed to the worker.
+#[derive(Default)]
+pub(super) struct Batch {
+    pub(super) samples: Vec<Snapshot>,
+    pub(super) texts: Vec<(f64, String, String)>,
+    pub(super) moves: Vec<Move>,
+}
+
+impl Batch {
+    pub(super) fn is_empty(&self) -> bool {
+        self.samples.is_empty() && self.texts.is_empty() && self.moves.is_empty()
+    }
+}
+
+pub(super) enum Msg {
+    Batch(Batch),
+    Finish,
+}
+
+/// The worker flushes after every batch, and after this long without one.
+const FLUSH_EVERY: Duration = Duration::from_millis(500);
+/// How long a flush to a viewer may take before it counts as failed.
+const FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// What the worker thread starts from.
+pub(super) struct Setup {
+    pub(super) name: String,
+    pub(super) sinks: Vec<Box<dyn LogSink>>,
+    pub(super) file: Option<FileHandle>,
+    pub(super) params: Params,
+    pub(super) scenario: Option<Scenario>,
+    pub(super) status: Arc<Mutex<RecordStatus>>,
+    pub(super) failed: Arc<AtomicBool>,
+    pub(super) in_flight: Arc<AtomicUsize>,
+}
+
+/// The worker thread's body.
+pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
+    let Setup {
+        name,
+        sinks,
+        file,
+        params,
+        scenario,
+        status,
+        failed,
+        in_flight,
+    } = setup;
+    // The stream and its layout are built here, not on the caller's thread:
+    // the run starts while they are made.
+    let rec = match RecordingStreamBuilder::new(APP_ID)
+        .recording_name(name)
+        .with_blueprint(blueprint::layout())
+        .set_sinks(sinks)
+    {
+        Ok(rec) => rec,
+        Err(e) => {
+            failed.store(true, Ordering::Relaxed);
+            if let Ok(mut s) = status.lock() {
+                s.error = Some(format!("the recording could not be set up: {e}"));
+            }
+            return;
+        }
+    };
+    let mut w = Worker::new(rec, file, &params, status, failed);
+    // The documents and the scene go first (while the run starts), flushed at
+    // once so that even a run killed early leaves them.
+    let r =
+        log_static(&w.rec, &params, scenario.as_ref()).and_then(|()| w.scene.log_static(&w.rec));
+    if let Err(e) = r {
+        w.fail(e.to_string());
+    }
+    w.flush();
+    w.run(rx, &in_flight);
+}
+
+/// The last sample seen of a control series, and whether it was written.
+#[derive(Debug, Clone, Copy)]
+struct ControlPoint {
+    t: f64,
+    v: f64,
+    logged: bool,
+}
+
+struct Worker {
+    rec: RecordingStream,
+    file: Option<FileHandle>,
+    status: Arc<Mutex<RecordStatus>>,
+    failed: Arc<AtomicBool>,
+    signals: Vec<signals::Series>,
+    controls: Vec<signals::Series>,
+    /// The last value written of each control series.
+    last_controls: Vec<Option<ControlPoint>>,
+    /// Simulated time up to which the last successful flush wrote everything.
+    t_safe: Option<f64>,
+    scene: scene::SceneLog,
+}
+
+impl Worker {
+    fn new(
+        rec: RecordingStream,
+        file: Option<FileHandle>,
+        params: &Params,
+        status: Arc<Mutex<RecordStatus>>,
+        failed: Arc<AtomicBool>,
+    ) -> Self {
+        Self {
+            rec,
+            file,
+            status,
+            failed,
+            signals: signals::signals(),
+            controls: signals::controls(),
+            last_controls: vec![None; signals::controls().len()],
+            t_safe: None,
+            scene: scene::SceneLog::new(params),
+        }
+    }
+
+    fn run(mut self, rx: &Receiver<Msg>, in_flight: &AtomicUsize) {
+        loop {
+            match rx.recv_timeout(FLUSH_EVERY) {
+                Ok(Msg::Batch(b)) => {
+                    if !self.failed.load(Ordering::Relaxed) {
+                        if let Err(e) = self.write(&b) {
+                            self.fail(e);
+                        }
+                    }
+                    // Rerun encodes on a thread of its own behind an unbounded queue: waiting
+                    // for it after each batch keeps the memory bounded by our own queue.
+                    self.flush();
+                    in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
+                }
+                Ok(Msg::Finish) | Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => self.flush(),
+            }
+        }
+        if !self.failed.load(Ordering::Relaxed) {
+            if let Err(e) = self.scene.finish(&self.rec) {
+                self.fail(e);
+            }
+        }
+        self.flush();
+        if let Some(f) = &self.file {
+            if let Err(e) = f.finish() {
+                self.fail(format!("closing `{}` failed: {e}", f.path.display()));
+            }
+        }
+        self.update_bytes();
+    }
+
+    fn fail(&self, e: String) {
+        if !self.failed.swap(true, Ordering::Relaxed) {
+            // What the last successful flush put out is safe; later samples may be lost.
+            let msg = match self.t_safe {
+                Some(t) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
+                None => format!("{e} (the recording holds no samples)"),
+            };
+            if let Ok(mut s) = self.status.lock() {
+                s.error.get_or_insert(msg);
+            }
+        }
+    }
+
+    fn update_bytes(&self) {
+        if let (Some(f), Ok(mut s)) = (&self.file, self.status.lock()) {
+            s.bytes = f.bytes();
+        }
+    }
+
+    fn flush(&mut self) {
+        if self.failed.load(Ordering::Relaxed) {
+            return;
+        }
+        let t_now = self.status.lock().ok().and_then(|s| s.t_last);
+        let io_error = self.file.as_ref().and_then(FileHandle::error);
+        match (self.rec.flush_with_timeout(FLUSH_TIMEOUT), io_error) {
+            (Ok(()), None) => self.t_safe = t_now,
+            (r, io) => {
+                let what = match (&self.file, io, r) {
+                    (Some(f), Some(io), _) => {
+                        format!("writing `{}` failed: {io}", f.path.display())
+                    }
+                    (_, _, Err(e)) => format!("sending the recording failed: {e}"),
+                    (_, _, Ok(())) => "the recording failed".to_string(),
+                };
+                self.fail(what);
+            }
+        }
+        self.update_bytes();
+    }
+
+    /// The controls hold still most of the time, so each series gets a point where it changes
+    /// (the last sample before the change and the first after it: a step one sample wide) and
+    /// at the end of each batch.
+    fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), String> {
+        for (k, s) in self.controls.iter().enumerate() {
+            let (mut ts, mut vs) = (Vec::new(), Vec::new());
+            let mut state = self.last_controls.get(k).copied().flatten();
+            for snap in samples {
+                let v = (s.read)(snap);
+                match state.as_mut() {
+                    Some(st) if st.v == v => {
+                        st.t = snap.t;
+                        st.logged = false;
+                    }
+                    Some(st) => {
+                        if !st.logged {
+                            ts.push(st.t);
+                            vs.push(st.v);
+                        }
+                        ts.push(snap.t);
+                        vs.push(v);
+                        *st = ControlPoint {
+                            t: snap.t,
+                            v,
+                            logged: true,
+                        };
+                    }
+                    None => {
+                        ts.push(snap.t);
+                        vs.push(v);
+                        state = Some(ControlPoint {
+                            t: snap.t,
+                            v,
+                            logged: true,
+                        });
+                    }
+                }
+            }
+            if let Some(st) = state.as_mut() {
+                if !st.logged {
+                    ts.push(st.t);
+                    vs.push(st.v);
+                    st.logged = true;
+                }
+            }
+            if let Some(slot) = self.last_controls.get_mut(k) {
+                *slot = state;
+            }
+            let cols = rerun::Scalars::new(vs)
+                .columns_of_unit_batches()
+                .map_err(|e| e.to_string())?;
+            self.rec
+                .send_columns(
+                    s.path.as_str(),
+                    [TimeColumn::new_duration_secs(TIMELINE, ts)],
+                    cols,
+                )
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    fn write(&mut self, b: &Batch) -> Result<(), String> {
+        let err = |e: rerun::RecordingStreamError| e.to_string();
+        if !b.samples.is_empty() {
+            let times = TimeColumn::new_duration_secs(TIMELINE, b.samples.iter().map(|s| s.t));
+            for s in &self.signals {
+                let values: Vec<f64> = b.samples.iter().map(s.read).collect();
+                let cols = rerun::Scalars::new(values)
+                    .columns_of_unit_batches()
+                    .map_err(|e| e.to_string())?;
+                self.rec
+                    .send_columns(s.path.as_str(), [times.clone()], cols)
+                    .map_err(err)?;
+            }
+            self.write_controls(&b.samples)?;
+            self.scene.log_batch(&self.rec, &b.samples)?;
+        }
+        for (t, path, text) in &b.texts {
+            self.rec.set_duration_secs(TIMELINE, *t);
+            self.rec
+                .log(path.as_str(), &rerun::TextLog::new(text.as_str()))
+                .map_err(err)?;
+        }
+        for m in &b.moves {
+            self.rec.set_duration_secs(TIMELINE, m.t_end);
+            let q = &m.factors;
+            let values = [
+                q.overshoot_pct,
+                q.setting_time_ms,
+                q.time_constant_ms,
+                q.oscillation_pct,
+                q.deviation_mm,
+            ];
+            for ((name, _), v) in QUALITY_SERIES.iter().zip(values) {
+                self.rec
+                    .log(format!("quality/{name}"), &rerun::Scalars::single(v))
+                    .map_err(err)?;
+            }
+            let from = m.from.map_or("-".to_string(), |f| f.to_string());
+            let text = format!(
+                "move {from} -> {} ({:.4} .. {:.4} s): overshoot {:.2} %, setting time {:.1} ms, \
+                 time constant {:.1} ms, oscillation {:.1} %, deviation {:.3} mm",
+                m.to,
+                m.t_start,
+                m.t_end,
+                q.overshoot_pct,
+                q.setting_time_ms,
+                q.time_constant_ms,
+                q.oscillation_pct,
+                q.deviation_mm
+            );
+            self.rec
+                .log("quality/log", &rerun::TextLog::new(text))
+                .map_err(err)?;
+        }
+        if let Ok(mut s) = self.status.lock() {
+            if let (Some(first), Some(last)) = (b.samples.first(), b.samples.last()) {
+                s.t_first.get_or_insert(first.t);
+                s.t_last = Some(last.t);
+                s.samples += b.samples.len() as u64;
+            }
+        }
+        Ok(())
+    }
+}
