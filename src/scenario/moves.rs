@@ -2,7 +2,7 @@
 //! run's end) ends it, and its quality factors come from z on the fine grid in between. The
 //! batch runner, the window and `hydropos render` all follow moves with one [`MoveTracker`].
 
-use crate::analysis::quality::{quality_factors, QualityFactors};
+use crate::analysis::quality::{QualityFactors, QualityStream};
 use crate::model::geometry::Target;
 use crate::model::Params;
 use crate::sim::StepView;
@@ -34,8 +34,9 @@ pub struct OpenMove {
     pub to: Target,
     pub t_start: f64,
     pub z_start: f64,
-    /// `(t, z)` from the switching instant on.
-    pub trace: Vec<(f64, f64)>,
+    /// z from the switching instant on, in memory that does not grow while the piston rests
+    /// and with the factors the whole trace would give (see [`QualityStream`]).
+    trace: QualityStream,
 }
 
 impl OpenMove {
@@ -46,18 +47,14 @@ impl OpenMove {
             to,
             t_start: t,
             z_start: z,
-            trace: vec![(t, z)],
+            trace: QualityStream::new(t, z),
         }
     }
 
     /// The move with its quality factors over the trace so far; it ends at the last sample.
     pub fn so_far(&self, p: &Params) -> Move {
         let z_target = self.to.position(p);
-        let (t_end, z_end) = self
-            .trace
-            .last()
-            .copied()
-            .unwrap_or((self.t_start, self.z_start));
+        let (t_end, z_end) = self.trace.last();
         Move {
             from: self.from.map(Target::number),
             to: self.to.number(),
@@ -66,7 +63,7 @@ impl OpenMove {
             z_start: self.z_start,
             z_target,
             z_end,
-            factors: quality_factors(&self.trace, self.t_start, self.z_start, z_target),
+            factors: self.trace.factors(z_target),
         }
     }
 }
@@ -124,7 +121,7 @@ impl MoveTracker {
         match self.open.as_mut() {
             Some(m) => self.fine.feed(view, &mut |t, x| {
                 if t > m.t_start {
-                    m.trace.push((t, x.z));
+                    m.trace.push(t, x.z);
                 }
             }),
             None => self.fine.feed(view, &mut |_, _| {}),
@@ -134,13 +131,106 @@ impl MoveTracker {
     /// Ends the move in progress at `t` (piston at `z`), e.g. when the run ends.
     pub fn finish(&mut self, t_end: f64, z_end: f64, p: &Params) -> Option<Move> {
         let mut m = self.open.take()?;
-        if m.trace.last().is_none_or(|&(t, _)| t < t_end) {
-            m.trace.push((t_end, z_end));
+        if m.trace.last().0 < t_end {
+            m.trace.push(t_end, z_end);
         }
         Some(Move {
             t_end,
             z_end,
             ..m.so_far(p)
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::quality::quality_factors;
+    use crate::scenario::{builtin, BUILTIN};
+    use crate::sim::{SimConfig, Simulation};
+
+    fn bits(q: &QualityFactors) -> [u64; 5] {
+        [
+            q.overshoot_pct.to_bits(),
+            q.setting_time_ms.to_bits(),
+            q.time_constant_ms.to_bits(),
+            q.oscillation_pct.to_bits(),
+            q.deviation_mm.to_bits(),
+        ]
+    }
+
+    /// Every shipped scenario, driven like the batch runner, with the whole fine-grid trace
+    /// of each move kept beside the tracker: the tracker's factors are the trace's, bit for
+    /// bit, and it holds far fewer entries than the trace has samples.
+    #[test]
+    fn the_trackers_factors_are_those_of_the_whole_trace() {
+        let params = Params::paper().unwrap();
+        for (name, _) in BUILTIN {
+            let sc = builtin(name).unwrap();
+            let mut sim =
+                Simulation::at_rest(params.clone(), sc.start, sc.damper, SimConfig::default())
+                    .unwrap();
+            let mut tracker = MoveTracker::new(
+                sim.controls().target(),
+                GridSampler::new(FINE_DT, sc.duration),
+            );
+            let mut shadow = GridSampler::new(FINE_DT, sc.duration);
+            // (t_start, z_start, trace) of the open move
+            let mut open: Option<Vec<(f64, f64)>> = None;
+            let mut checked = 0;
+            let mut check = |m: Move, trace: Vec<(f64, f64)>| {
+                let mut trace = trace;
+                if trace.last().is_some_and(|&(t, _)| t < m.t_end) {
+                    trace.push((m.t_end, m.z_end));
+                }
+                let full = quality_factors(&trace, m.t_start, m.z_start, m.z_target);
+                assert_eq!(bits(&m.factors), bits(&full), "{name}: {m:?} vs {full:?}");
+                checked += 1;
+            };
+            let mut events = sc.events.iter().peekable();
+            loop {
+                while let Some(e) = events.next_if(|e| e.t <= sim.time()) {
+                    let c = e.applied_to(*sim.controls());
+                    sim.set_controls(c).unwrap();
+                    let (t, z) = (sim.time(), sim.state().z);
+                    let now = sim.controls().target();
+                    let before = tracker.commanded();
+                    if let Some(m) = tracker.controls_changed(now, t, z, &params) {
+                        check(m, open.take().unwrap());
+                    }
+                    if now != before {
+                        open = now.map(|_| vec![(t, z)]);
+                    }
+                }
+                let t_next = events.peek().map_or(sc.duration, |e| e.t);
+                if sim.time() >= sc.duration && t_next >= sc.duration {
+                    break;
+                }
+                sim.advance_to(t_next, &mut |view| {
+                    tracker.feed(view);
+                    shadow.feed(view, &mut |t, x| {
+                        if let Some(tr) = open.as_mut() {
+                            if t > tr[0].0 {
+                                tr.push((t, x.z));
+                            }
+                        }
+                    });
+                })
+                .unwrap();
+                if events.peek().is_none() && sim.time() >= sc.duration {
+                    break;
+                }
+            }
+            let held = tracker.open.as_ref().map_or(0, |m| m.trace.len());
+            let samples = open.as_ref().map_or(0, Vec::len);
+            if let Some(m) = tracker.finish(sim.time(), sim.state().z, &params) {
+                check(m, open.take().unwrap());
+            }
+            assert!(checked >= 1, "{name}: no move");
+            assert!(
+                held * 4 < samples,
+                "{name}: the last move holds {held} entries for {samples} samples"
+            );
+        }
     }
 }
