@@ -9,7 +9,11 @@ fn main() -> ExitCode {
     match hydropos::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // Echoed input (a scenario's name, a --set value) cannot drive the terminal.
+            eprintln!(
+                "error: {}",
+                hydropos::cli::escape_controls(&format!("{e:#}"))
+            );
             ExitCode::FAILURE
         }
     }

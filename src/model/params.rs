@@ -198,28 +198,25 @@ impl Params {
         overrides: &[String],
     ) -> Result<Self, ParamError> {
         let mut table: toml::Table = toml::from_str(text).map_err(|e| ParamError {
-            origin: origin.to_string(),
+            origin: at_span(text, origin, e.span()),
             key: None,
-            message: one_line(&e.to_string()),
+            message: one_line(e.message()),
         })?;
         for ov in overrides {
             apply_override(&mut table, ov)?;
         }
-        let params: Params =
-            toml::Value::Table(table)
-                .try_into()
-                .map_err(|e: toml::de::Error| ParamError {
-                    origin: origin.to_string(),
-                    key: None,
-                    message: one_line(&e.to_string()),
-                })?;
+        let params: Params = match toml::Value::Table(table).try_into() {
+            Ok(p) => p,
+            Err(e) => return Err(type_error(text, origin, overrides, &e)),
+        };
         params.validate().map_err(|mut err| {
             let key = err.key.clone().unwrap_or_default();
-            err.origin = match overrides
-                .iter()
-                .rev()
-                .find(|o| o.split('=').next() == Some(&key))
-            {
+            // `positions` (their order) is to blame on `--set positions.2=…` too
+            let blames = |o: &&String| {
+                let k = o.split('=').next().unwrap_or_default().trim();
+                k == key || k.starts_with(&format!("{key}.")) || key.starts_with(&format!("{k}."))
+            };
+            err.origin = match overrides.iter().rev().find(blames) {
                 Some(o) => format!("--set {o}"),
                 None => match line_of(text, &key) {
                     Some(n) => format!("{origin}, line {n}"),
@@ -323,6 +320,49 @@ impl Params {
     }
 }
 
+/// `origin, line N` for an error at `span` of `text`, or `origin` alone.
+fn at_span(text: &str, origin: &str, span: Option<std::ops::Range<usize>>) -> String {
+    match span {
+        Some(s) => format!(
+            "{origin}, line {}",
+            text[..s.start.min(text.len())].matches('\n').count() + 1
+        ),
+        None => origin.to_string(),
+    }
+}
+
+/// A value of the wrong type (a string for a number, an unknown throttle law, a missing key):
+/// blamed on the file's line when the file alone has it (read again with positions), else on
+/// the first `--set` that brings it in.
+fn type_error(text: &str, origin: &str, overrides: &[String], e: &toml::de::Error) -> ParamError {
+    if let Err(fe) = toml::from_str::<Params>(text) {
+        return ParamError {
+            origin: at_span(text, origin, fe.span()),
+            key: None,
+            message: one_line(fe.message()),
+        };
+    }
+    if let Ok(mut table) = toml::from_str::<toml::Table>(text) {
+        for ov in overrides {
+            if apply_override(&mut table, ov).is_err() {
+                break;
+            }
+            if let Err(oe) = toml::Value::Table(table.clone()).try_into::<Params>() {
+                return ParamError {
+                    origin: format!("--set {ov}"),
+                    key: ov.split('=').next().map(|k| k.trim().to_string()),
+                    message: one_line(oe.message()),
+                };
+            }
+        }
+    }
+    ParamError {
+        origin: origin.to_string(),
+        key: None,
+        message: one_line(&e.to_string()),
+    }
+}
+
 /// The spec of a scalar parameter by name.
 pub fn spec_of(name: &str) -> Option<&'static ParamSpec> {
     PARAM_SPECS.iter().find(|s| s.name == name)
@@ -411,6 +451,16 @@ pub(crate) fn line_of(text: &str, key: &str) -> Option<usize> {
         .map(|i| i + 1)
 }
 
+/// A number for a message: plain when it reads well (0.3, 600), in e-notation when it is very
+/// small or large (1e-300, 1e9), never a line of zeros.
+pub fn show_number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// toml's messages span several lines with a source excerpt; keep them on one line.
 pub(crate) fn one_line(msg: &str) -> String {
     msg.lines()
@@ -430,6 +480,24 @@ mod tests {
         assert_eq!(p.A, 0.00077);
         assert_eq!(p.positions.p3, 0.04);
         assert_eq!(p.throttle_law, ThrottleLaw::Sqrt);
+    }
+
+    #[test]
+    fn type_errors_name_the_line_or_the_set_argument() {
+        let text = PAPER_TOML.replace("F_c = 100.0", "F_c = \"heavy\"");
+        let e = Params::from_toml_str(&text, "p.toml", &[]).unwrap_err();
+        let line = line_of(&text, "F_c").unwrap();
+        assert_eq!(e.origin, format!("p.toml, line {line}"), "{e}");
+        let e = Params::from_toml_str(PAPER_TOML, "paper.toml", &["throttle_law=cubic".into()])
+            .unwrap_err();
+        assert_eq!(e.origin, "--set throttle_law=cubic", "{e}");
+        assert!(
+            e.message.contains("cubic") && e.message.contains("sqrt"),
+            "{e}"
+        );
+        let e = Params::from_toml_str(PAPER_TOML, "paper.toml", &["positions.2=0.05".into()])
+            .unwrap_err();
+        assert_eq!(e.origin, "--set positions.2=0.05", "{e}");
     }
 
     #[test]

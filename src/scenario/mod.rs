@@ -24,7 +24,30 @@ use serde::Deserialize;
 
 use crate::model::controls::Controls;
 use crate::model::geometry::Target;
-use crate::model::params::one_line;
+use crate::model::params::{one_line, show_number};
+
+/// The shortest run allowed [s]: one step of the grid the quality factors are evaluated on
+/// ([`moves::FINE_DT`]); a shorter one has nothing to show or measure, and a duration like
+/// 1e-300 s is a typing slip, not an experiment.
+pub const MIN_DURATION: f64 = 1e-5;
+
+/// The longest run allowed [s]: a little over a day of simulated time. Every simulated second
+/// costs solver work (and output, if asked for); a day is longer than the window is left
+/// running in a lecture, and a run that needs more is better split into scenarios.
+pub const MAX_DURATION: f64 = 1e5;
+
+/// Why a duration is refused, or None.
+fn duration_problem(d: f64) -> Option<String> {
+    if d.is_finite() && (MIN_DURATION..=MAX_DURATION).contains(&d) {
+        return None;
+    }
+    Some(format!(
+        "{} s is not allowed: it must lie in [{MIN_DURATION:e}, {MAX_DURATION:e}] s (from one step \
+         of the 1e-5 s grid the quality factors are evaluated on, to a little over a day: longer \
+         runs are better split into scenarios)",
+        show_number(d)
+    ))
+}
 
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -128,13 +151,10 @@ impl Scenario {
             origin: o,
             message: m,
         };
-        if !(raw.duration.is_finite() && raw.duration > 0.0) {
+        if let Some(why) = duration_problem(raw.duration) {
             return Err(err(
                 at_line(&|l| l.starts_with("duration")),
-                format!(
-                    "`duration` = {} s must be a finite number > 0",
-                    raw.duration
-                ),
+                format!("`duration` = {why}"),
             ));
         }
         let start = u8::try_from(raw.start.position)
@@ -193,10 +213,10 @@ impl Scenario {
 
     /// The same scenario with another duration, validated again.
     pub fn with_duration(mut self, duration: f64, origin: &str) -> Result<Self, ScenarioError> {
-        if !(duration.is_finite() && duration > 0.0) {
+        if let Some(why) = duration_problem(duration) {
             return Err(ScenarioError {
                 origin: origin.into(),
-                message: format!("--duration {duration} s must be a finite number > 0"),
+                message: why,
             });
         }
         if let Some(e) = self.events.iter().find(|e| e.t > duration) {
