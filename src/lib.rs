@@ -12,6 +12,7 @@ pub mod analysis;
 pub mod app;
 pub mod cli;
 pub mod model;
+pub mod outputs;
 pub mod plot;
 pub mod record;
 pub mod render;

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Context};
+use anyhow::anyhow;
 use plotters::prelude::*;
 
 /// The sampled signals of one case for the figure (SI units).
@@ -32,73 +32,80 @@ pub fn write_paper_figure(
     damper: &CaseTrace,
 ) -> anyhow::Result<()> {
     register_font();
-    let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
-    let err = |e: &dyn std::fmt::Display| anyhow!("drawing the figure `{}`: {e}", path.display());
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let root = root
-        .titled(
-            "Positioning move 3 -> 1: without damper (Fig. 6) and with damper (Fig. 9)",
-            ("sans-serif", 26),
-        )
-        .map_err(|e| err(&e))?;
-    let cols = root.split_evenly((3, 2));
-    type Getter = fn(&CaseTrace) -> (&Vec<f64>, f64);
-    let rows: [(&str, Getter); 3] = [
-        ("p1 - p2 [MPa]", |c| (&c.dp, 1e-6)),
-        ("z [mm]", |c| (&c.z, 1e3)),
-        ("v_z [m/s]", |c| (&c.v, 1.0)),
-    ];
-    for (r, (ylabel, get)) in rows.iter().enumerate() {
-        // Same y range in both cases of a row so they compare at a glance.
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for c in [no_damper, damper] {
-            let (v, k) = get(c);
-            for x in v {
-                lo = lo.min(x * k);
-                hi = hi.max(x * k);
+    // Drawn in memory, then written whole (crate::outputs): a failure leaves no partial file.
+    let size = (1400u32, 1000u32);
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        let err =
+            |e: &dyn std::fmt::Display| anyhow!("drawing the figure `{}`: {e}", path.display());
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let root = root
+            .titled(
+                "Positioning move 3 -> 1: without damper (Fig. 6) and with damper (Fig. 9)",
+                ("sans-serif", 26),
+            )
+            .map_err(|e| err(&e))?;
+        let cols = root.split_evenly((3, 2));
+        type Getter = fn(&CaseTrace) -> (&Vec<f64>, f64);
+        let rows: [(&str, Getter); 3] = [
+            ("p1 - p2 [MPa]", |c| (&c.dp, 1e-6)),
+            ("z [mm]", |c| (&c.z, 1e3)),
+            ("v_z [m/s]", |c| (&c.v, 1.0)),
+        ];
+        for (r, (ylabel, get)) in rows.iter().enumerate() {
+            // Same y range in both cases of a row so they compare at a glance.
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for c in [no_damper, damper] {
+                let (v, k) = get(c);
+                for x in v {
+                    lo = lo.min(x * k);
+                    hi = hi.max(x * k);
+                }
+            }
+            if !(lo.is_finite() && hi.is_finite()) {
+                return Err(anyhow!("nothing to plot"));
+            }
+            let pad = 0.05 * (hi - lo).max(1e-9);
+            for (ci, case) in [no_damper, damper].iter().enumerate() {
+                let area = &cols[r * 2 + ci];
+                let t_end = case.t.last().copied().unwrap_or(0.3) * 1e3;
+                let mut chart = ChartBuilder::on(area)
+                    .margin(12)
+                    .caption(
+                        if r == 0 { case.label.as_str() } else { "" },
+                        ("sans-serif", 18),
+                    )
+                    .x_label_area_size(36)
+                    .y_label_area_size(64)
+                    .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))
+                    .map_err(|e| err(&e))?;
+                chart
+                    .configure_mesh()
+                    .x_desc("t [ms]")
+                    .y_desc(*ylabel)
+                    .label_style(("sans-serif", 14))
+                    .draw()
+                    .map_err(|e| err(&e))?;
+                let (v, k) = get(case);
+                let color = if ci == 0 {
+                    RGBColor(31, 119, 180)
+                } else {
+                    RGBColor(214, 39, 40)
+                };
+                chart
+                    .draw_series(LineSeries::new(
+                        case.t.iter().zip(v).map(|(t, y)| (t * 1e3, y * k)),
+                        color.stroke_width(2),
+                    ))
+                    .map_err(|e| err(&e))?;
             }
         }
-        if !(lo.is_finite() && hi.is_finite()) {
-            return Err(anyhow!("nothing to plot"));
-        }
-        let pad = 0.05 * (hi - lo).max(1e-9);
-        for (ci, case) in [no_damper, damper].iter().enumerate() {
-            let area = &cols[r * 2 + ci];
-            let t_end = case.t.last().copied().unwrap_or(0.3) * 1e3;
-            let mut chart = ChartBuilder::on(area)
-                .margin(12)
-                .caption(
-                    if r == 0 { case.label.as_str() } else { "" },
-                    ("sans-serif", 18),
-                )
-                .x_label_area_size(36)
-                .y_label_area_size(64)
-                .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))
-                .map_err(|e| err(&e))?;
-            chart
-                .configure_mesh()
-                .x_desc("t [ms]")
-                .y_desc(*ylabel)
-                .label_style(("sans-serif", 14))
-                .draw()
-                .map_err(|e| err(&e))?;
-            let (v, k) = get(case);
-            let color = if ci == 0 {
-                RGBColor(31, 119, 180)
-            } else {
-                RGBColor(214, 39, 40)
-            };
-            chart
-                .draw_series(LineSeries::new(
-                    case.t.iter().zip(v).map(|(t, y)| (t * 1e3, y * k)),
-                    color.stroke_width(2),
-                ))
-                .map_err(|e| err(&e))?;
-        }
+        root.present().map_err(|e| err(&e))?;
     }
-    root.present()
-        .map_err(|e| err(&e))
-        .with_context(|| format!("saving `{}`", path.display()))?;
+    crate::outputs::write_whole("the figure", path, |w| {
+        crate::outputs::encode_png_rgb(w, &pixels, [size.0, size.1])
+    })?;
     Ok(())
 }
 
@@ -127,49 +134,54 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
     }
     let t1 = if t1 > t0 { t1 } else { t0 + 1e-3 };
     let height = 60 + 200 * panes.len() as u32;
-    let root = BitMapBackend::new(path, (1400, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let root = root
-        .titled(title, ("sans-serif", 24))
-        .map_err(|e| err(&e))?;
-    let areas = root.split_evenly((panes.len(), 1));
-    for (pane, area) in panes.iter().zip(&areas) {
-        let (lo, hi) = pane
-            .points
-            .iter()
-            .map(|p| p[1])
-            .chain(pane.include_y.iter().copied())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-                (a.min(y), b.max(y))
-            });
-        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
-            (lo, hi)
-        } else {
-            (0.0, 1.0)
-        };
-        let pad = 0.05 * (hi - lo).max(1e-9);
-        let mut chart = ChartBuilder::on(area)
-            .margin(10)
-            .x_label_area_size(32)
-            .y_label_area_size(80)
-            .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+    let size = (1400u32, height);
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let root = root
+            .titled(title, ("sans-serif", 24))
             .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("t [s]")
-            .y_desc(pane.title.as_str())
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(|e| err(&e))?;
-        chart
-            .draw_series(LineSeries::new(
-                pane.points.iter().map(|p| (p[0], p[1])),
-                RGBColor(31, 119, 180).stroke_width(2),
-            ))
-            .map_err(|e| err(&e))?;
+        let areas = root.split_evenly((panes.len(), 1));
+        for (pane, area) in panes.iter().zip(&areas) {
+            let (lo, hi) = pane
+                .points
+                .iter()
+                .map(|p| p[1])
+                .chain(pane.include_y.iter().copied())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                    (a.min(y), b.max(y))
+                });
+            let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+                (lo, hi)
+            } else {
+                (0.0, 1.0)
+            };
+            let pad = 0.05 * (hi - lo).max(1e-9);
+            let mut chart = ChartBuilder::on(area)
+                .margin(10)
+                .x_label_area_size(32)
+                .y_label_area_size(80)
+                .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+                .map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc("t [s]")
+                .y_desc(pane.title.as_str())
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(|e| err(&e))?;
+            chart
+                .draw_series(LineSeries::new(
+                    pane.points.iter().map(|p| (p[0], p[1])),
+                    RGBColor(31, 119, 180).stroke_width(2),
+                ))
+                .map_err(|e| err(&e))?;
+        }
+        root.present().map_err(|e| err(&e))?;
     }
-    root.present()
-        .map_err(|e| err(&e))
-        .with_context(|| format!("saving `{}`", path.display()))?;
+    crate::outputs::write_whole("the figure", path, |w| {
+        crate::outputs::encode_png_rgb(w, &pixels, [size.0, size.1])
+    })?;
     Ok(())
 }

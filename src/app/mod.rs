@@ -32,6 +32,8 @@ pub struct WindowOptions {
     pub quit_after_frames: Option<u64>,
     /// Record from the start (`--record [FILE]`); None inside: a new file under recordings/.
     pub record: Option<Option<PathBuf>>,
+    /// The parameter file given with `--params` (an input: no output may be written over it).
+    pub params_file: Option<PathBuf>,
 }
 
 /// What the user needs when no window can be opened.
@@ -55,6 +57,9 @@ pub struct HydroApp {
     shot: Option<Shot>,
     quit_after: Option<u64>,
     persist: bool,
+    /// With `--record`: set on exit to what went wrong with the recording, if anything (the
+    /// window then exits non-zero and says so).
+    record_problem: Option<Arc<Mutex<Option<String>>>>,
 }
 
 impl eframe::App for HydroApp {
@@ -71,13 +76,12 @@ impl eframe::App for HydroApp {
                 ctx.request_screenshot(move |img: Arc<egui::ColorImage>| {
                     let [w, h] = img.size;
                     let bytes: Vec<u8> = img.pixels.iter().flat_map(|p| p.to_array()).collect();
-                    let r = image::save_buffer(&path, &bytes, w as u32, h as u32, image::ColorType::Rgba8)
-                        .map_err(|e| {
-                            format!(
-                                "cannot write the screenshot `{}`: {e}; choose a path in a writable folder",
-                                path.display()
-                            )
-                        });
+                    // written whole: a failure leaves no partial file (crate::outputs)
+                    let r = crate::outputs::write_whole("--screenshot", &path, |out| {
+                        crate::outputs::encode_png_rgba(out, &bytes, [w as u32, h as u32])
+                    })
+                    .map(|_| ())
+                    .map_err(|e| e.to_string());
                     if let Ok(mut g) = result.lock() {
                         *g = Some(r);
                     }
@@ -95,7 +99,33 @@ impl eframe::App for HydroApp {
 
     /// Closing the window closes the recording, so the file is complete.
     fn on_exit(&mut self) {
+        let was_recording = self.ui.core.recorder.is_some();
         self.ui.core.finish_recording();
+        if let Some(slot) = &self.record_problem {
+            let core = &self.ui.core;
+            let problem = match &core.last_recording {
+                Some(st) if st.error.is_some() || st.dropped > 0 => Some(format!(
+                    "the recording is incomplete: {}{}",
+                    st.error.clone().unwrap_or_default(),
+                    if st.dropped > 0 {
+                        format!(" ({} samples dropped)", st.dropped)
+                    } else {
+                        String::new()
+                    }
+                )),
+                Some(_) => None,
+                None if !was_recording => Some(format!(
+                    "the recording asked for with --record did not start: {}",
+                    core.notice
+                        .as_ref()
+                        .map_or("(no reason given)", |n| n.text.as_str())
+                )),
+                None => Some("the recording was lost".into()),
+            };
+            if let Ok(mut g) = slot.lock() {
+                *g = problem;
+            }
+        }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -122,6 +152,18 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         Some(p) => p,
         None => Params::paper()?,
     };
+    // Outputs are checked against the inputs and each other before the window opens.
+    let mut plan = crate::outputs::OutputPlan::new();
+    if let Some(p) = &opts.params_file {
+        plan.input("--params", p);
+    }
+    if let Some(Some(p)) = &opts.record {
+        plan.output("--record", p);
+    }
+    if let Some(p) = &opts.screenshot {
+        plan.output("--screenshot", p);
+    }
+    plan.check()?;
     let mut core = AppCore::new(params, Target::T3, false)?;
     if let Some(file) = &opts.record {
         // an unwritable folder is reported before the window opens
@@ -133,6 +175,8 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         core.push(Command::StartRecording);
     }
     let result = Arc::new(Mutex::new(None));
+    let record_problem = opts.record.as_ref().map(|_| Arc::new(Mutex::new(None)));
+    let problem_slot = record_problem.clone();
     let scripted = opts.screenshot.is_some() || opts.quit_after_frames.is_some();
     let shot = opts.screenshot.clone().map(|path| Shot {
         path,
@@ -180,6 +224,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
                 shot,
                 quit_after,
                 persist: !scripted,
+                record_problem: problem_slot,
             }))
         }),
     )
@@ -190,6 +235,9 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
              libegl1 libgl1-mesa-dri for GL)"
         )
     })?;
+    if let Some(problem) = record_problem.and_then(|p| p.lock().ok().and_then(|mut g| g.take())) {
+        return Err(anyhow!("{problem}"));
+    }
     if opts.screenshot.is_some() {
         let r = result.lock().ok().and_then(|mut g| g.take());
         match r {

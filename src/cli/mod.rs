@@ -8,7 +8,7 @@ mod simulate;
 
 use clap::{Parser, Subcommand};
 
-pub use common::ParamArgs;
+pub use common::{escape_controls, ParamArgs};
 
 /// hydropos: a hydraulic positional cylinder, simulated from the paper's bond-graph model.
 #[derive(Debug, Parser)]
@@ -52,6 +52,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             screenshot: cli.screenshot,
             quit_after_frames: cli.quit_after_frames,
             record: cli.record,
+            params_file: cli.params.params.clone(),
         }),
     }
 }

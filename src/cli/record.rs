@@ -3,10 +3,13 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
+use std::time::Duration;
 
 use clap::Args;
 
+use super::common::escape_controls;
 use crate::model::Params;
+use crate::outputs::{Kept, OutputPlan};
 use crate::record::{self, RecordOptions, RecordStatus, Recorder};
 use crate::scenario::Scenario;
 
@@ -30,8 +33,16 @@ impl RecordArgs {
         self.record.is_some() || self.connect.is_some() || self.spawn
     }
 
-    /// Starts the recorder (or none), reporting an unwritable file or an absent viewer now.
-    /// `stem` names the default file.
+    /// Adds the recording's file, if one was named, to the run's outputs (checked before
+    /// anything is created).
+    pub fn plan(&self, plan: &mut OutputPlan) {
+        if let Some(Some(p)) = &self.record {
+            plan.output("--record", p);
+        }
+    }
+
+    /// Starts the recorder (or none), reporting an unwritable file or a viewer that does not
+    /// answer now. `stem` names the default file. Call after the outputs were checked.
     pub fn start(
         &self,
         params: &Params,
@@ -41,20 +52,18 @@ impl RecordArgs {
         if !self.wanted() {
             return Ok(None);
         }
-        let file = match &self.record {
-            Some(Some(p)) => {
-                record::check_folder(p, false)?;
-                Some(p.clone())
-            }
+        let (file, stamped) = match &self.record {
+            Some(Some(p)) => (Some(p.clone()), false),
             Some(None) => {
                 let p = record::default_path(stem);
                 record::check_folder(&p, true)?;
-                Some(p)
+                (Some(p), true)
             }
-            None => None,
+            None => (None, false),
         };
         let opts = RecordOptions {
             file,
+            stamped,
             connect: self.connect.as_ref().map(|c| {
                 c.clone()
                     .unwrap_or_else(|| format!("127.0.0.1:{}", record::DEFAULT_PORT))
@@ -68,9 +77,34 @@ impl RecordArgs {
     }
 }
 
-/// One line about a finished recording, and a warning if it failed part way.
-pub fn report(st: &RecordStatus, t_sim: f64) {
+/// Closes a recording: `complete` when the run reached its end (then a complete recording
+/// takes its file's name), at most a second's wait after Ctrl-C. Prints what it holds and
+/// returns, when the recording is incomplete, a line that says so (the run then fails).
+pub fn close(r: Recorder, complete: bool, t_sim: f64, duration: f64) -> Option<String> {
+    let limit = if interrupted() {
+        Duration::from_millis(900)
+    } else {
+        record::FINISH_TIMEOUT
+    };
+    let st = r.finish_with(complete, limit);
+    report(&st, t_sim, duration)
+}
+
+/// One line about a finished recording; when it is incomplete (a failure, dropped samples),
+/// the line that says what it holds, for the run's error.
+pub fn report(st: &RecordStatus, t_sim: f64, duration: f64) -> Option<String> {
+    let t0 = st.t_first.unwrap_or(0.0);
+    let t_end = if st.error.is_some() {
+        st.t_safe.or(st.t_first)
+    } else {
+        st.t_last
+    };
+    let span = match t_end {
+        Some(t1) => format!("t = {t0:.4} .. {t1:.4} s of {duration} s"),
+        None => format!("no samples of the {duration} s run"),
+    };
     if let Some(p) = &st.path {
+        let shown = escape_controls(&p.display().to_string());
         let per_s = if st.span() > 0.0 {
             format!(
                 ", {:.1} KiB per simulated second",
@@ -80,30 +114,57 @@ pub fn report(st: &RecordStatus, t_sim: f64) {
             String::new()
         };
         eprintln!(
-            "recording: `{}` ({:.1} KiB, t = {:.4} .. {:.4} s{per_s}); watch it with `rerun {}` (Rerun viewer {})",
-            p.display(),
+            "recording: `{shown}` ({:.1} KiB, {span}{per_s}); watch it with `rerun {shown}` (Rerun viewer {})",
             st.bytes as f64 / 1024.0,
-            st.t_first.unwrap_or(0.0),
-            st.t_last.unwrap_or(0.0),
-            p.display(),
             record::RERUN_VERSION
         );
     }
-    if let Some(v) = &st.viewer {
-        eprintln!("recording: streamed to the viewer at {v}");
-    }
-    if st.dropped > 0 {
+    if let Some(Kept::Beside { target, kept }) = &st.kept {
         eprintln!(
-            "warning: the recorder could not keep up and dropped {} of {} samples",
+            "recording: `{}` was left as it was; this run's incomplete recording is in `{}`",
+            escape_controls(&target.display().to_string()),
+            escape_controls(&kept.display().to_string())
+        );
+    }
+    if let Some(v) = &st.viewer {
+        match st.spawned {
+            Some(pid) => eprintln!(
+                "recording: streamed to the Rerun viewer started at {v}{}; it keeps running \
+                 (listening on 127.0.0.1 only): close its window when done",
+                pid.map_or(String::new(), |p| format!(" (process {p})"))
+            ),
+            None => eprintln!("recording: streamed to the viewer at {v}"),
+        }
+    }
+    let mut problems = Vec::new();
+    if st.dropped > 0 {
+        problems.push(format!(
+            "the recorder could not keep up and dropped {} of {} samples",
             st.dropped,
             st.dropped + st.samples
-        );
+        ));
     }
     if let Some(e) = &st.error {
-        eprintln!(
-            "warning: the recording stopped early: {e}; the simulation ran on to t = {t_sim:.4} s"
-        );
+        problems.push(format!(
+            "the recording stopped early: {e}; the simulation ran on to t = {t_sim:.4} s"
+        ));
     }
+    if problems.is_empty() {
+        return None;
+    }
+    let kept = match &st.kept {
+        Some(Kept::Nothing) => "nothing of it was kept".to_string(),
+        Some(Kept::AtTarget(p)) | Some(Kept::Beside { kept: p, .. }) => format!(
+            "`{}` holds {span}",
+            escape_controls(&p.display().to_string())
+        ),
+        None if st.viewer.is_some() => format!("the viewer got {span} at most"),
+        None => span,
+    };
+    Some(format!(
+        "the recording is incomplete: {}; {kept}",
+        problems.join("; ")
+    ))
 }
 
 /// Set by Ctrl-C once [`catch_interrupt`] is installed.
@@ -120,5 +181,11 @@ pub fn catch_interrupt() {
         .get_or_init(|| Arc::new(AtomicBool::new(false)))
         .clone();
     // A second installation (tests run several commands in one process) keeps the first.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    // Ctrl-C and SIGTERM (the `termination` feature) stop the run, which then closes its
+    // outputs within a second; a second one ends the process at once.
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
 }

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::common::{progress_bar, ParamArgs};
+use super::common::{limits, progress_bar, ParamArgs};
+use crate::outputs::{self, OutputPlan};
 use crate::record::Recorder;
 use crate::render::{Headless, RenderStyle};
 use crate::scenario::moves::{MoveTracker, FINE_DT};
@@ -25,14 +26,27 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DIR|FILE.png")]
     pub out: PathBuf,
     /// Render one still at this simulated time [s] instead of the whole run.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub at: Option<f64>,
     /// Frames per second of wall-clock playback.
-    #[arg(long, value_name = "N", default_value_t = 30.0)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 30.0,
+        allow_negative_numbers = true
+    )]
     pub fps: f64,
-    /// Simulated seconds per wall-clock second (0.01 = 100x slow motion).
-    #[arg(long, value_name = "X", default_value_t = 0.05)]
+    /// Simulated seconds per wall-clock second (0.01 = 100x slow motion; 1e-4 to 100).
+    #[arg(
+        long,
+        value_name = "X",
+        default_value_t = 0.05,
+        allow_negative_numbers = true
+    )]
     pub time_scale: f64,
+    /// The most frames a sequence may have (a guard against a slip of --time-scale or --fps).
+    #[arg(long, value_name = "N", default_value_t = limits::MAX_FRAMES)]
+    pub max_frames: u64,
     /// Picture size in pixels.
     #[arg(long, value_name = "WxH", default_value = "1280x720")]
     pub size: String,
@@ -78,14 +92,14 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
         bail!("--fps {} is not allowed: a number in (0, 1000]", a.fps);
     }
-    if !(a.time_scale.is_finite() && a.time_scale > 0.0 && a.time_scale <= 100.0) {
-        bail!(
-            "--time-scale {} is not allowed: a number in (0, 100]",
-            a.time_scale
-        );
-    }
+    limits::time_scale(a.time_scale)?;
     let params = a.params.load()?;
     let scenario = Scenario::load(&a.scenario)?;
+    let mut plan = OutputPlan::new();
+    plan.input("--scenario", &a.scenario);
+    if let Some(p) = &a.params.params {
+        plan.input("--params", p);
+    }
     if let Some(t) = a.at {
         if !(t.is_finite() && t >= 0.0 && t <= scenario.duration) {
             bail!(
@@ -93,7 +107,15 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                 scenario.duration
             );
         }
+        plan.output("--out", &a.out);
+    } else {
+        let frames = frame_count(scenario.duration, a.time_scale / a.fps);
+        limits::frames(frames, a.fps, a.time_scale, a.max_frames)?;
+        plan.frame_folder("--out", &a.out);
     }
+    a.rec.plan(&mut plan);
+    // Nothing is created before every output was checked against the inputs and each other.
+    plan.check()?;
     let scene = SceneMeshes::build(&params);
     let camera = scene.camera(preset);
     let style = if a.light {
@@ -138,12 +160,21 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         });
     };
 
+    let duration = player.scenario.duration;
     if let Some(t) = a.at {
-        player.advance_to(&mut sim, t, &mut observe)?;
-        let state = SceneState::from_snapshot(&scene, &sim.snapshot());
-        let img = gpu.render(&state, &camera, size, &style)?;
-        save_png(&img, &a.out)?;
-        end_recording(recorder, &mut tracker, &sim);
+        let drawn = player
+            .advance_to(&mut sim, t, &mut observe)
+            .map_err(anyhow::Error::from)
+            .and_then(|()| {
+                let state = SceneState::from_snapshot(&scene, &sim.snapshot());
+                Ok(gpu.render(&state, &camera, size, &style)?)
+            })
+            .and_then(|img| save_png(&img, &a.out, "--out"));
+        let problem = end_recording(recorder, &mut tracker, &sim, drawn.is_ok(), duration);
+        drawn?;
+        if let Some(p) = problem {
+            bail!("{p}");
+        }
         eprintln!(
             "wrote {} (t = {:.4} s, {}x{}, {})",
             a.out.display(),
@@ -155,6 +186,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         return Ok(());
     }
 
+    let made_folder = !a.out.exists();
     std::fs::create_dir_all(&a.out).with_context(|| {
         format!(
             "cannot create the output folder `{}`; choose a writable path",
@@ -162,37 +194,59 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         )
     })?;
     let dt = a.time_scale / a.fps;
-    let duration = player.scenario.duration;
-    // the last frame lands on the duration when dt divides it (0.3 / 0.1 is 2.999...)
-    let frames = (duration / dt + 1e-9).floor() as u64 + 1;
+    let frames = frame_count(duration, dt);
     // Ctrl-C ends the sequence after the frame being drawn: the frames so far and the
     // recording (flushed and closed) stay usable.
     super::record::catch_interrupt();
     let progress = progress_bar(frames, "rendering frame {pos}/{len}");
     let mut written = 0;
+    let mut failure = None;
     for k in 0..frames {
         if super::record::interrupted() {
             break;
         }
         let t = (k as f64 * dt).min(duration);
-        player.advance_to(&mut sim, t, &mut observe)?;
-        let state = SceneState::from_snapshot(&scene, &sim.snapshot());
-        let img = gpu.render(&state, &camera, size, &style)?;
-        save_png(&img, &a.out.join(format!("frame_{k:05}.png")))?;
+        let r = player
+            .advance_to(&mut sim, t, &mut observe)
+            .map_err(anyhow::Error::from)
+            .and_then(|()| {
+                let state = SceneState::from_snapshot(&scene, &sim.snapshot());
+                Ok(gpu.render(&state, &camera, size, &style)?)
+            })
+            .and_then(|img| save_png(&img, &a.out.join(format!("frame_{k:05}.png")), "the frame"));
+        if let Err(e) = r {
+            failure = Some(e);
+            break;
+        }
         written += 1;
         progress.set_position(written);
     }
     progress.finish_and_clear();
-    end_recording(recorder, &mut tracker, &sim);
+    let problem = end_recording(recorder, &mut tracker, &sim, written == frames, duration);
     if written < frames {
+        if written == 0 && made_folder {
+            // the folder this run made holds nothing: leave no trace
+            let _ = std::fs::remove_dir(&a.out);
+        }
         let kept = match written {
             0 => "no frames".to_string(),
             n => format!("frame_00000.png .. frame_{:05}.png", n - 1),
         };
+        let why = match &failure {
+            Some(e) => format!("{e:#}"),
+            None => "interrupted (Ctrl-C)".to_string(),
+        };
+        let rec = problem.map_or(String::new(), |p| format!("; {p}"));
         bail!(
-            "interrupted (Ctrl-C) after {written} of {frames} frames (t = {:.4} s); `{}` holds {kept}",
+            "{why} after {written} of {frames} frames (t = {:.4} s); `{}` holds {kept}{rec}",
             sim.time(),
             a.out.display(),
+        );
+    }
+    if let Some(p) = problem {
+        bail!(
+            "all {frames} frames were written to {}, but {p}",
+            a.out.display()
         );
     }
     eprintln!(
@@ -206,25 +260,40 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes a PNG, naming the file in the error.
-pub fn save_png(img: &image::RgbaImage, path: &Path) -> anyhow::Result<()> {
-    img.save_with_format(path, image::ImageFormat::Png)
-        .with_context(|| {
-            format!(
-                "cannot write the PNG file `{}`; choose a path in a writable folder",
-                path.display()
-            )
-        })
+/// Frames of a sequence `dt` apart over `[0, duration]`; the last lands on the duration when
+/// dt divides it (0.3 / 0.1 is 2.999...).
+fn frame_count(duration: f64, dt: f64) -> u64 {
+    let n = (duration / dt + 1e-9).floor();
+    if n.is_finite() && n < 1e15 {
+        n as u64 + 1
+    } else {
+        u64::MAX
+    }
 }
 
-/// Ends the move in progress (its factors go into the recording) and closes the recording.
-fn end_recording(recorder: Option<Recorder>, tracker: &mut MoveTracker, sim: &Simulation) {
-    if let Some(mut r) = recorder {
-        if let Some(m) = tracker.finish(sim.time(), sim.state().z, sim.params()) {
-            r.move_ended(&m);
-        }
-        super::record::report(&r.finish(), sim.time());
+/// Writes a PNG whole (see [`crate::outputs::write_whole`]): a failure leaves no partial
+/// file and an existing one as it was; `arg` names it in the error.
+pub fn save_png(img: &image::RgbaImage, path: &Path, arg: &str) -> anyhow::Result<()> {
+    outputs::write_whole(arg, path, |w| {
+        outputs::encode_png_rgba(w, img.as_raw(), [img.width(), img.height()])
+    })?;
+    Ok(())
+}
+
+/// Ends the move in progress (its factors go into the recording) and closes the recording;
+/// returns a line when the recording is incomplete.
+fn end_recording(
+    recorder: Option<Recorder>,
+    tracker: &mut MoveTracker,
+    sim: &Simulation,
+    complete: bool,
+    duration: f64,
+) -> Option<String> {
+    let mut r = recorder?;
+    if let Some(m) = tracker.finish(sim.time(), sim.state().z, sim.params()) {
+        r.move_ended(&m);
     }
+    super::record::close(r, complete, sim.time(), duration)
 }
 
 #[cfg(test)]

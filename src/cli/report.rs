@@ -96,7 +96,12 @@ pub fn table_text(no_damper: &QualityFactors, damper: &QualityFactors) -> String
 pub fn run(a: ReportArgs) -> anyhow::Result<()> {
     let params = a.params.load()?;
     if let Some(p) = &a.plot {
-        super::common::create_file(p, "plot")?;
+        // Checked now (folder, inputs), written whole at the end: a failure leaves no file.
+        let mut plan = crate::outputs::OutputPlan::new();
+        if let Some(input) = &a.params.params {
+            plan.input("--params", input);
+        }
+        plan.output("--plot", p).check()?;
     }
     let cases = run_paper_cases(&params)?;
     if a.json {

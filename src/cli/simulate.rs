@@ -1,13 +1,13 @@
 //! `hydropos simulate`: run a scenario, print quality factors, optionally write CSV.
 
-use std::io::{BufWriter, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context};
 use clap::Args;
 
-use super::common::{create_file, emit, progress_bar, ParamArgs, Switch};
+use super::common::{emit, escape_controls, limits, progress_bar, ParamArgs, Switch};
 use super::record::{self, RecordArgs};
+use crate::outputs::{self, io_reason, Kept, LineFile, OutputPlan, Staged};
 use crate::scenario::moves::Move;
 use crate::scenario::run::{run_scenario, RunResult};
 use crate::scenario::Scenario;
@@ -23,23 +23,42 @@ pub struct SimulateArgs {
     /// Start with the damper connected or not (overrides the scenario's start).
     #[arg(long, value_name = "on|off")]
     pub damper: Option<Switch>,
-    /// Simulated duration [s] (overrides the scenario's).
-    #[arg(long, value_name = "S")]
+    /// Simulated duration [s] (overrides the scenario's; 1e-5 to 1e5).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// Sample interval of the CSV and of the recording [s].
-    #[arg(long, value_name = "S", default_value_t = 1e-4)]
+    /// Sample interval of the CSV and of the recording [s] (1e-6 to 1).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1e-4,
+        allow_negative_numbers = true
+    )]
     pub sample_dt: f64,
+    /// The most samples the CSV and the recording may hold (a guard against a slip of
+    /// --sample-dt or --duration filling the disk).
+    #[arg(long, value_name = "N", default_value_t = limits::MAX_ROWS)]
+    pub max_rows: u64,
     /// Write the trajectory as CSV (SI units) to FILE.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
     /// Print the moves and their quality factors as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Relative tolerance of the solver.
-    #[arg(long, value_name = "R", default_value_t = 1e-6)]
+    /// Relative tolerance of the solver (1e-10 to 1e-4).
+    #[arg(
+        long,
+        value_name = "R",
+        default_value_t = 1e-6,
+        allow_negative_numbers = true
+    )]
     pub rtol: f64,
     /// Smallest step the solver may take before the run fails [s].
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub h_min: f64,
     #[command(flatten)]
     pub rec: RecordArgs,
@@ -79,16 +98,6 @@ fn fmt_t(t: f64) -> String {
     }
 }
 
-fn check_positive(name: &str, v: f64) -> anyhow::Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(anyhow!(
-            "{name} {v} is not allowed: it must be a finite number > 0"
-        ))
-    }
-}
-
 /// The scenario with the command line's overrides.
 pub fn load_scenario(
     path: &std::path::Path,
@@ -105,25 +114,131 @@ pub fn load_scenario(
     Ok(sc)
 }
 
+/// The CSV being written: its rows go out in whole lines, and it is settled at the end.
+struct Csv {
+    out: LineFile,
+    staged: Staged,
+    path: PathBuf,
+    error: Option<String>,
+}
+
+impl Csv {
+    fn create(path: &Path) -> anyhow::Result<Self> {
+        let (file, staged) = outputs::create("--csv", path)?;
+        let mut out = LineFile::new(file);
+        out.line(CSV_HEADER, None)
+            .with_context(|| format!("writing `{}`", path.display()))?;
+        Ok(Self {
+            out,
+            staged,
+            path: path.to_path_buf(),
+            error: None,
+        })
+    }
+
+    fn row(&mut self, s: &Snapshot) -> anyhow::Result<()> {
+        if let Err(e) = self.out.line(&csv_row(s), Some(s.t)) {
+            let e = format!(
+                "writing `{}` failed: {}",
+                self.path.display(),
+                io_reason(&e)
+            );
+            self.error = Some(e.clone());
+            return Err(anyhow!(e));
+        }
+        Ok(())
+    }
+
+    /// Flushes and settles the file; returns a line saying what it holds when it is
+    /// incomplete (the run failed or stopped, or the disk filled).
+    fn close(mut self, complete: bool, duration: f64) -> Option<String> {
+        if self.error.is_none() {
+            if let Err(e) = self.out.flush() {
+                self.error = Some(format!(
+                    "writing `{}` failed: {}",
+                    self.path.display(),
+                    io_reason(&e)
+                ));
+            }
+        }
+        let shown = escape_controls(&self.path.display().to_string());
+        let (rows, t_last) = self.out.written();
+        // the header is the first line
+        let rows = rows.saturating_sub(1);
+        drop(self.out);
+        if complete && self.error.is_none() {
+            return match self.staged.commit() {
+                Ok(_) => None,
+                Err(e) => Some(e.to_string()),
+            };
+        }
+        let why = self
+            .error
+            .as_ref()
+            .map_or(String::new(), |e| format!("{e}; "));
+        if rows == 0 {
+            let left = if self.staged.replaces() {
+                format!("`{shown}` was left as it was")
+            } else {
+                format!("no CSV was kept (`{shown}` would hold no rows)")
+            };
+            self.staged.discard();
+            return Some(format!("{why}{left}"));
+        }
+        let span = format!(
+            "{rows} rows, t = 0 .. {:.4} s of {duration} s",
+            t_last.unwrap_or(0.0)
+        );
+        Some(match self.staged.keep_incomplete() {
+            Ok(Kept::AtTarget(p)) => format!(
+                "{why}the CSV is incomplete: `{}` holds {span}",
+                escape_controls(&p.display().to_string())
+            ),
+            Ok(Kept::Beside { kept, .. }) => format!(
+                "{why}`{shown}` was left as it was; the incomplete CSV ({span}) is in `{}`",
+                escape_controls(&kept.display().to_string())
+            ),
+            Ok(Kept::Nothing) => format!("{why}no CSV was kept"),
+            Err(e) => format!("{why}{e}"),
+        })
+    }
+}
+
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
-    check_positive("--sample-dt", a.sample_dt)?;
-    check_positive("--rtol", a.rtol)?;
-    if !(a.h_min.is_finite() && a.h_min >= 0.0) {
+    // Limits first: a value that would run away is refused before anything is read.
+    limits::sample_dt(a.sample_dt)?;
+    limits::rtol(a.rtol)?;
+    if !(a.h_min.is_finite() && a.h_min >= 0.0 && a.h_min <= 1.0) {
         return Err(anyhow!(
-            "--h-min {} is not allowed: it must be a finite number >= 0",
+            "--h-min {} s is not allowed: it must be a finite number in [0, 1] s (the smallest \
+             step before the run is stopped; 0 leaves it to the solver)",
             a.h_min
         ));
     }
     let params = a.params.load()?;
     let sc = load_scenario(&a.scenario, a.damper, a.duration)?;
-    let mut csv = match &a.csv {
-        Some(p) => {
-            let mut w = BufWriter::new(create_file(p, "CSV")?);
-            writeln!(w, "{CSV_HEADER}").with_context(|| format!("writing `{}`", p.display()))?;
-            Some((w, p.clone()))
-        }
-        None => None,
-    };
+    if a.csv.is_some() || a.rec.wanted() {
+        let what = match (a.csv.is_some(), a.rec.wanted()) {
+            (true, true) => "the CSV and the recording, sampled",
+            (true, false) => "the CSV, sampled",
+            _ => "the recording, sampled",
+        };
+        limits::rows(what, sc.duration, a.sample_dt, a.max_rows)?;
+    }
+    // Every output is checked against the inputs and each other before anything is made.
+    let mut plan = OutputPlan::new();
+    plan.input("--scenario", &a.scenario);
+    if let Some(p) = &a.params.params {
+        plan.input("--params", p);
+    }
+    if let Some(p) = &a.csv {
+        plan.output("--csv", p);
+    }
+    a.rec.plan(&mut plan);
+    plan.check()?;
+    // The CSV first: if the recorder then fails to start (no viewer), the CSV is dropped,
+    // which removes the new file (or leaves the old one as it was).
+    let mut csv = a.csv.as_deref().map(Csv::create).transpose()?;
     let config = SimConfig {
         rtol: a.rtol,
         h_min: a.h_min,
@@ -151,8 +266,8 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             return Err(anyhow!("interrupted (Ctrl-C)"));
         }
         progress.set_position((s.t * 1e3).round() as u64);
-        if let Some((w, p)) = csv.as_mut() {
-            writeln!(w, "{}", csv_row(s)).with_context(|| format!("writing `{}`", p.display()))?;
+        if let Some(c) = csv.as_mut() {
+            c.row(s)?;
         }
         if let Some(r) = recorder.as_mut() {
             while let Some(e) = events.next_if(|e| e.t <= s.t) {
@@ -165,31 +280,43 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         Ok(())
     });
     progress.finish_and_clear();
-    if let Some((w, p)) = csv.as_mut() {
-        w.flush()
-            .with_context(|| format!("writing `{}`", p.display()))?;
-    }
+    let interrupted = record::interrupted();
+    let complete = result.is_ok() && !interrupted;
+    let done = match &result {
+        Ok(res) => Some(res),
+        Err(fail) => fail.partial.as_deref(),
+    };
+    let t_sim = done.map_or(0.0, |d| d.last.t);
+    let mut problems: Vec<String> = Vec::new();
+    problems.extend(csv.take().and_then(|c| c.close(complete, sc.duration)));
     if let Some(mut r) = recorder {
-        let done = match &result {
-            Ok(res) => Some(res),
-            Err(fail) => fail.partial.as_deref(),
-        };
         for m in done.map_or(&[][..], |d| &d.moves[..]) {
             r.move_ended(m);
         }
-        let t_sim = done.map_or(0.0, |d| d.last.t);
-        record::report(&r.finish(), t_sim);
+        problems.extend(record::close(r, complete, t_sim, sc.duration));
     }
-    if record::interrupted() {
+    let kept = if problems.is_empty() {
+        String::new()
+    } else {
+        format!("; {}", problems.join("; "))
+    };
+    if interrupted {
         return Err(anyhow!(
-            "scenario `{}`: interrupted (Ctrl-C); the outputs hold the run up to the interruption",
+            "scenario `{}`: interrupted (Ctrl-C) at t = {t_sim:.4} s{kept}",
             a.scenario.display()
         ));
     }
     match result {
         Ok(res) => {
             emit(&result_text(&sc, &res, a.json))?;
-            Ok(())
+            if problems.is_empty() {
+                Ok(())
+            } else {
+                Err(anyhow!(
+                    "scenario `{}`: the run completed, but an output is incomplete{kept}",
+                    a.scenario.display()
+                ))
+            }
         }
         Err(fail) => {
             if let Some(p) = &fail.partial {
@@ -197,16 +324,6 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
                     emit(&result_text(&sc, p, false))?;
                 }
             }
-            let kept = a
-                .csv
-                .as_ref()
-                .map(|p| {
-                    format!(
-                        " (the CSV rows up to the failure are kept in `{}`)",
-                        p.display()
-                    )
-                })
-                .unwrap_or_default();
             Err(anyhow!(
                 "scenario `{}`: the run failed: {}{kept}",
                 a.scenario.display(),
@@ -242,7 +359,9 @@ fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
     }
     let mut out = format!(
         "{} ({} s, {} solver steps)\n",
-        sc.name, sc.duration, res.sim_stats.steps
+        escape_controls(&sc.name),
+        sc.duration,
+        res.sim_stats.steps
     );
     if res.moves.is_empty() {
         out.push_str("  no positioning move (the commanded target never changed)\n");

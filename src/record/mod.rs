@@ -11,12 +11,13 @@
 //! recording, never the run.
 
 mod blueprint;
+pub mod handshake;
 pub mod readback;
 pub mod scene;
 pub mod signals;
 mod sink;
 
-use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
+use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
@@ -58,8 +59,12 @@ pub fn install_hint() -> String {
 /// Where a recording goes.
 #[derive(Debug, Clone, Default)]
 pub struct RecordOptions {
-    /// Save to this `.rrd` file (its folder must exist).
+    /// Save to this `.rrd` file (its folder must exist). A new name is created with
+    /// `create_new`; an existing file is replaced only when the recording is complete (see
+    /// [`crate::outputs`]).
     pub file: Option<PathBuf>,
+    /// `file` is a default, stamped name: when it is taken, `-2`, `-3`, … are tried.
+    pub stamped: bool,
     /// Stream to a viewer listening at this address (`HOST:PORT` or a `rerun+http://…/proxy` URL).
     pub connect: Option<String>,
     /// Start a viewer (from PATH) and stream to it.
@@ -92,6 +97,13 @@ pub enum RecordError {
     Spawn { reason: String, hint: String },
     #[error("the recording could not be set up: {0}")]
     Rerun(String),
+    #[error(transparent)]
+    Output(#[from] crate::outputs::OutputError),
+    #[error(
+        "the environment variable RERUN={0} turns Rerun's logging off, so the recording would \
+         stay empty; unset it (or set RERUN=on) to record"
+    )]
+    Disabled(String),
 }
 
 /// What the recorder has done so far (for a status line) or in all (after [`Recorder::finish`]).
@@ -111,6 +123,14 @@ pub struct RecordStatus {
     pub dropped: u64,
     /// The first failure; after it nothing more is recorded.
     pub error: Option<String>,
+    /// The viewer was started by `--spawn` (its process id, when Rerun knows it); it is left
+    /// running when the run ends.
+    pub spawned: Option<Option<u32>>,
+    /// Simulated time up to which everything was written when the recording failed.
+    pub t_safe: Option<f64>,
+    /// After [`Recorder::finish`]: where the file's data ended up (at its name, beside an
+    /// existing file that was left as it was, or nowhere).
+    pub kept: Option<crate::outputs::Kept>,
 }
 
 impl RecordStatus {
@@ -171,6 +191,10 @@ pub struct Recorder {
     in_flight: Arc<AtomicUsize>,
     failed: Arc<AtomicBool>,
     status: Arc<Mutex<RecordStatus>>,
+    /// The file sink's handle, to settle the file when the recording ends.
+    file: Option<FileHandle>,
+    /// Set by the worker once the file is closed (what follows may wait on a viewer).
+    closed: Arc<AtomicBool>,
 }
 
 /// The default file for a run: `recordings/<stem>-<UTC timestamp>.rrd` (see [`stamped_path`]).
@@ -195,7 +219,9 @@ pub fn stamped_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
     let base = format!("{stem}-{}", utc_stamp(SystemTime::now()));
     let mut path = dir.join(format!("{base}.{ext}"));
     let mut k = 2;
-    while path.exists() {
+    // Any entry counts as taken, a dangling link included (`exists` would follow it). The
+    // name is only a proposal: creating it uses `create_new` (crate::outputs).
+    while std::fs::symlink_metadata(&path).is_ok() {
         path = dir.join(format!("{base}-{k}.{ext}"));
         k += 1;
     }
@@ -254,6 +280,88 @@ pub fn parse_viewer_addr(s: &str) -> Result<(String, SocketAddr), RecordError> {
     Ok((format!("rerun+http://{hostport}/proxy"), addr))
 }
 
+/// How long a spawned viewer may take to start and answer.
+const SPAWN_TIMEOUT: Duration = Duration::from_secs(15);
+
+/// Whether a window can be opened here.
+fn has_display() -> bool {
+    ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))
+}
+
+/// Starts a Rerun viewer from PATH, listening on 127.0.0.1 only (Rerun's default is every
+/// interface) on 9876 or, when that port is taken by anything, on a free one (so the run is
+/// never streamed into another program), and waits until it answers the handshake. Returns
+/// its proxy URL, address and process id. The viewer is a window: without a display it is
+/// refused here, before anything is started.
+fn spawn_viewer() -> Result<(String, SocketAddr, Option<u32>), RecordError> {
+    let on_path = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("rerun").is_file()));
+    if !on_path {
+        return Err(RecordError::Spawn {
+            reason: "the `rerun` program is not on PATH".into(),
+            hint: install_hint(),
+        });
+    }
+    if !has_display() {
+        return Err(RecordError::Spawn {
+            reason: "there is no display (neither DISPLAY nor WAYLAND_DISPLAY is set), so the \
+                     viewer's window cannot open"
+                .into(),
+            hint: "Save the run with --record FILE and open it with `rerun FILE` where there \
+                   is a display, or stream it with --connect HOST:PORT to a viewer running \
+                   elsewhere."
+                .into(),
+        });
+    }
+    let spawn_opts = rerun::SpawnOptions {
+        new: true,
+        wait_for_bind: true,
+        extra_args: vec!["--bind".into(), "127.0.0.1".into()],
+        ..rerun::SpawnOptions::default()
+    };
+    let info = rerun::spawn(&spawn_opts).map_err(|e| RecordError::Spawn {
+        reason: match &e {
+            rerun::SpawnError::ExecutableNotFoundInPath { .. } => {
+                "the `rerun` program is not on PATH".to_string()
+            }
+            other => other.to_string(),
+        },
+        hint: install_hint(),
+    })?;
+    let sock = SocketAddr::from(([127, 0, 0, 1], info.port));
+    let deadline = Instant::now() + SPAWN_TIMEOUT;
+    loop {
+        match handshake::check_viewer(&sock) {
+            Ok(()) => break,
+            Err(_) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(250)),
+            Err(e) => {
+                return Err(RecordError::Spawn {
+                    reason: format!(
+                        "the viewer was started but does not answer at {sock} after {} s: {e}",
+                        SPAWN_TIMEOUT.as_secs()
+                    ),
+                    hint: install_hint(),
+                })
+            }
+        }
+    }
+    Ok((format!("rerun+http://{sock}/proxy"), sock, info.child_pid))
+}
+
+/// Parses a viewer address and checks with a real handshake that a Rerun viewer answers there
+/// (within [`handshake::HANDSHAKE_TIMEOUT`]); returns the proxy URL and the socket address.
+pub fn probe_viewer(addr: &str) -> Result<(String, SocketAddr), RecordError> {
+    let (url, sock) = parse_viewer_addr(addr)?;
+    handshake::check_viewer(&sock).map_err(|reason| RecordError::NotListening {
+        addr: sock.to_string(),
+        reason,
+        hint: install_hint(),
+    })?;
+    Ok((url, sock))
+}
+
 fn grpc_sink(url: &str) -> Result<rerun::sink::GrpcSink, RecordError> {
     match url.parse::<rerun::external::re_uri::RedapUri>() {
         Ok(rerun::external::re_uri::RedapUri::Proxy(uri)) => Ok(rerun::sink::GrpcSink::new(uri)),
@@ -262,31 +370,37 @@ fn grpc_sink(url: &str) -> Result<rerun::sink::GrpcSink, RecordError> {
 }
 
 impl Recorder {
-    /// Opens the sinks (so an unwritable file or a viewer that is not listening is reported
-    /// now, before the run), logs the layout, the parameter set, the scenario and the scene,
-    /// and starts the worker.
+    /// Opens the sinks (so an unwritable file, a viewer that does not answer or a logging
+    /// switched off by the environment is reported now, before the run), logs the layout, the
+    /// parameter set, the scenario and the scene, and starts the worker. The viewer is checked
+    /// before the file is created, and a start that fails leaves no file behind (and an
+    /// existing one as it was).
     pub fn start(
         opts: &RecordOptions,
         params: &Params,
         scenario: Option<&Scenario>,
     ) -> Result<Self, RecordError> {
-        let file =
-            match &opts.file {
-                Some(path) => Some(sink::RrdFileSink::create(path, opts.footer).map_err(
-                    |reason| RecordError::File {
-                        path: path.clone(),
-                        reason,
-                    },
-                )?),
-                None => None,
-            };
-        let created = file.is_some();
-        let r = Self::start_with(opts, params, scenario, file);
-        if let (Err(_), true, Some(path)) = (&r, created, &opts.file) {
-            // Nothing was recorded: leave no empty file behind.
-            let _ = std::fs::remove_file(path);
+        if let Some(v) = logging_disabled() {
+            return Err(RecordError::Disabled(v));
         }
-        r
+        let viewer = match &opts.connect {
+            Some(addr) => Some(probe_viewer(addr)?),
+            None => None,
+        };
+        let file = match &opts.file {
+            Some(path) => Some(
+                sink::RrdFileSink::create(path, opts.stamped, opts.footer).map_err(
+                    |e| match e {
+                        sink::CreateError::Output(e) => RecordError::Output(e),
+                        sink::CreateError::Write { path, reason } => {
+                            RecordError::File { path, reason }
+                        }
+                    },
+                )?,
+            ),
+            None => None,
+        };
+        Self::start_with(opts, params, scenario, file, viewer)
     }
 
     fn start_with(
@@ -294,40 +408,27 @@ impl Recorder {
         params: &Params,
         scenario: Option<&Scenario>,
         file_sink: Option<(sink::RrdFileSink, FileHandle)>,
+        connect: Option<(String, SocketAddr)>,
     ) -> Result<Self, RecordError> {
         let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
         let mut file = None;
         let mut viewer = None;
+        let mut path = None;
         if let Some((s, h)) = file_sink {
             sinks.push(Box::new(s));
+            path = Some(h.path.clone());
             file = Some(h);
         }
-        if let Some(addr) = &opts.connect {
-            let (url, sock) = parse_viewer_addr(addr)?;
-            if let Err(e) = TcpStream::connect_timeout(&sock, Duration::from_secs(2)) {
-                return Err(RecordError::NotListening {
-                    addr: sock.to_string(),
-                    reason: e.to_string(),
-                    hint: install_hint(),
-                });
-            }
+        if let Some((url, sock)) = connect {
             sinks.push(Box::new(grpc_sink(&url)?));
             viewer = Some(sock.to_string());
         }
+        let mut spawned = None;
         if opts.spawn {
-            let spawn_opts = rerun::SpawnOptions::default();
-            let info = rerun::spawn(&spawn_opts).map_err(|e| RecordError::Spawn {
-                reason: match &e {
-                    rerun::SpawnError::ExecutableNotFoundInPath { .. } => {
-                        "the `rerun` program is not on PATH".to_string()
-                    }
-                    other => other.to_string(),
-                },
-                hint: install_hint(),
-            })?;
-            let addr = format!("127.0.0.1:{}", info.port);
-            sinks.push(Box::new(grpc_sink(&format!("rerun+http://{addr}/proxy"))?));
-            viewer = Some(addr);
+            let (url, sock, pid) = spawn_viewer()?;
+            sinks.push(Box::new(grpc_sink(&url)?));
+            viewer = Some(sock.to_string());
+            spawned = Some(pid);
         }
         if sinks.is_empty() {
             return Err(RecordError::Rerun(
@@ -335,15 +436,19 @@ impl Recorder {
             ));
         }
         let status = Arc::new(Mutex::new(RecordStatus {
-            path: opts.file.clone(),
+            path,
             viewer,
+            spawned,
             ..RecordStatus::default()
         }));
         let failed = Arc::new(AtomicBool::new(false));
+        let closed = Arc::new(AtomicBool::new(false));
         let in_flight = Arc::new(AtomicUsize::new(0));
         let (tx, rx) = sync_channel(QUEUE_BATCHES);
+        let file_handle = file.clone();
         let worker = {
             let (status, failed) = (status.clone(), failed.clone());
+            let closed = closed.clone();
             let in_flight = in_flight.clone();
             let params = params.clone();
             let scenario = scenario.cloned();
@@ -364,6 +469,7 @@ impl Recorder {
                             if let Ok(mut s) = status.lock() {
                                 s.error = Some(format!("the recording could not be set up: {e}"));
                             }
+                            closed.store(true, Ordering::Release);
                             return;
                         }
                     };
@@ -376,7 +482,7 @@ impl Recorder {
                         w.fail(e.to_string());
                     }
                     w.flush();
-                    w.run(&rx, &in_flight);
+                    w.run(&rx, &in_flight, &closed);
                 })
                 .map_err(|e| RecordError::Rerun(e.to_string()))?
         };
@@ -390,6 +496,8 @@ impl Recorder {
             in_flight,
             failed,
             status,
+            file: file_handle,
+            closed,
         })
     }
 
@@ -489,27 +597,114 @@ impl Recorder {
         }
     }
 
-    /// Writes everything pending, closes the file (with its index) and returns the summary.
-    pub fn finish(mut self) -> RecordStatus {
-        self.finish_inner();
+    /// Writes everything pending, closes the file (with its index) and returns the summary:
+    /// the run ended as planned, so a complete recording takes its file's name (replacing a
+    /// file there). Waits at most [`FINISH_TIMEOUT`] for the worker and the viewer.
+    pub fn finish(self) -> RecordStatus {
+        self.finish_with(true, FINISH_TIMEOUT)
+    }
+
+    /// The same for a run that stopped early (a failure, Ctrl-C): what was recorded is kept,
+    /// but an existing file of that name is left as it was (the recording goes beside it, see
+    /// [`crate::outputs::Staged::keep_incomplete`]). Waits at most `limit`.
+    pub fn finish_with(mut self, complete: bool, limit: Duration) -> RecordStatus {
+        self.finish_inner(complete, limit);
         self.status()
     }
 
-    fn finish_inner(&mut self) {
+    fn finish_inner(&mut self, complete: bool, limit: Duration) {
+        let deadline = Instant::now() + limit;
+        let mut handed_over = true;
         if let Some(tx) = self.tx.take() {
             let batch = std::mem::take(&mut self.pending);
+            let mut msgs = Vec::new();
             if !batch.is_empty() {
                 self.in_flight
                     .fetch_add(batch.samples.len(), Ordering::Relaxed);
-                tx.send(Msg::Batch(batch)).ok();
+                msgs.push(Msg::Batch(batch));
             }
-            tx.send(Msg::Finish).ok();
+            msgs.push(Msg::Finish);
+            // Never block on a worker that is stuck (on a viewer that stopped reading).
+            for mut m in msgs {
+                loop {
+                    match tx.try_send(m) {
+                        Ok(()) => break,
+                        Err(TrySendError::Full(back)) if Instant::now() < deadline => {
+                            m = back;
+                            std::thread::sleep(Duration::from_millis(2));
+                        }
+                        Err(_) => {
+                            handed_over = false;
+                            break;
+                        }
+                    }
+                }
+            }
         }
+        let mut finished = false;
         if let Some(w) = self.worker.take() {
-            if w.join().is_err() {
-                if let Ok(mut s) = self.status.lock() {
-                    s.error
-                        .get_or_insert_with(|| "the recorder panicked".into());
+            // The file is closed before the stream is dropped, and dropping a stream to a
+            // viewer that does not answer blocks (Rerun's client flushes without a limit on
+            // drop): wait for the file until the deadline, then a moment for the rest.
+            while !self.closed.load(Ordering::Acquire)
+                && !w.is_finished()
+                && Instant::now() < deadline
+            {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            let grace = Instant::now() + Duration::from_millis(500);
+            while !w.is_finished() && Instant::now() < deadline.max(grace) {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            if w.is_finished() {
+                finished = true;
+                if w.join().is_err() {
+                    if let Ok(mut s) = self.status.lock() {
+                        s.error
+                            .get_or_insert_with(|| "the recorder panicked".into());
+                    }
+                }
+            }
+            // else: the worker is left to itself (it ends with the process).
+        }
+        let closed = self.closed.load(Ordering::Acquire);
+        // A failure while recording stops all writing, so the file is incomplete too.
+        let failed_before = self.failed.load(Ordering::Relaxed)
+            || self.status.lock().map_or(true, |s| s.error.is_some());
+        if let Ok(mut s) = self.status.lock() {
+            if !closed || !handed_over {
+                let viewer = s.viewer.as_ref().map_or(String::new(), |v| {
+                    format!(" (the viewer at {v} stopped taking data)")
+                });
+                s.error.get_or_insert_with(|| {
+                    format!(
+                        "the recording could not be finished within {:.0} s{viewer}",
+                        limit.as_secs_f64()
+                    )
+                });
+            } else if !finished {
+                if let Some(v) = &s.viewer {
+                    let msg = format!(
+                        "the viewer at {v} did not take the end of the recording within {:.0} s",
+                        limit.as_secs_f64()
+                    );
+                    s.error.get_or_insert(msg);
+                }
+            }
+        }
+        if let Some(f) = self.file.take() {
+            if let Ok(mut s) = self.status.lock() {
+                // The file itself is complete when it was closed without a failure; a viewer
+                // that fell behind does not make the file incomplete.
+                let file_ok = closed && f.error().is_none() && !failed_before;
+                match f.settle(complete && file_ok, s.t_first.is_some()) {
+                    Ok(kept) => {
+                        s.path = kept.path().map(Path::to_path_buf);
+                        s.kept = Some(kept);
+                    }
+                    Err(e) => {
+                        s.error.get_or_insert(e.to_string());
+                    }
                 }
             }
         }
@@ -518,7 +713,22 @@ impl Recorder {
 
 impl Drop for Recorder {
     fn drop(&mut self) {
-        self.finish_inner();
+        // Dropped without finish: treated as a run that stopped early.
+        self.finish_inner(false, FINISH_TIMEOUT);
+    }
+}
+
+/// How long [`Recorder::finish`] waits for the last batches, the file's end and the viewer.
+pub const FINISH_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// The value of `RERUN` when it switches Rerun's logging off (then every recording would stay
+/// empty), else None.
+fn logging_disabled() -> Option<String> {
+    let v = std::env::var("RERUN").ok()?;
+    // the values Rerun reads as off (re_sdk's get_rerun_env)
+    match v.to_lowercase().as_str() {
+        "0" | "false" | "off" => Some(v),
+        _ => None,
     }
 }
 
@@ -642,7 +852,7 @@ impl Worker {
         }
     }
 
-    fn run(mut self, rx: &Receiver<Msg>, in_flight: &AtomicUsize) {
+    fn run(mut self, rx: &Receiver<Msg>, in_flight: &AtomicUsize, closed: &AtomicBool) {
         loop {
             match rx.recv_timeout(FLUSH_EVERY) {
                 Ok(Msg::Batch(b)) => {
@@ -672,17 +882,26 @@ impl Worker {
             }
         }
         self.update_bytes();
+        closed.store(true, Ordering::Release);
+        // Dropping the stream now may wait on a viewer; the recorder does not wait for that
+        // longer than its limit.
     }
 
     fn fail(&self, e: String) {
         if !self.failed.swap(true, Ordering::Relaxed) {
-            // What the last successful flush put out is safe; later samples may be lost.
-            let msg = match self.t_safe {
-                Some(t) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
-                None => format!("{e} (the recording holds no samples)"),
-            };
+            // What the last successful flush put out is safe; the batch being written when it
+            // failed may be there in part (some series, not others).
             if let Ok(mut s) = self.status.lock() {
+                let msg = match (self.t_safe, s.t_last) {
+                    (Some(t), _) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
+                    (None, Some(t)) => format!(
+                        "{e} (no batch of samples was written whole: the file holds parts of the run \
+                         up to t = {t:.4} s at most)"
+                    ),
+                    (None, None) => format!("{e} (the recording holds no samples)"),
+                };
                 s.error.get_or_insert(msg);
+                s.t_safe = self.t_safe;
             }
         }
     }
@@ -946,7 +1165,7 @@ mod tests {
             name: "filling disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), Some(sink)).unwrap();
+        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), Some(sink), None).unwrap();
         let started = Instant::now();
         let res = crate::scenario::run::run_scenario(
             &params,
@@ -1009,7 +1228,7 @@ mod tests {
             name: "slow disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, None, Some(sink)).unwrap();
+        let mut rec = Recorder::start_with(&opts, &params, None, Some(sink), None).unwrap();
         let n = 3 * MAX_IN_FLIGHT_SAMPLES;
         let started = Instant::now();
         for k in 0..n {

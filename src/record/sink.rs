@@ -2,7 +2,6 @@
 //! least once a second, and that keeps the first I/O error so it can be reported in words
 //! (Rerun's own file sink only logs it).
 
-use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -13,6 +12,8 @@ use rerun::external::re_log_encoding::rrd::{CrateVersion, EncodingOptions};
 use rerun::external::re_log_encoding::Encoder;
 use rerun::external::re_log_types::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
+
+use crate::outputs::{self, Kept, OutputError, Staged};
 
 /// A writer that counts bytes and remembers the first error.
 struct Counting {
@@ -53,6 +54,8 @@ pub struct FileHandle {
     written: Arc<AtomicU64>,
     error: Arc<Mutex<Option<String>>>,
     encoder: Arc<Mutex<Option<Encoder<Counting>>>>,
+    /// How the file was created (see [`crate::outputs`]): settled when the recording ends.
+    staged: Arc<Mutex<Option<Staged>>>,
 }
 
 impl FileHandle {
@@ -80,6 +83,41 @@ impl FileHandle {
         }
         Ok(())
     }
+
+    /// After [`FileHandle::finish`]: a complete recording takes its name (replacing a file
+    /// there); an incomplete one with samples is kept (beside an existing file, which stays
+    /// as it was); one without samples is removed. A file written through a plain writer
+    /// (tests) has nothing to settle.
+    pub fn settle(&self, complete: bool, has_samples: bool) -> Result<Kept, OutputError> {
+        let staged = self.staged.lock().ok().and_then(|mut s| s.take());
+        match staged {
+            None => Ok(Kept::AtTarget(self.path.clone())),
+            Some(s) if complete => s.commit().map(Kept::AtTarget),
+            Some(s) if has_samples => s.keep_incomplete(),
+            Some(s) => {
+                s.discard();
+                Ok(Kept::Nothing)
+            }
+        }
+    }
+}
+
+/// Why the file sink could not be made.
+#[derive(Debug)]
+pub enum CreateError {
+    /// Refused by the output rules, or not creatable.
+    Output(OutputError),
+    /// Created, but its header could not be written (a full disk); it is removed again.
+    Write {
+        path: std::path::PathBuf,
+        reason: String,
+    },
+}
+
+impl From<OutputError> for CreateError {
+    fn from(e: OutputError) -> Self {
+        CreateError::Output(e)
+    }
 }
 
 /// A Rerun [`LogSink`] that encodes into an `.rrd` file.
@@ -88,15 +126,37 @@ pub struct RrdFileSink {
 }
 
 impl RrdFileSink {
-    /// Creates the file (the folder must exist). `footer`: keep an index of every chunk for the
-    /// file's end (its memory grows with the recording, so long sessions go without).
-    pub fn create(path: &Path, footer: bool) -> Result<(Self, FileHandle), String> {
-        let file = File::create(path).map_err(|e| e.to_string())?;
-        Self::with_writer(
-            path,
+    /// Creates the file by the rules of [`crate::outputs`] (a new name with `create_new`, an
+    /// existing file replaced only when the recording is complete); `stamped`: `path` is a
+    /// default name, and `-2`, `-3`, … are tried when it is taken. `footer`: keep an index of
+    /// every chunk for the file's end (its memory grows with the recording, so long sessions
+    /// go without). Returns the sink, its handle and the path actually used.
+    pub fn create(
+        path: &Path,
+        stamped: bool,
+        footer: bool,
+    ) -> Result<(Self, FileHandle), CreateError> {
+        let (file, path, staged) = if stamped {
+            let dir = path.parent().unwrap_or(Path::new("."));
+            let base = path
+                .file_stem()
+                .map_or_else(|| "session".into(), |s| s.to_string_lossy().into_owned());
+            outputs::create_stamped("the recording", dir, &base, "rrd")?
+        } else {
+            let (f, s) = outputs::create("the recording", path)?;
+            (f, path.to_path_buf(), s)
+        };
+        // On failure the staged file is dropped, which removes what was created.
+        let (sink, handle) = Self::with_writer(
+            &path,
             Box::new(BufWriter::with_capacity(1 << 16, file)),
             footer,
         )
+        .map_err(|reason| CreateError::Write { path, reason })?;
+        if let Ok(mut slot) = handle.staged.lock() {
+            *slot = Some(staged);
+        }
+        Ok((sink, handle))
     }
 
     /// The same on any writer; `path` names it in messages.
@@ -131,6 +191,7 @@ impl RrdFileSink {
             written,
             error,
             encoder: Arc::new(Mutex::new(Some(enc))),
+            staged: Arc::new(Mutex::new(None)),
         };
         Ok((
             Self {

@@ -1,0 +1,959 @@
+//! Output files that never cost the user a file.
+//!
+//! Every file a command writes (the CSV, the recording, PNG stills, frames and figures) goes
+//! through this module, in two steps:
+//!
+//! 1. **Checked before anything is created** ([`OutputPlan::check`]): each output path is
+//!    resolved as the OS will see it (symbolic links followed; for a name that does not exist
+//!    yet, its folder is resolved) and refused when it is one of the command's inputs, another
+//!    output of the same run, a folder, a dangling symbolic link, or lies in a missing folder.
+//!    Files are compared by device and inode, so a second name (hard link, `./`, `..`) of an
+//!    input is caught too.
+//! 2. **Created without following a link and without truncating anything**:
+//!    - a name that does not exist is created with `create_new` (`O_CREAT | O_EXCL`: it fails
+//!      on anything already there, a dangling link included), so a run can never write
+//!      through a link planted at a predictable name, and two runs racing for one name do not
+//!      mix their bytes;
+//!    - an existing regular file is never opened for writing: the new content goes to a
+//!      temporary file beside it (same folder, so the rename cannot cross file systems) that
+//!      is renamed over it only when the output is complete ([`Staged::commit`]). A refused,
+//!      failed or interrupted run leaves the old file byte for byte as it was;
+//!    - an existing device or pipe (`/dev/null`, `/dev/stdout`, a FIFO) is written in place:
+//!      there is no file to protect and it cannot be renamed over.
+//!
+//! Streamed outputs (CSV, recording) pick between the first two by whether the name exists:
+//! a new file grows in place while the run goes, so `tail -f` works and a killed run keeps
+//! what was written; an existing one is only replaced at the end. Whole outputs written at
+//! once (PNG) always go through a temporary file, so a full disk or a failed encoder never
+//! leaves a partial or 0-byte picture under the requested name ([`write_whole`]).
+
+use std::fs::{File, OpenOptions};
+use std::io::{self, Write};
+use std::os::unix::fs::MetadataExt;
+use std::path::{Path, PathBuf};
+
+/// Why an output was refused or could not be written. `arg` names the argument or the output
+/// (`--csv`, `the recording`), `path` the path as the user gave it.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error(
+        "{arg} `{path}` is the {input_arg} file{via}: a run never writes over one of its \
+         inputs; choose another name"
+    )]
+    IsInput {
+        arg: String,
+        path: PathBuf,
+        input_arg: String,
+        via: String,
+    },
+    #[error(
+        "{arg} `{path}` and {other_arg} `{other}` are the same file: two outputs of one run \
+         cannot share a file; give each its own name"
+    )]
+    SameOutput {
+        arg: String,
+        path: PathBuf,
+        other_arg: String,
+        other: PathBuf,
+    },
+    #[error(
+        "{arg} `{path}`: the folder `{folder}` does not exist; create it first or choose a \
+         path in a writable folder"
+    )]
+    NoFolder {
+        arg: String,
+        path: PathBuf,
+        folder: PathBuf,
+    },
+    #[error("{arg} `{path}` is a folder; give the name of a file")]
+    IsFolder { arg: String, path: PathBuf },
+    #[error("{arg} `{path}` is a file; give the name of a folder for the frames")]
+    NotAFolder { arg: String, path: PathBuf },
+    #[error(
+        "{arg} `{path}` holds frames of an earlier render (`{first}`); hydropos does not \
+         write over them: choose an empty or new folder, or remove them first"
+    )]
+    HoldsFrames {
+        arg: String,
+        path: PathBuf,
+        first: String,
+    },
+    #[error(
+        "{arg} `{path}` is a symbolic link to `{target}`, which does not exist; hydropos \
+         does not follow such links: remove it or choose another name"
+    )]
+    DanglingLink {
+        arg: String,
+        path: PathBuf,
+        target: PathBuf,
+    },
+    #[error("cannot write {arg} `{path}`: {reason}; choose a path in a writable folder")]
+    Io {
+        arg: String,
+        path: PathBuf,
+        reason: String,
+    },
+}
+
+/// What is at a path, as far as writing to it is concerned.
+#[derive(Debug, Clone, PartialEq)]
+enum Found {
+    /// Nothing (the folder exists).
+    Missing,
+    /// A regular file (after links).
+    File,
+    /// A folder (after links).
+    Folder,
+    /// A device, pipe or socket (after links).
+    Special,
+    /// A symbolic link whose target does not exist.
+    Dangling(PathBuf),
+}
+
+/// A path resolved for comparison: the real path (or the real folder and the name) and, when
+/// it exists, its device and inode.
+#[derive(Debug, Clone)]
+struct Resolved {
+    real: PathBuf,
+    id: Option<(u64, u64)>,
+    found: Found,
+}
+
+impl Resolved {
+    fn same_as(&self, other: &Resolved) -> bool {
+        match (self.id, other.id) {
+            (Some(a), Some(b)) => a == b,
+            _ => self.real == other.real,
+        }
+    }
+}
+
+fn io_error(arg: &str, path: &Path, e: &io::Error) -> OutputError {
+    OutputError::Io {
+        arg: arg.to_string(),
+        path: path.to_path_buf(),
+        reason: io_reason(e),
+    }
+}
+
+/// An I/O error in words, without Rust's `(os error 28)` suffix.
+pub fn io_reason(e: &io::Error) -> String {
+    let s = e.to_string();
+    match s.find(" (os error") {
+        Some(i) => s[..i].to_string(),
+        None => s,
+    }
+}
+
+/// The folder a file name lies in (`.` for a bare name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Resolves `path` (named `arg` in messages) without creating anything.
+fn resolve(arg: &str, path: &Path) -> Result<Resolved, OutputError> {
+    match std::fs::symlink_metadata(path) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            let folder = folder_of(path);
+            let no_folder = || OutputError::NoFolder {
+                arg: arg.to_string(),
+                path: path.to_path_buf(),
+                folder: folder.clone(),
+            };
+            let real_folder = std::fs::canonicalize(&folder).map_err(|_| no_folder())?;
+            if !real_folder.is_dir() {
+                return Err(no_folder());
+            }
+            let Some(name) = path.file_name() else {
+                return Err(OutputError::IsFolder {
+                    arg: arg.to_string(),
+                    path: path.to_path_buf(),
+                });
+            };
+            Ok(Resolved {
+                real: real_folder.join(name),
+                id: None,
+                found: Found::Missing,
+            })
+        }
+        Err(e) => Err(io_error(arg, path, &e)),
+        Ok(link) => {
+            let meta = match std::fs::metadata(path) {
+                Ok(m) => m,
+                Err(e) if link.file_type().is_symlink() && e.kind() == io::ErrorKind::NotFound => {
+                    let target = std::fs::read_link(path).unwrap_or_default();
+                    return Ok(Resolved {
+                        real: path.to_path_buf(),
+                        id: Some((link.dev(), link.ino())),
+                        found: Found::Dangling(target),
+                    });
+                }
+                Err(e) => return Err(io_error(arg, path, &e)),
+            };
+            let real = std::fs::canonicalize(path).map_err(|e| io_error(arg, path, &e))?;
+            let found = if meta.is_dir() {
+                Found::Folder
+            } else if meta.is_file() {
+                Found::File
+            } else {
+                Found::Special
+            };
+            Ok(Resolved {
+                real,
+                id: Some((meta.dev(), meta.ino())),
+                found,
+            })
+        }
+    }
+}
+
+/// The inputs and outputs of one run, checked together before anything is written.
+#[derive(Debug, Default)]
+pub struct OutputPlan {
+    inputs: Vec<(String, PathBuf)>,
+    files: Vec<(String, PathBuf)>,
+    folders: Vec<(String, PathBuf)>,
+}
+
+impl OutputPlan {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A file the run reads (`arg`: the argument that named it, e.g. `--scenario`).
+    pub fn input(&mut self, arg: &str, path: &Path) -> &mut Self {
+        self.inputs.push((arg.to_string(), path.to_path_buf()));
+        self
+    }
+
+    /// A file the run writes.
+    pub fn output(&mut self, arg: &str, path: &Path) -> &mut Self {
+        self.files.push((arg.to_string(), path.to_path_buf()));
+        self
+    }
+
+    /// A folder the run writes numbered frames (`frame_00000.png`, …) into; it may not exist
+    /// yet (it is then made), and must not hold frames already.
+    pub fn frame_folder(&mut self, arg: &str, path: &Path) -> &mut Self {
+        self.folders.push((arg.to_string(), path.to_path_buf()));
+        self
+    }
+
+    /// Refuses the first output that would destroy or mix data; creates nothing.
+    pub fn check(&self) -> Result<(), OutputError> {
+        // An input that cannot be resolved was not read from disk (a built-in): nothing to
+        // protect.
+        let inputs: Vec<(&str, Resolved)> = self
+            .inputs
+            .iter()
+            .filter_map(|(a, p)| resolve(a, p).ok().map(|r| (a.as_str(), r)))
+            .collect();
+        let mut outputs: Vec<(&str, &Path, Resolved)> = Vec::new();
+        for (arg, path) in &self.files {
+            let r = resolve(arg, path)?;
+            match &r.found {
+                Found::Folder => {
+                    return Err(OutputError::IsFolder {
+                        arg: arg.clone(),
+                        path: path.clone(),
+                    })
+                }
+                Found::Dangling(target) => {
+                    return Err(OutputError::DanglingLink {
+                        arg: arg.clone(),
+                        path: path.clone(),
+                        target: target.clone(),
+                    })
+                }
+                Found::Missing | Found::File | Found::Special => {}
+            }
+            if let Some((input_arg, ir)) = inputs.iter().find(|(_, ir)| ir.same_as(&r)) {
+                // name the input's real path when the output reaches it another way
+                let via = if path.file_name() == ir.real.file_name()
+                    && !std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink())
+                {
+                    String::new()
+                } else {
+                    format!(" (`{}`)", ir.real.display())
+                };
+                return Err(OutputError::IsInput {
+                    arg: arg.clone(),
+                    path: path.clone(),
+                    input_arg: input_arg.to_string(),
+                    via,
+                });
+            }
+            // Two outputs to one device (`/dev/null` twice) are harmless.
+            if r.found != Found::Special {
+                if let Some((other_arg, other, _)) =
+                    outputs.iter().find(|(_, _, or)| or.same_as(&r))
+                {
+                    return Err(OutputError::SameOutput {
+                        arg: arg.clone(),
+                        path: path.clone(),
+                        other_arg: other_arg.to_string(),
+                        other: other.to_path_buf(),
+                    });
+                }
+            }
+            outputs.push((arg, path, r));
+        }
+        for (arg, path) in &self.folders {
+            check_frame_folder(arg, path)?;
+            // A file output inside the frame folder under a frame's name would be overwritten
+            // by a frame; only frame_NNNNN.png names are written there.
+            if let Ok(real) = std::fs::canonicalize(path) {
+                for (other_arg, other, or) in &outputs {
+                    if or.real.parent() == Some(real.as_path())
+                        && or
+                            .real
+                            .file_name()
+                            .is_some_and(|n| is_frame_name(&n.to_string_lossy()))
+                    {
+                        return Err(OutputError::SameOutput {
+                            arg: arg.clone(),
+                            path: path.clone(),
+                            other_arg: other_arg.to_string(),
+                            other: other.to_path_buf(),
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Whether a name is one of the frames `render` writes.
+pub fn is_frame_name(name: &str) -> bool {
+    name.strip_prefix("frame_")
+        .and_then(|r| r.strip_suffix(".png"))
+        .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+}
+
+fn check_frame_folder(arg: &str, path: &Path) -> Result<(), OutputError> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => {
+            let entries = std::fs::read_dir(path).map_err(|e| io_error(arg, path, &e))?;
+            let mut frames: Vec<String> = entries
+                .filter_map(Result::ok)
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| is_frame_name(n))
+                .collect();
+            frames.sort();
+            match frames.first() {
+                Some(first) => Err(OutputError::HoldsFrames {
+                    arg: arg.to_string(),
+                    path: path.to_path_buf(),
+                    first: first.clone(),
+                }),
+                None => Ok(()),
+            }
+        }
+        Ok(_) => Err(OutputError::NotAFolder {
+            arg: arg.to_string(),
+            path: path.to_path_buf(),
+        }),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            if std::fs::symlink_metadata(path).is_ok() {
+                return Err(OutputError::DanglingLink {
+                    arg: arg.to_string(),
+                    path: path.to_path_buf(),
+                    target: std::fs::read_link(path).unwrap_or_default(),
+                });
+            }
+            Ok(())
+        }
+        Err(e) => Err(io_error(arg, path, &e)),
+    }
+}
+
+/// How a streamed output is being written.
+#[derive(Debug)]
+enum Mode {
+    /// Created with `create_new` at the target; removed again if discarded.
+    New,
+    /// A temporary file beside an existing target, renamed over it on commit.
+    Replace(tempfile::TempPath),
+    /// A device or pipe written in place.
+    InPlace,
+}
+
+/// An output being written, until it is committed, kept as incomplete, or discarded (dropping
+/// it discards: a run that stops before deciding leaves nothing of its own behind and the old
+/// file as it was).
+#[derive(Debug)]
+pub struct Staged {
+    arg: String,
+    target: PathBuf,
+    mode: Option<Mode>,
+}
+
+/// Where the data of an output ended up.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Kept {
+    /// At the requested name.
+    AtTarget(PathBuf),
+    /// Beside it: the requested name held a file that was left as it was.
+    Beside { target: PathBuf, kept: PathBuf },
+    /// Nowhere (the output held nothing worth keeping).
+    Nothing,
+}
+
+impl Kept {
+    /// The file that holds the data, if any.
+    pub fn path(&self) -> Option<&Path> {
+        match self {
+            Kept::AtTarget(p) | Kept::Beside { kept: p, .. } => Some(p),
+            Kept::Nothing => None,
+        }
+    }
+}
+
+/// Opens `path` for a streamed output named `arg` in messages (see the module's rules).
+pub fn create(arg: &str, path: &Path) -> Result<(File, Staged), OutputError> {
+    let r = resolve(arg, path)?;
+    let staged = |mode| Staged {
+        arg: arg.to_string(),
+        target: path.to_path_buf(),
+        mode: Some(mode),
+    };
+    match r.found {
+        Found::Missing => {
+            let f = create_new(path).map_err(|e| io_error(arg, path, &e))?;
+            Ok((f, staged(Mode::New)))
+        }
+        Found::File => {
+            let (f, temp) = temp_beside(path)
+                .map_err(|e| io_error(arg, path, &e))?
+                .into_parts();
+            Ok((f, staged(Mode::Replace(temp))))
+        }
+        Found::Special => {
+            let f = OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| io_error(arg, path, &e))?;
+            Ok((f, staged(Mode::InPlace)))
+        }
+        Found::Folder => Err(OutputError::IsFolder {
+            arg: arg.to_string(),
+            path: path.to_path_buf(),
+        }),
+        Found::Dangling(target) => Err(OutputError::DanglingLink {
+            arg: arg.to_string(),
+            path: path.to_path_buf(),
+            target,
+        }),
+    }
+}
+
+/// Creates a new file `<dir>/<stem>-<stamp>.<ext>` with `create_new`, trying `-2`, `-3`, …
+/// when the name is taken (by a file, a folder or any link, dangling or not), so two runs in
+/// one second never share a file and a link planted at the predictable name is never
+/// followed. Returns the file, its path and its [`Staged`] (mode new).
+pub fn create_stamped(
+    arg: &str,
+    dir: &Path,
+    base: &str,
+    ext: &str,
+) -> Result<(File, PathBuf, Staged), OutputError> {
+    for k in 1..10_000u32 {
+        let path = stamped_name(dir, base, ext, k);
+        match create_new(&path) {
+            Ok(f) => {
+                let staged = Staged {
+                    arg: arg.to_string(),
+                    target: path.clone(),
+                    mode: Some(Mode::New),
+                };
+                return Ok((f, path, staged));
+            }
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(io_error(arg, &path, &e)),
+        }
+    }
+    let path = stamped_name(dir, base, ext, 1);
+    Err(OutputError::Io {
+        arg: arg.to_string(),
+        reason: "10 000 files of that name and second exist already".into(),
+        path,
+    })
+}
+
+/// `<dir>/<base>.<ext>` for k = 1, `<dir>/<base>-<k>.<ext>` after.
+pub fn stamped_name(dir: &Path, base: &str, ext: &str, k: u32) -> PathBuf {
+    if k <= 1 {
+        dir.join(format!("{base}.{ext}"))
+    } else {
+        dir.join(format!("{base}-{k}.{ext}"))
+    }
+}
+
+fn create_new(path: &Path) -> io::Result<File> {
+    OpenOptions::new().write(true).create_new(true).open(path)
+}
+
+/// A temporary file in the folder of `path`, named after it (`.run.csv.XXXXXX.part`), that
+/// removes itself unless persisted.
+fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".part")
+        .tempfile_in(folder_of(path))
+}
+
+impl Staged {
+    /// The requested path.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Whether an existing file is being replaced (and so stays as it was unless committed).
+    pub fn replaces(&self) -> bool {
+        matches!(self.mode, Some(Mode::Replace(_)))
+    }
+
+    /// The output is complete: it takes the requested name (an existing file there is
+    /// replaced now, in one rename). Call after the file was flushed and closed.
+    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+        if let Some(Mode::Replace(temp)) = self.mode.take() {
+            // The data reaches the disk before the name does: a crash now leaves the old
+            // file or the new one, never an empty one.
+            if let Ok(f) = File::open(&temp) {
+                let _ = f.sync_all();
+            }
+            temp.persist(&self.target)
+                .map_err(|e| io_error(&self.arg, &self.target, &e.error))?;
+        }
+        Ok(self.target.clone())
+    }
+
+    /// The output is incomplete but holds something worth keeping: a new file stays where it
+    /// is; when an existing file was to be replaced, that file is left as it was and the
+    /// partial one is kept beside it as `<name>.incomplete` (`-2`, … if taken).
+    pub fn keep_incomplete(mut self) -> Result<Kept, OutputError> {
+        match self.mode.take() {
+            Some(Mode::New) | Some(Mode::InPlace) | None => Ok(Kept::AtTarget(self.target.clone())),
+            Some(Mode::Replace(temp)) => {
+                let dir = folder_of(&self.target);
+                let name = self
+                    .target
+                    .file_name()
+                    .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+                let mut temp = temp;
+                for k in 1..1000 {
+                    let kept = stamped_name(&dir, &name, "incomplete", k);
+                    match temp.persist_noclobber(&kept) {
+                        Ok(()) => {
+                            return Ok(Kept::Beside {
+                                target: self.target.clone(),
+                                kept,
+                            })
+                        }
+                        Err(e) if e.error.kind() == io::ErrorKind::AlreadyExists => {
+                            temp = e.path;
+                        }
+                        Err(e) => return Err(io_error(&self.arg, &kept, &e.error)),
+                    }
+                }
+                Ok(Kept::Nothing)
+            }
+        }
+    }
+
+    /// The output holds nothing worth keeping: what this run created is removed (an existing
+    /// file it was to replace is left as it was).
+    pub fn discard(mut self) {
+        self.discard_inner();
+    }
+
+    fn discard_inner(&mut self) {
+        match self.mode.take() {
+            Some(Mode::New) => {
+                let _ = std::fs::remove_file(&self.target);
+            }
+            Some(Mode::Replace(temp)) => drop(temp),
+            Some(Mode::InPlace) | None => {}
+        }
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        self.discard_inner();
+    }
+}
+
+/// Writes a whole output at once: into a temporary file beside `path`, renamed to `path`
+/// only when `write` succeeded (replacing a file there; a name that was free must still be
+/// free, so nothing that appeared meanwhile is overwritten). A failure leaves no partial or
+/// 0-byte file and an existing file as it was. A device or pipe is written in place.
+pub fn write_whole(
+    arg: &str,
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<PathBuf, OutputError> {
+    let r = resolve(arg, path)?;
+    match r.found {
+        Found::Folder => {
+            return Err(OutputError::IsFolder {
+                arg: arg.to_string(),
+                path: path.to_path_buf(),
+            })
+        }
+        Found::Dangling(target) => {
+            return Err(OutputError::DanglingLink {
+                arg: arg.to_string(),
+                path: path.to_path_buf(),
+                target,
+            })
+        }
+        Found::Special => {
+            let mut f = OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| io_error(arg, path, &e))?;
+            write(&mut f)
+                .and_then(|()| f.flush())
+                .map_err(|e| io_error(arg, path, &e))?;
+            return Ok(path.to_path_buf());
+        }
+        Found::Missing | Found::File => {}
+    }
+    let mut temp = temp_beside(path).map_err(|e| io_error(arg, path, &e))?;
+    {
+        let mut w = io::BufWriter::new(temp.as_file_mut());
+        write(&mut w)
+            .and_then(|()| w.flush())
+            .map_err(|e| io_error(arg, path, &e))?;
+    }
+    temp.as_file()
+        .sync_all()
+        .map_err(|e| io_error(arg, path, &e))?;
+    let done = if r.found == Found::Missing {
+        temp.persist_noclobber(path)
+    } else {
+        temp.persist(path)
+    };
+    done.map_err(|e| io_error(arg, path, &e.error))?;
+    Ok(path.to_path_buf())
+}
+
+/// [`write_whole`] under a stamped new name (see [`create_stamped`]): the first free one of
+/// `<base>.<ext>`, `<base>-2.<ext>`, … Returns the name used.
+pub fn write_whole_stamped(
+    arg: &str,
+    dir: &Path,
+    base: &str,
+    ext: &str,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<PathBuf, OutputError> {
+    let (file, path, staged) = create_stamped(arg, dir, base, ext)?;
+    // The stamped name is ours now (created empty, O_EXCL); the content is written beside it
+    // and renamed over it, so a failure removes the empty placeholder.
+    drop(file);
+    let mut temp = temp_beside(&path).map_err(|e| io_error(arg, &path, &e))?;
+    {
+        let mut w = io::BufWriter::new(temp.as_file_mut());
+        write(&mut w)
+            .and_then(|()| w.flush())
+            .map_err(|e| io_error(arg, &path, &e))?;
+    }
+    temp.persist(&path)
+        .map_err(|e| io_error(arg, &path, &e.error))?;
+    // The name now holds the content: nothing of ours to remove.
+    let mut staged = staged;
+    staged.mode = None;
+    Ok(path)
+}
+
+/// Encodes an RGBA picture as PNG into `w` (errors in words, not the encoder's debug form).
+pub fn encode_png_rgba(w: &mut dyn Write, pixels: &[u8], size: [u32; 2]) -> io::Result<()> {
+    encode_png(w, pixels, size, image::ExtendedColorType::Rgba8)
+}
+
+/// Encodes an RGB picture as PNG into `w`.
+pub fn encode_png_rgb(w: &mut dyn Write, pixels: &[u8], size: [u32; 2]) -> io::Result<()> {
+    encode_png(w, pixels, size, image::ExtendedColorType::Rgb8)
+}
+
+fn encode_png(
+    w: &mut dyn Write,
+    pixels: &[u8],
+    [width, height]: [u32; 2],
+    color: image::ExtendedColorType,
+) -> io::Result<()> {
+    use image::ImageEncoder;
+    image::codecs::png::PngEncoder::new(w)
+        .write_image(pixels, width, height, color)
+        .map_err(|e| match e {
+            image::ImageError::IoError(io) => io,
+            other => io::Error::other(other.to_string()),
+        })
+}
+
+/// A streamed text output written in whole lines: lines are gathered and written at line
+/// boundaries, and when a write fails (a full disk) the file is cut back to the last whole
+/// line, so it never ends in half a row. `tag` of each line (e.g. its time) tells how far the
+/// file holds the data.
+#[derive(Debug)]
+pub struct LineFile {
+    file: File,
+    buf: Vec<u8>,
+    /// Bytes in the file, all whole lines.
+    written: u64,
+    /// Tag of the last line in the buffer, and of the last line written.
+    tag_pending: Option<f64>,
+    tag_written: Option<f64>,
+    lines_written: u64,
+    lines_pending: u64,
+}
+
+const LINE_BUFFER: usize = 1 << 16;
+
+impl LineFile {
+    pub fn new(file: File) -> Self {
+        Self {
+            file,
+            buf: Vec::with_capacity(LINE_BUFFER + 512),
+            written: 0,
+            tag_pending: None,
+            tag_written: None,
+            lines_written: 0,
+            lines_pending: 0,
+        }
+    }
+
+    /// Adds one line (without its newline).
+    pub fn line(&mut self, text: &str, tag: Option<f64>) -> io::Result<()> {
+        self.buf.extend_from_slice(text.as_bytes());
+        self.buf.push(b'\n');
+        self.lines_pending += 1;
+        if tag.is_some() {
+            self.tag_pending = tag;
+        }
+        if self.buf.len() >= LINE_BUFFER {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the gathered lines; on failure cuts the file back to its last whole line.
+    pub fn flush(&mut self) -> io::Result<()> {
+        if self.buf.is_empty() {
+            return Ok(());
+        }
+        match self.file.write_all(&self.buf) {
+            Ok(()) => {
+                self.written += self.buf.len() as u64;
+                self.lines_written += self.lines_pending;
+                self.tag_written = self.tag_pending.or(self.tag_written);
+                self.buf.clear();
+                self.lines_pending = 0;
+                Ok(())
+            }
+            Err(e) => {
+                // A device (/dev/full) cannot be cut; a file can.
+                let _ = self.file.set_len(self.written);
+                self.buf.clear();
+                self.lines_pending = 0;
+                Err(e)
+            }
+        }
+    }
+
+    /// Whole lines in the file, and the tag of the last one.
+    pub fn written(&self) -> (u64, Option<f64>) {
+        (self.lines_written, self.tag_written)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_names() {
+        assert!(is_frame_name("frame_00000.png"));
+        assert!(is_frame_name("frame_123456.png"));
+        assert!(!is_frame_name("frame_.png"));
+        assert!(!is_frame_name("frame_0a.png"));
+        assert!(!is_frame_name("still.png"));
+    }
+
+    #[test]
+    fn a_new_file_is_created_and_an_existing_one_replaced_only_on_commit() {
+        let d = tempfile::tempdir().unwrap();
+        let new = d.path().join("new.csv");
+        let (mut f, s) = create("--csv", &new).unwrap();
+        assert!(!s.replaces());
+        f.write_all(b"a\n").unwrap();
+        assert_eq!(
+            std::fs::read(&new).unwrap(),
+            b"a\n",
+            "a new file grows in place"
+        );
+        assert_eq!(s.commit().unwrap(), new);
+
+        let old = d.path().join("old.csv");
+        std::fs::write(&old, b"old").unwrap();
+        let (mut f, s) = create("--csv", &old).unwrap();
+        assert!(s.replaces());
+        f.write_all(b"new").unwrap();
+        drop(f);
+        assert_eq!(
+            std::fs::read(&old).unwrap(),
+            b"old",
+            "untouched until commit"
+        );
+        s.commit().unwrap();
+        assert_eq!(std::fs::read(&old).unwrap(), b"new");
+        // no temporary left
+        let names: Vec<_> = std::fs::read_dir(d.path()).unwrap().collect();
+        assert_eq!(names.len(), 2);
+    }
+
+    #[test]
+    fn discarding_removes_only_what_the_run_made() {
+        let d = tempfile::tempdir().unwrap();
+        let new = d.path().join("new.rrd");
+        let (_, s) = create("--record", &new).unwrap();
+        drop(s);
+        assert!(!new.exists(), "a new file is removed again");
+        let old = d.path().join("old.rrd");
+        std::fs::write(&old, b"d\n").unwrap();
+        let (mut f, s) = create("--record", &old).unwrap();
+        f.write_all(b"partial").unwrap();
+        s.discard();
+        assert_eq!(std::fs::read(&old).unwrap(), b"d\n");
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn an_incomplete_replacement_is_kept_beside_the_old_file() {
+        let d = tempfile::tempdir().unwrap();
+        let old = d.path().join("run.csv");
+        std::fs::write(&old, b"old").unwrap();
+        let (mut f, s) = create("--csv", &old).unwrap();
+        f.write_all(b"part").unwrap();
+        let kept = s.keep_incomplete().unwrap();
+        let beside = d.path().join("run.csv.incomplete");
+        assert_eq!(
+            kept,
+            Kept::Beside {
+                target: old.clone(),
+                kept: beside.clone()
+            }
+        );
+        assert_eq!(std::fs::read(&old).unwrap(), b"old");
+        assert_eq!(std::fs::read(&beside).unwrap(), b"part");
+    }
+
+    #[test]
+    fn links_are_never_followed_when_creating() {
+        let d = tempfile::tempdir().unwrap();
+        let victim = d.path().join("victim");
+        let link = d.path().join("rec.rrd");
+        std::os::unix::fs::symlink(&victim, &link).unwrap();
+        let e = create("--record", &link).unwrap_err().to_string();
+        assert!(
+            e.contains("symbolic link") && e.contains("does not exist"),
+            "{e}"
+        );
+        assert!(!victim.exists());
+        // A stamped name skips a planted link.
+        let planted = stamped_name(d.path(), "session-X", "rrd", 1);
+        std::os::unix::fs::symlink(&victim, &planted).unwrap();
+        let (_, path, s) = create_stamped("the recording", d.path(), "session-X", "rrd").unwrap();
+        assert_eq!(path, stamped_name(d.path(), "session-X", "rrd", 2));
+        s.commit().unwrap();
+        assert!(!victim.exists());
+    }
+
+    #[test]
+    fn the_plan_refuses_inputs_other_outputs_folders_and_missing_folders() {
+        let d = tempfile::tempdir().unwrap();
+        let input = d.path().join("s.toml");
+        std::fs::write(&input, b"x").unwrap();
+        let hard = d.path().join("hard.toml");
+        std::fs::hard_link(&input, &hard).unwrap();
+        let soft = d.path().join("soft.csv");
+        std::os::unix::fs::symlink(&input, &soft).unwrap();
+        let dotted = d.path().join("sub/../s.toml");
+        std::fs::create_dir(d.path().join("sub")).unwrap();
+        for out in [&input, &hard, &soft, &dotted] {
+            let e = OutputPlan::new()
+                .input("--scenario", &input)
+                .output("--csv", out)
+                .check()
+                .unwrap_err();
+            assert!(matches!(e, OutputError::IsInput { .. }), "{out:?}: {e}");
+        }
+        let x = d.path().join("x");
+        let e = OutputPlan::new()
+            .output("--csv", &x)
+            .output("--record", &x)
+            .check()
+            .unwrap_err();
+        assert!(matches!(e, OutputError::SameOutput { .. }), "{e}");
+        let e = OutputPlan::new()
+            .output("--csv", d.path())
+            .check()
+            .unwrap_err();
+        assert!(matches!(e, OutputError::IsFolder { .. }), "{e}");
+        let e = OutputPlan::new()
+            .output("--csv", &d.path().join("no/x.csv"))
+            .check()
+            .unwrap_err();
+        assert!(matches!(e, OutputError::NoFolder { .. }), "{e}");
+        OutputPlan::new()
+            .input("--scenario", &input)
+            .output("--csv", &d.path().join("a.csv"))
+            .output("--record", &d.path().join("a.rrd"))
+            .output("--x", Path::new("/dev/null"))
+            .output("--y", Path::new("/dev/null"))
+            .check()
+            .unwrap();
+    }
+
+    #[test]
+    fn whole_outputs_leave_nothing_when_they_fail() {
+        let d = tempfile::tempdir().unwrap();
+        let old = d.path().join("old.png");
+        std::fs::write(&old, b"old").unwrap();
+        let new = d.path().join("new.png");
+        for p in [&old, &new] {
+            let e = write_whole("--out", p, |w| {
+                w.write_all(b"half")?;
+                Err(io::Error::from_raw_os_error(28))
+            })
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains("No space left on device"), "{e}");
+            assert!(!e.contains("os error"), "{e}");
+        }
+        assert_eq!(std::fs::read(&old).unwrap(), b"old");
+        assert!(!new.exists());
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+        write_whole("--out", &new, |w| w.write_all(b"png")).unwrap();
+        assert_eq!(std::fs::read(&new).unwrap(), b"png");
+    }
+
+    #[test]
+    fn a_full_device_cuts_nothing_and_a_line_file_ends_in_whole_lines() {
+        let (f, s) = create("--csv", Path::new("/dev/full")).unwrap();
+        let mut lf = LineFile::new(f);
+        lf.line("t,z", None).unwrap();
+        assert!(lf.flush().is_err());
+        assert_eq!(lf.written(), (0, None));
+        s.discard();
+        assert!(Path::new("/dev/full").exists());
+    }
+}
