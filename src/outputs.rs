@@ -57,8 +57,8 @@ pub enum OutputError {
         other: PathBuf,
     },
     #[error(
-        "{arg} `{path}`: the folder `{folder}` does not exist; create it first or choose a \
-         path in a writable folder"
+        "cannot write {arg} `{path}`: the folder `{folder}` does not exist; create it first or \
+         choose a path in a writable folder"
     )]
     NoFolder {
         arg: String,

@@ -234,7 +234,7 @@ fn scenario_event_time_outside_the_run() {
     );
     fails_with(
         &run(&["simulate", "--scenario", PAPER, "--duration=-1"]),
-        &["--duration", "> 0"],
+        &["--duration", "[1e-5, 1e5] s"],
     );
 }
 

@@ -376,8 +376,9 @@ fn record_refused_before_the_run(file: &str, why: &str) {
     let out = simulate("paper_no_damper.toml", &["--record", file]);
     let err = text(&out.stderr);
     assert!(!out.status.success());
+    // (`--record` when the output check refuses it, `the recording` when creating it fails)
     assert!(
-        err.contains(&format!("cannot write the recording `{file}`")) && err.contains(why),
+        err.contains("cannot write") && err.contains(&format!("`{file}`")) && err.contains(why),
         "{err}"
     );
     assert!(out.stdout.is_empty(), "the run must not start");

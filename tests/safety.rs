@@ -553,8 +553,8 @@ fn sigterm_closes_the_outputs_and_says_what_they_hold() {
             break child.wait_with_output().unwrap();
         }
         assert!(
-            t.elapsed() < Duration::from_secs(2),
-            "still running after SIGTERM"
+            t.elapsed() < Duration::from_secs(1),
+            "still running 1 s after SIGTERM"
         );
         std::thread::sleep(Duration::from_millis(10));
     };
@@ -818,4 +818,48 @@ proptest! {
         // No temporary files are ever left.
         prop_assert!(!after.keys().any(|p| p.to_string_lossy().ends_with(".part")), "{:?}", after.keys());
     }
+}
+
+#[test]
+fn the_window_recording_to_a_full_disk_exits_non_zero_and_says_so() {
+    let have_xvfb = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("xvfb-run").is_file()));
+    if !have_xvfb {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "xvfb-run is missing in CI: scripts/test installs it (xvfb xauth)"
+        );
+        println!("SKIPPED: xvfb-run is not installed (Debian/Ubuntu: apt-get install xvfb xauth)");
+        return;
+    }
+    let d = tempfile::tempdir().unwrap();
+    let runtime = d.path().join("xdg");
+    std::fs::create_dir_all(&runtime).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    let mut child = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x800x24", BIN])
+        .args(["--record", "/dev/full", "--quit-after-frames", "4"])
+        .current_dir(d.path())
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .env("HOME", d.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t.elapsed() > Duration::from_secs(300) {
+            let _ = child.kill();
+            panic!("the window did not close within 300 s");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("did not start") && err.contains("No space left on device"),
+        "{err}"
+    );
 }

@@ -306,7 +306,7 @@ mod stream_tests {
         ]
     }
 
-    fn streamed(trace: &[(f64, f64)], z_target: f64, bound: usize) -> QualityStream {
+    fn streamed(trace: &[(f64, f64)], bound: usize) -> QualityStream {
         let (t0, z0) = trace[0];
         let mut q = QualityStream::with_bound(t0, z0, bound);
         for &(t, z) in &trace[1..] {
@@ -352,7 +352,7 @@ mod stream_tests {
 
         #[test]
         fn the_stream_gives_the_full_traces_factors_bit_for_bit((trace, z_target) in trace_strategy()) {
-            let q = streamed(&trace, z_target, MAX_RUNS);
+            let q = streamed(&trace, MAX_RUNS);
             let (t0, z0) = trace[0];
             let full = quality_factors(&trace, t0, z0, z_target);
             prop_assert_eq!(bits(&q.factors(z_target)), bits(&full), "{:?} vs {:?}", q.factors(z_target), full);
@@ -362,7 +362,7 @@ mod stream_tests {
 
         #[test]
         fn past_the_bound_it_gives_the_factors_of_the_kept_samples((trace, z_target) in trace_strategy()) {
-            let q = streamed(&trace, z_target, 16);
+            let q = streamed(&trace, 16);
             prop_assert!(q.len() <= 16);
             // The kept samples: every sample of a kept run.
             let kept: Vec<(f64, f64)> = trace

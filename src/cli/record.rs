@@ -80,8 +80,10 @@ impl RecordArgs {
 /// Closes a recording: `complete` when the run reached its end (then a complete recording
 /// takes its file's name), at most a second's wait after Ctrl-C. Prints what it holds and
 /// returns, when the recording is incomplete, a line that says so (the run then fails).
-pub fn close(r: Recorder, complete: bool, t_sim: f64, duration: f64) -> Option<String> {
+pub fn close(mut r: Recorder, complete: bool, t_sim: f64, duration: f64) -> Option<String> {
     let limit = if interrupted() {
+        // Ctrl-C: close with what was written, within a second
+        r.abandon_backlog();
         Duration::from_millis(900)
     } else {
         record::FINISH_TIMEOUT
@@ -94,8 +96,9 @@ pub fn close(r: Recorder, complete: bool, t_sim: f64, duration: f64) -> Option<S
 /// the line that says what it holds, for the run's error.
 pub fn report(st: &RecordStatus, t_sim: f64, duration: f64) -> Option<String> {
     let t0 = st.t_first.unwrap_or(0.0);
+    // after a failure only what the last good flush wrote is sure to be in the file
     let t_end = if st.error.is_some() {
-        st.t_safe.or(st.t_first)
+        st.t_safe
     } else {
         st.t_last
     };

@@ -261,10 +261,13 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     // The scenario's control changes, logged as they are passed.
     let mut controls = crate::model::controls::Controls::holding(sc.start, sc.damper);
     let mut events = sc.events.iter().peekable();
+    // the last sample handed to the outputs (the solver's own time may be a long step ahead)
+    let mut t_sampled = 0.0;
     let result = run_scenario(&params, &sc, config, Some(sample_dt), &mut |s| {
         if record::interrupted() {
             return Err(anyhow!("interrupted (Ctrl-C)"));
         }
+        t_sampled = s.t;
         progress.set_position((s.t * 1e3).round() as u64);
         if let Some(c) = csv.as_mut() {
             c.row(s)?;
@@ -302,7 +305,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     };
     if interrupted {
         return Err(anyhow!(
-            "scenario `{}`: interrupted (Ctrl-C) at t = {t_sim:.4} s{kept}",
+            "scenario `{}`: interrupted (Ctrl-C or SIGTERM) at t = {t_sampled:.4} s{kept}",
             a.scenario.display()
         ));
     }

@@ -126,7 +126,8 @@ pub struct RecordStatus {
     /// The viewer was started by `--spawn` (its process id, when Rerun knows it); it is left
     /// running when the run ends.
     pub spawned: Option<Option<u32>>,
-    /// Simulated time up to which everything was written when the recording failed.
+    /// Simulated time up to which everything was written and flushed (the last flush that
+    /// succeeded).
     pub t_safe: Option<f64>,
     /// After [`Recorder::finish`]: where the file's data ended up (at its name, beside an
     /// existing file that was left as it was, or nowhere).
@@ -195,6 +196,8 @@ pub struct Recorder {
     file: Option<FileHandle>,
     /// Set by the worker once the file is closed (what follows may wait on a viewer).
     closed: Arc<AtomicBool>,
+    /// Set on an interrupt: batches still waiting for the worker are dropped.
+    abandon: Arc<AtomicBool>,
 }
 
 /// The default file for a run: `recordings/<stem>-<UTC timestamp>.rrd` (see [`stamped_path`]).
@@ -443,12 +446,14 @@ impl Recorder {
         }));
         let failed = Arc::new(AtomicBool::new(false));
         let closed = Arc::new(AtomicBool::new(false));
+        let abandon = Arc::new(AtomicBool::new(false));
         let in_flight = Arc::new(AtomicUsize::new(0));
         let (tx, rx) = sync_channel(QUEUE_BATCHES);
         let file_handle = file.clone();
         let worker = {
             let (status, failed) = (status.clone(), failed.clone());
             let closed = closed.clone();
+            let abandon = abandon.clone();
             let in_flight = in_flight.clone();
             let params = params.clone();
             let scenario = scenario.cloned();
@@ -482,7 +487,7 @@ impl Recorder {
                         w.fail(e.to_string());
                     }
                     w.flush();
-                    w.run(&rx, &in_flight, &closed);
+                    w.run(&rx, &in_flight, &closed, &abandon);
                 })
                 .map_err(|e| RecordError::Rerun(e.to_string()))?
         };
@@ -498,6 +503,7 @@ impl Recorder {
             status,
             file: file_handle,
             closed,
+            abandon,
         })
     }
 
@@ -612,6 +618,13 @@ impl Recorder {
         self.status()
     }
 
+    /// The run was interrupted: what is still waiting for the worker is dropped, so that
+    /// [`Recorder::finish_with`] closes the file at once with what was written so far.
+    pub fn abandon_backlog(&mut self) {
+        self.abandon.store(true, Ordering::Relaxed);
+        self.pending = Batch::default();
+    }
+
     fn finish_inner(&mut self, complete: bool, limit: Duration) {
         let deadline = Instant::now() + limit;
         let mut handed_over = true;
@@ -652,8 +665,16 @@ impl Recorder {
             {
                 std::thread::sleep(Duration::from_millis(2));
             }
-            let grace = Instant::now() + Duration::from_millis(500);
-            while !w.is_finished() && Instant::now() < deadline.max(grace) {
+            // Once the file is closed only a viewer still needs the stream (dropping it
+            // delivers the last messages): without one, a moment is enough.
+            let has_viewer = self.status.lock().is_ok_and(|s| s.viewer.is_some());
+            let grace = Instant::now() + Duration::from_millis(if has_viewer { 500 } else { 100 });
+            let until = if has_viewer {
+                deadline.max(grace)
+            } else {
+                grace
+            };
+            while !w.is_finished() && Instant::now() < until {
                 std::thread::sleep(Duration::from_millis(2));
             }
             if w.is_finished() {
@@ -852,9 +873,18 @@ impl Worker {
         }
     }
 
-    fn run(mut self, rx: &Receiver<Msg>, in_flight: &AtomicUsize, closed: &AtomicBool) {
+    fn run(
+        mut self,
+        rx: &Receiver<Msg>,
+        in_flight: &AtomicUsize,
+        closed: &AtomicBool,
+        abandon: &AtomicBool,
+    ) {
         loop {
             match rx.recv_timeout(FLUSH_EVERY) {
+                Ok(Msg::Batch(b)) if abandon.load(Ordering::Relaxed) => {
+                    in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
+                }
                 Ok(Msg::Batch(b)) => {
                     if !self.failed.load(Ordering::Relaxed) {
                         if let Err(e) = self.write(&b) {
@@ -917,9 +947,16 @@ impl Worker {
             return;
         }
         let t_now = self.status.lock().ok().and_then(|s| s.t_last);
+        let flushed = self.rec.flush_with_timeout(FLUSH_TIMEOUT);
+        // read after the flush: the write that failed may be this flush's own
         let io_error = self.file.as_ref().and_then(FileHandle::error);
-        match (self.rec.flush_with_timeout(FLUSH_TIMEOUT), io_error) {
-            (Ok(()), None) => self.t_safe = t_now,
+        match (flushed, io_error) {
+            (Ok(()), None) => {
+                self.t_safe = t_now;
+                if let Ok(mut s) = self.status.lock() {
+                    s.t_safe = t_now;
+                }
+            }
             (r, io) => {
                 let what = match (&self.file, io, r) {
                     (Some(f), Some(io), _) => {

@@ -166,7 +166,10 @@ mod tests {
     fn the_trackers_factors_are_those_of_the_whole_trace() {
         let params = Params::paper().unwrap();
         for (name, _) in BUILTIN {
+            // two seconds more at rest after the last event: where the whole trace grows and
+            // the tracker does not
             let sc = builtin(name).unwrap();
+            let sc = sc.clone().with_duration(sc.duration + 2.0, "test").unwrap();
             let mut sim =
                 Simulation::at_rest(params.clone(), sc.start, sc.damper, SimConfig::default())
                     .unwrap();
@@ -228,7 +231,7 @@ mod tests {
             }
             assert!(checked >= 1, "{name}: no move");
             assert!(
-                held * 4 < samples,
+                held * 10 < samples,
                 "{name}: the last move holds {held} entries for {samples} samples"
             );
         }

@@ -49,6 +49,16 @@ impl GridSampler {
     /// Calls `f(t, state)` for every grid time in (t0, t1] (and t = 0 on the first piece),
     /// and for `end` itself if it is not on the grid.
     pub fn feed(&mut self, view: &StepView, f: &mut dyn FnMut(f64, &State)) {
+        self.feed_while(view, &mut |t, x| {
+            f(t, x);
+            true
+        });
+    }
+
+    /// The same, but stops at the first grid time for which `f` returns false (a failed
+    /// output, Ctrl-C): one solver step of a resting piston can span seconds, and
+    /// interpolating its remaining grid times would keep the run going long after.
+    pub fn feed_while(&mut self, view: &StepView, f: &mut dyn FnMut(f64, &State) -> bool) {
         let t1 = view.t1();
         let slack = 1e-9 * self.dt;
         loop {
@@ -56,8 +66,11 @@ impl GridSampler {
             if t > self.end + slack || t > t1 + slack {
                 break;
             }
-            f(t.min(self.end), &view.state_at(t.min(t1)));
+            let go_on = f(t.min(self.end), &view.state_at(t.min(t1)));
             self.next += 1;
+            if !go_on {
+                return;
+            }
         }
         let last_grid = (self.next as f64 - 1.0) * self.dt;
         if (t1 - self.end).abs() <= slack
@@ -111,21 +124,33 @@ pub fn run_scenario(
         if sim.time() >= scenario.duration && t_next >= scenario.duration {
             break;
         }
-        let res = sim.advance_to(t_next, &mut |view| {
-            if let Some(s) = sampler.as_mut() {
-                if sample_error.is_none() {
-                    s.feed(view, &mut |t, x| {
-                        if sample_error.is_none() {
+        // A sample that fails (a full disk, Ctrl-C) ends the run after the step in progress.
+        let failed = std::cell::Cell::new(false);
+        let res = sim.advance_to_unless(
+            t_next,
+            &mut |view| {
+                if let Some(s) = sampler.as_mut() {
+                    if sample_error.is_none() {
+                        s.feed_while(view, &mut |t, x| {
                             let snap = Snapshot::new(&model, t, *x, *view.controls, view.friction);
-                            if let Err(e) = on_sample(&snap) {
-                                sample_error = Some(e);
+                            match on_sample(&snap) {
+                                Ok(()) => true,
+                                Err(e) => {
+                                    sample_error = Some(e);
+                                    failed.set(true);
+                                    false
+                                }
                             }
-                        }
-                    });
+                        });
+                    }
                 }
-            }
-            tracker.feed(view);
-        });
+                // after a failed sample the run ends here: no more interpolating
+                if !failed.get() {
+                    tracker.feed(view);
+                }
+            },
+            &|| failed.get(),
+        );
         let partial = |sim: &Simulation, moves: &Vec<Move>| RunResult {
             moves: moves.clone(),
             last: sim.snapshot(),

@@ -341,8 +341,20 @@ impl Simulation {
         t_end: f64,
         observer: &mut dyn FnMut(&StepView),
     ) -> Result<(), SimError> {
+        self.advance_to_unless(t_end, observer, &|| false)
+    }
+
+    /// The same, but ends early (after the step in progress) once `stop()` is true: an
+    /// observer whose output failed, or Ctrl-C, ends the run at once instead of after the
+    /// rest of the interval. The steps taken are those of [`Simulation::advance_to`].
+    pub fn advance_to_unless(
+        &mut self,
+        t_end: f64,
+        observer: &mut dyn FnMut(&StepView),
+        stop: &dyn Fn() -> bool,
+    ) -> Result<(), SimError> {
         let n = self.solver.dim();
-        while t_end - self.t > 4.0 * f64::EPSILON * t_end.abs().max(1e-3) {
+        while t_end - self.t > 4.0 * f64::EPSILON * t_end.abs().max(1e-3) && !stop() {
             let y: Vec<f64> = self.x.to_array()[..n].to_vec();
             if self.friction == Friction::Stuck && self.event_value(&y) > 0.0 {
                 self.switch_friction(Friction::sliding_along(pressure_force(
