@@ -19,10 +19,12 @@ pub struct RecordArgs {
     /// recordings/<scenario>-<UTC time>.rrd.
     #[arg(long, value_name = "FILE")]
     pub record: Option<Option<PathBuf>>,
-    /// Stream the run live to a running Rerun viewer (default 127.0.0.1:9876).
+    /// Stream the run live to a running Rerun viewer (default 127.0.0.1:9876); it must answer
+    /// a handshake within 3 s.
     #[arg(long, value_name = "ADDR")]
     pub connect: Option<Option<String>>,
-    /// Start a Rerun viewer (from PATH) and stream the run to it.
+    /// Start a Rerun viewer (from PATH; needs a display) listening on 127.0.0.1 only, and
+    /// stream the run to it; the viewer keeps running after the run.
     #[arg(long)]
     pub spawn: bool,
 }
@@ -83,7 +85,7 @@ impl RecordArgs {
 pub fn close(mut r: Recorder, complete: bool, t_sim: f64, duration: f64) -> Option<String> {
     let limit = if interrupted() {
         // Ctrl-C: close with what was written, within a second
-        r.abandon_backlog();
+        r.abandon_backlog(Duration::from_millis(500));
         Duration::from_millis(900)
     } else {
         record::FINISH_TIMEOUT
@@ -131,6 +133,9 @@ pub fn report(st: &RecordStatus, t_sim: f64, duration: f64) -> Option<String> {
     }
     if let Some(v) = &st.viewer {
         match st.spawned {
+            _ if st.error.is_some() => {
+                eprintln!("recording: streaming to the viewer at {v} stopped early (below)")
+            }
             Some(pid) => eprintln!(
                 "recording: streamed to the Rerun viewer started at {v}{}; it keeps running \
                  (listening on 127.0.0.1 only): close its window when done",

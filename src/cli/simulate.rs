@@ -305,7 +305,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     };
     if interrupted {
         return Err(anyhow!(
-            "scenario `{}`: interrupted (Ctrl-C or SIGTERM) at t = {t_sampled:.4} s{kept}",
+            "scenario `{}`: interrupted (Ctrl-C) or terminated (SIGTERM) at t = {t_sampled:.4} s{kept}",
             a.scenario.display()
         ));
     }

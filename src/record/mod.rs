@@ -196,8 +196,9 @@ pub struct Recorder {
     file: Option<FileHandle>,
     /// Set by the worker once the file is closed (what follows may wait on a viewer).
     closed: Arc<AtomicBool>,
-    /// Set on an interrupt: batches still waiting for the worker are dropped.
-    abandon: Arc<AtomicBool>,
+    /// Set on an interrupt: batches still waiting for the worker after this moment are
+    /// dropped.
+    cutoff: Arc<Mutex<Option<Instant>>>,
 }
 
 /// The default file for a run: `recordings/<stem>-<UTC timestamp>.rrd` (see [`stamped_path`]).
@@ -446,14 +447,14 @@ impl Recorder {
         }));
         let failed = Arc::new(AtomicBool::new(false));
         let closed = Arc::new(AtomicBool::new(false));
-        let abandon = Arc::new(AtomicBool::new(false));
+        let cutoff = Arc::new(Mutex::new(None));
         let in_flight = Arc::new(AtomicUsize::new(0));
         let (tx, rx) = sync_channel(QUEUE_BATCHES);
         let file_handle = file.clone();
         let worker = {
             let (status, failed) = (status.clone(), failed.clone());
             let closed = closed.clone();
-            let abandon = abandon.clone();
+            let cutoff = cutoff.clone();
             let in_flight = in_flight.clone();
             let params = params.clone();
             let scenario = scenario.cloned();
@@ -487,7 +488,7 @@ impl Recorder {
                         w.fail(e.to_string());
                     }
                     w.flush();
-                    w.run(&rx, &in_flight, &closed, &abandon);
+                    w.run(&rx, &in_flight, &closed, &cutoff);
                 })
                 .map_err(|e| RecordError::Rerun(e.to_string()))?
         };
@@ -503,7 +504,7 @@ impl Recorder {
             status,
             file: file_handle,
             closed,
-            abandon,
+            cutoff,
         })
     }
 
@@ -618,11 +619,13 @@ impl Recorder {
         self.status()
     }
 
-    /// The run was interrupted: what is still waiting for the worker is dropped, so that
-    /// [`Recorder::finish_with`] closes the file at once with what was written so far.
-    pub fn abandon_backlog(&mut self) {
-        self.abandon.store(true, Ordering::Relaxed);
-        self.pending = Batch::default();
+    /// The run was interrupted: the worker goes on writing, in order, what it has for at most
+    /// `within`, and drops the rest, so that [`Recorder::finish_with`] closes the file soon
+    /// with the run up to some moment (no gaps).
+    pub fn abandon_backlog(&mut self, within: Duration) {
+        if let Ok(mut c) = self.cutoff.lock() {
+            *c = Some(Instant::now() + within);
+        }
     }
 
     fn finish_inner(&mut self, complete: bool, limit: Duration) {
@@ -878,11 +881,18 @@ impl Worker {
         rx: &Receiver<Msg>,
         in_flight: &AtomicUsize,
         closed: &AtomicBool,
-        abandon: &AtomicBool,
+        cutoff: &Mutex<Option<Instant>>,
     ) {
+        let past_cutoff = || {
+            cutoff
+                .lock()
+                .ok()
+                .and_then(|c| *c)
+                .is_some_and(|c| Instant::now() >= c)
+        };
         loop {
             match rx.recv_timeout(FLUSH_EVERY) {
-                Ok(Msg::Batch(b)) if abandon.load(Ordering::Relaxed) => {
+                Ok(Msg::Batch(b)) if past_cutoff() => {
                     in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
                 }
                 Ok(Msg::Batch(b)) => {
