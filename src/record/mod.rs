@@ -17,6 +17,7 @@
 
 mod blueprint;
 mod documents;
+pub mod handshake;
 mod paths;
 pub mod readback;
 mod run_sink;
@@ -26,7 +27,8 @@ mod sink;
 mod viewer;
 mod worker;
 
-use std::path::PathBuf;
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
@@ -44,7 +46,7 @@ pub use documents::describe_change;
 pub use paths::{check_folder, default_path, stamped_path, utc_stamp};
 pub use run_sink::EVENTS_LOG;
 pub use sink::FileHandle;
-pub use viewer::{install_hint, parse_viewer_addr, DEFAULT_PORT};
+pub use viewer::{install_hint, parse_viewer_addr, probe_viewer, DEFAULT_PORT};
 use worker::{Batch, Msg};
 
 /// The Rerun version whose viewer reads our recordings.
@@ -59,8 +61,12 @@ pub const TIMELINE: &str = "sim_time";
 /// Where a recording goes.
 #[derive(Debug, Clone, Default)]
 pub struct RecordOptions {
-    /// Save to this `.rrd` file (its folder must exist).
+    /// Save to this `.rrd` file (its folder must exist). A new name is created with
+    /// `create_new`; an existing file is replaced only when the recording is complete (see
+    /// [`crate::outputs`]).
     pub file: Option<PathBuf>,
+    /// `file` is a default, stamped name: when it is taken, `-2`, `-3`, … are tried.
+    pub stamped: bool,
     /// Stream to a viewer listening at this address (`HOST:PORT` or a `rerun+http://…/proxy` URL).
     pub connect: Option<String>,
     /// Start a viewer (from PATH) and stream to it.
@@ -93,6 +99,13 @@ pub enum RecordError {
     Spawn { reason: String, hint: String },
     #[error("the recording could not be set up: {0}")]
     Rerun(String),
+    #[error(transparent)]
+    Output(#[from] crate::outputs::OutputError),
+    #[error(
+        "the environment variable RERUN={0} turns Rerun's logging off, so the recording would \
+         stay empty; unset it (or set RERUN=on) to record"
+    )]
+    Disabled(String),
 }
 
 /// What the recorder has done so far (for a status line) or in all (after [`Recorder::finish`]).
@@ -112,6 +125,15 @@ pub struct RecordStatus {
     pub dropped: u64,
     /// The first failure; after it nothing more is recorded.
     pub error: Option<String>,
+    /// The viewer was started by `--spawn` (its process id, when Rerun knows it); it is left
+    /// running when the run ends.
+    pub spawned: Option<Option<u32>>,
+    /// Simulated time up to which everything was written and flushed (the last flush that
+    /// succeeded).
+    pub t_safe: Option<f64>,
+    /// After [`Recorder::finish`]: where the file's data ended up (at its name, beside an
+    /// existing file that was left as it was, or nowhere).
+    pub kept: Option<crate::outputs::Kept>,
 }
 
 impl RecordStatus {
@@ -149,34 +171,47 @@ pub struct Recorder {
     in_flight: Arc<AtomicUsize>,
     failed: Arc<AtomicBool>,
     status: Arc<Mutex<RecordStatus>>,
+    /// The file sink's handle, to settle the file when the recording ends.
+    file: Option<FileHandle>,
+    /// Set by the worker once the file is closed (what follows may wait on a viewer).
+    closed: Arc<AtomicBool>,
+    /// Set on an interrupt: batches still waiting for the worker after this moment are
+    /// dropped.
+    cutoff: Arc<Mutex<Option<Instant>>>,
 }
 
 impl Recorder {
-    /// Opens the sinks (so an unwritable file or a viewer that is not listening is reported
-    /// now, before the run), logs the layout, the parameter set, the scenario and the scene,
-    /// and starts the worker.
+    /// Opens the sinks (so an unwritable file, a viewer that does not answer or a logging
+    /// switched off by the environment is reported now, before the run), logs the layout, the
+    /// parameter set, the scenario and the scene, and starts the worker. The viewer is checked
+    /// before the file is created, and a start that fails leaves no file behind (and an
+    /// existing one as it was).
     pub fn start(
         opts: &RecordOptions,
         params: &Params,
         scenario: Option<&Scenario>,
     ) -> Result<Self, RecordError> {
-        let file =
-            match &opts.file {
-                Some(path) => Some(sink::RrdFileSink::create(path, opts.footer).map_err(
-                    |reason| RecordError::File {
-                        path: path.clone(),
-                        reason,
-                    },
-                )?),
-                None => None,
-            };
-        let created = file.is_some();
-        let r = Self::start_with(opts, params, scenario, file);
-        if let (Err(_), true, Some(path)) = (&r, created, &opts.file) {
-            // Nothing was recorded: leave no empty file behind.
-            let _ = std::fs::remove_file(path);
+        if let Some(v) = logging_disabled() {
+            return Err(RecordError::Disabled(v));
         }
-        r
+        let viewer = match &opts.connect {
+            Some(addr) => Some(probe_viewer(addr)?),
+            None => None,
+        };
+        let file = match &opts.file {
+            Some(path) => Some(
+                sink::RrdFileSink::create(path, opts.stamped, opts.footer).map_err(
+                    |e| match e {
+                        sink::CreateError::Output(e) => RecordError::Output(e),
+                        sink::CreateError::Write { path, reason } => {
+                            RecordError::File { path, reason }
+                        }
+                    },
+                )?,
+            ),
+            None => None,
+        };
+        Self::start_with(opts, params, scenario, file, viewer)
     }
 
     fn start_with(
@@ -184,23 +219,27 @@ impl Recorder {
         params: &Params,
         scenario: Option<&Scenario>,
         file_sink: Option<(sink::RrdFileSink, FileHandle)>,
+        connect: Option<(String, SocketAddr)>,
     ) -> Result<Self, RecordError> {
         let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
         let mut file = None;
         let mut viewer = None;
+        let mut path = None;
         if let Some((s, h)) = file_sink {
             sinks.push(Box::new(s));
+            path = Some(h.path.clone());
             file = Some(h);
         }
-        if let Some(addr) = &opts.connect {
-            let (s, addr) = viewer::connect(addr)?;
-            sinks.push(Box::new(s));
-            viewer = Some(addr);
+        if let Some((url, sock)) = connect {
+            sinks.push(Box::new(viewer::grpc_sink(&url)?));
+            viewer = Some(sock.to_string());
         }
+        let mut spawned = None;
         if opts.spawn {
-            let (s, addr) = viewer::spawn()?;
-            sinks.push(Box::new(s));
-            viewer = Some(addr);
+            let (url, sock, pid) = viewer::spawn_viewer()?;
+            sinks.push(Box::new(viewer::grpc_sink(&url)?));
+            viewer = Some(sock.to_string());
+            spawned = Some(pid);
         }
         if sinks.is_empty() {
             return Err(RecordError::Rerun(
@@ -208,13 +247,17 @@ impl Recorder {
             ));
         }
         let status = Arc::new(Mutex::new(RecordStatus {
-            path: opts.file.clone(),
+            path,
             viewer,
+            spawned,
             ..RecordStatus::default()
         }));
         let failed = Arc::new(AtomicBool::new(false));
+        let closed = Arc::new(AtomicBool::new(false));
+        let cutoff = Arc::new(Mutex::new(None));
         let in_flight = Arc::new(AtomicUsize::new(0));
         let (tx, rx) = sync_channel(QUEUE_BATCHES);
+        let file_handle = file.clone();
         let setup = worker::Setup {
             name: opts.name.clone(),
             sinks,
@@ -224,6 +267,8 @@ impl Recorder {
             status: status.clone(),
             failed: failed.clone(),
             in_flight: in_flight.clone(),
+            closed: closed.clone(),
+            cutoff: cutoff.clone(),
         };
         let worker = std::thread::Builder::new()
             .name("recorder".into())
@@ -239,6 +284,9 @@ impl Recorder {
             in_flight,
             failed,
             status,
+            file: file_handle,
+            closed,
+            cutoff,
         })
     }
 
@@ -338,27 +386,131 @@ impl Recorder {
         }
     }
 
-    /// Writes everything pending, closes the file (with its index) and returns the summary.
-    pub fn finish(mut self) -> RecordStatus {
-        self.finish_inner();
+    /// Writes everything pending, closes the file (with its index) and returns the summary:
+    /// the run ended as planned, so a complete recording takes its file's name (replacing a
+    /// file there). Waits at most [`FINISH_TIMEOUT`] for the worker and the viewer.
+    pub fn finish(self) -> RecordStatus {
+        self.finish_with(true, FINISH_TIMEOUT)
+    }
+
+    /// The same for a run that stopped early (a failure, Ctrl-C): what was recorded is kept,
+    /// but an existing file of that name is left as it was (the recording goes beside it, see
+    /// [`crate::outputs::Staged::keep_incomplete`]). Waits at most `limit`.
+    pub fn finish_with(mut self, complete: bool, limit: Duration) -> RecordStatus {
+        self.finish_inner(complete, limit);
         self.status()
     }
 
-    fn finish_inner(&mut self) {
+    /// The run was interrupted: the worker goes on writing, in order, what it has for at most
+    /// `within`, and drops the rest, so that [`Recorder::finish_with`] closes the file soon
+    /// with the run up to some moment (no gaps).
+    pub fn abandon_backlog(&mut self, within: Duration) {
+        if let Ok(mut c) = self.cutoff.lock() {
+            *c = Some(Instant::now() + within);
+        }
+    }
+
+    fn finish_inner(&mut self, complete: bool, limit: Duration) {
+        let deadline = Instant::now() + limit;
+        let mut handed_over = true;
         if let Some(tx) = self.tx.take() {
             let batch = std::mem::take(&mut self.pending);
+            let mut msgs = Vec::new();
             if !batch.is_empty() {
                 self.in_flight
                     .fetch_add(batch.samples.len(), Ordering::Relaxed);
-                tx.send(Msg::Batch(batch)).ok();
+                msgs.push(Msg::Batch(batch));
             }
-            tx.send(Msg::Finish).ok();
+            msgs.push(Msg::Finish);
+            // Never block on a worker that is stuck (on a viewer that stopped reading).
+            for mut m in msgs {
+                loop {
+                    match tx.try_send(m) {
+                        Ok(()) => break,
+                        Err(TrySendError::Full(back)) if Instant::now() < deadline => {
+                            m = back;
+                            std::thread::sleep(Duration::from_millis(2));
+                        }
+                        Err(_) => {
+                            handed_over = false;
+                            break;
+                        }
+                    }
+                }
+            }
         }
+        let mut finished = false;
         if let Some(w) = self.worker.take() {
-            if w.join().is_err() {
-                if let Ok(mut s) = self.status.lock() {
-                    s.error
-                        .get_or_insert_with(|| "the recorder panicked".into());
+            // The file is closed before the stream is dropped, and dropping a stream to a
+            // viewer that does not answer blocks (Rerun's client flushes without a limit on
+            // drop): wait for the file until the deadline, then a moment for the rest.
+            while !self.closed.load(Ordering::Acquire)
+                && !w.is_finished()
+                && Instant::now() < deadline
+            {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            // Once the file is closed only a viewer still needs the stream (dropping it
+            // delivers the last messages): without one, a moment is enough.
+            let has_viewer = self.status.lock().is_ok_and(|s| s.viewer.is_some());
+            let grace = Instant::now() + Duration::from_millis(if has_viewer { 500 } else { 100 });
+            let until = if has_viewer {
+                deadline.max(grace)
+            } else {
+                grace
+            };
+            while !w.is_finished() && Instant::now() < until {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            if w.is_finished() {
+                finished = true;
+                if w.join().is_err() {
+                    if let Ok(mut s) = self.status.lock() {
+                        s.error
+                            .get_or_insert_with(|| "the recorder panicked".into());
+                    }
+                }
+            }
+            // else: the worker is left to itself (it ends with the process).
+        }
+        let closed = self.closed.load(Ordering::Acquire);
+        // A failure while recording stops all writing, so the file is incomplete too.
+        let failed_before = self.failed.load(Ordering::Relaxed)
+            || self.status.lock().map_or(true, |s| s.error.is_some());
+        if let Ok(mut s) = self.status.lock() {
+            if !closed || !handed_over {
+                let viewer = s.viewer.as_ref().map_or(String::new(), |v| {
+                    format!(" (the viewer at {v} stopped taking data)")
+                });
+                s.error.get_or_insert_with(|| {
+                    format!(
+                        "the recording could not be finished within {:.0} s{viewer}",
+                        limit.as_secs_f64()
+                    )
+                });
+            } else if !finished {
+                if let Some(v) = &s.viewer {
+                    let msg = format!(
+                        "the viewer at {v} did not take the end of the recording within {:.0} s",
+                        limit.as_secs_f64()
+                    );
+                    s.error.get_or_insert(msg);
+                }
+            }
+        }
+        if let Some(f) = self.file.take() {
+            if let Ok(mut s) = self.status.lock() {
+                // The file itself is complete when it was closed without a failure; a viewer
+                // that fell behind does not make the file incomplete.
+                let file_ok = closed && f.error().is_none() && !failed_before;
+                match f.settle(complete && file_ok, s.t_first.is_some()) {
+                    Ok(kept) => {
+                        s.path = kept.path().map(Path::to_path_buf);
+                        s.kept = Some(kept);
+                    }
+                    Err(e) => {
+                        s.error.get_or_insert(e.to_string());
+                    }
                 }
             }
         }
@@ -367,7 +519,22 @@ impl Recorder {
 
 impl Drop for Recorder {
     fn drop(&mut self) {
-        self.finish_inner();
+        // Dropped without finish: treated as a run that stopped early.
+        self.finish_inner(false, FINISH_TIMEOUT);
+    }
+}
+
+/// How long [`Recorder::finish`] waits for the last batches, the file's end and the viewer.
+pub const FINISH_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// The value of `RERUN` when it switches Rerun's logging off (then every recording would stay
+/// empty), else None.
+fn logging_disabled() -> Option<String> {
+    let v = std::env::var("RERUN").ok()?;
+    // the values Rerun reads as off (re_sdk's get_rerun_env)
+    match v.to_lowercase().as_str() {
+        "0" | "false" | "off" => Some(v),
+        _ => None,
     }
 }
 
@@ -410,7 +577,7 @@ mod tests {
             name: "filling disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), Some(sink)).unwrap();
+        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), Some(sink), None).unwrap();
         let started = Instant::now();
         let res = crate::run::run_scenario(
             &params,
@@ -473,7 +640,7 @@ mod tests {
             name: "slow disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, None, Some(sink)).unwrap();
+        let mut rec = Recorder::start_with(&opts, &params, None, Some(sink), None).unwrap();
         let n = 3 * MAX_IN_FLIGHT_SAMPLES;
         let started = Instant::now();
         for k in 0..n {

@@ -28,7 +28,9 @@ pub fn stamped_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
     let base = format!("{stem}-{}", utc_stamp(SystemTime::now()));
     let mut path = dir.join(format!("{base}.{ext}"));
     let mut k = 2;
-    while path.exists() {
+    // Any entry counts as taken, a dangling link included (`exists` would follow it). The
+    // name is only a proposal: creating it uses `create_new` (crate::outputs).
+    while std::fs::symlink_metadata(&path).is_ok() {
         path = dir.join(format!("{base}-{k}.{ext}"));
         k += 1;
     }

@@ -1,8 +1,8 @@
 //! The live viewer: parsing its address, the gRPC sink to it, spawning one, and how to
 //! install the matching version.
 
-use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
-use std::time::Duration;
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::time::{Duration, Instant};
 
 use super::{RecordError, RERUN_VERSION};
 
@@ -41,30 +41,54 @@ pub fn parse_viewer_addr(s: &str) -> Result<(String, SocketAddr), RecordError> {
     Ok((format!("rerun+http://{hostport}/proxy"), addr))
 }
 
-fn grpc_sink(url: &str) -> Result<rerun::sink::GrpcSink, RecordError> {
+pub(super) fn grpc_sink(url: &str) -> Result<rerun::sink::GrpcSink, RecordError> {
     match url.parse::<rerun::external::re_uri::RedapUri>() {
         Ok(rerun::external::re_uri::RedapUri::Proxy(uri)) => Ok(rerun::sink::GrpcSink::new(uri)),
         _ => Err(RecordError::BadAddress(url.to_string())),
     }
 }
 
-/// Connects to a viewer listening at `addr` (probed first, so a viewer that is not there is
-/// reported before the run): the sink and the address streamed to.
-pub(super) fn connect(addr: &str) -> Result<(rerun::sink::GrpcSink, String), RecordError> {
-    let (url, sock) = parse_viewer_addr(addr)?;
-    if let Err(e) = TcpStream::connect_timeout(&sock, Duration::from_secs(2)) {
-        return Err(RecordError::NotListening {
-            addr: sock.to_string(),
-            reason: e.to_string(),
+/// How long a spawned viewer may take to start and answer.
+const SPAWN_TIMEOUT: Duration = Duration::from_secs(15);
+
+/// Whether a window can be opened here.
+fn has_display() -> bool {
+    ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))
+}
+
+/// Starts a Rerun viewer from PATH, listening on 127.0.0.1 only (Rerun's default is every
+/// interface) on 9876 or, when that port is taken by anything, on a free one (so the run is
+/// never streamed into another program), and waits until it answers the handshake. Returns
+/// its proxy URL, address and process id. The viewer is a window: without a display it is
+/// refused here, before anything is started.
+pub(super) fn spawn_viewer() -> Result<(String, SocketAddr, Option<u32>), RecordError> {
+    let on_path = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("rerun").is_file()));
+    if !on_path {
+        return Err(RecordError::Spawn {
+            reason: "the `rerun` program is not on PATH".into(),
             hint: install_hint(),
         });
     }
-    Ok((grpc_sink(&url)?, sock.to_string()))
-}
-
-/// Starts a viewer from PATH: the sink to it and its address.
-pub(super) fn spawn() -> Result<(rerun::sink::GrpcSink, String), RecordError> {
-    let spawn_opts = rerun::SpawnOptions::default();
+    if !has_display() {
+        return Err(RecordError::Spawn {
+            reason: "there is no display (neither DISPLAY nor WAYLAND_DISPLAY is set), so the \
+                     viewer's window cannot open"
+                .into(),
+            hint: "Save the run with --record FILE and open it with `rerun FILE` where there \
+                   is a display, or stream it with --connect HOST:PORT to a viewer running \
+                   elsewhere."
+                .into(),
+        });
+    }
+    let spawn_opts = rerun::SpawnOptions {
+        new: true,
+        wait_for_bind: true,
+        extra_args: vec!["--bind".into(), "127.0.0.1".into()],
+        ..rerun::SpawnOptions::default()
+    };
     let info = rerun::spawn(&spawn_opts).map_err(|e| RecordError::Spawn {
         reason: match &e {
             rerun::SpawnError::ExecutableNotFoundInPath { .. } => {
@@ -74,8 +98,36 @@ pub(super) fn spawn() -> Result<(rerun::sink::GrpcSink, String), RecordError> {
         },
         hint: install_hint(),
     })?;
-    let addr = format!("127.0.0.1:{}", info.port);
-    Ok((grpc_sink(&format!("rerun+http://{addr}/proxy"))?, addr))
+    let sock = SocketAddr::from(([127, 0, 0, 1], info.port));
+    let deadline = Instant::now() + SPAWN_TIMEOUT;
+    loop {
+        match super::handshake::check_viewer(&sock) {
+            Ok(()) => break,
+            Err(_) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(250)),
+            Err(e) => {
+                return Err(RecordError::Spawn {
+                    reason: format!(
+                        "the viewer was started but does not answer at {sock} after {} s: {e}",
+                        SPAWN_TIMEOUT.as_secs()
+                    ),
+                    hint: install_hint(),
+                })
+            }
+        }
+    }
+    Ok((format!("rerun+http://{sock}/proxy"), sock, info.child_pid))
+}
+
+/// Parses a viewer address and checks with a real handshake that a Rerun viewer answers there
+/// (within [`super::handshake::HANDSHAKE_TIMEOUT`]); returns the proxy URL and the socket address.
+pub fn probe_viewer(addr: &str) -> Result<(String, SocketAddr), RecordError> {
+    let (url, sock) = parse_viewer_addr(addr)?;
+    super::handshake::check_viewer(&sock).map_err(|reason| RecordError::NotListening {
+        addr: sock.to_string(),
+        reason,
+        hint: install_hint(),
+    })?;
+    Ok((url, sock))
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use rerun::sink::LogSink;
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
@@ -50,6 +50,10 @@ pub(super) struct Setup {
     pub(super) status: Arc<Mutex<RecordStatus>>,
     pub(super) failed: Arc<AtomicBool>,
     pub(super) in_flight: Arc<AtomicUsize>,
+    /// Set once the file is closed (what follows may wait on a viewer).
+    pub(super) closed: Arc<AtomicBool>,
+    /// Batches still waiting after this moment are dropped (an interrupt).
+    pub(super) cutoff: Arc<Mutex<Option<Instant>>>,
 }
 
 /// The worker thread's body.
@@ -63,6 +67,8 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
         status,
         failed,
         in_flight,
+        closed,
+        cutoff,
     } = setup;
     // The stream and its layout are built here, not on the caller's thread:
     // the run starts while they are made.
@@ -77,6 +83,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
             if let Ok(mut s) = status.lock() {
                 s.error = Some(format!("the recording could not be set up: {e}"));
             }
+            closed.store(true, Ordering::Release);
             return;
         }
     };
@@ -89,7 +96,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
         w.fail(e.to_string());
     }
     w.flush();
-    w.run(rx, &in_flight);
+    w.run(rx, &in_flight, &closed, &cutoff);
 }
 
 /// The last sample seen of a control series, and whether it was written.
@@ -135,9 +142,25 @@ impl Worker {
         }
     }
 
-    fn run(mut self, rx: &Receiver<Msg>, in_flight: &AtomicUsize) {
+    fn run(
+        mut self,
+        rx: &Receiver<Msg>,
+        in_flight: &AtomicUsize,
+        closed: &AtomicBool,
+        cutoff: &Mutex<Option<Instant>>,
+    ) {
+        let past_cutoff = || {
+            cutoff
+                .lock()
+                .ok()
+                .and_then(|c| *c)
+                .is_some_and(|c| Instant::now() >= c)
+        };
         loop {
             match rx.recv_timeout(FLUSH_EVERY) {
+                Ok(Msg::Batch(b)) if past_cutoff() => {
+                    in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
+                }
                 Ok(Msg::Batch(b)) => {
                     if !self.failed.load(Ordering::Relaxed) {
                         if let Err(e) = self.write(&b) {
@@ -165,17 +188,26 @@ impl Worker {
             }
         }
         self.update_bytes();
+        closed.store(true, Ordering::Release);
+        // Dropping the stream now may wait on a viewer; the recorder does not wait for that
+        // longer than its limit.
     }
 
     fn fail(&self, e: String) {
         if !self.failed.swap(true, Ordering::Relaxed) {
-            // What the last successful flush put out is safe; later samples may be lost.
-            let msg = match self.t_safe {
-                Some(t) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
-                None => format!("{e} (the recording holds no samples)"),
-            };
+            // What the last successful flush put out is safe; the batch being written when it
+            // failed may be there in part (some series, not others).
             if let Ok(mut s) = self.status.lock() {
+                let msg = match (self.t_safe, s.t_last) {
+                    (Some(t), _) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
+                    (None, Some(t)) => format!(
+                        "{e} (no batch of samples was written whole: the file holds parts of the run \
+                         up to t = {t:.4} s at most)"
+                    ),
+                    (None, None) => format!("{e} (the recording holds no samples)"),
+                };
                 s.error.get_or_insert(msg);
+                s.t_safe = self.t_safe;
             }
         }
     }
@@ -191,9 +223,16 @@ impl Worker {
             return;
         }
         let t_now = self.status.lock().ok().and_then(|s| s.t_last);
+        let flushed = self.rec.flush_with_timeout(FLUSH_TIMEOUT);
+        // read after the flush: the write that failed may be this flush's own
         let io_error = self.file.as_ref().and_then(FileHandle::error);
-        match (self.rec.flush_with_timeout(FLUSH_TIMEOUT), io_error) {
-            (Ok(()), None) => self.t_safe = t_now,
+        match (flushed, io_error) {
+            (Ok(()), None) => {
+                self.t_safe = t_now;
+                if let Ok(mut s) = self.status.lock() {
+                    s.t_safe = t_now;
+                }
+            }
             (r, io) => {
                 let what = match (&self.file, io, r) {
                     (Some(f), Some(io), _) => {

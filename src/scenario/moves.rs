@@ -2,7 +2,7 @@
 //! run's end) ends it, and its quality factors come from z on the fine grid in between. The
 //! batch runner, the window and `hydropos render` all follow moves with one [`MoveTracker`].
 
-use crate::analysis::quality::{quality_factors, QualityFactors};
+use crate::analysis::quality::{QualityFactors, QualityStream};
 use crate::model::geometry::Target;
 use crate::model::Params;
 use crate::sim::StepView;
@@ -34,8 +34,9 @@ pub struct OpenMove {
     pub to: Target,
     pub t_start: f64,
     pub z_start: f64,
-    /// `(t, z)` from the switching instant on.
-    pub trace: Vec<(f64, f64)>,
+    /// z from the switching instant on, in memory that does not grow while the piston rests
+    /// and with the factors the whole trace would give (see [`QualityStream`]).
+    trace: QualityStream,
 }
 
 impl OpenMove {
@@ -46,18 +47,14 @@ impl OpenMove {
             to,
             t_start: t,
             z_start: z,
-            trace: vec![(t, z)],
+            trace: QualityStream::new(t, z),
         }
     }
 
     /// The move with its quality factors over the trace so far; it ends at the last sample.
     pub fn so_far(&self, p: &Params) -> Move {
         let z_target = self.to.position(p);
-        let (t_end, z_end) = self
-            .trace
-            .last()
-            .copied()
-            .unwrap_or((self.t_start, self.z_start));
+        let (t_end, z_end) = self.trace.last();
         Move {
             from: self.from.map(Target::number),
             to: self.to.number(),
@@ -66,7 +63,7 @@ impl OpenMove {
             z_start: self.z_start,
             z_target,
             z_end,
-            factors: quality_factors(&self.trace, self.t_start, self.z_start, z_target),
+            factors: self.trace.factors(z_target),
         }
     }
 }
@@ -133,7 +130,7 @@ impl MoveTracker {
         match self.open.as_mut() {
             Some(m) => self.fine.feed_until(view, hi, &mut |t, x| {
                 if t > m.t_start {
-                    m.trace.push((t, x.z));
+                    m.trace.push(t, x.z);
                 }
             }),
             None => self.fine.feed_until(view, hi, &mut |_, _| {}),
@@ -148,13 +145,75 @@ impl MoveTracker {
     /// Ends the move in progress at `t` (piston at `z`), e.g. when the run ends.
     pub fn finish(&mut self, t_end: f64, z_end: f64, p: &Params) -> Option<Move> {
         let mut m = self.open.take()?;
-        if m.trace.last().is_none_or(|&(t, _)| t < t_end) {
-            m.trace.push((t_end, z_end));
+        if m.trace.last().0 < t_end {
+            m.trace.push(t_end, z_end);
         }
         Some(Move {
             t_end,
             z_end,
             ..m.so_far(p)
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::quality::quality_factors;
+    use crate::run::{on_sample, run_scenario, Fanout, Log, Sink};
+    use crate::scenario::{builtin, BUILTIN};
+    use crate::sim::SimConfig;
+
+    fn bits(q: &QualityFactors) -> [u64; 5] {
+        [
+            q.overshoot_pct.to_bits(),
+            q.setting_time_ms.to_bits(),
+            q.time_constant_ms.to_bits(),
+            q.oscillation_pct.to_bits(),
+            q.deviation_mm.to_bits(),
+        ]
+    }
+
+    /// Every shipped scenario, two seconds longer (at rest, where a whole trace grows and the
+    /// tracker's does not), sampled on the fine grid beside the run: each move's factors are
+    /// those of the whole fine-grid trace, bit for bit.
+    #[test]
+    fn the_trackers_factors_are_those_of_the_whole_trace() {
+        let params = Params::paper().unwrap();
+        for (name, _) in BUILTIN {
+            let sc = builtin(name).unwrap();
+            let sc = sc.clone().with_duration(sc.duration + 2.0, "test").unwrap();
+            let mut samples: Vec<(f64, f64)> = Vec::new();
+            let mut log = Log::default();
+            let mut grid = on_sample(|s| {
+                samples.push((s.t, s.state.z));
+                Ok(())
+            });
+            {
+                let mut sinks: [&mut dyn Sink; 2] = [&mut grid, &mut log];
+                run_scenario(
+                    &params,
+                    &sc,
+                    SimConfig::default(),
+                    Some(FINE_DT),
+                    &mut Fanout(&mut sinks),
+                )
+                .unwrap();
+            }
+            assert!(!log.moves.is_empty(), "{name}: no move");
+            for m in &log.moves {
+                let mut trace = vec![(m.t_start, m.z_start)];
+                trace.extend(
+                    samples
+                        .iter()
+                        .filter(|&&(t, _)| t > m.t_start && t <= m.t_end),
+                );
+                if trace.last().is_some_and(|&(t, _)| t < m.t_end) {
+                    trace.push((m.t_end, m.z_end));
+                }
+                let full = quality_factors(&trace, m.t_start, m.z_start, m.z_target);
+                assert_eq!(bits(&m.factors), bits(&full), "{name}: {m:?} vs {full:?}");
+            }
+        }
     }
 }
