@@ -10,6 +10,7 @@
 
 pub mod analysis;
 pub mod app;
+pub mod bondgraph;
 pub mod cli;
 pub mod model;
 pub mod plot;
