@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and one module per subcommand.
 
+mod bondgraph;
 mod common;
 mod record;
 pub mod render;
@@ -39,6 +40,8 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Simulate a scenario and render the cutaway off-screen to PNG frames (no window).
     Render(render::RenderArgs),
+    /// Draw the paper's bond graph with every bond's effort and flow at one instant (SVG, PNG, JSON).
+    Bondgraph(bondgraph::BondgraphArgs),
 }
 
 /// Runs the parsed command.
@@ -47,6 +50,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Simulate(a)) => simulate::run(a),
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Render(a)) => render::run(a),
+        Some(Command::Bondgraph(a)) => bondgraph::run(a),
         None => crate::app::run_window(crate::app::WindowOptions {
             params: Some(cli.params.load()?),
             screenshot: cli.screenshot,
