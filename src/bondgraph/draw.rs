@@ -239,7 +239,7 @@ pub fn fmt_power(w: f64) -> String {
     let a = w.abs();
     if a >= 1e3 {
         format!("{} kW", sig(w * 1e-3))
-    } else if a >= 1.0 || a < 5e-7 {
+    } else if !(5e-7..1.0).contains(&a) {
         format!("{} W", sig(w))
     } else {
         format!("{} mW", sig(w * 1e3))
