@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod app;
 pub mod cli;
+pub mod measured;
 pub mod model;
 pub mod plot;
 pub mod record;
@@ -19,3 +20,4 @@ pub mod scenario;
 pub mod scene;
 pub mod sim;
 pub mod solver;
+pub mod study;

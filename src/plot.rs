@@ -17,11 +17,35 @@ pub struct CaseTrace {
 
 static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     });
+}
+
+/// Measured points drawn over a case's curves: `(t [s], value [SI])` of each signal the
+/// measurement holds (empty where it does not).
+#[derive(Debug, Clone, Default)]
+pub struct MeasuredTrace {
+    /// The legend, e.g. the file name.
+    pub label: String,
+    pub dp: Vec<(f64, f64)>,
+    pub z: Vec<(f64, f64)>,
+    pub v: Vec<(f64, f64)>,
+}
+
+impl MeasuredTrace {
+    /// The points of a measurement (p1 − p2 only when both pressures are measured).
+    pub fn of(m: &crate::measured::Measurement) -> Self {
+        use crate::measured::Signal;
+        Self {
+            label: m.label(),
+            dp: m.dp_points().unwrap_or_default(),
+            z: m.points(Signal::Z).unwrap_or_default(),
+            v: m.points(Signal::VZ).unwrap_or_default(),
+        }
+    }
 }
 
 /// Writes the paper's Figs. 6 and 9 as one PNG: p1 − p2 [MPa], z [mm] and v_z [m/s] against
@@ -31,39 +55,60 @@ pub fn write_paper_figure(
     no_damper: &CaseTrace,
     damper: &CaseTrace,
 ) -> anyhow::Result<()> {
+    write_cases_figure(
+        path,
+        "Positioning move 3 -> 1: without damper (Fig. 6) and with damper (Fig. 9)",
+        &[no_damper, damper],
+        &[None, None],
+    )
+}
+
+/// Writes p1 − p2 [MPa], z [mm] and v_z [m/s] against time [ms] of each case in a column of
+/// its own (1400 × 1000 px; one case: 900 px wide), with the measured points of a case drawn
+/// over its curves.
+pub fn write_cases_figure(
+    path: &Path,
+    title: &str,
+    cases: &[&CaseTrace],
+    measured: &[Option<&MeasuredTrace>],
+) -> anyhow::Result<()> {
     register_font();
-    let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
+    let width = if cases.len() == 1 { 900 } else { 1400 };
+    let root = BitMapBackend::new(path, (width, 1000)).into_drawing_area();
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing the figure `{}`: {e}", path.display());
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
-        .titled(
-            "Positioning move 3 -> 1: without damper (Fig. 6) and with damper (Fig. 9)",
-            ("sans-serif", 26),
-        )
+        .titled(title, ("sans-serif", 26))
         .map_err(|e| err(&e))?;
-    let cols = root.split_evenly((3, 2));
+    let cols = root.split_evenly((3, cases.len().max(1)));
     type Getter = fn(&CaseTrace) -> (&Vec<f64>, f64);
-    let rows: [(&str, Getter); 3] = [
-        ("p1 - p2 [MPa]", |c| (&c.dp, 1e-6)),
-        ("z [mm]", |c| (&c.z, 1e3)),
-        ("v_z [m/s]", |c| (&c.v, 1.0)),
+    type MGetter = fn(&MeasuredTrace) -> &Vec<(f64, f64)>;
+    let rows: [(&str, Getter, MGetter); 3] = [
+        ("p1 - p2 [MPa]", |c| (&c.dp, 1e-6), |m| &m.dp),
+        ("z [mm]", |c| (&c.z, 1e3), |m| &m.z),
+        ("v_z [m/s]", |c| (&c.v, 1.0), |m| &m.v),
     ];
-    for (r, (ylabel, get)) in rows.iter().enumerate() {
-        // Same y range in both cases of a row so they compare at a glance.
+    for (r, (ylabel, get, mget)) in rows.iter().enumerate() {
+        // Same y range in all cases of a row so they compare at a glance.
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for c in [no_damper, damper] {
+        for (ci, c) in cases.iter().enumerate() {
             let (v, k) = get(c);
-            for x in v {
-                lo = lo.min(x * k);
-                hi = hi.max(x * k);
+            let mpts = measured.get(ci).copied().flatten().map(|m| mget(m));
+            for x in v
+                .iter()
+                .map(|x| x * k)
+                .chain(mpts.into_iter().flatten().map(|p| p.1 * k))
+            {
+                lo = lo.min(x);
+                hi = hi.max(x);
             }
         }
         if !(lo.is_finite() && hi.is_finite()) {
             return Err(anyhow!("nothing to plot"));
         }
         let pad = 0.05 * (hi - lo).max(1e-9);
-        for (ci, case) in [no_damper, damper].iter().enumerate() {
-            let area = &cols[r * 2 + ci];
+        for (ci, case) in cases.iter().enumerate() {
+            let area = &cols[r * cases.len() + ci];
             let t_end = case.t.last().copied().unwrap_or(0.3) * 1e3;
             let mut chart = ChartBuilder::on(area)
                 .margin(12)
@@ -88,12 +133,39 @@ pub fn write_paper_figure(
             } else {
                 RGBColor(214, 39, 40)
             };
-            chart
+            let m = measured.get(ci).copied().flatten();
+            let mpts = m.map(|m| mget(m)).filter(|p| !p.is_empty());
+            if let (Some(m), Some(pts)) = (m, mpts) {
+                // Measured points under the model's line; a legend says which is which.
+                chart
+                    .draw_series(
+                        pts.iter()
+                            .filter(|p| p.0 * 1e3 <= t_end)
+                            .map(|p| Circle::new((p.0 * 1e3, p.1 * k), 2, BLACK.mix(0.55).filled())),
+                    )
+                    .map_err(|e| err(&e))?
+                    .label(format!("measured: {}", m.label))
+                    .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.mix(0.55).filled()));
+            }
+            let model = chart
                 .draw_series(LineSeries::new(
                     case.t.iter().zip(v).map(|(t, y)| (t * 1e3, y * k)),
                     color.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?;
+            if mpts.is_some() {
+                model
+                    .label("model")
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 14))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(|e| err(&e))?;
+            }
         }
     }
     root.present()

@@ -1,10 +1,14 @@
 //! Command-line interface: argument parsing and one module per subcommand.
 
 mod common;
+mod fit;
+mod measured;
+mod outputs;
 mod record;
 pub mod render;
 mod report;
 mod simulate;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -39,6 +43,11 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Simulate a scenario and render the cutaway off-screen to PNG frames (no window).
     Render(render::RenderArgs),
+    /// Run a scenario for every combination of parameter values, or for random draws (a
+    /// tolerance study), on every core, and collect the quality factors.
+    Sweep(sweep::SweepArgs),
+    /// Fit parameters to a measurement (Levenberg–Marquardt) and write the fitted set.
+    Fit(fit::FitArgs),
 }
 
 /// Runs the parsed command.
@@ -47,6 +56,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Simulate(a)) => simulate::run(a),
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Render(a)) => render::run(a),
+        Some(Command::Sweep(a)) => sweep::run(a),
+        Some(Command::Fit(a)) => fit::run(a),
         None => crate::app::run_window(crate::app::WindowOptions {
             params: Some(cli.params.load()?),
             screenshot: cli.screenshot,

@@ -38,6 +38,17 @@ impl RecordArgs {
         scenario: Option<&Scenario>,
         stem: &str,
     ) -> anyhow::Result<Option<Recorder>> {
+        self.start_measured(params, scenario, stem, None)
+    }
+
+    /// [`RecordArgs::start`] with a measurement logged beside the run (`measured/*`).
+    pub fn start_measured(
+        &self,
+        params: &Params,
+        scenario: Option<&Scenario>,
+        stem: &str,
+        measured: Option<&crate::measured::Measurement>,
+    ) -> anyhow::Result<Option<Recorder>> {
         if !self.wanted() {
             return Ok(None);
         }
@@ -63,6 +74,7 @@ impl RecordArgs {
             name: scenario.map_or_else(|| "session".to_string(), |s| s.name.clone()),
             footer: true,
             lossless: true,
+            measured: measured.cloned().map(std::sync::Arc::new),
         };
         Ok(Some(Recorder::start(&opts, params, scenario)?))
     }

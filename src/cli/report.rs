@@ -9,7 +9,8 @@ use super::common::{emit, ParamArgs};
 use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER, ROWS};
 use crate::analysis::quality::QualityFactors;
 use crate::model::Params;
-use crate::plot::{write_paper_figure, CaseTrace};
+use crate::plot::{write_cases_figure, CaseTrace, MeasuredTrace};
+use crate::scenario::moves::Move;
 use crate::scenario::builtin;
 use crate::scenario::run::run_scenario;
 use crate::sim::SimConfig;
@@ -24,17 +25,26 @@ pub struct ReportArgs {
     /// Write a figure like the paper's Figs. 6 and 9 (p1 − p2, z, v_z; both cases) as PNG.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// A measurement of the move without the damper (CSV, the columns of `simulate --csv`,
+    /// SI units): its points in the figure, its quality factors beside the model's.
+    #[arg(long, value_name = "FILE.csv")]
+    pub measured: Option<PathBuf>,
+    /// The same for the move with the damper.
+    #[arg(long, value_name = "FILE.csv")]
+    pub measured_damper: Option<PathBuf>,
 }
 
 /// The model's factors for both cases, with their traces for the figure.
 pub struct PaperCases {
     pub no_damper: (QualityFactors, CaseTrace),
     pub damper: (QualityFactors, CaseTrace),
+    /// The move of each case (no damper, damper).
+    pub moves: [Move; 2],
 }
 
 /// Runs the paper's move without and with the damper.
 pub fn run_paper_cases(params: &Params) -> anyhow::Result<PaperCases> {
-    let case = |file: &str| -> anyhow::Result<(QualityFactors, CaseTrace)> {
+    let case = |file: &str| -> anyhow::Result<(QualityFactors, CaseTrace, Move)> {
         let sc = builtin(file).ok_or_else(|| anyhow!("the built-in scenario {file} is missing"))?;
         let mut trace = CaseTrace {
             label: sc.name.clone(),
@@ -48,16 +58,19 @@ pub fn run_paper_cases(params: &Params) -> anyhow::Result<PaperCases> {
             Ok(())
         })
         .map_err(|f| anyhow!("{}: {}", sc.name, f.error))?;
-        let q = res
+        let m = res
             .moves
             .first()
-            .map(|m| m.factors)
+            .copied()
             .ok_or_else(|| anyhow!("{}: no move", sc.name))?;
-        Ok((q, trace))
+        Ok((m.factors, trace, m))
     };
+    let (q0, t0, m0) = case("paper_no_damper.toml")?;
+    let (q1, t1, m1) = case("paper_damper.toml")?;
     Ok(PaperCases {
-        no_damper: case("paper_no_damper.toml")?,
-        damper: case("paper_damper.toml")?,
+        no_damper: (q0, t0),
+        damper: (q1, t1),
+        moves: [m0, m1],
     })
 }
 
@@ -95,21 +108,50 @@ pub fn table_text(no_damper: &QualityFactors, damper: &QualityFactors) -> String
 
 pub fn run(a: ReportArgs) -> anyhow::Result<()> {
     let params = a.params.load()?;
+    let measured = [
+        super::measured::load(a.measured.as_deref())?,
+        super::measured::load(a.measured_damper.as_deref())?,
+    ];
     if let Some(p) = &a.plot {
-        super::common::create_file(p, "plot")?;
+        let mut inputs: Vec<(&str, &std::path::Path)> = Vec::new();
+        for (flag, m) in [("--measured", &a.measured), ("--measured-damper", &a.measured_damper), ("--params", &a.params.params)] {
+            if let Some(m) = m {
+                inputs.push((flag, m.as_path()));
+            }
+        }
+        super::outputs::check(&inputs, &[("--plot", p.as_path())])?;
     }
     let cases = run_paper_cases(&params)?;
     if a.json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "no_damper": { "paper": PAPER_NO_DAMPER, "model": cases.no_damper.0 },
             "damper": { "paper": PAPER_DAMPER, "model": cases.damper.0 },
         });
+        for ((key, m), mv) in ["no_damper", "damper"].iter().zip(&measured).zip(&cases.moves) {
+            if let Some(m) = m {
+                v[*key]["measured"] = super::measured::comparison_json(m, std::slice::from_ref(mv));
+            }
+        }
         emit(&format!("{v}\n"))?;
     } else {
         emit(&table_text(&cases.no_damper.0, &cases.damper.0))?;
+        for ((what, m), mv) in ["without the damper", "with the damper"].iter().zip(&measured).zip(&cases.moves) {
+            if let Some(m) = m {
+                emit(&format!("\nThe measurement of the move {what}:\n"))?;
+                emit(&super::measured::comparison_text(m, std::slice::from_ref(mv)))?;
+            }
+        }
     }
     if let Some(p) = &a.plot {
-        write_paper_figure(p, &cases.no_damper.1, &cases.damper.1)?;
+        let traces: Vec<Option<MeasuredTrace>> = measured.iter().map(|m| m.as_ref().map(MeasuredTrace::of)).collect();
+        super::outputs::write_whole(p, "plot", |tmp| {
+            write_cases_figure(
+                tmp,
+                "Positioning move 3 -> 1: without damper (Fig. 6) and with damper (Fig. 9)",
+                &[&cases.no_damper.1, &cases.damper.1],
+                &[traces[0].as_ref(), traces[1].as_ref()],
+            )
+        })?;
         if !a.json {
             emit(&format!("\nfigure written to {}\n", p.display()))?;
         }

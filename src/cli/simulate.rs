@@ -43,6 +43,14 @@ pub struct SimulateArgs {
     pub h_min: f64,
     #[command(flatten)]
     pub rec: RecordArgs,
+    /// Write the run's p1 − p2, z and v_z against time as PNG (with --measured, its points
+    /// over the curves).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    /// A measurement (CSV with the columns of --csv, SI units): its points go into --plot
+    /// and the recording, its quality factors are printed beside the model's.
+    #[arg(long, value_name = "FILE.csv")]
+    pub measured: Option<PathBuf>,
 }
 
 /// The CSV header (SI units).
@@ -116,6 +124,10 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     }
     let params = a.params.load()?;
     let sc = load_scenario(&a.scenario, a.damper, a.duration)?;
+    let measured = super::measured::load(a.measured.as_deref())?;
+    let mut figure = (a.plot.as_deref())
+        .map(|p| super::measured::RunFigure::new(p, &sc.name, &[("--scenario", a.scenario.as_path())]))
+        .transpose()?;
     let mut csv = match &a.csv {
         Some(p) => {
             let mut w = BufWriter::new(create_file(p, "CSV")?);
@@ -132,8 +144,8 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         .scenario
         .file_stem()
         .map_or("session".into(), |s| s.to_string_lossy());
-    let mut recorder = a.rec.start(&params, Some(&sc), &stem)?;
-    let outputs = csv.is_some() || recorder.is_some();
+    let mut recorder = a.rec.start_measured(&params, Some(&sc), &stem, measured.as_ref())?;
+    let outputs = csv.is_some() || recorder.is_some() || figure.is_some();
     if outputs {
         record::catch_interrupt();
     }
@@ -151,6 +163,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             return Err(anyhow!("interrupted (Ctrl-C)"));
         }
         progress.set_position((s.t * 1e3).round() as u64);
+        if let Some(f) = figure.as_mut() {
+            f.push(s);
+        }
         if let Some((w, p)) = csv.as_mut() {
             writeln!(w, "{}", csv_row(s)).with_context(|| format!("writing `{}`", p.display()))?;
         }
@@ -186,15 +201,21 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             a.scenario.display()
         ));
     }
+    if let Some(f) = figure {
+        let p = f.write(measured.as_ref())?;
+        if !a.json {
+            eprintln!("figure written to {}", p.display());
+        }
+    }
     match result {
         Ok(res) => {
-            emit(&result_text(&sc, &res, a.json))?;
+            emit(&result_text(&sc, &res, a.json, measured.as_ref()))?;
             Ok(())
         }
         Err(fail) => {
             if let Some(p) = &fail.partial {
                 if !a.json {
-                    emit(&result_text(&sc, p, false))?;
+                    emit(&result_text(&sc, p, false, measured.as_ref()))?;
                 }
             }
             let kept = a
@@ -225,7 +246,12 @@ struct JsonMove<'a> {
     factors: &'a crate::analysis::quality::QualityFactors,
 }
 
-fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
+fn result_text(
+    sc: &Scenario,
+    res: &RunResult,
+    json: bool,
+    measured: Option<&crate::measured::Measurement>,
+) -> String {
     if json {
         let moves: Vec<JsonMove> = res
             .moves
@@ -238,7 +264,11 @@ fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
                 factors: &m.factors,
             })
             .collect();
-        return format!("{}\n", serde_json::json!({ "moves": moves }));
+        let mut v = serde_json::json!({ "moves": moves });
+        if let Some(m) = measured {
+            v["measured"] = super::measured::comparison_json(m, &res.moves);
+        }
+        return format!("{v}\n");
     }
     let mut out = format!(
         "{} ({} s, {} solver steps)\n",
@@ -249,6 +279,9 @@ fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
     }
     for m in &res.moves {
         out.push_str(&move_text(m));
+    }
+    if let Some(m) = measured {
+        out.push_str(&super::measured::comparison_text(m, &res.moves));
     }
     out
 }

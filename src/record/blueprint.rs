@@ -34,7 +34,10 @@ pub fn layout() -> Blueprint {
     ])
     .with_row_shares([0.65, 0.35]);
     let right = Vertical::new([
-        series("Positions [m]", &["/signals/z", "/signals/y"]),
+        series(
+            "Positions [m]",
+            &["/signals/z", "/signals/y", "/measured/z", "/measured/y"],
+        ),
         series(
             "Pressures [Pa]",
             &[
@@ -44,6 +47,12 @@ pub fn layout() -> Blueprint {
                 "/signals/p_l1",
                 "/signals/p_l2",
                 "/signals/p_a",
+                "/measured/p1",
+                "/measured/p2",
+                "/measured/p1_minus_p2",
+                "/measured/p_l1",
+                "/measured/p_l2",
+                "/measured/p_a",
             ],
         ),
         series(
@@ -53,6 +62,10 @@ pub fn layout() -> Blueprint {
                 "/signals/v_y",
                 "/signals/Q_l1",
                 "/signals/Q_l2",
+                "/measured/v_z",
+                "/measured/v_y",
+                "/measured/Q_l1",
+                "/measured/Q_l2",
             ],
         ),
         series("Controls", &["/controls/**"]),

@@ -11,6 +11,7 @@
 //! recording, never the run.
 
 mod blueprint;
+mod measured;
 pub mod readback;
 pub mod scene;
 pub mod signals;
@@ -73,6 +74,8 @@ pub struct RecordOptions {
     /// samples: for batch runs, where a complete file matters more than the pace. Off for the
     /// interactive program, which must never wait.
     pub lossless: bool,
+    /// A measurement to log beside the run (`measured/*`).
+    pub measured: Option<Arc<crate::measured::Measurement>>,
 }
 
 /// A recorder that could not start.
@@ -348,6 +351,7 @@ impl Recorder {
             let params = params.clone();
             let scenario = scenario.cloned();
             let name = opts.name.clone();
+            let measured = opts.measured.clone();
             std::thread::Builder::new()
                 .name("recorder".into())
                 .spawn(move || {
@@ -371,7 +375,8 @@ impl Recorder {
                     // The documents and the scene go first (while the run starts), flushed at
                     // once so that even a run killed early leaves them.
                     let r = log_static(&w.rec, &params, scenario.as_ref())
-                        .and_then(|()| w.scene.log_static(&w.rec));
+                        .and_then(|()| w.scene.log_static(&w.rec))
+                        .and_then(|()| measured::log(&w.rec, measured.as_deref()));
                     if let Err(e) = r {
                         w.fail(e.to_string());
                     }

@@ -1,0 +1,246 @@
+//! `hydropos fit`: calibrate parameters against a measurement (Levenberg–Marquardt).
+
+use std::path::PathBuf;
+
+use anyhow::anyhow;
+use clap::Args;
+
+use super::common::{emit, ParamArgs, Switch};
+use super::outputs;
+use super::simulate::load_scenario;
+use crate::measured::Measurement;
+use crate::sim::SimConfig;
+use crate::study::figure::fmt_value;
+use crate::study::fit::{fit, parse_weights, FitResult, FitSpec};
+use crate::study::vary::unit_of;
+
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// Scenario file (TOML): the commands the measured run was given.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+    /// The measurement (CSV, the columns of `simulate --csv`, SI units).
+    #[arg(long, value_name = "FILE.csv")]
+    pub measured: PathBuf,
+    /// The parameters to fit, e.g. R_th,F_c (they start from their current values).
+    #[arg(long, value_name = "NAME[,NAME...]", value_delimiter = ',', required = true)]
+    pub free: Vec<String>,
+    /// Weight of each compared signal, per mm, MPa, m/s or L/min, e.g. z=1,p1=0.1 (default:
+    /// every measured signal, weight 1).
+    #[arg(long, value_name = "SIGNAL=W,...")]
+    pub weights: Option<String>,
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// Write the fitted parameter set here (a file that --params takes).
+    #[arg(long, value_name = "FILE.toml")]
+    pub out: Option<PathBuf>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Threads for the Jacobian's columns (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Start with the damper connected or not (overrides the scenario's start).
+    #[arg(long, value_name = "on|off")]
+    pub damper: Option<Switch>,
+    /// Relative tolerance of the solver.
+    #[arg(long, value_name = "R", default_value_t = 1e-6)]
+    pub rtol: f64,
+}
+
+pub fn run(a: FitArgs) -> anyhow::Result<()> {
+    if !(a.rtol.is_finite() && a.rtol > 0.0) {
+        return Err(anyhow!(
+            "--rtol {} is not allowed: it must be a finite number > 0",
+            a.rtol
+        ));
+    }
+    if a.jobs == Some(0) {
+        return Err(anyhow!("--jobs 0 is not allowed: give 1 or more threads"));
+    }
+    let weights = match &a.weights {
+        Some(w) => parse_weights(w)?,
+        None => Vec::new(),
+    };
+    let start = a.params.load()?;
+    let scenario = load_scenario(&a.scenario, a.damper, None)?;
+    let measured = Measurement::load(&a.measured)?;
+    if let Some(out) = &a.out {
+        let mut inputs: Vec<(&str, &std::path::Path)> = vec![
+            ("--scenario", a.scenario.as_path()),
+            ("--measured", a.measured.as_path()),
+        ];
+        if let Some(p) = &a.params.params {
+            inputs.push(("--params", p.as_path()));
+        }
+        outputs::check(&inputs, &[("--out", out.as_path())])?;
+    }
+    let spec = FitSpec {
+        free: a.free.iter().map(|s| s.trim().to_string()).collect(),
+        weights,
+        config: SimConfig {
+            rtol: a.rtol,
+            h_min: 0.0,
+        },
+        jobs: a.jobs,
+    };
+    let res = fit(&start, &scenario, &measured, &spec)?;
+    if let Some(out) = &a.out {
+        outputs::write_text(out, "fitted parameter", &fitted_toml(&res, &a))?;
+    }
+    if a.json {
+        emit(&format!("{}\n", json_value(&res)))?;
+    } else {
+        emit(&text(&res, &a))?;
+    }
+    for f in &res.fitted {
+        if let Some(w) = &f.warning {
+            eprintln!("warning: {}: {w}", f.name);
+        }
+    }
+    if !res.converged {
+        eprintln!(
+            "warning: Levenberg–Marquardt stopped without converging ({}); the values are the best found",
+            res.termination
+        );
+    }
+    Ok(())
+}
+
+fn with_unit(name: &str) -> String {
+    format!("[{}]", unit_of(name).unwrap_or("-"))
+}
+
+fn text(r: &FitResult, a: &FitArgs) -> String {
+    let mut s = format!(
+        "fit of {} to `{}` ({} samples compared, {} runs)\n\n",
+        r.fitted
+            .iter()
+            .map(|f| f.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        a.measured.display(),
+        r.residuals,
+        r.runs
+    );
+    s.push_str(&format!(
+        "{:<14} {:>14} {:>14} {:>14}  {}\n",
+        "parameter", "start", "fitted", "±1σ", "unit"
+    ));
+    for f in &r.fitted {
+        let sigma = match f.sigma {
+            Some(x) => fmt_value(x),
+            None => "not determined".into(),
+        };
+        s.push_str(&format!(
+            "{:<14} {:>14} {:>14} {:>14}  {}\n",
+            f.name,
+            fmt_value(f.start),
+            fmt_value(f.value),
+            sigma,
+            with_unit(&f.name)
+        ));
+        if let Some(w) = &f.warning {
+            s.push_str(&format!("    {w}\n"));
+        }
+    }
+    s.push_str(&format!(
+        "\nRMS of the weighted residuals: {:.5} before, {:.5} after\n",
+        r.rms_before, r.rms_after
+    ));
+    for (sig, b, af) in &r.rms_by_signal {
+        s.push_str(&format!(
+            "  {sig}: RMS {:.5} -> {:.5} {}\n",
+            b,
+            af,
+            sig.display().1
+        ));
+    }
+    let n = r.fitted.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            let c = r.correlation[i][j];
+            if c.abs() > 0.95 {
+                s.push_str(&format!(
+                    "warning: {} and {} are {:.3} correlated: the data hardly tell them apart\n",
+                    r.fitted[i].name, r.fitted[j].name, c
+                ));
+            }
+        }
+    }
+    if let Some(out) = &a.out {
+        s.push_str(&format!(
+            "\nfitted parameter set written to {} (use it with --params)\n",
+            out.display()
+        ));
+    }
+    s
+}
+
+/// `{"fitted": {NAME: {"value", "sigma"}}, "rms_before", "rms_after", "runs"}` and the
+/// details (start, warning, per-signal RMS, correlation, termination).
+pub fn json_value(r: &FitResult) -> serde_json::Value {
+    let fitted: serde_json::Map<String, serde_json::Value> = r
+        .fitted
+        .iter()
+        .map(|f| {
+            (
+                f.name.clone(),
+                serde_json::json!({
+                    "value": f.value,
+                    "sigma": f.sigma,
+                    "start": f.start,
+                    "determined": f.sigma.is_some(),
+                    "warning": f.warning,
+                }),
+            )
+        })
+        .collect();
+    let by_signal: serde_json::Map<String, serde_json::Value> = r
+        .rms_by_signal
+        .iter()
+        .map(|(s, b, a)| {
+            (
+                s.name().to_string(),
+                serde_json::json!({"before": b, "after": a, "unit": s.display().1}),
+            )
+        })
+        .collect();
+    serde_json::json!({
+        "fitted": fitted,
+        "rms_before": r.rms_before,
+        "rms_after": r.rms_after,
+        "runs": r.runs,
+        "rms_by_signal": by_signal,
+        "correlation": r.correlation,
+        "samples": r.residuals,
+        "converged": r.converged,
+        "termination": r.termination,
+    })
+}
+
+fn fitted_toml(r: &FitResult, a: &FitArgs) -> String {
+    let mut s = format!(
+        "# Fitted by `hydropos fit` to `{}` (scenario `{}`); SI units.\n",
+        a.measured.display(),
+        a.scenario.display()
+    );
+    for f in &r.fitted {
+        let sigma = f
+            .sigma
+            .map_or("not determined by the data".to_string(), |x| format!("± {x:e}"));
+        s.push_str(&format!(
+            "# {} = {:e} {sigma} {} (start {:e})\n",
+            f.name,
+            f.value,
+            with_unit(&f.name),
+            f.start
+        ));
+    }
+    s.push_str(&format!(
+        "# RMS of the weighted residuals: {:e} before, {:e} after\n\n",
+        r.rms_before, r.rms_after
+    ));
+    s.push_str(&r.params.to_toml());
+    s
+}

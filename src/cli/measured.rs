@@ -1,0 +1,97 @@
+//! `--measured FILE` on `simulate` and `report`: the measurement's quality factors beside the
+//! model's, and the run's figure with the measured points (`simulate --plot`).
+
+use std::path::{Path, PathBuf};
+
+use crate::measured::{move_factors, Measurement, FILTER_WINDOW};
+use crate::plot::{write_cases_figure, CaseTrace, MeasuredTrace};
+use crate::scenario::moves::Move;
+use crate::sim::Snapshot;
+
+use super::outputs;
+
+/// Loads `--measured` if given.
+pub fn load(path: Option<&Path>) -> anyhow::Result<Option<Measurement>> {
+    Ok(path.map(Measurement::load).transpose()?)
+}
+
+/// The note on how the measured factors were computed.
+pub fn filter_note() -> String {
+    format!(
+        "measured z filtered by a centred {:.0} ms moving average before its factors are taken",
+        FILTER_WINDOW * 1e3
+    )
+}
+
+/// The measurement's factors over the run's moves, as text lines.
+pub fn comparison_text(m: &Measurement, moves: &[Move]) -> String {
+    let mm = move_factors(m, moves);
+    let mut s = format!("  measured `{}` ({}):\n", m.origin, filter_note());
+    if m.column(crate::measured::Signal::Z).is_none() {
+        s.push_str("    no z column: no quality factors\n");
+        return s;
+    }
+    for x in &mm {
+        let from = x.from.map_or("-".to_string(), |f| f.to_string());
+        match &x.factors {
+            Some(q) => s.push_str(&format!(
+                "    move {from} -> {} ({} samples)\n    overshoot {:.2} %  setting time {:.1} ms  time constant {:.1} ms  oscillation {:.1} %  deviation {:.3} mm\n",
+                x.to, x.samples, q.overshoot_pct, q.setting_time_ms, q.time_constant_ms, q.oscillation_pct, q.deviation_mm
+            )),
+            None => s.push_str(&format!(
+                "    move {from} -> {}: only {} measured samples in {:.4} .. {:.4} s, no factors\n",
+                x.to, x.samples, x.t_start, x.t_end
+            )),
+        }
+    }
+    s
+}
+
+/// `{"file", "filter", "moves": [{"from", "to", "t_start", "t_end", "samples", "factors"}]}`.
+pub fn comparison_json(m: &Measurement, moves: &[Move]) -> serde_json::Value {
+    serde_json::json!({
+        "file": m.origin,
+        "filter": filter_note(),
+        "moves": move_factors(m, moves),
+    })
+}
+
+/// The figure of `simulate --plot`: the samples as they come, written at the end.
+pub struct RunFigure {
+    path: PathBuf,
+    trace: CaseTrace,
+}
+
+impl RunFigure {
+    /// Checks that `path` can be written (and is no input) before the run.
+    pub fn new(path: &Path, label: &str, inputs: &[(&str, &Path)]) -> anyhow::Result<Self> {
+        outputs::check(inputs, &[("--plot", path)])?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            trace: CaseTrace {
+                label: label.to_string(),
+                ..CaseTrace::default()
+            },
+        })
+    }
+
+    pub fn push(&mut self, s: &Snapshot) {
+        self.trace.t.push(s.t);
+        self.trace.dp.push(s.dp());
+        self.trace.z.push(s.state.z);
+        self.trace.v.push(s.state.v_z);
+    }
+
+    /// Writes the figure (whole or not at all), with the measured points if any.
+    pub fn write(self, measured: Option<&Measurement>) -> anyhow::Result<PathBuf> {
+        let mt = measured.map(MeasuredTrace::of);
+        let title = match measured {
+            Some(m) => format!("{}: the model and the measurement {}", self.trace.label, m.label()),
+            None => self.trace.label.clone(),
+        };
+        outputs::write_whole(&self.path, "plot", |tmp| {
+            write_cases_figure(tmp, &title, &[&self.trace], &[mt.as_ref()])
+        })?;
+        Ok(self.path)
+    }
+}

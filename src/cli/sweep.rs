@@ -1,0 +1,475 @@
+//! `hydropos sweep`: a parameter sweep or a tolerance study of a scenario, on every core.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::anyhow;
+use clap::Args;
+
+use super::common::{emit, progress_bar, ParamArgs, Switch};
+use super::outputs;
+use super::record;
+use super::simulate::load_scenario;
+use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER};
+use crate::analysis::quality::QualityFactors;
+use crate::model::Params;
+use crate::scenario::moves::Move;
+use crate::sim::SimConfig;
+use crate::study::figure::{check_plottable, fmt_value, write_study_figure, Marks};
+use crate::study::run::{run_study, Row, Study, NOT_RUN};
+use crate::study::spec::{shares, Share, Spec, FACTORS};
+use crate::study::vary::{unit_of, Plan, PlanKind, Vary};
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Scenario file (TOML), e.g. assets/scenarios/paper_no_damper.toml.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+    /// A parameter and its values: NAME=LO:HI:N, NAME=LO:HI:N:log, NAME=V1,V2,...,
+    /// NAME=normal:MEAN:SD or NAME=uniform:LO:HI (SI units; repeatable).
+    #[arg(long, value_name = "NAME=VALUES", required = true)]
+    pub vary: Vec<String>,
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// Runs of a tolerance study (random variations).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Seed of a tolerance study's draw (the same seed gives the same study).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// A limit on a quality factor, e.g. "deviation_mm<=2": the share of runs within it is
+    /// printed (repeatable).
+    #[arg(long, value_name = "FACTOR<=X")]
+    pub spec: Vec<String>,
+    /// Threads (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Start with the damper connected or not (overrides the scenario's start).
+    #[arg(long, value_name = "on|off")]
+    pub damper: Option<Switch>,
+    /// Simulated duration [s] (overrides the scenario's).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Print every run as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write one row per run and move as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Write the figure: factors against the parameter (one), heat maps (two), histograms
+    /// (a tolerance study).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    /// Relative tolerance of the solver.
+    #[arg(long, value_name = "R", default_value_t = 1e-6)]
+    pub rtol: f64,
+    /// Smallest step the solver may take before a run fails [s].
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    pub h_min: f64,
+}
+
+pub fn run(a: SweepArgs) -> anyhow::Result<()> {
+    if !(a.rtol.is_finite() && a.rtol > 0.0) {
+        return Err(anyhow!(
+            "--rtol {} is not allowed: it must be a finite number > 0",
+            a.rtol
+        ));
+    }
+    if !(a.h_min.is_finite() && a.h_min >= 0.0) {
+        return Err(anyhow!(
+            "--h-min {} is not allowed: it must be a finite number >= 0",
+            a.h_min
+        ));
+    }
+    if a.jobs == Some(0) {
+        return Err(anyhow!("--jobs 0 is not allowed: give 1 or more threads"));
+    }
+    let varies = a
+        .vary
+        .iter()
+        .map(|v| Vary::parse(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let specs = a
+        .spec
+        .iter()
+        .map(|s| Spec::parse(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let plan = Plan::new(&varies, a.samples, a.seed)?;
+    if a.plot.is_some() {
+        check_plottable(&plan).map_err(|e| anyhow!("{e}"))?;
+    }
+    let base = a.params.load()?;
+    let scenario = load_scenario(&a.scenario, a.damper, a.duration)?;
+    let mut inputs: Vec<(&str, &std::path::Path)> = vec![("--scenario", a.scenario.as_path())];
+    if let Some(p) = &a.params.params {
+        inputs.push(("--params", p.as_path()));
+    }
+    let mut outs: Vec<(&str, &std::path::Path)> = Vec::new();
+    if let Some(p) = &a.csv {
+        outs.push(("--csv", p.as_path()));
+    }
+    if let Some(p) = &a.plot {
+        outs.push(("--plot", p.as_path()));
+    }
+    outputs::check(&inputs, &outs)?;
+
+    let study = Study {
+        base: base.clone(),
+        scenario,
+        config: SimConfig {
+            rtol: a.rtol,
+            h_min: a.h_min,
+        },
+        plan,
+    };
+    let n = study.plan.points.len();
+    record::catch_interrupt();
+    let cancel = AtomicBool::new(false);
+    let progress = progress_bar(n as u64, "runs {pos}/{len}");
+    let rows = run_study(&study, a.jobs, Some(&cancel), &|_row| {
+        if record::interrupted() {
+            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        progress.inc(1);
+    })?;
+    progress.finish_and_clear();
+    let interrupted = rows
+        .iter()
+        .any(|r| r.outcome.as_ref().err().is_some_and(|e| e == NOT_RUN));
+    let shares = shares(&specs, &rows);
+
+    if let Some(p) = &a.csv {
+        outputs::write_text(p, "CSV", &csv_text(&study.plan, &rows))?;
+    }
+    if let Some(p) = &a.plot {
+        let marks = marks(&study, &base, &rows, &specs, &shares, &a.scenario);
+        outputs::write_whole(p, "plot", |tmp| {
+            write_study_figure(tmp, &study.plan, &rows, &marks)?;
+            Ok(())
+        })?;
+    }
+    if a.json {
+        emit(&format!("{}\n", json_value(&study.plan, &rows, &shares)))?;
+    } else {
+        emit(&text(&study, &rows, &shares))?;
+        for (flag, p) in [("CSV", &a.csv), ("figure", &a.plot)] {
+            if let Some(p) = p {
+                emit(&format!("{flag} written to {}\n", p.display()))?;
+            }
+        }
+    }
+    if interrupted {
+        return Err(anyhow!(
+            "interrupted (Ctrl-C): {} of {n} runs were not run; their rows say \"{NOT_RUN}\"",
+            rows.iter()
+                .filter(|r| r.outcome.as_ref().err().is_some_and(|e| e == NOT_RUN))
+                .count()
+        ));
+    }
+    Ok(())
+}
+
+/// What the figure marks: the nominal and the paper's values.
+fn marks(
+    study: &Study,
+    base: &Params,
+    rows: &[Row],
+    specs: &[Spec],
+    shares: &[Share],
+    path: &std::path::Path,
+) -> Marks {
+    let paper = Params::paper().ok();
+    let value = |p: &Params, name: &str| -> f64 {
+        match name.strip_prefix("positions.") {
+            Some("1") => p.positions.p1,
+            Some("2") => p.positions.p2,
+            Some("3") => p.positions.p3,
+            Some("4") => p.positions.p4,
+            _ => p.scalar(name).unwrap_or(f64::NAN),
+        }
+    };
+    let first_move = rows
+        .iter()
+        .find_map(|r| r.outcome.as_ref().ok().and_then(|m| m.first().copied()));
+    // The paper reports the move 3 -> 1 from rest, with or without the damper.
+    let paper_factors = first_move
+        .filter(|m| m.from == Some(3) && m.to == 1 && m.t_start == 0.0)
+        .map(|_| {
+            let damper_on = study.scenario.damper
+                || study
+                    .scenario
+                    .events
+                    .iter()
+                    .any(|e| e.t == 0.0 && e.damper == Some(true));
+            if damper_on {
+                PAPER_DAMPER
+            } else {
+                PAPER_NO_DAMPER
+            }
+        });
+    let what = match study.plan.kind {
+        PlanKind::Random { samples, seed } => {
+            format!("Tolerance study ({samples} runs, seed {seed})")
+        }
+        PlanKind::Grid { .. } => format!("Sweep of {}", study.plan.names.join(" and ")),
+    };
+    let mv = first_move.map_or(String::new(), |m| {
+        format!(
+            ", move {} -> {}",
+            m.from.map_or("-".into(), |f| f.to_string()),
+            m.to
+        )
+    });
+    Marks {
+        title: format!(
+            "{what}: {}{mv}",
+            path.file_name()
+                .map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into())
+        ),
+        nominal: study.plan.names.iter().map(|n| value(base, n)).collect(),
+        paper_set: study
+            .plan
+            .names
+            .iter()
+            .map(|n| paper.as_ref().map_or(f64::NAN, |p| value(p, n)))
+            .collect(),
+        paper_factors,
+        specs: specs.to_vec(),
+        shares: shares.to_vec(),
+    }
+}
+
+#[derive(serde::Serialize)]
+struct JsonMove<'a> {
+    from: Option<u8>,
+    to: u8,
+    t_start: f64,
+    t_end: f64,
+    factors: &'a QualityFactors,
+}
+
+fn json_moves(moves: &[Move]) -> Vec<JsonMove<'_>> {
+    moves
+        .iter()
+        .map(|m| JsonMove {
+            from: m.from,
+            to: m.to,
+            t_start: m.t_start,
+            t_end: m.t_end,
+            factors: &m.factors,
+        })
+        .collect()
+}
+
+/// `{"runs": [{"params": {NAME: value}, "moves": [...], "error": null}]}`, with `"specs"`
+/// when limits were given.
+pub fn json_value(plan: &Plan, rows: &[Row], shares: &[Share]) -> serde_json::Value {
+    let runs: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|r| {
+            let params: serde_json::Map<String, serde_json::Value> = plan
+                .names
+                .iter()
+                .zip(&r.values)
+                .map(|(n, v)| (n.clone(), serde_json::json!(v)))
+                .collect();
+            let (moves, error) = match &r.outcome {
+                Ok(m) => (json_moves(m), None),
+                Err(e) => (Vec::new(), Some(e.as_str())),
+            };
+            serde_json::json!({ "params": params, "moves": moves, "error": error })
+        })
+        .collect();
+    let mut v = serde_json::json!({ "runs": runs });
+    if !shares.is_empty() {
+        v["specs"] = serde_json::json!(shares);
+    }
+    if let PlanKind::Random { samples, seed } = plan.kind {
+        v["seed"] = serde_json::json!(seed);
+        v["samples"] = serde_json::json!(samples);
+    }
+    v
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// One row per run and move (a failed run: one row with its error).
+pub fn csv_text(plan: &Plan, rows: &[Row]) -> String {
+    let mut out = String::from("run");
+    for n in &plan.names {
+        out.push(',');
+        out.push_str(&csv_field(n));
+    }
+    out.push_str(",move,from,to,t_start,t_end");
+    for (f, _, _) in FACTORS {
+        out.push(',');
+        out.push_str(f);
+    }
+    out.push_str(",error\n");
+    for r in rows {
+        let head = std::iter::once(r.index.to_string())
+            .chain(r.values.iter().map(|v| format!("{v}")))
+            .collect::<Vec<_>>()
+            .join(",");
+        match &r.outcome {
+            Ok(moves) if !moves.is_empty() => {
+                for (k, m) in moves.iter().enumerate() {
+                    let q = &m.factors;
+                    out.push_str(&format!(
+                        "{head},{},{},{},{},{},{},{},{},{},{},\n",
+                        k + 1,
+                        m.from.map_or(String::new(), |f| f.to_string()),
+                        m.to,
+                        m.t_start,
+                        m.t_end,
+                        q.overshoot_pct,
+                        q.setting_time_ms,
+                        q.time_constant_ms,
+                        q.oscillation_pct,
+                        q.deviation_mm
+                    ));
+                }
+            }
+            Ok(_) => out.push_str(&format!("{head},,,,,,,,,,,no move\n")),
+            Err(e) => out.push_str(&format!("{head},,,,,,,,,,,{}\n", csv_field(e))),
+        }
+    }
+    out
+}
+
+/// The text report: a table of the runs (a sweep) or the spread of the factors and the
+/// shares within the limits (a tolerance study).
+fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
+    let plan = &study.plan;
+    let failed: Vec<&Row> = rows.iter().filter(|r| r.outcome.is_err()).collect();
+    let mut out = format!(
+        "{}: {} runs ({} failed)\n\n",
+        study.scenario.name,
+        rows.len(),
+        failed.len()
+    );
+    let heads: Vec<String> = plan
+        .names
+        .iter()
+        .map(|n| format!("{n} [{}]", unit_of(n).unwrap_or("-")))
+        .collect();
+    match plan.kind {
+        PlanKind::Grid { .. } => {
+            for h in &heads {
+                out.push_str(&format!("{h:>16} "));
+            }
+            out.push_str(&format!(
+                "{:>6} {:>9} {:>10} {:>9} {:>9} {:>10}\n",
+                "move", "δp [%]", "t_p [ms]", "T [ms]", "δ0 [%]", "|Δz| [mm]"
+            ));
+            for r in rows {
+                let vals: String = r.values.iter().map(|v| format!("{:>16} ", fmt_value(*v))).collect();
+                match &r.outcome {
+                    Ok(moves) => {
+                        for m in moves {
+                            let q = &m.factors;
+                            out.push_str(&format!(
+                                "{vals}{:>6} {:>9.2} {:>10.1} {:>9.1} {:>9.1} {:>10.3}\n",
+                                format!("{}>{}", m.from.map_or("-".into(), |f| f.to_string()), m.to),
+                                q.overshoot_pct,
+                                q.setting_time_ms,
+                                q.time_constant_ms,
+                                q.oscillation_pct,
+                                q.deviation_mm
+                            ));
+                        }
+                        if moves.is_empty() {
+                            out.push_str(&format!("{vals}  no move\n"));
+                        }
+                    }
+                    Err(e) => out.push_str(&format!("{vals}  failed: {e}\n")),
+                }
+            }
+        }
+        PlanKind::Random { samples, seed } => {
+            out.push_str(&format!(
+                "tolerance study: {samples} runs drawn with seed {seed}: {}\n\n",
+                study
+                    .plan
+                    .names
+                    .iter()
+                    .zip(&heads)
+                    .map(|(_, h)| h.clone())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+            out.push_str("spread of the first move's factors over the runs that ran:\n");
+            out.push_str(&format!(
+                "{:<22} {:>10} {:>10} {:>10} {:>10}\n",
+                "factor", "mean", "sd", "min", "max"
+            ));
+            for (f, unit, get) in FACTORS {
+                let v: Vec<f64> = rows
+                    .iter()
+                    .filter_map(|r| r.outcome.as_ref().ok())
+                    .filter_map(|m| m.first())
+                    .map(|m| get(&m.factors))
+                    .filter(|v| v.is_finite())
+                    .collect();
+                if v.is_empty() {
+                    continue;
+                }
+                let mean = v.iter().sum::<f64>() / v.len() as f64;
+                let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
+                    / (v.len().max(2) - 1) as f64)
+                    .sqrt();
+                let (lo, hi) = v
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                        (a.min(x), b.max(x))
+                    });
+                out.push_str(&format!(
+                    "{:<22} {:>10.3} {:>10.3} {:>10.3} {:>10.3}\n",
+                    format!("{f} [{unit}]"),
+                    mean,
+                    sd,
+                    lo,
+                    hi
+                ));
+            }
+            for r in &failed {
+                let vals: Vec<String> = plan
+                    .names
+                    .iter()
+                    .zip(&r.values)
+                    .map(|(n, v)| format!("{n} = {}", fmt_value(*v)))
+                    .collect();
+                out.push_str(&format!(
+                    "run {} ({}) failed: {}\n",
+                    r.index,
+                    vals.join(", "),
+                    r.outcome.as_ref().err().map_or("", |e| e.as_str())
+                ));
+            }
+        }
+    }
+    if !shares.is_empty() {
+        out.push('\n');
+        for s in shares {
+            out.push_str(&format!(
+                "within {}: {} of {} runs ({:.1} %){}\n",
+                s.spec,
+                s.within,
+                s.runs,
+                100.0 * s.share,
+                if s.failed > 0 {
+                    format!("; the {} failed runs count as outside", s.failed)
+                } else {
+                    String::new()
+                }
+            ));
+        }
+    }
+    out
+}

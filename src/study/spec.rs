@@ -1,0 +1,169 @@
+//! Limits on quality factors (`--spec "deviation_mm<=2"`) and how many runs meet them.
+
+use crate::analysis::quality::QualityFactors;
+
+use super::run::Row;
+use super::StudyError;
+
+/// The quality factors by name, with their units, in the paper's order.
+pub const FACTORS: [(&str, &str, fn(&QualityFactors) -> f64); 5] = [
+    ("overshoot_pct", "%", |q| q.overshoot_pct),
+    ("setting_time_ms", "ms", |q| q.setting_time_ms),
+    ("time_constant_ms", "ms", |q| q.time_constant_ms),
+    ("oscillation_pct", "%", |q| q.oscillation_pct),
+    ("deviation_mm", "mm", |q| q.deviation_mm),
+];
+
+/// A factor's value by name.
+pub fn factor(q: &QualityFactors, name: &str) -> Option<f64> {
+    FACTORS.iter().find(|f| f.0 == name).map(|f| (f.2)(q))
+}
+
+/// A comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Op {
+    #[serde(rename = "<=")]
+    Le,
+    #[serde(rename = "<")]
+    Lt,
+    #[serde(rename = ">=")]
+    Ge,
+    #[serde(rename = ">")]
+    Gt,
+}
+
+/// One limit: a factor, a comparison and a bound, e.g. `deviation_mm<=2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spec {
+    pub text: String,
+    pub factor: &'static str,
+    pub op: Op,
+    pub bound: f64,
+}
+
+impl Spec {
+    /// Parses `FACTOR<=X` (or `<`, `>=`, `>`).
+    pub fn parse(s: &str) -> Result<Self, StudyError> {
+        let bad = |message: String| StudyError::Arg {
+            origin: format!("--spec {s}"),
+            message,
+        };
+        let names = FACTORS.map(|f| f.0).join(", ");
+        let (name, op, rest) = [("<=", Op::Le), (">=", Op::Ge), ("<", Op::Lt), (">", Op::Gt)]
+            .iter()
+            .find_map(|(tok, op)| s.split_once(tok).map(|(a, b)| (a.trim(), *op, b.trim())))
+            .ok_or_else(|| {
+                bad(format!(
+                    "expected FACTOR<=LIMIT (or <, >=, >), e.g. deviation_mm<=2; factors: {names}"
+                ))
+            })?;
+        let factor = FACTORS
+            .iter()
+            .find(|f| f.0 == name)
+            .map(|f| f.0)
+            .ok_or_else(|| bad(format!("unknown factor `{name}`; factors: {names}")))?;
+        let bound: f64 = rest
+            .parse()
+            .ok()
+            .filter(|b: &f64| b.is_finite())
+            .ok_or_else(|| bad(format!("`{rest}` is not a finite number")))?;
+        Ok(Spec {
+            text: format!("{factor}{}{bound}", op_text(op)),
+            factor,
+            op,
+            bound,
+        })
+    }
+
+    /// Whether a move's factors meet the limit (a NaN factor does not).
+    pub fn holds(&self, q: &QualityFactors) -> bool {
+        let v = factor(q, self.factor).unwrap_or(f64::NAN);
+        match self.op {
+            Op::Le => v <= self.bound,
+            Op::Lt => v < self.bound,
+            Op::Ge => v >= self.bound,
+            Op::Gt => v > self.bound,
+        }
+    }
+
+    /// Whether a run meets the limit: it ran, and every one of its moves does.
+    pub fn run_holds(&self, row: &Row) -> bool {
+        match &row.outcome {
+            Ok(moves) => !moves.is_empty() && moves.iter().all(|m| self.holds(&m.factors)),
+            Err(_) => false,
+        }
+    }
+}
+
+fn op_text(op: Op) -> &'static str {
+    match op {
+        Op::Le => "<=",
+        Op::Lt => "<",
+        Op::Ge => ">=",
+        Op::Gt => ">",
+    }
+}
+
+/// How many runs meet one limit (or all of them, `spec` = "all").
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Share {
+    pub spec: String,
+    /// Runs that ran and met it in every move.
+    pub within: usize,
+    /// All runs of the study, failed ones included (they count as outside).
+    pub runs: usize,
+    pub failed: usize,
+    /// within / runs.
+    pub share: f64,
+}
+
+/// The share of runs within each limit, and within all of them (the last entry, when there
+/// is more than one limit).
+pub fn shares(specs: &[Spec], rows: &[Row]) -> Vec<Share> {
+    let runs = rows.len();
+    let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
+    let share = |spec: String, within: usize| Share {
+        spec,
+        within,
+        runs,
+        failed,
+        share: if runs > 0 {
+            within as f64 / runs as f64
+        } else {
+            0.0
+        },
+    };
+    let mut out: Vec<Share> = specs
+        .iter()
+        .map(|s| share(s.text.clone(), rows.iter().filter(|r| s.run_holds(r)).count()))
+        .collect();
+    if specs.len() > 1 {
+        let all = rows
+            .iter()
+            .filter(|r| specs.iter().all(|s| s.run_holds(r)))
+            .count();
+        out.push(share("all".into(), all));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_and_hold() {
+        let s = Spec::parse("deviation_mm <= 2").unwrap();
+        assert_eq!(s.text, "deviation_mm<=2");
+        let q = QualityFactors {
+            deviation_mm: 2.0,
+            ..QualityFactors::default()
+        };
+        assert!(s.holds(&q));
+        assert!(!Spec::parse("deviation_mm<2").unwrap().holds(&q));
+        assert!(Spec::parse("overshoot_pct>=1").is_ok());
+        assert!(Spec::parse("nope<=1").is_err());
+        assert!(Spec::parse("deviation_mm<=x").is_err());
+        assert!(Spec::parse("deviation_mm").is_err());
+    }
+}
