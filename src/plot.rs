@@ -139,9 +139,9 @@ pub fn write_cases_figure(
                 // Measured points under the model's line; a legend says which is which.
                 chart
                     .draw_series(
-                        pts.iter()
-                            .filter(|p| p.0 * 1e3 <= t_end)
-                            .map(|p| Circle::new((p.0 * 1e3, p.1 * k), 2, BLACK.mix(0.55).filled())),
+                        pts.iter().filter(|p| p.0 * 1e3 <= t_end).map(|p| {
+                            Circle::new((p.0 * 1e3, p.1 * k), 2, BLACK.mix(0.55).filled())
+                        }),
                     )
                     .map_err(|e| err(&e))?
                     .label(format!("measured: {}", m.label))
@@ -154,9 +154,9 @@ pub fn write_cases_figure(
                 ))
                 .map_err(|e| err(&e))?;
             if mpts.is_some() {
-                model
-                    .label("model")
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
+                model.label("model").legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+                });
                 chart
                     .configure_series_labels()
                     .background_style(WHITE.mix(0.85))

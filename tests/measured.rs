@@ -53,7 +53,12 @@ fn a_good_file_with_comments_a_unit_row_and_spaces_loads() {
 fn bad_files_are_refused_with_line_and_column() {
     let cases: [(&str, Option<usize>, Option<(usize, &str)>, &str); 6] = [
         ("bad_missing_t.csv", Some(2), None, "no `t` column"),
-        ("bad_unsorted_t.csv", Some(4), Some((1, "t")), "not after the previous row"),
+        (
+            "bad_unsorted_t.csv",
+            Some(4),
+            Some((1, "t")),
+            "not after the previous row",
+        ),
         ("bad_nan.csv", Some(3), Some((2, "z")), "finite number"),
         (
             "bad_unknown_column.csv",
@@ -61,7 +66,12 @@ fn bad_files_are_refused_with_line_and_column() {
             Some((3, "pressure")),
             "unknown column `pressure`",
         ),
-        ("bad_ragged.csv", Some(3), None, "2 fields, but the header (line 1) names 3"),
+        (
+            "bad_ragged.csv",
+            Some(3),
+            None,
+            "2 fields, but the header (line 1) names 3",
+        ),
         ("bad_units.csv", Some(2), Some((2, "z")), "SI units"),
     ];
     for (file, line, column, why) in cases {
@@ -161,12 +171,26 @@ fn measured_factors_follow_the_models_rules() {
     }
     let m = Measurement::from_csv_str(&csv, "clean").unwrap();
     let q = move_factors(&m, &run.moves)[0].factors.expect("factors");
-    assert!((q.overshoot_pct - model.overshoot_pct).abs() < 0.1, "{q:?} {model:?}");
-    assert!((q.time_constant_ms - model.time_constant_ms).abs() <= 1.5, "{q:?} {model:?}");
-    assert!((q.setting_time_ms - model.setting_time_ms).abs() <= 2.5, "{q:?} {model:?}");
-    assert!((q.deviation_mm - model.deviation_mm).abs() < 0.01, "{q:?} {model:?}");
+    assert!(
+        (q.overshoot_pct - model.overshoot_pct).abs() < 0.1,
+        "{q:?} {model:?}"
+    );
+    assert!(
+        (q.time_constant_ms - model.time_constant_ms).abs() <= 1.5,
+        "{q:?} {model:?}"
+    );
+    assert!(
+        (q.setting_time_ms - model.setting_time_ms).abs() <= 2.5,
+        "{q:?} {model:?}"
+    );
+    assert!(
+        (q.deviation_mm - model.deviation_mm).abs() < 0.01,
+        "{q:?} {model:?}"
+    );
     let noisy = Measurement::load(&data("rig_no_damper.csv")).unwrap();
-    let q = move_factors(&noisy, &run.moves)[0].factors.expect("factors");
+    let q = move_factors(&noisy, &run.moves)[0]
+        .factors
+        .expect("factors");
     // F_c = 80 N leaves a smaller stuck offset than the paper's 100 N.
     assert!(q.deviation_mm < model.deviation_mm, "{q:?}");
     assert!(q.overshoot_pct > 1.0 && q.overshoot_pct < 15.0, "{q:?}");
@@ -174,7 +198,10 @@ fn measured_factors_follow_the_models_rules() {
 
 fn png_size(p: &Path) -> (u32, u32, usize) {
     let img = image::open(p).expect("a PNG").to_rgb8();
-    let dark = img.pixels().filter(|px| px.0.iter().all(|&c| c < 160)).count();
+    let dark = img
+        .pixels()
+        .filter(|px| px.0.iter().all(|&c| c < 160))
+        .count();
     (img.width(), img.height(), dark)
 }
 
@@ -236,7 +263,10 @@ fn report_plot_overlays_the_measurement() {
     ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let out = text(&o.stdout);
-    assert!(out.contains("The measurement of the move without the damper"), "{out}");
+    assert!(
+        out.contains("The measurement of the move without the damper"),
+        "{out}"
+    );
     let (w, h, _) = png_size(&fig);
     assert_eq!((w, h), (1400, 1000));
     // The plot is never written over an input.
@@ -248,7 +278,11 @@ fn report_plot_overlays_the_measurement() {
         rig.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(text(&o.stderr).contains("is the --measured file"), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("is the --measured file"),
+        "{}",
+        text(&o.stderr)
+    );
     assert!(Measurement::load(&rig).is_ok(), "the input is intact");
 }
 
@@ -277,5 +311,8 @@ fn a_recording_holds_the_measured_series() {
         assert!((t - tm).abs() < 1e-9 && v == vm, "{t} {v} vs {tm} {vm}");
     }
     assert_eq!(rb.series("measured/p1_minus_p2").len(), m.t.len());
-    assert!(!rb.series("signals/z").is_empty(), "the run itself is there too");
+    assert!(
+        !rb.series("signals/z").is_empty(),
+        "the run itself is there too"
+    );
 }

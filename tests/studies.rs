@@ -106,7 +106,13 @@ fn failed_combinations_are_reported_and_the_rest_complete() {
     assert_eq!(rows.len(), 4);
     // x0 = 9 mm is wider than the slot (b = 8 mm): refused by the parameter rules.
     for r in &rows[2..] {
-        assert!(r["error"].as_str().unwrap().contains("smaller than the slot width"), "{r}");
+        assert!(
+            r["error"]
+                .as_str()
+                .unwrap()
+                .contains("smaller than the slot width"),
+            "{r}"
+        );
     }
     for r in &rows[..2] {
         assert!(r["error"].is_null());
@@ -120,7 +126,11 @@ fn failed_combinations_are_reported_and_the_rest_complete() {
     );
     assert_eq!(lines.len(), 1 + 2 * 2 + 2, "{text_csv}");
     assert!(lines[1].starts_with("0,0.0004,80,1,3,1,"), "{}", lines[1]);
-    assert!(lines[5].contains("smaller than the slot width"), "{}", lines[5]);
+    assert!(
+        lines[5].contains("smaller than the slot width"),
+        "{}",
+        lines[5]
+    );
     // A solver failure (a smallest step no run can keep) is a row's error too.
     let v = json_of(&run(&[
         "sweep",
@@ -133,7 +143,10 @@ fn failed_combinations_are_reported_and_the_rest_complete() {
         "--json",
     ]));
     for r in v["runs"].as_array().unwrap() {
-        assert!(r["error"].as_str().unwrap().contains("stopped at t ="), "{r}");
+        assert!(
+            r["error"].as_str().unwrap().contains("stopped at t ="),
+            "{r}"
+        );
     }
 }
 
@@ -201,7 +214,10 @@ fn the_same_seed_gives_the_same_study() {
 
 fn dark_pixels(p: &Path) -> (u32, u32, usize) {
     let img = image::open(p).expect("a PNG").to_rgb8();
-    let dark = img.pixels().filter(|px| px.0.iter().all(|&c| c < 160)).count();
+    let dark = img
+        .pixels()
+        .filter(|px| px.0.iter().all(|&c| c < 160))
+        .count();
     (img.width(), img.height(), dark)
 }
 
@@ -222,7 +238,13 @@ fn figures_of_one_and_two_parameters_and_of_a_tolerance_study() {
         ),
     ] {
         let fig = dir.path().join(name);
-        let mut args = vec!["sweep", "--scenario", PAPER, "--plot", fig.to_str().unwrap()];
+        let mut args = vec![
+            "sweep",
+            "--scenario",
+            PAPER,
+            "--plot",
+            fig.to_str().unwrap(),
+        ];
         args.extend(vary);
         args.extend(extra);
         let o = run(&args);
@@ -251,14 +273,29 @@ fn bad_sweeps_are_refused_before_anything_runs() {
     );
     fails_with(
         &run(&[
-            "sweep", "--scenario", PAPER, "--vary", "F_c=1,2", "--vary", "m=1,2", "--vary",
-            "A=1e-3,2e-3", "--plot", "x.png",
+            "sweep",
+            "--scenario",
+            PAPER,
+            "--vary",
+            "F_c=1,2",
+            "--vary",
+            "m=1,2",
+            "--vary",
+            "A=1e-3,2e-3",
+            "--plot",
+            "x.png",
         ]),
         &["one parameter (curves) or two (heat maps)"],
     );
     fails_with(
         &run(&[
-            "sweep", "--scenario", PAPER, "--vary", "F_c=1,2", "--spec", "speed<3",
+            "sweep",
+            "--scenario",
+            PAPER,
+            "--vary",
+            "F_c=1,2",
+            "--spec",
+            "speed<3",
         ]),
         &["unknown factor `speed`"],
     );
@@ -281,7 +318,13 @@ fn bad_sweeps_are_refused_before_anything_runs() {
     assert_eq!(std::fs::read(&sc).unwrap(), before);
     fails_with(
         &run(&[
-            "sweep", "--scenario", PAPER, "--vary", "F_c=1,2", "--csv", "/no/such/dir/x.csv",
+            "sweep",
+            "--scenario",
+            PAPER,
+            "--vary",
+            "F_c=1,2",
+            "--csv",
+            "/no/such/dir/x.csv",
         ]),
         &["/no/such/dir", "does not exist"],
     );
@@ -323,7 +366,10 @@ fn a_fit_recovers_known_parameters() {
             ((value - truth) / truth).abs() < 0.02,
             "{name}: {value} vs {truth}"
         );
-        assert!((value - truth).abs() < 2.0 * sigma, "{name}: {value} ± {sigma} vs {truth}");
+        assert!(
+            (value - truth).abs() < 2.0 * sigma,
+            "{name}: {value} ± {sigma} vs {truth}"
+        );
         assert!(sigma < 0.02 * truth, "{name}: σ = {sigma}");
     }
     let (before, after) = (
@@ -361,12 +407,26 @@ fn a_fit_says_when_the_data_cannot_determine_a_parameter() {
     let a_t = &v["fitted"]["A_t"];
     assert!(a_t["sigma"].is_null(), "{a_t}");
     assert_eq!(a_t["determined"], false);
-    assert!(a_t["warning"].as_str().unwrap().contains("not determined"), "{a_t}");
+    assert!(
+        a_t["warning"].as_str().unwrap().contains("not determined"),
+        "{a_t}"
+    );
     assert!(v["fitted"]["F_c"]["sigma"].is_number());
-    assert!(text(&o.stderr).contains("A_t: not determined"), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("A_t: not determined"),
+        "{}",
+        text(&o.stderr)
+    );
     let o = fit(&["--free", "F_c,A_t", "--weights", "z=1"]);
     assert!(o.status.success());
-    assert!(text(&o.stdout).contains("not determined"), "{}", text(&o.stdout));
-    fails_with(&fit(&["--free", "F_c", "--weights", "v_z=1"]), &["does not measure it"]);
+    assert!(
+        text(&o.stdout).contains("not determined"),
+        "{}",
+        text(&o.stdout)
+    );
+    fails_with(
+        &fit(&["--free", "F_c", "--weights", "v_z=1"]),
+        &["does not measure it"],
+    );
     fails_with(&fit(&["--free", "nope"]), &["unknown parameter `nope`"]);
 }

@@ -23,7 +23,12 @@ pub struct FitArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub measured: PathBuf,
     /// The parameters to fit, e.g. R_th,F_c (they start from their current values).
-    #[arg(long, value_name = "NAME[,NAME...]", value_delimiter = ',', required = true)]
+    #[arg(
+        long,
+        value_name = "NAME[,NAME...]",
+        value_delimiter = ',',
+        required = true
+    )]
     pub free: Vec<String>,
     /// Weight of each compared signal, per mm, MPa, m/s or L/min, e.g. z=1,p1=0.1 (default:
     /// every measured signal, weight 1).
@@ -228,7 +233,9 @@ fn fitted_toml(r: &FitResult, a: &FitArgs) -> String {
     for f in &r.fitted {
         let sigma = f
             .sigma
-            .map_or("not determined by the data".to_string(), |x| format!("± {x:e}"));
+            .map_or("not determined by the data".to_string(), |x| {
+                format!("± {x:e}")
+            });
         s.push_str(&format!(
             "# {} = {:e} {sigma} {} (start {:e})\n",
             f.name,

@@ -86,7 +86,11 @@ impl RunFigure {
     pub fn write(self, measured: Option<&Measurement>) -> anyhow::Result<PathBuf> {
         let mt = measured.map(MeasuredTrace::of);
         let title = match measured {
-            Some(m) => format!("{}: the model and the measurement {}", self.trace.label, m.label()),
+            Some(m) => format!(
+                "{}: the model and the measurement {}",
+                self.trace.label,
+                m.label()
+            ),
             None => self.trace.label.clone(),
         };
         outputs::write_whole(&self.path, "plot", |tmp| {

@@ -106,9 +106,8 @@ pub fn write_whole(
 ) -> anyhow::Result<()> {
     let tmp = partial_path(target);
     let r = write(&tmp).and_then(|()| {
-        std::fs::rename(&tmp, target).with_context(|| {
-            format!("cannot write the {what} file `{}`", target.display())
-        })
+        std::fs::rename(&tmp, target)
+            .with_context(|| format!("cannot write the {what} file `{}`", target.display()))
     });
     if r.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -119,9 +118,8 @@ pub fn write_whole(
 /// [`write_whole`] for text.
 pub fn write_text(target: &Path, what: &str, text: &str) -> anyhow::Result<()> {
     write_whole(target, what, |tmp| {
-        std::fs::write(tmp, text).with_context(|| {
-            format!("cannot write the {what} file `{}`", target.display())
-        })
+        std::fs::write(tmp, text)
+            .with_context(|| format!("cannot write the {what} file `{}`", target.display()))
     })
 }
 

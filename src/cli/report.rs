@@ -10,8 +10,8 @@ use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER, ROWS};
 use crate::analysis::quality::QualityFactors;
 use crate::model::Params;
 use crate::plot::{write_cases_figure, CaseTrace, MeasuredTrace};
-use crate::scenario::moves::Move;
 use crate::scenario::builtin;
+use crate::scenario::moves::Move;
 use crate::scenario::run::run_scenario;
 use crate::sim::SimConfig;
 
@@ -114,7 +114,11 @@ pub fn run(a: ReportArgs) -> anyhow::Result<()> {
     ];
     if let Some(p) = &a.plot {
         let mut inputs: Vec<(&str, &std::path::Path)> = Vec::new();
-        for (flag, m) in [("--measured", &a.measured), ("--measured-damper", &a.measured_damper), ("--params", &a.params.params)] {
+        for (flag, m) in [
+            ("--measured", &a.measured),
+            ("--measured-damper", &a.measured_damper),
+            ("--params", &a.params.params),
+        ] {
             if let Some(m) = m {
                 inputs.push((flag, m.as_path()));
             }
@@ -127,7 +131,11 @@ pub fn run(a: ReportArgs) -> anyhow::Result<()> {
             "no_damper": { "paper": PAPER_NO_DAMPER, "model": cases.no_damper.0 },
             "damper": { "paper": PAPER_DAMPER, "model": cases.damper.0 },
         });
-        for ((key, m), mv) in ["no_damper", "damper"].iter().zip(&measured).zip(&cases.moves) {
+        for ((key, m), mv) in ["no_damper", "damper"]
+            .iter()
+            .zip(&measured)
+            .zip(&cases.moves)
+        {
             if let Some(m) = m {
                 v[*key]["measured"] = super::measured::comparison_json(m, std::slice::from_ref(mv));
             }
@@ -135,15 +143,25 @@ pub fn run(a: ReportArgs) -> anyhow::Result<()> {
         emit(&format!("{v}\n"))?;
     } else {
         emit(&table_text(&cases.no_damper.0, &cases.damper.0))?;
-        for ((what, m), mv) in ["without the damper", "with the damper"].iter().zip(&measured).zip(&cases.moves) {
+        for ((what, m), mv) in ["without the damper", "with the damper"]
+            .iter()
+            .zip(&measured)
+            .zip(&cases.moves)
+        {
             if let Some(m) = m {
                 emit(&format!("\nThe measurement of the move {what}:\n"))?;
-                emit(&super::measured::comparison_text(m, std::slice::from_ref(mv)))?;
+                emit(&super::measured::comparison_text(
+                    m,
+                    std::slice::from_ref(mv),
+                ))?;
             }
         }
     }
     if let Some(p) = &a.plot {
-        let traces: Vec<Option<MeasuredTrace>> = measured.iter().map(|m| m.as_ref().map(MeasuredTrace::of)).collect();
+        let traces: Vec<Option<MeasuredTrace>> = measured
+            .iter()
+            .map(|m| m.as_ref().map(MeasuredTrace::of))
+            .collect();
         super::outputs::write_whole(p, "plot", |tmp| {
             write_cases_figure(
                 tmp,

@@ -126,7 +126,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     let sc = load_scenario(&a.scenario, a.damper, a.duration)?;
     let measured = super::measured::load(a.measured.as_deref())?;
     let mut figure = (a.plot.as_deref())
-        .map(|p| super::measured::RunFigure::new(p, &sc.name, &[("--scenario", a.scenario.as_path())]))
+        .map(|p| {
+            super::measured::RunFigure::new(p, &sc.name, &[("--scenario", a.scenario.as_path())])
+        })
         .transpose()?;
     let mut csv = match &a.csv {
         Some(p) => {
@@ -144,7 +146,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         .scenario
         .file_stem()
         .map_or("session".into(), |s| s.to_string_lossy());
-    let mut recorder = a.rec.start_measured(&params, Some(&sc), &stem, measured.as_ref())?;
+    let mut recorder = a
+        .rec
+        .start_measured(&params, Some(&sc), &stem, measured.as_ref())?;
     let outputs = csv.is_some() || recorder.is_some() || figure.is_some();
     if outputs {
         record::catch_interrupt();

@@ -223,8 +223,10 @@ fn marks(
     Marks {
         title: format!(
             "{what}: {}{mv}",
-            path.file_name()
-                .map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into())
+            path.file_name().map_or_else(
+                || path.display().to_string(),
+                |f| f.to_string_lossy().into()
+            )
         ),
         nominal: study.plan.names.iter().map(|n| value(base, n)).collect(),
         paper_set: study
@@ -369,14 +371,22 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
                 "move", "δp [%]", "t_p [ms]", "T [ms]", "δ0 [%]", "|Δz| [mm]"
             ));
             for r in rows {
-                let vals: String = r.values.iter().map(|v| format!("{:>16} ", fmt_value(*v))).collect();
+                let vals: String = r
+                    .values
+                    .iter()
+                    .map(|v| format!("{:>16} ", fmt_value(*v)))
+                    .collect();
                 match &r.outcome {
                     Ok(moves) => {
                         for m in moves {
                             let q = &m.factors;
                             out.push_str(&format!(
                                 "{vals}{:>6} {:>9.2} {:>10.1} {:>9.1} {:>9.1} {:>10.3}\n",
-                                format!("{}>{}", m.from.map_or("-".into(), |f| f.to_string()), m.to),
+                                format!(
+                                    "{}>{}",
+                                    m.from.map_or("-".into(), |f| f.to_string()),
+                                    m.to
+                                ),
                                 q.overshoot_pct,
                                 q.setting_time_ms,
                                 q.time_constant_ms,

@@ -204,14 +204,13 @@ impl Measurement {
 
     /// Parses measurement CSV text; `origin` names it in messages.
     pub fn from_csv_str(text: &str, origin: &str) -> Result<Self, MeasuredError> {
-        let err = |line: Option<usize>, column: Option<(usize, String)>, message: String| {
-            MeasuredError {
+        let err =
+            |line: Option<usize>, column: Option<(usize, String)>, message: String| MeasuredError {
                 origin: origin.to_string(),
                 line,
                 column,
                 message,
-            }
-        };
+            };
         let known = || {
             std::iter::once("t")
                 .chain(Signal::ALL.iter().map(|s| s.name()))
@@ -237,11 +236,7 @@ impl Measurement {
             let col = Some((k + 1, name.to_string()));
             if *name == "t" {
                 if t_col.is_some() {
-                    return Err(err(
-                        Some(head_line),
-                        col,
-                        "`t` is named twice".into(),
-                    ));
+                    return Err(err(Some(head_line), col, "`t` is named twice".into()));
                 }
                 t_col = Some(k);
                 continue;
@@ -371,11 +366,7 @@ impl Measurement {
             }
         }
         if t.is_empty() {
-            return Err(err(
-                None,
-                None,
-                "no data rows after the header".into(),
-            ));
+            return Err(err(None, None, "no data rows after the header".into()));
         }
         Ok(Self {
             origin: origin.to_string(),

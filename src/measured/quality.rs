@@ -121,7 +121,9 @@ mod tests {
         let m2 = Measurement {
             columns: vec![super::super::Column {
                 signal: Signal::Z,
-                values: (0..100).map(|k| if k % 2 == 0 { 1.0 } else { -1.0 }).collect(),
+                values: (0..100)
+                    .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
+                    .collect(),
             }],
             ..m
         };

@@ -165,15 +165,18 @@ fn curves(
     let name = &plan.names[0];
     let nominal = marks.nominal.first().copied();
     let paper = marks.paper_set.first().copied();
-    let (xlo, xhi) = finite_range(xs.iter().copied().chain(nominal).chain(paper))
-        .ok_or("no values to plot")?;
+    let (xlo, xhi) =
+        finite_range(xs.iter().copied().chain(nominal).chain(paper)).ok_or("no values to plot")?;
     let is_log = log.first().copied().unwrap_or(false);
-    for (k, (fname, unit, get)) in FACTORS.iter().enumerate() {
+    // One vertical line where the nominal is the paper's value.
+    let same = nominal == paper;
+    let (lxlo, lxhi) = if is_log { (xlo, xhi) } else { padded(xlo, xhi) };
+    for (k, (_, _, get)) in FACTORS.iter().enumerate() {
         let area = &panels[k];
         let ys: Vec<Option<f64>> = q.iter().map(|f| f.map(|f| get(&f))).collect();
         let paper_y = marks.paper_factors.map(|p| get(&p));
         let (ylo, yhi) = padded_or_unit(finite_range(ys.iter().flatten().copied().chain(paper_y)));
-        let caption = format!("{fname} [{unit}]");
+        let caption = factor_label(k);
         let mut b = ChartBuilder::on(area);
         b.margin(12)
             .caption(caption.as_str(), ("sans-serif", 18))
@@ -202,21 +205,26 @@ fn curves(
                     .map_err(|e| e.to_string())?;
                 // Failed runs: a cross on the bottom edge at their value.
                 chart
-                    .draw_series(xs.iter().zip(&ys).filter(|(_, y)| y.is_none()).map(
-                        |(x, _)| Cross::new((*x, ylo + 0.04 * (yhi - ylo)), 6, RED.stroke_width(2)),
-                    ))
+                    .draw_series(
+                        xs.iter()
+                            .zip(&ys)
+                            .filter(|(_, y)| y.is_none())
+                            .map(|(x, _)| {
+                                Cross::new((*x, ylo + 0.04 * (yhi - ylo)), 6, RED.stroke_width(2))
+                            }),
+                    )
                     .map_err(|e| e.to_string())?;
                 if let Some(py) = paper_y {
                     chart
                         .draw_series(DashedLineSeries::new(
-                            [(xlo, py), (xhi, py)],
+                            [(lxlo, py), (lxhi, py)],
                             8,
                             6,
                             ORANGE.stroke_width(2),
                         ))
                         .map_err(|e| e.to_string())?;
                 }
-                for (x, c) in [(paper, ORANGE), (nominal, GREY)] {
+                for (x, c) in [(paper, ORANGE), (nominal.filter(|_| !same), GREY)] {
                     if let Some(x) = x {
                         chart
                             .draw_series(DashedLineSeries::new(
@@ -257,17 +265,30 @@ fn curves(
             ORANGE,
         ));
     }
-    lines.push((
-        format!(
-            "grey dashed: the nominal (this study's base set), {name} = {}",
-            fmt_value(nominal.unwrap_or(f64::NAN))
-        ),
-        GREY,
-    ));
+    if same {
+        lines.push((
+            "(the nominal, this study's base set, is the paper's set)".into(),
+            GREY,
+        ));
+    } else {
+        lines.push((
+            format!(
+                "grey dashed: the nominal (this study's base set), {name} = {}",
+                fmt_value(nominal.unwrap_or(f64::NAN))
+            ),
+            GREY,
+        ));
+    }
     if q.iter().any(Option::is_none) {
         lines.push(("red x: a run that failed or was refused".into(), RED));
     }
     notes(&panels[5], &lines)
+}
+
+/// A factor's title: the paper's symbol and name, the unit, and its JSON name.
+fn factor_label(k: usize) -> String {
+    let r = &crate::analysis::paper::ROWS[k];
+    format!("{} {} [{}] ({})", r.symbol, r.name, r.unit, FACTORS[k].0)
 }
 
 fn padded_or_unit(r: Option<(f64, f64)>) -> (f64, f64) {
@@ -277,17 +298,25 @@ fn padded_or_unit(r: Option<(f64, f64)>) -> (f64, f64) {
     }
 }
 
-/// A short number for labels.
+/// A short number for labels: four significant digits, exponent outside 0.01 .. 1e5.
 pub fn fmt_value(v: f64) -> String {
     if !v.is_finite() {
         return "-".into();
     }
     let a = v.abs();
     if a != 0.0 && !(1e-2..1e5).contains(&a) {
-        format!("{v:.3e}")
+        return format!("{v:.3e}");
+    }
+    let decimals = if a == 0.0 {
+        0
     } else {
-        let s = format!("{v:.4}");
+        (3 - a.log10().floor() as i32).max(0) as usize
+    };
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
     }
 }
 
@@ -299,14 +328,17 @@ fn heat_maps(
     marks: &Marks,
 ) -> Result<(), String> {
     let (nx, ny) = (axes[0].len(), axes[1].len());
-    for (k, (fname, unit, get)) in FACTORS.iter().enumerate() {
+    for (k, (_, _, get)) in FACTORS.iter().enumerate() {
         let area = &panels[k];
         // Row-major plan: the first --vary is the outer loop (x), the second the inner (y).
         let cell = |i: usize, j: usize| q.get(i * ny + j).copied().flatten().map(|f| get(&f));
         let (lo, hi) = finite_range((0..nx).flat_map(|i| (0..ny).filter_map(move |j| cell(i, j))))
             .unwrap_or((0.0, 1.0));
+        let r = &crate::analysis::paper::ROWS[k];
         let caption = format!(
-            "{fname} [{unit}]: {} (dark) to {} (yellow)",
+            "{} [{}]: {} (dark) to {} (yellow)",
+            r.symbol,
+            r.unit,
             fmt_value(lo),
             fmt_value(hi)
         );
@@ -370,7 +402,10 @@ fn heat_maps(
                     chart
                         .draw_series(std::iter::once(Text::new(
                             t,
-                            (SegmentValue::CenterOf(i as i32), SegmentValue::CenterOf(j as i32)),
+                            (
+                                SegmentValue::CenterOf(i as i32),
+                                SegmentValue::CenterOf(j as i32),
+                            ),
                             ("sans-serif", 12).into_font().color(&ink).pos(
                                 plotters::style::text_anchor::Pos::new(
                                     plotters::style::text_anchor::HPos::Center,
@@ -386,7 +421,10 @@ fn heat_maps(
     let n0 = marks.nominal.first().copied().unwrap_or(f64::NAN);
     let n1 = marks.nominal.get(1).copied().unwrap_or(f64::NAN);
     let mut lines = vec![
-        ("each cell: one run; colour: the factor (viridis)".to_string(), BLACK),
+        (
+            "each cell: one run; colour: the factor (viridis)".to_string(),
+            BLACK,
+        ),
         (
             format!(
                 "nominal: {} = {}, {} = {}",
@@ -399,7 +437,10 @@ fn heat_maps(
         ),
     ];
     if q.iter().any(Option::is_none) {
-        lines.push(("grey cell with a red x: a run that failed or was refused".into(), RED));
+        lines.push((
+            "grey cell with a red x: a run that failed or was refused".into(),
+            RED,
+        ));
     }
     notes(&panels[5], &lines)
 }
@@ -413,11 +454,7 @@ fn seg_label(v: &SegmentValue<i32>, axis: &[f64]) -> String {
     }
 }
 
-fn histograms(
-    panels: &[Area],
-    q: &[Option<QualityFactors>],
-    marks: &Marks,
-) -> Result<(), String> {
+fn histograms(panels: &[Area], q: &[Option<QualityFactors>], marks: &Marks) -> Result<(), String> {
     let ran = q.iter().filter(|f| f.is_some()).count();
     let bins = ((ran as f64).sqrt().ceil() as usize).clamp(8, 40);
     for (k, (fname, unit, get)) in FACTORS.iter().enumerate() {
@@ -442,21 +479,13 @@ fn histograms(
             counts[b] += 1;
         }
         let top = counts.iter().copied().max().unwrap_or(1).max(1);
-        let (xlo, xhi) = finite_range(
-            [lo, hi]
-                .into_iter()
-                .chain(limits.iter().map(|s| s.bound)),
-        )
-        .unwrap_or((lo, hi));
+        let (xlo, xhi) = finite_range([lo, hi].into_iter().chain(limits.iter().map(|s| s.bound)))
+            .unwrap_or((lo, hi));
         let (xlo, xhi) = padded(xlo, xhi);
-        let mut caption = format!("{fname} [{unit}]");
+        let mut caption = factor_label(k);
         for s in &limits {
             if let Some(sh) = marks.shares.iter().find(|sh| sh.spec == s.text) {
-                caption.push_str(&format!(
-                    "; {}: {:.1} % within",
-                    s.text,
-                    100.0 * sh.share
-                ));
+                caption.push_str(&format!("; {}: {:.1} % within", s.text, 100.0 * sh.share));
             }
         }
         let mut chart = ChartBuilder::on(area)

@@ -82,7 +82,12 @@ pub fn parse_weights(s: &str) -> Result<Vec<(Signal, f64)>, StudyError> {
             .parse()
             .ok()
             .filter(|w: &f64| w.is_finite() && *w >= 0.0)
-            .ok_or_else(|| bad(format!("weight `{}` must be a finite number >= 0", w.trim())))?;
+            .ok_or_else(|| {
+                bad(format!(
+                    "weight `{}` must be a finite number >= 0",
+                    w.trim()
+                ))
+            })?;
         if out.iter().any(|(s, _)| *s == sig) {
             return Err(bad(format!("`{sig}` is weighted twice")));
         }
@@ -214,6 +219,10 @@ struct Problem<'a> {
     base_toml: String,
     names: Vec<String>,
     maps: Vec<Map>,
+    /// The start values and their coordinates: a parameter LM leaves where it was keeps its
+    /// value bit for bit (exp(ln v) need not be v).
+    starts: Vec<f64>,
+    u0: Vec<f64>,
     scenario: &'a Scenario,
     spec: &'a FitSpec,
     targets: Vec<Target>,
@@ -231,12 +240,21 @@ impl Problem<'_> {
         self.targets.iter().map(|t| t.t.len()).sum()
     }
 
+    fn value(&self, j: usize, u: f64) -> f64 {
+        if self.u0.get(j) == Some(&u) {
+            self.starts[j]
+        } else {
+            self.maps[j].value(u)
+        }
+    }
+
     fn params_at(&self, u: &[f64]) -> Result<Params, String> {
         let ov: Vec<String> = self
             .names
             .iter()
-            .zip(self.maps.iter().zip(u))
-            .map(|(n, (m, &u))| format!("{n}={}", m.value(u)))
+            .zip(u)
+            .enumerate()
+            .map(|(j, (n, &u))| format!("{n}={}", self.value(j, u)))
             .collect();
         params_with(&self.base_toml, &ov)
     }
@@ -251,9 +269,8 @@ impl Problem<'_> {
         for tg in &self.targets {
             let vs: Vec<f64> = run.samples.iter().map(|s| tg.signal.read(&s.1)).collect();
             for (&t, &m) in tg.t.iter().zip(&tg.v) {
-                let model = interpolate(&ts, &vs, t).ok_or_else(|| {
-                    format!("the run gives no {} at t = {t} s", tg.signal)
-                })?;
+                let model = interpolate(&ts, &vs, t)
+                    .ok_or_else(|| format!("the run gives no {} at t = {t} s", tg.signal))?;
                 r.push(tg.k * (model - m));
             }
         }
@@ -292,8 +309,7 @@ impl Problem<'_> {
             }
             vec![0.0; r0.len()]
         };
-        par_map(self.spec.jobs, &cols, &col)
-            .unwrap_or_else(|_| cols.iter().map(col).collect())
+        par_map(self.spec.jobs, &cols, &col).unwrap_or_else(|_| cols.iter().map(col).collect())
     }
 }
 
@@ -344,6 +360,7 @@ pub fn fit(
     }
     let mut maps = Vec::new();
     let mut u0 = Vec::new();
+    let mut starts = Vec::new();
     for (i, name) in spec.free.iter().enumerate() {
         check_name(name, &format!("--free {name}"))?;
         if spec.free[..i].contains(name) {
@@ -362,6 +379,7 @@ pub fn fit(
             None => start.scalar(name).unwrap_or(f64::NAN),
         };
         let m = map_for(name, v0)?;
+        starts.push(v0);
         u0.push(m.coord(v0));
         maps.push(m);
     }
@@ -379,7 +397,12 @@ pub fn fit(
                 format!(
                     "`{sig}` is weighted but `{}` does not measure it (it has {})",
                     measured.origin,
-                    measured.signals().iter().map(|s| s.name()).collect::<Vec<_>>().join(", ")
+                    measured
+                        .signals()
+                        .iter()
+                        .map(|s| s.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             ));
         };
@@ -416,6 +439,8 @@ pub fn fit(
         base_toml: start.to_toml(),
         names: spec.free.clone(),
         maps: maps.clone(),
+        starts: starts.clone(),
+        u0: u0.clone(),
         scenario,
         spec,
         targets,
@@ -451,8 +476,8 @@ pub fn fit(
     let (cov, undetermined) = covariance(&jac, s2);
     let mut fitted = Vec::new();
     for j in 0..n {
-        let value = maps[j].value(u[j]);
-        let start_v = maps[j].value(u0[j]);
+        let value = problem.value(j, u[j]);
+        let start_v = starts[j];
         let (sigma, warning) = match &undetermined[j] {
             Some(why) => (None, Some(why.replace("{}", &spec.free[j]))),
             None => {

@@ -135,7 +135,12 @@ pub fn shares(specs: &[Spec], rows: &[Row]) -> Vec<Share> {
     };
     let mut out: Vec<Share> = specs
         .iter()
-        .map(|s| share(s.text.clone(), rows.iter().filter(|r| s.run_holds(r)).count()))
+        .map(|s| {
+            share(
+                s.text.clone(),
+                rows.iter().filter(|r| s.run_holds(r)).count(),
+            )
+        })
         .collect();
     if specs.len() > 1 {
         let all = rows

@@ -78,10 +78,7 @@ pub fn check_name(name: &str, origin: &str) -> Result<(), StudyError> {
     };
     Err(StudyError::Arg {
         origin: origin.into(),
-        message: format!(
-            "{why}; numeric parameters: {}",
-            numeric_names().join(", ")
-        ),
+        message: format!("{why}; numeric parameters: {}", numeric_names().join(", ")),
     })
 }
 
@@ -133,9 +130,10 @@ impl Vary {
             [lo, hi, n] | [lo, hi, n, "log"] => {
                 let log = parts.len() == 4;
                 let (lo, hi) = (num(lo, "LO")?, num(hi, "HI")?);
-                let n: usize = n.trim().parse().map_err(|_| {
-                    bad(format!("N = `{n}` must be a whole number of values >= 2"))
-                })?;
+                let n: usize = n
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad(format!("N = `{n}` must be a whole number of values >= 2")))?;
                 if n < 2 {
                     return Err(bad(format!(
                         "N = {n} must be >= 2 (for one value give NAME=V)"
@@ -273,8 +271,7 @@ impl Plan {
         }
         let samples = samples.ok_or_else(|| StudyError::Arg {
             origin: "--samples".into(),
-            message: "random variations need --samples N (and --seed S to choose the draw)"
-                .into(),
+            message: "random variations need --samples N (and --seed S to choose the draw)".into(),
         })?;
         if samples == 0 || samples > MAX_RUNS {
             return Err(StudyError::Arg {
