@@ -83,15 +83,16 @@ impl RunFigure {
     }
 
     /// Writes the figure (whole or not at all), with the measured points if any.
-    pub fn write(self, measured: Option<&Measurement>) -> anyhow::Result<PathBuf> {
+    pub fn write(mut self, measured: Option<&Measurement>) -> anyhow::Result<PathBuf> {
         let mt = measured.map(MeasuredTrace::of);
-        let title = match measured {
+        // The scenario's name is the title; the caption says what is drawn.
+        let title = std::mem::take(&mut self.trace.label);
+        self.trace.label = match measured {
             Some(m) => format!(
-                "{}: the model and the measurement {}",
-                self.trace.label,
+                "the model (line) and the measurement {} (points)",
                 m.label()
             ),
-            None => self.trace.label.clone(),
+            None => "the model".into(),
         };
         outputs::write_whole(&self.path, "plot", |tmp| {
             write_cases_figure(tmp, &title, &[&self.trace], &[mt.as_ref()])
