@@ -2,10 +2,13 @@
 
 mod bondgraph;
 mod common;
+mod fit;
+mod measured;
 mod record;
 pub mod render;
 mod report;
 mod simulate;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -42,6 +45,11 @@ pub enum Command {
     Render(render::RenderArgs),
     /// Draw the paper's bond graph with every bond's effort and flow at one instant (SVG, PNG, JSON).
     Bondgraph(bondgraph::BondgraphArgs),
+    /// Run a scenario for every combination of parameter values, or for random draws (a
+    /// tolerance study), on every core, and collect the quality factors.
+    Sweep(sweep::SweepArgs),
+    /// Fit parameters to a measurement (Levenberg–Marquardt) and write the fitted set.
+    Fit(fit::FitArgs),
 }
 
 /// Runs the parsed command.
@@ -51,6 +59,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::Bondgraph(a)) => bondgraph::run(a),
+        Some(Command::Sweep(a)) => sweep::run(a),
+        Some(Command::Fit(a)) => fit::run(a),
         None => crate::app::run_window(crate::app::WindowOptions {
             params: Some(cli.params.load()?),
             screenshot: cli.screenshot,

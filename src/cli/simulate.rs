@@ -66,6 +66,14 @@ pub struct SimulateArgs {
     pub h_min: f64,
     #[command(flatten)]
     pub rec: RecordArgs,
+    /// Write the run's p1 − p2, z and v_z against time as PNG (with --measured, its points
+    /// over the curves).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    /// A measurement (CSV with the columns of --csv, SI units): its points go into --plot
+    /// and the recording, its quality factors are printed beside the model's.
+    #[arg(long, value_name = "FILE.csv")]
+    pub measured: Option<PathBuf>,
 }
 
 /// The CSV header (SI units).
@@ -273,11 +281,21 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.csv {
         plan.output("--csv", p);
     }
+    if let Some(p) = &a.measured {
+        plan.input("--measured", p);
+    }
     if let Some(p) = &a.events {
         plan.output("--events", p);
     }
+    if let Some(p) = &a.plot {
+        plan.output("--plot", p);
+    }
     a.rec.plan(&mut plan);
     plan.check()?;
+    let measured = super::measured::load(a.measured.as_deref())?;
+    let mut figure = (a.plot.as_deref())
+        .map(|p| super::measured::RunFigure::new(p, &sc.name, &[]))
+        .transpose()?;
     // The CSV first: if the recorder then fails to start (no viewer), the CSV is dropped,
     // which removes the new file (or leaves the old one as it was).
     let mut csv = a.csv.as_deref().map(Csv::create).transpose()?;
@@ -289,8 +307,10 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         .scenario
         .file_stem()
         .map_or("session".into(), |s| s.to_string_lossy());
-    let mut recorder = a.rec.start(&params, Some(&sc), &stem)?;
-    let outputs = csv.is_some() || recorder.is_some();
+    let mut recorder = a
+        .rec
+        .start_measured(&params, Some(&sc), &stem, measured.as_ref())?;
+    let outputs = csv.is_some() || recorder.is_some() || figure.is_some();
     if outputs {
         record::catch_interrupt();
     }
@@ -301,8 +321,12 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         t_sampled: 0.0,
     };
     let result = {
-        let mut sinks: [&mut dyn Sink; 3] =
-            [&mut progress, &mut csv.as_mut(), &mut recorder.as_mut()];
+        let mut sinks: [&mut dyn Sink; 4] = [
+            &mut progress,
+            &mut csv.as_mut(),
+            &mut recorder.as_mut(),
+            &mut figure.as_mut(),
+        ];
         run_scenario(&params, &sc, config, Some(sample_dt), &mut Fanout(&mut sinks))
     };
     progress.bar.finish_and_clear();
@@ -324,6 +348,13 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             problems.push(format!("{e:#}"));
         }
     }
+    if let Some(f) = figure {
+        match f.write(measured.as_ref()) {
+            Ok(p) if !a.json => eprintln!("figure written to {}", p.display()),
+            Ok(_) => {}
+            Err(e) => problems.push(format!("{e:#}")),
+        }
+    }
     let kept = if problems.is_empty() {
         String::new()
     } else {
@@ -337,7 +368,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     }
     match result {
         Ok(res) => {
-            emit(&result_text(&sc, &res, a.json))?;
+            emit(&result_text(&sc, &res, a.json, measured.as_ref()))?;
             if problems.is_empty() {
                 Ok(())
             } else {
@@ -350,7 +381,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         Err(fail) => {
             if let Some(p) = &fail.partial {
                 if !a.json {
-                    emit(&result_text(&sc, p, false))?;
+                    emit(&result_text(&sc, p, false, measured.as_ref()))?;
                 }
             }
             Err(anyhow!(
@@ -371,7 +402,12 @@ struct JsonMove<'a> {
     factors: &'a crate::analysis::quality::QualityFactors,
 }
 
-fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
+fn result_text(
+    sc: &Scenario,
+    res: &RunResult,
+    json: bool,
+    measured: Option<&crate::measured::Measurement>,
+) -> String {
     if json {
         let moves: Vec<JsonMove> = res
             .moves
@@ -384,10 +420,11 @@ fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
                 factors: &m.factors,
             })
             .collect();
-        return format!(
-            "{}\n",
-            serde_json::json!({ "moves": moves, "events": res.events })
-        );
+        let mut v = serde_json::json!({ "moves": moves, "events": res.events });
+        if let Some(m) = measured {
+            v["measured"] = super::measured::comparison_json(m, &res.moves);
+        }
+        return format!("{v}\n");
     }
     let mut out = format!(
         "{} ({} s, {} solver steps)\n",
@@ -400,6 +437,9 @@ fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
     }
     for m in &res.moves {
         out.push_str(&move_text(m));
+    }
+    if let Some(m) = measured {
+        out.push_str(&super::measured::comparison_text(m, &res.moves));
     }
     out
 }

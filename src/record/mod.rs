@@ -19,6 +19,7 @@ mod blueprint;
 mod documents;
 pub mod handshake;
 mod paths;
+mod measured;
 pub mod readback;
 mod run_sink;
 pub mod scene;
@@ -80,6 +81,8 @@ pub struct RecordOptions {
     /// samples: for batch runs, where a complete file matters more than the pace. Off for the
     /// interactive program, which must never wait.
     pub lossless: bool,
+    /// A measurement to log beside the run (`measured/*`).
+    pub measured: Option<Arc<crate::measured::Measurement>>,
 }
 
 /// A recorder that could not start.
@@ -269,6 +272,7 @@ impl Recorder {
             in_flight: in_flight.clone(),
             closed: closed.clone(),
             cutoff: cutoff.clone(),
+            measured: opts.measured.clone(),
         };
         let worker = std::thread::Builder::new()
             .name("recorder".into())

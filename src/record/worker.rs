@@ -54,6 +54,8 @@ pub(super) struct Setup {
     pub(super) closed: Arc<AtomicBool>,
     /// Batches still waiting after this moment are dropped (an interrupt).
     pub(super) cutoff: Arc<Mutex<Option<Instant>>>,
+    /// A measurement logged beside the run.
+    pub(super) measured: Option<Arc<crate::measured::Measurement>>,
 }
 
 /// The worker thread's body.
@@ -69,6 +71,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
         in_flight,
         closed,
         cutoff,
+        measured,
     } = setup;
     // The stream and its layout are built here, not on the caller's thread:
     // the run starts while they are made.
@@ -90,8 +93,9 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
     let mut w = Worker::new(rec, file, &params, status, failed);
     // The documents and the scene go first (while the run starts), flushed at
     // once so that even a run killed early leaves them.
-    let r =
-        log_static(&w.rec, &params, scenario.as_ref()).and_then(|()| w.scene.log_static(&w.rec));
+    let r = log_static(&w.rec, &params, scenario.as_ref())
+        .and_then(|()| w.scene.log_static(&w.rec))
+        .and_then(|()| super::measured::log(&w.rec, measured.as_deref()));
     if let Err(e) = r {
         w.fail(e.to_string());
     }
