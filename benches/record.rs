@@ -3,6 +3,8 @@
 //! the long release build); it prints the wall times (median of 5 runs each), their ratio
 //! against the goal of at most 1.2 and the file size per simulated second. Under `cargo test`
 //! it does nothing: speed is reported, never asserted.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -53,7 +55,8 @@ fn long_recording_memory(path: &std::path::Path) {
         ..RecordOptions::default()
     };
     let before = rss_mb();
-    let mut rec = Recorder::start(&opts, &params, None).unwrap();
+    let scene = std::sync::Arc::new(hydropos::scene::SceneMeshes::build(&params));
+    let mut rec = Recorder::start(&opts, &params, None, scene).unwrap();
     let start = Instant::now();
     let mut line = Vec::new();
     for k in 0..=600_000u32 {

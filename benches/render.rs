@@ -1,5 +1,7 @@
 //! Frame times of the off-screen scene (render + read-back) on whatever adapter wgpu finds
 //! (lavapipe on a machine without a GPU). Run with `cargo bench --bench render`.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
 

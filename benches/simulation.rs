@@ -1,5 +1,7 @@
 //! Speed of the simulation core: the paper's 0.3 s move (both cases) as one batch run, and
 //! the same move stepped live in 1/60 s frames as the window does.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydropos::model::{Params, Target};

@@ -5,6 +5,9 @@ use std::path::Path;
 use anyhow::{anyhow, Context};
 use plotters::prelude::*;
 
+use crate::palette::figure as palette;
+use crate::units;
+
 /// The sampled signals of one case for the figure (SI units).
 #[derive(Debug, Clone, Default)]
 pub struct CaseTrace {
@@ -34,7 +37,7 @@ pub fn write_paper_figure(
     register_font();
     let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing the figure `{}`: {e}", path.display());
-    root.fill(&WHITE).map_err(|e| err(&e))?;
+    root.fill(&palette::BACKGROUND).map_err(|e| err(&e))?;
     let root = root
         .titled(
             "Positioning move 3 -> 1: without damper (Fig. 6) and with damper (Fig. 9)",
@@ -44,8 +47,8 @@ pub fn write_paper_figure(
     let cols = root.split_evenly((3, 2));
     type Getter = fn(&CaseTrace) -> (&Vec<f64>, f64);
     let rows: [(&str, Getter); 3] = [
-        ("p1 - p2 [MPa]", |c| (&c.dp, 1e-6)),
-        ("z [mm]", |c| (&c.z, 1e3)),
+        ("p1 - p2 [MPa]", |c| (&c.dp, units::MPA.from_si(1.0))),
+        ("z [mm]", |c| (&c.z, units::MM.from_si(1.0))),
         ("v_z [m/s]", |c| (&c.v, 1.0)),
     ];
     for (r, (ylabel, get)) in rows.iter().enumerate() {
@@ -64,7 +67,7 @@ pub fn write_paper_figure(
         let pad = 0.05 * (hi - lo).max(1e-9);
         for (ci, case) in [no_damper, damper].iter().enumerate() {
             let area = &cols[r * 2 + ci];
-            let t_end = case.t.last().copied().unwrap_or(0.3) * 1e3;
+            let t_end = units::MS.from_si(case.t.last().copied().unwrap_or(0.3));
             let mut chart = ChartBuilder::on(area)
                 .margin(12)
                 .caption(
@@ -84,13 +87,16 @@ pub fn write_paper_figure(
                 .map_err(|e| err(&e))?;
             let (v, k) = get(case);
             let color = if ci == 0 {
-                RGBColor(31, 119, 180)
+                palette::LINE
             } else {
-                RGBColor(214, 39, 40)
+                palette::SECOND_LINE
             };
             chart
                 .draw_series(LineSeries::new(
-                    case.t.iter().zip(v).map(|(t, y)| (t * 1e3, y * k)),
+                    case.t
+                        .iter()
+                        .zip(v)
+                        .map(|(t, y)| (units::MS.from_si(*t), y * k)),
                     color.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?;
@@ -128,7 +134,7 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
     let t1 = if t1 > t0 { t1 } else { t0 + 1e-3 };
     let height = 60 + 200 * panes.len() as u32;
     let root = BitMapBackend::new(path, (1400, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
+    root.fill(&palette::BACKGROUND).map_err(|e| err(&e))?;
     let root = root
         .titled(title, ("sans-serif", 24))
         .map_err(|e| err(&e))?;
@@ -164,7 +170,7 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
         chart
             .draw_series(LineSeries::new(
                 pane.points.iter().map(|p| (p[0], p[1])),
-                RGBColor(31, 119, 180).stroke_width(2),
+                palette::LINE.stroke_width(2),
             ))
             .map_err(|e| err(&e))?;
     }

@@ -1,5 +1,7 @@
 //! The command line: outputs, and one test per class of bad input (clear message, non-zero
 //! exit, no panic).
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,4 +1,6 @@
 //! Physics of the model: steady states, moves into the dead band, volume and power balance.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 

@@ -1,5 +1,7 @@
 //! Property tests: random sequences of valve, sleeve and damper events keep the state
 //! physical.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 

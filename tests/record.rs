@@ -1,6 +1,8 @@
 //! Rerun recordings of `hydropos simulate --record`: read back with Rerun's own decoder and
 //! its dataframe query engine (the same version as the writer), compared with the same run's
 //! CSV; a run killed part way and one interrupted with Ctrl-C; bad destinations.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -136,12 +138,13 @@ fn paper_move_recording_matches_its_csv() {
         &vec!["scenario: valve I open, valve II closed, target 1".to_string()]
     );
 
-    // The cutaway: every part's mesh once (static), built by the renderer's geometry code.
+    // The cutaway: every part's mesh once at the start, built by the renderer's geometry code,
+    // and its colour on the timeline only (static data would hide every later colour).
     let scene = hydropos::scene::SceneMeshes::build(&hydropos::model::Params::paper().unwrap());
     for pm in &scene.parts {
         let p = format!("scene/{}", pm.part.name());
         let e = rb.entity(&p).unwrap_or_else(|| panic!("{p} missing"));
-        assert!(e.is_static, "{p}");
+        assert!(!e.is_static, "{p}: nothing of a part is static");
         for c in [
             "Mesh3D:vertex_positions",
             "Mesh3D:triangle_indices",
@@ -153,6 +156,8 @@ fn paper_move_recording_matches_its_csv() {
                 e.components
             );
         }
+        assert_eq!(e.component_times["Mesh3D:vertex_positions"], [0.0], "{p}");
+        assert_eq!(e.component_times["Mesh3D:albedo_factor"][0], 0.0, "{p}");
     }
     // Every SCENE_DT of simulated time (and at the end): the piston's transform (it moves all
     // through the run) and the chambers' colours (their pressures change); parts at rest get
@@ -285,6 +290,80 @@ fn the_query_engine_reads_the_recording() {
             );
         }
     }
+}
+
+/// What the viewer draws: Rerun's latest-at query (the one its views run) of the chambers'
+/// colour at t = 0, 0.05 and 0.3 s is the window's colour (the same colour map) of p1 and p2 at
+/// the pose it comes from, a time on the timeline, not static data.
+#[test]
+fn a_latest_at_query_finds_the_chambers_coloured_by_their_pressure() {
+    use rerun::dataframe::external::re_chunk_store::{ChunkTrackingMode, LatestAtQuery};
+    use rerun::dataframe::{EntityPath, QueryEngine, TimeInt, TimelineName};
+
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let out = simulate("paper_no_damper.toml", &["--record", rrd.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let engines = QueryEngine::from_rrd_filepath(&rerun::ChunkStoreConfig::DEFAULT, &rrd).unwrap();
+    let engine = engines
+        .iter()
+        .find(|(id, _)| !id.is_blueprint())
+        .map(|(_, e)| e)
+        .unwrap();
+    let guard = engine.engine.read();
+    let cache = guard.cache();
+    let albedo = rerun::Mesh3D::descriptor_albedo_factor().component;
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    let at =
+        |t_ns: i64| LatestAtQuery::new(TimelineName::from("sim_time"), TimeInt::new_temporal(t_ns));
+
+    // The window's colour map, from the parameters the run used.
+    let scene = hydropos::scene::SceneMeshes::build(&hydropos::model::Params::paper().unwrap());
+    let map = hydropos::scene::PressureMap::for_supply(scene.layout.p_z, scene.layout.p0);
+    let window_colour = |p: f64| {
+        let c = map.linear(p);
+        hydropos::palette::recording::rgba([c[0], c[1], c[2], 1.0])
+    };
+    let mut seen = Vec::new();
+    for t in [0.0, 0.05, 0.3] {
+        let t_ns = (t * 1e9_f64).round() as i64;
+        for (part, signal) in [("oil/chamber1", "p1"), ("oil/chamber2", "p2")] {
+            let entity = EntityPath::from(format!("scene/{part}"));
+            let r = cache.latest_at(ChunkTrackingMode::Ignore, &at(t_ns), &entity, [albedo]);
+            let colour = r
+                .component_mono::<rerun::components::AlbedoFactor>(albedo)
+                .unwrap_or_else(|| panic!("{entity} has no colour at t = {t}"));
+            let (t_pose, _) = r.max_index();
+            assert!(
+                !t_pose.is_static(),
+                "{entity}: the colour at t = {t} is static data, the same at every time"
+            );
+            assert!(t_pose.as_i64() <= t_ns);
+            // The pressure at the pose the colour was logged with (a sample of the grid).
+            let sig = EntityPath::from(format!("signals/{signal}"));
+            let rp = cache.latest_at(
+                ChunkTrackingMode::Ignore,
+                &at(t_pose.as_i64()),
+                &sig,
+                [scalars],
+            );
+            assert_eq!(rp.max_index().0, t_pose, "{sig} has a sample at the pose");
+            let p = rp
+                .component_mono::<rerun::components::Scalar>(scalars)
+                .unwrap()
+                .0
+                 .0;
+            assert_eq!(
+                colour.0,
+                window_colour(p),
+                "{entity} at t = {t}: colour vs the window's colour of {signal} = {p} Pa"
+            );
+            seen.push(colour.0);
+        }
+    }
+    // The move changes the pressures, so the oil's colours change over time.
+    assert_ne!(seen[0], seen[2], "chamber 1 at 0 and 0.05 s");
+    assert_ne!(seen[1], seen[3], "chamber 2 at 0 and 0.05 s");
 }
 
 fn spawn_long_recording(rrd: &Path) -> std::process::Child {
@@ -420,6 +499,9 @@ fn a_viewer_that_is_not_listening_is_reported_before_the_run() {
 
 #[test]
 fn spawn_without_a_viewer_says_how_to_install_one() {
+    // Some other program on the viewer's default port (this test, or whoever holds it): the
+    // spawned viewer gets a port of its own, so it is not taken for a viewer.
+    let _squatter = std::net::TcpListener::bind(("127.0.0.1", hydropos::record::DEFAULT_PORT));
     let empty = tempfile::tempdir().unwrap();
     let out = exe()
         .env("PATH", empty.path())

@@ -1,4 +1,6 @@
 //! The paper's two cases against the reference trajectories and the §7 table of SPEC.md.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 

@@ -1,6 +1,8 @@
 //! Off-screen render tests: they read the rendered pixels of the same scene renderer the
 //! window uses. They need a wgpu adapter; on a machine without a GPU, software Vulkan
 //! (`mesa-vulkan-drivers`, lavapipe) or GL (llvmpipe) provides one. No display is needed.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::PathBuf;
 

@@ -1,4 +1,6 @@
 //! `hydropos render` from the command line: stills, frame sequences and refused input.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::process::Command;
 

@@ -1,5 +1,7 @@
 //! The stiff solver: order of convergence, stiff accuracy, tolerance sensitivity, and the live
 //! stepping path against a batch run.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 

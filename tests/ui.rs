@@ -1,5 +1,7 @@
 //! UI tests with egui_kittest: clicks and keys on the real interface change what the
 //! simulation is told. No display is needed; the snapshot renders with wgpu off-screen.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use eframe::egui;
 use egui_kittest::kittest::Queryable as _;
@@ -242,6 +244,58 @@ fn record_button_writes_a_readable_recording() {
     assert!(
         log.iter().any(|t| t.contains("valve I open")),
         "control change logged: {log:?}"
+    );
+}
+
+#[test]
+fn a_parameter_changed_while_recording_is_logged_at_its_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = recording_harness(dir.path());
+    h.run_steps(10);
+    let before = h.state().core.scene.clone();
+    let area = h.state().core.params.A;
+    // Applied at the start of the next frame, before the simulation advances: at this time.
+    let t = h.state().core.sim.time();
+    h.state_mut()
+        .core
+        .push(Command::SetParam("A".into(), 1.25 * area));
+    h.run_steps(10);
+    let after = h.state().core.scene.clone();
+    assert!(
+        !std::sync::Arc::ptr_eq(&before, &after),
+        "the scene was rebuilt"
+    );
+    h.get_by_label("Stop recording").click();
+    settle(&mut h);
+    let status = h.state().core.last_recording.clone().unwrap();
+    assert!(status.error.is_none(), "{status:?}");
+    let t0 = status.t_first.unwrap();
+    assert!(t0 < t);
+    let rb = hydropos::record::readback::read_rrd(&status.path.unwrap()).unwrap();
+
+    // The new parameter document, from t on.
+    let docs = rb.entity("docs/params").unwrap();
+    assert_eq!(docs.component_times["TextDocument:text"], [t0, t]);
+    let new_a = format!("A = {}", 1.25 * area);
+    assert!(
+        !docs.texts[0].contains(&new_a) && docs.texts[1].contains(&new_a),
+        "{new_a}"
+    );
+    // The rebuilt meshes of every part, from t on.
+    for part in ["piston", "body", "oil/chamber1", "damper/spool"] {
+        let e = rb.entity(&format!("scene/{part}")).unwrap();
+        assert_eq!(
+            e.component_times["Mesh3D:vertex_positions"],
+            [t0, t],
+            "{part}"
+        );
+    }
+    // And a line in the control log.
+    let log = &rb.entity("controls/log").unwrap().texts;
+    assert!(
+        log.iter()
+            .any(|l| l.starts_with("operator: parameters A = ")),
+        "{log:?}"
     );
 }
 

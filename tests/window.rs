@@ -1,6 +1,8 @@
 //! The real window: started under a virtual X display (Xvfb), it saves a screenshot after a
 //! few frames and exits; the screenshot must show the 3D view and the plots. The Xvfb test
 //! skips (with a printed message) only if `xvfb-run` is not installed.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::Path;
 use std::process::{Command, Stdio};

@@ -346,6 +346,9 @@ impl AppCore {
                         self.params = p;
                         self.scene = Arc::new(SceneMeshes::build(&self.params));
                         self.scene_generation += 1;
+                        if let Some(r) = self.recorder.as_mut() {
+                            r.params_changed(self.sim.time(), &self.params, self.scene.clone());
+                        }
                         self.say(format!("{name} set to {value}"), false);
                     }
                     Err(e) => self.say(format!("refused: {e}"), true),
@@ -377,10 +380,11 @@ impl AppCore {
             // than stall the frame if the disk is slow
             footer: false,
             lossless: false,
+            start_time: self.sim.time(),
             ..Default::default()
         };
         let scenario = self.player.as_ref().map(|p| &p.scenario);
-        match Recorder::start(&opts, &self.params, scenario) {
+        match Recorder::start(&opts, &self.params, scenario, self.scene.clone()) {
             Ok(mut r) => {
                 r.sample(&self.sim.snapshot());
                 self.recorder = Some(r);
@@ -610,18 +614,12 @@ impl AppCore {
     }
 }
 
-/// The five quality factors as (label, value with unit) rows.
-pub fn factor_rows(f: &QualityFactors) -> [(&'static str, String); 5] {
-    [
-        ("δp overshoot", format!("{:.2} %", f.overshoot_pct)),
-        (
-            "t_p setting time (2 %)",
-            format!("{:.1} ms", f.setting_time_ms),
-        ),
-        ("T time constant", format!("{:.1} ms", f.time_constant_ms)),
-        ("δ0 oscillation", format!("{:.1} %", f.oscillation_pct)),
-        ("|Δz| deviation", format!("{:.3} mm", f.deviation_mm)),
-    ]
+/// The five quality factors as (label, value with unit) rows, from [`crate::analysis::paper::ROWS`].
+pub fn factor_rows(f: &QualityFactors) -> Vec<(String, String)> {
+    crate::analysis::paper::ROWS
+        .iter()
+        .map(|r| (format!("{} {}", r.symbol, r.name), r.value_text(f)))
+        .collect()
 }
 
 #[cfg(test)]

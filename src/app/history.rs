@@ -1,8 +1,9 @@
 //! The plotted history: every sample kept, decimated only for drawing.
 
 use super::minmax::MinMaxPyramid;
+use crate::signals::{self, Signal};
 
-/// A plotted quantity.
+/// A plotted quantity (in [`Series::ALL`] order: `cols` relies on it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Series {
     /// p1 − p2 [MPa].
@@ -31,14 +32,22 @@ impl Series {
         }
     }
 
-    pub fn title(self) -> &'static str {
-        match self {
-            Series::Dp => "p1 − p2 [MPa]",
-            Series::Z => "z [mm]",
-            Series::Vz => "v_z [m/s]",
-            Series::Y => "spool y [mm]",
-            Series::Pa => "accumulator p_a [MPa]",
-        }
+    /// The signal plotted, from the one table of signals.
+    pub fn signal(self) -> &'static Signal {
+        let name = match self {
+            Series::Dp => "p1_minus_p2",
+            Series::Z => "z",
+            Series::Vz => "v_z",
+            Series::Y => "y",
+            Series::Pa => "p_a",
+        };
+        // Every name above is in the table (a test holds it).
+        signals::by_name(name).unwrap_or(&signals::SIGNALS[0])
+    }
+
+    /// The plot's title: the signal's label and display unit, e.g. "z [mm]".
+    pub fn title(self) -> String {
+        self.signal().display_label()
     }
 }
 
@@ -80,11 +89,9 @@ impl History {
             return;
         }
         self.t.push(t);
-        self.cols[0].push((s.p1 - s.p2) * 1e-6);
-        self.cols[1].push(s.z * 1e3);
-        self.cols[2].push(s.v_z);
-        self.cols[3].push(s.y * 1e3);
-        self.cols[4].push(s.p_a * 1e-6);
+        for (c, series) in self.cols.iter_mut().zip(Series::ALL) {
+            c.push(series.signal().display_value(s));
+        }
         for (p, c) in self.pyramids.iter_mut().zip(&self.cols) {
             p.push(c);
         }
@@ -147,7 +154,7 @@ impl History {
         Series::ALL
             .iter()
             .map(|&s| crate::plot::Pane {
-                title: s.title().to_string(),
+                title: s.title(),
                 points: self.decimated(s, t0, t1, 1400),
                 include_y: s.min_y_span().to_vec(),
             })
@@ -190,6 +197,36 @@ impl History {
 mod tests {
     use super::*;
     use crate::model::State;
+
+    #[test]
+    fn each_plot_shows_its_own_signal_in_display_units() {
+        let titles: Vec<String> = Series::ALL.iter().map(|s| s.title()).collect();
+        assert_eq!(
+            titles,
+            [
+                "p1 − p2 [MPa]",
+                "z [mm]",
+                "v_z [m/s]",
+                "spool y [mm]",
+                "accumulator p_a [MPa]"
+            ]
+        );
+        let mut h = History::default();
+        let st = State {
+            p1: 12e6,
+            p2: 2e6,
+            z: 0.04,
+            v_z: 0.5,
+            y: 1e-3,
+            p_a: 3e6,
+            ..State::default()
+        };
+        h.push_si(0.0, &st);
+        let v: Vec<f64> = Series::ALL.iter().map(|&s| h.values(s)[0]).collect();
+        for (got, want) in v.iter().zip([10.0, 40.0, 0.5, 1.0, 3.0]) {
+            assert!((got - want).abs() < 1e-12, "{v:?}");
+        }
+    }
 
     #[test]
     fn decimation_keeps_peaks_and_every_sample_is_kept() {

@@ -9,6 +9,7 @@ use clap::Args;
 use crate::model::Params;
 use crate::record::{self, RecordOptions, RecordStatus, Recorder};
 use crate::scenario::Scenario;
+use crate::scene::SceneMeshes;
 
 #[derive(Debug, Clone, Args)]
 pub struct RecordArgs {
@@ -31,12 +32,14 @@ impl RecordArgs {
     }
 
     /// Starts the recorder (or none), reporting an unwritable file or an absent viewer now.
-    /// `stem` names the default file.
+    /// `stem` names the default file; `scene`: the meshes a renderer draws, if the run has one
+    /// (else the recording builds them).
     pub fn start(
         &self,
         params: &Params,
         scenario: Option<&Scenario>,
         stem: &str,
+        scene: Option<Arc<SceneMeshes>>,
     ) -> anyhow::Result<Option<Recorder>> {
         if !self.wanted() {
             return Ok(None);
@@ -63,8 +66,10 @@ impl RecordArgs {
             name: scenario.map_or_else(|| "session".to_string(), |s| s.name.clone()),
             footer: true,
             lossless: true,
+            start_time: 0.0,
         };
-        Ok(Some(Recorder::start(&opts, params, scenario)?))
+        let scene = scene.unwrap_or_else(|| Arc::new(SceneMeshes::build(params)));
+        Ok(Some(Recorder::start(&opts, params, scenario, scene)?))
     }
 }
 

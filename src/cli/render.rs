@@ -94,7 +94,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let scene = SceneMeshes::build(&params);
+    let scene = std::sync::Arc::new(SceneMeshes::build(&params));
     let camera = scene.camera(preset);
     let style = if a.light {
         RenderStyle::light()
@@ -106,7 +106,9 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         .scenario
         .file_stem()
         .map_or("render".into(), |s| s.to_string_lossy());
-    let mut recorder = a.rec.start(&params, Some(&scenario), &stem)?;
+    let mut recorder = a
+        .rec
+        .start(&params, Some(&scenario), &stem, Some(scene.clone()))?;
     let mut player = Player::new(scenario);
     let mut sim = player.start(params, SimConfig::default())?;
     // The recording samples the run on the CSV's grid, whatever the frame rate.

@@ -66,17 +66,17 @@ pub fn table_text(no_damper: &QualityFactors, damper: &QualityFactors) -> String
     let mut s = String::new();
     s.push_str("Quality factors of the move 3 -> 1 (z0 = 40 mm): the paper beside this model\n\n");
     s.push_str(&format!(
-        "{:<26} {:>12} {:>12} {:>12} {:>12}\n",
+        "{:<28} {:>12} {:>12} {:>12} {:>12}\n",
         "factor", "paper", "model", "paper", "model"
     ));
     s.push_str(&format!(
-        "{:<26} {:>25} {:>25}\n",
+        "{:<28} {:>25} {:>25}\n",
         "", "-- no damper --", "-- damper --"
     ));
     for r in &ROWS {
-        let label = format!("{} {} [{}]", r.symbol, r.name, r.unit);
+        let label = format!("{} {}", r.symbol, r.label());
         s.push_str(&format!(
-            "{:<26} {:>12.2} {:>12.2} {:>12.2} {:>12.2}\n",
+            "{:<28} {:>12.2} {:>12.2} {:>12.2} {:>12.2}\n",
             label,
             (r.get)(&PAPER_NO_DAMPER),
             (r.get)(no_damper),

@@ -45,27 +45,15 @@ pub struct SimulateArgs {
     pub rec: RecordArgs,
 }
 
-/// The CSV header (SI units).
-pub const CSV_HEADER: &str = "t,z,v_z,p1,p2,p_l1,p_l2,Q_l1,Q_l2,y,v_y,p_a";
-
-/// One CSV row of a snapshot.
+/// One CSV row of a snapshot: `t`, then the columns of [`crate::signals::csv_header`] (SI).
 pub fn csv_row(s: &Snapshot) -> String {
-    let x = &s.state;
-    format!(
-        "{},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}",
-        fmt_t(s.t),
-        x.z,
-        x.v_z,
-        x.p1,
-        x.p2,
-        x.p_l1,
-        x.p_l2,
-        x.Q_l1,
-        x.Q_l2,
-        x.y,
-        x.v_y,
-        x.p_a
-    )
+    use std::fmt::Write as _;
+    let mut row = fmt_t(s.t);
+    for c in crate::signals::csv_columns() {
+        // Writing to a String cannot fail.
+        let _ = write!(row, ",{:.12e}", (c.read)(&s.state));
+    }
+    row
 }
 
 fn fmt_t(t: f64) -> String {
@@ -119,7 +107,8 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     let mut csv = match &a.csv {
         Some(p) => {
             let mut w = BufWriter::new(create_file(p, "CSV")?);
-            writeln!(w, "{CSV_HEADER}").with_context(|| format!("writing `{}`", p.display()))?;
+            writeln!(w, "{}", crate::signals::csv_header())
+                .with_context(|| format!("writing `{}`", p.display()))?;
             Some((w, p.clone()))
         }
         None => None,
@@ -132,7 +121,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         .scenario
         .file_stem()
         .map_or("session".into(), |s| s.to_string_lossy());
-    let mut recorder = a.rec.start(&params, Some(&sc), &stem)?;
+    let mut recorder = a.rec.start(&params, Some(&sc), &stem, None)?;
     let outputs = csv.is_some() || recorder.is_some();
     if outputs {
         record::catch_interrupt();
@@ -140,7 +129,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     // Without outputs the samples only drive the progress bar.
     let sample_dt = if outputs { a.sample_dt } else { 1e-3 };
     let progress = progress_bar(
-        (sc.duration * 1e3).round() as u64,
+        crate::units::MS.from_si(sc.duration).round() as u64,
         "simulating {pos}/{len} ms",
     );
     // The scenario's control changes, logged as they are passed.
@@ -150,7 +139,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         if record::interrupted() {
             return Err(anyhow!("interrupted (Ctrl-C)"));
         }
-        progress.set_position((s.t * 1e3).round() as u64);
+        progress.set_position(crate::units::MS.from_si(s.t).round() as u64);
         if let Some((w, p)) = csv.as_mut() {
             writeln!(w, "{}", csv_row(s)).with_context(|| format!("writing `{}`", p.display()))?;
         }
@@ -255,18 +244,14 @@ fn result_text(sc: &Scenario, res: &RunResult, json: bool) -> String {
 
 fn move_text(m: &Move) -> String {
     let from = m.from.map_or("-".to_string(), |f| f.to_string());
-    let q = &m.factors;
+    let mm = |z: f64| crate::units::MM.from_si(z);
     format!(
-        "  move {from} -> {} at t = {:.4} s (z {:.2} -> {:.2} mm, target {:.2} mm)\n    overshoot {:.2} %  setting time {:.1} ms  time constant {:.1} ms  oscillation {:.1} %  deviation {:.3} mm\n",
+        "  move {from} -> {} at t = {:.4} s (z {:.2} -> {:.2} mm, target {:.2} mm)\n    {}\n",
         m.to,
         m.t_start,
-        m.z_start * 1e3,
-        m.z_end * 1e3,
-        m.z_target * 1e3,
-        q.overshoot_pct,
-        q.setting_time_ms,
-        q.time_constant_ms,
-        q.oscillation_pct,
-        q.deviation_mm
+        mm(m.z_start),
+        mm(m.z_end),
+        mm(m.z_target),
+        crate::analysis::paper::factors_text(&m.factors, "  ")
     )
 }

@@ -24,21 +24,6 @@ pub mod ix {
 /// pressures 1e8 Pa, flows 1e-3 m³/s, velocities 1 m/s, positions 1e-2 m.
 pub const SCALES: [f64; N_FULL] = [1e8, 1e8, 1e-3, 1e-3, 1e8, 1e8, 1.0, 1e-2, 1e-2, 1.0, 1e8];
 
-/// Names and SI units of the states, in vector order.
-pub const NAMES: [(&str, &str); N_FULL] = [
-    ("p_l1", "Pa"),
-    ("p_l2", "Pa"),
-    ("Q_l1", "m^3/s"),
-    ("Q_l2", "m^3/s"),
-    ("p1", "Pa"),
-    ("p2", "Pa"),
-    ("v_z", "m/s"),
-    ("z", "m"),
-    ("y", "m"),
-    ("v_y", "m/s"),
-    ("p_a", "Pa"),
-];
-
 /// The full state of the cylinder (SI units).
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]

@@ -5,14 +5,17 @@ use rerun::blueprint::{
     TimeSeriesView, Vertical,
 };
 
+use super::signals;
+use crate::signals::{Pane, SIGNALS};
+
 fn series(name: &str, contents: &[&str]) -> ContainerLike {
     TimeSeriesView::new(name)
         .with_contents(contents.iter().map(|c| c.to_string()))
         .into()
 }
 
-/// 3D view on the left; positions, pressures, flows, controls on the right; logs and documents
-/// in tabs below the 3D view.
+/// 3D view on the left; on the right one pane per quantity of [`Pane`] (positions, velocities,
+/// flows, pressures) and the controls; logs and documents in tabs below the 3D view.
 pub fn layout() -> Blueprint {
     let left = Vertical::new([
         Spatial3DView::new("Cylinder (cutaway)")
@@ -33,28 +36,22 @@ pub fn layout() -> Blueprint {
         .into(),
     ])
     .with_row_shares([0.65, 0.35]);
+    let pane = |p: Pane| {
+        let unit = SIGNALS
+            .iter()
+            .find(|s| s.pane == p)
+            .map_or("", |s| s.display.symbol);
+        let contents = signals::in_pane(p);
+        let refs: Vec<&str> = contents.iter().map(String::as_str).collect();
+        series(&format!("{} [{unit}]", p.title()), &refs)
+    };
+    // Two panes a row, each of one quantity in its display unit (mm, MPa, L/min), so that
+    // nothing is drawn flat beside a series a hundred times larger.
+    let row = |a: Pane, b: Pane| -> ContainerLike { Horizontal::new([pane(a), pane(b)]).into() };
     let right = Vertical::new([
-        series("Positions [m]", &["/signals/z", "/signals/y"]),
-        series(
-            "Pressures [Pa]",
-            &[
-                "/signals/p1",
-                "/signals/p2",
-                "/signals/p1_minus_p2",
-                "/signals/p_l1",
-                "/signals/p_l2",
-                "/signals/p_a",
-            ],
-        ),
-        series(
-            "Velocities [m/s] and flows [m^3/s]",
-            &[
-                "/signals/v_z",
-                "/signals/v_y",
-                "/signals/Q_l1",
-                "/signals/Q_l2",
-            ],
-        ),
+        row(Pane::Piston, Pane::Spool),
+        row(Pane::Velocities, Pane::Flows),
+        row(Pane::Chambers, Pane::Lines),
         series("Controls", &["/controls/**"]),
     ]);
     Blueprint::new(Horizontal::new([left.into(), right.into()]).with_column_shares([0.5, 0.5]))

@@ -4,6 +4,7 @@
 use rerun::RecordingStream;
 
 use super::signals;
+use crate::analysis::paper::ROWS;
 use crate::model::controls::Controls;
 use crate::model::Params;
 use crate::scenario::Scenario;
@@ -45,10 +46,11 @@ fn markdown_doc(title: &str, lang: &str, body: &str) -> rerun::TextDocument {
         .with_media_type(rerun::MediaType::markdown())
 }
 
-/// Everything logged once: series labels, documents, the scene.
+/// What never changes during a run, logged once as static data: the series' labels and the
+/// scenario. (What may change, the parameter set and the meshes, goes on the timeline: in
+/// Rerun static data hides every temporal value of the same component.)
 pub(super) fn log_static(
     rec: &RecordingStream,
-    params: &Params,
     scenario: Option<&Scenario>,
 ) -> rerun::RecordingStreamResult<()> {
     for s in signals::signals().iter().chain(signals::controls().iter()) {
@@ -57,16 +59,12 @@ pub(super) fn log_static(
             &rerun::SeriesLines::new().with_names([s.label.as_str()]),
         )?;
     }
-    for (name, label) in QUALITY_SERIES {
+    for r in &ROWS {
         rec.log_static(
-            format!("quality/{name}"),
-            &rerun::SeriesPoints::new().with_names([*label]),
+            format!("quality/{}", r.field),
+            &rerun::SeriesPoints::new().with_names([r.label()]),
         )?;
     }
-    rec.log_static(
-        "docs/params",
-        &markdown_doc("Parameter set (SI units)", "toml", &params.to_toml()),
-    )?;
     let sc = match scenario {
         Some(sc) => markdown_doc(&format!("Scenario: {}", sc.name), "toml", &sc.source),
         None => rerun::TextDocument::new("# Interactive session\n\nNo scenario: the controls were set by hand (see controls/log).")
@@ -76,14 +74,30 @@ pub(super) fn log_static(
     Ok(())
 }
 
-/// Quality-factor series: name in [`crate::analysis::quality::QualityFactors`] and label.
-pub(super) const QUALITY_SERIES: &[(&str, &str)] = &[
-    ("overshoot_pct", "overshoot [%]"),
-    ("setting_time_ms", "setting time [ms]"),
-    ("time_constant_ms", "time constant [ms]"),
-    ("oscillation_pct", "oscillation [%]"),
-    ("deviation_mm", "position deviation [mm]"),
-];
+/// The parameter set in use from `t` [s] on, as `docs/params`.
+pub(super) fn log_params(
+    rec: &RecordingStream,
+    t: f64,
+    params: &Params,
+) -> rerun::RecordingStreamResult<()> {
+    rec.set_duration_secs(super::TIMELINE, t);
+    rec.log(
+        "docs/params",
+        &markdown_doc("Parameter set (SI units)", "toml", &params.to_toml()),
+    )
+}
+
+/// The scalar parameters that differ from `a` to `b` in words, e.g. "F_c = 50 (was 100)".
+pub fn describe_params_change(a: &Params, b: &Params) -> String {
+    crate::model::params::PARAM_SPECS
+        .iter()
+        .filter_map(|s| match (a.scalar(s.name), b.scalar(s.name)) {
+            (Some(x), Some(y)) if x != y => Some(format!("{} = {y} (was {x})", s.name)),
+            _ => None,
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
 
 #[cfg(test)]
 mod tests {
@@ -102,5 +116,14 @@ mod tests {
             "valve I open, valve II closed, target 1"
         );
         assert_eq!(describe_change(&a, &a), "");
+        let p = Params::paper().unwrap();
+        let mut q = p.clone();
+        q.set_scalar("F_c", 50.0).unwrap();
+        let was = p.scalar("F_c").unwrap();
+        assert_eq!(
+            describe_params_change(&p, &q),
+            format!("F_c = 50 (was {was})")
+        );
+        assert_eq!(describe_params_change(&p, &p), "");
     }
 }

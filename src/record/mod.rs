@@ -37,11 +37,12 @@ use crate::model::controls::Controls;
 use crate::model::Params;
 use crate::scenario::moves::Move;
 use crate::scenario::Scenario;
+use crate::scene::SceneMeshes;
 use crate::sim::Snapshot;
 
-pub use documents::describe_change;
+pub use documents::{describe_change, describe_params_change};
 pub use paths::{check_folder, default_path, stamped_path, utc_stamp};
-pub use sink::FileHandle;
+pub use sink::{FileHandle, SinkError};
 pub use viewer::{install_hint, parse_viewer_addr, DEFAULT_PORT};
 use worker::{Batch, Msg};
 
@@ -72,6 +73,9 @@ pub struct RecordOptions {
     /// samples: for batch runs, where a complete file matters more than the pace. Off for the
     /// interactive program, which must never wait.
     pub lossless: bool,
+    /// The run's simulated time when recording starts [s]: the parameter set and the meshes
+    /// are logged there (a scenario starts at 0, the window records from wherever it is).
+    pub start_time: f64,
 }
 
 /// A recorder that could not start.
@@ -91,6 +95,21 @@ pub enum RecordError {
     Spawn { reason: String, hint: String },
     #[error("the recording could not be set up: {0}")]
     Rerun(String),
+}
+
+/// Why logging to a recording failed once it had started.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error(transparent)]
+    Stream(#[from] rerun::RecordingStreamError),
+    #[error(transparent)]
+    Serialize(#[from] rerun::SerializationError),
+    #[error("writing `{path}` failed: {source}")]
+    Write { path: PathBuf, source: SinkError },
+    #[error("closing `{path}` failed: {source}")]
+    Close { path: PathBuf, source: SinkError },
+    #[error("sending the recording failed: {0}")]
+    Flush(#[from] rerun::sink::SinkFlushError),
 }
 
 /// What the recorder has done so far (for a status line) or in all (after [`Recorder::finish`]).
@@ -137,6 +156,8 @@ const MAX_WAIT: Duration = Duration::from_secs(10);
 /// [`Recorder::control_change`] and [`Recorder::move_ended`], end with [`Recorder::finish`]
 /// (dropping it finishes too).
 pub struct Recorder {
+    /// The parameter set in use (to say what a change changed).
+    params: Params,
     tx: Option<SyncSender<Msg>>,
     worker: Option<std::thread::JoinHandle<()>>,
     pending: Batch,
@@ -151,25 +172,25 @@ pub struct Recorder {
 
 impl Recorder {
     /// Opens the sinks (so an unwritable file or a viewer that is not listening is reported
-    /// now, before the run), logs the layout, the parameter set, the scenario and the scene,
-    /// and starts the worker.
+    /// now, before the run), logs the layout, the parameter set, the scenario and the scene
+    /// (`scene`: the meshes the renderer draws, shared, not a copy), and starts the worker.
     pub fn start(
         opts: &RecordOptions,
         params: &Params,
         scenario: Option<&Scenario>,
+        scene: Arc<SceneMeshes>,
     ) -> Result<Self, RecordError> {
-        let file =
-            match &opts.file {
-                Some(path) => Some(sink::RrdFileSink::create(path, opts.footer).map_err(
-                    |reason| RecordError::File {
-                        path: path.clone(),
-                        reason,
-                    },
-                )?),
-                None => None,
-            };
+        let file = match &opts.file {
+            Some(path) => Some(sink::RrdFileSink::create(path, opts.footer).map_err(|e| {
+                RecordError::File {
+                    path: path.clone(),
+                    reason: e.to_string(),
+                }
+            })?),
+            None => None,
+        };
         let created = file.is_some();
-        let r = Self::start_with(opts, params, scenario, file);
+        let r = Self::start_with(opts, params, scenario, scene, file);
         if let (Err(_), true, Some(path)) = (&r, created, &opts.file) {
             // Nothing was recorded: leave no empty file behind.
             let _ = std::fs::remove_file(path);
@@ -181,6 +202,7 @@ impl Recorder {
         opts: &RecordOptions,
         params: &Params,
         scenario: Option<&Scenario>,
+        scene: Arc<SceneMeshes>,
         file_sink: Option<(sink::RrdFileSink, FileHandle)>,
     ) -> Result<Self, RecordError> {
         let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
@@ -218,6 +240,8 @@ impl Recorder {
             sinks,
             file,
             params: params.clone(),
+            scene,
+            t0: opts.start_time,
             scenario: scenario.cloned(),
             status: status.clone(),
             failed: failed.clone(),
@@ -228,6 +252,7 @@ impl Recorder {
             .spawn(move || worker::run_thread(setup, &rx))
             .map_err(|e| RecordError::Rerun(e.to_string()))?;
         Ok(Self {
+            params: params.clone(),
             tx: Some(tx),
             worker: Some(worker),
             pending: Batch::default(),
@@ -275,6 +300,24 @@ impl Recorder {
         self.pending
             .texts
             .push((t, "controls/log".into(), format!("{source}: {what}")));
+    }
+
+    /// Records that the parameter set changed at `t` [s] (the window's parameter panel): the
+    /// recording gets the new `docs/params`, the meshes rebuilt from it (`scene`: the ones the
+    /// renderer now draws) and a `controls/log` entry, all at `t`.
+    pub fn params_changed(&mut self, t: f64, params: &Params, scene: Arc<SceneMeshes>) {
+        let what = documents::describe_params_change(&self.params, params);
+        self.params = params.clone();
+        self.pending.texts.push((
+            t,
+            "controls/log".into(),
+            format!("operator: parameters {what}"),
+        ));
+        self.pending.params.push(worker::ParamChange {
+            t,
+            params: params.clone(),
+            scene,
+        });
     }
 
     /// Records a finished move's quality factors at its end.
@@ -374,6 +417,10 @@ mod tests {
     use super::*;
     use std::path::Path;
 
+    fn scene(p: &Params) -> Arc<SceneMeshes> {
+        Arc::new(SceneMeshes::build(p))
+    }
+
     /// A disk that is full from `full_at` on.
     struct FillingDisk {
         full_at: Instant,
@@ -408,7 +455,8 @@ mod tests {
             name: "filling disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), Some(sink)).unwrap();
+        let mut rec =
+            Recorder::start_with(&opts, &params, Some(&sc), scene(&params), Some(sink)).unwrap();
         let started = Instant::now();
         let res = crate::scenario::run::run_scenario(
             &params,
@@ -471,7 +519,8 @@ mod tests {
             name: "slow disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, None, Some(sink)).unwrap();
+        let mut rec =
+            Recorder::start_with(&opts, &params, None, scene(&params), Some(sink)).unwrap();
         let n = 3 * MAX_IN_FLIGHT_SAMPLES;
         let started = Instant::now();
         for k in 0..n {

@@ -5,8 +5,9 @@
 
 use std::collections::BTreeMap;
 use std::io::BufReader;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use rerun::external::arrow::array::Array;
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::external::re_log_types::LogMsg;
 use rerun::log::Chunk;
@@ -24,6 +25,8 @@ pub struct EntityData {
     pub scalars: Vec<(f64, f64)>,
     /// Texts (text logs and documents).
     pub texts: Vec<String>,
+    /// Per component, the `sim_time` [s] of each row that holds it (in file order).
+    pub component_times: BTreeMap<String, Vec<f64>>,
 }
 
 /// A recording read back.
@@ -50,11 +53,33 @@ impl Readback {
     }
 }
 
+/// Why a recording could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("{path}: {source}")]
+    Open {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: not a readable .rrd: {reason}")]
+    NotRrd { path: PathBuf, reason: String },
+    #[error("{path}: a chunk could not be decoded: {source}")]
+    Chunk {
+        path: PathBuf,
+        source: rerun::log::ChunkError,
+    },
+}
+
 /// Reads the file. Fails only if it is not an `.rrd` at all.
-pub fn read_rrd(path: &Path) -> Result<Readback, String> {
-    let f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let it = DecoderApp::decode_eager(BufReader::new(f))
-        .map_err(|e| format!("{}: not a readable .rrd: {e}", path.display()))?;
+pub fn read_rrd(path: &Path) -> Result<Readback, ReadError> {
+    let f = std::fs::File::open(path).map_err(|source| ReadError::Open {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let it = DecoderApp::decode_eager(BufReader::new(f)).map_err(|e| ReadError::NotRrd {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
     let mut out = Readback::default();
     let scalars_id = rerun::Scalars::descriptor_scalars().component;
     let log_text_id = rerun::TextLog::descriptor_text().component;
@@ -74,7 +99,10 @@ pub fn read_rrd(path: &Path) -> Result<Readback, String> {
             out.has_blueprint = true;
             continue;
         }
-        let chunk = Chunk::from_arrow_msg(arrow).map_err(|e| e.to_string())?;
+        let chunk = Chunk::from_arrow_msg(arrow).map_err(|source| ReadError::Chunk {
+            path: path.to_path_buf(),
+            source,
+        })?;
         out.chunks += 1;
         let name = chunk.entity_path().to_string();
         let e = out
@@ -94,6 +122,17 @@ pub fn read_rrd(path: &Path) -> Result<Readback, String> {
             .map(|tc| tc.times_raw().iter().map(|&ns| ns as f64 * 1e-9).collect())
             .unwrap_or_default();
         e.rows += times.len();
+        for col in chunk.components().0.values() {
+            let held = e
+                .component_times
+                .entry(col.descriptor.component.to_string())
+                .or_default();
+            for (i, t) in times.iter().enumerate() {
+                if col.list_array.is_valid(i) {
+                    held.push(*t);
+                }
+            }
+        }
         for (t, v) in times.iter().zip(chunk.iter_slices::<f64>(scalars_id)) {
             if let Some(&v) = v.first() {
                 e.scalars.push((*t, v));

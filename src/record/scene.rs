@@ -1,17 +1,24 @@
-//! The 3D cutaway in a recording: the meshes of [`crate::scene::SceneMeshes`] (the renderer's
-//! geometry) logged once under `scene/<part>`, and every [`SCENE_DT`] each part's transform and
-//! colour and the flow arrows (`scene/flows`) from [`SceneState::from_snapshot`], written only
-//! when they change.
+//! The 3D cutaway in a recording: the meshes of [`crate::scene::SceneMeshes`] (the very ones
+//! the renderer draws, shared by `Arc`) logged under `scene/<part>` at the start and again when
+//! a parameter change rebuilds them, and every [`SCENE_DT`] each part's transform and colour
+//! and the flow arrows (`scene/flows`) from [`SceneState::from_snapshot`], written only when
+//! they change.
+//!
+//! Nothing here is static: in Rerun static data hides the temporal values of the same
+//! component, so a mesh logged static with its colour would show that colour at every time.
+//! The meshes carry no colour at all; the colours come only from the timeline.
 //!
 //! The Rerun viewer has no section plane, so the meshes are cut on the CPU: each keeps the
 //! triangles behind the plane z = 0 of its own frame (the half the renderer keeps). A part
 //! that turns (the sleeve) turns its cut with it.
 
+use std::sync::Arc;
+
 use rerun::{RecordingStream, TimeColumn};
 use rustc_hash::FxHashMap;
 
-use crate::model::Params;
-use crate::scene::colormap::linear_to_srgb;
+use super::LogError;
+use crate::palette::recording::rgba as color;
 use crate::scene::{Part, PartState, SceneMeshes, SceneState};
 use crate::sim::Snapshot;
 
@@ -26,13 +33,6 @@ pub fn path(part: Part) -> String {
 /// The `sim_time` column of rows at times `ts` [s].
 fn on_timeline(ts: Vec<f64>) -> [TimeColumn; 1] {
     [TimeColumn::new_duration_secs(super::TIMELINE, ts)]
-}
-
-/// Linear RGB + alpha → the sRGB bytes Rerun takes.
-fn color(c: [f32; 4]) -> rerun::datatypes::Rgba32 {
-    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-    let s = |v: f32| byte(linear_to_srgb(v));
-    rerun::datatypes::Rgba32::from_unmultiplied_rgba(s(c[0]), s(c[1]), s(c[2]), byte(c[3]))
 }
 
 /// Translation and 3×3 part of a column-major 4×4 matrix.
@@ -114,11 +114,11 @@ fn arrows(st: &SceneState) -> Vec<LoggedArrow> {
         .collect()
 }
 
-/// Logs the scene: meshes once, then the parts' poses and colours and the flow arrows, every
+/// Logs the scene: the meshes, then the parts' poses and colours and the flow arrows, every
 /// [`SCENE_DT`] of simulated time and each only where it changed; the last sample is logged
 /// too, so the recording ends on the run's final state.
 pub struct SceneLog {
-    meshes: SceneMeshes,
+    meshes: Arc<SceneMeshes>,
     /// Per part, the state of the last sample seen and the colour last logged.
     last: Vec<Option<(PartState, rerun::datatypes::Rgba32)>>,
     last_arrows: Option<Vec<LoggedArrow>>,
@@ -129,8 +129,7 @@ pub struct SceneLog {
 }
 
 impl SceneLog {
-    pub fn new(params: &Params) -> Self {
-        let meshes = SceneMeshes::build(params);
+    pub fn new(meshes: Arc<SceneMeshes>) -> Self {
         let last = vec![None; meshes.parts.len()];
         Self {
             meshes,
@@ -141,24 +140,49 @@ impl SceneLog {
         }
     }
 
-    /// The view's axes (y up, as the renderer) and every part's cut mesh, static.
+    /// The view's axes (y up, as the renderer), static: they never change.
     pub fn log_static(&self, rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
-        rec.log_static(ROOT, &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())?;
+        rec.log_static(ROOT, &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())
+    }
+
+    /// Every part's cut mesh, in use from `t` [s] on (without colour: see the module's doc).
+    pub fn log_meshes(&self, rec: &RecordingStream, t: f64) -> rerun::RecordingStreamResult<()> {
+        rec.set_duration_secs(super::TIMELINE, t);
         for pm in &self.meshes.parts {
             let (positions, normals, tris) = cut(&pm.mesh);
-            rec.log_static(
+            rec.log(
                 path(pm.part),
                 &rerun::Mesh3D::new(positions)
                     .with_vertex_normals(normals)
-                    .with_triangle_indices(tris)
-                    .with_albedo_factor(color(pm.color)),
+                    .with_triangle_indices(tris),
             )?;
         }
         Ok(())
     }
 
+    /// New meshes from `t` [s] on (a parameter changed): logged at `t`, and every pose and
+    /// colour logged again from the next sample on (the layout they come from moved).
+    pub fn set_meshes(
+        &mut self,
+        rec: &RecordingStream,
+        t: f64,
+        meshes: Arc<SceneMeshes>,
+    ) -> Result<(), LogError> {
+        self.last = vec![None; meshes.parts.len()];
+        self.meshes = meshes;
+        self.last_arrows = None;
+        self.next_t = None;
+        self.unlogged = None;
+        self.log_meshes(rec, t)?;
+        Ok(())
+    }
+
     /// Poses, colours and arrows for a batch of samples (those due by [`SCENE_DT`]).
-    pub fn log_batch(&mut self, rec: &RecordingStream, samples: &[Snapshot]) -> Result<(), String> {
+    pub fn log_batch(
+        &mut self,
+        rec: &RecordingStream,
+        samples: &[Snapshot],
+    ) -> Result<(), LogError> {
         let mut due = Vec::new();
         for s in samples {
             if self.next_t.is_none_or(|t| s.t >= t) {
@@ -173,14 +197,14 @@ impl SceneLog {
     }
 
     /// Logs the newest sample if it fell between two poses; call when the run ends.
-    pub fn finish(&mut self, rec: &RecordingStream) -> Result<(), String> {
+    pub fn finish(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
         match self.unlogged.take() {
             Some(s) => self.log_poses(rec, &[s]),
             None => Ok(()),
         }
     }
 
-    fn log_poses(&mut self, rec: &RecordingStream, samples: &[Snapshot]) -> Result<(), String> {
+    fn log_poses(&mut self, rec: &RecordingStream, samples: &[Snapshot]) -> Result<(), LogError> {
         if samples.is_empty() {
             return Ok(());
         }
@@ -219,18 +243,14 @@ impl SceneLog {
                 let cols = rerun::Transform3D::update_fields()
                     .with_many_translation(tr)
                     .with_many_mat3x3(tm)
-                    .columns_of_unit_batches()
-                    .map_err(|e| e.to_string())?;
-                rec.send_columns(p.as_str(), on_timeline(tt), cols)
-                    .map_err(|e| e.to_string())?;
+                    .columns_of_unit_batches()?;
+                rec.send_columns(p.as_str(), on_timeline(tt), cols)?;
             }
             if !ct.is_empty() {
                 let cols = rerun::Mesh3D::update_fields()
                     .with_many_albedo_factor(cc)
-                    .columns_of_unit_batches()
-                    .map_err(|e| e.to_string())?;
-                rec.send_columns(p.as_str(), on_timeline(ct), cols)
-                    .map_err(|e| e.to_string())?;
+                    .columns_of_unit_batches()?;
+                rec.send_columns(p.as_str(), on_timeline(ct), cols)?;
             }
         }
         self.log_arrows(rec, samples, &states)
@@ -242,7 +262,7 @@ impl SceneLog {
         rec: &RecordingStream,
         samples: &[Snapshot],
         states: &[SceneState],
-    ) -> Result<(), String> {
+    ) -> Result<(), LogError> {
         let (mut ts, mut lengths) = (Vec::new(), Vec::new());
         let (mut origins, mut vectors, mut colors) = (Vec::new(), Vec::new(), Vec::new());
         for (s, st) in samples.iter().zip(states) {
@@ -268,10 +288,8 @@ impl SceneLog {
             .with_origins(origins)
             .with_colors(colors)
             .with_radii(radii)
-            .columns(lengths)
-            .map_err(|e| e.to_string())?;
-        rec.send_columns(FLOWS, on_timeline(ts), cols)
-            .map_err(|e| e.to_string())?;
+            .columns(lengths)?;
+        rec.send_columns(FLOWS, on_timeline(ts), cols)?;
         Ok(())
     }
 }
@@ -279,6 +297,7 @@ impl SceneLog {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Params;
     use crate::scene::Mesh;
 
     #[test]

@@ -1,52 +1,74 @@
-//! What a recording holds per sample: the signals (named and in the units of the CSV columns)
-//! and the controls, each read from a [`Snapshot`].
+//! What a recording holds per sample, from [`crate::signals::SIGNALS`]: each signal in SI at
+//! `signals/<name>` (the CSV's values), the same in its display unit at
+//! `signals_display/<name>` where that differs (what the layout plots: MPa, mm, L/min), and the
+//! controls; each read from a [`Snapshot`].
 
-use crate::model::state::NAMES;
+use crate::signals::{Pane, Signal, SIGNALS};
 use crate::sim::Snapshot;
 
-/// One scalar series: its entity path, the label shown in the viewer (with the unit) and how
-/// to read it from a snapshot.
+/// Root of the signals in SI units.
+pub const SI_ROOT: &str = "signals";
+/// Root of the signals in their display units.
+pub const DISPLAY_ROOT: &str = "signals_display";
+
+/// How a series reads its value.
+#[derive(Clone, Copy)]
+enum Read {
+    /// A signal, in SI or in its display unit.
+    Signal(&'static Signal, bool),
+    Snapshot(fn(&Snapshot) -> f64),
+}
+
+/// One scalar series: its entity path, the label shown in the viewer (with the unit), the
+/// pane it is plotted in, and how to read it from a snapshot.
+#[derive(Clone)]
 pub struct Series {
     pub path: String,
     pub label: String,
-    pub read: fn(&Snapshot) -> f64,
+    /// The layout's pane, for a displayed signal.
+    pub pane: Option<Pane>,
+    read: Read,
 }
 
-fn unit_of(name: &str) -> &'static str {
-    NAMES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map_or("", |(_, u)| u)
-}
-
-fn signal(name: &str, read: fn(&Snapshot) -> f64) -> Series {
-    Series {
-        path: format!("signals/{name}"),
-        label: format!("{name} [{}]", unit_of(name)),
-        read,
+impl Series {
+    /// The series' value in a snapshot.
+    pub fn value(&self, s: &Snapshot) -> f64 {
+        match self.read {
+            Read::Signal(sig, false) => (sig.read)(&s.state),
+            Read::Signal(sig, true) => sig.display_value(&s.state),
+            Read::Snapshot(f) => f(s),
+        }
     }
 }
 
-/// The signals in CSV column order (after `t`), then `p1_minus_p2`.
+/// The signals in SI in CSV column order (after `t`, then `p1_minus_p2`), then those whose
+/// display unit is not SI again in that unit.
 pub fn signals() -> Vec<Series> {
-    vec![
-        signal("z", |s| s.state.z),
-        signal("v_z", |s| s.state.v_z),
-        signal("p1", |s| s.state.p1),
-        signal("p2", |s| s.state.p2),
-        signal("p_l1", |s| s.state.p_l1),
-        signal("p_l2", |s| s.state.p_l2),
-        signal("Q_l1", |s| s.state.Q_l1),
-        signal("Q_l2", |s| s.state.Q_l2),
-        signal("y", |s| s.state.y),
-        signal("v_y", |s| s.state.v_y),
-        signal("p_a", |s| s.state.p_a),
-        Series {
-            path: "signals/p1_minus_p2".into(),
-            label: format!("p1 - p2 [{}]", unit_of("p1")),
-            read: Snapshot::dp,
-        },
-    ]
+    let si = SIGNALS.iter().map(|s| Series {
+        path: format!("{SI_ROOT}/{}", s.name),
+        label: s.si_label(),
+        pane: (s.display == s.si).then_some(s.pane),
+        read: Read::Signal(s, false),
+    });
+    let display = SIGNALS
+        .iter()
+        .filter(|s| s.display != s.si)
+        .map(|s| Series {
+            path: format!("{DISPLAY_ROOT}/{}", s.name),
+            label: s.display_label(),
+            pane: Some(s.pane),
+            read: Read::Signal(s, true),
+        });
+    si.chain(display).collect()
+}
+
+/// The entity paths plotted in a pane of the layout.
+pub fn in_pane(pane: Pane) -> Vec<String> {
+    signals()
+        .into_iter()
+        .filter(|s| s.pane == Some(pane))
+        .map(|s| format!("/{}", s.path))
+        .collect()
 }
 
 fn flag(b: bool) -> f64 {
@@ -62,7 +84,8 @@ pub fn controls() -> Vec<Series> {
     let c = |path: &str, label: &str, read: fn(&Snapshot) -> f64| Series {
         path: format!("controls/{path}"),
         label: label.into(),
-        read,
+        pane: None,
+        read: Read::Snapshot(read),
     };
     vec![
         c("valve_1", "valve I open [1/0]", |s| {
@@ -81,4 +104,32 @@ pub fn controls() -> Vec<Series> {
             s.target.map_or(0.0, |t| f64::from(t.number()))
         }),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_pane_has_series_and_every_signal_a_pane() {
+        for p in Pane::ALL {
+            assert!(!in_pane(p).is_empty(), "{p:?}");
+        }
+        let all = signals();
+        for s in &SIGNALS {
+            assert!(
+                all.iter()
+                    .any(|x| x.pane == Some(s.pane) && x.path.ends_with(&format!("/{}", s.name))),
+                "{}",
+                s.name
+            );
+        }
+        // Pressures are plotted in MPa, not Pa.
+        assert!(in_pane(Pane::Chambers)
+            .iter()
+            .all(|p| p.starts_with("/signals_display/")));
+        assert!(all
+            .iter()
+            .any(|s| s.path == "signals_display/p1" && s.label == "p1 [MPa]"));
+    }
 }

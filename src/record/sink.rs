@@ -10,9 +10,23 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use rerun::external::re_log_encoding::rrd::{CrateVersion, EncodingOptions};
-use rerun::external::re_log_encoding::Encoder;
+use rerun::external::re_log_encoding::{EncodeError, Encoder};
 use rerun::external::re_log_types::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
+
+/// Why the file could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum SinkError {
+    #[error("{0}")]
+    Create(#[source] std::io::Error),
+    /// The first write error, in the operating system's words.
+    #[error("{0}")]
+    Write(String),
+    #[error("{0}")]
+    Encode(#[from] EncodeError),
+    #[error("the recording's writer panicked")]
+    Poisoned,
+}
 
 /// A writer that counts bytes and remembers the first error.
 struct Counting {
@@ -67,15 +81,13 @@ impl FileHandle {
     }
 
     /// Writes the end-of-stream marker and footer and closes the file.
-    pub fn finish(&self) -> Result<(), String> {
-        let mut guard = self
-            .encoder
-            .lock()
-            .map_err(|_| "the recording's writer panicked".to_string())?;
+    pub fn finish(&self) -> Result<(), SinkError> {
+        let mut guard = self.encoder.lock().map_err(|_| SinkError::Poisoned)?;
         if let Some(mut enc) = guard.take() {
             let r = enc.finish().and_then(|()| enc.flush_blocking());
             if let Err(e) = r {
-                return Err(self.error().unwrap_or_else(|| e.to_string()));
+                // The I/O error underneath says more than the encoder's.
+                return Err(self.error().map_or(SinkError::Encode(e), SinkError::Write));
             }
         }
         Ok(())
@@ -90,8 +102,8 @@ pub struct RrdFileSink {
 impl RrdFileSink {
     /// Creates the file (the folder must exist). `footer`: keep an index of every chunk for the
     /// file's end (its memory grows with the recording, so long sessions go without).
-    pub fn create(path: &Path, footer: bool) -> Result<(Self, FileHandle), String> {
-        let file = File::create(path).map_err(|e| e.to_string())?;
+    pub fn create(path: &Path, footer: bool) -> Result<(Self, FileHandle), SinkError> {
+        let file = File::create(path).map_err(SinkError::Create)?;
         Self::with_writer(
             path,
             Box::new(BufWriter::with_capacity(1 << 16, file)),
@@ -104,7 +116,7 @@ impl RrdFileSink {
         path: &Path,
         out: Box<dyn Write + Send>,
         footer: bool,
-    ) -> Result<(Self, FileHandle), String> {
+    ) -> Result<(Self, FileHandle), SinkError> {
         let written = Arc::new(AtomicU64::new(0));
         let error = Arc::new(Mutex::new(None));
         let w = Counting {
@@ -113,16 +125,13 @@ impl RrdFileSink {
             error: error.clone(),
         };
         let mut enc =
-            Encoder::new_eager(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, w)
-                .map_err(|e| e.to_string())?;
+            Encoder::new_eager(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, w)?;
         // The header reaches the file now: a full disk is reported before the run.
-        enc.flush_blocking().map_err(|_| {
-            error
-                .lock()
-                .ok()
-                .and_then(|e| e.clone())
-                .unwrap_or_else(|| "cannot write".into())
-        })?;
+        enc.flush_blocking()
+            .map_err(|e| match error.lock().ok().and_then(|e| e.clone()) {
+                Some(io) => SinkError::Write(io),
+                None => SinkError::Encode(e),
+            })?;
         if !footer {
             enc.do_not_emit_footer();
         }

@@ -62,9 +62,20 @@ pub(super) fn connect(addr: &str) -> Result<(rerun::sink::GrpcSink, String), Rec
     Ok((grpc_sink(&url)?, sock.to_string()))
 }
 
-/// Starts a viewer from PATH: the sink to it and its address.
+/// Starts a viewer from PATH on a port nobody holds (Rerun would take any program already
+/// listening on its default port for a viewer and stream to it): the sink and its address.
 pub(super) fn spawn() -> Result<(rerun::sink::GrpcSink, String), RecordError> {
-    let spawn_opts = rerun::SpawnOptions::default();
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map_err(|e| RecordError::Spawn {
+            reason: format!("no free port for the viewer: {e}"),
+            hint: install_hint(),
+        })?
+        .port();
+    let spawn_opts = rerun::SpawnOptions {
+        port,
+        ..rerun::SpawnOptions::default()
+    };
     let info = rerun::spawn(&spawn_opts).map_err(|e| RecordError::Spawn {
         reason: match &e {
             rerun::SpawnError::ExecutableNotFoundInPath { .. } => {

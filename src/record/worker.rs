@@ -9,11 +9,15 @@ use std::time::Duration;
 use rerun::sink::LogSink;
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
 
-use super::documents::{log_static, QUALITY_SERIES};
-use super::{blueprint, scene, signals, FileHandle, RecordStatus, APP_ID, TIMELINE};
+use super::documents::{log_params, log_static};
+use super::{
+    blueprint, scene, signals, FileHandle, LogError, RecordStatus, SinkError, APP_ID, TIMELINE,
+};
+use crate::analysis::paper::{factors_text, ROWS};
 use crate::model::Params;
 use crate::scenario::moves::Move;
 use crate::scenario::Scenario;
+use crate::scene::SceneMeshes;
 use crate::sim::Snapshot;
 
 /// One batch handed to the worker.
@@ -22,11 +26,22 @@ pub(super) struct Batch {
     pub(super) samples: Vec<Snapshot>,
     pub(super) texts: Vec<(f64, String, String)>,
     pub(super) moves: Vec<Move>,
+    pub(super) params: Vec<ParamChange>,
+}
+
+/// A parameter set in use from `t` on, with the meshes built from it.
+pub(super) struct ParamChange {
+    pub(super) t: f64,
+    pub(super) params: Params,
+    pub(super) scene: Arc<SceneMeshes>,
 }
 
 impl Batch {
     pub(super) fn is_empty(&self) -> bool {
-        self.samples.is_empty() && self.texts.is_empty() && self.moves.is_empty()
+        self.samples.is_empty()
+            && self.texts.is_empty()
+            && self.moves.is_empty()
+            && self.params.is_empty()
     }
 }
 
@@ -46,6 +61,9 @@ pub(super) struct Setup {
     pub(super) sinks: Vec<Box<dyn LogSink>>,
     pub(super) file: Option<FileHandle>,
     pub(super) params: Params,
+    pub(super) scene: Arc<SceneMeshes>,
+    /// The run's time when the recording starts [s].
+    pub(super) t0: f64,
     pub(super) scenario: Option<Scenario>,
     pub(super) status: Arc<Mutex<RecordStatus>>,
     pub(super) failed: Arc<AtomicBool>,
@@ -59,6 +77,8 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
         sinks,
         file,
         params,
+        scene,
+        t0,
         scenario,
         status,
         failed,
@@ -80,13 +100,15 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
             return;
         }
     };
-    let mut w = Worker::new(rec, file, &params, status, failed);
+    let mut w = Worker::new(rec, file, scene, status, failed);
     // The documents and the scene go first (while the run starts), flushed at
     // once so that even a run killed early leaves them.
-    let r =
-        log_static(&w.rec, &params, scenario.as_ref()).and_then(|()| w.scene.log_static(&w.rec));
+    let r = log_static(&w.rec, scenario.as_ref())
+        .and_then(|()| log_params(&w.rec, t0, &params))
+        .and_then(|()| w.scene.log_static(&w.rec))
+        .and_then(|()| w.scene.log_meshes(&w.rec, t0));
     if let Err(e) = r {
-        w.fail(e.to_string());
+        w.fail(&e);
     }
     w.flush();
     w.run(rx, &in_flight);
@@ -118,7 +140,7 @@ impl Worker {
     fn new(
         rec: RecordingStream,
         file: Option<FileHandle>,
-        params: &Params,
+        scene: Arc<SceneMeshes>,
         status: Arc<Mutex<RecordStatus>>,
         failed: Arc<AtomicBool>,
     ) -> Self {
@@ -131,7 +153,7 @@ impl Worker {
             controls: signals::controls(),
             last_controls: vec![None; signals::controls().len()],
             t_safe: None,
-            scene: scene::SceneLog::new(params),
+            scene: scene::SceneLog::new(scene),
         }
     }
 
@@ -141,7 +163,7 @@ impl Worker {
                 Ok(Msg::Batch(b)) => {
                     if !self.failed.load(Ordering::Relaxed) {
                         if let Err(e) = self.write(&b) {
-                            self.fail(e);
+                            self.fail(&e);
                         }
                     }
                     // Rerun encodes on a thread of its own behind an unbounded queue: waiting
@@ -155,19 +177,22 @@ impl Worker {
         }
         if !self.failed.load(Ordering::Relaxed) {
             if let Err(e) = self.scene.finish(&self.rec) {
-                self.fail(e);
+                self.fail(&e);
             }
         }
         self.flush();
         if let Some(f) = &self.file {
             if let Err(e) = f.finish() {
-                self.fail(format!("closing `{}` failed: {e}", f.path.display()));
+                self.fail(&LogError::Close {
+                    path: f.path.clone(),
+                    source: e,
+                });
             }
         }
         self.update_bytes();
     }
 
-    fn fail(&self, e: String) {
+    fn fail(&self, e: &dyn std::fmt::Display) {
         if !self.failed.swap(true, Ordering::Relaxed) {
             // What the last successful flush put out is safe; later samples may be lost.
             let msg = match self.t_safe {
@@ -192,18 +217,18 @@ impl Worker {
         }
         let t_now = self.status.lock().ok().and_then(|s| s.t_last);
         let io_error = self.file.as_ref().and_then(FileHandle::error);
-        match (self.rec.flush_with_timeout(FLUSH_TIMEOUT), io_error) {
-            (Ok(()), None) => self.t_safe = t_now,
-            (r, io) => {
-                let what = match (&self.file, io, r) {
-                    (Some(f), Some(io), _) => {
-                        format!("writing `{}` failed: {io}", f.path.display())
-                    }
-                    (_, _, Err(e)) => format!("sending the recording failed: {e}"),
-                    (_, _, Ok(())) => "the recording failed".to_string(),
-                };
-                self.fail(what);
-            }
+        match (
+            self.rec.flush_with_timeout(FLUSH_TIMEOUT),
+            io_error,
+            &self.file,
+        ) {
+            // The file's own error says more than the stream's.
+            (_, Some(io), Some(f)) => self.fail(&LogError::Write {
+                path: f.path.clone(),
+                source: SinkError::Write(io),
+            }),
+            (Err(e), _, _) => self.fail(&LogError::Flush(e)),
+            (Ok(()), _, _) => self.t_safe = t_now,
         }
         self.update_bytes();
     }
@@ -211,12 +236,12 @@ impl Worker {
     /// The controls hold still most of the time, so each series gets a point where it changes
     /// (the last sample before the change and the first after it: a step one sample wide) and
     /// at the end of each batch.
-    fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), String> {
+    fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), LogError> {
         for (k, s) in self.controls.iter().enumerate() {
             let (mut ts, mut vs) = (Vec::new(), Vec::new());
             let mut state = self.last_controls.get(k).copied().flatten();
             for snap in samples {
-                let v = (s.read)(snap);
+                let v = s.value(snap);
                 match state.as_mut() {
                     Some(st) if st.v == v => {
                         st.t = snap.t;
@@ -256,73 +281,61 @@ impl Worker {
             if let Some(slot) = self.last_controls.get_mut(k) {
                 *slot = state;
             }
-            let cols = rerun::Scalars::new(vs)
-                .columns_of_unit_batches()
-                .map_err(|e| e.to_string())?;
-            self.rec
-                .send_columns(
-                    s.path.as_str(),
-                    [TimeColumn::new_duration_secs(TIMELINE, ts)],
-                    cols,
-                )
-                .map_err(|e| e.to_string())?;
+            let cols = rerun::Scalars::new(vs).columns_of_unit_batches()?;
+            self.rec.send_columns(
+                s.path.as_str(),
+                [TimeColumn::new_duration_secs(TIMELINE, ts)],
+                cols,
+            )?;
         }
         Ok(())
     }
 
-    fn write(&mut self, b: &Batch) -> Result<(), String> {
-        let err = |e: rerun::RecordingStreamError| e.to_string();
+    fn write(&mut self, b: &Batch) -> Result<(), LogError> {
         if !b.samples.is_empty() {
             let times = TimeColumn::new_duration_secs(TIMELINE, b.samples.iter().map(|s| s.t));
             for s in &self.signals {
-                let values: Vec<f64> = b.samples.iter().map(s.read).collect();
-                let cols = rerun::Scalars::new(values)
-                    .columns_of_unit_batches()
-                    .map_err(|e| e.to_string())?;
+                let values: Vec<f64> = b.samples.iter().map(|x| s.value(x)).collect();
+                let cols = rerun::Scalars::new(values).columns_of_unit_batches()?;
                 self.rec
-                    .send_columns(s.path.as_str(), [times.clone()], cols)
-                    .map_err(err)?;
+                    .send_columns(s.path.as_str(), [times.clone()], cols)?;
             }
             self.write_controls(&b.samples)?;
-            self.scene.log_batch(&self.rec, &b.samples)?;
         }
+        // The scene up to each parameter change with the meshes before it, then the new ones.
+        let mut rest = &b.samples[..];
+        for pc in &b.params {
+            let k = rest.partition_point(|s| s.t < pc.t);
+            let (before, after) = rest.split_at(k);
+            self.scene.log_batch(&self.rec, before)?;
+            rest = after;
+            self.scene.set_meshes(&self.rec, pc.t, pc.scene.clone())?;
+            log_params(&self.rec, pc.t, &pc.params)?;
+        }
+        self.scene.log_batch(&self.rec, rest)?;
         for (t, path, text) in &b.texts {
             self.rec.set_duration_secs(TIMELINE, *t);
             self.rec
-                .log(path.as_str(), &rerun::TextLog::new(text.as_str()))
-                .map_err(err)?;
+                .log(path.as_str(), &rerun::TextLog::new(text.as_str()))?;
         }
         for m in &b.moves {
             self.rec.set_duration_secs(TIMELINE, m.t_end);
             let q = &m.factors;
-            let values = [
-                q.overshoot_pct,
-                q.setting_time_ms,
-                q.time_constant_ms,
-                q.oscillation_pct,
-                q.deviation_mm,
-            ];
-            for ((name, _), v) in QUALITY_SERIES.iter().zip(values) {
-                self.rec
-                    .log(format!("quality/{name}"), &rerun::Scalars::single(v))
-                    .map_err(err)?;
+            for r in &ROWS {
+                self.rec.log(
+                    format!("quality/{}", r.field),
+                    &rerun::Scalars::single((r.get)(q)),
+                )?;
             }
             let from = m.from.map_or("-".to_string(), |f| f.to_string());
             let text = format!(
-                "move {from} -> {} ({:.4} .. {:.4} s): overshoot {:.2} %, setting time {:.1} ms, \
-                 time constant {:.1} ms, oscillation {:.1} %, deviation {:.3} mm",
+                "move {from} -> {} ({:.4} .. {:.4} s): {}",
                 m.to,
                 m.t_start,
                 m.t_end,
-                q.overshoot_pct,
-                q.setting_time_ms,
-                q.time_constant_ms,
-                q.oscillation_pct,
-                q.deviation_mm
+                factors_text(q, ", ")
             );
-            self.rec
-                .log("quality/log", &rerun::TextLog::new(text))
-                .map_err(err)?;
+            self.rec.log("quality/log", &rerun::TextLog::new(text))?;
         }
         if let Ok(mut s) = self.status.lock() {
             if let (Some(first), Some(last)) = (b.samples.first(), b.samples.last()) {

@@ -63,13 +63,13 @@ pub struct RenderStyle {
 impl RenderStyle {
     pub fn dark() -> Self {
         Self {
-            background: [0.012, 0.014, 0.020],
+            background: crate::palette::scene::BACKGROUND_DARK_LINEAR,
             section: true,
         }
     }
     pub fn light() -> Self {
         Self {
-            background: [0.70, 0.72, 0.76],
+            background: crate::palette::scene::BACKGROUND_LIGHT_LINEAR,
             section: true,
         }
     }

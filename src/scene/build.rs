@@ -5,6 +5,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use crate::model::geometry::Group;
 use crate::model::Params;
+use crate::palette::scene::{BODY, BRASS, BRONZE, DAMPER, OFF, OPEN, STEEL};
 
 use super::layout::{opening_angle, Layout};
 use super::mesh::{self, Mesh};
@@ -33,15 +34,6 @@ pub(super) fn lin(c: [f32; 3]) -> [f32; 4] {
     let l = c.map(colormap::srgb_to_linear);
     [l[0], l[1], l[2], 1.0]
 }
-
-const STEEL: [f32; 3] = [0.72, 0.74, 0.78];
-const BODY: [f32; 3] = [0.55, 0.58, 0.62];
-const BRONZE: [f32; 3] = [0.80, 0.58, 0.30];
-const BRASS: [f32; 3] = [0.78, 0.68, 0.35];
-const DAMPER: [f32; 3] = [0.50, 0.56, 0.66];
-pub(super) const OPEN: [f32; 3] = [0.20, 0.75, 0.30];
-pub(super) const CLOSED: [f32; 3] = [0.85, 0.20, 0.20];
-pub(super) const OFF: [f32; 3] = [0.45, 0.45, 0.45];
 
 impl SceneMeshes {
     pub fn build(p: &Params) -> Self {

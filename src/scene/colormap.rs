@@ -1,18 +1,7 @@
 //! The one pressure colour map of the program (viridis, perceptually uniform) and its legend.
 //! Colours are linear RGB in [0, 1] unless a function says sRGB.
 
-/// Viridis, sampled at 9 evenly spaced points (sRGB, from matplotlib's table).
-const VIRIDIS_SRGB: [[f32; 3]; 9] = [
-    [0.267, 0.005, 0.329],
-    [0.283, 0.141, 0.458],
-    [0.254, 0.265, 0.530],
-    [0.207, 0.372, 0.553],
-    [0.164, 0.471, 0.558],
-    [0.128, 0.567, 0.551],
-    [0.135, 0.659, 0.518],
-    [0.267, 0.749, 0.441],
-    [0.993, 0.906, 0.144],
-];
+use crate::palette::VIRIDIS_SRGB;
 
 /// sRGB component to linear.
 pub fn srgb_to_linear(c: f32) -> f32 {
@@ -82,7 +71,10 @@ impl PressureMap {
 
     /// Legend ticks: (pressure [MPa], position in [0, 1]) at round MPa steps.
     pub fn legend_ticks_mpa(&self) -> Vec<(f64, f64)> {
-        let (lo, hi) = (self.p_min * 1e-6, self.p_max * 1e-6);
+        let (lo, hi) = (
+            crate::units::MPA.from_si(self.p_min),
+            crate::units::MPA.from_si(self.p_max),
+        );
         let span = (hi - lo).max(1e-9);
         let raw = span / 5.0;
         let mag = 10f64.powf(raw.log10().floor());

@@ -7,10 +7,11 @@ use crate::sim::Snapshot;
 
 use crate::model::geometry::{detent_weight, Group};
 
-use super::build::{lin, SceneMeshes, CLOSED, OFF, OPEN};
+use super::build::{lin, SceneMeshes};
 use super::layout::opening_angle;
 use super::mesh;
 use super::{Part, PressureMap, MM};
+use crate::palette::scene::{ARROW_LINEAR, CLOSED, OFF, OPEN};
 
 /// A drawn flow arrow.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -209,7 +210,7 @@ impl SceneState {
         }
 
         // flow arrows
-        let white = [0.95, 0.95, 0.95, 1.0];
+        let white = ARROW_LINEAR;
         let mut arrows = Vec::new();
         let f = &s.flows;
         for op in &l.openings {

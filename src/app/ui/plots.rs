@@ -1,12 +1,14 @@
 //! The plot panes along the bottom: linked time axes, the move's markers on the z plot, and
 //! the Save PNG button (P), which asks the core for the figure of the range shown.
 
-use eframe::egui::{self, Color32};
+use eframe::egui;
 use egui_plot::{HLine, Line, Plot, PlotPoints, VLine};
 
 use super::{HydroUi, PlotRange};
 use crate::app::core::Command;
 use crate::app::history::Series;
+use crate::palette::ui as colors;
+use crate::units;
 
 impl HydroUi {
     pub(super) fn plots_ui(&mut self, ui: &mut egui::Ui) {
@@ -79,32 +81,30 @@ impl HydroUi {
                 pui.line(Line::new(s.title(), PlotPoints::from(pts)).width(1.5));
                 if s == Series::Z {
                     if let Some((m, _)) = latest {
-                        let zt = m.z_target * 1e3;
-                        let travel = (m.z_end - m.z_start).abs() * 1e3;
+                        let zt = units::MM.from_si(m.z_target);
+                        let travel = units::MM.from_si((m.z_end - m.z_start).abs());
                         let band = 0.02 * travel;
-                        let zf = m.z_end * 1e3;
-                        pui.hline(HLine::new("target", zt).color(Color32::from_rgb(120, 200, 120)));
-                        pui.hline(HLine::new("2 % band", zf + band).color(Color32::GRAY));
-                        pui.hline(HLine::new("2 % band", zf - band).color(Color32::GRAY));
+                        let zf = units::MM.from_si(m.z_end);
+                        pui.hline(HLine::new("target", zt).color(colors::TARGET));
+                        pui.hline(HLine::new("2 % band", zf + band).color(colors::BAND));
+                        pui.hline(HLine::new("2 % band", zf - band).color(colors::BAND));
                         let f = m.factors;
                         if f.time_constant_ms.is_finite() {
                             pui.vline(
-                                VLine::new("T", m.t_start + f.time_constant_ms * 1e-3)
-                                    .color(Color32::from_rgb(230, 170, 60)),
+                                VLine::new("T", m.t_start + units::MS.to_si(f.time_constant_ms))
+                                    .color(colors::TIME_CONSTANT),
                             );
                         }
                         if f.setting_time_ms > 0.0 {
                             pui.vline(
-                                VLine::new("t_p", m.t_start + f.setting_time_ms * 1e-3)
-                                    .color(Color32::from_rgb(200, 120, 220)),
+                                VLine::new("t_p", m.t_start + units::MS.to_si(f.setting_time_ms))
+                                    .color(colors::SETTING_TIME),
                             );
                         }
                         if f.overshoot_pct > 0.0 {
                             let dir = (m.z_target - m.z_start).signum();
                             let peak = zf + dir * f.overshoot_pct * 1e-2 * travel;
-                            pui.hline(
-                                HLine::new("overshoot", peak).color(Color32::from_rgb(230, 90, 90)),
-                            );
+                            pui.hline(HLine::new("overshoot", peak).color(colors::OVERSHOOT));
                         }
                     }
                 }

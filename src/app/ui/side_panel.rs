@@ -8,22 +8,23 @@ use crate::app::core::{factor_rows, Command};
 use crate::model::params::spec_of;
 use crate::scene::CameraPreset;
 use crate::sim::ControlChange;
+use crate::units::{self, Unit};
 
-/// Parameters offered in the panel: name, display unit, factor from display unit to SI.
-pub const PANEL_PARAMS: &[(&str, &str, f64)] = &[
-    ("p0", "MPa", 1e6),
-    ("F_c", "N", 1.0),
-    ("m", "kg", 1.0),
-    ("A", "cm²", 1e-4),
-    ("E_c", "MPa", 1e6),
-    ("R_th", "Pa^0.5 s/m³", 1.0),
-    ("R_l", "Pa s/m³", 1.0),
-    ("x0", "mm", 1e-3),
-    ("b", "mm", 1e-3),
-    ("l", "mm", 1e-3),
-    ("l_h", "mm", 1e-3),
-    ("x_h", "mm", 1e-3),
-    ("eta", "Pa s", 1.0),
+/// Parameters offered in the panel: name and display unit.
+pub const PANEL_PARAMS: &[(&str, Unit)] = &[
+    ("p0", units::MPA),
+    ("F_c", units::N),
+    ("m", units::KG),
+    ("A", units::CM2),
+    ("E_c", units::MPA),
+    ("R_th", units::R_TH),
+    ("R_l", units::R_L),
+    ("x0", units::MM),
+    ("b", units::MM),
+    ("l", units::MM),
+    ("l_h", units::MM),
+    ("x_h", units::MM),
+    ("eta", units::PA_S),
 ];
 
 impl HydroUi {
@@ -126,24 +127,24 @@ impl HydroUi {
         ui.label("Enter a value and press Enter; invalid values are refused with the reason.");
         let mut sets = Vec::new();
         egui::Grid::new("params").show(ui, |ui| {
-            for (k, (name, unit, factor)) in PANEL_PARAMS.iter().enumerate() {
+            for (k, (name, unit)) in PANEL_PARAMS.iter().enumerate() {
                 let hover =
                     spec_of(name).map_or(String::new(), |s| format!("{} ({})", s.what, s.rule));
-                ui.label(format!("{name} [{unit}]")).on_hover_text(hover);
+                ui.label(unit.label(name)).on_hover_text(hover);
                 let r = ui.add(
                     egui::TextEdit::singleline(&mut self.param_text[k])
                         .desired_width(90.0)
                         .id_salt(("param", *name)),
                 );
                 if r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter)) {
-                    sets.push((k, *name, *factor));
+                    sets.push((k, *name, *unit));
                 }
                 ui.end_row();
             }
         });
-        for (k, name, factor) in sets {
+        for (k, name, unit) in sets {
             match self.param_text[k].trim().parse::<f64>() {
-                Ok(v) => self.push(Command::SetParam(name.to_string(), v * factor)),
+                Ok(v) => self.push(Command::SetParam(name.to_string(), unit.to_si(v))),
                 Err(_) => {
                     self.core.notice = Some(crate::app::core::Notice {
                         text: format!(
@@ -164,6 +165,9 @@ impl HydroUi {
 pub(super) fn param_texts(p: &crate::model::Params) -> Vec<String> {
     PANEL_PARAMS
         .iter()
-        .map(|(n, _, f)| p.scalar(n).map_or(String::new(), |v| format!("{}", v / f)))
+        .map(|(n, u)| {
+            p.scalar(n)
+                .map_or(String::new(), |v| format!("{}", u.from_si(v)))
+        })
         .collect()
 }

@@ -1,11 +1,12 @@
 //! The toolbar: play/pause and stepping, the time ladder, reset, scenarios, recording, theme,
 //! help; and the status line under it.
 
-use eframe::egui::{self, Color32};
+use eframe::egui;
 
 use super::HydroUi;
 use crate::app::core::{scale_label, Command, TIME_SCALES};
 use crate::model::geometry::Target;
+use crate::palette::ui as colors;
 
 impl HydroUi {
     /// The Record button and, while recording, the file, the recorded span and its size.
@@ -32,14 +33,11 @@ impl HydroUi {
                 let text = format!(
                     "recording {file}: {:.3} s, {:.1} MB",
                     st.span(),
-                    st.bytes as f64 / 1e6
+                    crate::units::MB.from_si(st.bytes as f64)
                 );
                 match &st.error {
-                    Some(e) => ui.colored_label(
-                        Color32::from_rgb(220, 60, 60),
-                        format!("{text} — failed: {e}"),
-                    ),
-                    None => ui.colored_label(Color32::from_rgb(220, 60, 60), text),
+                    Some(e) => ui.colored_label(colors::ERROR, format!("{text} — failed: {e}")),
+                    None => ui.colored_label(colors::RECORDING, text),
                 };
             }
         }
@@ -126,7 +124,7 @@ impl HydroUi {
                     );
                     if c.lagging || r < 0.9 * want {
                         ui.colored_label(
-                            Color32::from_rgb(230, 120, 40),
+                            colors::WARNING,
                             format!("{text}: the simulation cannot keep up"),
                         );
                     } else {
@@ -159,7 +157,7 @@ impl HydroUi {
             if let Some(n) = &c.notice {
                 ui.separator();
                 if n.error {
-                    ui.colored_label(Color32::from_rgb(235, 80, 80), &n.text);
+                    ui.colored_label(colors::ERROR, &n.text);
                 } else {
                     ui.label(&n.text);
                 }

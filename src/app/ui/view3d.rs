@@ -1,9 +1,10 @@
 //! The central panel: the 3D cutaway (drawn by the wgpu callback), the camera's mouse
 //! controls, and the legend over the view.
 
-use eframe::egui::{self, Color32, Sense};
+use eframe::egui::{self, Sense};
 
 use super::HydroUi;
+use crate::palette::ui as colors;
 use crate::render::callback::SceneCallback;
 use crate::render::RenderStyle;
 use crate::scene::{colormap, SceneState};
@@ -53,13 +54,13 @@ impl HydroUi {
             };
             painter.add(eframe::egui_wgpu::Callback::new_paint_callback(rect, cb));
         } else {
-            painter.rect_filled(rect, 0.0, Color32::from_gray(30));
+            painter.rect_filled(rect, 0.0, colors::NO_VIEW_BACKGROUND);
             painter.text(
                 rect.center(),
                 egui::Align2::CENTER_CENTER,
                 "the 3D view needs the wgpu renderer (start the program with a window)",
                 egui::FontId::proportional(14.0),
-                Color32::LIGHT_GRAY,
+                colors::NO_VIEW_TEXT,
             );
         }
         legend_ui(&painter, rect, &state, self.core.sim.controls().damper);
@@ -74,8 +75,8 @@ fn legend_ui(painter: &egui::Painter, rect: egui::Rect, state: &SceneState, damp
         egui::vec2(16.0, (rect.height() - 90.0).clamp(40.0, 260.0)),
     );
     let steps = 48;
-    let text = Color32::from_gray(220);
-    let bg = Color32::from_black_alpha(140);
+    let text = colors::LEGEND_TEXT;
+    let bg = colors::LEGEND_BACKGROUND;
     painter.rect_filled(
         egui::Rect::from_min_max(
             egui::pos2(bar.left() - 6.0, bar.top() - 24.0),
@@ -92,15 +93,7 @@ fn legend_ui(painter: &egui::Painter, rect: egui::Rect, state: &SceneState, damp
             egui::pos2(bar.left(), bar.top() + u0 * bar.height()),
             egui::pos2(bar.right(), bar.top() + u1 * bar.height()),
         );
-        painter.rect_filled(
-            r,
-            0.0,
-            Color32::from_rgb(
-                (c[0] * 255.0) as u8,
-                (c[1] * 255.0) as u8,
-                (c[2] * 255.0) as u8,
-            ),
-        );
+        painter.rect_filled(r, 0.0, colors::color32(c));
     }
     painter.text(
         egui::pos2(bar.left() - 2.0, bar.top() - 20.0),

@@ -1,0 +1,104 @@
+//! Every colour of the program, each under one name: the window's texts and plot markers, the
+//! 3D scene's materials and backgrounds, the pressure colour map's table, the figures' lines,
+//! and the conversions into the colour types egui, plotters and Rerun take.
+//!
+//! Colour constructors (`Color32::from_rgb`, plotters' `RGBColor`, Rerun's `Rgba32::from_…`)
+//! are disallowed everywhere else by `clippy.toml`, so a new colour has to be named here.
+#![allow(clippy::disallowed_methods, clippy::disallowed_types)]
+
+/// sRGB components in [0, 1].
+pub type Srgb = [f32; 3];
+
+/// The 3D cutaway's materials (sRGB; the scene makes them linear), its backgrounds and arrows.
+pub mod scene {
+    use super::Srgb;
+
+    pub const STEEL: Srgb = [0.72, 0.74, 0.78];
+    pub const BODY: Srgb = [0.55, 0.58, 0.62];
+    pub const BRONZE: Srgb = [0.80, 0.58, 0.30];
+    pub const BRASS: Srgb = [0.78, 0.68, 0.35];
+    pub const DAMPER: Srgb = [0.50, 0.56, 0.66];
+    /// A valve lever that is open.
+    pub const OPEN: Srgb = [0.20, 0.75, 0.30];
+    /// A valve lever that is closed.
+    pub const CLOSED: Srgb = [0.85, 0.20, 0.20];
+    /// Oil and parts that are out of the circuit (the damper when off), and dry metal.
+    pub const OFF: Srgb = [0.45, 0.45, 0.45];
+    /// The flow arrows, linear RGB + alpha.
+    pub const ARROW_LINEAR: [f32; 4] = [0.95, 0.95, 0.95, 1.0];
+    /// Background of the dark theme, linear RGB.
+    pub const BACKGROUND_DARK_LINEAR: [f32; 3] = [0.012, 0.014, 0.020];
+    /// Background of the light theme, linear RGB.
+    pub const BACKGROUND_LIGHT_LINEAR: [f32; 3] = [0.70, 0.72, 0.76];
+}
+
+/// Viridis, sampled at 9 evenly spaced points (sRGB, from matplotlib's table): the pressure
+/// colour map of [`crate::scene::colormap`].
+pub const VIRIDIS_SRGB: [Srgb; 9] = [
+    [0.267, 0.005, 0.329],
+    [0.283, 0.141, 0.458],
+    [0.254, 0.265, 0.530],
+    [0.207, 0.372, 0.553],
+    [0.164, 0.471, 0.558],
+    [0.128, 0.567, 0.551],
+    [0.135, 0.659, 0.518],
+    [0.267, 0.749, 0.441],
+    [0.993, 0.906, 0.144],
+];
+
+/// The window (egui).
+pub mod ui {
+    use eframe::egui::Color32;
+
+    /// Every error: refused input, a failed recording, a failed save.
+    pub const ERROR: Color32 = Color32::from_rgb(235, 80, 80);
+    /// The simulation cannot keep up with the asked time scale.
+    pub const WARNING: Color32 = Color32::from_rgb(230, 120, 40);
+    /// A recording in progress (the red of a record lamp: the error red).
+    pub const RECORDING: Color32 = ERROR;
+    /// The z plot's target line.
+    pub const TARGET: Color32 = Color32::from_rgb(120, 200, 120);
+    /// The z plot's 2 % band.
+    pub const BAND: Color32 = Color32::GRAY;
+    /// The z plot's time-constant marker T.
+    pub const TIME_CONSTANT: Color32 = Color32::from_rgb(230, 170, 60);
+    /// The z plot's setting-time marker t_p.
+    pub const SETTING_TIME: Color32 = Color32::from_rgb(200, 120, 220);
+    /// The z plot's overshoot line.
+    pub const OVERSHOOT: Color32 = Color32::from_rgb(230, 90, 90);
+    /// Where the 3D view would be without a GPU renderer, and its text.
+    pub const NO_VIEW_BACKGROUND: Color32 = Color32::from_gray(30);
+    pub const NO_VIEW_TEXT: Color32 = Color32::LIGHT_GRAY;
+    /// The legend over the 3D view: its text and its translucent backing.
+    pub const LEGEND_TEXT: Color32 = Color32::from_gray(220);
+    pub const LEGEND_BACKGROUND: Color32 = Color32::from_black_alpha(140);
+
+    /// An sRGB colour in [0, 1] as egui's bytes (truncated, as the legend always drew them).
+    pub fn color32(c: super::Srgb) -> Color32 {
+        let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0) as u8;
+        Color32::from_rgb(byte(c[0]), byte(c[1]), byte(c[2]))
+    }
+}
+
+/// The PNG figures (plotters).
+pub mod figure {
+    use plotters::style::RGBColor;
+
+    pub const BACKGROUND: RGBColor = RGBColor(255, 255, 255);
+    /// The first (or only) curve of a pane: matplotlib's blue.
+    pub const LINE: RGBColor = RGBColor(31, 119, 180);
+    /// The second case beside the first: matplotlib's red.
+    pub const SECOND_LINE: RGBColor = RGBColor(214, 39, 40);
+}
+
+/// The recordings (Rerun).
+pub mod recording {
+    use crate::scene::colormap::linear_to_srgb;
+
+    /// Linear RGB + alpha → the sRGB bytes Rerun takes.
+    pub fn rgba(c: [f32; 4]) -> rerun::datatypes::Rgba32 {
+        let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+        let s = |v: f32| byte(linear_to_srgb(v));
+        rerun::datatypes::Rgba32::from_unmultiplied_rgba(s(c[0]), s(c[1]), s(c[2]), byte(c[3]))
+    }
+}
