@@ -95,6 +95,24 @@ pub enum OutputError {
     },
 }
 
+/// Checks `outputs` (`(argument, path)`) against `inputs` and each other before anything is
+/// created (an [`OutputPlan`] built from the pairs).
+pub fn check_pairs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<(), OutputError> {
+    let mut plan = OutputPlan::new();
+    for (arg, p) in inputs {
+        plan.input(arg, p);
+    }
+    for (arg, p) in outputs {
+        plan.output(arg, p);
+    }
+    plan.check()
+}
+
+/// [`write_whole`] of a text.
+pub fn write_text(arg: &str, path: &Path, text: &str) -> Result<PathBuf, OutputError> {
+    write_whole(arg, path, |w| w.write_all(text.as_bytes()))
+}
+
 /// What is at a path, as far as writing to it is concerned.
 #[derive(Debug, Clone, PartialEq)]
 enum Found {

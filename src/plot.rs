@@ -5,6 +5,9 @@ use std::path::Path;
 use anyhow::anyhow;
 use plotters::prelude::*;
 
+use crate::palette::figure as palette;
+use crate::units;
+
 /// The sampled signals of one case for the figure (SI units).
 #[derive(Debug, Clone, Default)]
 pub struct CaseTrace {
@@ -81,7 +84,7 @@ pub fn write_cases_figure(
         let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
         let err =
             |e: &dyn std::fmt::Display| anyhow!("drawing the figure `{}`: {e}", path.display());
-        root.fill(&WHITE).map_err(|e| err(&e))?;
+        root.fill(&palette::BACKGROUND).map_err(|e| err(&e))?;
         let root = root
             .titled(title, ("sans-serif", 26))
             .map_err(|e| err(&e))?;
@@ -89,8 +92,8 @@ pub fn write_cases_figure(
         type Getter = fn(&CaseTrace) -> (&Vec<f64>, f64);
         type MGetter = fn(&MeasuredTrace) -> &Vec<(f64, f64)>;
         let rows: [(&str, Getter, MGetter); 3] = [
-            ("p1 - p2 [MPa]", |c| (&c.dp, 1e-6), |m| &m.dp),
-            ("z [mm]", |c| (&c.z, 1e3), |m| &m.z),
+            ("p1 - p2 [MPa]", |c| (&c.dp, units::MPA.from_si(1.0)), |m| &m.dp),
+            ("z [mm]", |c| (&c.z, units::MM.from_si(1.0)), |m| &m.z),
             ("v_z [m/s]", |c| (&c.v, 1.0), |m| &m.v),
         ];
         for (r, (ylabel, get, mget)) in rows.iter().enumerate() {
@@ -134,9 +137,9 @@ pub fn write_cases_figure(
                     .map_err(|e| err(&e))?;
                 let (v, k) = get(case);
                 let color = if ci == 0 {
-                    RGBColor(31, 119, 180)
+                    palette::LINE
                 } else {
-                    RGBColor(214, 39, 40)
+                    palette::SECOND_LINE
                 };
                 let m = measured.get(ci).copied().flatten();
                 let mpts = m.map(|m| mget(m)).filter(|p| !p.is_empty());
@@ -208,7 +211,7 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
     let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
     {
         let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
+        root.fill(&palette::BACKGROUND).map_err(|e| err(&e))?;
         let root = root
             .titled(title, ("sans-serif", 24))
             .map_err(|e| err(&e))?;
@@ -244,7 +247,7 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
             chart
                 .draw_series(LineSeries::new(
                     pane.points.iter().map(|p| (p[0], p[1])),
-                    RGBColor(31, 119, 180).stroke_width(2),
+                    palette::LINE.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?;
         }

@@ -1,7 +1,6 @@
 //! `hydropos bondgraph`: the bond graph of the paper's Fig. 5/8 with every bond's effort and
 //! flow at one instant of a scenario, as SVG, PNG or JSON.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context};
@@ -137,7 +136,7 @@ pub fn run(a: BondgraphArgs) -> anyhow::Result<()> {
             Format::Png => png_bytes(&rasterise(&text, size)?)?,
         };
         // whole or not at all: a failure leaves an existing picture as it was
-        outputs::write_whole("--out", target, |w| w.write_all(&bytes))?;
+        outputs::write_whole("--out", target, |w| std::io::Write::write_all(w, &bytes))?;
         eprintln!(
             "wrote {} (t = {:.4} s, {}x{})",
             target.display(),

@@ -6,7 +6,7 @@ use anyhow::anyhow;
 use clap::Args;
 
 use super::common::{emit, ParamArgs, Switch};
-use super::outputs;
+use crate::outputs;
 use super::simulate::load_scenario;
 use crate::measured::Measurement;
 use crate::sim::SimConfig;
@@ -78,7 +78,7 @@ pub fn run(a: FitArgs) -> anyhow::Result<()> {
         if let Some(p) = &a.params.params {
             inputs.push(("--params", p.as_path()));
         }
-        outputs::check(&inputs, &[("--out", out.as_path())])?;
+        outputs::check_pairs(&inputs, &[("--out", out.as_path())])?;
     }
     let spec = FitSpec {
         free: a.free.iter().map(|s| s.trim().to_string()).collect(),
@@ -91,7 +91,7 @@ pub fn run(a: FitArgs) -> anyhow::Result<()> {
     };
     let res = fit(&start, &scenario, &measured, &spec)?;
     if let Some(out) = &a.out {
-        outputs::write_text(out, "fitted parameter", &fitted_toml(&res, &a))?;
+        outputs::write_text("--out", out, &fitted_toml(&res, &a))?;
     }
     if a.json {
         emit(&format!("{}\n", json_value(&res)))?;

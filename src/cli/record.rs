@@ -12,6 +12,7 @@ use crate::model::Params;
 use crate::outputs::{Kept, OutputPlan};
 use crate::record::{self, RecordOptions, RecordStatus, Recorder};
 use crate::scenario::Scenario;
+use crate::scene::SceneMeshes;
 
 #[derive(Debug, Clone, Args)]
 pub struct RecordArgs {
@@ -44,14 +45,16 @@ impl RecordArgs {
     }
 
     /// Starts the recorder (or none), reporting an unwritable file or a viewer that does not
-    /// answer now. `stem` names the default file. Call after the outputs were checked.
+    /// answer now. `stem` names the default file; `scene`: the meshes a renderer draws, if
+    /// the run has one (else the recording builds them). Call after the outputs were checked.
     pub fn start(
         &self,
         params: &Params,
         scenario: Option<&Scenario>,
         stem: &str,
+        scene: Option<Arc<SceneMeshes>>,
     ) -> anyhow::Result<Option<Recorder>> {
-        self.start_measured(params, scenario, stem, None)
+        self.start_measured(params, scenario, stem, scene, None)
     }
 
     /// [`RecordArgs::start`] with a measurement logged beside the run (`measured/*`).
@@ -60,6 +63,7 @@ impl RecordArgs {
         params: &Params,
         scenario: Option<&Scenario>,
         stem: &str,
+        scene: Option<Arc<SceneMeshes>>,
         measured: Option<&crate::measured::Measurement>,
     ) -> anyhow::Result<Option<Recorder>> {
         if !self.wanted() {
@@ -86,8 +90,10 @@ impl RecordArgs {
             footer: true,
             lossless: true,
             measured: measured.cloned().map(std::sync::Arc::new),
+            start_time: 0.0,
         };
-        Ok(Some(Recorder::start(&opts, params, scenario)?))
+        let scene = scene.unwrap_or_else(|| Arc::new(SceneMeshes::build(params)));
+        Ok(Some(Recorder::start(&opts, params, scenario, scene)?))
     }
 }
 

@@ -114,7 +114,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     a.rec.plan(&mut plan);
     // Nothing is created before every output was checked against the inputs and each other.
     plan.check()?;
-    let scene = SceneMeshes::build(&params);
+    let scene = std::sync::Arc::new(SceneMeshes::build(&params));
     let camera = scene.camera(preset);
     let style = if a.light {
         RenderStyle::light()
@@ -126,7 +126,9 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         .scenario
         .file_stem()
         .map_or("render".into(), |s| s.to_string_lossy());
-    let mut recorder = a.rec.start(&params, Some(&scenario), &stem)?;
+    let mut recorder = a
+        .rec
+        .start(&params, Some(&scenario), &stem, Some(scene.clone()))?;
     // The recording samples the run on the CSV's grid, whatever the frame rate.
     let sample_dt = recorder.as_ref().map(|_| 1e-4);
     let mut runner = Runner::for_scenario(params, &scenario, SimConfig::default(), sample_dt)?;
@@ -261,7 +263,6 @@ fn end_recording(
 ) -> Option<String> {
     runner.finish(&mut recorder.as_mut());
     let r = recorder?;
-    }
     super::record::close(r, complete, runner.time(), duration)
 }
 

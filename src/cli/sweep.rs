@@ -7,7 +7,7 @@ use anyhow::anyhow;
 use clap::Args;
 
 use super::common::{emit, progress_bar, ParamArgs, Switch};
-use super::outputs;
+use crate::outputs;
 use super::record;
 use super::simulate::load_scenario;
 use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER};
@@ -111,7 +111,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.plot {
         outs.push(("--plot", p.as_path()));
     }
-    outputs::check(&inputs, &outs)?;
+    outputs::check_pairs(&inputs, &outs)?;
 
     let study = Study {
         base: base.clone(),
@@ -139,14 +139,11 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     let shares = shares(&specs, &rows);
 
     if let Some(p) = &a.csv {
-        outputs::write_text(p, "CSV", &csv_text(&study.plan, &rows))?;
+        outputs::write_text("--csv", p, &csv_text(&study.plan, &rows))?;
     }
     if let Some(p) = &a.plot {
         let marks = marks(&study, &base, &rows, &specs, &shares, &a.scenario);
-        outputs::write_whole(p, "plot", |tmp| {
-            write_study_figure(tmp, &study.plan, &rows, &marks)?;
-            Ok(())
-        })?;
+        write_study_figure(p, &study.plan, &rows, &marks)?;
     }
     if a.json {
         emit(&format!("{}\n", json_value(&study.plan, &rows, &shares)))?;

@@ -41,12 +41,13 @@ use crate::model::controls::Controls;
 use crate::model::Params;
 use crate::scenario::moves::Move;
 use crate::scenario::Scenario;
+use crate::scene::SceneMeshes;
 use crate::sim::Snapshot;
 
-pub use documents::describe_change;
+pub use documents::{describe_change, describe_params_change};
 pub use paths::{check_folder, default_path, stamped_path, utc_stamp};
 pub use run_sink::EVENTS_LOG;
-pub use sink::FileHandle;
+pub use sink::{FileHandle, SinkError};
 pub use viewer::{install_hint, parse_viewer_addr, probe_viewer, DEFAULT_PORT};
 use worker::{Batch, Msg};
 
@@ -83,6 +84,9 @@ pub struct RecordOptions {
     pub lossless: bool,
     /// A measurement to log beside the run (`measured/*`).
     pub measured: Option<Arc<crate::measured::Measurement>>,
+    /// The run's simulated time when recording starts [s]: the parameter set and the meshes
+    /// are logged there (a scenario starts at 0, the window records from wherever it is).
+    pub start_time: f64,
 }
 
 /// A recorder that could not start.
@@ -109,6 +113,21 @@ pub enum RecordError {
          stay empty; unset it (or set RERUN=on) to record"
     )]
     Disabled(String),
+}
+
+/// Why logging to a recording failed once it had started.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error(transparent)]
+    Stream(#[from] rerun::RecordingStreamError),
+    #[error(transparent)]
+    Serialize(#[from] rerun::SerializationError),
+    #[error("writing `{path}` failed: {source}")]
+    Write { path: PathBuf, source: SinkError },
+    #[error("closing `{path}` failed: {source}")]
+    Close { path: PathBuf, source: SinkError },
+    #[error("sending the recording failed: {0}")]
+    Flush(#[from] rerun::sink::SinkFlushError),
 }
 
 /// What the recorder has done so far (for a status line) or in all (after [`Recorder::finish`]).
@@ -164,6 +183,8 @@ const MAX_WAIT: Duration = Duration::from_secs(10);
 /// [`Recorder::control_change`] and [`Recorder::move_ended`], end with [`Recorder::finish`]
 /// (dropping it finishes too).
 pub struct Recorder {
+    /// The parameter set in use (to say what a change changed).
+    params: Params,
     tx: Option<SyncSender<Msg>>,
     worker: Option<std::thread::JoinHandle<()>>,
     pending: Batch,
@@ -186,13 +207,15 @@ pub struct Recorder {
 impl Recorder {
     /// Opens the sinks (so an unwritable file, a viewer that does not answer or a logging
     /// switched off by the environment is reported now, before the run), logs the layout, the
-    /// parameter set, the scenario and the scene, and starts the worker. The viewer is checked
+    /// parameter set, the scenario and the scene (`scene`: the meshes the
+    /// renderer draws, shared, not a copy), and starts the worker. The viewer is checked
     /// before the file is created, and a start that fails leaves no file behind (and an
     /// existing one as it was).
     pub fn start(
         opts: &RecordOptions,
         params: &Params,
         scenario: Option<&Scenario>,
+        scene: Arc<SceneMeshes>,
     ) -> Result<Self, RecordError> {
         if let Some(v) = logging_disabled() {
             return Err(RecordError::Disabled(v));
@@ -214,13 +237,14 @@ impl Recorder {
             ),
             None => None,
         };
-        Self::start_with(opts, params, scenario, file, viewer)
+        Self::start_with(opts, params, scenario, scene, file, viewer)
     }
 
     fn start_with(
         opts: &RecordOptions,
         params: &Params,
         scenario: Option<&Scenario>,
+        scene: Arc<SceneMeshes>,
         file_sink: Option<(sink::RrdFileSink, FileHandle)>,
         connect: Option<(String, SocketAddr)>,
     ) -> Result<Self, RecordError> {
@@ -266,6 +290,8 @@ impl Recorder {
             sinks,
             file,
             params: params.clone(),
+            scene,
+            t0: opts.start_time,
             scenario: scenario.cloned(),
             status: status.clone(),
             failed: failed.clone(),
@@ -279,6 +305,7 @@ impl Recorder {
             .spawn(move || worker::run_thread(setup, &rx))
             .map_err(|e| RecordError::Rerun(e.to_string()))?;
         Ok(Self {
+            params: params.clone(),
             tx: Some(tx),
             worker: Some(worker),
             pending: Batch::default(),
@@ -329,6 +356,24 @@ impl Recorder {
         self.pending
             .texts
             .push((t, "controls/log".into(), format!("{source}: {what}")));
+    }
+
+    /// Records that the parameter set changed at `t` [s] (the window's parameter panel): the
+    /// recording gets the new `docs/params`, the meshes rebuilt from it (`scene`: the ones the
+    /// renderer now draws) and a `controls/log` entry, all at `t`.
+    pub fn params_changed(&mut self, t: f64, params: &Params, scene: Arc<SceneMeshes>) {
+        let what = documents::describe_params_change(&self.params, params);
+        self.params = params.clone();
+        self.pending.texts.push((
+            t,
+            "controls/log".into(),
+            format!("operator: parameters {what}"),
+        ));
+        self.pending.params.push(worker::ParamChange {
+            t,
+            params: params.clone(),
+            scene,
+        });
     }
 
     /// Records a finished move's quality factors at its end.
@@ -547,6 +592,10 @@ mod tests {
     use super::*;
     use std::path::Path;
 
+    fn scene(p: &Params) -> Arc<SceneMeshes> {
+        Arc::new(SceneMeshes::build(p))
+    }
+
     /// A disk that is full from `full_at` on.
     struct FillingDisk {
         full_at: Instant,
@@ -581,7 +630,8 @@ mod tests {
             name: "filling disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), Some(sink), None).unwrap();
+        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), scene(&params), Some(sink), None)
+            .unwrap();
         let started = Instant::now();
         let res = crate::run::run_scenario(
             &params,
@@ -644,7 +694,8 @@ mod tests {
             name: "slow disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, None, Some(sink), None).unwrap();
+        let mut rec =
+            Recorder::start_with(&opts, &params, None, scene(&params), Some(sink), None).unwrap();
         let n = 3 * MAX_IN_FLIGHT_SAMPLES;
         let started = Instant::now();
         for k in 0..n {

@@ -9,11 +9,25 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use rerun::external::re_log_encoding::rrd::{CrateVersion, EncodingOptions};
-use rerun::external::re_log_encoding::Encoder;
+use rerun::external::re_log_encoding::{EncodeError, Encoder};
 use rerun::external::re_log_types::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
 
 use crate::outputs::{self, Kept, OutputError, Staged};
+
+/// Why the file could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum SinkError {
+    #[error("{0}")]
+    Create(#[source] std::io::Error),
+    /// The first write error, in the operating system's words.
+    #[error("{0}")]
+    Write(String),
+    #[error("{0}")]
+    Encode(#[from] EncodeError),
+    #[error("the recording's writer panicked")]
+    Poisoned,
+}
 
 /// A writer that counts bytes and remembers the first error.
 struct Counting {
@@ -70,15 +84,13 @@ impl FileHandle {
     }
 
     /// Writes the end-of-stream marker and footer and closes the file.
-    pub fn finish(&self) -> Result<(), String> {
-        let mut guard = self
-            .encoder
-            .lock()
-            .map_err(|_| "the recording's writer panicked".to_string())?;
+    pub fn finish(&self) -> Result<(), SinkError> {
+        let mut guard = self.encoder.lock().map_err(|_| SinkError::Poisoned)?;
         if let Some(mut enc) = guard.take() {
             let r = enc.finish().and_then(|()| enc.flush_blocking());
             if let Err(e) = r {
-                return Err(self.error().unwrap_or_else(|| e.to_string()));
+                // The I/O error underneath says more than the encoder's.
+                return Err(self.error().map_or(SinkError::Encode(e), SinkError::Write));
             }
         }
         Ok(())
@@ -152,7 +164,10 @@ impl RrdFileSink {
             Box::new(BufWriter::with_capacity(1 << 16, file)),
             footer,
         )
-        .map_err(|reason| CreateError::Write { path, reason })?;
+        .map_err(|e| CreateError::Write {
+            path,
+            reason: e.to_string(),
+        })?;
         if let Ok(mut slot) = handle.staged.lock() {
             *slot = Some(staged);
         }
@@ -164,7 +179,7 @@ impl RrdFileSink {
         path: &Path,
         out: Box<dyn Write + Send>,
         footer: bool,
-    ) -> Result<(Self, FileHandle), String> {
+    ) -> Result<(Self, FileHandle), SinkError> {
         let written = Arc::new(AtomicU64::new(0));
         let error = Arc::new(Mutex::new(None));
         let w = Counting {
@@ -173,16 +188,13 @@ impl RrdFileSink {
             error: error.clone(),
         };
         let mut enc =
-            Encoder::new_eager(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, w)
-                .map_err(|e| e.to_string())?;
+            Encoder::new_eager(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, w)?;
         // The header reaches the file now: a full disk is reported before the run.
-        enc.flush_blocking().map_err(|_| {
-            error
-                .lock()
-                .ok()
-                .and_then(|e| e.clone())
-                .unwrap_or_else(|| "cannot write".into())
-        })?;
+        enc.flush_blocking()
+            .map_err(|e| match error.lock().ok().and_then(|e| e.clone()) {
+                Some(io) => SinkError::Write(io),
+                None => SinkError::Encode(e),
+            })?;
         if !footer {
             enc.do_not_emit_footer();
         }

@@ -85,7 +85,27 @@ pub fn write_study_figure(
         message: e.to_string(),
     };
     check_plottable(plan).map_err(|e| err(&e))?;
-    let root = BitMapBackend::new(path, (1500, 1000)).into_drawing_area();
+    // Drawn in memory, then written whole (crate::outputs): a failure leaves no partial file.
+    let size = (1500u32, 1000u32);
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    draw_study(&mut pixels, size, plan, rows, marks).map_err(|e| err(&e))?;
+    crate::outputs::write_whole("--plot", path, |w| {
+        crate::outputs::encode_png_rgb(w, &pixels, [size.0, size.1])
+    })
+    .map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// Draws the study's figure into an RGB buffer of `size`.
+fn draw_study(
+    pixels: &mut [u8],
+    size: (u32, u32),
+    plan: &Plan,
+    rows: &[Row],
+    marks: &Marks,
+) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    let root = BitMapBackend::with_buffer(pixels, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
     let sub = format!(
