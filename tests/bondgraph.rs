@@ -601,7 +601,7 @@ fn bad_input_is_refused_and_existing_files_are_kept() {
     ]);
     fails_with(&o, &["does not exist"]);
     let o = run(&["bondgraph", "--scenario", sc, "--out", "/proc/g.svg"]);
-    fails_with(&o, &["/proc/g.svg", "not writable"]);
+    fails_with(&o, &["/proc/g.svg", "cannot write --out", "writable folder"]);
     let o = run(&["bondgraph", "--scenario", sc]);
     fails_with(&o, &["--out", "--json"]);
     let o = run(&["bondgraph", "--scenario", sc, "--size", "0x5", "--json"]);

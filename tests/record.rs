@@ -611,14 +611,26 @@ fn control_changes_are_steps_and_log_entries() {
 }
 
 /// Live streaming into a real Rerun gRPC server (`rerun --port P --save FILE`, headless).
-/// Needs the Rerun CLI of the same version: set `RERUN_BIN` to it (e.g. the `rerun_cli/rerun`
-/// binary that `pip install rerun-sdk==0.36.3` installs). Without it the test says so and
-/// checks nothing.
+/// Needs the Rerun CLI of the same version: `RERUN_BIN`, else `rerun` on PATH (what
+/// `pip install rerun-sdk==0.36.3` installs; scripts/test installs it). Without one a
+/// developer's run says it was skipped; with `CI` set it fails.
 #[test]
 fn connect_streams_the_run_to_a_running_viewer() {
-    let Ok(bin) = std::env::var("RERUN_BIN") else {
-        eprintln!("RERUN_BIN not set: live streaming not checked");
-        return;
+    let on_path = std::env::var_os("PATH").and_then(|p| {
+        std::env::split_paths(&p)
+            .map(|d| d.join("rerun"))
+            .find(|f| f.is_file())
+    });
+    let bin = match (std::env::var("RERUN_BIN"), on_path) {
+        (Ok(b), _) => b,
+        (Err(_), Some(p)) => p.to_string_lossy().into_owned(),
+        (Err(_), None) => {
+            let hint = "no Rerun viewer (set RERUN_BIN or put `rerun` on PATH: \
+                        pip install rerun-sdk==0.36.3)";
+            assert!(std::env::var_os("CI").is_none(), "CI is set and {hint}");
+            eprintln!("SKIPPED: {hint}; live streaming not checked");
+            return;
+        }
     };
     let dir = tempfile::tempdir().unwrap();
     let (live, saved) = (dir.path().join("live.rrd"), dir.path().join("saved.rrd"));

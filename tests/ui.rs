@@ -275,7 +275,14 @@ fn a_parameter_changed_while_recording_is_logged_at_its_time() {
 
     // The new parameter document, from t on.
     let docs = rb.entity("docs/params").unwrap();
-    assert_eq!(docs.component_times["TextDocument:text"], [t0, t]);
+    // times in the recording have a resolution of 1 ns
+    let close = |a: &[f64], b: [f64; 2]| a.len() == 2 && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 2e-9);
+    assert!(
+        close(&docs.component_times["TextDocument:text"], [t0, t]),
+        "{:?} vs {:?}",
+        docs.component_times["TextDocument:text"],
+        [t0, t]
+    );
     let new_a = format!("A = {}", 1.25 * area);
     assert!(
         !docs.texts[0].contains(&new_a) && docs.texts[1].contains(&new_a),
@@ -284,11 +291,8 @@ fn a_parameter_changed_while_recording_is_logged_at_its_time() {
     // The rebuilt meshes of every part, from t on.
     for part in ["piston", "body", "oil/chamber1", "damper/spool"] {
         let e = rb.entity(&format!("scene/{part}")).unwrap();
-        assert_eq!(
-            e.component_times["Mesh3D:vertex_positions"],
-            [t0, t],
-            "{part}"
-        );
+        let times = &e.component_times["Mesh3D:vertex_positions"];
+        assert!(close(times, [t0, t]), "{part}: {times:?}");
     }
     // And a line in the control log.
     let log = &rb.entity("controls/log").unwrap().texts;

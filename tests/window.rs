@@ -1,6 +1,7 @@
 //! The real window: started under a virtual X display (Xvfb), it saves a screenshot after a
 //! few frames and exits; the screenshot must show the 3D view and the plots. The Xvfb test
-//! skips (with a printed message) only if `xvfb-run` is not installed.
+//! skips (with a printed message) only if `xvfb-run` is not installed, and fails then when
+//! `CI` is set.
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -15,6 +16,18 @@ fn bin() -> &'static str {
 fn have(cmd: &str) -> bool {
     std::env::var_os("PATH")
         .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(cmd).is_file()))
+}
+
+/// Whether `xvfb-run` is here. Without it a developer's run says the test was skipped; with
+/// `CI` set (where scripts/test installs it) it fails, so CI never passes without looking.
+fn xvfb_or_skip() -> bool {
+    if have("xvfb-run") {
+        return true;
+    }
+    let hint = "xvfb-run is not installed (Debian/Ubuntu: apt-get install xvfb xauth)";
+    assert!(std::env::var_os("CI").is_none(), "CI is set and {hint}");
+    println!("SKIPPED: {hint}");
+    false
 }
 
 fn run_with_timeout(mut cmd: Command, limit: Duration) -> (i32, String) {
@@ -72,8 +85,7 @@ fn without_a_display_the_message_says_what_to_do() {
 
 #[test]
 fn the_real_window_under_xvfb_shows_the_3d_view_and_the_plots() {
-    if !have("xvfb-run") {
-        println!("SKIPPED: xvfb-run is not installed (Debian/Ubuntu: apt-get install xvfb xauth)");
+    if !xvfb_or_skip() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -127,8 +139,7 @@ fn check_screenshot(path: &Path) {
 
 #[test]
 fn the_window_records_from_the_start_with_record() {
-    if !have("xvfb-run") {
-        println!("SKIPPED: xvfb-run is not installed (Debian/Ubuntu: apt-get install xvfb xauth)");
+    if !xvfb_or_skip() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

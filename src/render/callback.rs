@@ -20,7 +20,6 @@ pub struct WindowScene {
     params: wgpu::Buffer,
     blit_bg: Option<wgpu::BindGroup>,
     generation: u64,
-    encode_srgb: bool,
     /// What the target shows now; an unchanged frame is not drawn again.
     drawn: Option<(SceneState, Camera, RenderStyle, u64)>,
 }
@@ -118,15 +117,9 @@ impl WindowScene {
             params,
             blit_bg: None,
             generation,
-            encode_srgb,
             drawn: None,
         };
         rs.renderer.write().callback_resources.insert(me);
-    }
-
-    /// Whether the window surface needs the shader's sRGB encoding.
-    pub fn encodes_srgb(&self) -> bool {
-        self.encode_srgb
     }
 }
 

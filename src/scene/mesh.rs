@@ -45,9 +45,6 @@ pub fn polar(x: f64, r: f64, phi: f64) -> V3 {
 }
 
 impl Mesh {
-    pub fn vertex_count(&self) -> usize {
-        self.positions.len()
-    }
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
