@@ -89,6 +89,22 @@ pub mod figure {
     pub const LINE: RGBColor = RGBColor(31, 119, 180);
     /// The second case beside the first: matplotlib's red.
     pub const SECOND_LINE: RGBColor = RGBColor(214, 39, 40);
+    /// A colour of the figures, for signatures (the type itself is kept to this module).
+    pub type Colour = RGBColor;
+    /// Marks and lines of the studies: the model's points, a failed run, the paper's value,
+    /// the nominal and the notes.
+    pub const MODEL: RGBColor = LINE;
+    pub const FAILED: RGBColor = SECOND_LINE;
+    pub const PAPER: RGBColor = RGBColor(255, 127, 14);
+    pub const NOTE: RGBColor = RGBColor(110, 110, 110);
+    /// A heat-map cell without a value (the run failed).
+    pub const NO_VALUE: RGBColor = RGBColor(220, 220, 220);
+
+    /// A heat-map cell's colour from the scene's viridis map (sRGB in 0..1).
+    pub fn srgb(c: super::Srgb) -> RGBColor {
+        let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+        RGBColor(byte(c[0]), byte(c[1]), byte(c[2]))
+    }
 }
 
 /// The recordings (Rerun).

@@ -92,7 +92,11 @@ pub fn write_cases_figure(
         type Getter = fn(&CaseTrace) -> (&Vec<f64>, f64);
         type MGetter = fn(&MeasuredTrace) -> &Vec<(f64, f64)>;
         let rows: [(&str, Getter, MGetter); 3] = [
-            ("p1 - p2 [MPa]", |c| (&c.dp, units::MPA.from_si(1.0)), |m| &m.dp),
+            (
+                "p1 - p2 [MPa]",
+                |c| (&c.dp, units::MPA.from_si(1.0)),
+                |m| &m.dp,
+            ),
             ("z [mm]", |c| (&c.z, units::MM.from_si(1.0)), |m| &m.z),
             ("v_z [m/s]", |c| (&c.v, 1.0), |m| &m.v),
         ];
@@ -101,7 +105,7 @@ pub fn write_cases_figure(
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for (ci, c) in cases.iter().enumerate() {
                 let (v, k) = get(c);
-                let mpts = measured.get(ci).copied().flatten().map(|m| mget(m));
+                let mpts = measured.get(ci).copied().flatten().map(mget);
                 for x in v
                     .iter()
                     .map(|x| x * k)
@@ -142,7 +146,7 @@ pub fn write_cases_figure(
                     palette::SECOND_LINE
                 };
                 let m = measured.get(ci).copied().flatten();
-                let mpts = m.map(|m| mget(m)).filter(|p| !p.is_empty());
+                let mpts = m.map(mget).filter(|p| !p.is_empty());
                 if let (Some(m), Some(pts)) = (m, mpts) {
                     // Measured points under the model's line; a legend says which is which.
                     chart

@@ -2,6 +2,8 @@
 //! junction balances and every storage bond carries the model's own derivative; the
 //! causality is consistent; `hydropos bondgraph` writes JSON, SVG and PNG and refuses bad
 //! input without touching existing files.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -601,7 +603,10 @@ fn bad_input_is_refused_and_existing_files_are_kept() {
     ]);
     fails_with(&o, &["does not exist"]);
     let o = run(&["bondgraph", "--scenario", sc, "--out", "/proc/g.svg"]);
-    fails_with(&o, &["/proc/g.svg", "cannot write --out", "writable folder"]);
+    fails_with(
+        &o,
+        &["/proc/g.svg", "cannot write --out", "writable folder"],
+    );
     let o = run(&["bondgraph", "--scenario", sc]);
     fails_with(&o, &["--out", "--json"]);
     let o = run(&["bondgraph", "--scenario", sc, "--size", "0x5", "--json"]);

@@ -1,5 +1,7 @@
 //! Measured data: good and bad files, the measurement's quality factors, and the measured
 //! points in `simulate --plot`, `report --plot`, `simulate --json` and recordings.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -49,9 +51,13 @@ fn a_good_file_with_comments_a_unit_row_and_spaces_loads() {
 
 /// Each bad file is refused, by the library and by `simulate --measured`, naming the file,
 /// the line and (where one is to blame) the column.
+/// A bad file: its name, the line and column (with the column's name) to blame, and the words
+/// the message must hold.
+type BadCase<'a> = (&'a str, Option<usize>, Option<(usize, &'a str)>, &'a str);
+
 #[test]
 fn bad_files_are_refused_with_line_and_column() {
-    let cases: [(&str, Option<usize>, Option<(usize, &str)>, &str); 6] = [
+    let cases: [BadCase; 6] = [
         ("bad_missing_t.csv", Some(2), None, "no `t` column"),
         (
             "bad_unsorted_t.csv",

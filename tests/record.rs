@@ -232,6 +232,33 @@ fn paper_move_recording_matches_its_csv() {
         assert!((s[0].0 - 0.3).abs() < 1e-9, "logged when the move ends");
     }
     assert_eq!(rb.entity("quality/log").unwrap().texts.len(), 1);
+    // The model's events: the JSON's list as text entries, and one marker each on z [mm].
+    let events = json["events"].as_array().unwrap();
+    let log = &rb.entity("events/log").unwrap().texts;
+    assert_eq!(log.len(), events.len());
+    for (e, l) in events.iter().zip(log) {
+        let want = format!(
+            "{}: {}",
+            e["kind"].as_str().unwrap(),
+            e["text"].as_str().unwrap()
+        );
+        assert_eq!(l, &want);
+    }
+    assert!(
+        log.iter().any(|l| l.starts_with("stick: piston sticks")),
+        "{log:?}"
+    );
+    let markers = rb.series("events/markers");
+    assert_eq!(markers.len(), events.len());
+    let stick = events.iter().find(|e| e["kind"] == "stick").unwrap();
+    let (t, z_mm) = *markers
+        .iter()
+        .find(|m| (m.0 - stick["t"].as_f64().unwrap()).abs() < 2e-9)
+        .expect("a marker at the stick");
+    assert!(
+        (z_mm + 1.195).abs() < 0.01,
+        "the stick's marker at z = {z_mm} mm (t = {t})"
+    );
 }
 
 /// The same file through Rerun's dataframe API (the query engine of the viewer's store).

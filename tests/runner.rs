@@ -1,6 +1,8 @@
 //! The run driver: one scenario through the batch path, the live frame path and the render
 //! path gives the same samples and the same events; the model's events are where the solver
 //! located them; long runs keep their time resolution.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
 
@@ -137,8 +139,14 @@ fn batch_live_and_render_paths_give_the_same_run() {
 fn the_paper_moves_stick_where_the_dense_output_says() {
     for name in ["paper_no_damper.toml", "paper_damper.toml"] {
         let sc = scenario(name);
-        let res = run_scenario(&paper(), &sc, SimConfig::default(), None, &mut Log::default())
-            .unwrap_or_else(|f| panic!("{}", f.error));
+        let res = run_scenario(
+            &paper(),
+            &sc,
+            SimConfig::default(),
+            None,
+            &mut Log::default(),
+        )
+        .unwrap_or_else(|f| panic!("{}", f.error));
         let sticks: Vec<f64> = res
             .events
             .iter()
@@ -200,8 +208,14 @@ fn the_paper_moves_stick_where_the_dense_output_says() {
 #[test]
 fn the_model_events_of_the_paper_move_tell_its_story() {
     let sc = scenario("paper_no_damper.toml");
-    let res = run_scenario(&paper(), &sc, SimConfig::default(), None, &mut Log::default())
-        .unwrap_or_else(|f| panic!("{}", f.error));
+    let res = run_scenario(
+        &paper(),
+        &sc,
+        SimConfig::default(),
+        None,
+        &mut Log::default(),
+    )
+    .unwrap_or_else(|f| panic!("{}", f.error));
     let kinds: Vec<EventKind> = res.events.iter().map(|e| e.kind).collect();
     for k in [
         EventKind::Valve1,
@@ -214,7 +228,10 @@ fn the_model_events_of_the_paper_move_tell_its_story() {
     ] {
         assert!(kinds.contains(&k), "{k:?} missing from {kinds:?}");
     }
-    assert!(res.events.windows(2).all(|w| w[0].t <= w[1].t), "in time order");
+    assert!(
+        res.events.windows(2).all(|w| w[0].t <= w[1].t),
+        "in time order"
+    );
     let stick = res
         .events
         .iter()
@@ -259,8 +276,14 @@ fn shuttle(n: usize, every: f64) -> Scenario {
 #[test]
 fn a_run_of_1000_moves_over_600_s_completes() {
     let sc = shuttle(1000, 0.6);
-    let res = run_scenario(&paper(), &sc, SimConfig::default(), None, &mut Log::default())
-        .unwrap_or_else(|f| panic!("{}", f.error));
+    let res = run_scenario(
+        &paper(),
+        &sc,
+        SimConfig::default(),
+        None,
+        &mut Log::default(),
+    )
+    .unwrap_or_else(|f| panic!("{}", f.error));
     assert_eq!(res.moves.len(), 1000);
     assert!((res.last.t - 600.0).abs() < 1e-9);
     for m in &res.moves {

@@ -1,6 +1,8 @@
 //! Issue 9, "never lose a file, never hang, never run away": one test per failure the issue
 //! lists (the command, its exit status, its message, and the files before and after), and a
 //! property test over random combinations of output paths.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeMap;
 use std::net::TcpListener;

@@ -6,8 +6,8 @@
 mod common;
 
 use common::*;
-use hydropos::model::Target;
 use hydropos::model::Controls;
+use hydropos::model::Target;
 use hydropos::run::{on_sample, Runner};
 use hydropos::sim::{SimConfig, Simulation};
 use hydropos::solver::{OdeSystem, Radau5, SolverError, Step, Tolerances};
@@ -185,7 +185,11 @@ fn live_stepping_matches_a_batch_run() {
         frame += 1;
         let t = (frame as f64 / 60.0).min(0.6);
         // the second reversal at exactly 0.3 s, between two frames
-        let t_stop = if runner.time() < 0.3 && t > 0.3 { 0.3 } else { t };
+        let t_stop = if runner.time() < 0.3 && t > 0.3 {
+            0.3
+        } else {
+            t
+        };
         runner.advance_to(t_stop, None, &mut sink).unwrap();
         if t_stop == 0.3 {
             let c = *runner.controls();
@@ -196,7 +200,6 @@ fn live_stepping_matches_a_batch_run() {
             break;
         }
     }
-    drop(sink);
     assert_eq!(live.len(), batch.len());
     let d = live
         .iter()

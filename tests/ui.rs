@@ -276,7 +276,8 @@ fn a_parameter_changed_while_recording_is_logged_at_its_time() {
     // The new parameter document, from t on.
     let docs = rb.entity("docs/params").unwrap();
     // times in the recording have a resolution of 1 ns
-    let close = |a: &[f64], b: [f64; 2]| a.len() == 2 && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 2e-9);
+    let close =
+        |a: &[f64], b: [f64; 2]| a.len() == 2 && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 2e-9);
     assert!(
         close(&docs.component_times["TextDocument:text"], [t0, t]),
         "{:?} vs {:?}",

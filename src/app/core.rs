@@ -231,7 +231,11 @@ impl AppCore {
     /// One frame: applies the queued commands, then advances the simulation by the frame's
     /// wall time times the time scale, within the compute budget.
     pub fn frame(&mut self, wall_dt: f64) {
-        let wall_dt = if wall_dt.is_finite() { wall_dt.max(0.0) } else { 0.0 };
+        let wall_dt = if wall_dt.is_finite() {
+            wall_dt.max(0.0)
+        } else {
+            0.0
+        };
         // After a stall the simulation does not jump, but the meter counts the real time.
         let sim_wall_dt = wall_dt.min(MAX_FRAME_DT);
         self.last_frame_sim_dt = if sim_wall_dt > 0.0 {

@@ -6,9 +6,9 @@ use anyhow::anyhow;
 use clap::Args;
 
 use super::common::{emit, ParamArgs, Switch};
-use crate::outputs;
 use super::simulate::load_scenario;
 use crate::measured::Measurement;
+use crate::outputs;
 use crate::sim::SimConfig;
 use crate::study::figure::fmt_value;
 use crate::study::fit::{fit, parse_weights, FitResult, FitSpec};

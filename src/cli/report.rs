@@ -10,8 +10,8 @@ use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER, ROWS};
 use crate::analysis::quality::QualityFactors;
 use crate::model::Params;
 use crate::plot::{write_cases_figure, CaseTrace, MeasuredTrace};
-use crate::scenario::builtin;
 use crate::run::{on_sample, run_scenario};
+use crate::scenario::builtin;
 use crate::scenario::moves::Move;
 use crate::sim::SimConfig;
 
@@ -58,7 +58,7 @@ pub fn run_paper_cases(params: &Params) -> anyhow::Result<PaperCases> {
             Ok(())
         });
         let res = run_scenario(params, &sc, SimConfig::default(), Some(1e-4), &mut sink)
-        .map_err(|f| anyhow!("{}: {}", sc.name, f.error))?;
+            .map_err(|f| anyhow!("{}: {}", sc.name, f.error))?;
         let m = res
             .moves
             .first()

@@ -306,7 +306,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     let sample_dt = if outputs { a.sample_dt } else { 1e-3 };
     let mut progress = Progress {
         bar: progress_bar(
-            crate::units::MS.from_si(sc.duration).round() as u64, "simulating {pos}/{len} ms"),
+            crate::units::MS.from_si(sc.duration).round() as u64,
+            "simulating {pos}/{len} ms",
+        ),
         t_sampled: 0.0,
     };
     let result = {
@@ -316,7 +318,13 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             &mut recorder.as_mut(),
             &mut figure.as_mut(),
         ];
-        run_scenario(&params, &sc, config, Some(sample_dt), &mut Fanout(&mut sinks))
+        run_scenario(
+            &params,
+            &sc,
+            config,
+            Some(sample_dt),
+            &mut Fanout(&mut sinks),
+        )
     };
     progress.bar.finish_and_clear();
     let t_sampled = progress.t_sampled;

@@ -7,17 +7,18 @@ use anyhow::anyhow;
 use clap::Args;
 
 use super::common::{emit, progress_bar, ParamArgs, Switch};
-use crate::outputs;
 use super::record;
 use super::simulate::load_scenario;
+use crate::analysis::paper::ROWS;
 use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER};
 use crate::analysis::quality::QualityFactors;
 use crate::model::Params;
+use crate::outputs;
 use crate::scenario::moves::Move;
 use crate::sim::SimConfig;
 use crate::study::figure::{check_plottable, fmt_value, write_study_figure, Marks};
 use crate::study::run::{run_study, Row, Study, NOT_RUN};
-use crate::study::spec::{shares, Share, Spec, FACTORS};
+use crate::study::spec::{shares, Share, Spec};
 use crate::study::vary::{unit_of, Plan, PlanKind, Vary};
 
 #[derive(Debug, Args)]
@@ -306,7 +307,7 @@ pub fn csv_text(plan: &Plan, rows: &[Row]) -> String {
         out.push_str(&csv_field(n));
     }
     out.push_str(",move,from,to,t_start,t_end");
-    for (f, _, _) in FACTORS {
+    for f in ROWS.map(|r| r.field) {
         out.push(',');
         out.push_str(f);
     }
@@ -416,7 +417,7 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
                 "{:<22} {:>10} {:>10} {:>10} {:>10}\n",
                 "factor", "mean", "sd", "min", "max"
             ));
-            for (f, unit, get) in FACTORS {
+            for (f, unit, get) in ROWS.map(|r| (r.field, r.unit, r.get)) {
                 let v: Vec<f64> = rows
                     .iter()
                     .filter_map(|r| r.outcome.as_ref().ok())

@@ -43,6 +43,9 @@ pub fn layout() -> Blueprint {
             .map_or("", |s| s.display.symbol);
         let mut contents = signals::in_pane(p);
         contents.extend(super::measured::in_pane(p));
+        if p == Pane::Piston {
+            contents.push(format!("/{}", super::EVENT_MARKERS));
+        }
         let refs: Vec<&str> = contents.iter().map(String::as_str).collect();
         series(&format!("{} [{unit}]", p.title()), &refs)
     };

@@ -65,6 +65,12 @@ pub(super) fn log_static(
             &rerun::SeriesPoints::new().with_names([r.label()]),
         )?;
     }
+    rec.log_static(
+        super::EVENT_MARKERS,
+        &rerun::SeriesPoints::new()
+            .with_names(["model events (at the piston's z) [mm]"])
+            .with_marker_sizes([5.0]),
+    )?;
     let sc = match scenario {
         Some(sc) => markdown_doc(&format!("Scenario: {}", sc.name), "toml", &sc.source),
         None => rerun::TextDocument::new("# Interactive session\n\nNo scenario: the controls were set by hand (see controls/log).")

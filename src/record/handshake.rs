@@ -161,11 +161,11 @@ fn header_block(flags: u8, payload: &[u8]) -> &[u8] {
     p.get(..p.len().saturating_sub(pad)).unwrap_or_default()
 }
 
+/// An HTTP/2 frame: its type, flags, stream id and payload.
+type Frame = (u8, u8, u32, Vec<u8>);
+
 /// Reads one frame before `deadline`; None when the time is up or the peer closed.
-fn read_frame(
-    s: &mut TcpStream,
-    deadline: Instant,
-) -> Result<Option<(u8, u8, u32, Vec<u8>)>, String> {
+fn read_frame(s: &mut TcpStream, deadline: Instant) -> Result<Option<Frame>, String> {
     let mut head = [0u8; 9];
     if !read_exact_by(s, &mut head, deadline)? {
         return Ok(None);

@@ -18,8 +18,8 @@
 mod blueprint;
 mod documents;
 pub mod handshake;
-mod paths;
 mod measured;
+mod paths;
 pub mod readback;
 mod run_sink;
 pub mod scene;
@@ -46,7 +46,7 @@ use crate::sim::Snapshot;
 
 pub use documents::{describe_change, describe_params_change};
 pub use paths::{check_folder, default_path, stamped_path, utc_stamp};
-pub use run_sink::EVENTS_LOG;
+pub use run_sink::{EVENTS_LOG, EVENT_MARKERS};
 pub use sink::{FileHandle, SinkError};
 pub use viewer::{install_hint, parse_viewer_addr, probe_viewer, DEFAULT_PORT};
 use worker::{Batch, Msg};
@@ -202,6 +202,8 @@ pub struct Recorder {
     /// Set on an interrupt: batches still waiting for the worker after this moment are
     /// dropped.
     cutoff: Arc<Mutex<Option<Instant>>>,
+    /// The piston's z in the last sample [m] (where an event's marker is drawn).
+    last_z: f64,
 }
 
 impl Recorder {
@@ -318,6 +320,7 @@ impl Recorder {
             file: file_handle,
             closed,
             cutoff,
+            last_z: 0.0,
         })
     }
 
@@ -331,6 +334,7 @@ impl Recorder {
         {
             self.make_room();
         }
+        self.last_z = s.state.z;
         if self.pending.samples.len() + self.in_flight.load(Ordering::Relaxed)
             >= MAX_IN_FLIGHT_SAMPLES
         {
@@ -630,8 +634,9 @@ mod tests {
             name: "filling disk".into(),
             ..RecordOptions::default()
         };
-        let mut rec = Recorder::start_with(&opts, &params, Some(&sc), scene(&params), Some(sink), None)
-            .unwrap();
+        let mut rec =
+            Recorder::start_with(&opts, &params, Some(&sc), scene(&params), Some(sink), None)
+                .unwrap();
         let started = Instant::now();
         let res = crate::run::run_scenario(
             &params,

@@ -9,6 +9,10 @@ use super::Recorder;
 /// The entity the model's events are logged to (text entries).
 pub const EVENTS_LOG: &str = "events/log";
 
+/// The model's events as one series of points on the piston's z [mm] (in the z pane: each
+/// marker sits on the curve where the event happened; its text is in [`EVENTS_LOG`]).
+pub const EVENT_MARKERS: &str = "events/markers";
+
 impl Sink for Recorder {
     fn sample(&mut self, s: &Snapshot) -> Result<(), SinkError> {
         // The recorder never stops a run: a failing file is reported when it finishes.
@@ -25,9 +29,15 @@ impl Sink for Recorder {
     }
 
     fn model_event(&mut self, e: &ModelEvent) {
+        self.pending.texts.push((
+            e.t,
+            EVENTS_LOG.into(),
+            format!("{}: {}", e.kind.name(), e.text),
+        ));
+        // at the last sample's z: within one sample step of the event
         self.pending
-            .texts
-            .push((e.t, EVENTS_LOG.into(), format!("{}: {}", e.kind.name(), e.text)));
+            .markers
+            .push((e.t, crate::units::MM.from_si(self.last_z)));
     }
 
     fn move_ended(&mut self, m: &Move) {

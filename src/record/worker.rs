@@ -25,6 +25,8 @@ use crate::sim::Snapshot;
 pub(super) struct Batch {
     pub(super) samples: Vec<Snapshot>,
     pub(super) texts: Vec<(f64, String, String)>,
+    /// The model's events as points `(t, z [mm])` of the marker series.
+    pub(super) markers: Vec<(f64, f64)>,
     pub(super) moves: Vec<Move>,
     pub(super) params: Vec<ParamChange>,
 }
@@ -40,6 +42,7 @@ impl Batch {
     pub(super) fn is_empty(&self) -> bool {
         self.samples.is_empty()
             && self.texts.is_empty()
+            && self.markers.is_empty()
             && self.moves.is_empty()
             && self.params.is_empty()
     }
@@ -359,6 +362,11 @@ impl Worker {
             self.rec.set_duration_secs(TIMELINE, *t);
             self.rec
                 .log(path.as_str(), &rerun::TextLog::new(text.as_str()))?;
+        }
+        for (t, z_mm) in &b.markers {
+            self.rec.set_duration_secs(TIMELINE, *t);
+            self.rec
+                .log(super::EVENT_MARKERS, &rerun::Scalars::single(*z_mm))?;
         }
         for m in &b.moves {
             self.rec.set_duration_secs(TIMELINE, m.t_end);

@@ -35,12 +35,13 @@ pub fn run_scenario(
     sample_dt: Option<f64>,
     sink: &mut dyn Sink,
 ) -> Result<RunResult, RunFailure> {
-    let mut runner = Runner::for_scenario(params.clone(), scenario, config, sample_dt).map_err(
-        |e| RunFailure {
-            error: e.into(),
-            partial: None,
-        },
-    )?;
+    let mut runner =
+        Runner::for_scenario(params.clone(), scenario, config, sample_dt).map_err(|e| {
+            RunFailure {
+                error: e.into(),
+                partial: None,
+            }
+        })?;
     let mut log = Log::default();
     let mut sinks: [&mut dyn Sink; 2] = [sink, &mut log];
     let mut all = Fanout(&mut sinks);

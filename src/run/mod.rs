@@ -119,10 +119,7 @@ impl Runner {
             plan: Plan::default(),
             turn: None,
             sampler: sample_dt.map(|dt| GridSampler::from_time(dt, t)),
-            tracker: MoveTracker::new(
-                sim.controls().target(),
-                GridSampler::from_time(FINE_DT, t),
-            ),
+            tracker: MoveTracker::new(sim.controls().target(), GridSampler::from_time(FINE_DT, t)),
             watch: PieceWatch::new(sim.params()),
             pending: VecDeque::new(),
             sim,
@@ -507,7 +504,9 @@ impl Runner {
 
 /// "move 3 → 1 ends: …" with its factors.
 fn move_end_event(m: &Move) -> ModelEvent {
-    let from = m.from.map_or("no target".to_string(), |f| format!("target {f}"));
+    let from = m
+        .from
+        .map_or("no target".to_string(), |f| format!("target {f}"));
     let q = &m.factors;
     ModelEvent::new(
         m.t_end,

@@ -556,7 +556,9 @@ impl Simulation {
     /// Returns false when `t_limit` is already reached.
     pub fn step_piece(&mut self, t_limit: f64) -> Result<bool, SimError> {
         let scale = if t_limit.is_finite() { t_limit } else { self.t };
-        if !(t_limit - self.t > 4.0 * f64::EPSILON * scale.abs().max(1e-3)) {
+        // (also stops on a NaN limit)
+        let room = t_limit - self.t > 4.0 * f64::EPSILON * scale.abs().max(1e-3);
+        if !room {
             return Ok(false);
         }
         let n = self.solver.dim();

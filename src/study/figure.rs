@@ -9,8 +9,9 @@ use plotters::prelude::*;
 use crate::analysis::quality::QualityFactors;
 
 use super::run::Row;
-use super::spec::{Share, Spec, FACTORS};
+use super::spec::{Share, Spec};
 use super::vary::{unit_of, Plan, PlanKind};
+use crate::analysis::paper::ROWS;
 
 /// A figure that could not be drawn.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -65,10 +66,9 @@ fn first_factors(rows: &[Row]) -> Vec<Option<QualityFactors>> {
         .collect()
 }
 
-const BLUE: RGBColor = RGBColor(31, 119, 180);
-const RED: RGBColor = RGBColor(214, 39, 40);
-const ORANGE: RGBColor = RGBColor(255, 127, 14);
-const GREY: RGBColor = RGBColor(110, 110, 110);
+use crate::palette::figure::{
+    Colour, FAILED as RED, MODEL as BLUE, NOTE as GREY, NO_VALUE, PAPER as ORANGE,
+};
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
@@ -161,7 +161,7 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
 }
 
 /// Lines of text in the sixth panel.
-fn notes(area: &Area, lines: &[(String, RGBColor)]) -> Result<(), String> {
+fn notes(area: &Area, lines: &[(String, Colour)]) -> Result<(), String> {
     for (i, (l, c)) in lines.iter().enumerate() {
         area.draw(&Text::new(
             l.clone(),
@@ -191,7 +191,7 @@ fn curves(
     // One vertical line where the nominal is the paper's value.
     let same = nominal == paper;
     let (lxlo, lxhi) = if is_log { (xlo, xhi) } else { padded(xlo, xhi) };
-    for (k, (_, _, get)) in FACTORS.iter().enumerate() {
+    for (k, (_, _, get)) in ROWS.iter().map(|r| (r.field, r.unit, r.get)).enumerate() {
         let area = &panels[k];
         let ys: Vec<Option<f64>> = q.iter().map(|f| f.map(|f| get(&f))).collect();
         let paper_y = marks.paper_factors.map(|p| get(&p));
@@ -307,8 +307,8 @@ fn curves(
 
 /// A factor's title: the paper's symbol and name, the unit, and its JSON name.
 fn factor_label(k: usize) -> String {
-    let r = &crate::analysis::paper::ROWS[k];
-    format!("{} {} [{}] ({})", r.symbol, r.name, r.unit, FACTORS[k].0)
+    let r = &ROWS[k];
+    format!("{} {} [{}] ({})", r.symbol, r.name, r.unit, ROWS[k].field)
 }
 
 fn padded_or_unit(r: Option<(f64, f64)>) -> (f64, f64) {
@@ -348,13 +348,13 @@ fn heat_maps(
     marks: &Marks,
 ) -> Result<(), String> {
     let (nx, ny) = (axes[0].len(), axes[1].len());
-    for (k, (_, _, get)) in FACTORS.iter().enumerate() {
+    for (k, (_, _, get)) in ROWS.iter().map(|r| (r.field, r.unit, r.get)).enumerate() {
         let area = &panels[k];
         // Row-major plan: the first --vary is the outer loop (x), the second the inner (y).
         let cell = |i: usize, j: usize| q.get(i * ny + j).copied().flatten().map(|f| get(&f));
         let (lo, hi) = finite_range((0..nx).flat_map(|i| (0..ny).filter_map(move |j| cell(i, j))))
             .unwrap_or((0.0, 1.0));
-        let r = &crate::analysis::paper::ROWS[k];
+        let r = &ROWS[k];
         let caption = format!(
             "{} [{}]: {} (dark) to {} (yellow)",
             r.symbol,
@@ -402,15 +402,11 @@ fn heat_maps(
                     Some(v) if v.is_finite() => {
                         let u = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
                         let c = crate::scene::colormap::viridis_srgb(u);
-                        let rgb = RGBColor(
-                            (c[0] * 255.0) as u8,
-                            (c[1] * 255.0) as u8,
-                            (c[2] * 255.0) as u8,
-                        );
+                        let rgb = crate::palette::figure::srgb(c);
                         let ink = if u > 0.6 { BLACK } else { WHITE };
                         (rgb, Some((fmt_value(v), ink)))
                     }
-                    _ => (RGBColor(220, 220, 220), Some(("x".to_string(), RED))),
+                    _ => (NO_VALUE, Some(("x".to_string(), RED))),
                 };
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
@@ -477,7 +473,7 @@ fn seg_label(v: &SegmentValue<i32>, axis: &[f64]) -> String {
 fn histograms(panels: &[Area], q: &[Option<QualityFactors>], marks: &Marks) -> Result<(), String> {
     let ran = q.iter().filter(|f| f.is_some()).count();
     let bins = ((ran as f64).sqrt().ceil() as usize).clamp(8, 40);
-    for (k, (fname, unit, get)) in FACTORS.iter().enumerate() {
+    for (k, (fname, unit, get)) in ROWS.iter().map(|r| (r.field, r.unit, r.get)).enumerate() {
         let area = &panels[k];
         let vals: Vec<f64> = q
             .iter()
@@ -485,7 +481,7 @@ fn histograms(panels: &[Area], q: &[Option<QualityFactors>], marks: &Marks) -> R
             .map(get)
             .filter(|v| v.is_finite())
             .collect();
-        let limits: Vec<&Spec> = marks.specs.iter().filter(|s| s.factor == *fname).collect();
+        let limits: Vec<&Spec> = marks.specs.iter().filter(|s| s.factor == fname).collect();
         let (lo, hi) = finite_range(vals.iter().copied()).unwrap_or((0.0, 1.0));
         let (lo, hi) = if hi > lo {
             (lo, hi)

@@ -563,7 +563,7 @@ fn covariance(jac: &[Vec<f64>], s2: f64) -> (Vec<Vec<f64>>, Vec<Option<String>>)
     let mut why: Vec<Option<String>> = norms
         .iter()
         .map(|&nj| {
-            (!(nj > 1e-12 * max_norm) || nj == 0.0).then(|| {
+            (nj.is_nan() || nj <= 1e-12 * max_norm || nj == 0.0).then(|| {
                 "not determined: the measured signals do not change when {} does (its column of the Jacobian is zero)".to_string()
             })
         })

@@ -7,8 +7,8 @@ use rayon::prelude::*;
 
 use crate::model::state::State;
 use crate::model::Params;
-use crate::scenario::moves::Move;
 use crate::run::{on_sample, run_scenario};
+use crate::scenario::moves::Move;
 use crate::scenario::Scenario;
 use crate::sim::SimConfig;
 

@@ -1,22 +1,14 @@
 //! Limits on quality factors (`--spec "deviation_mm<=2"`) and how many runs meet them.
 
+use crate::analysis::paper::ROWS;
 use crate::analysis::quality::QualityFactors;
 
 use super::run::Row;
 use super::StudyError;
 
-/// The quality factors by name, with their units, in the paper's order.
-pub const FACTORS: [(&str, &str, fn(&QualityFactors) -> f64); 5] = [
-    ("overshoot_pct", "%", |q| q.overshoot_pct),
-    ("setting_time_ms", "ms", |q| q.setting_time_ms),
-    ("time_constant_ms", "ms", |q| q.time_constant_ms),
-    ("oscillation_pct", "%", |q| q.oscillation_pct),
-    ("deviation_mm", "mm", |q| q.deviation_mm),
-];
-
 /// A factor's value by name.
 pub fn factor(q: &QualityFactors, name: &str) -> Option<f64> {
-    FACTORS.iter().find(|f| f.0 == name).map(|f| (f.2)(q))
+    ROWS.iter().find(|r| r.field == name).map(|r| (r.get)(q))
 }
 
 /// A comparison.
@@ -48,7 +40,7 @@ impl Spec {
             origin: format!("--spec {s}"),
             message,
         };
-        let names = FACTORS.map(|f| f.0).join(", ");
+        let names = ROWS.map(|r| r.field).join(", ");
         let (name, op, rest) = [("<=", Op::Le), (">=", Op::Ge), ("<", Op::Lt), (">", Op::Gt)]
             .iter()
             .find_map(|(tok, op)| s.split_once(tok).map(|(a, b)| (a.trim(), *op, b.trim())))
@@ -57,10 +49,10 @@ impl Spec {
                     "expected FACTOR<=LIMIT (or <, >=, >), e.g. deviation_mm<=2; factors: {names}"
                 ))
             })?;
-        let factor = FACTORS
+        let factor = ROWS
             .iter()
-            .find(|f| f.0 == name)
-            .map(|f| f.0)
+            .find(|r| r.field == name)
+            .map(|r| r.field)
             .ok_or_else(|| bad(format!("unknown factor `{name}`; factors: {names}")))?;
         let bound: f64 = rest
             .parse()
