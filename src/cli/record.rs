@@ -102,9 +102,10 @@ impl RecordArgs {
 /// returns, when the recording is incomplete, a line that says so (the run then fails).
 pub fn close(mut r: Recorder, complete: bool, t_sim: f64, duration: f64) -> Option<String> {
     let limit = if interrupted() {
-        // Ctrl-C: close with what was written, within a second
-        r.abandon_backlog(Duration::from_millis(500));
-        Duration::from_millis(900)
+        // Ctrl-C: close with what was written, well within a second (the rest of the second
+        // is the run's own stop and the process's exit, slower on a loaded machine)
+        r.abandon_backlog(Duration::from_millis(150));
+        Duration::from_millis(350)
     } else {
         record::FINISH_TIMEOUT
     };
