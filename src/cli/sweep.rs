@@ -17,7 +17,7 @@ use crate::outputs;
 use crate::scenario::moves::Move;
 use crate::sim::SimConfig;
 use crate::study::figure::{check_plottable, fmt_value, write_study_figure, Marks};
-use crate::study::run::{run_study, Row, Study, NOT_RUN};
+use crate::study::run::{run_study, CaseError, Row, Study, NOT_RUN};
 use crate::study::spec::{shares, Share, Spec};
 use crate::study::vary::{unit_of, Plan, PlanKind, Vary};
 
@@ -136,7 +136,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     progress.finish_and_clear();
     let interrupted = rows
         .iter()
-        .any(|r| r.outcome.as_ref().err().is_some_and(|e| e == NOT_RUN));
+        .any(|r| matches!(r.outcome, Err(CaseError::NotRun)));
     let shares = shares(&specs, &rows);
 
     if let Some(p) = &a.csv {
@@ -160,7 +160,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
         return Err(anyhow!(
             "interrupted (Ctrl-C): {} of {n} runs were not run; their rows say \"{NOT_RUN}\"",
             rows.iter()
-                .filter(|r| r.outcome.as_ref().err().is_some_and(|e| e == NOT_RUN))
+                .filter(|r| matches!(r.outcome, Err(CaseError::NotRun)))
                 .count()
         ));
     }
@@ -275,7 +275,7 @@ pub fn json_value(plan: &Plan, rows: &[Row], shares: &[Share]) -> serde_json::Va
                 .collect();
             let (moves, error) = match &r.outcome {
                 Ok(m) => (json_moves(m), None),
-                Err(e) => (Vec::new(), Some(e.as_str())),
+                Err(e) => (Vec::new(), Some(e.to_string())),
             };
             serde_json::json!({ "params": params, "moves": moves, "error": error })
         })
@@ -337,7 +337,7 @@ pub fn csv_text(plan: &Plan, rows: &[Row]) -> String {
                 }
             }
             Ok(_) => out.push_str(&format!("{head},,,,,,,,,,,no move\n")),
-            Err(e) => out.push_str(&format!("{head},,,,,,,,,,,{}\n", csv_field(e))),
+            Err(e) => out.push_str(&format!("{head},,,,,,,,,,,{}\n", csv_field(&e.to_string()))),
         }
     }
     out
@@ -457,7 +457,7 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
                     "run {} ({}) failed: {}\n",
                     r.index,
                     vals.join(", "),
-                    r.outcome.as_ref().err().map_or("", |e| e.as_str())
+                    r.outcome.as_ref().err().map_or(String::new(), |e| e.to_string())
                 ));
             }
         }

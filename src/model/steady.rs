@@ -16,7 +16,22 @@ use crate::solver::{OdeSystem, Radau5, Step, Tolerances};
 #[error("no hydraulic steady state found with the piston held at z = {z} m: {why}")]
 pub struct SteadyError {
     pub z: f64,
-    pub why: String,
+    pub why: SteadyCause,
+}
+
+/// Why the steady state could not be found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SteadyCause {
+    #[error("{0}")]
+    Solver(String),
+    #[error("singular Jacobian")]
+    Singular,
+    #[error("Newton stalled (residual {0:.3e})")]
+    Stalled(f64),
+    #[error("Newton did not converge in 60 iterations")]
+    NoConvergence,
+    #[error("no target is commanded")]
+    NoTarget,
 }
 
 /// The held-piston system used to relax the pressures.
@@ -52,7 +67,7 @@ pub fn steady_state(
     z: f64,
 ) -> Result<State, SteadyError> {
     let p = &model.params;
-    let fail = |why: String| SteadyError { z, why };
+    let fail = |why: SteadyCause| SteadyError { z, why };
     let base = Controls {
         damper: false,
         ..*controls
@@ -135,7 +150,7 @@ fn first_guess(model: &CylinderModel, c: &Controls, z: f64) -> State {
 }
 
 /// Integrates the held-piston hydraulics (8 states) for 0.5 s towards their steady state.
-fn relax(model: &CylinderModel, base: &Controls, x: State) -> Result<State, String> {
+fn relax(model: &CylinderModel, base: &Controls, x: State) -> Result<State, SteadyCause> {
     let sys = Held {
         model,
         controls: *base,
@@ -148,7 +163,7 @@ fn relax(model: &CylinderModel, base: &Controls, x: State) -> Result<State, Stri
     while t < t_end {
         solver
             .step(&sys, t, &y, t_end, &mut step)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| SteadyCause::Solver(e.to_string()))?;
         t = step.t1();
         y = step.y1();
     }
@@ -163,7 +178,7 @@ fn newton(
     controls: &Controls,
     x: &mut State,
     damper: bool,
-) -> Result<(), String> {
+) -> Result<(), SteadyCause> {
     let idx = unknowns(damper);
     let k = idx.len();
     let resid = |x: &State| -> Vec<f64> {
@@ -204,7 +219,7 @@ fn newton(
         };
         let mut delta = DVector::from_iterator(k, r.iter().map(|v| -v));
         if !jac.lu().solve_mut(&mut delta) {
-            return Err("singular Jacobian".into());
+            return Err(SteadyCause::Singular);
         }
         let n0 = norm(&r);
         let mut lambda = 1.0;
@@ -236,10 +251,10 @@ fn newton(
             return Ok(());
         }
         if !accepted {
-            return Err(format!("Newton stalled (residual {:.3e})", norm(&r)));
+            return Err(SteadyCause::Stalled(norm(&r)));
         }
     }
-    Err("Newton did not converge in 60 iterations".into())
+    Err(SteadyCause::NoConvergence)
 }
 
 /// The pressure force A·(p1 − p2) of the held steady state at z [N].
@@ -255,7 +270,7 @@ pub fn dead_band(model: &CylinderModel, controls: &Controls) -> Result<(f64, f64
     let p = &model.params;
     let target = controls.target().ok_or_else(|| SteadyError {
         z: f64::NAN,
-        why: "no target is commanded".into(),
+        why: SteadyCause::NoTarget,
     })?;
     let zk = target.position(p);
     let reach = p.b;

@@ -256,14 +256,15 @@ impl Problem<'_> {
             .enumerate()
             .map(|(j, (n, &u))| format!("{n}={}", self.value(j, u)))
             .collect();
-        params_with(&self.base_toml, &ov)
+        params_with(&self.base_toml, &ov).map_err(|e| e.to_string())
     }
 
     /// The weighted residuals at `u`, or why they cannot be had.
     fn eval(&self, u: &[f64]) -> Result<Vec<f64>, String> {
         let p = self.params_at(u)?;
         self.runs.fetch_add(1, Ordering::Relaxed);
-        let run = run_case(&p, self.scenario, self.spec.config, Some(self.sample_dt))?;
+        let run = run_case(&p, self.scenario, self.spec.config, Some(self.sample_dt))
+            .map_err(|e| e.to_string())?;
         let ts: Vec<f64> = run.samples.iter().map(|s| s.0).collect();
         let mut r = Vec::with_capacity(self.n_residuals());
         for tg in &self.targets {

@@ -15,6 +15,21 @@ use crate::sim::SimConfig;
 use super::vary::Plan;
 use super::StudyError;
 
+/// Why one case of a study has no moves. The messages are those of `--set` and of a failed
+/// `simulate`, so a sweep's row says what a single run would.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CaseError {
+    /// The parameter rules refused a value.
+    #[error("{0}")]
+    Refused(String),
+    /// The run failed (what failed and where it stopped).
+    #[error("{0}")]
+    Failed(String),
+    /// The study was interrupted before this case ran.
+    #[error("{NOT_RUN}")]
+    NotRun,
+}
+
 /// What one case gave: its moves, and the states on the sampling grid if one was asked for.
 #[derive(Debug, Clone, Default)]
 pub struct CaseRun {
@@ -31,7 +46,7 @@ pub fn run_case(
     scenario: &Scenario,
     config: SimConfig,
     sample_dt: Option<f64>,
-) -> Result<CaseRun, String> {
+) -> Result<CaseRun, CaseError> {
     let mut samples = Vec::new();
     let res = run_scenario(
         params,
@@ -48,15 +63,15 @@ pub fn run_case(
             moves: r.moves,
             samples,
         }),
-        Err(f) => Err(f.error.to_string()),
+        Err(f) => Err(CaseError::Failed(f.error.to_string())),
     }
 }
 
 /// The parameter set of one run: `base` with `overrides` (`KEY=VALUE`), validated as
 /// `--set` validates (the same code: a study's run and `simulate --set` with the same values
 /// get the same parameters, bit for bit).
-pub fn params_with(base_toml: &str, overrides: &[String]) -> Result<Params, String> {
-    Params::from_toml_str(base_toml, "study", overrides).map_err(|e| e.message)
+pub fn params_with(base_toml: &str, overrides: &[String]) -> Result<Params, CaseError> {
+    Params::from_toml_str(base_toml, "study", overrides).map_err(|e| CaseError::Refused(e.message))
 }
 
 /// One finished (or failed) run of a study.
@@ -68,7 +83,7 @@ pub struct Row {
     pub values: Vec<f64>,
     /// Its moves, or why it has none: the parameter rules refused a value, the run failed,
     /// or it was never run (cancelled).
-    pub outcome: Result<Vec<Move>, String>,
+    pub outcome: Result<Vec<Move>, CaseError>,
 }
 
 /// A study: the parameters everything else keeps, the scenario and the solver settings, and
@@ -121,7 +136,7 @@ pub fn run_study(
                     Row {
                         index: k,
                         values: study.plan.points.get(k).cloned().unwrap_or_default(),
-                        outcome: Err(NOT_RUN.into()),
+                        outcome: Err(CaseError::NotRun),
                     }
                 } else {
                     study.run_one(&base_toml, k)
