@@ -419,6 +419,27 @@ fn durations_sampling_tolerances_and_frame_counts_have_limits() {
     assert_eq!(snapshot(d.path()), before, "a refused run made files");
 }
 
+/// A target far outside any cylinder passes "finite" but made the run print "z inf": it is
+/// refused by the parameter rules, naming the `--set` argument and the allowed range.
+#[test]
+fn a_target_outside_any_stroke_is_refused() {
+    let d = workspace();
+    for v in ["1e308", "-2", "5"] {
+        let o = run_in(
+            d.path(),
+            &[
+                "simulate",
+                "--scenario",
+                "s.toml",
+                "--set",
+                &format!("positions.3={v}"),
+            ],
+        );
+        refused(&o, &["--set positions.3=", "must lie within [-1, 1] m"]);
+        assert!(!stderr(&o).contains("inf"), "{}", stderr(&o));
+    }
+}
+
 #[test]
 fn a_scenario_duration_has_the_same_limits() {
     let d = workspace();

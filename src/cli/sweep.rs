@@ -457,7 +457,10 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
                     "run {} ({}) failed: {}\n",
                     r.index,
                     vals.join(", "),
-                    r.outcome.as_ref().err().map_or(String::new(), |e| e.to_string())
+                    r.outcome
+                        .as_ref()
+                        .err()
+                        .map_or(String::new(), |e| e.to_string())
                 ));
             }
         }

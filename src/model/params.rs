@@ -304,6 +304,22 @@ impl Params {
                     format!("`positions.{k}` = {v} m must be a finite number"),
                 ));
             }
+            // The targets span the stroke (the paper's is 40 mm); far beyond a metre the
+            // chambers' volumes and the solver's scales lose their meaning.
+            if v.abs() > MAX_POSITION {
+                let v = if v.abs() < 1e6 {
+                    format!("{v}")
+                } else {
+                    format!("{v:e}")
+                };
+                return Err(bad(
+                    &format!("positions.{k}"),
+                    format!(
+                        "`positions.{k}` = {v} m is not allowed: a target must lie within \
+                         [-{MAX_POSITION}, {MAX_POSITION}] m (the paper's stroke is 0 to 0.04 m)"
+                    ),
+                ));
+            }
         }
         if !(p.p1 < p.p2 && p.p2 < p.p4 && p.p4 < p.p3) {
             return Err(bad("positions", format!(
@@ -319,6 +335,9 @@ impl Params {
         toml::to_string(self).unwrap_or_default()
     }
 }
+
+/// The largest |position| of a target [m].
+const MAX_POSITION: f64 = 1.0;
 
 /// `origin, line N` for an error at `span` of `text`, or `origin` alone.
 fn at_span(text: &str, origin: &str, span: Option<std::ops::Range<usize>>) -> String {

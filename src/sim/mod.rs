@@ -304,6 +304,20 @@ impl Simulation {
         let controls = Controls::holding(target, damper);
         let z = target.position(&model.params);
         let x = steady_state(&model, &controls, z)?;
+        // A rest state outside the physical range (a parameter set that passes its rules but
+        // makes no physical cylinder) is refused before the first step, not printed as "z inf".
+        if let Some(what) = Bounds::of(&model).violation(&x) {
+            return Err(SimError::at(&x, 0.0, |t, z, v_z, p1, p2| {
+                SimError::OutOfRange {
+                    what,
+                    t,
+                    z,
+                    v_z,
+                    p1,
+                    p2,
+                }
+            }));
+        }
         Ok(Self::from_state(model, x, controls, 0.0, config))
     }
 
