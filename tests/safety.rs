@@ -397,6 +397,23 @@ fn durations_sampling_tolerances_and_frame_counts_have_limits() {
             &with(&["--rtol", r]),
             &["--rtol", "is not allowed", "[1e-10, 1e-4]", "because"],
         );
+        // the same limits on every command that runs the model
+        for cmd in [
+            &["sweep", "--scenario", "s.toml", "--vary", "F_c=50,100"][..],
+            &[
+                "fit",
+                "--scenario",
+                "s.toml",
+                "--measured",
+                "m.csv",
+                "--free",
+                "F_c",
+            ][..],
+        ] {
+            let mut a = cmd.to_vec();
+            a.extend_from_slice(&["--rtol", r]);
+            refused(&run_in(d.path(), &a), &["--rtol", "[1e-10, 1e-4]"]);
+        }
     }
     refused(
         &with(&["--duration", "600", "--csv", "big.csv"]),

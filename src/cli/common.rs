@@ -8,6 +8,47 @@ use clap::Args;
 use crate::model::params::PAPER_TOML;
 use crate::model::Params;
 
+/// The solver's settings, with their limits (one definition for every command that runs the
+/// model).
+#[derive(Debug, Clone, Args)]
+pub struct SolverArgs {
+    /// Relative tolerance of the solver (1e-10 to 1e-4).
+    #[arg(
+        long,
+        value_name = "R",
+        default_value_t = 1e-6,
+        allow_negative_numbers = true
+    )]
+    pub rtol: f64,
+    /// Smallest step the solver may take before the run fails [s] (0 to 1; 0 leaves it to
+    /// the solver).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub h_min: f64,
+}
+
+impl SolverArgs {
+    /// The settings, refused with what is allowed when they would run away.
+    pub fn config(&self) -> anyhow::Result<crate::sim::SimConfig> {
+        limits::rtol(self.rtol)?;
+        if !(self.h_min.is_finite() && self.h_min >= 0.0 && self.h_min <= 1.0) {
+            anyhow::bail!(
+                "--h-min {} s is not allowed: it must be a finite number in [0, 1] s (the \
+                 smallest step before the run is stopped; 0 leaves it to the solver)",
+                self.h_min
+            );
+        }
+        Ok(crate::sim::SimConfig {
+            rtol: self.rtol,
+            h_min: self.h_min,
+        })
+    }
+}
+
 /// Which parameter set, and overrides.
 #[derive(Debug, Clone, Args)]
 pub struct ParamArgs {

@@ -5,11 +5,10 @@ use std::path::PathBuf;
 use anyhow::anyhow;
 use clap::Args;
 
-use super::common::{emit, ParamArgs, Switch};
+use super::common::{emit, ParamArgs, SolverArgs, Switch};
 use super::simulate::load_scenario;
 use crate::measured::Measurement;
 use crate::outputs;
-use crate::sim::SimConfig;
 use crate::study::figure::fmt_value;
 use crate::study::fit::{fit, parse_weights, FitResult, FitSpec};
 use crate::study::vary::unit_of;
@@ -48,18 +47,12 @@ pub struct FitArgs {
     /// Start with the damper connected or not (overrides the scenario's start).
     #[arg(long, value_name = "on|off")]
     pub damper: Option<Switch>,
-    /// Relative tolerance of the solver.
-    #[arg(long, value_name = "R", default_value_t = 1e-6)]
-    pub rtol: f64,
+    #[command(flatten)]
+    pub solver: SolverArgs,
 }
 
 pub fn run(a: FitArgs) -> anyhow::Result<()> {
-    if !(a.rtol.is_finite() && a.rtol > 0.0) {
-        return Err(anyhow!(
-            "--rtol {} is not allowed: it must be a finite number > 0",
-            a.rtol
-        ));
-    }
+    let config = a.solver.config()?;
     if a.jobs == Some(0) {
         return Err(anyhow!("--jobs 0 is not allowed: give 1 or more threads"));
     }
@@ -83,10 +76,7 @@ pub fn run(a: FitArgs) -> anyhow::Result<()> {
     let spec = FitSpec {
         free: a.free.iter().map(|s| s.trim().to_string()).collect(),
         weights,
-        config: SimConfig {
-            rtol: a.rtol,
-            h_min: 0.0,
-        },
+        config,
         jobs: a.jobs,
     };
     let res = fit(&start, &scenario, &measured, &spec)?;

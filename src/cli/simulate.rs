@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, Context};
 use clap::Args;
 
-use super::common::{emit, escape_controls, limits, progress_bar, ParamArgs, Switch};
+use super::common::{emit, escape_controls, limits, progress_bar, ParamArgs, SolverArgs, Switch};
 use super::record::{self, RecordArgs};
 use crate::outputs::{self, io_reason, Kept, LineFile, OutputPlan, Staged};
 use crate::run::{run_scenario, Fanout, ModelEvent, RunResult, Sink, SinkError};
 use crate::scenario::moves::Move;
 use crate::scenario::Scenario;
-use crate::sim::{SimConfig, Snapshot};
+use crate::sim::Snapshot;
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -48,22 +48,8 @@ pub struct SimulateArgs {
     /// `t,kind,text` to FILE.
     #[arg(long, value_name = "FILE")]
     pub events: Option<PathBuf>,
-    /// Relative tolerance of the solver (1e-10 to 1e-4).
-    #[arg(
-        long,
-        value_name = "R",
-        default_value_t = 1e-6,
-        allow_negative_numbers = true
-    )]
-    pub rtol: f64,
-    /// Smallest step the solver may take before the run fails [s].
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 0.0,
-        allow_negative_numbers = true
-    )]
-    pub h_min: f64,
+    #[command(flatten)]
+    pub solver: SolverArgs,
     #[command(flatten)]
     pub rec: RecordArgs,
     /// Write the run's p1 − p2, z and v_z against time as PNG (with --measured, its points
@@ -242,14 +228,7 @@ fn write_events(path: &Path, events: &[ModelEvent]) -> anyhow::Result<()> {
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     // Limits first: a value that would run away is refused before anything is read.
     limits::sample_dt(a.sample_dt)?;
-    limits::rtol(a.rtol)?;
-    if !(a.h_min.is_finite() && a.h_min >= 0.0 && a.h_min <= 1.0) {
-        return Err(anyhow!(
-            "--h-min {} s is not allowed: it must be a finite number in [0, 1] s (the smallest \
-             step before the run is stopped; 0 leaves it to the solver)",
-            a.h_min
-        ));
-    }
+    let config = a.solver.config()?;
     let params = a.params.load()?;
     let sc = load_scenario(&a.scenario, a.damper, a.duration)?;
     if a.csv.is_some() || a.rec.wanted() {
@@ -287,10 +266,6 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     // The CSV first: if the recorder then fails to start (no viewer), the CSV is dropped,
     // which removes the new file (or leaves the old one as it was).
     let mut csv = a.csv.as_deref().map(Csv::create).transpose()?;
-    let config = SimConfig {
-        rtol: a.rtol,
-        h_min: a.h_min,
-    };
     let stem = a
         .scenario
         .file_stem()

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use anyhow::anyhow;
 use clap::Args;
 
-use super::common::{emit, progress_bar, ParamArgs, Switch};
+use super::common::{emit, progress_bar, ParamArgs, SolverArgs, Switch};
 use super::record;
 use super::simulate::load_scenario;
 use crate::analysis::paper::ROWS;
@@ -15,7 +15,6 @@ use crate::analysis::quality::QualityFactors;
 use crate::model::Params;
 use crate::outputs;
 use crate::scenario::moves::Move;
-use crate::sim::SimConfig;
 use crate::study::figure::{check_plottable, fmt_value, write_study_figure, Marks};
 use crate::study::run::{run_study, CaseError, Row, Study, NOT_RUN};
 use crate::study::spec::{shares, Share, Spec};
@@ -61,27 +60,12 @@ pub struct SweepArgs {
     /// (a tolerance study).
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
-    /// Relative tolerance of the solver.
-    #[arg(long, value_name = "R", default_value_t = 1e-6)]
-    pub rtol: f64,
-    /// Smallest step the solver may take before a run fails [s].
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    pub h_min: f64,
+    #[command(flatten)]
+    pub solver: SolverArgs,
 }
 
 pub fn run(a: SweepArgs) -> anyhow::Result<()> {
-    if !(a.rtol.is_finite() && a.rtol > 0.0) {
-        return Err(anyhow!(
-            "--rtol {} is not allowed: it must be a finite number > 0",
-            a.rtol
-        ));
-    }
-    if !(a.h_min.is_finite() && a.h_min >= 0.0) {
-        return Err(anyhow!(
-            "--h-min {} is not allowed: it must be a finite number >= 0",
-            a.h_min
-        ));
-    }
+    let config = a.solver.config()?;
     if a.jobs == Some(0) {
         return Err(anyhow!("--jobs 0 is not allowed: give 1 or more threads"));
     }
@@ -117,10 +101,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     let study = Study {
         base: base.clone(),
         scenario,
-        config: SimConfig {
-            rtol: a.rtol,
-            h_min: a.h_min,
-        },
+        config,
         plan,
     };
     let n = study.plan.points.len();
