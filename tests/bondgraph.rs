@@ -5,8 +5,11 @@
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{root, run, stderr};
+
+use std::path::Path;
+use std::process::Output;
 
 use hydropos::bondgraph::{BondGraph, BondValues, ElementKind, End, JunctionKind, Node};
 use hydropos::model::state::{ix, N_FULL};
@@ -14,24 +17,6 @@ use hydropos::model::{CylinderModel, Friction, Params};
 use hydropos::run::{on_sample, run_scenario};
 use hydropos::scenario::Scenario;
 use hydropos::sim::{SimConfig, Snapshot};
-
-const BIN: &str = env!("CARGO_BIN_EXE_hydropos");
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run hydropos")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// Snapshots every 2 ms along a shipped scenario.
 fn snapshots(file: &str) -> (CylinderModel, Vec<Snapshot>) {

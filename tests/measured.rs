@@ -3,8 +3,10 @@
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+use common::{root, run, text};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use hydropos::measured::{move_factors, Measurement, Signal};
 use hydropos::model::Params;
@@ -15,26 +17,8 @@ use hydropos::study::run::run_case;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
-const BIN: &str = env!("CARGO_BIN_EXE_hydropos");
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
 fn data(name: &str) -> PathBuf {
     root().join("tests/data").join(name)
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run hydropos")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 const PAPER: &str = "assets/scenarios/paper_no_damper.toml";

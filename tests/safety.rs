@@ -4,6 +4,9 @@
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+use common::{root, stderr, BIN};
+
 use std::collections::BTreeMap;
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
@@ -11,12 +14,6 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
-
-const BIN: &str = env!("CARGO_BIN_EXE_hydropos");
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn paper_scenario() -> PathBuf {
     root().join("assets/scenarios/paper_no_damper.toml")
@@ -37,10 +34,6 @@ fn cmd(dir: &Path, args: &[&str]) -> Command {
 
 fn run_in(dir: &Path, args: &[&str]) -> Output {
     cmd(dir, args).output().expect("run hydropos")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// Exit 1, no panic, a message with every needle.

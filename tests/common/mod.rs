@@ -1,5 +1,9 @@
-//! Helpers shared by the integration tests.
+//! Helpers shared by the integration tests: the paper's parameters and scenarios, sampled
+//! runs, the reference trajectories, and running the program and reading what it printed.
 #![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
 
 use hydropos::model::Params;
 use hydropos::run::{on_sample, run_scenario, RunResult};
@@ -48,4 +52,31 @@ pub fn reference(name: &str) -> Vec<[f64; 5]> {
             [v[0], v[1], v[2], v[3], v[4]]
         })
         .collect()
+}
+
+/// The `hydropos` binary under test.
+pub const BIN: &str = env!("CARGO_BIN_EXE_hydropos");
+
+/// The repository's root (the shipped scenarios and parameters are found from it).
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs `hydropos ARGS` in the repository's root.
+pub fn run(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run hydropos")
+}
+
+/// Bytes a command printed, as text.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// What a command printed on stderr.
+pub fn stderr(o: &Output) -> String {
+    text(&o.stderr)
 }
