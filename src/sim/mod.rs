@@ -101,6 +101,48 @@ pub enum SimError {
     },
     #[error("a control value is not allowed: {0}")]
     BadControl(String),
+    /// Pieces of trajectory that do not advance time, one after another: the friction
+    /// switches back and forth at one instant (chattering) and the run would never end.
+    #[error(
+        "no progress: {pieces} pieces of trajectory in a row at t = {t:.9} s advanced time by \
+         less than {STALL_DT:e} s in all (the friction switches back and forth at one instant); \
+         stopped with z = {z:.6} m, v_z = {v_z:.4} m/s (a finer --rtol, or friction parameters \
+         F_c and F_s that the pressures can resolve, avoid this)"
+    )]
+    NoProgress {
+        pieces: u32,
+        t: f64,
+        z: f64,
+        v_z: f64,
+    },
+}
+
+/// How many pieces in a row may advance time by less than [`STALL_DT`] before a run counts as
+/// stuck: a stick-slip switch takes a few, a chattering one never ends.
+pub const STALL_PIECES: u32 = 10_000;
+/// What "advancing time" means for [`STALL_PIECES`] [s].
+pub const STALL_DT: f64 = 1e-12;
+
+/// Watches that a run advances: [`Simulation::step_piece`] reports each piece's times.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ProgressGuard {
+    /// Pieces since time last advanced by [`STALL_DT`] and where that was.
+    pieces: u32,
+    since: f64,
+}
+
+impl ProgressGuard {
+    /// A piece ended at `t`; returns how many pieces have not advanced time when that is
+    /// [`STALL_PIECES`] or more.
+    pub fn note(&mut self, t: f64) -> Option<u32> {
+        if t - self.since > STALL_DT || self.pieces == 0 {
+            self.since = t;
+            self.pieces = 1;
+            return None;
+        }
+        self.pieces += 1;
+        (self.pieces >= STALL_PIECES).then_some(self.pieces)
+    }
 }
 
 impl SimError {
@@ -230,6 +272,7 @@ pub struct Simulation {
     stats: SolverStats,
     /// The physical range the state must stay in (the stroke, a pressure band).
     bounds: Bounds,
+    progress: ProgressGuard,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -337,6 +380,7 @@ impl Simulation {
         };
         let bounds = Bounds::of(&model);
         Self {
+            progress: ProgressGuard::default(),
             model,
             controls,
             friction,
@@ -650,6 +694,14 @@ impl Simulation {
             last.t1 = self.t;
         }
         self.piece = Some(piece);
+        if let Some(pieces) = self.progress.note(self.t) {
+            return Err(SimError::NoProgress {
+                pieces,
+                t: self.t,
+                z: self.x.z,
+                v_z: self.x.v_z,
+            });
+        }
         if let Some(what) = self.bounds.violation(&self.x) {
             return Err(SimError::at(&self.x, self.t, |t, z, v_z, p1, p2| {
                 SimError::OutOfRange {
@@ -679,5 +731,27 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_progress_guard_stops_pieces_that_do_not_advance() {
+        let mut g = ProgressGuard::default();
+        // a normal run: every piece advances
+        for k in 0..100_000 {
+            assert_eq!(g.note(f64::from(k) * 1e-6), None);
+        }
+        // a stick-slip switch: a few pieces at one instant, then time goes on
+        for _ in 0..10 {
+            assert_eq!(g.note(1.0), None);
+        }
+        assert_eq!(g.note(1.0 + 1e-6), None);
+        // chattering: pieces without end at one instant
+        let stuck = (0..2 * STALL_PIECES).find_map(|_| g.note(2.0));
+        assert_eq!(stuck, Some(STALL_PIECES));
     }
 }
