@@ -3,10 +3,11 @@
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use hydropos::model::{Params, Target};
 use hydropos::sim::{ControlChange, SimConfig, Simulation};
 
+#[inline(never)]
 fn paper_move(params: &Params, damper: bool, frame: Option<f64>) -> f64 {
     let mut sim = Simulation::at_rest(params.clone(), Target::T3, damper, SimConfig::default())
         .expect("steady state");
@@ -52,4 +53,17 @@ fn bench(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+/// `HYDROPOS_ONE_MOVE=damper` (or `no_damper`) runs that move once and exits, for counting
+/// its instructions (`valgrind --tool=callgrind --toggle-collect='*paper_move*' BENCH_BINARY`,
+/// README "Speed"): counts repeat exactly, also on a loaded machine.
+fn main() {
+    if let Ok(case) = std::env::var("HYDROPOS_ONE_MOVE") {
+        let params = Params::paper().expect("paper parameters");
+        let z = paper_move(&params, case == "damper", None);
+        println!("{case}: z = {z:.12e} m");
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -191,8 +191,20 @@ pub fn openings_of(target: Target, p: &Params) -> Vec<Opening> {
 /// angle). SPEC §2 also says "0 at ±45°", which contradicts its own consequence "at 45° both
 /// groups are half open"; we keep the consequence, so at 45° targets 1 and 2 (and 3 and 4)
 /// are each half open, and at every detent this is exactly the model of §9.
+#[inline]
 pub fn detent_weight(target: Target, sleeve_deg: f64) -> f64 {
-    let d = (sleeve_deg - target.detent_deg()).rem_euclid(180.0);
+    let d = sleeve_deg - target.detent_deg();
+    // rem_euclid(180) without its fmod for the usual |d| < 180 (bit for bit the same: there
+    // d % 180 = d); the right-hand side asks for this four times per evaluation.
+    let d = if d.abs() < 180.0 {
+        if d < 0.0 {
+            d + 180.0
+        } else {
+            d
+        }
+    } else {
+        d.rem_euclid(180.0)
+    };
     let dist = d.min(180.0 - d);
     (1.0 - dist / 90.0).max(0.0)
 }

@@ -32,6 +32,9 @@ impl OdeSystem for Held<'_> {
         self.model
             .derivatives(&x, &self.controls, Friction::Stuck, dy);
     }
+    fn sparsity(&self) -> Option<&[u64]> {
+        Some(&super::system::SPARSITY)
+    }
 }
 
 /// The unknowns of the steady state: every state but v_z and z (which are held).

@@ -42,6 +42,43 @@ pub struct Flows {
     pub C2: f64,
 }
 
+/// Which derivatives each state enters (bit i of entry j: dx_i may depend on x_j), read off
+/// [`CylinderModel::derivatives`] below; the solver's finite-difference Jacobian uses it to
+/// perturb several states at once. `tests` below checks it against a dense Jacobian.
+pub const SPARSITY: [u64; N_FULL] = {
+    const fn rows(r: &[usize]) -> u64 {
+        let mut m = 0;
+        let mut k = 0;
+        while k < r.len() {
+            m |= 1 << r[k];
+            k += 1;
+        }
+        m
+    }
+    use ix::*;
+    [
+        // p_l1: its throttle, its conduit.
+        rows(&[P_L1, Q_L1]),
+        rows(&[P_L2, Q_L2]),
+        // Q_l1: conduit 1 and chamber 1.
+        rows(&[P_L1, Q_L1, P1]),
+        rows(&[P_L2, Q_L2, P2]),
+        // p1, p2: conduits, both chambers (slots, cross-leak, bypass), piston, spool.
+        rows(&[Q_L1, P1, P2, V_Z, V_Y]),
+        rows(&[Q_L2, P1, P2, V_Z, V_Y, P_A]),
+        // v_z: displacement flows, z.
+        rows(&[P1, P2, V_Z, Z]),
+        // z: slot areas and capacitances.
+        rows(&[P1, P2]),
+        // y: the bypass area, the spool's spring, stops and flow force.
+        rows(&[P1, P2, V_Y]),
+        // v_y: displacement flow, y, stops, damping.
+        rows(&[P2, Y, V_Y, P_A]),
+        // p_a: damping passage, bridge, spool force.
+        rows(&[P2, V_Y, P_A]),
+    ]
+};
+
 /// The cylinder model with everything derived from the parameters computed once.
 #[derive(Debug, Clone)]
 pub struct CylinderModel {
@@ -148,5 +185,79 @@ impl CylinderModel {
             dx[ix::P_A] = damper::accumulator_dp(p, d);
         }
         f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    /// Every entry of a dense finite-difference Jacobian that is not zero lies inside
+    /// [`SPARSITY`], over states spread across the stroke, both valve settings, the sleeve
+    /// between detents, each friction regime, the spool inside, past its overlap and at its
+    /// stops.
+    #[test]
+    fn sparsity_covers_every_dependence() {
+        let model = CylinderModel::new(Params::paper().unwrap());
+        let p = &model.params;
+        let (z_lo, z_hi) = model.derived.stroke(p);
+        let mut found = [0u64; N_FULL];
+        for (k, z) in (0..=40)
+            .map(|k| z_lo + (z_hi - z_lo) * k as f64 / 40.0)
+            .enumerate()
+        {
+            for (valves, sleeve) in [
+                ((true, false), 0.0),
+                ((false, true), 90.0),
+                ((true, true), 30.0),
+                ((false, false), 45.0),
+            ] {
+                for mode in [Friction::Stuck, Friction::SlidingPos, Friction::SlidingNeg] {
+                    let y_spool = [-1e-4, 0.5 * p.y_ov, 2.0 * p.y_ov + 1e-4, p.y_max + 1e-4][k % 4];
+                    let x = State {
+                        p_l1: 0.4 * p.p0 + 1e4 * k as f64,
+                        p_l2: 0.3 * p.p0,
+                        Q_l1: 1e-5,
+                        Q_l2: -2e-5,
+                        p1: 0.35 * p.p0 - 3e3 * k as f64,
+                        p2: 0.25 * p.p0,
+                        v_z: 0.1,
+                        z,
+                        y: y_spool,
+                        v_y: 0.05,
+                        p_a: 0.1 * p.p0,
+                    };
+                    let c = Controls {
+                        valve_1: valves.0,
+                        valve_2: valves.1,
+                        sleeve_deg: sleeve,
+                        damper: true,
+                    };
+                    let mut f0 = [0.0; N_FULL];
+                    model.derivatives(&x, &c, mode, &mut f0);
+                    let y0 = x.to_array();
+                    for j in 0..N_FULL {
+                        let mut y = y0;
+                        y[j] += 1e-6 * y[j].abs().max(super::super::state::SCALES[j] * 1e-3);
+                        let mut f = [0.0; N_FULL];
+                        model.derivatives(&State::from_slice(&y, &x), &c, mode, &mut f);
+                        for i in 0..N_FULL {
+                            if f[i] != f0[i] {
+                                found[j] |= 1 << i;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for j in 0..N_FULL {
+            assert_eq!(
+                found[j] & !SPARSITY[j],
+                0,
+                "column {j}: rows {:011b} not declared",
+                found[j] & !SPARSITY[j]
+            );
+        }
+        // The pattern is not wider than needed: each declared entry was seen.
+        assert_eq!(found, SPARSITY);
     }
 }

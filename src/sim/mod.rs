@@ -190,6 +190,9 @@ impl OdeSystem for Rhs<'_> {
         self.model
             .derivatives(&x, &self.controls, self.friction, dy);
     }
+    fn sparsity(&self) -> Option<&[u64]> {
+        Some(&crate::model::system::SPARSITY)
+    }
 }
 
 /// The piece of trajectory last handed out, kept so that the run driver can serve any time

@@ -14,27 +14,37 @@ pub struct Step {
     pub z: Vec<f64>,
 }
 
-/// Lagrange basis on the nodes {0, c1, c2, 1} for the nodes c1, c2, 1 (the increments), and
-/// their derivatives, at θ.
-fn basis(theta: f64) -> ([f64; 3], [f64; 3]) {
+/// The Lagrange basis of the nodes {0, c1, c2, 1} for the nodes c1, c2, 1 (the increments)
+/// as cubics θ·(c + b·θ + a·θ²), coefficients [a, b, c] computed once: every sample of a
+/// run (30 000 per paper move on the factors' fine grid) evaluates them.
+const BASIS: [[f64; 3]; 3] = {
     let nodes = [0.0, C[0], C[1], C[2]];
+    let mut out = [[0.0; 3]; 3];
+    let mut k = 0;
+    while k < 3 {
+        // The two nodes other than 0 and node k + 1.
+        let (o1, o2) = match k {
+            0 => (nodes[2], nodes[3]),
+            1 => (nodes[1], nodes[3]),
+            _ => (nodes[1], nodes[2]),
+        };
+        let xk = nodes[k + 1];
+        let den = xk * (xk - o1) * (xk - o2);
+        out[k] = [1.0 / den, -(o1 + o2) / den, o1 * o2 / den];
+        k += 1;
+    }
+    out
+};
+
+/// The basis and its derivatives at θ.
+#[inline]
+fn basis(theta: f64) -> ([f64; 3], [f64; 3]) {
     let mut l = [0.0; 3];
     let mut dl = [0.0; 3];
     for k in 0..3 {
-        // The three nodes other than node k + 1.
-        let mut o = [0.0; 3];
-        let mut m = 0;
-        for (j, &x) in nodes.iter().enumerate() {
-            if j != k + 1 {
-                o[m] = x;
-                m += 1;
-            }
-        }
-        let xk = nodes[k + 1];
-        let den = (xk - o[0]) * (xk - o[1]) * (xk - o[2]);
-        let (a, b, c) = (theta - o[0], theta - o[1], theta - o[2]);
-        l[k] = a * b * c / den;
-        dl[k] = (b * c + a * c + a * b) / den;
+        let [a, b, c] = BASIS[k];
+        l[k] = theta * (c + theta * (b + theta * a));
+        dl[k] = c + theta * (2.0 * b + theta * 3.0 * a);
     }
     (l, dl)
 }
@@ -67,9 +77,11 @@ impl Step {
     pub fn interpolate(&self, t: f64, out: &mut [f64]) {
         let n = self.n();
         let (l, _) = basis((t - self.t0) / self.h);
-        for i in 0..n {
-            out[i] =
-                self.y0[i] + l[0] * self.z[i] + l[1] * self.z[n + i] + l[2] * self.z[2 * n + i];
+        // Zipped slices (no bounds checks): this runs for every sample of every reader.
+        let (z1, rest) = self.z.split_at(n);
+        let (z2, z3) = rest.split_at(n);
+        for ((((o, &y), &a), &b), &c) in out[..n].iter_mut().zip(&self.y0).zip(z1).zip(z2).zip(z3) {
+            *o = y + l[0] * a + l[1] * b + l[2] * c;
         }
     }
 
@@ -100,6 +112,34 @@ impl Step {
             h,
             y0: self.y0.clone(),
             z,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The basis interpolates: l_k is 1 at its node, 0 at the others (and at 0), and its
+    /// derivative is the difference quotient's limit.
+    #[test]
+    fn the_basis_is_lagrange_on_the_nodes() {
+        let nodes = [0.0, C[0], C[1], C[2]];
+        for (m, &x) in nodes.iter().enumerate() {
+            let (l, _) = basis(x);
+            for k in 0..3 {
+                let want = if m == k + 1 { 1.0 } else { 0.0 };
+                assert!((l[k] - want).abs() < 1e-13, "l_{k}({x}) = {}", l[k]);
+            }
+        }
+        for theta in [0.1, 0.5, 0.9, 1.3] {
+            let (_, dl) = basis(theta);
+            let d = 1e-6;
+            let (lp, _) = basis(theta + d);
+            let (lm, _) = basis(theta - d);
+            for k in 0..3 {
+                assert!((dl[k] - (lp[k] - lm[k]) / (2.0 * d)).abs() < 1e-7);
+            }
         }
     }
 }

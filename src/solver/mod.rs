@@ -5,6 +5,7 @@
 
 pub mod dense;
 pub mod events;
+pub mod lu;
 pub mod radau;
 
 pub use dense::Step;
@@ -13,6 +14,14 @@ pub use radau::Radau5;
 /// A system of ODEs y' = f(t, y).
 pub trait OdeSystem {
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]);
+
+    /// Which components of f each state can change: bit i of entry j is set when f_i may
+    /// depend on y_j (a superset is fine; n ≤ 64). With it the finite-difference Jacobian
+    /// perturbs columns that share no row together (Curtis, Powell & Reid 1974), and gets
+    /// the same numbers from fewer evaluations of f. None: every f_i may depend on every y_j.
+    fn sparsity(&self) -> Option<&[u64]> {
+        None
+    }
 }
 
 /// Relative tolerance and per-state absolute tolerances.

@@ -16,9 +16,10 @@
 //! the embedded error estimate of order 3 with its stiff filter (I − hγ0J)⁻¹, and the
 //! predictive step-size controller. `tests/solver.rs` checks the order of convergence.
 
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::Complex;
 
 use super::dense::Step;
+use super::lu::Lu;
 use super::{OdeSystem, SolverError, SolverStats, Tolerances};
 
 const SQ6: f64 = 2.449_489_742_783_178;
@@ -84,8 +85,8 @@ const TI: [[f64; 3]; 3] = [
     ],
 ];
 
-type RealLu = nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>;
-type ComplexLu = nalgebra::LU<Complex<f64>, nalgebra::Dyn, nalgebra::Dyn>;
+type RealLu = Lu<f64>;
+type ComplexLu = Lu<Complex<f64>>;
 
 const NEWTON_MAXITER: usize = 6;
 const MIN_FACTOR: f64 = 0.2;
@@ -102,9 +103,18 @@ struct Work {
     y_new: Vec<f64>,
     ze: Vec<f64>,
     w: Vec<f64>,
-    err: DVector<f64>,
-    gr: DVector<f64>,
-    gc: DVector<Complex<f64>>,
+    err: Vec<f64>,
+    gr: Vec<f64>,
+    gc: Vec<Complex<f64>>,
+    /// Scratch of the triangular solves.
+    tr: Vec<f64>,
+    tc: Vec<Complex<f64>>,
+    /// The finite-difference Jacobian's perturbed state and right-hand side.
+    yp: Vec<f64>,
+    fp: Vec<f64>,
+    /// The Newton matrices γ/h·I − J and (α + iβ)/h·I − J and their LUs.
+    lu_r: RealLu,
+    lu_c: ComplexLu,
 }
 
 impl Work {
@@ -118,9 +128,15 @@ impl Work {
             y_new: vec![0.0; n],
             ze: vec![0.0; n],
             w: vec![0.0; 3 * n],
-            err: DVector::zeros(n),
-            gr: DVector::zeros(n),
-            gc: DVector::zeros(n),
+            err: vec![0.0; n],
+            gr: vec![0.0; n],
+            gc: vec![Complex::default(); n],
+            tr: vec![0.0; n],
+            tc: vec![Complex::default(); n],
+            yp: vec![0.0; n],
+            fp: vec![0.0; n],
+            lu_r: Lu::new(n),
+            lu_c: Lu::new(n),
         }
     }
 }
@@ -141,14 +157,15 @@ pub struct Radau5 {
     pub h_min: f64,
     /// Take steps of exactly this size without error control (for order-of-convergence tests).
     pub fixed_step: Option<f64>,
-    jac: DMatrix<f64>,
+    /// The Jacobian ∂f/∂y, row-major n×n.
+    jac: Vec<f64>,
     jac_current: bool,
     jac_valid: bool,
     /// Last accepted step, used for Newton's starting values (None after a restart).
     last: Option<Step>,
     work: Work,
-    /// The Newton matrices' LUs for the current Jacobian and the step size they were made for.
-    lu: Option<(f64, RealLu, ComplexLu)>,
+    /// The step size the LUs in `work` were made for with the current Jacobian (None: stale).
+    lu_h: Option<f64>,
     pub stats: SolverStats,
 }
 
@@ -164,12 +181,12 @@ impl Radau5 {
             err_old: None,
             h_min: 0.0,
             fixed_step: None,
-            jac: DMatrix::zeros(n, n),
+            jac: vec![0.0; n * n],
             jac_current: false,
             jac_valid: false,
             last: None,
             work: Work::new(n),
-            lu: None,
+            lu_h: None,
             stats: SolverStats::default(),
         }
     }
@@ -222,24 +239,63 @@ impl Radau5 {
         (s / v.len() as f64).sqrt()
     }
 
-    fn jacobian<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], f0: &[f64]) {
+    /// The Jacobian by forward differences (`yp`, `fp`: scratch of length n).
+    fn jacobian<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        (yp, fp): (&mut [f64], &mut [f64]),
+    ) {
         let n = self.n;
-        let mut yp = y.to_vec();
-        let mut fp = vec![0.0; n];
-        for j in 0..n {
-            let dj = f64::EPSILON.sqrt() * y[j].abs().max(self.typical[j] * 1e-3);
-            yp[j] = y[j] + dj;
-            sys.rhs(t, &yp, &mut fp);
-            for i in 0..n {
-                self.jac[(i, j)] = (fp[i] - f0[i]) / dj;
+        let step = |j: usize| f64::EPSILON.sqrt() * y[j].abs().max(self.typical[j] * 1e-3);
+        yp.copy_from_slice(y);
+        match sys.sparsity().filter(|p| p.len() >= n && n <= 64) {
+            None => {
+                for j in 0..n {
+                    let dj = step(j);
+                    yp[j] = y[j] + dj;
+                    sys.rhs(t, yp, fp);
+                    for i in 0..n {
+                        self.jac[i * n + j] = (fp[i] - f0[i]) / dj;
+                    }
+                    yp[j] = y[j];
+                }
+                self.stats.rhs_evals += n;
             }
-            yp[j] = y[j];
+            Some(pattern) => {
+                // Each f_i changes with at most one column of a group, so its difference
+                // quotient is that column's entry, bit for bit as if perturbed alone.
+                let rows = |j: usize| pattern[j] & (u64::MAX >> (64 - n));
+                let mut done = 0u64;
+                self.jac.iter_mut().for_each(|v| *v = 0.0);
+                while done.count_ones() < n as u32 {
+                    let (mut group, mut touched) = (0u64, 0u64);
+                    for j in 0..n {
+                        if done >> j & 1 == 0 && rows(j) & touched == 0 {
+                            group |= 1 << j;
+                            touched |= rows(j);
+                            yp[j] = y[j] + step(j);
+                        }
+                    }
+                    sys.rhs(t, yp, fp);
+                    self.stats.rhs_evals += 1;
+                    for j in (0..n).filter(|j| group >> j & 1 == 1) {
+                        let dj = step(j);
+                        for i in (0..n).filter(|i| rows(j) >> i & 1 == 1) {
+                            self.jac[i * n + j] = (fp[i] - f0[i]) / dj;
+                        }
+                        yp[j] = y[j];
+                    }
+                    done |= group;
+                }
+            }
         }
-        self.stats.rhs_evals += n;
         self.stats.jacobians += 1;
         self.jac_current = true;
         self.jac_valid = true;
-        self.lu = None;
+        self.lu_h = None;
     }
 
     /// Initial step size (Hairer, Nørsett & Wanner I, §II.4, as in SciPy).
@@ -313,6 +369,12 @@ impl Radau5 {
             err,
             gr,
             gc,
+            tr,
+            tc,
+            yp,
+            fp,
+            lu_r,
+            lu_c,
         } = wk;
         let span = t_end - t;
         if span <= 0.0 {
@@ -330,7 +392,7 @@ impl Radau5 {
             self.h = self.initial_step(sys, t, y, f0, span);
         }
         if !self.jac_valid {
-            self.jacobian(sys, t, y, f0);
+            self.jacobian(sys, t, y, f0, (yp, fp));
         }
         let min_step = (10.0 * (next_up(t) - t)).max(self.h_min);
         let mut rejected = false;
@@ -348,19 +410,23 @@ impl Radau5 {
             }
             // The two Newton matrices γ/h·I − J and (α + iβ)/h·I − J, factored once per
             // Jacobian and step size.
-            if self.lu.as_ref().is_none_or(|(hl, _, _)| *hl != h) {
-                let mut er = -self.jac.clone();
-                let mut ec = self.jac.map(|v| Complex::new(-v, 0.0));
-                for i in 0..n {
-                    er[(i, i)] += MU_REAL / h;
-                    ec[(i, i)] += Complex::new(MU_ALPHA / h, MU_BETA / h);
+            if self.lu_h != Some(h) {
+                let (mr, mc) = (MU_REAL / h, Complex::new(MU_ALPHA / h, MU_BETA / h));
+                let (er, ec) = (lu_r.matrix_mut(), lu_c.matrix_mut());
+                for (k, &v) in self.jac.iter().enumerate() {
+                    er[k] = -v;
+                    ec[k] = Complex::new(-v, 0.0);
                 }
-                self.lu = Some((h, er.lu(), ec.lu()));
+                for i in 0..n {
+                    er[i * n + i] += mr;
+                    ec[i * n + i] += mc;
+                }
+                // A singular matrix fails Newton's solves, which shrinks the step.
+                lu_r.factor();
+                lu_c.factor();
+                self.lu_h = Some(h);
                 self.stats.factorizations += 1;
             }
-            let Some((_, lu_r, lu_c)) = self.lu.take() else {
-                return Err(SolverError::BadInterval { t, t_end });
-            };
 
             // Starting values from the last step's collocation polynomial.
             match &self.last {
@@ -382,7 +448,7 @@ impl Radau5 {
                 t,
                 y,
                 h,
-                (&lu_r, &lu_c),
+                (lu_r, lu_c),
                 newton_tol,
                 NewtonWork {
                     sc,
@@ -392,12 +458,14 @@ impl Radau5 {
                     w,
                     gr,
                     gc,
+                    tr,
+                    tc,
                 },
             );
             self.stats.newton_iters += iters;
             if !converged {
                 if !self.jac_current {
-                    self.jacobian(sys, t, y, f0);
+                    self.jacobian(sys, t, y, f0, (yp, fp));
                 } else {
                     self.h = h * 0.5;
                     self.h_old = None;
@@ -418,20 +486,19 @@ impl Radau5 {
                 ze[i] = (E[0] * z[i] + E[1] * z[n + i] + E[2] * z[2 * n + i]) / h;
                 err[i] = f0[i] + ze[i];
             }
-            let elu = &lu_r;
-            elu.solve_mut(err);
-            let mut err_norm = Self::rms(err.as_slice(), sc);
+            lu_r.solve(err, tr);
+            let mut err_norm = Self::rms(err, sc);
             if rejected && err_norm > 1.0 {
                 for i in 0..n {
                     ys[i] = y[i] + err[i];
                 }
-                sys.rhs(t, ys, gr.as_mut_slice());
+                sys.rhs(t, ys, gr);
                 self.stats.rhs_evals += 1;
                 for i in 0..n {
                     err[i] = gr[i] + ze[i];
                 }
-                elu.solve_mut(err);
-                err_norm = Self::rms(err.as_slice(), sc);
+                lu_r.solve(err, tr);
+                err_norm = Self::rms(err, sc);
             }
             let err_norm = if err_norm.is_finite() {
                 err_norm
@@ -491,10 +558,7 @@ impl Radau5 {
             if recompute_jac {
                 sys.rhs(t + h, y_new, f0);
                 self.stats.rhs_evals += 1;
-                self.jacobian(sys, t + h, y_new, f0);
-            }
-            if !recompute_jac {
-                self.lu = Some((h, lu_r, lu_c));
+                self.jacobian(sys, t + h, y_new, f0, (yp, fp));
             }
             self.jac_current = false;
             return Ok(());
@@ -517,8 +581,10 @@ struct NewtonWork<'a> {
     f: &'a mut [f64],
     ys: &'a mut [f64],
     w: &'a mut [f64],
-    gr: &'a mut DVector<f64>,
-    gc: &'a mut DVector<Complex<f64>>,
+    gr: &'a mut [f64],
+    gc: &'a mut [Complex<f64>],
+    tr: &'a mut [f64],
+    tc: &'a mut [Complex<f64>],
 }
 
 impl Radau5 {
@@ -540,6 +606,8 @@ impl Radau5 {
             w,
             gr,
             gc,
+            tr,
+            tc,
         }: NewtonWork,
     ) -> (bool, usize, f64) {
         let n = self.n;
@@ -568,7 +636,7 @@ impl Radau5 {
                 gr[i] = tf(0) - mr * w[i];
                 gc[i] = Complex::new(tf(1), tf(2)) - mc * Complex::new(w[n + i], w[2 * n + i]);
             }
-            if !lu_r.solve_mut(gr) || !lu_c.solve_mut(gc) {
+            if !lu_r.solve(gr, tr) || !lu_c.solve(gc, tc) {
                 return (false, k + 1, rate);
             }
             let mut s2 = 0.0;
