@@ -48,7 +48,14 @@ fn main() {
     // F_c over ±20 %: every run a different move, none failing.
     let vary = format!("F_c=80:120:{runs}");
     let sweep = |jobs: Option<&str>| {
-        let mut args = vec!["sweep", "--scenario", SCENARIO, "--vary", &vary, "--json"];
+        let mut args = vec![
+            "sweep",
+            "--scenario",
+            SCENARIO,
+            "--vary",
+            vary.as_str(),
+            "--json",
+        ];
         if let Some(j) = jobs {
             args.extend(["--jobs", j]);
         }

@@ -251,7 +251,10 @@ impl Radau5 {
         let n = self.n;
         let step = |j: usize| f64::EPSILON.sqrt() * y[j].abs().max(self.typical[j] * 1e-3);
         yp.copy_from_slice(y);
-        match sys.sparsity().filter(|p| p.len() >= n && n <= 64) {
+        match sys
+            .sparsity()
+            .filter(|p| p.len() >= n && (1..=64).contains(&n))
+        {
             None => {
                 for j in 0..n {
                     let dj = step(j);
