@@ -73,6 +73,27 @@ pub mod ui {
     pub const LEGEND_TEXT: Color32 = Color32::from_gray(220);
     pub const LEGEND_BACKGROUND: Color32 = Color32::from_black_alpha(140);
 
+    /// The time cursor (a past instant shown) on the plots and the timeline.
+    pub const CURSOR: Color32 = Color32::from_rgb(255, 210, 60);
+    /// The timeline's track and the span the history covers.
+    pub const TIMELINE_TRACK: Color32 = Color32::from_gray(70);
+    pub const TIMELINE_HISTORY: Color32 = Color32::from_rgb(60, 110, 170);
+    /// The model's event markers, by family: the controls (valves, sleeve, damper), the
+    /// moves, the friction (slip, turn, stick), the openings (holes, slots), the damper's
+    /// spool (bypass, end stop).
+    pub const EVENT_CONTROL: Color32 = Color32::from_rgb(120, 200, 255);
+    pub const EVENT_MOVE: Color32 = Color32::from_rgb(120, 200, 120);
+    pub const EVENT_FRICTION: Color32 = Color32::from_rgb(240, 140, 60);
+    pub const EVENT_OPENING: Color32 = Color32::from_rgb(200, 120, 220);
+    pub const EVENT_SPOOL: Color32 = Color32::from_rgb(230, 90, 90);
+    /// Pinned reference runs, in the order they were pinned (dashed over the live run).
+    pub const PINS: [Color32; 4] = [
+        Color32::from_rgb(255, 160, 60),
+        Color32::from_rgb(220, 100, 220),
+        Color32::from_rgb(110, 220, 200),
+        Color32::from_rgb(200, 200, 90),
+    ];
+
     /// An sRGB colour in [0, 1] as egui's bytes (truncated, as the legend always drew them).
     pub fn color32(c: super::Srgb) -> Color32 {
         let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0) as u8;
@@ -99,6 +120,13 @@ pub mod figure {
     pub const NOTE: RGBColor = RGBColor(110, 110, 110);
     /// A heat-map cell without a value (the run failed).
     pub const NO_VALUE: RGBColor = RGBColor(220, 220, 220);
+    /// The window's pinned runs in a saved figure (the same hues as [`super::ui::PINS`]).
+    pub const REFERENCES: [RGBColor; 4] = [
+        RGBColor(230, 130, 30),
+        RGBColor(190, 60, 190),
+        RGBColor(40, 170, 150),
+        RGBColor(160, 160, 40),
+    ];
 
     /// A heat-map cell's colour from the scene's viridis map (sRGB in 0..1).
     pub fn srgb(c: super::Srgb) -> RGBColor {

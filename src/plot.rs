@@ -193,6 +193,8 @@ pub struct Pane {
     pub points: Vec<[f64; 2]>,
     /// Values the y axis always includes, so that a flat line does not zoom into noise.
     pub include_y: Vec<f64>,
+    /// Reference runs drawn dashed under the line (the window's pins): legend and points.
+    pub references: Vec<(String, Vec<[f64; 2]>)>,
 }
 
 /// Writes `panes` stacked over one time axis [s] as a PNG (1400 px wide, 200 px per pane): the
@@ -225,6 +227,11 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
                 .points
                 .iter()
                 .map(|p| p[1])
+                .chain(
+                    pane.references
+                        .iter()
+                        .flat_map(|r| r.1.iter().map(|p| p[1])),
+                )
                 .chain(pane.include_y.iter().copied())
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
                     (a.min(y), b.max(y))
@@ -248,12 +255,40 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(|e| err(&e))?;
-            chart
+            for (k, (label, pts)) in pane.references.iter().enumerate() {
+                let color = palette::REFERENCES[k % palette::REFERENCES.len()];
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        pts.iter().map(|p| (p[0], p[1])),
+                        8,
+                        5,
+                        color.stroke_width(2),
+                    ))
+                    .map_err(|e| err(&e))?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+            }
+            let line = chart
                 .draw_series(LineSeries::new(
                     pane.points.iter().map(|p| (p[0], p[1])),
                     palette::LINE.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?;
+            if !pane.references.is_empty() {
+                line.label("run").legend(|(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], palette::LINE.stroke_width(2))
+                });
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 14))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(|e| err(&e))?;
+            }
         }
         root.present().map_err(|e| err(&e))?;
     }

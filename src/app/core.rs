@@ -16,6 +16,8 @@ use crate::scene::SceneMeshes;
 use crate::sim::{ControlChange, SimConfig, Simulation, Snapshot};
 
 use super::history::History;
+use super::pins::Pins;
+use super::timeline::{Cursor, Timeline};
 
 /// Time scales offered, simulated seconds per wall-clock second (a logarithmic ladder).
 pub const TIME_SCALES: [f64; 10] = [1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001];
@@ -26,6 +28,8 @@ pub const HISTORY_DT: f64 = 1e-4;
 /// Simulated time of one "step 1 ms".
 pub const STEP_MS: f64 = 1e-3;
 pub use crate::run::SLEEVE_RATE_DEG_S;
+/// How long a move's piston must stay stuck before its factors count as settled [s].
+pub const SETTLE_HOLD: f64 = 0.02;
 /// The longest wall time a frame may count (after a stall the simulation does not jump) [s].
 pub const MAX_FRAME_DT: f64 = 0.1;
 
@@ -66,6 +70,26 @@ pub enum Command {
         t0: f64,
         t1: f64,
     },
+    /// Show the run's exact state at this time [s] (the nearest sample of the history; the
+    /// present clears the cursor).
+    SetCursor(f64),
+    /// Move the cursor this many samples (paused; forward from the present runs the
+    /// simulation one sample on).
+    CursorStep(i64),
+    /// The cursor to the first sample.
+    CursorHome,
+    /// Back to the present (the cursor cleared).
+    CursorEnd,
+    /// Discard the history after the cursor and run on from there (a branch).
+    ContinueFromHere,
+    /// Keep the run so far as a reference (drawn dashed over the live run).
+    PinRun,
+    /// Run the paper's move without and with the damper and pin both.
+    PinPaperAB,
+    /// Show or hide a pin.
+    ShowPin(usize, bool),
+    /// Remove a pin.
+    RemovePin(usize),
 }
 
 /// A message for the user: text and whether it is an error.
@@ -128,6 +152,12 @@ pub struct AppCore {
     pub record_file: Option<PathBuf>,
     /// What the last finished recording holds.
     pub last_recording: Option<RecordStatus>,
+    /// Checkpoints of the run, to show any past instant exactly.
+    pub timeline: Timeline,
+    /// The past instant shown instead of the present (paused, or replaying the history).
+    pub cursor: Option<Cursor>,
+    /// Reference runs drawn over this one.
+    pub pins: Pins,
 }
 
 impl AppCore {
@@ -155,6 +185,9 @@ impl AppCore {
             record_dir: PathBuf::from("recordings"),
             record_file: None,
             last_recording: None,
+            timeline: Timeline::default(),
+            cursor: None,
+            pins: Pins::default(),
         };
         me.advance(0.0, None);
         Ok(me)
@@ -189,9 +222,22 @@ impl AppCore {
         *self.run.controls()
     }
 
-    /// The state the window shows now.
+    /// The state the window shows: at the cursor, or the run's present.
     pub fn snapshot(&self) -> Snapshot {
-        self.run.snapshot()
+        match &self.cursor {
+            Some(c) => c.snapshot(),
+            None => self.run.snapshot(),
+        }
+    }
+
+    /// The time the window shows: the cursor's, or the run's present [s].
+    pub fn shown_time(&self) -> f64 {
+        self.cursor.as_ref().map_or(self.time(), |c| c.time())
+    }
+
+    /// Whether the history is being replayed (playing with the cursor in the past).
+    pub fn replaying(&self) -> bool {
+        self.playing && self.cursor.is_some()
     }
 
     /// The active target (the sleeve at a detent and exactly one valve open).
@@ -209,9 +255,13 @@ impl AppCore {
         self.run.scenario().map(|s| s.name.as_str())
     }
 
-    /// The move in progress: where it goes, when it started, and its factors so far.
+    /// The move in progress at the time shown: where it goes, when it started, and its
+    /// factors so far.
     pub fn current_move(&self) -> Option<Move> {
-        self.run.current_move()
+        match &self.cursor {
+            Some(c) => c.runner.current_move(),
+            None => self.run.current_move(),
+        }
     }
 
     fn say(&mut self, text: impl Into<String>, error: bool) {
@@ -251,7 +301,21 @@ impl AppCore {
         if let Some(r) = self.recorder.as_mut() {
             r.tick();
         }
-        if self.playing && sim_wall_dt > 0.0 {
+        if self.replaying() && sim_wall_dt > 0.0 {
+            // Replay: the stored run served again from its checkpoints, no new simulation.
+            let goal = self.shown_time() + sim_wall_dt * self.time_scale();
+            self.cursor_to(goal);
+            if self.cursor.is_none() {
+                self.playing = false;
+                self.say(
+                    format!(
+                        "the replay reached the present (t = {:.4} s); Play runs the simulation on",
+                        self.time()
+                    ),
+                    false,
+                );
+            }
+        } else if self.playing && sim_wall_dt > 0.0 {
             let t0 = self.time();
             let goal = t0 + sim_wall_dt * self.time_scale();
             let reached = self.advance(goal, Some(Instant::now() + self.budget));
@@ -263,7 +327,24 @@ impl AppCore {
     /// Advances towards `goal` [s] (within the deadline, if any), sampling the history and
     /// the recording on the way. Returns the time reached.
     fn advance(&mut self, goal: f64, deadline: Option<Instant>) -> f64 {
-        let r = self.drive(|run, sink| run.advance_to(goal, deadline, sink));
+        // In pieces of at most CHECKPOINT_DT, each followed by a checkpoint, so any instant
+        // is re-served from at most that far back.
+        let mut r: Result<f64, RunError>;
+        loop {
+            let from = self.time();
+            let piece = goal.min(from + super::timeline::CHECKPOINT_DT);
+            r = self.drive(|run, sink| run.advance_to(piece, deadline, sink));
+            self.timeline
+                .maybe_push(&self.run, self.history.len(), &self.log);
+            let reached = self.time();
+            let stalled = reached <= from && piece > from;
+            if r.is_err() || reached >= goal || stalled || self.run.finished() {
+                break;
+            }
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                break;
+            }
+        }
         if let Err(e) = r {
             self.playing = false;
             self.say(
@@ -288,8 +369,62 @@ impl AppCore {
         self.advance(goal, None)
     }
 
+    /// Refuses an operator action while a past instant is shown (it would land at the
+    /// present, not at the instant on screen).
+    fn refused_in_the_past(&mut self, what: &str) -> bool {
+        let Some(t) = self.cursor.as_ref().map(|c| c.time()) else {
+            return false;
+        };
+        self.say(
+            format!(
+                "{what} not applied: the window shows t = {t:.4} s of the history (the run is at {:.4} s). \
+                 Press C (Continue from here) to run on from t = {t:.4} s, or End to go back to the present",
+                self.time()
+            ),
+            true,
+        );
+        true
+    }
+
+    /// Keeps a checkpoint after an operator action (a clone would not make it itself).
+    fn checkpoint(&mut self) {
+        self.timeline.push(&self.run, self.history.len(), &self.log);
+    }
+
     fn apply(&mut self, c: Command) {
+        let operator = matches!(c, Command::Control(_) | Command::SetParam(..));
+        if operator && self.refused_in_the_past("the change was") {
+            return;
+        }
+        self.apply_now(c);
+        if operator {
+            self.checkpoint();
+        }
+    }
+
+    fn apply_now(&mut self, c: Command) {
         match c {
+            Command::SetCursor(t) => self.set_cursor(t),
+            Command::CursorStep(n) => self.step_cursor(n),
+            Command::CursorHome => {
+                if let Some(&t) = self.history.t.first() {
+                    self.playing = false;
+                    self.set_cursor(t);
+                    if self.cursor.is_none() {
+                        self.say("the history holds only the present", false);
+                    }
+                }
+            }
+            Command::CursorEnd => self.cursor = None,
+            Command::ContinueFromHere => self.continue_from_here(),
+            Command::PinRun => self.pin_run(),
+            Command::PinPaperAB => self.pin_paper_ab(),
+            Command::ShowPin(i, on) => {
+                if let Some(p) = self.pins.pins.get_mut(i) {
+                    p.visible = on;
+                }
+            }
+            Command::RemovePin(i) => self.pins.remove(i),
             Command::Control(ch) => {
                 let before = self.controls();
                 let commanded = ch.applied_to(before);
@@ -320,15 +455,20 @@ impl AppCore {
             Command::Play => self.playing = true,
             Command::Pause => self.playing = false,
             Command::TogglePlay => self.playing = !self.playing,
-            Command::StepFrame => {
+            Command::StepFrame | Command::StepMs => {
                 self.playing = false;
-                let goal = self.time() + self.last_frame_sim_dt;
-                self.advance(goal, None);
-            }
-            Command::StepMs => {
-                self.playing = false;
-                let goal = self.time() + STEP_MS;
-                self.advance(goal, None);
+                let dt = if c == Command::StepMs {
+                    STEP_MS
+                } else {
+                    self.last_frame_sim_dt
+                };
+                if self.cursor.is_some() {
+                    // in the history: the cursor moves on (up to the present)
+                    self.cursor_to(self.shown_time() + dt);
+                } else {
+                    let goal = self.time() + dt;
+                    self.advance(goal, None);
+                }
             }
             Command::Reset(t) => {
                 let damper = self.controls().damper;
@@ -345,18 +485,8 @@ impl AppCore {
             }
             Command::LoadScenario(name) => match crate::scenario::builtin(&name) {
                 Some(sc) => {
-                    match Runner::for_scenario(
-                        self.params.clone(),
-                        &sc,
-                        SimConfig::default(),
-                        Some(HISTORY_DT),
-                    ) {
-                        Ok(run) => {
-                            self.restart(run);
-                            self.playing = true;
-                            self.say(format!("playing scenario `{}`", sc.name), false);
-                        }
-                        Err(e) => self.say(format!("scenario {name}: {e}"), true),
+                    if let Err(e) = self.play_scenario(&sc) {
+                        self.say(format!("scenario {name}: {e}"), true);
                     }
                 }
                 None => {
@@ -431,7 +561,16 @@ impl AppCore {
     fn save_plots(&mut self, t0: f64, t1: f64) {
         let dir = self.record_dir.clone();
         let path = record::stamped_path(&dir, "plots", "png");
-        let panes = self.history.figure_panes(t0, t1);
+        let labels = self.pins.labels((&self.params, self.controls().damper));
+        let refs: Vec<(String, &History)> = self
+            .pins
+            .pins
+            .iter()
+            .zip(labels)
+            .filter(|(p, _)| p.visible)
+            .map(|(p, l)| (l, &p.history))
+            .collect();
+        let panes = self.history.figure_panes(t0, t1, &refs);
         let title = format!(
             "hydropos, t = {t0:.4} .. {t1:.4} s{}",
             self.scenario_name()
@@ -482,18 +621,275 @@ impl AppCore {
         self.run = run;
         self.history.clear();
         self.log = Log::default();
+        self.timeline.clear();
+        self.cursor = None;
         self.lagging = false;
         // the start's sample, and the scenario's events at t = 0
         self.advance(self.time(), None);
     }
 
-    /// The quality factors of the latest finished move, or of the move in progress.
+    /// The quality factors of the latest finished move, or of the move in progress, at the
+    /// time shown.
     pub fn latest_factors(&self) -> Option<(Move, bool)> {
         if let Some(m) = self.current_move() {
             return Some((m, false));
         }
-        self.log.moves.last().map(|m| (*m, true))
+        match &self.cursor {
+            Some(c) => self
+                .timeline
+                .moves_at(&self.log, c)
+                .last()
+                .map(|m| (**m, true)),
+            None => self.log.moves.last().map(|m| (*m, true)),
+        }
     }
+
+    /// Starts `sc` from its beginning (playing).
+    pub fn play_scenario(&mut self, sc: &crate::scenario::Scenario) -> anyhow::Result<()> {
+        let run = Runner::for_scenario(
+            self.params.clone(),
+            sc,
+            SimConfig::default(),
+            Some(HISTORY_DT),
+        )?;
+        self.restart(run);
+        self.playing = true;
+        self.say(format!("playing scenario `{}`", sc.name), false);
+        Ok(())
+    }
+
+    /// Opens at a moment: `sc` played to `t` [s] (within its duration) and paused there.
+    pub fn start_at(&mut self, sc: &crate::scenario::Scenario, t: f64) -> anyhow::Result<()> {
+        check_at(sc, t)?;
+        self.play_scenario(sc)?;
+        self.run_to(t);
+        self.playing = false;
+        if let Some(n) = self.notice.as_ref().filter(|n| n.error) {
+            anyhow::bail!(
+                "scenario `{}` stopped before t = {t} s: {}",
+                sc.name,
+                n.text
+            );
+        }
+        self.say(
+            format!(
+                "scenario `{}` played to t = {:.4} s and paused",
+                sc.name,
+                self.time()
+            ),
+            false,
+        );
+        Ok(())
+    }
+
+    /// Pins the run so far (the whole history, whatever the cursor shows).
+    fn pin_run(&mut self) {
+        if self.history.len() < 2 {
+            self.say("nothing to pin yet: run the simulation first", true);
+            return;
+        }
+        let source = self.scenario_name().unwrap_or("session").to_string();
+        let open = self.run.current_move();
+        let controls = self.controls();
+        let now = self.time();
+        let p = self.pins.pin(
+            &source,
+            self.history.clone(),
+            &self.log,
+            &self.params,
+            controls,
+            open,
+        );
+        let msg = format!(
+            "pinned the run as {} ({} samples, to t = {:.4} s)",
+            p.name,
+            p.history.len(),
+            now
+        );
+        self.say(msg, false);
+    }
+
+    /// The paper's move without (A) and with (B) the damper, run as batches with the
+    /// parameters in use, both pinned.
+    fn pin_paper_ab(&mut self) {
+        let mut names = Vec::new();
+        for file in ["paper_no_damper.toml", "paper_damper.toml"] {
+            match super::pins::batch_for_pin(&self.params, file) {
+                Ok((name, history, log, controls)) => {
+                    let p = self
+                        .pins
+                        .pin(&name, history, &log, &self.params, controls, None);
+                    names.push(format!("{} ({name})", p.name));
+                }
+                Err(e) => {
+                    self.say(format!("paper A/B: {e:#}"), true);
+                    return;
+                }
+            }
+        }
+        self.say(
+            format!("pinned the paper's move: {}", names.join(", ")),
+            false,
+        );
+    }
+
+    /// How far the factors shown can be trusted: "(finished)", "(settled …)" or
+    /// "(provisional …)" — a move's factors are provisional until the piston has stayed stuck
+    /// for [`SETTLE_HOLD`] (it can still slip, so T, t_p and the overshoot may change).
+    pub fn factors_status(&self, done: bool) -> String {
+        if done {
+            return "(finished)".into();
+        }
+        let t = self.shown_time();
+        let stuck = self.snapshot().friction == crate::model::piston::Friction::Stuck;
+        let since = self
+            .events_shown()
+            .iter()
+            .rev()
+            .find(|e| {
+                use crate::run::EventKind::*;
+                matches!(e.kind, Slip | Stick | Turn | MoveStart)
+            })
+            .filter(|e| e.kind == crate::run::EventKind::Stick)
+            .map(|e| t - e.t);
+        match since {
+            Some(held) if stuck && held >= SETTLE_HOLD => {
+                format!("(settled: stuck for {:.0} ms)", held * 1e3)
+            }
+            _ => format!(
+                "(provisional: until the piston has stayed stuck {:.0} ms)",
+                SETTLE_HOLD * 1e3
+            ),
+        }
+    }
+
+    /// The model's events up to the time shown (all of them at the present).
+    pub fn events_shown(&self) -> Vec<&crate::run::ModelEvent> {
+        let t = self.shown_time();
+        self.log.events.iter().filter(|e| e.t <= t).collect()
+    }
+
+    /// Shows the exact state at the history's sample nearest `t` (the present clears the
+    /// cursor).
+    fn set_cursor(&mut self, t: f64) {
+        if !t.is_finite() {
+            return;
+        }
+        let Some(i) = self.history.nearest(t) else {
+            return;
+        };
+        if i + 1 >= self.history.len() {
+            self.cursor = None;
+            return;
+        }
+        let ts = self.history.t[i];
+        self.cursor_to(ts);
+    }
+
+    /// The cursor to `t` exactly (at or past the present: the cursor is cleared).
+    fn cursor_to(&mut self, t: f64) {
+        if t >= self.time() {
+            self.cursor = None;
+            return;
+        }
+        let r = match self.cursor.as_mut() {
+            Some(c) => self.timeline.advance_cursor(c, t),
+            None => self.timeline.cursor_at(t).map(|c| {
+                self.cursor = c;
+            }),
+        };
+        if let Err(e) = r {
+            self.cursor = None;
+            self.say(format!("cannot show t = {t:.4} s: {e}"), true);
+        }
+    }
+
+    /// `n` samples back (negative) or forward from the time shown.
+    fn step_cursor(&mut self, n: i64) {
+        self.playing = false;
+        let len = self.history.len();
+        if len == 0 || n == 0 {
+            return;
+        }
+        let shown = self.shown_time();
+        let i = match self.cursor {
+            Some(_) => self.history.nearest(shown).unwrap_or(len - 1),
+            None => len - 1,
+        };
+        if self.cursor.is_none() && n > 0 {
+            // forward from the present: the simulation runs on by that many samples
+            let goal = self.time() + n as f64 * HISTORY_DT;
+            self.advance(goal, None);
+            return;
+        }
+        let j = (i as i64 + n).clamp(0, len as i64 - 1) as usize;
+        if j + 1 >= len {
+            self.cursor = None;
+        } else {
+            let t = self.history.t[j];
+            self.cursor_to(t);
+        }
+    }
+
+    /// Discards the history after the cursor and makes the run go on from there: the
+    /// checkpoint before the cursor is served again to it, into the history and the log cut
+    /// back to that checkpoint (so they hold exactly what a run to the cursor emits).
+    fn continue_from_here(&mut self) {
+        let Some(c) = self.cursor.take() else {
+            self.say("already at the present: nothing to discard", false);
+            return;
+        };
+        let t = c.time();
+        let discarded_to = self.time();
+        let Some(i) = self.timeline.index_for(t) else {
+            return;
+        };
+        let Some(ck) = self.timeline.get(i).cloned() else {
+            return;
+        };
+        self.history.truncate(ck.history_len);
+        self.log.events.truncate(ck.events);
+        self.log.moves.truncate(ck.moves);
+        self.log.changes.truncate(ck.changes);
+        let mut sinks: [&mut dyn Sink; 2] = [&mut self.history, &mut self.log];
+        match self.timeline.branch_at(t, &mut Fanout(&mut sinks)) {
+            Ok(Some((run, _))) => self.run = run,
+            Ok(None) => return,
+            Err(e) => {
+                self.say(format!("cannot continue from t = {t:.4} s: {e}"), true);
+                return;
+            }
+        }
+        self.playing = false;
+        if self.run.params() != &self.params {
+            // a parameter changed after the branch point is undone with the rest
+            self.params = self.run.params().clone();
+            self.scene = Arc::new(SceneMeshes::build(&self.params));
+            self.scene_generation += 1;
+        }
+        self.checkpoint();
+        if let Some(r) = self.recorder.as_mut() {
+            r.branch(t, discarded_to);
+        }
+        self.say(
+            format!(
+                "continuing from t = {t:.4} s: the history after it (to {discarded_to:.4} s) was discarded; change the controls and press Play"
+            ),
+            false,
+        );
+    }
+}
+
+/// Refuses an `--at` time outside the scenario.
+pub fn check_at(sc: &crate::scenario::Scenario, t: f64) -> anyhow::Result<()> {
+    if !(t.is_finite() && (0.0..=sc.duration).contains(&t)) {
+        anyhow::bail!(
+            "--at {t}: the time must be a number of seconds within the scenario `{}`'s 0 .. {} s",
+            sc.name,
+            sc.duration
+        );
+    }
+    Ok(())
 }
 
 /// The five quality factors as (label, value with unit) rows, from [`crate::analysis::paper::ROWS`].

@@ -83,6 +83,41 @@ impl History {
         }
     }
 
+    /// Keeps the first `n` samples (a branch discards the rest); the drawing pyramids are
+    /// rebuilt over what is kept.
+    pub fn truncate(&mut self, n: usize) {
+        if n >= self.t.len() {
+            return;
+        }
+        self.t.truncate(n);
+        for (c, p) in self.cols.iter_mut().zip(&mut self.pyramids) {
+            c.truncate(n);
+            p.clear();
+            for k in 1..=n {
+                p.push(&c[..k]);
+            }
+        }
+    }
+
+    /// The index of the sample nearest to `t` (None when empty).
+    pub fn nearest(&self, t: f64) -> Option<usize> {
+        if self.t.is_empty() {
+            return None;
+        }
+        let i = self.t.partition_point(|&s| s < t);
+        if i == 0 {
+            return Some(0);
+        }
+        if i >= self.t.len() {
+            return Some(self.t.len() - 1);
+        }
+        Some(if t - self.t[i - 1] <= self.t[i] - t {
+            i - 1
+        } else {
+            i
+        })
+    }
+
     /// Appends a sample in SI units (converted to the display units of [`Series`]).
     pub fn push_si(&mut self, t: f64, s: &crate::model::State) {
         if self.t.last().is_some_and(|&last| t <= last) {
@@ -149,14 +184,24 @@ impl History {
         out
     }
 
-    /// The five panes of the saved figure over [t0, t1], decimated to the figure's width.
-    pub fn figure_panes(&self, t0: f64, t1: f64) -> Vec<crate::plot::Pane> {
+    /// The five panes of the saved figure over [t0, t1], decimated to the figure's width,
+    /// with `references` (legend, history: the window's pins) dashed under the run.
+    pub fn figure_panes(
+        &self,
+        t0: f64,
+        t1: f64,
+        references: &[(String, &History)],
+    ) -> Vec<crate::plot::Pane> {
         Series::ALL
             .iter()
             .map(|&s| crate::plot::Pane {
                 title: s.title(),
                 points: self.decimated(s, t0, t1, 1400),
                 include_y: s.min_y_span().to_vec(),
+                references: references
+                    .iter()
+                    .map(|(l, h)| (l.clone(), h.decimated(s, t0, t1, 1400)))
+                    .collect(),
             })
             .collect()
     }
@@ -296,6 +341,38 @@ mod tests {
                 "[{t0}, {t1}] at {px} px"
             );
         }
+    }
+
+    #[test]
+    fn a_truncated_history_decimates_as_one_built_to_that_length() {
+        let sample = |k: usize| State {
+            z: ((k as f64) * 0.37).sin() * 1e-2,
+            ..State::default()
+        };
+        let mut long = History::default();
+        let mut short = History::default();
+        for k in 0..50_000 {
+            long.push_si(k as f64 * 1e-4, &sample(k));
+            if k < 31_234 {
+                short.push_si(k as f64 * 1e-4, &sample(k));
+            }
+        }
+        long.truncate(31_234);
+        assert_eq!(long.t, short.t);
+        assert_eq!(
+            long.decimated(Series::Z, 0.0, 5.0, 300),
+            short.decimated(Series::Z, 0.0, 5.0, 300)
+        );
+        // and it grows on as the shorter one does
+        long.push_si(4.0, &sample(1));
+        short.push_si(4.0, &sample(1));
+        assert_eq!(
+            long.decimated(Series::Z, 0.0, 5.0, 300),
+            short.decimated(Series::Z, 0.0, 5.0, 300)
+        );
+        assert_eq!(long.nearest(1.00004), Some(10_000));
+        assert_eq!(long.nearest(-1.0), Some(0));
+        assert_eq!(long.nearest(99.0), Some(long.len() - 1));
     }
 
     #[test]

@@ -7,6 +7,8 @@
 pub mod core;
 pub mod history;
 pub mod minmax;
+pub mod pins;
+pub mod timeline;
 pub mod ui;
 
 use std::path::PathBuf;
@@ -34,6 +36,14 @@ pub struct WindowOptions {
     pub record: Option<Option<PathBuf>>,
     /// The parameter file given with `--params` (an input: no output may be written over it).
     pub params_file: Option<PathBuf>,
+    /// Open with this scenario loaded (`--scenario FILE`, read by the caller) ...
+    pub scenario: Option<crate::scenario::Scenario>,
+    /// ... its file (an input) ...
+    pub scenario_file: Option<PathBuf>,
+    /// ... played to this time and paused there (`--at T`; without it the scenario plays).
+    pub at: Option<f64>,
+    /// Pin the paper's move without and with the damper at the start (`--pin-paper-ab`).
+    pub pin_paper_ab: bool,
 }
 
 /// What the user needs when no window can be opened.
@@ -157,6 +167,9 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
     if let Some(p) = &opts.params_file {
         plan.input("--params", p);
     }
+    if let Some(p) = &opts.scenario_file {
+        plan.input("--scenario", p);
+    }
     if let Some(Some(p)) = &opts.record {
         plan.output("--record", p);
     }
@@ -165,6 +178,16 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
     }
     plan.check()?;
     let mut core = AppCore::new(params, Target::T3, false)?;
+    if opts.pin_paper_ab {
+        core.push(Command::PinPaperAB);
+    }
+    match (&opts.scenario, opts.at) {
+        (Some(sc), Some(t)) => core.start_at(sc, t)?,
+        (Some(sc), None) => core.play_scenario(sc)?,
+        (None, Some(_)) => return Err(anyhow!("--at T needs --scenario FILE")),
+        (None, None) => {}
+    }
+    let from_scenario = opts.scenario.is_some();
     if let Some(file) = &opts.record {
         // an unwritable folder is reported before the window opens
         match file {
@@ -210,7 +233,11 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
                     .storage
                     .and_then(|s| eframe::get_value::<ui::Persisted>(s, eframe::APP_KEY))
                 {
-                    ui.restore(&p);
+                    // a scenario given on the command line keeps its own damper setting
+                    ui.restore(&ui::Persisted {
+                        damper: p.damper && !from_scenario,
+                        ..p
+                    });
                 }
             }
             if let Some(rs) = cc.wgpu_render_state.as_ref() {

@@ -31,6 +31,16 @@ pub struct Cli {
     /// under recordings/); the Record button stops and starts it.
     #[arg(long, value_name = "FILE")]
     pub record: Option<Option<std::path::PathBuf>>,
+    /// Window only: open with this scenario (TOML) loaded and playing.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<std::path::PathBuf>,
+    /// Window only: play the scenario to this simulated time [s] and pause there, the
+    /// timeline's cursor at it (needs --scenario).
+    #[arg(long, value_name = "T", requires = "scenario")]
+    pub at: Option<f64>,
+    /// Window only: pin the paper's move without (A) and with (B) the damper as references.
+    #[arg(long)]
+    pub pin_paper_ab: bool,
     #[command(flatten)]
     pub params: ParamArgs,
 }
@@ -61,12 +71,25 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Bondgraph(a)) => bondgraph::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Fit(a)) => fit::run(a),
-        None => crate::app::run_window(crate::app::WindowOptions {
-            params: Some(cli.params.load()?),
-            screenshot: cli.screenshot,
-            quit_after_frames: cli.quit_after_frames,
-            record: cli.record,
-            params_file: cli.params.params.clone(),
-        }),
+        None => {
+            let scenario = match &cli.scenario {
+                Some(f) => Some(crate::scenario::Scenario::load(f)?),
+                None => None,
+            };
+            if let (Some(sc), Some(t)) = (&scenario, cli.at) {
+                crate::app::core::check_at(sc, t)?;
+            }
+            crate::app::run_window(crate::app::WindowOptions {
+                params: Some(cli.params.load()?),
+                screenshot: cli.screenshot,
+                quit_after_frames: cli.quit_after_frames,
+                record: cli.record,
+                params_file: cli.params.params.clone(),
+                scenario,
+                scenario_file: cli.scenario,
+                at: cli.at,
+                pin_paper_ab: cli.pin_paper_ab,
+            })
+        }
     }
 }

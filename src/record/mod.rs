@@ -380,6 +380,19 @@ impl Recorder {
         });
     }
 
+    /// Records that the window's operator went back to `t` [s] and runs on from there (a
+    /// branch): a `controls/log` entry at `t`. What was recorded after `t` (up to
+    /// `discarded_to`) stays in the file; the samples from `t` on are the branch's.
+    pub fn branch(&mut self, t: f64, discarded_to: f64) {
+        self.pending.texts.push((
+            t,
+            "controls/log".into(),
+            format!(
+                "operator: branch: continue from t = {t:.6} s (the run recorded from there to t = {discarded_to:.6} s was discarded in the window)"
+            ),
+        ));
+    }
+
     /// Records a finished move's quality factors at its end.
     pub fn move_ended(&mut self, m: &Move) {
         self.pending.moves.push(*m);

@@ -5,7 +5,28 @@ use eframe::egui::{self, RichText};
 /// Every shortcut, as shown by F1.
 pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Space", "play / pause"),
-    ("→", "step one frame (pauses)"),
+    (
+        "→",
+        "playing: step one frame (pauses); paused: one sample forward",
+    ),
+    ("←", "one sample back in the history (pauses)"),
+    ("Home / End", "the first sample / back to the present"),
+    (
+        "C",
+        "continue from here: discard the history after the cursor and run on from it",
+    ),
+    (
+        "E",
+        "the list of the model's events (click one: show that instant)",
+    ),
+    (
+        "K",
+        "pin the run so far as a reference (dashed in every pane)",
+    ),
+    (
+        "click a plot / drag the timeline",
+        "show that instant exactly (pauses)",
+    ),
     ("↑", "step 1 ms of simulated time (pauses)"),
     ("1 – 4", "choose a target: sleeve detent and its valve"),
     ("V", "reverse valves I and II"),

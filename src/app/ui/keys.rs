@@ -16,8 +16,31 @@ impl HydroUi {
         if pressed(Key::Space) {
             self.push(Command::TogglePlay);
         }
+        // instrument: while paused ← / → step one sample through the history
         if pressed(Key::ArrowRight) {
-            self.push(Command::StepFrame);
+            if self.core.playing {
+                self.push(Command::StepFrame);
+            } else {
+                self.push(Command::CursorStep(1));
+            }
+        }
+        if pressed(Key::ArrowLeft) {
+            self.push(Command::CursorStep(-1));
+        }
+        if pressed(Key::Home) {
+            self.push(Command::CursorHome);
+        }
+        if pressed(Key::End) {
+            self.push(Command::CursorEnd);
+        }
+        if pressed(Key::C) {
+            self.push(Command::ContinueFromHere);
+        }
+        if pressed(Key::E) {
+            self.show_events = !self.show_events;
+        }
+        if pressed(Key::K) {
+            self.push(Command::PinRun);
         }
         if pressed(Key::ArrowUp) {
             self.push(Command::StepMs);

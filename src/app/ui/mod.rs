@@ -5,12 +5,17 @@
 //! - `side_panel`: valves, sleeve, damper, camera, quality factors, parameters;
 //! - `plots`: the plot panes along the bottom;
 //! - `view3d`: the 3D cutaway and its legend;
-//! - `help`: the shortcut overlay; `keys`: the shortcuts themselves.
+//! - `help`: the shortcut overlay; `keys`: the shortcuts themselves;
+//! - `timeline`: the history strip, the cursor and the event list; `plot_overlays`: the
+//!   cursor, event ticks and pinned runs in the plots; `pins`: the comparison panel.
 
 mod help;
 mod keys;
+mod pins;
+mod plot_overlays;
 mod plots;
 mod side_panel;
+mod timeline;
 mod toolbar;
 mod view3d;
 
@@ -22,6 +27,7 @@ use crate::scene::{Camera, CameraPreset};
 use crate::sim::ControlChange;
 
 pub use help::SHORTCUTS;
+pub use plot_overlays::{event_markers, Marker};
 pub use side_panel::PANEL_PARAMS;
 
 /// How the plots choose their time range.
@@ -67,6 +73,8 @@ pub struct HydroUi {
     scenario_choice: String,
     reset_target: Target,
     theme_applied: Option<bool>,
+    /// The event list window (E).
+    pub show_events: bool,
 }
 
 impl HydroUi {
@@ -89,6 +97,7 @@ impl HydroUi {
             scenario_choice: "paper_no_damper.toml".into(),
             reset_target: Target::T3,
             theme_applied: None,
+            show_events: false,
         }
     }
 
@@ -144,11 +153,22 @@ impl HydroUi {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
             });
+        // the instrument bar: pins, events, and while paused the timeline
+        egui::Panel::bottom("timeline").show(ui, |ui| self.instrument_ui(ui));
+        if !self.core.pins.is_empty() {
+            egui::Panel::right("compare")
+                .resizable(true)
+                .default_size(250.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| self.compare_ui(ui));
+                });
+        }
         egui::Panel::bottom("plots")
             .resizable(true)
             .default_size(330.0)
             .show(ui, |ui| self.plots_ui(ui));
         egui::CentralPanel::default().show(ui, |ui| self.view_ui(ui));
+        self.events_window(ui.ctx());
         if self.show_help {
             let mut open = true;
             egui::Window::new("Help — keyboard shortcuts (F1)")

@@ -4,6 +4,7 @@
 use eframe::egui;
 use egui_plot::{HLine, Line, Plot, PlotPoints, VLine};
 
+use super::plot_overlays::Overlay;
 use super::{HydroUi, PlotRange};
 use crate::app::core::Command;
 use crate::app::history::Series;
@@ -50,6 +51,9 @@ impl HydroUi {
         let width_px = ui.available_width().max(50.0) as usize;
         // The time range the plots show (the free view's comes from the plots themselves).
         let mut shown = (t0, t1);
+        // instrument: cursor, event ticks, pins (ui/plot_overlays.rs)
+        let overlay = self.overlay();
+        let mut clicked = None;
         for s in Series::ALL {
             let mut plot = Plot::new(s.title())
                 .height(h)
@@ -68,7 +72,8 @@ impl HydroUi {
             let (vis0, vis1) = (t0, t1);
             let history = &self.core.history;
             let shown = &mut shown;
-            plot.show(ui, |pui| {
+            let overlay = &overlay;
+            let res = plot.show(ui, |pui| {
                 let (a, b) = if range == PlotRange::Free {
                     let r = pui.plot_bounds().range_x();
                     (*r.start(), *r.end())
@@ -108,8 +113,13 @@ impl HydroUi {
                         }
                     }
                 }
+                overlay.draw(pui, s, a, b, width_px)
             });
+            Overlay::after(&res.inner, &res.response);
+            clicked = clicked.or(res.inner.clicked);
         }
+        drop(overlay);
+        self.overlay_clicked(clicked);
         if save {
             self.push(Command::SavePlots {
                 t0: shown.0,

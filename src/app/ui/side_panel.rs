@@ -104,7 +104,7 @@ impl HydroUi {
                     "move {} → {} {}",
                     m.from.map_or("-".into(), |f| f.to_string()),
                     m.to,
-                    if done { "(finished)" } else { "(so far)" }
+                    self.core.factors_status(done)
                 ));
                 egui::Grid::new("factors").striped(true).show(ui, |ui| {
                     for (k, v) in factor_rows(&m.factors) {

@@ -112,7 +112,7 @@ impl HydroUi {
         });
         ui.horizontal_wrapped(|ui| {
             let c = &self.core;
-            ui.label(format!("t = {:.4} s", c.time()));
+            ui.label(format!("t = {:.4} s", c.shown_time()));
             ui.separator();
             let want = c.time_scale();
             match c.real_time_factor() {

@@ -1,0 +1,145 @@
+//! What the instrument draws into every plot pane: the time cursor, the model's events as
+//! ticks along the time axis (hover: their text), and the pinned reference runs (dashed).
+//! `plots.rs` calls [`Overlay::draw`] inside each pane and [`Overlay::after`] on its response.
+
+use eframe::egui;
+use egui_plot::{Line, LineStyle, PlotPoint, PlotPoints, PlotUi, VLine};
+
+use super::timeline::{event_color, event_line};
+use super::HydroUi;
+use crate::app::core::Command;
+use crate::app::history::Series;
+use crate::palette::ui as colors;
+
+/// The share of a pane's height an event tick takes (from the bottom).
+const TICK_SHARE: f64 = 0.14;
+/// How near the pointer must be to an event tick to show its text [points].
+const HOVER_PX: f32 = 4.0;
+
+/// An event tick on the time axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    pub t: f64,
+    pub kind: crate::run::EventKind,
+    pub color: egui::Color32,
+    /// The hover text.
+    pub text: String,
+}
+
+/// The ticks every pane draws over `[a, b]`: one per event of the run, in time order.
+pub fn event_markers(events: &[crate::run::ModelEvent], a: f64, b: f64) -> Vec<Marker> {
+    events
+        .iter()
+        .filter(|e| e.t >= a && e.t <= b)
+        .map(|e| Marker {
+            t: e.t,
+            kind: e.kind,
+            color: event_color(e.kind),
+            text: event_line(e),
+        })
+        .collect()
+}
+
+/// Everything the panes draw over the run, borrowed from the window for one frame.
+pub struct Overlay<'a> {
+    pub cursor: Option<f64>,
+    pub events: &'a [crate::run::ModelEvent],
+    /// The visible pins with their legends.
+    pub pins: Vec<(&'a crate::app::pins::Pin, String)>,
+}
+
+/// What a pane's pointer did with the overlay.
+#[derive(Default)]
+pub struct OverlayResult {
+    /// The text of the event under the pointer.
+    pub hovered: Option<String>,
+    /// The pane was clicked at this time [s].
+    pub clicked: Option<f64>,
+}
+
+impl HydroUi {
+    /// The overlay of this frame.
+    pub(super) fn overlay(&self) -> Overlay<'_> {
+        Overlay {
+            cursor: self.core.cursor.as_ref().map(|c| c.time()),
+            events: &self.core.log.events,
+            pins: {
+                let c = &self.core;
+                let labels = c.pins.labels((&c.params, c.controls().damper));
+                c.pins
+                    .pins
+                    .iter()
+                    .zip(labels)
+                    .filter(|(p, _)| p.visible)
+                    .collect()
+            },
+        }
+    }
+
+    /// A click on a pane shows that instant (paused).
+    pub(super) fn overlay_clicked(&mut self, clicked: Option<f64>) {
+        if let Some(t) = clicked {
+            self.push(Command::Pause);
+            self.push(Command::SetCursor(t));
+        }
+    }
+}
+
+impl Overlay<'_> {
+    /// Draws into pane `s` over the visible time range `[a, b]`, decimated to `width_px`.
+    pub fn draw(
+        &self,
+        pui: &mut PlotUi<'_>,
+        s: Series,
+        a: f64,
+        b: f64,
+        width_px: usize,
+    ) -> OverlayResult {
+        let mut out = OverlayResult::default();
+        for (pin, label) in &self.pins {
+            let pts = pin.history.decimated(s, a, b, width_px);
+            pui.line(
+                Line::new(label.as_str(), PlotPoints::from(pts))
+                    .color(pin.color)
+                    .style(LineStyle::dashed_loose())
+                    .width(1.5),
+            );
+        }
+        let bounds = pui.plot_bounds();
+        let (y0, y1) = (bounds.min()[1], bounds.max()[1]);
+        let tick = (y1 - y0) * TICK_SHARE;
+        let pointer = pui.pointer_coordinate();
+        let hovered_plot = pui.response().hovered();
+        for e in event_markers(self.events, a, b) {
+            pui.line(
+                Line::new("", PlotPoints::from(vec![[e.t, y0], [e.t, y0 + tick]]))
+                    .color(e.color)
+                    .width(2.0)
+                    .allow_hover(false),
+            );
+            if hovered_plot {
+                if let Some(p) = pointer {
+                    let at = pui.screen_from_plot(PlotPoint::new(e.t, p.y));
+                    let here = pui.screen_from_plot(p);
+                    if (at.x - here.x).abs() <= HOVER_PX {
+                        out.hovered = Some(e.text.clone());
+                    }
+                }
+            }
+        }
+        if let Some(t) = self.cursor {
+            pui.vline(VLine::new("", t).color(colors::CURSOR).width(2.0));
+        }
+        if pui.response().clicked() {
+            out.clicked = pointer.map(|p| p.x);
+        }
+        out
+    }
+
+    /// After the pane is shown: the hovered event's text as its tooltip.
+    pub fn after(r: &OverlayResult, resp: &egui::Response) {
+        if let Some(text) = &r.hovered {
+            resp.clone().on_hover_text_at_pointer(text);
+        }
+    }
+}

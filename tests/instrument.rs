@@ -1,0 +1,421 @@
+//! The window as an instrument (egui_kittest, no display): the timeline and the cursor show
+//! the run's exact state at a past instant, ← / → step one sample, "continue from here"
+//! branches, the model's events are on screen, and pinned runs are drawn and compared.
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::Command as Process;
+
+use eframe::egui;
+use egui_kittest::kittest::Queryable as _;
+use egui_kittest::Harness;
+
+use hydropos::app::history::Series;
+use hydropos::app::{AppCore, Command, HydroUi};
+use hydropos::model::geometry::Target;
+use hydropos::model::Params;
+use hydropos::run::{run_scenario, Fanout, Log, Sink};
+use hydropos::scene::{Part, SceneState};
+use hydropos::sim::{ControlChange, SimConfig};
+
+const SCENARIO: &str = "paper_no_damper.toml";
+
+fn scenario_file() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/paper_no_damper.toml")
+}
+
+/// The window with the paper's move played to its end (paused there).
+fn played() -> Harness<'static, HydroUi> {
+    let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    let sc = hydropos::scenario::builtin(SCENARIO).unwrap();
+    core.play_scenario(&sc).unwrap();
+    core.run_to(sc.duration);
+    core.playing = false;
+    Harness::builder()
+        .with_size([1280.0, 800.0])
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core))
+}
+
+fn settle(h: &mut Harness<'static, HydroUi>) {
+    h.run_steps(2);
+}
+
+/// `hydropos simulate --csv` of the paper's move: (t, z [m]) per row.
+fn csv_z() -> Vec<(f64, f64)> {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let out = Process::new(env!("CARGO_BIN_EXE_hydropos"))
+        .args(["simulate", "--scenario"])
+        .arg(scenario_file())
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let iz = head.iter().position(|h| *h == "z").unwrap();
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[iz])
+        })
+        .collect()
+}
+
+fn z_at(rows: &[(f64, f64)], t: f64) -> f64 {
+    rows.iter()
+        .find(|r| (r.0 - t).abs() < 1e-9)
+        .unwrap_or_else(|| panic!("no CSV row at t = {t}"))
+        .1
+}
+
+/// The piston's position in the 3D scene [m] (its transform's translation along the axis).
+fn scene_z(h: &Harness<'static, HydroUi>) -> f64 {
+    let core = &h.state().core;
+    let st = SceneState::from_snapshot(&core.scene, &core.snapshot());
+    st.part(Part::Piston).transform[3][0] as f64
+}
+
+#[test]
+fn dragging_the_timeline_shows_the_simulations_state_at_that_time() {
+    let rows = csv_z();
+    let mut h = played();
+    settle(&mut h);
+    let strip = h.get_by_label("timeline").rect();
+    let end = h.state().core.time();
+    // press at 20 % of the strip, drag to 40 %
+    let at = |u: f32| egui::pos2(strip.left() + u * strip.width(), strip.center().y);
+    h.drag_at(at(0.2));
+    settle(&mut h);
+    h.hover_at(at(0.4));
+    settle(&mut h);
+    h.drop_at(at(0.4));
+    settle(&mut h);
+    let core = &h.state().core;
+    let t = core.shown_time();
+    assert!(core.cursor.is_some(), "the cursor is set");
+    assert!(
+        (t - 0.4 * end).abs() < 0.01 * end,
+        "cursor at {t} s, dragged to {}",
+        0.4 * end
+    );
+    // on a sample of the history, and the state there is the batch run's
+    assert!(core.history.t.contains(&t), "{t} is a sample time");
+    let want = z_at(&rows, t);
+    let snap = core.snapshot();
+    assert!(
+        (snap.state.z - want).abs() < 1e-9,
+        "z {} vs CSV {want}",
+        snap.state.z
+    );
+    // the scene draws the piston there (f32)
+    assert!(
+        (scene_z(&h) - want).abs() < 1e-6,
+        "{} vs {want}",
+        scene_z(&h)
+    );
+    // the 3D view now differs from the end's state
+    assert!((snap.state.z - h.state().core.run.snapshot().state.z).abs() > 1e-4);
+}
+
+#[test]
+fn arrows_step_one_sample_home_and_end() {
+    let rows = csv_z();
+    let mut h = played();
+    settle(&mut h);
+    h.state_mut().core.push(Command::SetCursor(0.05));
+    settle(&mut h);
+    let t0 = h.state().core.shown_time();
+    let ts = h.state().core.history.t.clone();
+    let i = ts.iter().position(|&t| t == t0).expect("a sample");
+    h.key_press(egui::Key::ArrowLeft);
+    settle(&mut h);
+    assert_eq!(h.state().core.shown_time(), ts[i - 1]);
+    assert!((h.state().core.snapshot().state.z - z_at(&rows, ts[i - 1])).abs() < 1e-9);
+    h.key_press(egui::Key::ArrowRight);
+    settle(&mut h);
+    assert_eq!(h.state().core.shown_time(), ts[i]);
+    h.key_press(egui::Key::ArrowRight);
+    settle(&mut h);
+    assert_eq!(h.state().core.shown_time(), ts[i + 1]);
+    assert!((h.state().core.snapshot().state.z - z_at(&rows, ts[i + 1])).abs() < 1e-9);
+    h.key_press(egui::Key::Home);
+    settle(&mut h);
+    assert_eq!(h.state().core.shown_time(), ts[0]);
+    h.key_press(egui::Key::End);
+    settle(&mut h);
+    assert!(h.state().core.cursor.is_none());
+    assert_eq!(h.state().core.shown_time(), h.state().core.time());
+}
+
+#[test]
+fn the_cursor_state_equals_every_sample_and_replay_runs_through_the_history() {
+    let mut h = played();
+    settle(&mut h);
+    let core = &mut h.state_mut().core;
+    // every 97th sample: the cursor's state is the history's sample, bit for bit
+    let ts = core.history.t.clone();
+    let zs = core.history.values(Series::Z).to_vec();
+    for k in (0..ts.len() - 1).step_by(97) {
+        core.push(Command::SetCursor(ts[k]));
+        core.frame(0.0);
+        let z = hydropos::units::MM.from_si(core.snapshot().state.z);
+        assert_eq!(core.shown_time(), ts[k]);
+        assert_eq!(z, zs[k], "sample {k} at t = {}", ts[k]);
+    }
+    // replay from 0.1 s at 1/20×: one frame of 1/60 s moves the cursor by 1/1200 s, with no
+    // new simulation (the run's time stays)
+    let end = core.time();
+    core.push(Command::SetCursor(0.1));
+    core.push(Command::Play);
+    core.frame(0.0);
+    let t = core.shown_time();
+    core.frame(1.0 / 60.0);
+    assert!(core.replaying());
+    assert!((core.shown_time() - t - 0.05 / 60.0).abs() < 1e-12);
+    assert_eq!(core.time(), end);
+    // at 1×, half a second of frames reaches the present and stops there
+    core.push(Command::SetTimeScale(0));
+    for _ in 0..40 {
+        core.frame(1.0 / 60.0);
+    }
+    assert!(core.cursor.is_none() && !core.playing);
+    assert_eq!(core.time(), end);
+}
+
+#[test]
+fn continue_from_here_with_a_reversal_equals_the_branched_batch_run() {
+    let mut h = played();
+    settle(&mut h);
+    let core = &mut h.state_mut().core;
+    core.push(Command::SetCursor(0.1));
+    core.frame(0.0);
+    let tb = core.shown_time();
+    let before = core.controls();
+    core.push(Command::ContinueFromHere);
+    core.push(Command::Control(ControlChange::ReverseValves));
+    core.frame(0.0);
+    assert!(core.cursor.is_none());
+    assert_eq!(core.time(), tb);
+    let t_end = 0.25;
+    core.run_to(t_end);
+
+    // The same branch as a scenario: the paper's events before tb and the reversal at tb.
+    let mut sc = hydropos::scenario::builtin(SCENARIO).unwrap();
+    sc.events.retain(|e| e.t < tb);
+    sc.events.push(hydropos::scenario::Event {
+        t: tb,
+        valve_1: Some(before.valve_2),
+        valve_2: Some(before.valve_1),
+        sleeve_deg: None,
+        damper: None,
+    });
+    sc.duration = t_end;
+    let mut hist = hydropos::app::history::History::default();
+    let mut log = Log::default();
+    let mut sinks: [&mut dyn Sink; 2] = [&mut hist, &mut log];
+    run_scenario(
+        &Params::paper().unwrap(),
+        &sc,
+        SimConfig::default(),
+        Some(hydropos::app::core::HISTORY_DT),
+        &mut Fanout(&mut sinks),
+    )
+    .unwrap();
+    let core = &h.state().core;
+    assert_eq!(core.history.t, hist.t, "the same sample times");
+    for s in Series::ALL {
+        let (a, b) = (core.history.values(s), hist.values(s));
+        let worst = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        // display units (mm, MPa, m/s): 1e-9 of them or better
+        assert!(worst <= 1e-9, "{:?}: max difference {worst}", s);
+    }
+    // the log too: the events of the branch are the batch run's
+    let kinds = |l: &[hydropos::run::ModelEvent]| -> Vec<(String, f64)> {
+        l.iter()
+            .filter(|e| e.t < t_end)
+            .map(|e| (e.kind.name().to_string(), e.t))
+            .collect()
+    };
+    let (a, b) = (kinds(&core.log.events), kinds(&log.events));
+    assert_eq!(a.len(), b.len(), "{a:?}\nvs\n{b:?}");
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.0 == y.0 && (x.1 - y.1).abs() < 1e-9, "{x:?} vs {y:?}");
+    }
+    assert!(a.iter().any(|e| e.0 == "move_start" && e.1 == tb), "{a:?}");
+}
+
+#[test]
+fn the_event_markers_and_the_list_are_the_json_event_list() {
+    let out = Process::new(env!("CARGO_BIN_EXE_hydropos"))
+        .args(["simulate", "--json", "--scenario"])
+        .arg(scenario_file())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let want: Vec<(String, f64, String)> = json["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["kind"].as_str().unwrap().to_string(),
+                e["t"].as_f64().unwrap(),
+                e["text"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    assert!(want.len() >= 4, "{want:?}");
+    let mut h = played();
+    settle(&mut h);
+    let end = h.state().core.time();
+    let markers = hydropos::app::ui::event_markers(&h.state().core.log.events, 0.0, end);
+    // the window played the scenario to its end: the same events (the batch adds the move's
+    // end at the duration, the window closes the move only when the next begins)
+    let got: Vec<(String, f64)> = markers
+        .iter()
+        .map(|m| (m.kind.name().to_string(), m.t))
+        .collect();
+    let want_kt: Vec<(String, f64)> = want
+        .iter()
+        .filter(|e| e.0 != "move_end")
+        .map(|e| (e.0.clone(), e.1))
+        .collect();
+    assert_eq!(got.len(), want_kt.len(), "{got:?}\nvs\n{want_kt:?}");
+    for (g, w) in got.iter().zip(&want_kt) {
+        assert!(g.0 == w.0 && (g.1 - w.1).abs() < 1e-6, "{g:?} vs {w:?}");
+    }
+    // the list (E) shows each event's text; clicking one's time shows that instant
+    h.key_press(egui::Key::E);
+    settle(&mut h);
+    let stick = want.iter().find(|e| e.0 == "stick").unwrap();
+    assert!(h.query_by_label_contains(&stick.2).is_some(), "{}", stick.2);
+    h.get_by_label(&format!("{:.6} s", stick.1)).click();
+    settle(&mut h);
+    let t = h.state().core.shown_time();
+    assert!((t - stick.1).abs() <= 0.5e-4 + 1e-12, "{t} vs {}", stick.1);
+}
+
+#[test]
+fn factors_are_provisional_until_the_piston_has_settled() {
+    let mut h = played();
+    settle(&mut h);
+    let core = &mut h.state_mut().core;
+    core.push(Command::SetCursor(0.01));
+    core.frame(0.0);
+    assert!(core.factors_status(false).starts_with("(provisional"));
+    core.push(Command::CursorEnd);
+    core.frame(0.0);
+    assert!(
+        core.factors_status(false).starts_with("(settled"),
+        "{}",
+        core.factors_status(false)
+    );
+}
+
+#[test]
+fn a_pinned_run_is_drawn_and_its_factors_shown() {
+    let mut h = harness_with_3d();
+    settle(&mut h);
+    h.get_by_label("Paper A/B").click();
+    settle(&mut h);
+    assert_eq!(h.state().core.pins.len(), 2, "{:?}", h.state().core.notice);
+    assert!(h.query_by_label_contains("A: damper off").is_some());
+    assert!(h.query_by_label_contains("B: damper on").is_some());
+    assert!(h.query_by_label("B − A").is_some());
+    // the factors of each pin in the table: A's overshoot (about 5 %) as written there
+    let a = h.state().core.pins.pins[0].factors().unwrap();
+    let ov = format!("{:.2}", a.factors.overshoot_pct);
+    assert!(h.query_all_by_label(&ov).count() >= 1, "{ov}");
+    h.state_mut().range = hydropos::app::ui::PlotRange::Full;
+    h.state_mut().core.push(Command::SetTimeScale(0));
+    h.run_steps(30);
+    let orange = |img: &image::RgbaImage| {
+        img.pixels()
+            .filter(|p| {
+                let c = hydropos::palette::ui::PINS[0];
+                (p[0] as i32 - c.r() as i32).abs() < 30
+                    && (p[1] as i32 - c.g() as i32).abs() < 30
+                    && (p[2] as i32 - c.b() as i32).abs() < 30
+            })
+            .count()
+    };
+    let shown = orange(&h.render().unwrap());
+    h.state_mut().core.push(Command::ShowPin(0, false));
+    h.run_steps(2);
+    let hidden = orange(&h.render().unwrap());
+    assert!(
+        shown > hidden + 200,
+        "pin A's pixels: {shown} shown, {hidden} hidden"
+    );
+}
+
+/// The harness with kittest's wgpu renderer and the 3D view installed (as tests/ui.rs).
+fn harness_with_3d() -> Harness<'static, HydroUi> {
+    use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
+    let rs = create_render_state(
+        default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    let mut app = HydroUi::new(core);
+    hydropos::render::callback::WindowScene::install(
+        &rs,
+        &app.core.scene,
+        app.core.scene_generation,
+    );
+    app.gpu_ready = true;
+    Harness::builder()
+        .with_size([1280.0, 800.0])
+        .with_step_dt(1.0 / 60.0)
+        .renderer(WgpuTestRenderer::from_render_state(rs))
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app)
+}
+
+#[test]
+fn snapshot_mid_move_with_a_pinned_reference() {
+    let mut h = harness_with_3d();
+    settle(&mut h);
+    h.state_mut().core.push(Command::PinPaperAB);
+    settle(&mut h);
+    h.state_mut().core.push(Command::ShowPin(1, false));
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(40);
+    h.get_by_label("Pause").click();
+    settle(&mut h);
+    h.state_mut().core.push(Command::CursorStep(-200));
+    settle(&mut h);
+    h.snapshot_options(
+        "hydropos_window_pinned",
+        &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
+    );
+}
+
+#[test]
+fn a_past_instant_refuses_controls_until_continue() {
+    let mut h = played();
+    settle(&mut h);
+    let core = &mut h.state_mut().core;
+    core.push(Command::SetCursor(0.1));
+    core.push(Command::Control(ControlChange::ReverseValves));
+    core.frame(0.0);
+    let n = core.notice.clone().unwrap();
+    assert!(
+        n.error && n.text.contains("Continue from here"),
+        "{}",
+        n.text
+    );
+    assert!(core.cursor.is_some());
+}
