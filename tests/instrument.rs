@@ -299,10 +299,12 @@ fn the_event_markers_and_the_list_are_the_json_event_list() {
     }
     // the list (E) shows each event's text; clicking one's time shows that instant
     h.key_press(egui::Key::E);
-    settle(&mut h);
+    h.run_steps(5);
     let stick = want.iter().find(|e| e.0 == "stick").unwrap();
     assert!(h.query_by_label_contains(&stick.2).is_some(), "{}", stick.2);
-    h.get_by_label(&format!("{:.6} s", stick.1)).click();
+    // (through AccessKit: kittest's pointer click lands on a new window before it takes clicks)
+    h.get_by_label(&format!("{:.6} s", stick.1))
+        .click_accesskit();
     settle(&mut h);
     let t = h.state().core.shown_time();
     assert!((t - stick.1).abs() <= 0.5e-4 + 1e-12, "{t} vs {}", stick.1);
@@ -332,8 +334,8 @@ fn a_pinned_run_is_drawn_and_its_factors_shown() {
     h.get_by_label("Paper A/B").click();
     settle(&mut h);
     assert_eq!(h.state().core.pins.len(), 2, "{:?}", h.state().core.notice);
-    assert!(h.query_by_label_contains("A: damper off").is_some());
-    assert!(h.query_by_label_contains("B: damper on").is_some());
+    assert!(h.query_all_by_label_contains("A: damper off").count() >= 1);
+    assert!(h.query_all_by_label_contains("B: damper on").count() >= 1);
     assert!(h.query_by_label("B − A").is_some());
     // the factors of each pin in the table: A's overshoot (about 5 %) as written there
     let a = h.state().core.pins.pins[0].factors().unwrap();
@@ -364,6 +366,10 @@ fn a_pinned_run_is_drawn_and_its_factors_shown() {
 
 /// The harness with kittest's wgpu renderer and the 3D view installed (as tests/ui.rs).
 fn harness_with_3d() -> Harness<'static, HydroUi> {
+    harness_with_3d_sized([1280.0, 800.0])
+}
+
+fn harness_with_3d_sized(size: [f32; 2]) -> Harness<'static, HydroUi> {
     use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
     let rs = create_render_state(
         default_wgpu_setup(),
@@ -378,7 +384,7 @@ fn harness_with_3d() -> Harness<'static, HydroUi> {
     );
     app.gpu_ready = true;
     Harness::builder()
-        .with_size([1280.0, 800.0])
+        .with_size(size)
         .with_step_dt(1.0 / 60.0)
         .renderer(WgpuTestRenderer::from_render_state(rs))
         .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app)
@@ -404,6 +410,24 @@ fn snapshot_mid_move_with_a_pinned_reference() {
 }
 
 #[test]
+fn snapshot_at_1920_of_a_past_instant_with_the_event_list() {
+    let mut h = harness_with_3d_sized([1920.0, 1080.0]);
+    settle(&mut h);
+    let sc = hydropos::scenario::builtin(SCENARIO).unwrap();
+    h.state_mut().core.play_scenario(&sc).unwrap();
+    h.state_mut().core.run_to(sc.duration);
+    h.state_mut().core.push(Command::PinRun);
+    h.state_mut().range = hydropos::app::ui::PlotRange::Full;
+    h.state_mut().show_events = true;
+    h.state_mut().core.push(Command::SetCursor(0.06));
+    h.run_steps(3);
+    h.snapshot_options(
+        "hydropos_window_1920_cursor_events",
+        &egui_kittest::SnapshotOptions::new().max_failed_pixels(1500),
+    );
+}
+
+#[test]
 fn a_past_instant_refuses_controls_until_continue() {
     let mut h = played();
     settle(&mut h);
@@ -418,4 +442,90 @@ fn a_past_instant_refuses_controls_until_continue() {
         n.text
     );
     assert!(core.cursor.is_some());
+}
+
+/// `hydropos` with `args`, its exit code and its output (stderr then stdout).
+fn window_cli(args: &[&str], display: bool, dir: &std::path::Path) -> (i32, String) {
+    let mut cmd = if display {
+        let runtime = dir.join("xdg");
+        std::fs::create_dir_all(&runtime).unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+        let mut c = Process::new("xvfb-run");
+        c.args(["-a", "-s", "-screen 0 1280x800x24"])
+            .arg(env!("CARGO_BIN_EXE_hydropos"))
+            .env("XDG_RUNTIME_DIR", &runtime)
+            .env("HOME", dir);
+        c
+    } else {
+        let mut c = Process::new(env!("CARGO_BIN_EXE_hydropos"));
+        c.env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET");
+        c
+    };
+    let out = cmd.args(args).output().unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
+    (out.status.code().unwrap_or(-1), text)
+}
+
+#[test]
+fn a_moment_outside_the_scenario_is_refused_before_the_window_opens() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario_file();
+    let file = file.to_str().unwrap();
+    let (code, text) = window_cli(&["--scenario", file, "--at", "7"], false, dir.path());
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("--at 7") && text.contains("0 .. "), "{text}");
+    assert!(!text.contains("panicked"), "{text}");
+    let (code, text) = window_cli(&["--at", "0.1"], false, dir.path());
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--scenario"), "{text}");
+    let (code, text) = window_cli(&["--scenario", "nope.toml"], false, dir.path());
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("nope.toml"), "{text}");
+}
+
+#[test]
+fn the_window_opens_at_a_moment_with_the_paper_pinned() {
+    let have_xvfb = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("xvfb-run").is_file()));
+    if !have_xvfb {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set and xvfb-run is missing"
+        );
+        println!("SKIPPED: xvfb-run is not installed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("at.png");
+    let file = scenario_file();
+    let args = [
+        "--scenario",
+        file.to_str().unwrap(),
+        "--at",
+        "0.05",
+        "--pin-paper-ab",
+        "--screenshot",
+        shot.to_str().unwrap(),
+        "--quit-after-frames",
+        "6",
+    ];
+    let (code, text) = window_cli(&args, true, dir.path());
+    assert_eq!(code, 0, "{text}");
+    let img = image::open(&shot).unwrap().to_rgb8();
+    assert_eq!((img.width(), img.height()), (1280, 800));
+    // pin A's dashed curves (its colour) are in the plots
+    let c = hydropos::palette::ui::PINS[0];
+    let n = img
+        .pixels()
+        .filter(|p| {
+            (p[0] as i32 - c.r() as i32).abs() < 30
+                && (p[1] as i32 - c.g() as i32).abs() < 30
+                && (p[2] as i32 - c.b() as i32).abs() < 30
+        })
+        .count();
+    assert!(n > 200, "{n} pixels of pin A's colour");
 }

@@ -75,6 +75,7 @@ pub struct HydroUi {
     theme_applied: Option<bool>,
     /// The event list window (E).
     pub show_events: bool,
+    timeline_was_shown: bool,
 }
 
 impl HydroUi {
@@ -98,6 +99,7 @@ impl HydroUi {
             reset_target: Target::T3,
             theme_applied: None,
             show_events: false,
+            timeline_was_shown: false,
         }
     }
 
@@ -155,6 +157,11 @@ impl HydroUi {
             });
         // the instrument bar: pins, events, and while paused the timeline
         egui::Panel::bottom("timeline").show(ui, |ui| self.instrument_ui(ui));
+        if self.timeline_shown() != self.timeline_was_shown {
+            // the bar changes height: lay it out again at once, not at the next input
+            self.timeline_was_shown = self.timeline_shown();
+            ui.ctx().request_repaint();
+        }
         if !self.core.pins.is_empty() {
             egui::Panel::right("compare")
                 .resizable(true)

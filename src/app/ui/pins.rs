@@ -31,7 +31,7 @@ impl HydroUi {
                     cmds.push(Command::ShowPin(i, on));
                 }
                 if ui
-                    .small_button("✖")
+                    .small_button("×")
                     .on_hover_text("remove this pin")
                     .clicked()
                 {

@@ -79,7 +79,7 @@ impl HydroUi {
                 .on_hover_text("the time shown by the 3D view, the values and the factors");
             ui.label(format!("({what}; history {start:.3} … {end:.4} s)"));
             ui.separator();
-            if ui.button("⏮ Home").on_hover_text("the first sample (Home)").clicked() {
+            if ui.button("|◀ Home").on_hover_text("the first sample (Home)").clicked() {
                 self.core.push(Command::CursorHome);
             }
             if ui.button("◀ sample").on_hover_text("one sample back (←)").clicked() {
@@ -92,7 +92,7 @@ impl HydroUi {
             {
                 self.core.push(Command::CursorStep(1));
             }
-            if ui.button("End ⏭").on_hover_text("back to the present (End)").clicked() {
+            if ui.button("End ▶|").on_hover_text("back to the present (End)").clicked() {
                 self.core.push(Command::CursorEnd);
             }
             ui.separator();
@@ -168,6 +168,9 @@ impl HydroUi {
         egui::Window::new("Events — the model's events (click: show that instant)")
             .open(&mut open)
             .default_size([520.0, 300.0])
+            // below the toolbar, right of the controls: over the 3D view's corner, not the
+            // toolbar or the panels
+            .default_pos([270.0, 80.0])
             .show(ctx, |ui| {
                 let shown = self.core.shown_time();
                 let n = self.core.log.events.len();
