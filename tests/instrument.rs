@@ -529,3 +529,40 @@ fn the_window_opens_at_a_moment_with_the_paper_pinned() {
         .count();
     assert!(n > 200, "{n} pixels of pin A's colour");
 }
+
+#[test]
+fn a_branch_is_logged_in_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = played();
+    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    settle(&mut h);
+    h.get_by_label("Record").click();
+    settle(&mut h);
+    assert!(
+        h.state().core.recorder.is_some(),
+        "{:?}",
+        h.state().core.notice
+    );
+    let core = &mut h.state_mut().core;
+    core.push(Command::SetCursor(0.1));
+    core.push(Command::ContinueFromHere);
+    core.push(Command::Control(ControlChange::ReverseValves));
+    core.frame(0.0);
+    let tb = core.time();
+    core.run_to(tb + 0.01);
+    h.get_by_label("Stop recording").click();
+    settle(&mut h);
+    let st = h.state().core.last_recording.clone().unwrap();
+    assert!(st.error.is_none(), "{st:?}");
+    let rb = hydropos::record::readback::read_rrd(&st.path.unwrap()).unwrap();
+    let log = &rb.entity("controls/log").expect("controls/log").texts;
+    let want = format!("operator: branch: continue from t = {tb:.6} s");
+    assert!(
+        log.iter().any(|l| l.starts_with(&want)),
+        "{want} in {log:?}"
+    );
+    assert!(
+        log.iter().any(|l| l.contains("operator: valve I closed")),
+        "{log:?}"
+    );
+}

@@ -12,9 +12,14 @@ use crate::run::{Log, RunError, Runner, Sink};
 use crate::scenario::moves::Move;
 use crate::sim::Snapshot;
 
-/// Simulated time between two periodic checkpoints [s]: re-serving at most this much costs
-/// well under a millisecond (the paper's 0.3 s move takes ~3 ms).
+/// Simulated time between two periodic checkpoints while the solver works [s]: re-serving at
+/// most this much costs well under a millisecond (the paper's 0.3 s move takes ~3 ms).
 pub const CHECKPOINT_DT: f64 = 0.02;
+/// Solver steps that make a checkpoint worth its memory (~15 kB): a resting piston takes few
+/// steps, so it is checkpointed every [`CHECKPOINT_MAX_DT`] only.
+pub const CHECKPOINT_STEPS: usize = 50;
+/// The longest simulated time between two checkpoints [s] (bounds the samples re-served).
+pub const CHECKPOINT_MAX_DT: f64 = 0.5;
 
 /// The run at one instant, and how much of the history and the log it had emitted then.
 #[derive(Debug, Clone)]
@@ -24,6 +29,8 @@ pub struct Checkpoint {
     pub events: usize,
     pub moves: usize,
     pub changes: usize,
+    /// The solver's steps so far (how much work re-serving from here costs).
+    pub steps: usize,
 }
 
 impl Checkpoint {
@@ -83,15 +90,20 @@ impl Timeline {
             events: log.events.len(),
             moves: log.moves.len(),
             changes: log.changes.len(),
+            steps: run.simulation().stats().steps,
         });
     }
 
-    /// Keeps a checkpoint when the last one is [`CHECKPOINT_DT`] old.
+    /// Keeps a checkpoint when the last one is [`CHECKPOINT_DT`] old and the solver has
+    /// worked since ([`CHECKPOINT_STEPS`]), or [`CHECKPOINT_MAX_DT`] old.
     pub fn maybe_push(&mut self, run: &Runner, history_len: usize, log: &Log) {
-        let due = self
-            .checkpoints
-            .last()
-            .is_none_or(|c| run.time() - c.time() >= CHECKPOINT_DT);
+        let steps = run.simulation().stats().steps;
+        let due = self.checkpoints.last().is_none_or(|c| {
+            let dt = run.time() - c.time();
+            // a new simulation (new parameters) counts its steps from 0
+            let worked = steps < c.steps || steps - c.steps >= CHECKPOINT_STEPS;
+            (dt >= CHECKPOINT_DT && worked) || dt >= CHECKPOINT_MAX_DT
+        });
         if due {
             self.push(run, history_len, log);
         }
