@@ -566,3 +566,36 @@ fn a_branch_is_logged_in_the_recording() {
         "{log:?}"
     );
 }
+
+#[test]
+fn save_png_draws_the_pins() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = played();
+    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    h.state_mut().core.push(Command::PinPaperAB);
+    settle(&mut h);
+    let core = &mut h.state_mut().core;
+    core.push(Command::SavePlots { t0: 0.0, t1: 0.3 });
+    core.frame(0.0);
+    let n = core.notice.clone().unwrap();
+    assert!(!n.error, "{}", n.text);
+    let file = std::fs::read_dir(dir.path())
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let img = image::open(&file).unwrap().to_rgb8();
+    let count = |c: (u8, u8, u8)| {
+        img.pixels()
+            .filter(|p| {
+                (p[0] as i32 - c.0 as i32).abs() < 25
+                    && (p[1] as i32 - c.1 as i32).abs() < 25
+                    && (p[2] as i32 - c.2 as i32).abs() < 25
+            })
+            .count()
+    };
+    let [a, b, ..] = hydropos::palette::figure::REFERENCES;
+    let (na, nb) = (count((a.0, a.1, a.2)), count((b.0, b.1, b.2)));
+    assert!(na > 300 && nb > 300, "pin pixels: A {na}, B {nb}");
+}
