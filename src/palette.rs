@@ -66,6 +66,17 @@ pub mod ui {
     pub const SETTING_TIME: Color32 = Color32::from_rgb(200, 120, 220);
     /// The z plot's overshoot line.
     pub const OVERSHOOT: Color32 = Color32::from_rgb(230, 90, 90);
+    /// The z − z_target pane's ±2 % band and the friction dead band (translucent fills).
+    pub const BAND_FILL: Color32 = Color32::from_rgba_premultiplied(60, 60, 60, 60);
+    pub const DEAD_BAND_FILL: Color32 = Color32::from_rgba_premultiplied(20, 70, 70, 70);
+    pub const DEAD_BAND: Color32 = Color32::from_rgb(60, 180, 180);
+    /// Each pane's curve (the same in both themes: saturated enough on black and on white).
+    pub const CURVE: Color32 = Color32::from_rgb(31, 119, 180);
+    pub const CURVE_DARK: Color32 = Color32::from_rgb(120, 170, 255);
+    /// The hover cursor's value marks and their text backing.
+    pub const CURSOR_MARK: Color32 = Color32::from_rgb(235, 60, 200);
+    /// A parameter whose value differs from the paper's (its row in the panel).
+    pub const CHANGED: Color32 = Color32::from_rgb(230, 120, 40);
     /// Where the 3D view would be without a GPU renderer, and its text.
     pub const NO_VIEW_BACKGROUND: Color32 = Color32::from_gray(30);
     pub const NO_VIEW_TEXT: Color32 = Color32::LIGHT_GRAY;

@@ -399,3 +399,235 @@ fn a_recorded_sleeve_turn_is_one_log_entry_and_a_continuous_series() {
     );
     assert_eq!(angles.last().unwrap().1, 90.0);
 }
+
+/// A window after the paper's move has run for a while, paused.
+fn paused_mid_move() -> Harness<'static, HydroUi> {
+    let mut h = harness();
+    settle(&mut h);
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(40);
+    h.get_by_label("Pause").click();
+    settle(&mut h);
+    h
+}
+
+fn pane_rect(h: &Harness<'static, HydroUi>, pane: hydropos::app::ui::Pane) -> egui::Rect {
+    h.state()
+        .pane_rects()
+        .into_iter()
+        .find(|(p, _)| *p == pane)
+        .map(|(_, r)| r)
+        .expect("the pane is shown")
+}
+
+#[test]
+fn hovering_a_plot_shows_the_time_and_every_panes_value() {
+    use hydropos::app::ui::{fmt_value, Pane};
+    let mut h = paused_mid_move();
+    // the default panes: readable at 1280×800
+    let rects = h.state().pane_rects();
+    assert_eq!(
+        rects.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
+        [Pane::Dp, Pane::Z, Pane::Error]
+    );
+    for (p, r) in &rects {
+        assert!(r.height() >= 110.0, "{p:?} is {} px tall", r.height());
+    }
+    let z = pane_rect(&h, Pane::Z);
+    h.hover_at(z.center());
+    h.run_steps(3);
+    let hover = h
+        .state()
+        .plots
+        .hover
+        .expect("the pointer is over the z pane");
+    assert_eq!(hover.pane, Pane::Z);
+    let core = &h.state().core;
+    let i = core
+        .history
+        .t
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - hover.t).abs().total_cmp(&(b.1 - hover.t).abs()))
+        .unwrap()
+        .0;
+    let t = core.history.t[i];
+    let zv = core.history.values(hydropos::app::history::Series::Z)[i];
+    let dp = core.history.values(hydropos::app::history::Series::Dp)[i];
+    let zt = hydropos::model::geometry::Target::T1.position(&core.params) * 1e3;
+    let want = [
+        format!("cursor t = {t:.5} s"),
+        format!("z = {} mm", fmt_value(zv)),
+        format!("p1 − p2 = {} MPa", fmt_value(dp)),
+        format!("z − z_target = {} mm", fmt_value(zv - zt)),
+    ];
+    for w in want {
+        assert!(h.query_by_label(&w).is_some(), "no label `{w}`");
+    }
+    // the same line in the other panes: the value beside the cursor in each
+    assert!(h
+        .query_by_label_contains(&format!("{} MPa", fmt_value(dp)))
+        .is_some());
+}
+
+#[test]
+fn m_over_a_pane_maximises_it_and_m_restores() {
+    use hydropos::app::ui::Pane;
+    let mut h = paused_mid_move();
+    let e = pane_rect(&h, Pane::Error);
+    let tall = e.height();
+    h.hover_at(e.center());
+    h.run_steps(2);
+    h.key_press(egui::Key::M);
+    h.run_steps(2);
+    assert_eq!(h.state().visible_panes(), [Pane::Error]);
+    let r = pane_rect(&h, Pane::Error);
+    assert!(r.height() > 2.5 * tall, "{} px, was {tall} px", r.height());
+    h.hover_at(r.center());
+    h.run_steps(2);
+    h.key_press(egui::Key::M);
+    h.run_steps(2);
+    assert_eq!(h.state().visible_panes().len(), 3);
+}
+
+#[test]
+fn the_real_time_factor_is_the_achieved_one_under_a_slow_clock() {
+    let mut h = harness();
+    // a renderer that manages 4 frames a second: each frame takes 0.25 s of wall time
+    let mut now = 0.0;
+    h.state_mut().wall_clock = Some(Box::new(move || {
+        now += 0.25;
+        now
+    }));
+    h.run_steps(12);
+    let r = h.state().core.real_time_factor().expect("measured");
+    // a frame advances at most 0.1 s × 1/20 of simulated time: 1/50 of the wall clock
+    assert!((r - 0.02).abs() < 1e-6, "{r}");
+    assert!(
+        h.query_by_label("real-time factor 1/50× (asked 1/20×): the simulation cannot keep up")
+            .is_some(),
+        "the status line shows the achieved factor"
+    );
+}
+
+#[test]
+fn zoom_keys_leave_the_time_ladder_alone() {
+    let mut h = harness();
+    settle(&mut h);
+    let i = h.state().core.scale_index;
+    for k in [egui::Key::Plus, egui::Key::Equals, egui::Key::Minus] {
+        h.key_press_modifiers(egui::Modifiers::COMMAND, k);
+        settle(&mut h);
+        assert_eq!(h.state().core.scale_index, i, "Ctrl {k:?}");
+    }
+    // without Ctrl the keys step the ladder
+    h.key_press(egui::Key::Plus);
+    settle(&mut h);
+    assert_eq!(h.state().core.scale_index, i - 1);
+}
+
+fn csv_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .map(|d| d.map(|e| e.unwrap().path()).collect())
+        .unwrap_or_default();
+    v.retain(|p| p.extension().is_some_and(|e| e == "csv"));
+    v.sort();
+    v
+}
+
+#[test]
+fn export_csv_writes_the_range_shown() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = paused_mid_move();
+    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    h.state_mut().follow_window_s = 0.01;
+    h.run_steps(2);
+    let (t0, t1) = h.state().plots.shown;
+    assert!((t1 - t0 - 0.01).abs() < 1e-9, "{t0} .. {t1}");
+    h.get_by_label("Export CSV").click();
+    settle(&mut h);
+    let notice = h.state().core.notice.clone().unwrap();
+    assert!(!notice.error, "{}", notice.text);
+    let files = csv_files(dir.path());
+    assert_eq!(files.len(), 1, "{files:?}");
+    let text = std::fs::read_to_string(&files[0]).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,p1_minus_p2,z,v_z,y,p_a"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let core = &h.state().core;
+    let want: Vec<f64> = core
+        .history
+        .t
+        .iter()
+        .copied()
+        .filter(|&t| t >= t0 && t <= t1)
+        .collect();
+    assert_eq!(rows.iter().map(|r| r[0]).collect::<Vec<_>>(), want);
+    assert!(want.len() >= 99, "{} samples", want.len());
+    // z in metres, as the history holds it in mm
+    let k = core.history.t.iter().position(|&t| t == want[0]).unwrap();
+    let z_mm = core.history.values(hydropos::app::history::Series::Z)[k];
+    assert!((rows[0][2] - z_mm * 1e-3).abs() < 1e-15);
+    assert!(notice
+        .text
+        .contains(&format!("wrote {} samples", want.len())));
+
+    // and every sample
+    h.get_by_label("CSV (all)").click();
+    settle(&mut h);
+    let files = csv_files(dir.path());
+    assert_eq!(files.len(), 2, "{files:?}");
+    let n = h.state().core.history.len();
+    let all = files
+        .iter()
+        .map(|f| std::fs::read_to_string(f).unwrap().lines().count() - 1)
+        .max()
+        .unwrap();
+    assert_eq!(all, n);
+}
+
+#[test]
+fn the_parameter_filter_and_reset_to_the_papers_values() {
+    let mut h = harness();
+    settle(&mut h);
+    h.get_by_label("Parameters").click();
+    settle(&mut h);
+    let filter = h.get_by_label("Filter");
+    filter.click();
+    filter.type_text("accumulator");
+    h.run_steps(3);
+    assert!(
+        h.query_by_label("C_a [m³/Pa]").is_some(),
+        "C_a is in the panel"
+    );
+    assert!(h.query_by_label("F_c [N]").is_none(), "F_c is filtered out");
+    h.state_mut().param_filter = "friction".into();
+    h.run_steps(2);
+    assert!(h.query_by_label("F_c [N]").is_some());
+    assert!(h.query_by_label("C_a [m³/Pa]").is_none());
+
+    // a changed value: highlighted with a reset button back to the paper's
+    h.state_mut()
+        .core
+        .push(Command::SetParam("F_c".into(), 50.0));
+    h.run_steps(3);
+    assert_eq!(h.state().core.params.F_c, 50.0);
+    h.get_by_label("reset").click();
+    h.run_steps(3);
+    assert_eq!(h.state().core.params.F_c, 100.0);
+
+    // reset all
+    h.state_mut().param_filter.clear();
+    h.state_mut()
+        .core
+        .push(Command::SetParam("F_c".into(), 60.0));
+    h.state_mut()
+        .core
+        .push(Command::SetParam("C_a".into(), 1e-11));
+    h.run_steps(3);
+    h.get_by_label("Reset all 2 to the paper's values").click();
+    h.run_steps(3);
+    assert_eq!(h.state().core.params, Params::paper().unwrap());
+}

@@ -66,6 +66,14 @@ pub enum Command {
         t0: f64,
         t1: f64,
     },
+    /// Write the plotted samples in `t0 ..= t1` [s] as CSV in [`AppCore::record_dir`]
+    /// (infinite bounds: all of them).
+    ExportCsv {
+        t0: f64,
+        t1: f64,
+    },
+    /// Use a whole parameter set (the panel's "reset all"), validated as one.
+    SetParams(Box<Params>),
 }
 
 /// A message for the user: text and whether it is an error.
@@ -317,6 +325,16 @@ impl AppCore {
             Command::StartRecording => self.start_recording(),
             Command::StopRecording => self.stop_recording(None),
             Command::SavePlots { t0, t1 } => self.save_plots(t0, t1),
+            Command::ExportCsv { t0, t1 } => {
+                match super::export::write_csv(&self.history, &self.record_dir, t0, t1) {
+                    Ok(text) => self.say(text, false),
+                    Err(e) => self.say(format!("the CSV was not written: {e}"), true),
+                }
+            }
+            Command::SetParams(p) => match p.validate() {
+                Ok(()) => self.use_params(*p, "parameters reset to the paper's values".into()),
+                Err(e) => self.say(format!("refused: {e}"), true),
+            },
             Command::Play => self.playing = true,
             Command::Pause => self.playing = false,
             Command::TogglePlay => self.playing = !self.playing,
@@ -371,22 +389,24 @@ impl AppCore {
             Command::SetParam(name, value) => {
                 let mut p = self.params.clone();
                 match p.set_scalar(&name, value) {
-                    Ok(()) => {
-                        // the run continues from the present state with the new parameters
-                        self.run.set_params(p.clone());
-                        self.params = p;
-                        self.scene = Arc::new(SceneMeshes::build(&self.params));
-                        self.scene_generation += 1;
-                        let t = self.time();
-                        if let Some(r) = self.recorder.as_mut() {
-                            r.params_changed(t, &self.params, self.scene.clone());
-                        }
-                        self.say(format!("{name} set to {value}"), false);
-                    }
+                    Ok(()) => self.use_params(p, format!("{name} set to {value}")),
                     Err(e) => self.say(format!("refused: {e}"), true),
                 }
             }
         }
+    }
+
+    /// The run continues from the present state with the parameters `p`.
+    fn use_params(&mut self, p: Params, msg: String) {
+        self.run.set_params(p.clone());
+        self.params = p;
+        self.scene = Arc::new(SceneMeshes::build(&self.params));
+        self.scene_generation += 1;
+        let t = self.time();
+        if let Some(r) = self.recorder.as_mut() {
+            r.params_changed(t, &self.params, self.scene.clone());
+        }
+        self.say(msg, false);
     }
 
     fn start_recording(&mut self) {

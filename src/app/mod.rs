@@ -2,9 +2,11 @@
 //!
 //! - [`core`]: the simulation, the command queue and the history (no window, no GPU);
 //! - [`history`]: the plotted samples and their decimation;
+//! - [`export`]: the plotted samples as CSV;
 //! - [`ui`]: the egui interface (also driven by the egui_kittest tests).
 
 pub mod core;
+pub mod export;
 pub mod history;
 pub mod minmax;
 pub mod ui;

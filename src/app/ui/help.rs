@@ -12,14 +12,36 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("R", "reset to the steady state at the active target"),
     ("− / +", "slower / faster on the time ladder"),
     (
+        "Ctrl + / Ctrl −",
+        "bigger / smaller interface (the time ladder stays as it is)",
+    ),
+    (
         "P",
         "save the plots as a PNG figure (in the recordings folder)",
     ),
+    (
+        "M",
+        "over a plot: maximise that pane; again: restore every pane",
+    ),
     ("F1", "this help"),
-    ("mouse drag", "orbit the camera"),
-    ("right or middle drag", "pan"),
-    ("wheel", "zoom"),
-    ("double-click", "reset the camera to its preset"),
+    ("3D view: drag", "orbit the camera"),
+    ("3D view: right or middle drag", "pan"),
+    ("3D view: wheel", "zoom"),
+    ("3D view: double-click", "reset the camera to its preset"),
+    (
+        "plots: point",
+        "the time and every pane's value at the cursor",
+    ),
+    ("plots: wheel", "zoom the time axis around the pointer"),
+    ("plots: Shift + wheel", "zoom the pane's values"),
+    ("plots: drag", "pan"),
+    ("plots: right drag", "zoom to the box drawn"),
+    ("plots: drag an axis", "zoom that axis alone"),
+    (
+        "plots: double-click",
+        "reset the zoom (back to follow or full history)",
+    ),
+    ("plots: right-click", "maximise or hide the pane"),
 ];
 
 pub(super) fn help_ui(ui: &mut egui::Ui) {

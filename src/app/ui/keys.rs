@@ -12,6 +12,11 @@ impl HydroUi {
         if ui.ctx().egui_wants_keyboard_input() {
             return;
         }
+        // With Ctrl (or Cmd, Alt) held a key belongs to egui (Ctrl+plus/minus zoom the
+        // interface) or to the system: none of these shortcuts reacts to it.
+        if ui.input(|i| i.modifiers.command || i.modifiers.ctrl || i.modifiers.alt) {
+            return;
+        }
         let pressed = |k: Key| ui.input(|i| i.key_pressed(k));
         if pressed(Key::Space) {
             self.push(Command::TogglePlay);
@@ -54,6 +59,13 @@ impl HydroUi {
         }
         if pressed(Key::P) {
             self.save_plots_requested = true;
+        }
+        if pressed(Key::M) {
+            match (self.plots.hover, self.maximised) {
+                (Some(h), _) => self.toggle_maximised(h.pane),
+                (None, Some(_)) => self.maximised = None,
+                (None, None) => {}
+            }
         }
     }
 }

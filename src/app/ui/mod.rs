@@ -3,7 +3,8 @@
 //!
 //! - `toolbar`: the buttons along the top and the status line;
 //! - `side_panel`: valves, sleeve, damper, camera, quality factors, parameters;
-//! - `plots`: the plot panes along the bottom;
+//! - `plots`: the plot panes under the 3D view (a draggable split, remembered as a fraction
+//!   of the window);
 //! - `view3d`: the 3D cutaway and its legend;
 //! - `help`: the shortcut overlay; `keys`: the shortcuts themselves.
 
@@ -22,7 +23,14 @@ use crate::scene::{Camera, CameraPreset};
 use crate::sim::ControlChange;
 
 pub use help::SHORTCUTS;
-pub use side_panel::PANEL_PARAMS;
+pub use plots::{fmt_value, Hover, Pane, PlotState};
+pub use side_panel::{move_label, panel_params, param_source, PARAM_GROUPS};
+
+/// The share of the window's height (under the toolbar) the plots get on a first start.
+pub const DEFAULT_PLOT_FRACTION: f32 = 0.62;
+
+/// A source of wall-clock time [s], for the real-time factor (tests give a slow one).
+pub type WallClock = Box<dyn FnMut() -> f64>;
 
 /// How the plots choose their time range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -45,6 +53,20 @@ pub struct Persisted {
     pub follow_window_s: f64,
     pub scale_index: usize,
     pub damper: bool,
+    /// The panes chosen (absent in files of older versions: the default ones).
+    #[serde(default = "default_panes")]
+    pub panes: Vec<Pane>,
+    /// The plots' share of the height under the toolbar.
+    #[serde(default = "default_fraction")]
+    pub plot_fraction: f32,
+}
+
+fn default_panes() -> Vec<Pane> {
+    Pane::DEFAULT.to_vec()
+}
+
+fn default_fraction() -> f32 {
+    DEFAULT_PLOT_FRACTION
 }
 
 /// The interface state around the core.
@@ -60,8 +82,28 @@ pub struct HydroUi {
     pub gpu_ready: bool,
     /// What draws the 3D view (adapter and multisampling), shown in the status line.
     pub renderer: Option<String>,
+    /// The plot panes chosen, and the one maximised (if any).
+    pub panes: Vec<Pane>,
+    pub maximised: Option<Pane>,
+    /// The plots' zoom, cursor and the like.
+    pub plots: plots::PlotState,
+    /// The plots' share of the height under the toolbar (the split's position).
+    pub plot_fraction: f32,
+    /// The height the split was last laid out for: when the window changes size the split
+    /// keeps its fraction.
+    split_height: Option<f32>,
+    /// Where the frame's wall time comes from: egui's clock unless a test sets one.
+    pub wall_clock: Option<WallClock>,
+    last_wall: Option<f64>,
     /// P was pressed: save the plots at the end of this frame's plot pane.
     save_plots_requested: bool,
+    /// The parameter panel's filter text and the panel's state.
+    pub param_filter: String,
+    /// The scene generation the parameter texts were written for.
+    param_generation: u64,
+    paper_params: Option<crate::model::Params>,
+    /// The shipped scenarios: file and the scenario's own name.
+    scenarios: Vec<(String, String)>,
     sleeve_slider: f64,
     param_text: Vec<String>,
     scenario_choice: String,
@@ -73,6 +115,7 @@ impl HydroUi {
     pub fn new(core: AppCore) -> Self {
         let camera = core.scene.camera(CameraPreset::Section);
         let param_text = side_panel::param_texts(&core.params);
+        let param_generation = core.scene_generation;
         Self {
             sleeve_slider: core.controls().sleeve_deg,
             core,
@@ -84,7 +127,18 @@ impl HydroUi {
             show_help: false,
             gpu_ready: false,
             renderer: None,
+            panes: Pane::DEFAULT.to_vec(),
+            maximised: None,
+            plots: plots::PlotState::default(),
+            plot_fraction: DEFAULT_PLOT_FRACTION,
+            split_height: None,
+            wall_clock: None,
+            last_wall: None,
             save_plots_requested: false,
+            param_filter: String::new(),
+            param_generation,
+            paper_params: crate::model::Params::paper().ok(),
+            scenarios: toolbar::scenario_names(),
             param_text,
             scenario_choice: "paper_no_damper.toml".into(),
             reset_target: Target::T3,
@@ -101,6 +155,8 @@ impl HydroUi {
             follow_window_s: self.follow_window_s,
             scale_index: self.core.scale_index,
             damper: self.core.controls().damper,
+            panes: self.panes.clone(),
+            plot_fraction: self.plot_fraction,
         }
     }
 
@@ -110,6 +166,8 @@ impl HydroUi {
         self.dark = p.dark;
         self.range = p.range;
         self.follow_window_s = p.follow_window_s.clamp(0.01, 100.0);
+        self.panes = p.panes.clone();
+        self.plot_fraction = clamp_fraction(p.plot_fraction);
         self.core.push(Command::SetTimeScale(p.scale_index));
         if p.damper {
             self.core
@@ -123,7 +181,14 @@ impl HydroUi {
 
     /// One frame of the whole interface.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
-        let dt = ui.input(|i| i.stable_dt) as f64;
+        // The wall time since the last frame, uncapped: the core caps what the simulation
+        // advances after a stall, but the real-time factor is measured against this.
+        let now = match self.wall_clock.as_mut() {
+            Some(clock) => clock(),
+            None => ui.input(|i| i.time),
+        };
+        let dt = self.last_wall.map_or(0.0, |t| now - t);
+        self.last_wall = Some(now);
         self.core.frame(dt);
         if self.theme_applied.is_none() {
             install_fonts(ui.ctx());
@@ -140,14 +205,26 @@ impl HydroUi {
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
         egui::Panel::left("controls")
             .resizable(true)
-            .default_size(250.0)
+            .default_size(300.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
             });
-        egui::Panel::bottom("plots")
+        // The plots' split: dragged by the user, kept as a fraction of the height so a
+        // bigger window gives the plots their share of it.
+        let total = ui.available_height().max(1.0);
+        let size = clamp_fraction(self.plot_fraction) * total;
+        let mut panel = egui::Panel::bottom("plots")
             .resizable(true)
-            .default_size(330.0)
-            .show(ui, |ui| self.plots_ui(ui));
+            .size_range(120.0_f32.min(total)..=(total - 80.0).max(120.0_f32.min(total)))
+            .default_size(size);
+        if self.split_height != Some(total) {
+            panel = panel.exact_size(size);
+        }
+        let shown = panel.show(ui, |ui| self.plots_ui(ui));
+        if self.split_height == Some(total) {
+            self.plot_fraction = clamp_fraction(shown.response.rect.height() / total);
+        }
+        self.split_height = Some(total);
         egui::CentralPanel::default().show(ui, |ui| self.view_ui(ui));
         if self.show_help {
             let mut open = true;
@@ -160,6 +237,15 @@ impl HydroUi {
         if self.core.playing {
             ui.ctx().request_repaint();
         }
+    }
+}
+
+/// A plot fraction that leaves room for the 3D view and for the plots.
+fn clamp_fraction(f: f32) -> f32 {
+    if f.is_finite() {
+        f.clamp(0.2, 0.85)
+    } else {
+        DEFAULT_PLOT_FRACTION
     }
 }
 

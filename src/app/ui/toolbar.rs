@@ -85,11 +85,17 @@ impl HydroUi {
                 self.push(Command::Reset(self.reset_target));
             }
             ui.separator();
+            let chosen = self
+                .scenarios
+                .iter()
+                .find(|(file, _)| *file == self.scenario_choice)
+                .map_or(self.scenario_choice.clone(), |(_, name)| name.clone());
             egui::ComboBox::new("scenario", "scenario")
-                .selected_text(self.scenario_choice.clone())
+                .selected_text(chosen)
                 .show_ui(ui, |ui| {
-                    for (name, _) in crate::scenario::BUILTIN {
-                        ui.selectable_value(&mut self.scenario_choice, name.to_string(), *name);
+                    for (file, name) in &self.scenarios {
+                        ui.selectable_value(&mut self.scenario_choice, file.clone(), name)
+                            .on_hover_text(format!("assets/scenarios/{file}"));
                     }
                 });
             if ui.button("Play scenario").clicked() {
@@ -122,14 +128,17 @@ impl HydroUi {
                         fmt_factor(r),
                         scale_label(want)
                     );
-                    if c.lagging || r < 0.9 * want {
+                    let shown = if falls_short(r, want, c.lagging) {
                         ui.colored_label(
                             colors::WARNING,
                             format!("{text}: the simulation cannot keep up"),
-                        );
+                        )
                     } else {
-                        ui.label(text);
-                    }
+                        ui.label(text)
+                    };
+                    shown.on_hover_text(
+                        "simulated time over wall-clock time, measured over the last half second",
+                    );
                 }
                 _ => {
                     ui.label(format!(
@@ -166,8 +175,26 @@ impl HydroUi {
     }
 }
 
-fn fmt_factor(r: f64) -> String {
-    if r >= 0.95 {
+/// The achieved factor `r` is short of the asked `want` (by more than the meter's 5 %
+/// jitter), or the last frame ran out of compute.
+pub fn falls_short(r: f64, want: f64, lagging: bool) -> bool {
+    lagging || r < 0.95 * want
+}
+
+/// The shipped scenarios: file name and the scenario's own name, as the list shows them.
+pub(super) fn scenario_names() -> Vec<(String, String)> {
+    crate::scenario::BUILTIN
+        .iter()
+        .map(|(file, _)| {
+            let name = crate::scenario::builtin(file).map_or(file.to_string(), |s| s.name);
+            (file.to_string(), name)
+        })
+        .collect()
+}
+
+/// A real-time factor: "0.56×" down to 0.3, "1/37×" below (as the ladder writes them).
+pub fn fmt_factor(r: f64) -> String {
+    if r >= 0.3 {
         format!("{r:.2}×")
     } else {
         format!("1/{:.0}×", 1.0 / r.max(1e-9))

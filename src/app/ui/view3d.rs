@@ -128,11 +128,13 @@ fn legend_ui(painter: &egui::Painter, rect: egui::Rect, state: &SceneState, damp
     } else {
         lines.push("damper off (grey)".into());
     }
-    painter.text(
-        egui::pos2(rect.left() + 8.0, rect.bottom() - 8.0),
-        egui::Align2::LEFT_BOTTOM,
-        lines.join("\n"),
-        egui::FontId::proportional(12.0),
-        text,
+    // on the same dark backing as the colour bar, so it reads on both themes' backgrounds
+    let galley = painter.layout_no_wrap(lines.join("\n"), egui::FontId::proportional(13.0), text);
+    let at = egui::pos2(rect.left() + 8.0, rect.bottom() - 8.0 - galley.size().y);
+    painter.rect_filled(
+        egui::Rect::from_min_size(at, galley.size()).expand(4.0),
+        4.0,
+        bg,
     );
+    painter.galley(at, galley, text);
 }
