@@ -109,6 +109,10 @@ pub struct Hover {
     pub y: f64,
 }
 
+/// What the friction dead band depends on: the scene generation (the parameters), the
+/// target and whether the damper is on.
+type DeadBandKey = (u64, u8, bool);
+
 /// The plot area's view state (not remembered between runs).
 #[derive(Debug, Clone)]
 pub struct PlotState {
@@ -126,7 +130,7 @@ pub struct PlotState {
     pub shown: (f64, f64),
     /// The friction dead band around a target [m], cached for (scene generation, target,
     /// damper): finding it takes a few hundred steady-state solutions.
-    dead_band: Option<((u64, u8, bool), Option<(f64, f64)>)>,
+    dead_band: Option<(DeadBandKey, Option<(f64, f64)>)>,
 }
 
 impl Default for PlotState {
@@ -616,13 +620,13 @@ impl HydroUi {
             .show_x(false)
             .show_y(false)
             .auto_bounds([false, !error_auto])
-            .y_grid_spacer(nice_spacer(12.0, 36.0))
+            .y_grid_spacer(nice_spacer(10.0, 22.0))
             .x_grid_spacer(nice_spacer(16.0, 100.0))
             .custom_y_axes(vec![AxisHints::new_y()
                 .formatter(tick_label)
                 .label(pane.title())
                 .min_thickness(Y_AXIS_W)
-                .label_spacing(24.0..=40.0)])
+                .label_spacing(18.0..=30.0)])
             .custom_x_axes(vec![AxisHints::new_x()
                 .formatter(tick_label)
                 .label("t [s]")
@@ -822,7 +826,9 @@ fn draw_cursor(pui: &mut PlotUi, x: (f64, f64), t: f64, v: f64, pane: Pane) {
         Text::new(
             "",
             PlotPoint::new(t, v),
-            egui::RichText::new(format!(" {} {} ", fmt_value(v), pane.unit())).strong(),
+            egui::RichText::new(format!(" {} {} ", fmt_value(v), pane.unit()))
+                .size(14.0)
+                .strong(),
         )
         .color(colors::CURSOR_MARK)
         .anchor(anchor),
