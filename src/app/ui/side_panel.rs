@@ -311,9 +311,10 @@ impl HydroUi {
                                 text
                             };
                             ui.label(text).on_hover_text(hover);
-                            let r = ui.add(
+                            // wide enough for the whole value ("5.639e12", "0.0005279")
+                            let r = ui.add_sized(
+                                [96.0, ui.spacing().interact_size.y],
                                 egui::TextEdit::singleline(&mut self.param_text[i])
-                                    .desired_width(96.0)
                                     .id_salt(("param", name)),
                             );
                             if r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter)) {
