@@ -90,13 +90,16 @@ impl Overlay<'_> {
     pub fn draw(
         &self,
         pui: &mut PlotUi<'_>,
-        s: Series,
+        s: Option<Series>,
         a: f64,
         b: f64,
         width_px: usize,
+        data_y: Option<(f64, f64)>,
     ) -> OverlayResult {
         let mut out = OverlayResult::default();
-        for (pin, label) in &self.pins {
+        // a pin in the panes of a stored series (z − z_target is derived: none there)
+        for (pin, label) in self.pins.iter().filter(|_| s.is_some()) {
+            let Some(s) = s else { break };
             let pts = pin.history.decimated(s, a, b, width_px);
             pui.line(
                 Line::new(label.as_str(), PlotPoints::from(pts))
@@ -105,8 +108,12 @@ impl Overlay<'_> {
                     .width(1.5),
             );
         }
-        let bounds = pui.plot_bounds();
-        let (y0, y1) = (bounds.min()[1], bounds.max()[1]);
+        // The ticks stand on the data's own range: drawn from the plot's bounds they would
+        // widen an auto-bounded axis a little more every frame.
+        let (y0, y1) = data_y.unwrap_or_else(|| {
+            let bounds = pui.plot_bounds();
+            (bounds.min()[1], bounds.max()[1])
+        });
         let tick = (y1 - y0) * TICK_SHARE;
         let pointer = pui.pointer_coordinate();
         let hovered_plot = pui.response().hovered();
