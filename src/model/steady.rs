@@ -271,7 +271,7 @@ pub fn held_force(model: &CylinderModel, controls: &Controls, z: f64) -> Result<
 /// there stays stuck [m]. Found by bisection within one slot width of the target.
 pub fn dead_band(model: &CylinderModel, controls: &Controls) -> Result<(f64, f64), SteadyError> {
     let p = &model.params;
-    let target = controls.target().ok_or_else(|| SteadyError {
+    let target = controls.target().ok_or(SteadyError {
         z: f64::NAN,
         why: SteadyCause::NoTarget,
     })?;
