@@ -73,6 +73,20 @@ pub mod ui {
     pub const LEGEND_TEXT: Color32 = Color32::from_gray(220);
     pub const LEGEND_BACKGROUND: Color32 = Color32::from_black_alpha(140);
 
+    /// The cutaway's labels (`L`): boxes, their text, the leader lines.
+    pub const LABEL_BACKGROUND: Color32 = Color32::from_black_alpha(190);
+    pub const LABEL_TEXT: Color32 = Color32::from_gray(245);
+    pub const LEADER: Color32 = Color32::from_gray(235);
+    /// A target's mark on the stroke; the active target's.
+    pub const TARGET_MARK: Color32 = Color32::from_gray(150);
+    pub const TARGET_ACTIVE: Color32 = TARGET;
+    /// Valve badges: open, closed (the handles' green and red, darkened for white text).
+    pub const BADGE_OPEN: Color32 = Color32::from_rgb(30, 140, 50);
+    pub const BADGE_CLOSED: Color32 = Color32::from_rgb(190, 35, 35);
+    pub const BADGE_TEXT: Color32 = Color32::WHITE;
+    /// The z − z_target gauge's needle.
+    pub const NEEDLE: Color32 = Color32::from_rgb(255, 210, 80);
+
     /// An sRGB colour in [0, 1] as egui's bytes (truncated, as the legend always drew them).
     pub fn color32(c: super::Srgb) -> Color32 {
         let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0) as u8;
@@ -104,6 +118,33 @@ pub mod figure {
     pub fn srgb(c: super::Srgb) -> RGBColor {
         let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
         RGBColor(byte(c[0]), byte(c[1]), byte(c[2]))
+    }
+}
+
+/// The overlay drawn over clip frames and stills (`render --overlay`): light marks on a
+/// dark translucent panel, readable over the dark and the light background alike.
+pub mod overlay {
+    use plotters::style::{RGBAColor, RGBColor};
+
+    /// The panels behind text and the strip plot.
+    pub const PANEL: RGBAColor = RGBAColor(10, 12, 18, 0.72);
+    pub const TEXT: RGBColor = RGBColor(238, 238, 238);
+    /// Secondary text: units, tick labels.
+    pub const DIM: RGBColor = RGBColor(170, 176, 186);
+    /// z in the strip: a light blue.
+    pub const Z: RGBColor = RGBColor(110, 185, 255);
+    /// p1 − p2 in the strip: a light orange.
+    pub const DP: RGBColor = RGBColor(255, 160, 80);
+    /// The strip's cursor (now).
+    pub const CURSOR: RGBColor = RGBColor(255, 255, 255);
+    /// The caption's accent.
+    pub const CAPTION: RGBColor = RGBColor(255, 225, 120);
+    /// A colour of the overlay, for signatures.
+    pub type Colour = RGBColor;
+
+    /// A viridis swatch (sRGB in 0..1).
+    pub fn srgb(c: super::Srgb) -> RGBColor {
+        super::figure::srgb(c)
     }
 }
 

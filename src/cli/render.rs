@@ -9,9 +9,12 @@ use clap::Args;
 use super::common::{limits, progress_bar, ParamArgs};
 use crate::outputs::{self, OutputPlan};
 use crate::record::Recorder;
+use crate::render::overlay::Overlay;
+use crate::render::video::{self, VideoEncoder, VideoFormat};
 use crate::render::{Headless, RenderStyle};
-use crate::run::Runner;
+use crate::run::{on_sample, Fanout, Log, Runner};
 use crate::scenario::Scenario;
+use crate::scene::colormap::PressureMap;
 use crate::scene::{CameraPreset, SceneMeshes, SceneState};
 use crate::sim::SimConfig;
 
@@ -21,8 +24,16 @@ pub struct RenderArgs {
     #[arg(long, value_name = "FILE")]
     pub scenario: PathBuf,
     /// Output: a folder for numbered frames (frame_00000.png, ...), or with --at a .png file.
-    #[arg(long, value_name = "DIR|FILE.png")]
-    pub out: PathBuf,
+    #[arg(long, value_name = "DIR|FILE.png", required_unless_present = "video")]
+    pub out: Option<PathBuf>,
+    /// Output: one clip of the whole run instead of frames: .gif (built in), .mp4 or .webm
+    /// (through the system's ffmpeg).
+    #[arg(long, value_name = "FILE.gif|FILE.mp4|FILE.webm", conflicts_with_all = ["out", "at"])]
+    pub video: Option<PathBuf>,
+    /// Draw the time, the playback speed, the pressure legend, the caption and a strip of z
+    /// and p1 - p2 over each picture.
+    #[arg(long)]
+    pub overlay: bool,
     /// Render one still at this simulated time [s] instead of the whole run.
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub at: Option<f64>,
@@ -84,6 +95,12 @@ fn parse_camera(s: &str) -> anyhow::Result<CameraPreset> {
     })
 }
 
+/// Where the pictures of a sequence go.
+enum Sink {
+    Folder(PathBuf),
+    Video(PathBuf, VideoEncoder),
+}
+
 pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let size = parse_size(&a.size)?;
     let preset = parse_camera(&a.camera)?;
@@ -91,6 +108,20 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         bail!("--fps {} is not allowed: a number in (0, 1000]", a.fps);
     }
     limits::time_scale(a.time_scale)?;
+    let format = match &a.video {
+        Some(v) => {
+            let f = VideoFormat::from_path(v).map_err(anyhow::Error::msg)?;
+            if f.needs_ffmpeg() {
+                video::check_ffmpeg()
+                    .map_err(|e| anyhow::anyhow!("--video `{}`: {e}", v.display()))?;
+            }
+            if f == VideoFormat::Gif && (size[0] > 65535 || size[1] > 65535) {
+                bail!("--size: a GIF is at most 65535 pixels a side");
+            }
+            Some(f)
+        }
+        None => None,
+    };
     let params = a.params.load()?;
     let scenario = Scenario::load(&a.scenario)?;
     let mut plan = OutputPlan::new();
@@ -105,11 +136,21 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                 scenario.duration
             );
         }
-        plan.output("--out", &a.out);
     } else {
         let frames = frame_count(scenario.duration, a.time_scale / a.fps);
         limits::frames(frames, a.fps, a.time_scale, a.max_frames)?;
-        plan.frame_folder("--out", &a.out);
+    }
+    match (&a.video, &a.out) {
+        (Some(v), _) => {
+            plan.output("--video", v);
+        }
+        (None, Some(out)) if a.at.is_some() => {
+            plan.output("--out", out);
+        }
+        (None, Some(out)) => {
+            plan.frame_folder("--out", out);
+        }
+        (None, None) => bail!("--out or --video is needed: where the pictures go"),
     }
     a.rec.plan(&mut plan);
     // Nothing is created before every output was checked against the inputs and each other.
@@ -120,6 +161,12 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         RenderStyle::light()
     } else {
         RenderStyle::dark()
+    };
+    let overlay = if a.overlay {
+        let map = PressureMap::for_supply(scene.layout.p_z, scene.layout.p0);
+        Some(strip_and_captions(&params, &scenario, a.time_scale, map)?)
+    } else {
+        None
     };
     let mut gpu = Headless::new(&scene)?;
     let stem = a
@@ -132,17 +179,24 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     // The recording samples the run on the CSV's grid, whatever the frame rate.
     let sample_dt = recorder.as_ref().map(|_| 1e-4);
     let mut runner = Runner::for_scenario(params, &scenario, SimConfig::default(), sample_dt)?;
+    let mut picture = |runner: &Runner| -> anyhow::Result<image::RgbImage> {
+        let state = SceneState::from_snapshot(&scene, &runner.snapshot());
+        let img = gpu.render(&state, &camera, size, &style)?;
+        let mut rgb = image::DynamicImage::ImageRgba8(img).into_rgb8();
+        if let Some(o) = &overlay {
+            o.draw(&mut rgb, size, runner.time())
+                .map_err(anyhow::Error::msg)?;
+        }
+        Ok(rgb)
+    };
 
     let duration = scenario.duration;
-    if let Some(t) = a.at {
+    if let (Some(t), Some(out)) = (a.at, &a.out) {
         let drawn = runner
             .advance_to(t, None, &mut recorder.as_mut())
             .map_err(anyhow::Error::from)
-            .and_then(|_| {
-                let state = SceneState::from_snapshot(&scene, &runner.snapshot());
-                Ok(gpu.render(&state, &camera, size, &style)?)
-            })
-            .and_then(|img| save_png(&img, &a.out, "--out"));
+            .and_then(|_| picture(&runner))
+            .and_then(|img| save_png_rgb(&img, out, "--out"));
         let problem = end_recording(recorder, &mut runner, drawn.is_ok(), duration);
         drawn?;
         if let Some(p) = problem {
@@ -150,7 +204,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         }
         eprintln!(
             "wrote {} (t = {:.4} s, {}x{}, {})",
-            a.out.display(),
+            out.display(),
             runner.time(),
             size[0],
             size[1],
@@ -159,19 +213,37 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         return Ok(());
     }
 
-    let made_folder = !a.out.exists();
-    std::fs::create_dir_all(&a.out).with_context(|| {
-        format!(
-            "cannot create the output folder `{}`; choose a writable path",
-            a.out.display()
-        )
-    })?;
     let dt = a.time_scale / a.fps;
     let frames = frame_count(duration, dt);
+    let mut made_folder = false;
+    let mut sink = match (&a.video, format, &a.out) {
+        (Some(path), Some(format), _) => Sink::Video(
+            path.clone(),
+            VideoEncoder::start(format, size, a.fps).with_context(|| {
+                format!(
+                    "starting the {} encoder for `{}`",
+                    format.name(),
+                    path.display()
+                )
+            })?,
+        ),
+        (_, _, Some(out)) => {
+            made_folder = !out.exists();
+            std::fs::create_dir_all(out).with_context(|| {
+                format!(
+                    "cannot create the output folder `{}`; choose a writable path",
+                    out.display()
+                )
+            })?;
+            Sink::Folder(out.clone())
+        }
+        _ => bail!("--out or --video is needed: where the pictures go"),
+    };
     // Ctrl-C ends the sequence after the frame being drawn: the frames so far and the
-    // recording (flushed and closed) stay usable.
+    // recording (flushed and closed) stay usable; a clip is not written at all.
     super::record::catch_interrupt();
     let progress = progress_bar(frames, "rendering frame {pos}/{len}");
+    let started = std::time::Instant::now();
     let mut written = 0;
     let mut failure = None;
     for k in 0..frames {
@@ -182,11 +254,15 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         let r = runner
             .advance_to(t, None, &mut recorder.as_mut())
             .map_err(anyhow::Error::from)
-            .and_then(|_| {
-                let state = SceneState::from_snapshot(&scene, &runner.snapshot());
-                Ok(gpu.render(&state, &camera, size, &style)?)
-            })
-            .and_then(|img| save_png(&img, &a.out.join(format!("frame_{k:05}.png")), "the frame"));
+            .and_then(|_| picture(&runner))
+            .and_then(|img| match &mut sink {
+                Sink::Folder(dir) => {
+                    save_png_rgb(&img, &dir.join(format!("frame_{k:05}.png")), "the frame")
+                }
+                Sink::Video(path, enc) => enc
+                    .push(img)
+                    .with_context(|| format!("encoding `{}`", path.display())),
+            });
         if let Err(e) = r {
             failure = Some(e);
             break;
@@ -194,12 +270,73 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         written += 1;
         progress.set_position(written);
     }
+    // A clip is whole or not at all: the encoder's temporary file is copied to the name
+    // only when every frame went in and the encoder finished cleanly.
+    let clip = match sink {
+        Sink::Video(path, enc) if written == frames => {
+            progress.set_message("encoding");
+            match enc.finish().and_then(|tmp| {
+                let mut f = tmp.reopen()?;
+                outputs::write_whole("--video", &path, |w| std::io::copy(&mut f, w).map(|_| ()))
+                    .map_err(std::io::Error::other)?;
+                Ok(std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0))
+            }) {
+                Ok(bytes) => Some((path, bytes)),
+                Err(e) => {
+                    failure = Some(anyhow::anyhow!("encoding `{}` failed: {e}", path.display()));
+                    written = 0;
+                    None
+                }
+            }
+        }
+        Sink::Video(path, enc) => {
+            drop(enc);
+            let why = match &failure {
+                Some(e) => format!("{e:#}"),
+                None => "interrupted (Ctrl-C)".to_string(),
+            };
+            failure = Some(anyhow::anyhow!(
+                "{why} after {written} of {frames} frames (t = {:.4} s); the clip `{}` was not written{}",
+                runner.time(),
+                path.display(),
+                if path.exists() { " (the file there is as it was)" } else { "" }
+            ));
+            written = 0;
+            None
+        }
+        Sink::Folder(_) => None,
+    };
     progress.finish_and_clear();
     let problem = end_recording(recorder, &mut runner, written == frames, duration);
+    if let Some(e) = failure.take().filter(|_| a.video.is_some()) {
+        let rec = problem.map_or(String::new(), |p| format!("; {p}"));
+        bail!("{e:#}{rec}");
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    if let Some((path, bytes)) = clip {
+        if let Some(p) = problem {
+            bail!("the clip {} was written, but {p}", path.display());
+        }
+        eprintln!(
+            "wrote {} ({}, {frames} frames at {} fps, {:.4} s simulated per frame, {}x{}, {:.1} MB; \
+             {:.1} frames/s on {})",
+            path.display(),
+            format.map_or("", VideoFormat::name),
+            a.fps,
+            dt,
+            size[0],
+            size[1],
+            bytes as f64 / 1e6,
+            frames as f64 / elapsed.max(1e-9),
+            gpu.adapter_info.name
+        );
+        return Ok(());
+    }
+    let out = a.out.as_deref().unwrap_or(Path::new(""));
     if written < frames {
         if written == 0 && made_folder {
             // the folder this run made holds nothing: leave no trace
-            let _ = std::fs::remove_dir(&a.out);
+            let _ = std::fs::remove_dir(out);
         }
         let kept = match written {
             0 => "no frames".to_string(),
@@ -213,18 +350,18 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         bail!(
             "{why} after {written} of {frames} frames (t = {:.4} s); `{}` holds {kept}{rec}",
             runner.time(),
-            a.out.display(),
+            out.display(),
         );
     }
     if let Some(p) = problem {
         bail!(
             "all {frames} frames were written to {}, but {p}",
-            a.out.display()
+            out.display()
         );
     }
     eprintln!(
         "wrote {frames} frames to {} ({:.4} s simulated per frame, {}x{}, {})",
-        a.out.display(),
+        out.display(),
         dt,
         size[0],
         size[1],
@@ -232,6 +369,47 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     );
     Ok(())
 }
+
+/// Simulated ahead once for the overlay: z and p1 − p2 over the whole run (every
+/// [`STRIP_DT`]) and the run's events as captions. The run driver takes the same steps
+/// whatever the sampling, so the strip is the run the frames show.
+fn strip_and_captions(
+    params: &crate::model::Params,
+    scenario: &Scenario,
+    time_scale: f64,
+    pressure_map: PressureMap,
+) -> anyhow::Result<Overlay> {
+    let mut runner = Runner::for_scenario(
+        params.clone(),
+        scenario,
+        SimConfig::default(),
+        Some(STRIP_DT),
+    )?;
+    let mut strip = Vec::new();
+    let mut log = Log::default();
+    {
+        let mut samples = on_sample(|s| {
+            strip.push((s.t, s.state.z, s.state.p1 - s.state.p2));
+            Ok(())
+        });
+        let mut sinks: [&mut dyn crate::run::Sink; 2] = [&mut log, &mut samples];
+        let mut fan = Fanout(&mut sinks);
+        runner.advance_to(scenario.duration, None, &mut fan)?;
+        runner.finish(&mut fan);
+    }
+    let captions = log.events.iter().map(|e| (e.t, e.text.clone())).collect();
+    Ok(Overlay {
+        title: scenario.name.clone(),
+        time_scale,
+        duration: scenario.duration,
+        pressure_map,
+        strip,
+        captions,
+    })
+}
+
+/// The strip's sampling [s]: 0.2 ms is finer than a pixel of a 0.3 s run at 1920 px.
+const STRIP_DT: f64 = 2e-4;
 
 /// Frames of a sequence `dt` apart over `[0, duration]`; the last lands on the duration when
 /// dt divides it (0.3 / 0.1 is 2.999...).
@@ -242,6 +420,14 @@ fn frame_count(duration: f64, dt: f64) -> u64 {
     } else {
         u64::MAX
     }
+}
+
+/// Writes an RGB picture as PNG whole (see [`save_png`]).
+pub fn save_png_rgb(img: &image::RgbImage, path: &Path, arg: &str) -> anyhow::Result<()> {
+    outputs::write_whole(arg, path, |w| {
+        outputs::encode_png_rgb(w, img.as_raw(), [img.width(), img.height()])
+    })?;
+    Ok(())
 }
 
 /// Writes a PNG whole (see [`crate::outputs::write_whole`]): a failure leaves no partial

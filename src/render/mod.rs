@@ -4,6 +4,8 @@
 
 pub mod callback;
 mod headless;
+pub mod overlay;
+pub mod video;
 
 use std::num::NonZeroU64;
 
