@@ -399,3 +399,61 @@ fn a_recorded_sleeve_turn_is_one_log_entry_and_a_continuous_series() {
     );
     assert_eq!(angles.last().unwrap().1, 90.0);
 }
+
+/// The labelled cutaway (issue 11): `L` and the view's button turn the labels on; every part
+/// is named inside the view, the valve badges say OPEN / CLOSED as the controls do, the gauge
+/// shows z − z_target, and the part under the pointer shows its live values.
+#[test]
+fn labels_name_the_parts_and_follow_the_controls() {
+    let mut h = harness();
+    settle(&mut h);
+    assert!(!hydropos::app::ui::labels_on(&h.ctx));
+    assert!(hydropos::app::ui::laid_out(&h.ctx).labels.is_empty());
+    h.key_press(egui::Key::L);
+    settle(&mut h);
+    assert!(hydropos::app::ui::labels_on(&h.ctx));
+    let out = hydropos::app::ui::laid_out(&h.ctx);
+    let names: Vec<&str> = out.labels.iter().map(|l| l.0).collect();
+    for part in [
+        "chamber 1",
+        "chamber 2",
+        "piston",
+        "sleeve",
+        "slot 1",
+        "slot 2",
+        "travel hole",
+        "drain channels",
+        "throttle 1",
+        "throttle 2",
+        "conduit 1",
+        "conduit 2",
+    ] {
+        assert!(names.contains(&part), "{part} is not labelled: {names:?}");
+    }
+    // no two label boxes overlap
+    for (i, a) in out.labels.iter().enumerate() {
+        for b in &out.labels[i + 1..] {
+            assert!(!a.1.intersects(b.1), "{} and {} overlap", a.0, b.0);
+        }
+    }
+    // at rest at target 3: valve II open, valve I closed
+    assert_eq!(out.badges, ["valve I: CLOSED", "valve II: OPEN"]);
+    assert!(out.gauge.as_deref().unwrap().contains("z − z_target 3"));
+    // the pointer on a label's box shows the part's live values
+    let piston = out.labels.iter().find(|l| l.0 == "piston").unwrap().1;
+    h.hover_at(piston.center());
+    settle(&mut h);
+    let hovered = hydropos::app::ui::laid_out(&h.ctx).hovered.unwrap();
+    assert!(hovered.starts_with("piston\nz = "), "{hovered}");
+    // the badges follow the valves
+    h.key_press(egui::Key::V);
+    settle(&mut h);
+    assert_eq!(
+        hydropos::app::ui::laid_out(&h.ctx).badges,
+        ["valve I: OPEN", "valve II: CLOSED"]
+    );
+    // the button turns them off again
+    h.get_by_label("Labels (L)").click();
+    settle(&mut h);
+    assert!(!hydropos::app::ui::labels_on(&h.ctx));
+}

@@ -36,6 +36,8 @@ pub struct Layout {
     pub openings: Vec<Opening>,
     pub p0: f64,
     pub p_z: f64,
+    /// The piston's position at targets 1–4 (for their marks).
+    pub targets: [f64; 4],
 }
 
 /// The sleeve-local angle of a target's openings (and its diametric twin at +180°) [rad].
@@ -132,6 +134,12 @@ impl Layout {
             openings: sleeve.openings,
             p0: p.p0,
             p_z: p.p_z,
+            targets: [
+                p.positions.p1,
+                p.positions.p2,
+                p.positions.p3,
+                p.positions.p4,
+            ],
         }
     }
 

@@ -19,6 +19,7 @@
 mod build;
 pub mod camera;
 pub mod colormap;
+pub mod labels;
 mod layout;
 pub mod mesh;
 mod state;

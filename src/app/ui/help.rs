@@ -16,6 +16,11 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "save the plots as a PNG figure (in the recordings folder)",
     ),
     ("F1", "this help"),
+    // The labelled cutaway (issue 11).
+    (
+        "L",
+        "labels on the cutaway: parts, targets 1–4, valve badges, z − z_target gauge",
+    ),
     ("mouse drag", "orbit the camera"),
     ("right or middle drag", "pan"),
     ("wheel", "zoom"),

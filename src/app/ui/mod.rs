@@ -23,6 +23,8 @@ use crate::sim::ControlChange;
 
 pub use help::SHORTCUTS;
 pub use side_panel::PANEL_PARAMS;
+// The labelled cutaway (issue 11).
+pub use view3d::{labels_on, laid_out, set_labels_on, LaidOut};
 
 /// How the plots choose their time range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -3,6 +3,10 @@
 
 use eframe::egui::{self, Sense};
 
+// The labelled cutaway (issue 11): its own module, hooked in below.
+mod labels;
+pub use labels::{labels_on, laid_out, set_labels_on, LaidOut};
+
 use super::HydroUi;
 use crate::palette::ui as colors;
 use crate::render::callback::SceneCallback;
@@ -64,6 +68,9 @@ impl HydroUi {
             );
         }
         legend_ui(&painter, rect, &state, self.core.controls().damper);
+        // The labelled cutaway (issue 11): labels, target marks, valve badges, the gauge.
+        labels::labels_ui(ui, &painter, rect, &self.core.scene, &self.camera, &snap);
+        labels::toggle_ui(ui, rect);
     }
 }
 
