@@ -144,10 +144,17 @@ impl Overlay {
                 ],
                 pal::PANEL.filled(),
             ))?;
+            let style = font(22.0).color(&pal::CAPTION);
+            let line = fit(
+                root,
+                &format!("{:.1} ms: {text}", units::MS.from_si(*tc)),
+                &style,
+                (w - px(40.0)).max(1) as u32,
+            );
             root.draw(&Text::new(
-                format!("{:.1} ms: {text}", units::MS.from_si(*tc)),
+                line,
                 (px(20.0), strip_top - cap_h + px(2.0)),
-                font(22.0).color(&pal::CAPTION),
+                style,
             ))?;
         }
         root.draw(&Rectangle::new(
@@ -228,6 +235,28 @@ impl Overlay {
         }
         Ok(())
     }
+}
+
+/// `text` cut at a word and ended with "…" where it is wider than `width` pixels.
+fn fit(
+    root: &DrawingArea<BitMapBackend, Shift>,
+    text: &str,
+    style: &TextStyle,
+    width: u32,
+) -> String {
+    let wide = |t: &str| root.estimate_text_size(t, style).map_or(0, |s| s.0) > width;
+    if !wide(text) {
+        return text.to_string();
+    }
+    let mut words: Vec<&str> = text.split(' ').collect();
+    while words.len() > 1 {
+        words.pop();
+        let t = format!("{} …", words.join(" "));
+        if !wide(&t) {
+            return t;
+        }
+    }
+    "…".to_string()
 }
 
 #[cfg(test)]
