@@ -521,10 +521,17 @@ fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
     let name = path
         .file_name()
         .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
-    tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".part")
-        .tempfile_in(folder_of(path))
+    let prefix = format!(".{name}.");
+    let mut b = tempfile::Builder::new();
+    b.prefix(&prefix).suffix(".part");
+    // The file becomes the user's output: the mode a plain `File::create` gives (0666 less
+    // the umask), not a temporary file's private 0600.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b.tempfile_in(folder_of(path))
 }
 
 impl Staged {
@@ -796,6 +803,21 @@ impl LineFile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An output written whole gets the mode of a plain new file (the umask applies), not
+    /// the temporary file's 0600.
+    #[cfg(unix)]
+    #[test]
+    fn an_output_written_whole_is_readable_like_a_new_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = tempfile::tempdir().unwrap();
+        let plain = d.path().join("plain.txt");
+        std::fs::write(&plain, b"x").unwrap();
+        let out = d.path().join("out.txt");
+        write_whole("--out", &out, |w| w.write_all(b"y")).unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&out), mode(&plain));
+    }
 
     #[test]
     fn frame_names() {

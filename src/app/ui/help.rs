@@ -45,6 +45,11 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "over a plot: maximise that pane; again: restore every pane",
     ),
     ("F1", "this help"),
+    // The labelled cutaway (issue 11).
+    (
+        "L",
+        "labels on the cutaway: parts, targets 1–4, valve badges, z − z_target gauge",
+    ),
     ("3D view: drag", "orbit the camera"),
     ("3D view: right or middle drag", "pan"),
     ("3D view: wheel", "zoom"),

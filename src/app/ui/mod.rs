@@ -37,6 +37,8 @@ pub const DEFAULT_PLOT_FRACTION: f32 = 0.66;
 
 /// A source of wall-clock time [s], for the real-time factor (tests give a slow one).
 pub type WallClock = Box<dyn FnMut() -> f64>;
+// The labelled cutaway (issue 11).
+pub use view3d::{labels_on, laid_out, set_labels_on, LaidOut};
 
 /// How the plots choose their time range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
