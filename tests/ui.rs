@@ -630,6 +630,8 @@ fn the_parameter_filter_and_reset_to_the_papers_values() {
     h.get_by_label("Reset all 2 to the paper's values").click();
     h.run_steps(3);
     assert_eq!(h.state().core.params, Params::paper().unwrap());
+}
+
 /// The labelled cutaway (issue 11): `L` and the view's button turn the labels on; every part
 /// is named inside the view, the valve badges say OPEN / CLOSED as the controls do, the gauge
 /// shows z − z_target, and the part under the pointer shows its live values.
