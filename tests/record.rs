@@ -666,17 +666,23 @@ fn connect_streams_the_run_to_a_running_viewer() {
         .local_addr()
         .unwrap()
         .port();
-    let server = Command::new(&bin)
-        .args([
-            "--port",
-            &port.to_string(),
-            "--save",
-            live.to_str().unwrap(),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap_or_else(|e| panic!("RERUN_BIN={bin}: {e}"));
+    // In a process group of its own: pip's `rerun` is a Python wrapper around the viewer's
+    // binary, and the signal must reach both.
+    let server = {
+        use std::os::unix::process::CommandExt;
+        Command::new(&bin)
+            .args([
+                "--port",
+                &port.to_string(),
+                "--save",
+                live.to_str().unwrap(),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .process_group(0)
+            .spawn()
+            .unwrap_or_else(|e| panic!("RERUN_BIN={bin}: {e}"))
+    };
     let start = Instant::now();
     while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
         assert!(
@@ -694,9 +700,10 @@ fn connect_streams_the_run_to_a_running_viewer() {
             saved.to_str().unwrap(),
         ],
     );
-    // Ctrl-C makes the server close its file.
+    // SIGTERM makes the server close its file (SIGINT would do too, but a test run started
+    // in the background by a shell inherits SIGINT ignored).
     Command::new("kill")
-        .args(["-INT", &server.id().to_string()])
+        .args(["-TERM", &format!("-{}", server.id())])
         .status()
         .unwrap();
     let _ = server.wait_with_output();
