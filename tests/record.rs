@@ -702,8 +702,9 @@ fn connect_streams_the_run_to_a_running_viewer() {
     );
     // SIGTERM makes the server close its file (SIGINT would do too, but a test run started
     // in the background by a shell inherits SIGINT ignored).
+    // `--` before the group's negative id: without it some kill(1)s read `-N` as an option
     Command::new("kill")
-        .args(["-TERM", &format!("-{}", server.id())])
+        .args(["-s", "TERM", "--", &format!("-{}", server.id())])
         .status()
         .unwrap();
     let _ = server.wait_with_output();
