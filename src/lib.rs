@@ -13,6 +13,7 @@ pub mod analysis;
 pub mod app;
 pub mod bondgraph;
 pub mod cli;
+pub mod interrupt;
 pub mod measured;
 pub mod model;
 pub mod outputs;

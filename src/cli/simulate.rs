@@ -270,13 +270,14 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         .scenario
         .file_stem()
         .map_or("session".into(), |s| s.to_string_lossy());
+    let outputs = csv.is_some() || a.rec.wanted() || figure.is_some();
+    if outputs {
+        // before the recorder starts: Ctrl-C while it waits for a viewer ends the run too
+        record::catch_interrupt();
+    }
     let mut recorder = a
         .rec
         .start_measured(&params, Some(&sc), &stem, None, measured.as_ref())?;
-    let outputs = csv.is_some() || recorder.is_some() || figure.is_some();
-    if outputs {
-        record::catch_interrupt();
-    }
     // Without outputs the samples only drive the progress bar.
     let sample_dt = if outputs { a.sample_dt } else { 1e-3 };
     let mut progress = Progress {

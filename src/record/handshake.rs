@@ -185,15 +185,23 @@ fn read_frame(s: &mut TcpStream, deadline: Instant) -> Result<Option<Frame>, Str
     Ok(Some((head[3], head[4], stream, payload)))
 }
 
+/// How often a wait for the viewer looks at the interrupt flag.
+const POLL: Duration = Duration::from_millis(50);
+
 /// Fills `buf` before `deadline`; false when the time is up or the peer closed first.
 fn read_exact_by(s: &mut TcpStream, buf: &mut [u8], deadline: Instant) -> Result<bool, String> {
     let mut got = 0;
     while got < buf.len() {
+        if crate::interrupt::interrupted() {
+            return Err("interrupted (Ctrl-C) while waiting for its answer".into());
+        }
         let left = deadline.saturating_duration_since(Instant::now());
         if left.is_zero() {
             return Ok(false);
         }
-        s.set_read_timeout(Some(left)).map_err(|e| e.to_string())?;
+        // in slices, so that Ctrl-C is seen within a moment
+        s.set_read_timeout(Some(left.min(POLL)))
+            .map_err(|e| e.to_string())?;
         match s.read(&mut buf[got..]) {
             Ok(0) => return Ok(false),
             Ok(n) => got += n,
@@ -203,7 +211,9 @@ fn read_exact_by(s: &mut TcpStream, buf: &mut [u8], deadline: Instant) -> Result
                     std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
                 ) =>
             {
-                return Ok(false)
+                if Instant::now() >= deadline {
+                    return Ok(false);
+                }
             }
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
             Err(e) => return Err(e.to_string()),

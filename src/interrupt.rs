@@ -1,0 +1,29 @@
+//! Ctrl-C and SIGTERM for the command line: once [`catch_interrupt`] is installed they set a
+//! flag that the run (at every sample) and the viewer handshake (while it waits) check, so a
+//! run ends within a second with its outputs closed; a second one ends the process at once.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
+
+/// Set by Ctrl-C once [`catch_interrupt`] is installed.
+pub fn interrupted() -> bool {
+    FLAG.get().is_some_and(|f| f.load(Ordering::Relaxed))
+}
+
+static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+
+/// From now on Ctrl-C sets [`interrupted`] instead of killing the process; the run checks it
+/// at every sample, so call this only for runs that sample.
+pub fn catch_interrupt() {
+    let flag = FLAG
+        .get_or_init(|| Arc::new(AtomicBool::new(false)))
+        .clone();
+    // A second installation (tests run several commands in one process) keeps the first.
+    // Ctrl-C and SIGTERM (the `termination` feature) stop the run, which then closes its
+    // outputs within a second; a second one ends the process at once.
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
+}
