@@ -109,8 +109,9 @@ pub fn labels_ui(
     }
 
     // Labels in a row above and below the drawing, with leader lines.
+    // The valves' badges take their place in the rows like the labels, so that the rows'
+    // spreading keeps every box apart (placed on their own they covered their neighbours).
     let anchors: Vec<(Label, [f64; 2])> = labels::shown(s)
-        .filter(|lb| !matches!(lb, Label::Valve1 | Label::Valve2))
         .filter_map(|lb| {
             to_screen(labels::anchor(lb, l, s))
                 .filter(|p| rect.contains(*p))
@@ -118,12 +119,37 @@ pub fn labels_ui(
         })
         .collect();
     let axis_y = labels::project(camera, view, [0.0, 0.0, 0.0]).map_or(view[1] / 2.0, |p| p[1]);
-    let width_of = |name: &str| {
-        painter
-            .layout_no_wrap(name.to_string(), font.clone(), Color32::WHITE)
-            .size()
-            .x as f64
-            + 0.8 * size as f64
+    let big = FontId::proportional(size * 1.25);
+    let badge_text = |lb: Label| {
+        let (open, name) = match lb {
+            Label::Valve1 => (s.controls.valve_1, "I"),
+            _ => (s.controls.valve_2, "II"),
+        };
+        (
+            open,
+            format!("valve {name}: {}", if open { "OPEN" } else { "CLOSED" }),
+        )
+    };
+    let valve_named = |name: &str| {
+        [Label::Valve1, Label::Valve2]
+            .into_iter()
+            .find(|lb| lb.name() == name)
+    };
+    let width_of = |name: &str| match valve_named(name) {
+        Some(lb) => {
+            painter
+                .layout_no_wrap(badge_text(lb).1, big.clone(), Color32::WHITE)
+                .size()
+                .x as f64
+                + 1.0 * size as f64
+        }
+        None => {
+            painter
+                .layout_no_wrap(name.to_string(), font.clone(), Color32::WHITE)
+                .size()
+                .x as f64
+                + 0.8 * size as f64
+        }
     };
     // Top row below the toggle button; bottom row just below the lowest part under the
     // axis (inside the view). Neither row reaches under the pressure legend on the right.
@@ -134,7 +160,18 @@ pub fn labels_ui(
         .fold(axis_y, f64::max);
     let rows = [44.0, (lowest + 0.6 * box_h).min(view[1] - box_h - 4.0)];
     let row_view = [view[0] - 86.0, view[1]];
-    for p in labels::place(&anchors, row_view, box_h, rows, axis_y, &width_of) {
+    // The parts' names in the rows; the valves' badges in a row of their own under the top
+    // row (one row of both is wider than the view at 1280×800, and badges placed apart
+    // covered their neighbours), each row spread so that no boxes overlap.
+    let is_valve = |lb: &Label| matches!(lb, Label::Valve1 | Label::Valve2);
+    let (valves, parts): (Vec<_>, Vec<_>) = anchors.iter().partition(|(lb, _)| is_valve(lb));
+    let badge_rows = [rows[0] + 1.35 * box_h, rows[1]];
+    let placed = labels::place(&parts, row_view, box_h, rows, axis_y, &width_of)
+        .into_iter()
+        .chain(labels::place(
+            &valves, row_view, box_h, badge_rows, axis_y, &width_of,
+        ));
+    for p in placed {
         let b = Rect::from_min_size(
             rect.min + egui::vec2(p.at[0] as f32, p.at[1] as f32),
             egui::vec2(p.size[0] as f32, p.size[1] as f32),
@@ -145,6 +182,25 @@ pub fn labels_ui(
         } else {
             b.center_bottom()
         };
+        if matches!(p.label, Label::Valve1 | Label::Valve2) {
+            let (open, text) = badge_text(p.label);
+            let fill = if open {
+                colors::BADGE_OPEN
+            } else {
+                colors::BADGE_CLOSED
+            };
+            painter.line_segment([from, a], Stroke::new(2.0, fill));
+            painter.rect_filled(b, 5.0, fill);
+            painter.text(
+                b.center(),
+                Align2::CENTER_CENTER,
+                &text,
+                big.clone(),
+                colors::BADGE_TEXT,
+            );
+            out.badges.push(text);
+            continue;
+        }
         painter.line_segment([from, a], Stroke::new(2.0, colors::LEADER));
         painter.circle_filled(a, 3.5, colors::LEADER);
         painter.rect_filled(b, 4.0, colors::LABEL_BACKGROUND);
@@ -156,43 +212,6 @@ pub fn labels_ui(
             colors::LABEL_TEXT,
         );
         out.labels.push((p.label.name(), b));
-    }
-
-    // Valve badges beside the valves.
-    for (lb, open, name) in [
-        (Label::Valve1, s.controls.valve_1, "I"),
-        (Label::Valve2, s.controls.valve_2, "II"),
-    ] {
-        let Some(v) = to_screen(labels::anchor(lb, l, s)) else {
-            continue;
-        };
-        let text = format!("valve {name}: {}", if open { "OPEN" } else { "CLOSED" });
-        let big = FontId::proportional(size * 1.25);
-        let g = painter.layout_no_wrap(text.clone(), big.clone(), Color32::WHITE);
-        let pad = egui::vec2(size * 0.5, size * 0.25);
-        // valve I's badge to the left of it, valve II's to the right (they sit close)
-        let w = g.size() + 2.0 * pad;
-        let min = if name == "I" {
-            Pos2::new(v.x - w.x - size * 1.5, v.y - w.y - size * 0.6)
-        } else {
-            Pos2::new(v.x + size * 1.5, v.y - w.y - size * 0.6)
-        };
-        let b = Rect::from_min_size(min, w);
-        let fill = if open {
-            colors::BADGE_OPEN
-        } else {
-            colors::BADGE_CLOSED
-        };
-        painter.line_segment([b.center(), v], Stroke::new(2.0, fill));
-        painter.rect_filled(b, 5.0, fill);
-        painter.text(
-            b.center(),
-            Align2::CENTER_CENTER,
-            &text,
-            big,
-            colors::BADGE_TEXT,
-        );
-        out.badges.push(text);
     }
 
     out.gauge = Some(gauge_ui(painter, rect, s, &l.targets, size));
