@@ -186,6 +186,30 @@ pub mod overlay {
     }
 }
 
+/// The bond graph's picture (SVG and PNG, `hydropos bondgraph`).
+pub mod bondgraph {
+    use crate::bondgraph::draw::Rgb;
+    pub const BACKGROUND: Rgb = Rgb(255, 255, 255);
+    pub const TEXT: Rgb = Rgb(20, 20, 20);
+    pub const VALUE: Rgb = Rgb(40, 40, 40);
+    pub const MUTED: Rgb = Rgb(100, 100, 100);
+    pub const JUNCTION: Rgb = Rgb(0, 0, 0);
+    pub const STROKE: Rgb = Rgb(0, 0, 0);
+    pub const DAMPER_BOX: Rgb = Rgb(245, 247, 250);
+    pub const DAMPER_EDGE: Rgb = Rgb(190, 195, 205);
+    pub const STUCK: Rgb = Rgb(180, 40, 40);
+    /// Labels of the damper's elements.
+    pub const DAMPER: Rgb = Rgb(0, 95, 110);
+    /// Bond colour from the smallest to the largest power shown (sRGB stops).
+    pub const POWER: [Rgb; 5] = [
+        Rgb(185, 190, 198),
+        Rgb(90, 150, 200),
+        Rgb(40, 110, 190),
+        Rgb(235, 140, 30),
+        Rgb(200, 30, 30),
+    ];
+}
+
 /// The recordings (Rerun).
 pub mod recording {
     use crate::scene::colormap::linear_to_srgb;

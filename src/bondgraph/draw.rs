@@ -22,29 +22,8 @@ impl Rgb {
     }
 }
 
-/// The bond graph's colours.
-pub mod colors {
-    use super::Rgb;
-    pub const BACKGROUND: Rgb = Rgb(255, 255, 255);
-    pub const TEXT: Rgb = Rgb(20, 20, 20);
-    pub const VALUE: Rgb = Rgb(40, 40, 40);
-    pub const MUTED: Rgb = Rgb(100, 100, 100);
-    pub const JUNCTION: Rgb = Rgb(0, 0, 0);
-    pub const STROKE: Rgb = Rgb(0, 0, 0);
-    pub const DAMPER_BOX: Rgb = Rgb(245, 247, 250);
-    pub const DAMPER_EDGE: Rgb = Rgb(190, 195, 205);
-    pub const STUCK: Rgb = Rgb(180, 40, 40);
-    /// Labels of the damper's elements.
-    pub const DAMPER: Rgb = Rgb(0, 95, 110);
-    /// Bond colour from the smallest to the largest power shown (sRGB stops).
-    pub const POWER: [Rgb; 5] = [
-        Rgb(185, 190, 198),
-        Rgb(90, 150, 200),
-        Rgb(40, 110, 190),
-        Rgb(235, 140, 30),
-        Rgb(200, 30, 30),
-    ];
-}
+/// The bond graph's colours (named in the palette, with every other colour).
+pub use crate::palette::bondgraph as colors;
 
 /// Smallest and largest |power| of the colour and width scale [W].
 pub const POWER_RANGE: (f64, f64) = (1e-2, 1e4);
