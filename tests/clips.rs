@@ -4,22 +4,13 @@
 // A test that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+use common::hydropos;
+
 use std::path::Path;
 use std::process::Command;
 
 const SCENARIO: &str = "assets/scenarios/paper_no_damper.toml";
-
-fn hydropos(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hydropos"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run hydropos");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
-}
 
 /// The paper's move at 0.1 s of simulated time per frame: t = 0, 0.1, 0.2, 0.3.
 fn clip_args<'a>(video: &'a str, size: &'a str, extra: &[&'a str]) -> Vec<&'a str> {

@@ -2,19 +2,10 @@
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::process::Command;
+mod common;
+use common::hydropos;
 
-fn hydropos(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hydropos"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run hydropos");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
-}
+use std::process::Command;
 
 /// Renders the paper's move as 64x36 frames, 0.1 s of simulated time apart, into `out`
 /// (with `extra` arguments); returns stderr.

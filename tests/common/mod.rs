@@ -80,3 +80,9 @@ pub fn text(b: &[u8]) -> String {
 pub fn stderr(o: &Output) -> String {
     text(&o.stderr)
 }
+
+/// Runs `hydropos ARGS` in the repository's root: its exit code (-1 for a signal) and stderr.
+pub fn hydropos(args: &[&str]) -> (i32, String) {
+    let o = run(args);
+    (o.status.code().unwrap_or(-1), stderr(&o))
+}
