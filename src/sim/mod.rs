@@ -149,6 +149,18 @@ impl SimError {
     fn at(state: &State, t: f64, what: impl FnOnce(f64, f64, f64, f64, f64) -> SimError) -> Self {
         what(t, state.z, state.v_z, state.p1, state.p2)
     }
+
+    /// The state at `t` left the physical range (`what`, from [`Bounds::violation`]).
+    fn out_of_range(state: &State, t: f64, what: String) -> Self {
+        Self::at(state, t, |t, z, v_z, p1, p2| SimError::OutOfRange {
+            what,
+            t,
+            z,
+            v_z,
+            p1,
+            p2,
+        })
+    }
 }
 
 /// A friction segment: [t0, t1] in one regime.
@@ -353,16 +365,7 @@ impl Simulation {
         // A rest state outside the physical range (a parameter set that passes its rules but
         // makes no physical cylinder) is refused before the first step, not printed as "z inf".
         if let Some(what) = Bounds::of(&model).violation(&x) {
-            return Err(SimError::at(&x, 0.0, |t, z, v_z, p1, p2| {
-                SimError::OutOfRange {
-                    what,
-                    t,
-                    z,
-                    v_z,
-                    p1,
-                    p2,
-                }
-            }));
+            return Err(SimError::out_of_range(&x, 0.0, what));
         }
         Ok(Self::from_state(model, x, controls, 0.0, config))
     }
@@ -706,16 +709,7 @@ impl Simulation {
             });
         }
         if let Some(what) = self.bounds.violation(&self.x) {
-            return Err(SimError::at(&self.x, self.t, |t, z, v_z, p1, p2| {
-                SimError::OutOfRange {
-                    what,
-                    t,
-                    z,
-                    v_z,
-                    p1,
-                    p2,
-                }
-            }));
+            return Err(SimError::out_of_range(&self.x, self.t, what));
         }
         Ok(true)
     }
