@@ -16,7 +16,9 @@ struct Draw {
     model: mat4x4<f32>,
     // linear RGB + alpha
     color: vec4<f32>,
-    // x: brightness of the section face, y: 1 to hatch the section face
+    // x: brightness of the section face, y: 1 to hatch the section face,
+    // z: 1 for a ghost (a pinned run's part: translucent, whole, drawn after the scene),
+    // w: the ghost's half length along x (its ends are outlined)
     extra: vec4<f32>,
 };
 
@@ -46,10 +48,27 @@ fn vs_main(v: VsIn) -> VsOut {
 
 @fragment
 fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    if (g.flags.x > 0.5 && in.world.z > 0.0) {
+    let ghost = d.extra.z > 0.5;
+    if (g.flags.x > 0.5 && in.world.z > 0.0 && !ghost) {
         discard;
     }
     var c = d.color.rgb;
+    if (ghost) {
+        // a whole translucent solid in front of the cut (only its front faces are drawn):
+        // lit, and more opaque towards its outline so its edges read over any colour
+        let n = normalize(in.normal);
+        let l = normalize(g.light_dir.xyz);
+        let v = normalize(g.eye.xyz - in.world);
+        let facing = abs(dot(n, v));
+        let lit = c * (0.55 + 0.30 * max(dot(n, l), 0.0) + 0.25 * facing);
+        var a = clamp(d.color.a + 0.45 * (1.0 - facing), 0.0, 0.92);
+        // the ends: an opaque band, 12 % of the half length, at either end along x
+        let local_x = abs(in.world.x - d.model[3].x);
+        if (local_x > d.extra.w * 0.88) {
+            a = 0.95;
+        }
+        return vec4<f32>(lit, a);
+    }
     if (!front) {
         // section face: flat, optionally hatched at 45 degrees every 2.5 mm
         var k = d.extra.x;

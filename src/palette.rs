@@ -104,6 +104,24 @@ pub mod ui {
         Color32::from_rgb(110, 220, 200),
         Color32::from_rgb(200, 200, 90),
     ];
+    /// A pinned run's ghost in the 3D view: its pin's colour at this opacity (the outline
+    /// and the ends are drawn more opaque by the shader).
+    pub const GHOST_OPACITY: f32 = 0.3;
+
+    /// A pin's colour as the 3D view's ghost colour: linear RGB + [`GHOST_OPACITY`].
+    pub fn ghost_linear(c: Color32) -> [f32; 4] {
+        let l = |v: u8| crate::scene::colormap::srgb_to_linear(f32::from(v) / 255.0);
+        [l(c.r()), l(c.g()), l(c.b()), GHOST_OPACITY]
+    }
+
+    /// A loaded measurement's points in the plot panes (issue 12), on the dark and the
+    /// light theme: grey dots, as the PNG figures draw them, apart from every curve's hue.
+    pub const MEASURED_DARK: Color32 = Color32::from_rgb(225, 225, 225);
+    pub const MEASURED_LIGHT: Color32 = Color32::from_rgb(50, 50, 50);
+    /// The Study panel: the paper's value and the current value of the varied parameter
+    /// (vertical), the paper's reported factor (horizontal); failed runs in [`ERROR`].
+    pub const STUDY_PAPER: Color32 = Color32::from_rgb(255, 127, 14);
+    pub const STUDY_CURRENT: Color32 = Color32::from_rgb(120, 200, 120);
     /// The cutaway's labels (`L`): boxes, their text, the leader lines.
     pub const LABEL_BACKGROUND: Color32 = Color32::from_black_alpha(190);
     pub const LABEL_TEXT: Color32 = Color32::from_gray(245);
@@ -208,6 +226,15 @@ pub mod bondgraph {
         Rgb(235, 140, 30),
         Rgb(200, 30, 30),
     ];
+    /// The window panel: under the bond or element the pointer is over ...
+    pub const HOVER: Rgb = Rgb(255, 215, 90);
+    /// ... and under each probed bond (its panes are in the plots).
+    pub const PROBED: Rgb = Rgb(235, 60, 200);
+
+    /// A bond-graph colour as egui takes it.
+    pub fn egui(c: Rgb) -> eframe::egui::Color32 {
+        eframe::egui::Color32::from_rgb(c.0, c.1, c.2)
+    }
 }
 
 /// The recordings (Rerun).

@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
-use common::hydropos;
+use common::{gif_frames, hydropos, mean_diff};
 
 use std::path::Path;
 use std::process::Command;
@@ -49,31 +49,6 @@ fn still(out: &Path, t: &str, size: &str, overlay: bool) -> image::RgbImage {
     let (code, err) = hydropos(&args);
     assert_eq!(code, 0, "{err}");
     image::open(out).unwrap().into_rgb8()
-}
-
-fn gif_frames(path: &Path) -> Vec<image::RgbImage> {
-    let mut opts = gif::DecodeOptions::new();
-    opts.set_color_output(gif::ColorOutput::RGBA);
-    let mut d = opts.read_info(std::fs::File::open(path).unwrap()).unwrap();
-    let mut out = Vec::new();
-    while let Some(f) = d.read_next_frame().unwrap() {
-        let rgba =
-            image::RgbaImage::from_raw(f.width as u32, f.height as u32, f.buffer.to_vec()).unwrap();
-        out.push(image::DynamicImage::ImageRgba8(rgba).into_rgb8());
-    }
-    out
-}
-
-/// Mean absolute difference per channel [0, 255].
-fn mean_diff(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
-    assert_eq!(a.dimensions(), b.dimensions());
-    let sum: u64 = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(x, y)| x.abs_diff(*y) as u64)
-        .sum();
-    sum as f64 / a.as_raw().len() as f64
 }
 
 /// Whether ffmpeg and ffprobe run; in CI (`CI` set) their absence fails the test.

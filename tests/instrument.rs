@@ -4,6 +4,8 @@
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use std::process::Command as Process;
 
 use eframe::egui;
@@ -370,24 +372,8 @@ fn harness_with_3d() -> Harness<'static, HydroUi> {
 }
 
 fn harness_with_3d_sized(size: [f32; 2]) -> Harness<'static, HydroUi> {
-    use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
-    let rs = create_render_state(
-        default_wgpu_setup(),
-        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
-    );
     let core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
-    let mut app = HydroUi::new(core);
-    hydropos::render::callback::WindowScene::install(
-        &rs,
-        &app.core.scene,
-        app.core.scene_generation,
-    );
-    app.gpu_ready = true;
-    Harness::builder()
-        .with_size(size)
-        .with_step_dt(1.0 / 60.0)
-        .renderer(WgpuTestRenderer::from_render_state(rs))
-        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app)
+    common::window::harness_3d(HydroUi::new(core), size)
 }
 
 #[test]

@@ -6,6 +6,7 @@ mod common;
 
 use common::*;
 use hydropos::model::balance::{power_rates, stored_energy, volume_rates};
+use hydropos::model::damper::SpoolStop;
 use hydropos::model::state::N_FULL;
 use hydropos::model::steady::dead_band;
 use hydropos::model::{Controls, Friction, Target};
@@ -84,6 +85,47 @@ fn paper_move_with_damper_ends_in_its_dead_band() {
     let (z, (lo, hi), friction) = move_between(Target::T3, Target::T1, true);
     assert_eq!(friction, Friction::Stuck);
     assert!(lo <= z && z <= hi, "z = {z} outside [{lo}, {hi}]");
+}
+
+/// The spool's end stops are events the simulation locates (SPEC §9's penalty force jumps by
+/// c_stop·v_y there): in the paper's damper move the spool reaches its lower stop and leaves
+/// it; each crossing is a switch of the force's form with the spool on the stop exactly; inside
+/// every piece y stays on its form's side; and no step away from an event is as short as
+/// those the solver took when it met the jump unannounced (3e-8 s, with 20 rejections).
+#[test]
+fn the_spools_end_stops_are_located_events() {
+    let p = paper();
+    let mut sim = Simulation::at_rest(p.clone(), Target::T3, true, SimConfig::default()).unwrap();
+    sim.apply(ControlChange::ReverseValves).unwrap();
+    let (mut into, mut out_of) = (0, 0);
+    let mut shortest = f64::INFINITY;
+    while sim.step_piece(0.3).unwrap() {
+        let v = sim.last_piece().unwrap();
+        let (t0, t1, form) = (v.t0(), v.t1(), v.stop);
+        for k in 0..=20 {
+            let y = v.state_at(t0 + (t1 - t0) * f64::from(k) / 20.0).y;
+            assert!(
+                form.margin(&p, y) >= -1e-12,
+                "y = {y} m in a piece of form {form:?} at t = {t0}"
+            );
+        }
+        let stops = sim.take_stop_switches();
+        let switched = !sim.take_switches().is_empty() || !stops.is_empty();
+        for s in &stops {
+            assert_eq!(s.t, sim.time());
+            assert_eq!(sim.state().y, 0.0, "{s:?}");
+            match (s.from, s.to) {
+                (SpoolStop::Free, SpoolStop::Low) => into += 1,
+                (SpoolStop::Low, SpoolStop::Free) => out_of += 1,
+                other => panic!("unexpected crossing {other:?} at t = {}", s.t),
+            }
+        }
+        if !switched && t1 < 0.3 {
+            shortest = shortest.min(t1 - t0);
+        }
+    }
+    assert!(into >= 1 && out_of >= 1, "into {into}, out of {out_of}");
+    assert!(shortest > 1e-6, "a step of {shortest:e} s");
 }
 
 #[derive(Default, Debug)]

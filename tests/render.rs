@@ -319,3 +319,39 @@ fn the_window_multisamples_on_a_gpu_only() {
         );
     }
 }
+
+#[test]
+fn a_ghost_is_a_translucent_piston_drawn_over_the_scene() {
+    let (scene, mut gpu, mut snap) = setup();
+    let cam = scene.camera(CameraPreset::Section);
+    let l = &scene.layout;
+    let style = RenderStyle::dark();
+    snap.state.z = 0.040;
+    let live = SceneState::from_snapshot(&scene, &snap);
+    // a ghost at z = 0: over chamber 1's oil, the live piston is 40 mm away
+    let mut ghosted = live.clone();
+    let orange = [1.0, 0.35, 0.05, 0.35];
+    ghosted.add_ghost(&scene, 0.0, None, orange);
+    assert_eq!(ghosted.ghosts.len(), 1, "no spool ghost without the damper");
+    let plain = gpu.render(&live, &cam, SIZE, &style).unwrap();
+    let with = gpu.render(&ghosted, &cam, SIZE, &style).unwrap();
+    let probe = pixel_of(&cam, SIZE, [0.0, 0.5 * (l.r_rod + l.r_bore), 0.0]);
+    let (under, over) = (around(&plain, probe), around(&with, probe));
+    let pure = [1.0f32, 0.35, 0.05].map(|v| hydropos::scene::colormap::linear_to_srgb(v) * 255.0);
+    // translucent: towards the ghost's colour, but the oil still shows through
+    assert!(
+        dist(over, pure) < dist(under, pure) - 30.0,
+        "{under:?} → {over:?}"
+    );
+    assert!(dist(over, pure) > 20.0, "opaque: {over:?}");
+    assert!(over[0] > over[2] + 40.0, "orange: {over:?}");
+    // only where the ghost is: 10 mm beyond its end along the axis the picture is the same
+    let x_away = -(0.5 * l.land_length + 0.010);
+    let away = pixel_of(&cam, SIZE, [x_away, 0.5 * (l.r_rod + l.r_bore), 0.0]);
+    let (a, b) = (around(&plain, away), around(&with, away));
+    assert!(dist(a, b) < 2.0, "at x = {x_away} m: {a:?} → {b:?}");
+    // the opaque scene is the same under it: the ghost writes no depth, draws after it
+    let same = SceneState::from_snapshot(&scene, &snap);
+    let again = gpu.render(&same, &cam, SIZE, &style).unwrap();
+    assert_eq!(plain, again);
+}

@@ -3,6 +3,8 @@
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use eframe::egui;
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
@@ -154,24 +156,8 @@ fn an_invalid_parameter_is_refused_with_the_reason() {
 /// The harness with kittest's wgpu renderer, with the 3D view's resources installed in it,
 /// so the snapshot shows the cutaway drawn by the same paint callback as the window.
 fn harness_with_3d() -> Harness<'static, HydroUi> {
-    use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
-    let rs = create_render_state(
-        default_wgpu_setup(),
-        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
-    );
     let core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
-    let mut app = HydroUi::new(core);
-    hydropos::render::callback::WindowScene::install(
-        &rs,
-        &app.core.scene,
-        app.core.scene_generation,
-    );
-    app.gpu_ready = true;
-    Harness::builder()
-        .with_size([1280.0, 800.0])
-        .with_step_dt(1.0 / 60.0)
-        .renderer(WgpuTestRenderer::from_render_state(rs))
-        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app)
+    common::window::harness_3d(HydroUi::new(core), [1280.0, 800.0])
 }
 
 #[test]

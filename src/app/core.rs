@@ -17,6 +17,7 @@ use crate::sim::{ControlChange, SimConfig, Simulation, Snapshot};
 
 use super::history::History;
 use super::pins::Pins;
+use super::probes::Probes;
 use super::timeline::{Cursor, Timeline};
 
 /// Time scales offered, simulated seconds per wall-clock second (a logarithmic ladder).
@@ -98,6 +99,10 @@ pub enum Command {
     },
     /// Use a whole parameter set (the panel's "reset all"), validated as one.
     SetParams(Box<Params>),
+    /// Probe a bond of the bond graph by its id: its effort, flow and power in the plots.
+    AddProbe(String),
+    /// Stop probing the bond with this id.
+    RemoveProbe(String),
 }
 
 /// A message for the user: text and whether it is an error.
@@ -166,6 +171,10 @@ pub struct AppCore {
     pub cursor: Option<Cursor>,
     /// Reference runs drawn over this one.
     pub pins: Pins,
+    /// The scenario's captions and pauses (a guided lesson, src/app/lesson.rs).
+    pub lesson: super::lesson::Lesson,
+    /// The bond-graph probes (a sink of the run; `app::probes`).
+    pub probes: Probes,
 }
 
 impl AppCore {
@@ -196,6 +205,8 @@ impl AppCore {
             timeline: Timeline::default(),
             cursor: None,
             pins: Pins::default(),
+            lesson: Default::default(),
+            probes: Probes::default(),
         };
         me.advance(0.0, None);
         Ok(me)
@@ -282,7 +293,9 @@ impl AppCore {
     /// Runs `f` on the run with every sink of the window (history, log, recorder).
     fn drive<R>(&mut self, f: impl FnOnce(&mut Runner, &mut dyn Sink) -> R) -> R {
         let mut rec = self.recorder.as_mut();
-        let mut sinks: [&mut dyn Sink; 3] = [&mut self.history, &mut self.log, &mut rec];
+        self.probes.follow(self.run.model());
+        let mut sinks: [&mut dyn Sink; 4] =
+            [&mut self.history, &mut self.log, &mut rec, &mut self.probes];
         f(&mut self.run, &mut Fanout(&mut sinks))
     }
 
@@ -306,13 +319,16 @@ impl AppCore {
             self.apply(c.clone());
             self.applied.push(c);
         }
+        self.lesson_tick();
         if let Some(r) = self.recorder.as_mut() {
             r.tick();
         }
         if self.replaying() && sim_wall_dt > 0.0 {
             // Replay: the stored run served again from its checkpoints, no new simulation.
             let goal = self.shown_time() + sim_wall_dt * self.time_scale();
+            let (goal, pause) = self.lesson_goal(self.shown_time(), goal);
             self.cursor_to(goal);
+            self.lesson_reached(pause, self.shown_time());
             if self.cursor.is_none() {
                 self.playing = false;
                 self.say(
@@ -326,10 +342,13 @@ impl AppCore {
         } else if self.playing && sim_wall_dt > 0.0 {
             let t0 = self.time();
             let goal = t0 + sim_wall_dt * self.time_scale();
+            let (goal, pause) = self.lesson_goal(t0, goal);
             let reached = self.advance(goal, Some(Instant::now() + self.budget));
             self.lagging = reached + 1e-12 < goal;
             self.rtf.add(reached - t0, wall_dt);
+            self.lesson_reached(pause, reached);
         }
+        self.sync_probes();
     }
 
     /// Advances towards `goal` [s] (within the deadline, if any), sampling the history and
@@ -413,6 +432,8 @@ impl AppCore {
     fn apply_now(&mut self, c: Command) {
         match c {
             Command::SetCursor(t) => self.set_cursor(t),
+            Command::AddProbe(id) => self.add_probe(&id),
+            Command::RemoveProbe(id) => self.remove_probe(&id),
             Command::CursorStep(n) => self.step_cursor(n),
             Command::CursorHome => {
                 if let Some(&t) = self.history.t.first() {
@@ -640,10 +661,12 @@ impl AppCore {
         self.stop_recording(Some("the run was restarted"));
         self.run = run;
         self.history.clear();
+        self.probes.clear_samples();
         self.log = Log::default();
         self.timeline.clear();
         self.cursor = None;
         self.lagging = false;
+        self.lesson = Default::default();
         // the start's sample, and the scenario's events at t = 0
         self.advance(self.time(), None);
     }
@@ -673,6 +696,7 @@ impl AppCore {
             Some(HISTORY_DT),
         )?;
         self.restart(run);
+        self.lesson = super::lesson::Lesson::of(sc);
         self.playing = true;
         self.say(format!("playing scenario `{}`", sc.name), false);
         Ok(())
@@ -868,10 +892,12 @@ impl AppCore {
             return;
         };
         self.history.truncate(ck.history_len);
+        self.probes.truncate(ck.history_len);
+        self.probes.follow(ck.runner.model());
         self.log.events.truncate(ck.events);
         self.log.moves.truncate(ck.moves);
         self.log.changes.truncate(ck.changes);
-        let mut sinks: [&mut dyn Sink; 2] = [&mut self.history, &mut self.log];
+        let mut sinks: [&mut dyn Sink; 3] = [&mut self.history, &mut self.log, &mut self.probes];
         match self.timeline.branch_at(t, &mut Fanout(&mut sinks)) {
             Ok(Some((run, _))) => self.run = run,
             Ok(None) => return,

@@ -136,52 +136,18 @@ impl History {
         &self.cols[s as usize]
     }
 
-    /// The samples that draw [t0, t1] (one either side, so the line runs to the edges), and
-    /// whether there are too many for `buckets` to draw them all.
-    fn in_view(&self, t0: f64, t1: f64, buckets: usize) -> InView {
-        let lo = self.t.partition_point(|&t| t < t0).saturating_sub(1);
-        let hi = (self.t.partition_point(|&t| t <= t1) + 1).min(self.t.len());
-        if hi <= lo || hi - lo <= 2 * buckets {
-            InView::Raw(lo, hi.max(lo))
-        } else {
-            InView::Decimate(lo, hi)
-        }
-    }
-
-    /// A bucket's minimum and maximum, in time order (one point when they coincide).
-    fn push_extremes(&self, out: &mut Vec<[f64; 2]>, ys: &[f64], imin: usize, imax: usize) {
-        let (a, c) = (imin.min(imax), imin.max(imax));
-        out.push([self.t[a], ys[a]]);
-        if c != a {
-            out.push([self.t[c], ys[c]]);
-        }
-    }
-
     /// Points to draw for `s` over [t0, t1]: the minimum and the maximum of each of `buckets`
-    /// time buckets (in time order), so no peak is lost; all samples when they are few. Each
-    /// bucket's samples are found by bisection and their extremes from the min/max pyramid,
-    /// so the cost grows with `buckets`, not with the samples in view.
+    /// time buckets (in time order), so no peak is lost; all samples when they are few (see
+    /// [`decimate`]).
     pub fn decimated(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {
-        let ys = self.values(s);
-        let buckets = buckets.max(1);
-        let (lo, hi) = match self.in_view(t0, t1, buckets) {
-            InView::Decimate(lo, hi) => (lo, hi),
-            InView::Raw(lo, hi) => return (lo..hi).map(|i| [self.t[i], ys[i]]).collect(),
-        };
-        let span = (t1 - t0).max(f64::MIN_POSITIVE);
-        let bucket = |t: f64| (((t - t0) / span) * buckets as f64).floor();
-        let ts = &self.t[lo..hi];
-        let mut out = Vec::with_capacity(2 * buckets + 4);
-        let mut i = lo;
-        while i < hi {
-            // The samples of i's bucket: [i, j).
-            let b = bucket(self.t[i]);
-            let j = i + ts[i - lo..].partition_point(|&t| bucket(t) <= b);
-            let (imin, imax) = self.pyramids[s as usize].extremes(ys, i, j.max(i + 1));
-            self.push_extremes(&mut out, ys, imin, imax);
-            i = j.max(i + 1);
-        }
-        out
+        decimate(
+            &self.t,
+            self.values(s),
+            &self.pyramids[s as usize],
+            t0,
+            t1,
+            buckets,
+        )
     }
 
     /// The five panes of the saved figure over [t0, t1], decimated to the figure's width,
@@ -211,7 +177,7 @@ impl History {
     pub fn decimated_by_scan(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {
         let ys = self.values(s);
         let buckets = buckets.max(1);
-        let (lo, hi) = match self.in_view(t0, t1, buckets) {
+        let (lo, hi) = match in_view(&self.t, t0, t1, buckets) {
             InView::Decimate(lo, hi) => (lo, hi),
             InView::Raw(lo, hi) => return (lo..hi).map(|i| [self.t[i], ys[i]]).collect(),
         };
@@ -231,11 +197,67 @@ impl History {
                 }
                 j += 1;
             }
-            self.push_extremes(&mut out, ys, imin, imax);
+            push_extremes(&self.t, &mut out, ys, imin, imax);
             i = j;
         }
         out
     }
+}
+
+/// The samples that draw [t0, t1] (one either side, so the line runs to the edges), and
+/// whether there are too many for `buckets` to draw them all.
+fn in_view(ts: &[f64], t0: f64, t1: f64, buckets: usize) -> InView {
+    let lo = ts.partition_point(|&t| t < t0).saturating_sub(1);
+    let hi = (ts.partition_point(|&t| t <= t1) + 1).min(ts.len());
+    if hi <= lo || hi - lo <= 2 * buckets {
+        InView::Raw(lo, hi.max(lo))
+    } else {
+        InView::Decimate(lo, hi)
+    }
+}
+
+/// A bucket's minimum and maximum, in time order (one point when they coincide).
+fn push_extremes(ts: &[f64], out: &mut Vec<[f64; 2]>, ys: &[f64], imin: usize, imax: usize) {
+    let (a, c) = (imin.min(imax), imin.max(imax));
+    out.push([ts[a], ys[a]]);
+    if c != a {
+        out.push([ts[c], ys[c]]);
+    }
+}
+
+/// Points to draw of the series `ys` sampled at `ts` (with its min/max `pyramid`) over
+/// [t0, t1]: the minimum and the maximum of each of `buckets` time buckets (in time order),
+/// so no peak is lost; all samples when they are few. Each bucket's samples are found by
+/// bisection and their extremes from the pyramid, so the cost grows with `buckets`, not with
+/// the samples in view. The history's series and the bond-graph probes (`app::probes`) are
+/// drawn through it.
+pub fn decimate(
+    ts: &[f64],
+    ys: &[f64],
+    pyramid: &MinMaxPyramid,
+    t0: f64,
+    t1: f64,
+    buckets: usize,
+) -> Vec<[f64; 2]> {
+    let buckets = buckets.max(1);
+    let (lo, hi) = match in_view(ts, t0, t1, buckets) {
+        InView::Decimate(lo, hi) => (lo, hi),
+        InView::Raw(lo, hi) => return (lo..hi).map(|i| [ts[i], ys[i]]).collect(),
+    };
+    let span = (t1 - t0).max(f64::MIN_POSITIVE);
+    let bucket = |t: f64| (((t - t0) / span) * buckets as f64).floor();
+    let tv = &ts[lo..hi];
+    let mut out = Vec::with_capacity(2 * buckets + 4);
+    let mut i = lo;
+    while i < hi {
+        // The samples of i's bucket: [i, j).
+        let b = bucket(ts[i]);
+        let j = i + tv[i - lo..].partition_point(|&t| bucket(t) <= b);
+        let (imin, imax) = pyramid.extremes(ys, i, j.max(i + 1));
+        push_extremes(ts, &mut out, ys, imin, imax);
+        i = j.max(i + 1);
+    }
+    out
 }
 
 /// The history is a sink of the run: it keeps every sample.

@@ -3,13 +3,20 @@
 //! - [`core`]: the simulation, the command queue and the history (no window, no GPU);
 //! - [`history`]: the plotted samples and their decimation;
 //! - [`export`]: the plotted samples as CSV;
+//! - [`probes`]: bonds of the bond graph plotted over the history (exact, from the checkpoints);
 //! - [`ui`]: the egui interface (also driven by the egui_kittest tests).
 
+pub mod clip;
 pub mod core;
 pub mod export;
+pub mod frame_stats;
 pub mod history;
+pub mod lesson;
 pub mod minmax;
 pub mod pins;
+pub mod probes;
+// The Study panel's form, background runs and pins (issue 12).
+pub mod study;
 pub mod timeline;
 pub mod ui;
 
@@ -46,6 +53,18 @@ pub struct WindowOptions {
     pub at: Option<f64>,
     /// Pin the paper's move without and with the damper at the start (`--pin-paper-ab`).
     pub pin_paper_ab: bool,
+    /// Write what each frame costs to this CSV when the window closes (`--frame-stats`).
+    pub frame_stats: Option<PathBuf>,
+    /// The window's inner size in points (`--window-size WxH`); else the remembered one.
+    pub window_size: Option<[f32; 2]>,
+    /// Start in presentation mode (`--present`).
+    pub present: bool,
+    /// Open with the bond-graph panel shown (`--bondgraph`).
+    pub bondgraph: bool,
+    /// Load this measurement at the start (`--measured FILE`; an input, only read).
+    pub measured: Option<PathBuf>,
+    /// Open the Study panel with this study running (`--study NAME=LO:HI:N[:log]`, SI).
+    pub study: Option<String>,
 }
 
 /// What the user needs when no window can be opened.
@@ -62,6 +81,10 @@ struct Shot {
     result: Arc<Mutex<Option<Result<(), String>>>>,
 }
 
+/// Where the window leaves `--frame-stats`' outcome on exit: the summary (None: no frames)
+/// or why the CSV was not written.
+type StatsSlot = Arc<Mutex<Option<Result<Option<String>, String>>>>;
+
 /// The eframe application around [`HydroUi`].
 pub struct HydroApp {
     pub ui: HydroUi,
@@ -69,6 +92,12 @@ pub struct HydroApp {
     shot: Option<Shot>,
     quit_after: Option<u64>,
     persist: bool,
+    /// No size asked for and none remembered: at the first frame that knows the monitor, the
+    /// window is made 90 % of it (eframe opens it at 1280×800 before it knows the screen).
+    fit_to_monitor: bool,
+    /// With `--frame-stats`: the rows, written on exit; the summary or the write's error.
+    stats: Option<frame_stats::FrameStats>,
+    stats_result: StatsSlot,
     /// With `--record`: set on exit to what went wrong with the recording, if anything (the
     /// window then exits non-zero and says so).
     record_problem: Option<Arc<Mutex<Option<String>>>>,
@@ -76,7 +105,25 @@ pub struct HydroApp {
 
 impl eframe::App for HydroApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if let Some(s) = self.stats.as_mut() {
+            s.frame_start(crate::render::callback::last_pass_cpu());
+        }
+        if self.fit_to_monitor {
+            let ctx = ui.ctx().clone();
+            if let Some(m) = ctx.input(|i| i.viewport().monitor_size) {
+                self.fit_to_monitor = false;
+                let size = first_size(m);
+                if size != egui::vec2(1280.0, 800.0) {
+                    ctx.send_viewport_cmd(egui::ViewportCommand::InnerSize(size));
+                    let corner = ((m - size) * 0.5).to_pos2();
+                    ctx.send_viewport_cmd(egui::ViewportCommand::OuterPosition(corner));
+                }
+            }
+        }
         self.ui.ui(ui);
+        if let Some(s) = self.stats.as_mut() {
+            s.parts(self.ui.frame_parts);
+        }
         self.frames += 1;
         let ctx = ui.ctx().clone();
         if let Some(shot) = self.shot.as_mut() {
@@ -111,6 +158,12 @@ impl eframe::App for HydroApp {
 
     /// Closing the window closes the recording, so the file is complete.
     fn on_exit(&mut self) {
+        if let Some(s) = self.stats.as_mut() {
+            let r = s.finish().map_err(|e| e.to_string());
+            if let Ok(mut g) = self.stats_result.lock() {
+                *g = Some(r);
+            }
+        }
         let was_recording = self.ui.core.recorder.is_some();
         self.ui.core.finish_recording();
         if let Some(slot) = &self.record_problem {
@@ -147,6 +200,17 @@ impl eframe::App for HydroApp {
     }
 }
 
+/// The window's first size on a monitor of `monitor` points: 90 % of it (the title bar and a
+/// panel keep their room), never smaller than 1024×640 nor larger than the monitor.
+pub fn first_size(monitor: egui::Vec2) -> egui::Vec2 {
+    let want = monitor * 0.9;
+    egui::vec2(
+        want.x.max(1024.0_f32.min(monitor.x)),
+        want.y.max(640.0_f32.min(monitor.y)),
+    )
+    .round()
+}
+
 /// Opens the window and runs until it is closed.
 pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
     let has_display = ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"]
@@ -178,7 +242,22 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
     if let Some(p) = &opts.screenshot {
         plan.output("--screenshot", p);
     }
+    if let Some(p) = &opts.frame_stats {
+        plan.output("--frame-stats", p);
+    }
+    if let Some(p) = &opts.measured {
+        plan.input("--measured", p);
+    }
     plan.check()?;
+    // issue 12: a bad measurement or study is refused before the window opens
+    let measured = match &opts.measured {
+        Some(p) => Some(crate::measured::Measurement::load(p)?),
+        None => None,
+    };
+    let study = match &opts.study {
+        Some(a) => Some(self::study::setup::Setup::from_vary_arg(a).map_err(|e| anyhow!(e))?),
+        None => None,
+    };
     let mut core = AppCore::new(params, Target::T3, false)?;
     if opts.pin_paper_ab {
         core.push(Command::PinPaperAB);
@@ -190,6 +269,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         (None, None) => {}
     }
     let from_scenario = opts.scenario.is_some();
+    let open_bondgraph = opts.bondgraph;
     if let Some(file) = &opts.record {
         // an unwritable folder is reported before the window opens
         match file {
@@ -209,15 +289,21 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         requested: false,
         result: result.clone(),
     });
+    let viewport = egui::ViewportBuilder::default()
+        .with_inner_size(opts.window_size.unwrap_or([1280.0, 800.0]))
+        .with_title("hydropos — hydraulic positional cylinder");
+    let sized = opts.window_size.is_some();
+    let stats = opts.frame_stats.clone().map(frame_stats::FrameStats::new);
+    let stats_result = Arc::new(Mutex::new(None));
+    let stats_slot = stats_result.clone();
     let native = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_inner_size([1280.0, 800.0])
-            .with_title("hydropos — hydraulic positional cylinder"),
+        viewport,
         renderer: eframe::Renderer::Wgpu,
         // the 3D view has its own depth buffer and multisampling (crate::render)
         depth_buffer: 0,
         multisampling: 0,
-        persist_window: !scripted,
+        // a size asked for is not overridden by the remembered one
+        persist_window: !scripted && opts.window_size.is_none(),
         ..Default::default()
     };
     let quit_after = if shot.is_some() {
@@ -225,11 +311,16 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
     } else {
         opts.quit_after_frames
     };
+    let present = opts.present;
     eframe::run_native(
         "hydropos",
         native,
         Box::new(move |cc| {
             let mut ui = HydroUi::new(core);
+            // eframe keeps the window's size under "window" (its STORAGE_WINDOW_KEY)
+            let remembered = cc.storage.and_then(|s| s.get_string("window")).is_some();
+            let fit_to_monitor = !scripted && !sized && !remembered;
+            ui.bondgraph.open = open_bondgraph;
             if !scripted {
                 if let Some(p) = cc
                     .storage
@@ -242,10 +333,31 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
                     });
                 }
             }
+            if let Some(m) = measured {
+                ui.measured.path = m.origin.clone();
+                ui.core.notice = Some(self::core::Notice {
+                    text: format!(
+                        "measurement {} loaded: grey dots in the plots; its factors under Measurement",
+                        m.label()
+                    ),
+                    error: false,
+                });
+                ui.measured.loaded = Some(Arc::new(m));
+            }
+            if let Some(setup) = study {
+                ui.study.setup = setup;
+                ui.study.open = true;
+                let ctx = cc.egui_ctx.clone();
+                let wake: self::study::job::Wake = Arc::new(move || ctx.request_repaint());
+                ui.start_study(Some(wake));
+            }
             if let Some(rs) = cc.wgpu_render_state.as_ref() {
                 WindowScene::install(rs, &ui.core.scene, ui.core.scene_generation);
                 ui.gpu_ready = true;
                 ui.renderer = Some(crate::render::describe_adapter(&rs.adapter.get_info()));
+            }
+            if present {
+                ui.set_presenting(&cc.egui_ctx, true);
             }
             Ok(Box::new(HydroApp {
                 ui,
@@ -253,6 +365,9 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
                 shot,
                 quit_after,
                 persist: !scripted,
+                fit_to_monitor,
+                stats,
+                stats_result: stats_slot,
                 record_problem: problem_slot,
             }))
         }),
@@ -264,6 +379,13 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
              libegl1 libgl1-mesa-dri for GL)"
         )
     })?;
+    if let Some(r) = stats_result.lock().ok().and_then(|mut g| g.take()) {
+        match r {
+            Ok(Some(summary)) => eprintln!("frame stats: {summary}"),
+            Ok(None) => eprintln!("frame stats: too few frames for a summary"),
+            Err(e) => return Err(anyhow!(e)),
+        }
+    }
     if let Some(problem) = record_problem.and_then(|p| p.lock().ok().and_then(|mut g| g.take())) {
         return Err(anyhow!("{problem}"));
     }
@@ -276,4 +398,26 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_size_is_most_of_the_monitor() {
+        assert_eq!(
+            first_size(egui::vec2(1920.0, 1080.0)),
+            egui::vec2(1728.0, 972.0)
+        );
+        // a small screen: at least 1024×640, never beyond the screen
+        assert_eq!(
+            first_size(egui::vec2(1280.0, 720.0)),
+            egui::vec2(1152.0, 648.0)
+        );
+        assert_eq!(
+            first_size(egui::vec2(800.0, 600.0)),
+            egui::vec2(800.0, 600.0)
+        );
+    }
 }

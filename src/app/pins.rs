@@ -168,12 +168,20 @@ pub fn batch_for_pin(
 ) -> anyhow::Result<(String, History, Log, Controls)> {
     let sc = crate::scenario::builtin(scenario_file)
         .ok_or_else(|| anyhow::anyhow!("no shipped scenario `{scenario_file}`"))?;
+    batch_of_scenario(params, &sc)
+}
+
+/// [`batch_for_pin`] of any scenario (the Study panel pins a study's run with it).
+pub fn batch_of_scenario(
+    params: &Params,
+    sc: &crate::scenario::Scenario,
+) -> anyhow::Result<(String, History, Log, Controls)> {
     let mut history = History::default();
     let mut log = Log::default();
     let mut sinks: [&mut dyn Sink; 2] = [&mut history, &mut log];
     let r = run_scenario(
         params,
-        &sc,
+        sc,
         SimConfig::default(),
         Some(HISTORY_DT),
         &mut Fanout(&mut sinks),

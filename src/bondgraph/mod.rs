@@ -11,11 +11,13 @@
 //! - [`layout`]: where each node sits (unit box) and how each bond is routed;
 //! - [`draw`]: the display list of one evaluated graph (colours, widths, half-arrows, causal
 //!   strokes, labels in MPa, L/min, N, m/s);
-//! - [`svg`]: the display list as an SVG document.
+//! - [`svg`]: the display list as an SVG document;
+//! - [`params`]: the values and units of an element's parameters (hover texts).
 
 pub mod draw;
 pub mod graph;
 pub mod layout;
+pub mod params;
 pub mod svg;
 
 pub use graph::{

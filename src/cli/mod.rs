@@ -12,7 +12,7 @@ mod sweep;
 
 use clap::{Parser, Subcommand};
 
-pub use common::{escape_controls, ParamArgs};
+pub use common::{escape_controls, limits, ParamArgs};
 
 /// hydropos: a hydraulic positional cylinder, simulated from the paper's bond-graph model.
 #[derive(Debug, Parser)]
@@ -41,6 +41,28 @@ pub struct Cli {
     /// Window only: pin the paper's move without (A) and with (B) the damper as references.
     #[arg(long)]
     pub pin_paper_ab: bool,
+    /// Window only: write what each frame costs (wall and CPU time, and its parts) to this
+    /// CSV when the window closes, and print the averages.
+    #[arg(long, value_name = "FILE.csv")]
+    pub frame_stats: Option<std::path::PathBuf>,
+    /// Window only: open the window at this inner size in points, e.g. 1920x1080.
+    #[arg(long, value_name = "WxH")]
+    pub window_size: Option<String>,
+    /// Window only: start in presentation mode (full screen, large type, the cutaway beside
+    /// the plot of z and p1 - p2, the caption line); F11 or Esc leaves it.
+    #[arg(long)]
+    pub present: bool,
+    /// Window only: open with the bond-graph panel shown (B toggles it).
+    #[arg(long)]
+    pub bondgraph: bool,
+    /// Window only: load this measured CSV at the start (its points in the plots, its
+    /// factors in the Measurement window).
+    #[arg(long, value_name = "FILE.csv")]
+    pub measured: Option<std::path::PathBuf>,
+    /// Window only: open the Study panel with this study running (NAME=LO:HI:N[:log], SI
+    /// units as sweep's --vary; the paper's move without the damper).
+    #[arg(long, value_name = "NAME=LO:HI:N")]
+    pub study: Option<String>,
     #[command(flatten)]
     pub params: ParamArgs,
 }
@@ -89,6 +111,24 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 scenario_file: cli.scenario,
                 at: cli.at,
                 pin_paper_ab: cli.pin_paper_ab,
+                frame_stats: cli.frame_stats,
+                window_size: match &cli.window_size {
+                    Some(s) => Some(
+                        render::parse_size(s)
+                            .map_err(|_| {
+                                anyhow::anyhow!(
+                                    "--window-size `{s}` is not allowed: write WIDTHxHEIGHT \
+                                     in points, each 1 to 8192, e.g. 1920x1080"
+                                )
+                            })?
+                            .map(|v| v as f32),
+                    ),
+                    None => None,
+                },
+                present: cli.present,
+                bondgraph: cli.bondgraph,
+                measured: cli.measured,
+                study: cli.study,
             })
         }
     }

@@ -10,7 +10,7 @@ use super::common::{limits, progress_bar, ParamArgs};
 use crate::outputs::{self, OutputPlan};
 use crate::record::Recorder;
 use crate::render::overlay::Overlay;
-use crate::render::video::{self, VideoEncoder, VideoFormat};
+use crate::render::video::{self, frame_count, VideoEncoder, VideoFormat};
 use crate::render::{Headless, RenderStyle};
 use crate::run::{on_sample, Fanout, Log, Runner};
 use crate::scenario::Scenario;
@@ -65,6 +65,10 @@ pub struct RenderArgs {
     /// Light background instead of dark.
     #[arg(long)]
     pub light: bool,
+    /// Multisampling: 4 (smooth edges) or 1 (none: what the window draws on a software
+    /// rasteriser, to compare a picture with the window's pixel for pixel).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub samples: u32,
     #[command(flatten)]
     pub params: ParamArgs,
     #[command(flatten)]
@@ -103,6 +107,12 @@ enum Sink {
 
 pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let size = parse_size(&a.size)?;
+    if !matches!(a.samples, 1 | 4) {
+        bail!(
+            "--samples {} is not allowed: 1 (no multisampling) or 4",
+            a.samples
+        );
+    }
     let preset = parse_camera(&a.camera)?;
     if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
         bail!("--fps {} is not allowed: a number in (0, 1000]", a.fps);
@@ -168,7 +178,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     } else {
         None
     };
-    let mut gpu = Headless::new(&scene)?;
+    let mut gpu = Headless::with_samples(&scene, a.samples)?;
     let stem = a
         .scenario
         .file_stem()
@@ -371,7 +381,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
 }
 
 /// Simulated ahead once for the overlay: z and p1 − p2 over the whole run (every
-/// [`STRIP_DT`]) and the run's events as captions. The run driver takes the same steps
+/// [`STRIP_DT`]) and the run's captions (the events' teaching sentences and the scenario's
+/// own, [`crate::run::captions`]). The run driver takes the same steps
 /// whatever the sampling, so the strip is the run the frames show.
 fn strip_and_captions(
     params: &crate::model::Params,
@@ -397,7 +408,11 @@ fn strip_and_captions(
         runner.advance_to(scenario.duration, None, &mut fan)?;
         runner.finish(&mut fan);
     }
-    let captions = log.events.iter().map(|e| (e.t, e.text.clone())).collect();
+    // the window's caption table, and the lesson's own captions where the scenario has them
+    let captions = crate::run::captions::all_captions(&log.events, &scenario.cues, params)
+        .into_iter()
+        .map(|c| (c.t, c.text))
+        .collect();
     Ok(Overlay {
         title: scenario.name.clone(),
         time_scale,
@@ -410,17 +425,6 @@ fn strip_and_captions(
 
 /// The strip's sampling [s]: 0.2 ms is finer than a pixel of a 0.3 s run at 1920 px.
 const STRIP_DT: f64 = 2e-4;
-
-/// Frames of a sequence `dt` apart over `[0, duration]`; the last lands on the duration when
-/// dt divides it (0.3 / 0.1 is 2.999...).
-fn frame_count(duration: f64, dt: f64) -> u64 {
-    let n = (duration / dt + 1e-9).floor();
-    if n.is_finite() && n < 1e15 {
-        n as u64 + 1
-    } else {
-        u64::MAX
-    }
-}
 
 /// Writes an RGB picture as PNG whole (see [`save_png`]).
 pub fn save_png_rgb(img: &image::RgbImage, path: &Path, arg: &str) -> anyhow::Result<()> {

@@ -31,20 +31,100 @@ pub struct DamperFlows {
     pub F_stop: f64,
 }
 
+/// Where the spool is against its end stops: the penalty force F_stop (SPEC §9) has another
+/// form on each side of a stop, and its damping term c_stop·v_y jumps there. The simulation
+/// integrates one form at a time and locates the crossing of a stop as an event (as it does
+/// the friction switches), so the solver never steps across the jump.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum SpoolStop {
+    /// Between the stops (0 ≤ y ≤ y_max): no stop force.
+    #[default]
+    Free,
+    /// Beyond the lower stop (y < 0).
+    Low,
+    /// Beyond the upper stop (y > y_max).
+    High,
+}
+
+impl SpoolStop {
+    /// The side of the stops that y lies on (SPEC §9's case split).
+    #[inline]
+    pub fn of(p: &Params, y: f64) -> Self {
+        if y < 0.0 {
+            SpoolStop::Low
+        } else if y > p.y_max {
+            SpoolStop::High
+        } else {
+            SpoolStop::Free
+        }
+    }
+
+    /// F_stop in this form (SPEC §9): −k_stop·y − c_stop·v_y below, −k_stop·(y − y_max) −
+    /// c_stop·v_y above, 0 between the stops [N].
+    #[inline]
+    pub fn force(self, p: &Params, y: f64, v_y: f64) -> f64 {
+        match self {
+            SpoolStop::Free => 0.0,
+            SpoolStop::Low => -p.k_stop * y - p.c_stop * v_y,
+            SpoolStop::High => -p.k_stop * (y - p.y_max) - p.c_stop * v_y,
+        }
+    }
+
+    /// A function of y that is positive while y lies on this form's side and changes sign
+    /// where the spool crosses a stop [m].
+    #[inline]
+    pub fn margin(self, p: &Params, y: f64) -> f64 {
+        match self {
+            SpoolStop::Free => y.min(p.y_max - y),
+            SpoolStop::Low => -y,
+            SpoolStop::High => y - p.y_max,
+        }
+    }
+
+    /// The form after the spool crossed out of this one at y (the stop nearer to y).
+    pub fn crossed(self, p: &Params, y: f64) -> Self {
+        match self {
+            SpoolStop::Free if y < 0.5 * p.y_max => SpoolStop::Low,
+            SpoolStop::Free => SpoolStop::High,
+            SpoolStop::Low | SpoolStop::High => SpoolStop::Free,
+        }
+    }
+
+    /// The position of the stop between this form and `next` (a neighbour) [m].
+    pub fn boundary(self, next: SpoolStop, p: &Params) -> f64 {
+        if self == SpoolStop::High || next == SpoolStop::High {
+            p.y_max
+        } else {
+            0.0
+        }
+    }
+}
+
 /// Flows and forces of the damper (eqs. 3.1, 3.5 and the bypass).
 pub fn flows(p: &Params, d: &Derived, p1: f64, p2: f64, y: f64, v_y: f64, p_a: f64) -> DamperFlows {
+    flows_in(p, d, p1, p2, y, v_y, p_a, SpoolStop::of(p, y))
+}
+
+/// [`flows`] with the end stops' force in the form `stop` whatever y is: on `stop`'s own
+/// side the same numbers; across a stop its smooth continuation (for the solver, which
+/// switches forms at the located crossing).
+#[allow(clippy::too_many_arguments)]
+pub fn flows_in(
+    p: &Params,
+    d: &Derived,
+    p1: f64,
+    p2: f64,
+    y: f64,
+    v_y: f64,
+    p_a: f64,
+    stop: SpoolStop,
+) -> DamperFlows {
     let dd = p2 - p_a;
     // (3.1) the bridge rectifies p2 − p_a; |·| and sgn are smoothed over p_sg.
     let dp_bridge = (dd * dd + p.p_sg * p.p_sg).sqrt() - p.p_sg;
     let sgn = (dd / p.p_sg).tanh();
     let a_y = p.w_y * (y - p.y_ov).max(0.0);
-    let f_stop = if y < 0.0 {
-        -p.k_stop * y - p.c_stop * v_y
-    } else if y > p.y_max {
-        -p.k_stop * (y - p.y_max) - p.c_stop * v_y
-    } else {
-        0.0
-    };
+    let f_stop = stop.force(p, y, v_y);
     DamperFlows {
         Q_ty: if a_y > 0.0 {
             d.k_qy * a_y * sqrtr(p2 - p1, p.p_tr)

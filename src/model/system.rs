@@ -1,7 +1,7 @@
 //! The assembled model: flows of the whole circuit and the state derivatives (SPEC §3).
 
 use super::controls::Controls;
-use super::damper::{self, DamperFlows};
+use super::damper::{self, DamperFlows, SpoolStop};
 use super::geometry::{Group, Sleeve};
 use super::hydraulics::{
     chamber_capacitances, conduit_dq, orifice_flow, sqrtr, throttle_flow, Derived,
@@ -139,12 +139,17 @@ impl CylinderModel {
 
     /// All flows of the circuit at a state.
     pub fn flows(&self, x: &State, c: &Controls) -> Flows {
+        self.flows_in(x, c, SpoolStop::of(&self.params, x.y))
+    }
+
+    /// [`Self::flows`] with the spool's end-stop force in the form `stop` (see [`SpoolStop`]).
+    pub fn flows_in(&self, x: &State, c: &Controls, stop: SpoolStop) -> Flows {
         let p = &self.params;
         let left = self.group_flows(Group::Left, x, c);
         let right = self.group_flows(Group::Right, x, c);
         let (c1, c2) = chamber_capacitances(p, &self.derived, x.z);
         let damper = if c.damper {
-            damper::flows(p, &self.derived, x.p1, x.p2, x.y, x.v_y, x.p_a)
+            damper::flows_in(p, &self.derived, x.p1, x.p2, x.y, x.v_y, x.p_a, stop)
         } else {
             DamperFlows::default()
         };
@@ -163,8 +168,22 @@ impl CylinderModel {
 
     /// The state derivatives into `dx` (length 8, or 11 with the damper); returns the flows.
     pub fn derivatives(&self, x: &State, c: &Controls, mode: Friction, dx: &mut [f64]) -> Flows {
+        self.derivatives_in(x, c, mode, SpoolStop::of(&self.params, x.y), dx)
+    }
+
+    /// [`Self::derivatives`] with the spool's end-stop force in the form `stop`, as the
+    /// friction is in the form `mode`: the simulation holds both for a piece of trajectory
+    /// and switches them at located events.
+    pub fn derivatives_in(
+        &self,
+        x: &State,
+        c: &Controls,
+        mode: Friction,
+        stop: SpoolStop,
+        dx: &mut [f64],
+    ) -> Flows {
         let p = &self.params;
-        let f = self.flows(x, c);
+        let f = self.flows_in(x, c, stop);
         let v = if mode == Friction::Stuck { 0.0 } else { x.v_z };
         // (2.4–2.6) supply conduits
         dx[ix::P_L1] = (f.Q_th[0] - x.Q_l1) / p.C_l;

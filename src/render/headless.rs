@@ -34,8 +34,15 @@ pub struct Headless {
 }
 
 impl Headless {
-    /// Opens a device (any backend wgpu finds; WGPU_BACKEND narrows it) and uploads the scene.
+    /// Opens a device (any backend wgpu finds; WGPU_BACKEND narrows it) and uploads the scene;
+    /// pictures are drawn with [`super::SAMPLES`]-fold multisampling.
     pub fn new(scene: &SceneMeshes) -> Result<Self, RenderError> {
+        Self::with_samples(scene, super::SAMPLES)
+    }
+
+    /// The same with `samples`-fold multisampling (1: none, as the window on a software
+    /// rasteriser; 4).
+    pub fn with_samples(scene: &SceneMeshes, samples: u32) -> Result<Self, RenderError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
@@ -54,7 +61,7 @@ impl Headless {
             adapter: adapter_info.name.clone(),
             message: e.to_string(),
         })?;
-        let renderer = SceneRenderer::new(&device, scene, super::SAMPLES);
+        let renderer = SceneRenderer::new(&device, scene, samples);
         Ok(Self {
             device,
             queue,

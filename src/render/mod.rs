@@ -14,7 +14,7 @@ use wgpu::util::DeviceExt;
 
 pub use headless::{Headless, RenderError};
 
-use crate::scene::{Camera, Part, SceneMeshes, SceneState};
+use crate::scene::{Camera, GhostShape, Part, SceneMeshes, SceneState};
 
 /// Colour format of the scene target (sampled as linear by the blit, read back as sRGB).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -214,6 +214,7 @@ impl Target {
 /// Pipeline and GPU meshes of the cutaway.
 pub struct SceneRenderer {
     pipeline: wgpu::RenderPipeline,
+    ghost_pipeline: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
     globals_bg: wgpu::BindGroup,
     draw_bgl: wgpu::BindGroupLayout,
@@ -222,6 +223,8 @@ pub struct SceneRenderer {
     draw_capacity: u64,
     parts: Vec<GpuMesh>,
     arrow: GpuMesh,
+    /// The ghosts' meshes, by [`GhostShape`]: the piston's land, the spool.
+    ghost_meshes: [GpuMesh; 2],
     staging: Vec<DrawUniform>,
     samples: u32,
 }
@@ -256,43 +259,55 @@ impl SceneRenderer {
             bind_group_layouts: &[Some(&globals_bgl), Some(&draw_bgl)],
             immediate_size: 0,
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("scene"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<Vertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: samples,
-                ..Default::default()
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(COLOR_FORMAT.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        // The opaque scene (depth written), and the translucent pass drawn after it: the
+        // ghosts of pinned runs, alpha-blended, depth-tested against the scene but not
+        // writing depth (so ghosts never hide each other), their back faces culled (each
+        // ghost blends once where the camera sees it).
+        let make = |label: &str, translucent: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: translucent.then_some(wgpu::Face::Back),
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(!translucent),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend: translucent.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let pipeline = make("scene", false);
+        let ghost_pipeline = make("scene ghosts", true);
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("scene globals"),
             size: std::mem::size_of::<Globals>() as u64,
@@ -310,6 +325,7 @@ impl SceneRenderer {
         let (draws, draws_bg) = Self::draw_buffer(device, &draw_bgl, 64);
         let mut r = Self {
             pipeline,
+            ghost_pipeline,
             globals,
             globals_bg,
             draw_bgl,
@@ -318,6 +334,7 @@ impl SceneRenderer {
             draw_capacity: 64,
             parts: Vec::new(),
             arrow: upload(device, "arrow", &scene.arrow),
+            ghost_meshes: Self::ghost_meshes(device, scene),
             staging: Vec::new(),
             samples,
         };
@@ -363,6 +380,12 @@ impl SceneRenderer {
             .iter()
             .map(|pm| upload(device, pm.part.name(), &pm.mesh))
             .collect();
+        self.ghost_meshes = Self::ghost_meshes(device, scene);
+    }
+
+    fn ghost_meshes(device: &wgpu::Device, scene: &SceneMeshes) -> [GpuMesh; 2] {
+        [GhostShape::Piston, GhostShape::Spool]
+            .map(|g| upload(device, "ghost", scene.ghost_mesh(g)))
     }
 
     /// Draws the scene into `target`, recording into `encoder`.
@@ -422,6 +445,17 @@ impl SceneRenderer {
             });
             items.push((0, true));
         }
+        let opaque = items.len();
+        for gh in &state.ghosts {
+            self.staging.push(DrawUniform {
+                model: gh.transform,
+                color: gh.color,
+                // z: a ghost (translucent, not cut by the section plane), w: its half length
+                extra: [0.0, 0.0, 1.0, gh.half_length],
+                _pad: [0.0; 40],
+            });
+            items.push((gh.shape as usize, false));
+        }
         let n = self.staging.len() as u64;
         if n > self.draw_capacity {
             let cap = n.next_power_of_two();
@@ -470,7 +504,12 @@ impl SceneRenderer {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.globals_bg, &[]);
         for (i, &(k, is_arrow)) in items.iter().enumerate() {
-            let mesh = if is_arrow {
+            if i == opaque {
+                pass.set_pipeline(&self.ghost_pipeline);
+            }
+            let mesh = if i >= opaque {
+                &self.ghost_meshes[k]
+            } else if is_arrow {
                 &self.arrow
             } else {
                 &self.parts[k]

@@ -21,6 +21,7 @@ pub struct Overlay {
     pub title: String,
     /// Simulated seconds per second of playback.
     pub time_scale: f64,
+    /// The strip's end [s] (it starts at its first sample).
     pub duration: f64,
     pub pressure_map: PressureMap,
     pub strip: Vec<StripSample>,
@@ -191,7 +192,10 @@ impl Overlay {
         t: f64,
         s: f64,
     ) -> Result<(), Box<dyn std::error::Error>> {
-        let t_end = units::MS.from_si(self.duration).max(1e-9);
+        // The strip spans the run from its first sample (0 for `render`, the range shown for
+        // the window's "Export clip").
+        let t_start = points.first().map_or(0.0, |p| p.0);
+        let t_end = units::MS.from_si(self.duration).max(t_start + 1e-9);
         let (mut lo, mut hi) = points
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
@@ -210,7 +214,7 @@ impl Overlay {
             .x_label_area_size(px(30.0))
             .y_label_area_size(px(56.0))
             .caption(label, ("sans-serif", 17.0 * s).into_font().color(&colour))
-            .build_cartesian_2d(0.0..t_end, lo..hi)?;
+            .build_cartesian_2d(t_start..t_end, lo..hi)?;
         chart
             .configure_mesh()
             .disable_mesh()

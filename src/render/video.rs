@@ -44,6 +44,15 @@ impl VideoFormat {
         }
     }
 
+    /// The file name's extension for this format.
+    pub fn ext(self) -> &'static str {
+        match self {
+            Self::Gif => "gif",
+            Self::Mp4 => "mp4",
+            Self::Webm => "webm",
+        }
+    }
+
     /// Whether this format is encoded by `ffmpeg`.
     pub fn needs_ffmpeg(self) -> bool {
         self != Self::Gif
@@ -67,6 +76,17 @@ pub fn check_ffmpeg() -> Result<(), String> {
 const INSTALL: &str = "MP4 and WebM clips are encoded by the system's ffmpeg: install it \
     (Debian/Ubuntu: `apt-get install ffmpeg`), or write a .gif, which needs nothing";
 
+/// Frames of a sequence `dt` apart over a span of `duration` (both ends included); the last
+/// lands on the end when dt divides it (0.3 / 0.1 is 2.999...).
+pub fn frame_count(duration: f64, dt: f64) -> u64 {
+    let n = (duration / dt + 1e-9).floor();
+    if n.is_finite() && n < 1e15 {
+        n as u64 + 1
+    } else {
+        u64::MAX
+    }
+}
+
 /// GIF frame delays are whole hundredths of a second: the delay a frame rate gets [cs].
 pub fn gif_delay_cs(fps: f64) -> u32 {
     (100.0 / fps).round().clamp(1.0, 65535.0) as u32
@@ -85,14 +105,10 @@ pub struct VideoEncoder {
 impl VideoEncoder {
     /// Starts an encoder of `size` = [width, height] frames at `fps` frames per second.
     pub fn start(format: VideoFormat, size: [u32; 2], fps: f64) -> io::Result<Self> {
-        let suffix = match format {
-            VideoFormat::Gif => ".gif",
-            VideoFormat::Mp4 => ".mp4",
-            VideoFormat::Webm => ".webm",
-        };
+        let suffix = format!(".{}", format.ext());
         let file = tempfile::Builder::new()
             .prefix(".hydropos-clip-")
-            .suffix(suffix)
+            .suffix(&suffix)
             .tempfile()?;
         // A few frames in flight: enough to keep both cores busy, little memory (2.8 MB each
         // at 1280×720).

@@ -2,11 +2,13 @@
 //! not sampled), in words.
 
 use crate::model::controls::Controls;
+use crate::model::damper::SpoolStop;
 use crate::model::geometry::{detent_weight, Opening, OpeningKind, Sleeve};
 use crate::model::piston::Friction;
-use crate::model::state::ix;
+use crate::model::state::{ix, N_FULL};
 use crate::model::Params;
-use crate::sim::{FrictionSwitch, StepView};
+use crate::scenario::moves::Move;
+use crate::sim::{FrictionSwitch, StepView, StopSwitch};
 use crate::solver::events::locate;
 
 /// What kind of thing happened.
@@ -88,6 +90,41 @@ impl EventKind {
     }
 }
 
+/// What an event is about, in numbers: the teaching captions ([`super::captions`]) are
+/// written from it. Not part of the JSON or CSV (those carry `text`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Detail {
+    /// Nothing beyond the kind.
+    #[default]
+    None,
+    /// A valve or the damper switched `on` (open / connected) with the piston at `z` [m]
+    /// and the sleeve at `sleeve_deg`.
+    Switch { on: bool, z: f64, sleeve_deg: f64 },
+    /// The sleeve is at `deg` (`turning`: the operator starts a turn to it).
+    Sleeve { deg: f64, turning: bool },
+    /// A move to target `to` starts at `z` [m] (`from`: the target before, if any).
+    MoveStart { from: Option<u8>, to: u8, z: f64 },
+    /// A move ended with its factors.
+    MoveEnd(Move),
+    /// A friction switch at `z` [m]; `target`: the one commanded (number, position [m]).
+    Friction {
+        from: Friction,
+        to: Friction,
+        z: f64,
+        target: Option<(u8, f64)>,
+    },
+    /// An opening crossed by the land's edge at `z` [m]; `valve_open`: its group's valve is
+    /// open (it drains to tank), else it is a dead end.
+    Opening {
+        kind: OpeningKind,
+        target: u8,
+        z: f64,
+        valve_open: bool,
+    },
+    /// The damper spool at an end stop (`upper`: y = y_max).
+    SpoolStop { upper: bool },
+}
+
 /// One event of a run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ModelEvent {
@@ -96,6 +133,9 @@ pub struct ModelEvent {
     pub kind: EventKind,
     /// What happened, in words (values in display units).
     pub text: String,
+    /// The same in numbers, for the captions.
+    #[serde(skip)]
+    pub detail: Detail,
 }
 
 impl ModelEvent {
@@ -104,7 +144,14 @@ impl ModelEvent {
             t,
             kind,
             text: text.into(),
+            detail: Detail::None,
         }
+    }
+
+    /// The event with its numbers.
+    pub fn with(mut self, detail: Detail) -> Self {
+        self.detail = detail;
+        self
     }
 }
 
@@ -112,40 +159,66 @@ fn mm(z: f64) -> String {
     format!("{:.3} mm", z * 1e3)
 }
 
-/// The events of a change of the controls (valves, sleeve, damper).
-pub fn control_events(t: f64, before: &Controls, after: &Controls, out: &mut Vec<ModelEvent>) {
+/// The events of a change of the controls (valves, sleeve, damper), the piston at `z` [m].
+pub fn control_events(
+    t: f64,
+    z: f64,
+    before: &Controls,
+    after: &Controls,
+    out: &mut Vec<ModelEvent>,
+) {
     let valve = |open: bool| if open { "opened" } else { "closed" };
+    let switch = |on: bool| Detail::Switch {
+        on,
+        z,
+        sleeve_deg: after.sleeve_deg,
+    };
     if before.valve_1 != after.valve_1 {
-        out.push(ModelEvent::new(
-            t,
-            EventKind::Valve1,
-            format!("valve I {}", valve(after.valve_1)),
-        ));
+        out.push(
+            ModelEvent::new(
+                t,
+                EventKind::Valve1,
+                format!("valve I {}", valve(after.valve_1)),
+            )
+            .with(switch(after.valve_1)),
+        );
     }
     if before.valve_2 != after.valve_2 {
-        out.push(ModelEvent::new(
-            t,
-            EventKind::Valve2,
-            format!("valve II {}", valve(after.valve_2)),
-        ));
+        out.push(
+            ModelEvent::new(
+                t,
+                EventKind::Valve2,
+                format!("valve II {}", valve(after.valve_2)),
+            )
+            .with(switch(after.valve_2)),
+        );
     }
     if before.sleeve_deg != after.sleeve_deg {
-        out.push(ModelEvent::new(
-            t,
-            EventKind::Sleeve,
-            format!("sleeve turned to {}°", after.sleeve_deg),
-        ));
+        out.push(
+            ModelEvent::new(
+                t,
+                EventKind::Sleeve,
+                format!("sleeve turned to {}°", after.sleeve_deg),
+            )
+            .with(Detail::Sleeve {
+                deg: after.sleeve_deg,
+                turning: false,
+            }),
+        );
     }
     if before.damper != after.damper {
-        out.push(ModelEvent::new(
-            t,
-            EventKind::Damper,
-            if after.damper {
-                "damper connected"
-            } else {
-                "damper isolated"
-            },
-        ));
+        out.push(
+            ModelEvent::new(
+                t,
+                EventKind::Damper,
+                if after.damper {
+                    "damper connected"
+                } else {
+                    "damper isolated"
+                },
+            )
+            .with(switch(after.damper)),
+        );
     }
 }
 
@@ -163,36 +236,60 @@ pub fn friction_event(s: &FrictionSwitch, target: Option<(u8, f64)>) -> Option<M
     if s.from == s.to {
         return None;
     }
-    Some(match (s.from, s.to) {
-        (Friction::Stuck, to) => ModelEvent::new(
-            s.t,
-            EventKind::Slip,
-            format!("piston slips {} at z = {}", towards(to), mm(s.z)),
-        ),
-        (_, Friction::Stuck) => {
-            let short = match target {
-                Some((n, zt)) => format!(
-                    ": friction holds it {} from target {n}",
-                    mm((s.z - zt).abs())
-                ),
-                None => String::new(),
-            };
-            ModelEvent::new(
+    let detail = Detail::Friction {
+        from: s.from,
+        to: s.to,
+        z: s.z,
+        target,
+    };
+    Some(
+        match (s.from, s.to) {
+            (Friction::Stuck, to) => ModelEvent::new(
                 s.t,
-                EventKind::Stick,
-                format!("piston sticks at z = {}{short}", mm(s.z)),
-            )
-        }
-        (_, to) => ModelEvent::new(
-            s.t,
-            EventKind::Turn,
-            format!(
-                "piston turns at z = {} and slides back {}",
-                mm(s.z),
-                towards(to)
+                EventKind::Slip,
+                format!("piston slips {} at z = {}", towards(to), mm(s.z)),
             ),
+            (_, Friction::Stuck) => {
+                let short = match target {
+                    Some((n, zt)) => format!(
+                        ": friction holds it {} from target {n}",
+                        mm((s.z - zt).abs())
+                    ),
+                    None => String::new(),
+                };
+                ModelEvent::new(
+                    s.t,
+                    EventKind::Stick,
+                    format!("piston sticks at z = {}{short}", mm(s.z)),
+                )
+            }
+            (_, to) => ModelEvent::new(
+                s.t,
+                EventKind::Turn,
+                format!(
+                    "piston turns at z = {} and slides back {}",
+                    mm(s.z),
+                    towards(to)
+                ),
+            ),
+        }
+        .with(detail),
+    )
+}
+
+/// The event of the spool reaching an end stop, located by the simulation (which switches
+/// the stop force's form there); None when it leaves one.
+pub fn stop_event(s: &StopSwitch, y_max: f64) -> Option<ModelEvent> {
+    let text = match s.to {
+        SpoolStop::Low => "damper spool reaches its lower end stop (y = 0)".to_string(),
+        SpoolStop::High => format!(
+            "damper spool reaches its upper end stop (y = {})",
+            mm(y_max)
         ),
-    })
+        SpoolStop::Free => return None,
+    };
+    let upper = matches!(s.to, SpoolStop::High);
+    Some(ModelEvent::new(s.t, EventKind::SpoolStop, text).with(Detail::SpoolStop { upper }))
 }
 
 /// A watched threshold of the state inside a piece: `g` changes sign when the event happens.
@@ -202,19 +299,15 @@ enum Watch {
     Opening(Opening),
     /// Bypass opening: g = y − y_ov.
     Bypass,
-    /// Spool end stops: g = y (lower stop) and g = y_max − y (upper stop).
-    StopLow,
-    StopHigh,
 }
 
-/// Finds, inside each piece of trajectory, the crossings of the sleeve's openings, the
-/// bypass edge and the spool's end stops.
+/// Finds, inside each piece of trajectory, the crossings of the sleeve's openings and the
+/// bypass edge (the spool's end stops are the simulation's own events: [`stop_event`]).
 #[derive(Debug, Clone)]
 pub struct PieceWatch {
     openings: Vec<Opening>,
     land_length: f64,
     y_ov: f64,
-    y_max: f64,
 }
 
 fn opening_name(o: &Opening) -> String {
@@ -225,6 +318,23 @@ fn opening_name(o: &Opening) -> String {
         OpeningKind::HoleRight => "travel hole (chamber 2 side)",
     };
     format!("{what} of target {}", o.target)
+}
+
+/// The terse event of the land's edge crossing an opening.
+fn opening_event(o: &Opening, t: f64, z: f64, entering: bool) -> ModelEvent {
+    if entering {
+        ModelEvent::new(
+            t,
+            EventKind::HoleCovered,
+            format!("{} covered by the land at z = {}", opening_name(o), mm(z)),
+        )
+    } else {
+        ModelEvent::new(
+            t,
+            EventKind::HoleUncovered,
+            format!("{} uncovered at z = {}", opening_name(o), mm(z)),
+        )
+    }
 }
 
 /// How far the land leaves an opening uncovered at z [m] (≤ 0: covered).
@@ -241,7 +351,6 @@ impl PieceWatch {
             openings: sleeve.openings.clone(),
             land_length: sleeve.land_length,
             y_ov: p.y_ov,
-            y_max: p.y_max,
         }
     }
 
@@ -249,32 +358,31 @@ impl PieceWatch {
         match w {
             Watch::Opening(o) => exposed(o, y[ix::Z], self.land_length),
             Watch::Bypass => y[ix::Y] - self.y_ov,
-            Watch::StopLow => y[ix::Y],
-            Watch::StopHigh => self.y_max - y[ix::Y],
         }
     }
 
     /// The events inside `view`, in time order, appended to `out`.
     pub fn detect(&self, view: &StepView, out: &mut Vec<ModelEvent>) {
+        // Runs for every piece: nothing allocated unless an event is found.
         let step = view.local_step();
-        let n = step.n();
-        let mut watches: Vec<Watch> = self
+        let n = step.n().min(N_FULL);
+        let sleeve = view.controls.sleeve_deg;
+        let openings = self
             .openings
             .iter()
             // only openings that face the drain channels at this sleeve angle matter
-            .filter(|o| detent_weight(o.target, view.controls.sleeve_deg) > 0.0)
-            .map(|o| Watch::Opening(*o))
-            .collect();
-        if view.controls.damper && n > ix::Y {
-            watches.extend([Watch::Bypass, Watch::StopLow, Watch::StopHigh]);
-        }
-        let mut found = Vec::new();
-        let mut y1 = vec![0.0; n];
-        step.interpolate(step.t1(), &mut y1);
+            .filter(|o| detent_weight(o.target, sleeve) > 0.0)
+            .map(|o| Watch::Opening(*o));
+        let bypass = (view.controls.damper && n > ix::Y).then_some(Watch::Bypass);
+        let first = out.len();
+        let mut y1 = [0.0; N_FULL];
+        let y1 = &mut y1[..n];
+        step.interpolate(step.t1(), y1);
         let t_tol = 1e-13 * step.t1().abs().max(1e-3);
-        for w in &watches {
+        for w in openings.chain(bypass) {
+            let w = &w;
             let g0 = self.value(w, &step.y0);
-            let g1 = self.value(w, &y1);
+            let g1 = self.value(w, y1);
             // A quick look at the ends first: most watches do not cross in most steps.
             let maybe = (g0 > 0.0) != (g1 > 0.0)
                 || matches!(w, Watch::Opening(_)) && (g0.abs().min(g1.abs()) < 1e-3);
@@ -289,19 +397,19 @@ impl PieceWatch {
             let entering = g0 > 0.0; // g falls through zero
             let ev = match w {
                 Watch::Opening(o) => {
-                    if entering {
-                        ModelEvent::new(
-                            t,
-                            EventKind::HoleCovered,
-                            format!("{} covered by the land at z = {}", opening_name(o), mm(z)),
-                        )
+                    let n = o.target.number();
+                    let valve_open = if n <= 2 {
+                        view.controls.valve_1
                     } else {
-                        ModelEvent::new(
-                            t,
-                            EventKind::HoleUncovered,
-                            format!("{} uncovered at z = {}", opening_name(o), mm(z)),
-                        )
-                    }
+                        view.controls.valve_2
+                    };
+                    let detail = Detail::Opening {
+                        kind: o.kind,
+                        target: n,
+                        z,
+                        valve_open,
+                    };
+                    opening_event(o, t, z, entering).with(detail)
                 }
                 Watch::Bypass if !entering => ModelEvent::new(
                     t,
@@ -313,25 +421,10 @@ impl PieceWatch {
                     EventKind::BypassClosed,
                     "damper bypass closes: the spool is back inside its overlap",
                 ),
-                Watch::StopLow if entering => ModelEvent::new(
-                    t,
-                    EventKind::SpoolStop,
-                    "damper spool reaches its lower end stop (y = 0)",
-                ),
-                Watch::StopHigh if entering => ModelEvent::new(
-                    t,
-                    EventKind::SpoolStop,
-                    format!(
-                        "damper spool reaches its upper end stop (y = {})",
-                        mm(self.y_max)
-                    ),
-                ),
-                Watch::StopLow | Watch::StopHigh => continue,
             };
-            found.push(ev);
+            out.push(ev);
         }
-        found.sort_by(|a, b| a.t.total_cmp(&b.t));
-        out.extend(found);
+        out[first..].sort_by(|a, b| a.t.total_cmp(&b.t));
     }
 }
 

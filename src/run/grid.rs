@@ -55,6 +55,27 @@ impl GridSampler {
     /// Calls `f(t, state)` for every grid time not yet emitted up to `hi` (which `view` must
     /// cover), and for the end of the grid when `hi` reaches it.
     pub fn feed_until(&mut self, view: &StepView, hi: f64, f: &mut dyn FnMut(f64, &State)) {
+        self.feed_by(view, hi, |v, t| v.state_at(t), |t, x| f(t, &x));
+    }
+
+    /// [`Self::feed_until`] for a reader of z only (`f(t, z)`): the same times and the same
+    /// z, bit for bit, without interpolating the other states.
+    pub fn feed_z_until(&mut self, view: &StepView, hi: f64, f: &mut dyn FnMut(f64, f64)) {
+        self.feed_by(view, hi, |v, t| v.z_at(t), f);
+    }
+
+    /// Moves past the grid times up to `hi` without reading the trajectory.
+    pub fn skip_until(&mut self, view: &StepView, hi: f64) {
+        self.feed_by(view, hi, |_, _| (), |_, _| {});
+    }
+
+    fn feed_by<X>(
+        &mut self,
+        view: &StepView,
+        hi: f64,
+        value: impl Fn(&StepView, f64) -> X,
+        mut f: impl FnMut(f64, X),
+    ) {
         let slack = self.slack();
         let hi = hi.min(self.end);
         let t1 = view.t1();
@@ -63,14 +84,14 @@ impl GridSampler {
             if t > hi + slack {
                 break;
             }
-            f(t.min(self.end), &view.state_at(t.min(t1)));
+            f(t.min(self.end), value(view, t.min(t1)));
             self.next += 1;
         }
         if !self.end_done && self.end.is_finite() && (hi - self.end).abs() <= slack {
             self.end_done = true;
             let last_grid = (self.next as f64 - 1.0) * self.dt;
             if (self.end - last_grid).abs() > slack {
-                f(self.end, &view.state_at(self.end.min(t1)));
+                f(self.end, value(view, self.end.min(t1)));
             }
         }
     }

@@ -13,6 +13,7 @@
 //! rendered run take the same steps and give the same samples, whatever the frame times.
 
 pub mod batch;
+pub mod captions;
 pub mod events;
 pub mod grid;
 pub mod sink;
@@ -31,7 +32,7 @@ pub use events::{EventKind, ModelEvent};
 pub use grid::GridSampler;
 pub use sink::{on_sample, ControlChanged, Fanout, Log, OnSample, Sink, SinkError, Source};
 
-use events::{control_events, friction_event, PieceWatch};
+use events::{control_events, friction_event, stop_event, PieceWatch};
 
 /// How fast the operator's sleeve turns while the simulation runs [deg per simulated second]:
 /// a quarter turn in 20 ms, so at the window's default 1/20× the turn takes 0.4 s to watch.
@@ -284,6 +285,10 @@ impl Runner {
         for s in self.sim.take_switches() {
             out.extend(friction_event(&s, target));
         }
+        let y_max = self.sim.params().y_max;
+        for s in self.sim.take_stop_switches() {
+            out.extend(stop_event(&s, y_max));
+        }
     }
 
     /// Hands the sinks everything up to `hi` from the piece in hand.
@@ -349,11 +354,17 @@ impl Runner {
                 self.apply(after, Source::SleeveTurn, sink)?;
                 if angle == turn.goal {
                     let t = self.served;
-                    sink.model_event(&ModelEvent::new(
-                        t,
-                        EventKind::Sleeve,
-                        format!("the sleeve is at {angle}°"),
-                    ));
+                    sink.model_event(
+                        &ModelEvent::new(
+                            t,
+                            EventKind::Sleeve,
+                            format!("the sleeve is at {angle}°"),
+                        )
+                        .with(events::Detail::Sleeve {
+                            deg: angle,
+                            turning: false,
+                        }),
+                    );
                 }
             } else {
                 break;
@@ -386,7 +397,7 @@ impl Runner {
         });
         let mut evs = Vec::new();
         if source != Source::SleeveTurn {
-            control_events(t, &before, &after, &mut evs);
+            control_events(t, self.sim.state().z, &before, &after, &mut evs);
         }
         self.friction_events(&mut evs);
         let now = after.target();
@@ -402,14 +413,21 @@ impl Runner {
                     .current(self.sim.params())
                     .and_then(|m| m.from)
                     .map_or("no target".to_string(), |f| format!("target {f}"));
-                evs.push(ModelEvent::new(
-                    t,
-                    EventKind::MoveStart,
-                    format!(
-                        "move from {from} to target {to} starts at z = {:.3} mm",
-                        z * 1e3
-                    ),
-                ));
+                evs.push(
+                    ModelEvent::new(
+                        t,
+                        EventKind::MoveStart,
+                        format!(
+                            "move from {from} to target {to} starts at z = {:.3} mm",
+                            z * 1e3
+                        ),
+                    )
+                    .with(events::Detail::MoveStart {
+                        from: self.tracker.current(self.sim.params()).and_then(|m| m.from),
+                        to: to.number(),
+                        z,
+                    }),
+                );
             }
         }
         for e in &evs {
@@ -449,11 +467,17 @@ impl Runner {
         }
         .target()
         .map_or(String::new(), |t| format!(" (target {t})"));
-        sink.model_event(&ModelEvent::new(
-            self.served,
-            EventKind::Sleeve,
-            format!("the operator turns the sleeve from {from}° to {goal}°{target}"),
-        ));
+        sink.model_event(
+            &ModelEvent::new(
+                self.served,
+                EventKind::Sleeve,
+                format!("the operator turns the sleeve from {from}° to {goal}°{target}"),
+            )
+            .with(events::Detail::Sleeve {
+                deg: goal,
+                turning: true,
+            }),
+        );
         self.turn = Some(SleeveTurn {
             from,
             goal,
@@ -522,4 +546,5 @@ fn move_end_event(m: &Move) -> ModelEvent {
             q.deviation_mm
         ),
     )
+    .with(events::Detail::MoveEnd(*m))
 }

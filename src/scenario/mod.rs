@@ -12,7 +12,11 @@
 //! valve_2 = false
 //! # sleeve_deg = 90.0       # optional, any angle
 //! # damper = true           # optional
+//! # caption = "valve I opens: watch chamber 1 drain"   # optional: the caption line from t on
+//! # pause = true            # optional: the window pauses here (batch runs ignore it)
 //! ```
+//!
+//! An event may carry only a caption and/or a pause (no control change): a guided lesson.
 
 pub mod moves;
 
@@ -57,6 +61,8 @@ pub struct Scenario {
     pub damper: bool,
     /// Events sorted by time.
     pub events: Vec<Event>,
+    /// The lesson's captions and pauses, sorted by time (events that carry them).
+    pub cues: Vec<Cue>,
     /// The TOML text the scenario was read from (for reports and recordings).
     pub source: String,
 }
@@ -86,6 +92,54 @@ impl Event {
     }
 }
 
+/// What a lesson says or does at an event's time: a caption for the caption line (it
+/// replaces the caption derived from the model's events from `t` on) and/or a pause of the
+/// window's playback.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Cue {
+    /// Time [s].
+    pub t: f64,
+    pub caption: Option<String>,
+    pub pause: bool,
+}
+
+/// The longest caption allowed [characters]: a caption is read from the back of a room, at
+/// most two lines under the window's cutaway (a clip's overlay shows about 110 characters of
+/// it at 1280 px and cuts the rest with "…").
+pub const MAX_CAPTION_CHARS: usize = 160;
+
+/// Why a caption is refused, or None.
+fn caption_problem(c: &str) -> Option<String> {
+    if c.trim().is_empty() {
+        return Some("is empty: write the sentence to show, or leave `caption` out".into());
+    }
+    if c.chars().any(char::is_control) {
+        return Some(
+            "holds a line break or another control character: a caption is one line of text".into(),
+        );
+    }
+    let n = c.chars().count();
+    (n > MAX_CAPTION_CHARS).then(|| {
+        format!(
+            "has {n} characters: at most {MAX_CAPTION_CHARS} are allowed (one caption line, read from the back of a room); split it over two events"
+        )
+    })
+}
+
+/// An event as written: the control changes and the lesson's cue.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEvent {
+    t: f64,
+    valve_1: Option<bool>,
+    valve_2: Option<bool>,
+    sleeve_deg: Option<f64>,
+    damper: Option<bool>,
+    caption: Option<String>,
+    #[serde(default)]
+    pause: bool,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScenario {
@@ -95,7 +149,7 @@ struct RawScenario {
     duration: f64,
     start: RawStart,
     #[serde(default)]
-    events: Vec<Event>,
+    events: Vec<RawEvent>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -196,8 +250,33 @@ impl Scenario {
                     ));
                 }
             }
+            if let Some(why) = e.caption.as_deref().and_then(caption_problem) {
+                return Err(err(event_line(k), format!("`caption` {why}")));
+            }
         }
-        let mut events = raw.events;
+        // stable sorts: events at one instant keep their file order
+        let mut cues: Vec<Cue> = raw
+            .events
+            .iter()
+            .filter(|e| e.caption.is_some() || e.pause)
+            .map(|e| Cue {
+                t: e.t,
+                caption: e.caption.as_ref().map(|c| c.trim().to_string()),
+                pause: e.pause,
+            })
+            .collect();
+        cues.sort_by(|a, b| a.t.total_cmp(&b.t));
+        let mut events: Vec<Event> = raw
+            .events
+            .iter()
+            .map(|e| Event {
+                t: e.t,
+                valve_1: e.valve_1,
+                valve_2: e.valve_2,
+                sleeve_deg: e.sleeve_deg,
+                damper: e.damper,
+            })
+            .collect();
         events.sort_by(|a, b| a.t.total_cmp(&b.t));
         Ok(Scenario {
             name: raw.name,
@@ -205,6 +284,7 @@ impl Scenario {
             start,
             damper: raw.start.damper,
             events,
+            cues,
             source: text.to_string(),
         })
     }
@@ -257,6 +337,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "tour_all_positions.toml",
         include_str!("../../assets/scenarios/tour_all_positions.toml"),
     ),
+    (
+        "lesson_paper.toml",
+        include_str!("../../assets/scenarios/lesson_paper.toml"),
+    ),
 ];
 
 /// A shipped scenario by file name.
@@ -265,4 +349,78 @@ pub fn builtin(name: &str) -> Option<Scenario> {
         .iter()
         .find(|(n, _)| *n == name)
         .and_then(|(n, text)| Scenario::from_toml_str(text, &format!("assets/scenarios/{n}")).ok())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEAD: &str = "name = \"l\"\nduration = 0.5\n[start]\nposition = 3\n";
+
+    fn parse(events: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_str(&format!("{HEAD}{events}"), "l.toml")
+    }
+
+    #[test]
+    fn captions_and_pauses_become_cues_in_time_order() {
+        let sc = parse(
+            "[[events]]\nt = 0.2\ncaption = \"  watch the overshoot \"\npause = true\n\
+             [[events]]\nt = 0.0\nvalve_1 = true\nvalve_2 = false\ncaption = \"go\"\n\
+             [[events]]\nt = 0.1\npause = true\n",
+        )
+        .unwrap();
+        let cues: Vec<(f64, Option<&str>, bool)> = sc
+            .cues
+            .iter()
+            .map(|c| (c.t, c.caption.as_deref(), c.pause))
+            .collect();
+        assert_eq!(
+            cues,
+            [
+                (0.0, Some("go"), false),
+                (0.1, None, true),
+                (0.2, Some("watch the overshoot"), true)
+            ]
+        );
+        // every event stays a (possibly empty) control change, in time order
+        assert_eq!(sc.events.len(), 3);
+        assert_eq!(sc.events[0].valve_1, Some(true));
+        let held = Controls::holding(Target::T3, false);
+        assert_eq!(sc.events[1].applied_to(held), held);
+    }
+
+    #[test]
+    fn a_scenario_without_cues_has_none() {
+        let sc = parse("[[events]]\nt = 0.0\nvalve_1 = true\n").unwrap();
+        assert!(sc.cues.is_empty());
+    }
+
+    #[test]
+    fn bad_captions_and_pauses_are_refused_with_the_field_and_line() {
+        let e = parse("[[events]]\nt = 0.1\ncaption = \"  \"\n").unwrap_err();
+        assert_eq!(e.origin, "l.toml, line 5 (event 1)");
+        assert!(e.message.contains("`caption` is empty"), "{}", e.message);
+        let e =
+            parse("[[events]]\nt = 0.1\n[[events]]\nt = 0.2\ncaption = \"a\\nb\"\n").unwrap_err();
+        assert_eq!(e.origin, "l.toml, line 7 (event 2)");
+        assert!(e.message.contains("one line"), "{}", e.message);
+        let long = "x".repeat(MAX_CAPTION_CHARS + 1);
+        let e = parse(&format!("[[events]]\nt = 0.1\ncaption = \"{long}\"\n")).unwrap_err();
+        assert!(
+            e.message.contains("161 characters") && e.message.contains("at most 160"),
+            "{}",
+            e.message
+        );
+        let e = parse("[[events]]\nt = 0.1\npause = \"yes\"\n").unwrap_err();
+        assert_eq!(e.origin, "l.toml, line 7");
+        assert!(e.message.contains("bool"), "{}", e.message);
+        let e = parse("[[events]]\nt = 0.1\ncaption = 3\n").unwrap_err();
+        assert!(e.message.contains("string"), "{}", e.message);
+        let e = parse("[[events]]\nt = 0.1\ncation = \"typo\"\n").unwrap_err();
+        assert!(
+            e.message.contains("cation") && e.message.contains("caption"),
+            "{}",
+            e.message
+        );
+    }
 }

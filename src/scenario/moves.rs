@@ -128,12 +128,13 @@ impl MoveTracker {
     /// progress).
     pub fn feed_until(&mut self, view: &StepView, hi: f64) {
         match self.open.as_mut() {
-            Some(m) => self.fine.feed_until(view, hi, &mut |t, x| {
+            // z only: this is 30 000 samples per paper move.
+            Some(m) => self.fine.feed_z_until(view, hi, &mut |t, z| {
                 if t > m.t_start {
-                    m.trace.push(t, x.z);
+                    m.trace.push(t, z);
                 }
             }),
-            None => self.fine.feed_until(view, hi, &mut |_, _| {}),
+            None => self.fine.skip_until(view, hi),
         }
     }
 

@@ -9,7 +9,7 @@ use crate::palette::scene::{BODY, BRASS, BRONZE, DAMPER, OFF, OPEN, STEEL};
 
 use super::layout::{opening_angle, Layout};
 use super::mesh::{self, Mesh};
-use super::{colormap, Camera, CameraPreset, Part, MM, SEG};
+use super::{colormap, Camera, CameraPreset, GhostShape, Part, MM, SEG};
 
 /// A mesh of the scene with its part and base colour (linear RGB + alpha).
 #[derive(Debug, Clone, PartialEq)]
@@ -27,6 +27,9 @@ pub struct SceneMeshes {
     pub parts: Vec<PartMesh>,
     /// The flow arrow: along +x from 0 to 1, head radius 0.15.
     pub arrow: Mesh,
+    /// A pinned run's piston as a ghost: the land alone (the rod would tint the whole bore),
+    /// centred on x = 0 like [`Part::Piston`].
+    pub ghost_piston: Mesh,
 }
 
 /// sRGB → linear RGB, opaque.
@@ -58,15 +61,27 @@ impl SceneMeshes {
             ],
             16,
         );
+        let mut ghost_piston = Mesh::default();
+        let (lp, rl) = (0.5 * l.land_length, l.r_bore - 0.15 * MM);
+        ghost_piston.lathe(&[[-lp, 0.0], [lp, 0.0], [lp, rl], [-lp, rl]], SEG);
         Self {
             layout: l,
             parts,
             arrow,
+            ghost_piston,
         }
     }
 
     pub fn part(&self, part: Part) -> &PartMesh {
         &self.parts[part.index()]
+    }
+
+    /// The mesh a ghost of `shape` is drawn with.
+    pub fn ghost_mesh(&self, shape: GhostShape) -> &Mesh {
+        match shape {
+            GhostShape::Piston => &self.ghost_piston,
+            GhostShape::Spool => &self.part(Part::Spool).mesh,
+        }
     }
 
     /// Bounds of the static drawing (the piston at both stroke ends included).

@@ -29,7 +29,9 @@ pub use camera::{Camera, CameraPreset};
 pub use colormap::PressureMap;
 pub use layout::{opening_angle, Layout};
 pub use mesh::Mesh;
-pub use state::{arrow_length, Arrow, PartState, SceneState, ARROW_Q_MAX, ARROW_Q_MIN};
+pub use state::{
+    arrow_length, Arrow, Ghost, GhostShape, PartState, SceneState, ARROW_Q_MAX, ARROW_Q_MIN,
+};
 
 const MM: f64 = 1e-3;
 /// Segments around a full turn of the large solids.
@@ -230,6 +232,31 @@ mod tests {
             a.part(Part::Valve1Handle).color,
             a.part(Part::Valve2Handle).color
         );
+    }
+
+    #[test]
+    fn ghosts_stand_where_the_other_run_was() {
+        let (p, s) = scene();
+        let sim = Simulation::at_rest(p, Target::T3, true, SimConfig::default()).unwrap();
+        let mut st = SceneState::from_snapshot(&s, &sim.snapshot());
+        assert!(st.ghosts.is_empty());
+        let color = [1.0, 0.5, 0.0, 0.35];
+        st.add_ghost(&s, 0.012, Some(1e-4), color);
+        assert_eq!(st.ghosts.len(), 2);
+        let (piston, spool) = (st.ghosts[0], st.ghosts[1]);
+        assert_eq!(piston.shape, GhostShape::Piston);
+        assert_eq!(piston.transform[3][0], 0.012);
+        assert_eq!(piston.color, color);
+        // the spool as the live one would be drawn at y = 0.1 mm (magnified alike)
+        let mut snap = sim.snapshot();
+        snap.state.y = 1e-4;
+        let live = SceneState::from_snapshot(&s, &snap);
+        assert_eq!(spool.shape, GhostShape::Spool);
+        assert_eq!(spool.transform, live.part(Part::Spool).transform);
+        // the ghost's mesh is the piston's land, no longer than the piston
+        let (lo, hi) = s.ghost_mesh(GhostShape::Piston).bounds();
+        assert!(((hi[0] - lo[0]) as f64 - s.layout.land_length).abs() < 1e-6);
+        assert!((piston.half_length as f64 - 0.5 * s.layout.land_length).abs() < 1e-6);
     }
 
     #[test]

@@ -33,12 +33,36 @@ pub struct PartState {
     pub visible: bool,
 }
 
+/// Which moving part a ghost shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GhostShape {
+    /// The piston's land ([`SceneMeshes::ghost_piston`]).
+    Piston,
+    /// The damper's spool (the [`Part::Spool`] mesh).
+    Spool,
+}
+
+/// A pinned run's piston or spool, drawn translucent over the scene at the instant shown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ghost {
+    pub shape: GhostShape,
+    /// Column-major model matrix.
+    pub transform: [[f32; 4]; 4],
+    /// Linear RGB + alpha (the alpha is the ghost's opacity).
+    pub color: [f32; 4],
+    /// Half its length along the axis [m]: its ends are outlined (seen edge-on in the
+    /// section view, they would not show otherwise).
+    pub half_length: f32,
+}
+
 /// Everything that changes from frame to frame, from a snapshot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneState {
     /// One per [`Part`], in [`Part::ALL`] order.
     pub parts: Vec<PartState>,
     pub arrows: Vec<Arrow>,
+    /// Translucent ghosts of pinned runs, drawn after the opaque scene (none from a snapshot).
+    pub ghosts: Vec<Ghost>,
     pub pressure_map: PressureMap,
     pub spool_magnification: f64,
 }
@@ -274,6 +298,7 @@ impl SceneState {
         Self {
             parts,
             arrows,
+            ghosts: Vec::new(),
             pressure_map: map,
             spool_magnification: l.spool_magnification,
         }
@@ -281,5 +306,26 @@ impl SceneState {
 
     pub fn part(&self, part: Part) -> &PartState {
         &self.parts[part.index()]
+    }
+
+    /// Adds the ghost of another run's piston at `z` [m] and, when `y` is given (that run had
+    /// its damper on), its spool at `y` [m] (magnified as the live spool), in `color` (linear
+    /// RGB + opacity).
+    pub fn add_ghost(&mut self, scene: &SceneMeshes, z: f64, y: Option<f64>, color: [f32; 4]) {
+        let l = &scene.layout;
+        self.ghosts.push(Ghost {
+            shape: GhostShape::Piston,
+            transform: translate_scale_x(z, 1.0),
+            color,
+            half_length: (0.5 * l.land_length) as f32,
+        });
+        if let Some(y) = y {
+            self.ghosts.push(Ghost {
+                shape: GhostShape::Spool,
+                transform: translate_scale_x(l.spool_rest_x + l.spool_magnification * y, 1.0),
+                color,
+                half_length: (0.5 * l.spool_len) as f32,
+            });
+        }
     }
 }

@@ -1,5 +1,6 @@
-//! The hybrid simulation: the model integrated by Radau IIA, with stick/slip switches located
-//! as events and control changes applied between any two calls.
+//! The hybrid simulation: the model integrated by Radau IIA, with stick/slip switches and the
+//! damper spool's end stops located as events and control changes applied between any two
+//! calls.
 //!
 //! One code path serves both uses: a batch run is `advance_to(event time)`, `set_controls`,
 //! … `advance_to(duration)`; the live program calls `advance_to(t)` once per frame. The
@@ -11,6 +12,7 @@ mod snapshot;
 pub use snapshot::Snapshot;
 
 use crate::model::controls::Controls;
+use crate::model::damper::SpoolStop;
 use crate::model::geometry::Target;
 use crate::model::piston::{pressure_force, regime_at_rest, Friction};
 use crate::model::state::{ix, State, SCALES};
@@ -181,6 +183,14 @@ pub struct FrictionSwitch {
     pub z: f64,
 }
 
+/// The damper spool crossing one of its end stops, at the time the solver located it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopSwitch {
+    pub t: f64,
+    pub from: SpoolStop,
+    pub to: SpoolStop,
+}
+
 /// What an observer sees of each piece of trajectory: a step (possibly cut at an event) with
 /// the regime and controls that held during it. Times are global (seconds since the run
 /// began); inside, the step counts time from a recent origin.
@@ -189,6 +199,8 @@ pub struct StepView<'a> {
     /// Global time of the step's local zero [s].
     origin: f64,
     pub friction: Friction,
+    /// The form of the spool's end-stop force during the piece.
+    pub stop: SpoolStop,
     pub controls: &'a Controls,
     /// Values of the states the solver does not carry (the damper's, while it is off).
     pub rest: &'a State,
@@ -225,6 +237,11 @@ impl StepView<'_> {
         }
         s
     }
+    /// The piston position at t in [t0, t1]: `state_at(t).z` without the other states.
+    #[inline]
+    pub fn z_at(&self, t: f64) -> f64 {
+        self.step.interpolate_one(t - self.origin, ix::Z)
+    }
     /// The time derivative of the carried states at t (the collocation polynomial's).
     pub fn derivative_at(&self, t: f64, out: &mut [f64]) {
         self.step.derivative(t - self.origin, out);
@@ -235,6 +252,7 @@ struct Rhs<'a> {
     model: &'a CylinderModel,
     controls: Controls,
     friction: Friction,
+    stop: SpoolStop,
     rest: State,
 }
 
@@ -242,7 +260,7 @@ impl OdeSystem for Rhs<'_> {
     fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
         let x = State::from_slice(y, &self.rest);
         self.model
-            .derivatives(&x, &self.controls, self.friction, dy);
+            .derivatives_in(&x, &self.controls, self.friction, self.stop, dy);
     }
     fn sparsity(&self) -> Option<&[u64]> {
         Some(&crate::model::system::SPARSITY)
@@ -256,6 +274,8 @@ struct Piece {
     step: Step,
     origin: f64,
     friction: Friction,
+    /// The end stops' form during the piece (restored if the piece is cut).
+    stop: SpoolStop,
     controls: Controls,
     rest: State,
     /// The regime before a switch located at the piece's end (undone if the piece is cut).
@@ -271,6 +291,8 @@ pub struct Simulation {
     model: CylinderModel,
     controls: Controls,
     friction: Friction,
+    /// The form of the spool's end-stop force the solver integrates (the damper's).
+    stop: SpoolStop,
     /// Global time of the state [s].
     t: f64,
     /// Global time of the solver's local zero [s]: the solver counts time from here, so steps
@@ -284,6 +306,7 @@ pub struct Simulation {
     config: SimConfig,
     segments: Vec<Segment>,
     switches: Vec<FrictionSwitch>,
+    stop_switches: Vec<StopSwitch>,
     stats: SolverStats,
     /// The physical range the state must stay in (the stroke, a pressure band).
     bounds: Bounds,
@@ -385,11 +408,13 @@ impl Simulation {
             Friction::sliding_along(x.v_z)
         };
         let bounds = Bounds::of(&model);
+        let stop = SpoolStop::of(&model.params, x.y);
         Self {
             progress: ProgressGuard::default(),
             model,
             controls,
             friction,
+            stop,
             t,
             origin: t,
             x,
@@ -403,6 +428,7 @@ impl Simulation {
                 friction,
             }],
             switches: Vec::new(),
+            stop_switches: Vec::new(),
             stats: SolverStats::default(),
             bounds,
         }
@@ -453,6 +479,14 @@ impl Simulation {
     pub fn take_switches(&mut self) -> Vec<FrictionSwitch> {
         std::mem::take(&mut self.switches)
     }
+    /// The spool's end-stop crossings located since the last call (in time order).
+    pub fn take_stop_switches(&mut self) -> Vec<StopSwitch> {
+        std::mem::take(&mut self.stop_switches)
+    }
+    /// The form of the spool's end-stop force the solver integrates now.
+    pub fn spool_stop(&self) -> SpoolStop {
+        self.stop
+    }
     /// Work done by the solver so far.
     pub fn stats(&self) -> SolverStats {
         let s = self.solver.stats;
@@ -478,6 +512,7 @@ impl Simulation {
             step: &p.step,
             origin: p.origin,
             friction: p.friction,
+            stop: p.stop,
             controls: &p.controls,
             rest: &p.rest,
         })
@@ -503,6 +538,7 @@ impl Simulation {
         if old.damper != c.damper {
             self.retire_solver();
             self.solver = Self::new_solver(&c, &self.config);
+            self.stop = SpoolStop::of(&self.model.params, self.x.y);
         } else {
             self.solver.restart();
         }
@@ -530,6 +566,7 @@ impl Simulation {
             self.segments.pop();
         }
         self.friction = p.friction;
+        self.stop = p.stop;
         self.x = x;
         self.t = t;
         if let Some(last) = self.segments.last_mut() {
@@ -590,6 +627,26 @@ impl Simulation {
         }
     }
 
+    /// Whether the solver carries the spool (the damper is connected).
+    fn carries_spool(&self) -> bool {
+        self.solver.dim() > ix::Y
+    }
+
+    /// The spool crossed a stop: the state there lies on the stop exactly (it was located
+    /// to within rounding), the force takes the form of the other side, the stepper restarts.
+    fn switch_stop(&mut self, to: SpoolStop) {
+        let from = self.stop;
+        self.x.y = from.boundary(to, &self.model.params);
+        self.stop_switches.push(StopSwitch {
+            t: self.t,
+            from,
+            to,
+        });
+        self.stop = to;
+        // The step that reached the stop had the size the trajectory needs here.
+        self.solver.restart_with_step(self.step.h);
+    }
+
     /// Counts time from the present when the stepper has no history (or has run long).
     fn rebase(&mut self) {
         let tau = self.t - self.origin;
@@ -637,6 +694,19 @@ impl Simulation {
             )));
             self.solver.restart();
         }
+        // A spool on the far side of its form's stop (reached at the very end of a step, or
+        // by a control change) takes the form of its side before the step.
+        if self.carries_spool() && self.stop.margin(&self.model.params, self.x.y) < 0.0 {
+            let to = SpoolStop::of(&self.model.params, self.x.y);
+            let from = self.stop;
+            self.stop_switches.push(StopSwitch {
+                t: self.t,
+                from,
+                to,
+            });
+            self.stop = to;
+            self.solver.restart();
+        }
         self.rebase();
         let tau = self.t - self.origin;
         let limit = t_limit - self.origin;
@@ -644,6 +714,7 @@ impl Simulation {
             model: &self.model,
             controls: self.controls,
             friction: self.friction,
+            stop: self.stop,
             rest: self.x,
         };
         if let Err(source) = self.solver.step(&sys, tau, y, limit, &mut self.step) {
@@ -652,16 +723,35 @@ impl Simulation {
         let g0 = self.event_value(y);
         let t_tol = 1e-13 * tau.abs().max(1e-3);
         let hit = events::locate(&self.step, g0, |yy| self.event_value(yy), t_tol);
+        // The spool's end stops: located like the friction switches, so no step spans the
+        // jump of the stop's damping force.
+        let stop_hit = if self.carries_spool() {
+            let p = &self.model.params;
+            let stop = self.stop;
+            let g0 = stop.margin(p, y[ix::Y]);
+            events::locate(&self.step, g0, |yy| stop.margin(p, yy[ix::Y]), t_tol)
+        } else {
+            None
+        };
         let mut piece = Piece {
             step: Step::default(),
             origin: self.origin,
             friction: self.friction,
+            stop: self.stop,
             controls: self.controls,
             rest: self.x,
             switched_from: None,
         };
-        match hit {
-            Some(te) => {
+        match (hit, stop_hit) {
+            // The stop first (a friction switch at the same instant follows from there).
+            (_, Some(ts)) if hit.is_none_or(|tf| ts < tf) => {
+                piece.step = self.step.truncated(ts);
+                self.x = State::from_slice(&piece.step.y1(), &self.x);
+                self.t = self.origin + ts;
+                let to = self.stop.crossed(&self.model.params, self.x.y);
+                self.switch_stop(to);
+            }
+            (Some(te), _) => {
                 piece.step = self.step.truncated(te);
                 self.x = State::from_slice(&piece.step.y1(), &self.x);
                 self.t = self.origin + te;
@@ -680,7 +770,7 @@ impl Simulation {
                 self.switch_friction(next);
                 self.solver.restart();
             }
-            None => {
+            _ => {
                 piece.step.clone_from(&self.step);
                 self.x = State::from_slice(&self.step.y1(), &self.x);
                 let t1 = self.origin + self.step.t1();

@@ -85,6 +85,15 @@ impl Step {
         }
     }
 
+    /// Component `i` of the solution at time t: the same numbers as [`Self::interpolate`]'s,
+    /// for a reader of one state (the quality factors' fine grid reads z only).
+    #[inline]
+    pub fn interpolate_one(&self, t: f64, i: usize) -> f64 {
+        let n = self.n();
+        let (l, _) = basis((t - self.t0) / self.h);
+        self.y0[i] + l[0] * self.z[i] + l[1] * self.z[n + i] + l[2] * self.z[2 * n + i]
+    }
+
     /// The time derivative of the collocation polynomial at t.
     pub fn derivative(&self, t: f64, out: &mut [f64]) {
         let n = self.n();

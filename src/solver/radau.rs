@@ -91,6 +91,13 @@ type ComplexLu = Lu<Complex<f64>>;
 const NEWTON_MAXITER: usize = 6;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
+/// Step-size factors for which the next step keeps h and with it the LUs. Measured on the
+/// paper's damper move (README "Speed"): [1, 1.2] refactored at 3 steps in 4 and rejected 1
+/// try in 9; [0.5, 1.5] refactors at 2 in 5 and rejects 1 in 8, for 6 % fewer instructions
+/// (11 % without the damper).
+/// An accepted step's error is below the tolerance, so a step kept at a factor of 0.5..1
+/// risks a rejection, which the error control then handles as any other.
+const KEEP_H: std::ops::RangeInclusive<f64> = 0.5..=1.5;
 
 /// Buffers reused from step to step (the hot path allocates nothing).
 #[derive(Debug, Clone, Default)]
@@ -207,6 +214,16 @@ impl Radau5 {
         self.err_old = None;
         self.jac_valid = false;
         self.last = None;
+    }
+
+    /// [`Self::restart`], trying `h` as the first step [s] instead of estimating one: after a
+    /// discontinuity that the steps before it resolved well (a spool stop), the step size they
+    /// had is a better start than the estimate from f alone, which overshoots there.
+    pub fn restart_with_step(&mut self, h: f64) {
+        self.restart();
+        if h.is_finite() && h > 0.0 {
+            self.h = h;
+        }
     }
 
     /// Whether the stepper has no history (new, or just restarted): its next step depends
@@ -535,9 +552,10 @@ impl Radau5 {
             let recompute_jac = iters > 2 && rate > 1e-3;
             self.h_old = Some(h);
             self.err_old = Some(err_norm);
-            // Keep h when it would grow only a little, so the LUs can be reused (Hairer's
-            // radau5: quot in [1, 1.2]). A step clipped to t_end does not shrink the proposal.
-            let factor = if !recompute_jac && (1.0..=1.2).contains(&factor) {
+            // Keep h for a factor in KEEP_H, so the LUs are
+            // reused (Hairer's radau5 keeps h for a factor in [1, 1.2], SciPy's for any
+            // factor below 1.2). A step clipped to t_end does not shrink the proposal.
+            let factor = if !recompute_jac && KEEP_H.contains(&factor) {
                 1.0
             } else {
                 factor

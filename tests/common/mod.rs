@@ -2,7 +2,9 @@
 //! runs, the reference trajectories, and running the program and reading what it printed.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+pub mod window;
+
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use hydropos::model::Params;
@@ -85,4 +87,30 @@ pub fn stderr(o: &Output) -> String {
 pub fn hydropos(args: &[&str]) -> (i32, String) {
     let o = run(args);
     (o.status.code().unwrap_or(-1), stderr(&o))
+}
+
+/// Every frame of a GIF as RGB.
+pub fn gif_frames(path: &Path) -> Vec<image::RgbImage> {
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut d = opts.read_info(std::fs::File::open(path).unwrap()).unwrap();
+    let mut out = Vec::new();
+    while let Some(f) = d.read_next_frame().unwrap() {
+        let rgba =
+            image::RgbaImage::from_raw(f.width as u32, f.height as u32, f.buffer.to_vec()).unwrap();
+        out.push(image::DynamicImage::ImageRgba8(rgba).into_rgb8());
+    }
+    out
+}
+
+/// Mean absolute difference per channel [0, 255].
+pub fn mean_diff(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let sum: u64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| x.abs_diff(*y) as u64)
+        .sum();
+    sum as f64 / a.as_raw().len() as f64
 }

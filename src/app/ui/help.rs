@@ -45,10 +45,25 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "over a plot: maximise that pane; again: restore every pane",
     ),
     ("F1", "this help"),
+    // Presentation mode (issue 11).
+    (
+        "F11",
+        "presentation mode: full screen, large type, the cutaway beside z and p1 − p2, the caption line",
+    ),
+    ("Esc", "leave presentation mode"),
+    (
+        "B",
+        "the bond graph panel: live efforts and flows; hover: equation and values; click a bond: plot it (probe)",
+    ),
     // The labelled cutaway (issue 11).
     (
         "L",
         "labels on the cutaway: parts, targets 1–4, valve badges, z − z_target gauge",
+    ),
+    // The Study panel (issue 12).
+    (
+        "S",
+        "the Study panel: a quality factor against a parameter, run in the background (click a point: pin its run)",
     ),
     ("3D view: drag", "orbit the camera"),
     ("3D view: right or middle drag", "pan"),

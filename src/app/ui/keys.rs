@@ -44,6 +44,12 @@ impl HydroUi {
         if pressed(Key::E) {
             self.show_events = !self.show_events;
         }
+        if pressed(Key::B) {
+            self.bondgraph.open = !self.bondgraph.open;
+        }
+        if pressed(Key::S) {
+            self.toggle_study();
+        }
         if pressed(Key::K) {
             self.push(Command::PinRun);
         }
@@ -79,6 +85,13 @@ impl HydroUi {
         }
         if pressed(Key::F1) {
             self.show_help = !self.show_help;
+        }
+        if pressed(Key::F11) {
+            let on = !self.present.on;
+            self.set_presenting(ui.ctx(), on);
+        }
+        if pressed(Key::Escape) && self.present.on {
+            self.set_presenting(ui.ctx(), false);
         }
         if pressed(Key::P) {
             self.save_plots_requested = true;

@@ -8,14 +8,23 @@
 //! - `view3d`: the 3D cutaway and its legend;
 //! - `help`: the shortcut overlay; `keys`: the shortcuts themselves;
 //! - `timeline`: the history strip, the cursor and the event list; `plot_overlays`: the
-//!   cursor, event ticks and pinned runs in the plots; `pins`: the comparison panel.
+//!   cursor, event ticks and pinned runs in the plots; `pins`: the comparison panel;
+//! - `bondgraph`: the live bond graph panel (B), its hover texts and the probes' toggles.
 
+mod bondgraph;
+mod clip;
 mod help;
 mod keys;
+// A measurement in the window (issue 12).
+pub mod measured;
 mod pins;
 mod plot_overlays;
 mod plots;
+// Presentation mode (issue 11): its layout, keys' targets and the interface's scale.
+mod present;
 mod side_panel;
+// The Study panel (issue 12).
+pub mod study_panel;
 mod timeline;
 mod toolbar;
 mod view3d;
@@ -27,9 +36,11 @@ use crate::model::geometry::Target;
 use crate::scene::{Camera, CameraPreset};
 use crate::sim::ControlChange;
 
+pub use bondgraph::{BondPanel, Painted, PaintedText, View as BondView, MIN_TEXT as MIN_BOND_TEXT};
 pub use help::SHORTCUTS;
 pub use plot_overlays::{event_markers, Marker};
 pub use plots::{fmt_value, Hover, Pane, PlotState};
+pub use present::{Present, PRESENT_PANES, PRESENT_ZOOM};
 pub use side_panel::{move_label, panel_params, param_source, PARAM_GROUPS};
 
 /// The share of the window's height (under the toolbar) the plots get on a first start.
@@ -38,6 +49,7 @@ pub const DEFAULT_PLOT_FRACTION: f32 = 0.66;
 /// A source of wall-clock time [s], for the real-time factor (tests give a slow one).
 pub type WallClock = Box<dyn FnMut() -> f64>;
 // The labelled cutaway (issue 11).
+pub use view3d::{ghost, view_rect};
 pub use view3d::{labels_on, laid_out, set_labels_on, LaidOut};
 
 /// How the plots choose their time range.
@@ -67,6 +79,19 @@ pub struct Persisted {
     /// The plots' share of the height under the toolbar.
     #[serde(default = "default_fraction")]
     pub plot_fraction: f32,
+    /// The interface's scale (Ctrl+= / Ctrl+−), and the one while presenting.
+    #[serde(default = "default_zoom")]
+    pub ui_zoom: f32,
+    #[serde(default = "default_present_zoom")]
+    pub present_zoom: f32,
+}
+
+fn default_zoom() -> f32 {
+    1.0
+}
+
+fn default_present_zoom() -> f32 {
+    present::PRESENT_ZOOM
 }
 
 fn default_panes() -> Vec<Pane> {
@@ -120,6 +145,17 @@ pub struct HydroUi {
     /// The event list window (E).
     pub show_events: bool,
     timeline_was_shown: bool,
+    /// The "Export clip" dialog and the clip being made.
+    pub clip: clip::ClipDialog,
+    /// What this frame's parts cost (`--frame-stats`; measured always, it is cheap).
+    pub frame_parts: crate::app::frame_stats::FrameParts,
+    /// Presentation mode and the interface's scales (ui/present.rs).
+    pub present: present::Present,
+    /// The bond-graph panel (B).
+    pub bondgraph: BondPanel,
+    /// The Study panel (S) and the loaded measurement (issue 12).
+    pub study: study_panel::StudyPanel,
+    pub measured: measured::MeasuredPanel,
 }
 
 impl HydroUi {
@@ -156,6 +192,12 @@ impl HydroUi {
             theme_applied: None,
             show_events: false,
             timeline_was_shown: false,
+            clip: clip::ClipDialog::default(),
+            frame_parts: Default::default(),
+            present: Default::default(),
+            bondgraph: BondPanel::default(),
+            study: Default::default(),
+            measured: Default::default(),
         }
     }
 
@@ -168,8 +210,15 @@ impl HydroUi {
             follow_window_s: self.follow_window_s,
             scale_index: self.core.scale_index,
             damper: self.core.controls().damper,
-            panes: self.panes.clone(),
+            // a probe's panes go with the probe (probes are not remembered)
+            panes: self
+                .panes_to_keep()
+                .into_iter()
+                .filter(|p| !matches!(p, Pane::Probe(_)))
+                .collect(),
             plot_fraction: self.plot_fraction,
+            ui_zoom: self.present.ui_zoom,
+            present_zoom: self.present.present_zoom,
         }
     }
 
@@ -181,6 +230,8 @@ impl HydroUi {
         self.follow_window_s = p.follow_window_s.clamp(0.01, 100.0);
         self.panes = p.panes.clone();
         self.plot_fraction = clamp_fraction(p.plot_fraction);
+        self.present.ui_zoom = present::clamp_zoom(p.ui_zoom, 1.0);
+        self.present.present_zoom = present::clamp_zoom(p.present_zoom, present::PRESENT_ZOOM);
         self.core.push(Command::SetTimeScale(p.scale_index));
         if p.damper {
             self.core
@@ -202,7 +253,8 @@ impl HydroUi {
         };
         let dt = self.last_wall.map_or(0.0, |t| now - t);
         self.last_wall = Some(now);
-        self.core.frame(dt);
+        let started = crate::app::frame_stats::thread_cpu();
+        crate::app::frame_stats::timed(&mut self.frame_parts.sim, || self.core.frame(dt));
         if self.theme_applied.is_none() {
             install_fonts(ui.ctx());
         }
@@ -215,6 +267,9 @@ impl HydroUi {
             self.theme_applied = Some(self.dark);
         }
         self.keys(ui);
+        if self.present_ui(ui) {
+            return;
+        }
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
         egui::Panel::left("controls")
             .resizable(true)
@@ -248,13 +303,21 @@ impl HydroUi {
         if self.split_height != Some(total) {
             panel = panel.exact_size(size);
         }
-        let shown = panel.show(ui, |ui| self.plots_ui(ui));
+        let shown = panel.show(ui, |ui| {
+            let mut spent = 0.0;
+            crate::app::frame_stats::timed(&mut spent, || self.plots_ui(ui));
+            self.frame_parts.plots = spent;
+        });
         if self.split_height == Some(total) {
             self.plot_fraction = clamp_fraction(shown.response.rect.height() / total);
         }
         self.split_height = Some(total);
         egui::CentralPanel::default().show(ui, |ui| self.view_ui(ui));
         self.events_window(ui.ctx());
+        self.clip_window(ui.ctx());
+        self.bondgraph_window(ui.ctx());
+        self.study_window(ui.ctx());
+        self.measured_window(ui.ctx());
         if self.show_help {
             let mut open = true;
             egui::Window::new("Help — keyboard shortcuts (F1)")
@@ -266,6 +329,7 @@ impl HydroUi {
         if self.core.playing {
             ui.ctx().request_repaint();
         }
+        self.frame_parts.ui = crate::app::frame_stats::thread_cpu() - started;
     }
 }
 

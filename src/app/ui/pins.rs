@@ -64,6 +64,10 @@ impl HydroUi {
             .collect();
         let shown = c.latest_factors().map(|(m, _)| m);
         cols.push(("shown".into(), shown));
+        // issue 12: a loaded measurement's factors over the move shown
+        if let Some(m) = self.measured.loaded.as_deref() {
+            cols.push(("measured".into(), super::measured::measured_move(m, shown)));
+        }
         let pins = &c.pins.pins;
         let (diff_name, a, b) = match pins.len() {
             0 => (String::new(), None, None),

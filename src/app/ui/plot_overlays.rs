@@ -46,6 +46,8 @@ pub struct Overlay<'a> {
     pub events: &'a [crate::run::ModelEvent],
     /// The visible pins with their legends.
     pub pins: Vec<(&'a crate::app::pins::Pin, String)>,
+    /// A loaded measurement (its points in the panes of the signals it holds) and the theme.
+    pub measured: Option<(&'a crate::measured::Measurement, bool)>,
 }
 
 /// What a pane's pointer did with the overlay.
@@ -73,6 +75,7 @@ impl HydroUi {
                     .filter(|(p, _)| p.visible)
                     .collect()
             },
+            measured: self.measured.loaded.as_deref().map(|m| (m, self.dark)),
         }
     }
 
@@ -86,6 +89,14 @@ impl HydroUi {
 }
 
 impl Overlay<'_> {
+    /// The loaded measurement's points in pane `s` over `[a, b]`: drawn before the model's
+    /// curve, so the curve stays visible over the dots.
+    pub fn draw_under(&self, pui: &mut PlotUi<'_>, s: Option<Series>, a: f64, b: f64) {
+        if let (Some((m, dark)), Some(s)) = (self.measured, s) {
+            super::measured::draw_measured(pui, m, s, a, b, dark);
+        }
+    }
+
     /// Draws into pane `s` over the visible time range `[a, b]`, decimated to `width_px`.
     pub fn draw(
         &self,

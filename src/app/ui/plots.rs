@@ -20,6 +20,7 @@ use super::plot_overlays::Overlay;
 use super::{HydroUi, PlotRange};
 use crate::app::core::{AppCore, Command};
 use crate::app::history::Series;
+use crate::app::probes::ProbePane;
 use crate::model::geometry::Target;
 use crate::palette::ui as colors;
 use crate::scenario::moves::Move;
@@ -35,6 +36,8 @@ pub enum Pane {
     Vz,
     Y,
     Pa,
+    /// A probed bond's effort, flow or power (the bond-graph panel; `app::probes`).
+    Probe(ProbePane),
 }
 
 impl Pane {
@@ -47,15 +50,18 @@ impl Pane {
         match self {
             Pane::Dp => Some(Series::Dp),
             Pane::Z => Some(Series::Z),
-            Pane::Error => None,
             Pane::Vz => Some(Series::Vz),
             Pane::Y => Some(Series::Y),
             Pane::Pa => Some(Series::Pa),
+            Pane::Error | Pane::Probe(_) => None,
         }
     }
 
     /// What the pane shows, without the unit ("z", "z − z_target").
     pub fn label(self) -> &'static str {
+        if let Pane::Probe(p) = self {
+            return p.label();
+        }
         match self.series() {
             Some(s) => s.signal().label,
             None => "z − z_target",
@@ -71,11 +77,15 @@ impl Pane {
             Pane::Vz => "v_z",
             Pane::Y => "y",
             Pane::Pa => "p_a",
+            Pane::Probe(p) => p.q.symbol(),
         }
     }
 
     /// The display unit's symbol.
     pub fn unit(self) -> &'static str {
+        if let Pane::Probe(p) = self {
+            return p.unit().symbol;
+        }
         match self.series() {
             Some(s) => s.signal().display.symbol,
             None => units::MM.symbol,
@@ -97,6 +107,7 @@ impl Pane {
             Pane::Vz => 0.02,
             Pane::Y => 0.2,
             Pane::Pa => 1.0,
+            Pane::Probe(p) => p.min_span(),
         }
     }
 }
@@ -196,6 +207,9 @@ fn nearest(ts: &[f64], t: f64) -> Option<usize> {
 /// A pane's value at sample `i` [display unit].
 pub fn value_at(core: &AppCore, targets: &Targets, pane: Pane, i: usize) -> Option<f64> {
     let h = &core.history;
+    if let Pane::Probe(p) = pane {
+        return core.probes.value(p, i);
+    }
     match pane.series() {
         Some(s) => h.values(s).get(i).copied(),
         None => {
@@ -300,6 +314,7 @@ impl HydroUi {
             None => Pane::ALL
                 .into_iter()
                 .filter(|p| self.panes.contains(p))
+                .chain(self.probe_panes())
                 .collect(),
         }
     }
@@ -370,6 +385,7 @@ impl HydroUi {
                     self.maximised = None;
                 }
             }
+            self.probe_toggles_ui(ui);
             if let Some(m) = self.maximised {
                 if ui
                     .button(format!("Restore panes ({} maximised)", m.label()))
@@ -400,6 +416,13 @@ impl HydroUi {
                 .clicked()
             {
                 *csv = Some(true);
+            }
+            if ui
+                .button("Export clip")
+                .on_hover_text("the history shown as a GIF, MP4 or WebM video (rendered in the background)")
+                .clicked()
+            {
+                self.clip.open = true;
             }
         });
     }
@@ -448,10 +471,16 @@ impl HydroUi {
         ui.set_min_height(ui.available_height());
         let mut save = std::mem::take(&mut self.save_plots_requested);
         let mut csv = None;
-        self.plot_header_ui(ui, &mut save, &mut csv);
+        if !self.present.on {
+            self.plot_header_ui(ui, &mut save, &mut csv);
+        }
         // The pointer, placed with last frame's panes (the same as this frame's until a
         // pane moves).
-        self.plots.hover = ui.input(|i| i.pointer.hover_pos()).and_then(|pos| {
+        // (not through a window over the plots, such as the bond graph's)
+        let layer = ui.layer_id();
+        let on_top = |pos: egui::Pos2| ui.ctx().layer_id_at(pos).is_none_or(|l| l == layer);
+        let pointer = ui.input(|i| i.pointer.hover_pos()).filter(|&p| on_top(p));
+        self.plots.hover = pointer.and_then(|pos| {
             self.plots
                 .frames
                 .iter()
@@ -592,9 +621,10 @@ impl HydroUi {
         let error_auto = pane == Pane::Error && !self.plots.error_y_user;
         let dark = self.dark;
         let core = &self.core;
-        let series_pts: Vec<[f64; 2]> = match pane.series() {
-            Some(s) => core.history.decimated(s, x_set.0, x_set.1, width_px),
-            None => core
+        let series_pts: Vec<[f64; 2]> = match (pane, pane.series()) {
+            (Pane::Probe(p), _) => core.probes.decimated(p, x_set.0, x_set.1, width_px),
+            (_, Some(s)) => core.history.decimated(s, x_set.0, x_set.1, width_px),
+            (_, None) => core
                 .history
                 .decimated(Series::Z, x_set.0, x_set.1, width_px)
                 .into_iter()
@@ -661,6 +691,7 @@ impl HydroUi {
                 let (a, b) = (*r.start(), *r.end());
                 pui.set_plot_bounds_y((c - (c - a) / f)..=(c + (b - c) / f));
             }
+            overlay.draw_under(pui, pane.series(), x_set.0, x_set.1);
             pui.line(
                 Line::new(pane.title(), PlotPoints::from(series_pts))
                     .color(curve)

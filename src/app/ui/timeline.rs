@@ -55,6 +55,8 @@ impl HydroUi {
             }
             ui.toggle_value(&mut self.show_events, "Events (E)")
                 .on_hover_text("the list of the model's events; click one to put the cursor there");
+            // issue 12: the Study panel and the Measurement window
+            self.study_buttons(ui);
             if !self.timeline_shown() {
                 ui.weak("pause (Space) to go back in time: timeline, ← / →, Home / End");
             }

@@ -115,6 +115,16 @@ impl HydroUi {
             if ui.button("Help (F1)").clicked() {
                 self.show_help = !self.show_help;
             }
+            if ui
+                .button("Present (F11)")
+                .on_hover_text("presentation mode: full screen, large type, the cutaway beside z and p1 − p2, the caption line")
+                .clicked()
+            {
+                let ctx = ui.ctx().clone();
+                self.set_presenting(&ctx, true);
+            }
+            ui.toggle_value(&mut self.bondgraph.open, "Bond graph")
+                .on_hover_text("B: the live bond graph (hover: equations; click a bond: plot it)");
         });
         ui.horizontal_wrapped(|ui| {
             let c = &self.core;

@@ -6,6 +6,8 @@ use eframe::egui::{self, Sense};
 // The labelled cutaway (issue 11): its own module, hooked in below.
 mod labels;
 pub use labels::{labels_on, laid_out, set_labels_on, LaidOut};
+// The pinned runs' ghosts (issue 10, item 4).
+pub mod ghost;
 
 use super::HydroUi;
 use crate::palette::ui as colors;
@@ -13,9 +15,24 @@ use crate::render::callback::SceneCallback;
 use crate::render::RenderStyle;
 use crate::scene::{colormap, SceneState};
 
+const VIEW_RECT_ID: &str = "hydropos.view3d.rect";
+
+/// Where the last frame drew the 3D view (points), for tests and tools.
+pub fn view_rect(ctx: &egui::Context) -> Option<egui::Rect> {
+    ctx.data(|d| d.get_temp(egui::Id::unique(VIEW_RECT_ID)))
+}
+
 impl HydroUi {
     pub(super) fn view_ui(&mut self, ui: &mut egui::Ui) {
+        let mut spent = 0.0;
+        crate::app::frame_stats::timed(&mut spent, || self.view_inner(ui));
+        self.frame_parts.view = spent;
+    }
+
+    fn view_inner(&mut self, ui: &mut egui::Ui) {
         let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        ui.ctx()
+            .data_mut(|d| d.insert_temp(egui::Id::unique(VIEW_RECT_ID), rect));
         if resp.dragged_by(egui::PointerButton::Primary) {
             let d = resp.drag_delta();
             self.camera.orbit(-d.x as f64 * 0.01, d.y as f64 * 0.01);
@@ -37,10 +54,16 @@ impl HydroUi {
             self.camera = self.core.scene.camera(self.preset);
         }
         let snap = self.core.snapshot();
-        let state = SceneState::from_snapshot(&self.core.scene, &snap);
+        let mut state = SceneState::from_snapshot(&self.core.scene, &snap);
+        let ghosts = ghost::add_ghosts(&self.core, &mut state);
         let painter = ui.painter_at(rect);
+        let ppp = ui.ctx().pixels_per_point();
+        let size_px = [
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        ];
+        self.frame_parts.view_px = size_px;
         if self.gpu_ready {
-            let ppp = ui.ctx().pixels_per_point();
             let cb = SceneCallback {
                 state: state.clone(),
                 camera: self.camera,
@@ -49,12 +72,10 @@ impl HydroUi {
                 } else {
                     RenderStyle::light()
                 },
-                size_px: [
-                    (rect.width() * ppp).round().max(1.0) as u32,
-                    (rect.height() * ppp).round().max(1.0) as u32,
-                ],
+                size_px,
                 scene: self.core.scene.clone(),
                 generation: self.core.scene_generation,
+                moving: self.core.playing,
             };
             painter.add(eframe::egui_wgpu::Callback::new_paint_callback(rect, cb));
         } else {
@@ -67,15 +88,22 @@ impl HydroUi {
                 colors::NO_VIEW_TEXT,
             );
         }
-        legend_ui(&painter, rect, &state, self.core.controls().damper);
+        legend_ui(&painter, rect, &state, self.core.controls().damper, &ghosts);
         // The labelled cutaway (issue 11): labels, target marks, valve badges, the gauge.
         labels::labels_ui(ui, &painter, rect, &self.core.scene, &self.camera, &snap);
         labels::toggle_ui(ui, rect);
     }
 }
 
-/// The pressure colour bar (MPa), the spool magnification and the arrow scale, over the view.
-fn legend_ui(painter: &egui::Painter, rect: egui::Rect, state: &SceneState, damper: bool) {
+/// The pressure colour bar (MPa), the spool magnification, the arrow scale and the pinned
+/// runs' ghosts (each in its colour), over the view.
+fn legend_ui(
+    painter: &egui::Painter,
+    rect: egui::Rect,
+    state: &SceneState,
+    damper: bool,
+    ghosts: &[(String, egui::Color32)],
+) {
     let map = state.pressure_map;
     let bar = egui::Rect::from_min_size(
         egui::pos2(rect.right() - 70.0, rect.top() + 30.0),
@@ -136,7 +164,7 @@ fn legend_ui(painter: &egui::Painter, rect: egui::Rect, state: &SceneState, damp
         lines.push("damper off (grey)".into());
     }
     // on the same dark backing as the colour bar, so it reads on both themes' backgrounds
-    let galley = painter.layout_no_wrap(lines.join("\n"), egui::FontId::proportional(13.0), text);
+    let galley = painter.layout_job(ghost::legend_job(&lines, text, ghosts));
     let at = egui::pos2(rect.left() + 8.0, rect.bottom() - 8.0 - galley.size().y);
     painter.rect_filled(
         egui::Rect::from_min_size(at, galley.size()).expand(4.0),

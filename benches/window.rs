@@ -1,0 +1,71 @@
+//! The real window's frame rate and what each part of a frame costs, under a virtual display
+//! (Xvfb; on a machine without a GPU the 3D view and egui are drawn by llvmpipe/lavapipe).
+//! Runs `hydropos --frame-stats` for `WINDOW_FRAMES` frames (default 60) at 1280×800 and
+//! 1920×1080, playing the paper's damper move (plots live) and paused at t = 0.1 s, and
+//! prints frames/s, the CPU time per frame (every thread) and the breakdown.
+//! Run with `cargo bench --bench window` (needs `xvfb-run`; skipped without it).
+// A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::Command;
+
+fn main() {
+    // `cargo test --all-targets` runs benches once as tests: this one takes minutes of frames
+    if !std::env::args().any(|a| a == "--bench") {
+        println!("window benchmark: run it with `cargo bench --bench window`");
+        return;
+    }
+    if Command::new("xvfb-run").arg("--help").output().is_err() {
+        eprintln!("skipping the window benchmark: no xvfb-run (apt-get install xvfb xauth)");
+        return;
+    }
+    let frames: u64 = std::env::var("WINDOW_FRAMES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(60);
+    let only = std::env::var("WINDOW_CASES").unwrap_or_default();
+    let scenario =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/paper_damper.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "window benchmark: {frames} frames a case, load average {}",
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    for size in ["1280x800", "1920x1080"] {
+        for (case, extra) in [
+            ("playing (plots live)", &[][..]),
+            ("paused at t = 0.1 s", &["--at", "0.1"][..]),
+        ] {
+            let name = format!("{size} {case}");
+            if !only.is_empty() && !only.split(',').any(|o| name.contains(o)) {
+                continue;
+            }
+            let csv = dir.path().join(format!("{size}-{}.csv", extra.len()));
+            let xdg = dir.path().join("xdg");
+            std::fs::create_dir_all(&xdg).unwrap();
+            let out = Command::new("xvfb-run")
+                .args(["-a", "-s", &format!("-screen 0 {size}x24")])
+                .arg(env!("CARGO_BIN_EXE_hydropos"))
+                .arg("--scenario")
+                .arg(&scenario)
+                .args(extra)
+                .args(["--window-size", size, "--quit-after-frames"])
+                .arg(frames.to_string())
+                .arg("--frame-stats")
+                .arg(&csv)
+                .env("XDG_RUNTIME_DIR", &xdg)
+                .env("HOME", dir.path())
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            match err.lines().find_map(|l| l.strip_prefix("frame stats: ")) {
+                Some(summary) if out.status.success() => println!("{name}: {summary}"),
+                _ => println!("{name}: failed ({}): {err}", out.status),
+            }
+        }
+    }
+}

@@ -1,0 +1,36 @@
+//! The window under egui_kittest with kittest's wgpu renderer and the 3D view's resources
+//! installed in it, so snapshots show the cutaway drawn by the window's own paint callback.
+
+use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
+use egui_kittest::Harness;
+
+use hydropos::app::HydroUi;
+
+/// `app` in a harness of `size` points with the 3D view drawn.
+pub fn harness_3d(app: HydroUi, size: [f32; 2]) -> Harness<'static, HydroUi> {
+    harness_3d_and_samples(app, size).0
+}
+
+/// [`harness_3d`], and the multisampling the window uses on this adapter.
+pub fn harness_3d_and_samples(
+    mut app: HydroUi,
+    size: [f32; 2],
+) -> (Harness<'static, HydroUi>, u32) {
+    let rs = create_render_state(
+        default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let samples = hydropos::render::window_samples(&rs.adapter.get_info());
+    hydropos::render::callback::WindowScene::install(
+        &rs,
+        &app.core.scene,
+        app.core.scene_generation,
+    );
+    app.gpu_ready = true;
+    let h = Harness::builder()
+        .with_size(size)
+        .with_step_dt(1.0 / 60.0)
+        .renderer(WgpuTestRenderer::from_render_state(rs))
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app);
+    (h, samples)
+}
