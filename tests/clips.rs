@@ -263,3 +263,36 @@ fn an_interrupted_clip_leaves_the_old_file_as_it_was() {
         "the encoder's temporary file is removed: {temps:?}"
     );
 }
+
+#[test]
+fn a_clip_says_how_it_was_drawn_and_takes_the_samples_asked() {
+    // A clip is drawn as the window draws: without multisampling on a software rasteriser
+    // (where 4× triples a frame's cost), with 4× on a GPU; --samples picks either.
+    let dir = tempfile::tempdir().unwrap();
+    let gif = dir.path().join("a.gif");
+    let (code, err) = hydropos(&clip_args(gif.to_str().unwrap(), "160x90", &[]));
+    assert_eq!(code, 0, "{err}");
+    let software = err.contains("llvmpipe") || err.contains("lavapipe") || err.contains("softpipe");
+    let expected = if software {
+        "no multisampling"
+    } else {
+        "4× multisampling"
+    };
+    assert!(err.contains(expected), "{err}");
+    let auto = gif_frames(&gif);
+    let forced = dir.path().join("b.gif");
+    let (code, err) = hydropos(&clip_args(
+        forced.to_str().unwrap(),
+        "160x90",
+        &["--samples", "4"],
+    ));
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("4× multisampling"), "{err}");
+    let smooth = gif_frames(&forced);
+    assert_eq!(auto.len(), smooth.len());
+    // the same picture, up to the edges
+    assert!(mean_diff(&auto[2], &smooth[2]) < 2.0);
+    if software {
+        assert_ne!(auto[2], smooth[2], "the edges differ");
+    }
+}

@@ -228,7 +228,7 @@ fn make_clip(
     done: &AtomicU64,
     cancel: &AtomicBool,
 ) -> anyhow::Result<String> {
-    let mut gpu = Headless::new(&input.scene)?;
+    let mut gpu = Headless::for_sequence(&input.scene)?;
     let style = if r.dark {
         RenderStyle::dark()
     } else {
@@ -239,6 +239,7 @@ fn make_clip(
     let mut enc = VideoEncoder::start(r.format, r.size, FPS)
         .with_context(|| format!("starting the {} encoder", r.format.name()))?;
     let mut cursor = None;
+    let mut painter = r.overlay.then(|| input.overlay.clone().painter());
     for k in 0..frames {
         if cancel.load(Ordering::Relaxed) {
             bail!("cancelled after {k} of {frames} frames; no clip was written");
@@ -257,10 +258,8 @@ fn make_clip(
         }
         let img = gpu.render(&state, &r.camera, r.size, &style)?;
         let mut rgb = image::DynamicImage::ImageRgba8(img).into_rgb8();
-        if r.overlay {
-            input
-                .overlay
-                .draw(&mut rgb, r.size, c.time())
+        if let Some(p) = painter.as_mut() {
+            p.draw(&mut rgb, r.size, c.time())
                 .map_err(anyhow::Error::msg)?;
         }
         enc.push(rgb)

@@ -66,9 +66,11 @@ pub struct RenderArgs {
     #[arg(long)]
     pub light: bool,
     /// Multisampling: 4 (smooth edges) or 1 (none: what the window draws on a software
-    /// rasteriser, to compare a picture with the window's pixel for pixel).
-    #[arg(long, value_name = "N", default_value_t = 4)]
-    pub samples: u32,
+    /// rasteriser, to compare a picture with the window's pixel for pixel). Default: 4 for a
+    /// still (`--at`); for frames and clips as the window has it, 4 on a GPU and 1 on a
+    /// software rasteriser, where 4 triples a frame's cost.
+    #[arg(long, value_name = "N")]
+    pub samples: Option<u32>,
     #[command(flatten)]
     pub params: ParamArgs,
     #[command(flatten)]
@@ -107,11 +109,8 @@ enum Sink {
 
 pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let size = parse_size(&a.size)?;
-    if !matches!(a.samples, 1 | 4) {
-        bail!(
-            "--samples {} is not allowed: 1 (no multisampling) or 4",
-            a.samples
-        );
+    if let Some(n) = a.samples.filter(|n| !matches!(n, 1 | 4)) {
+        bail!("--samples {n} is not allowed: 1 (no multisampling) or 4");
     }
     let preset = parse_camera(&a.camera)?;
     if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
@@ -172,13 +171,25 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     } else {
         RenderStyle::dark()
     };
-    let overlay = if a.overlay {
+    let mut overlay = if a.overlay {
         let map = PressureMap::for_supply(scene.layout.p_z, scene.layout.p0);
-        Some(strip_and_captions(&params, &scenario, a.time_scale, map)?)
+        Some(strip_and_captions(&params, &scenario, a.time_scale, map)?.painter())
     } else {
         None
     };
-    let mut gpu = Headless::with_samples(&scene, a.samples)?;
+    let mut gpu = match (a.samples, a.at) {
+        (Some(n), _) => Headless::with_samples(&scene, n)?,
+        (None, Some(_)) => Headless::with_samples(&scene, crate::render::SAMPLES)?,
+        (None, None) => Headless::for_sequence(&scene)?,
+    };
+    let drawn_by = format!(
+        "{}, {}",
+        gpu.adapter_info.name,
+        match gpu.samples() {
+            1 => "no multisampling".to_string(),
+            n => format!("{n}× multisampling"),
+        }
+    );
     let stem = a
         .scenario
         .file_stem()
@@ -193,7 +204,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         let state = SceneState::from_snapshot(&scene, &runner.snapshot());
         let img = gpu.render(&state, &camera, size, &style)?;
         let mut rgb = image::DynamicImage::ImageRgba8(img).into_rgb8();
-        if let Some(o) = &overlay {
+        if let Some(o) = overlay.as_mut() {
             o.draw(&mut rgb, size, runner.time())
                 .map_err(anyhow::Error::msg)?;
         }
@@ -338,7 +349,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             size[1],
             bytes as f64 / 1e6,
             frames as f64 / elapsed.max(1e-9),
-            gpu.adapter_info.name
+            drawn_by
         );
         return Ok(());
     }
@@ -375,7 +386,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         dt,
         size[0],
         size[1],
-        gpu.adapter_info.name
+        drawn_by
     );
     Ok(())
 }

@@ -43,6 +43,25 @@ impl Headless {
     /// The same with `samples`-fold multisampling (1: none, as the window on a software
     /// rasteriser; 4).
     pub fn with_samples(scene: &SceneMeshes, samples: u32) -> Result<Self, RenderError> {
+        Self::open(scene, |_| samples)
+    }
+
+    /// For a sequence of pictures (a clip, frames): multisampling as the window has it
+    /// ([`super::window_samples`]: 4× on a GPU, none on a software rasteriser, where 4×
+    /// triples a frame's cost).
+    pub fn for_sequence(scene: &SceneMeshes) -> Result<Self, RenderError> {
+        Self::open(scene, super::window_samples)
+    }
+
+    /// How many samples the pictures get.
+    pub fn samples(&self) -> u32 {
+        self.renderer.samples()
+    }
+
+    fn open(
+        scene: &SceneMeshes,
+        samples: impl FnOnce(&wgpu::AdapterInfo) -> u32,
+    ) -> Result<Self, RenderError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
@@ -61,7 +80,7 @@ impl Headless {
             adapter: adapter_info.name.clone(),
             message: e.to_string(),
         })?;
-        let renderer = SceneRenderer::new(&device, scene, samples);
+        let renderer = SceneRenderer::new(&device, scene, samples(&adapter_info));
         Ok(Self {
             device,
             queue,

@@ -3,6 +3,7 @@
 //! the window shows the same target inside egui through a paint callback ([`callback`]).
 
 pub mod callback;
+pub mod gif_palette;
 mod headless;
 pub mod overlay;
 pub mod video;
@@ -43,6 +44,9 @@ pub fn describe_adapter(adapter: &wgpu::AdapterInfo) -> String {
 /// Multisampling of the window's 3D view on `adapter`: [`SAMPLES`] on a GPU, none on a
 /// software rasteriser (lavapipe/llvmpipe), where 4× multisampling triples the view's cost
 /// (131 ms against 41 ms for 1280×720 here) and the frame rate matters more than smooth edges.
+/// Clips and frame sequences follow the same rule (`render --video` of the paper's move at
+/// 1280×720 with the overlay: 7.9 frames/s with 4×, 22 without; the section view is mostly
+/// straight edges, so the pictures differ little).
 pub fn window_samples(adapter: &wgpu::AdapterInfo) -> u32 {
     if adapter.device_type == wgpu::DeviceType::Cpu {
         1
@@ -366,6 +370,11 @@ impl SceneRenderer {
             }],
         });
         (buf, bg)
+    }
+
+    /// The pipeline's multisampling.
+    pub fn samples(&self) -> u32 {
+        self.samples
     }
 
     /// A target of `size` pixels for this pipeline.

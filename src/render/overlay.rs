@@ -4,6 +4,7 @@
 //! (plotters, the bundled DejaVu Sans) into the frame's RGB pixels, sized from its height so
 //! a 1920×1080 clip reads like a 1280×720 one.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -50,34 +51,39 @@ impl Overlay {
         self.captions.iter().rev().find(|(tc, _)| *tc <= t + 1e-12)
     }
 
-    /// Draws the overlay for simulated time `t` over an RGB picture of `size` pixels.
+    /// Draws the overlay for simulated time `t` over an RGB picture of `size` pixels (all of
+    /// it; a clip draws through a [`Painter`], which draws the unchanging parts once).
     pub fn draw(&self, rgb: &mut [u8], size: [u32; 2], t: f64) -> Result<(), String> {
         crate::plot::register_font();
         let root = BitMapBackend::with_buffer(rgb, (size[0], size[1])).into_drawing_area();
-        self.draw_on(&root, size, t)
+        self.draw_static(&root, size)
+            .and_then(|charts| self.draw_moving(&root, size, t, &charts))
             .map_err(|e| format!("drawing the overlay: {e}"))?;
         root.present()
             .map_err(|e| format!("drawing the overlay: {e}"))
     }
 
-    fn draw_on(
+    /// A painter for a clip's frames.
+    pub fn painter(self) -> Painter {
+        Painter {
+            overlay: self,
+            layer: None,
+        }
+    }
+
+    /// What stays the same all through a clip: the panels, the title, the legend and the
+    /// strip's curves; returns where the strip's charts lie, for [`Self::draw_moving`].
+    fn draw_static(
         &self,
         root: &DrawingArea<BitMapBackend, Shift>,
         [w, h]: [u32; 2],
-        t: f64,
-    ) -> Result<(), Box<dyn std::error::Error>> {
-        // One unit: 1 px at 720 px of height.
-        let s = h as f64 / 720.0;
-        let px = |v: f64| (v * s).round() as i32;
+    ) -> Result<[ChartPlace; 2], Box<dyn std::error::Error>> {
+        let g = Geometry::new([w, h]);
+        let (s, px) = (g.s, |v: f64| g.px(v));
         let font = |size: f64| ("sans-serif", size * s).into_font();
         let (w, h) = (w as i32, h as i32);
 
-        // Top left: what and when.
-        let head = format!(
-            "t = {:.1} ms   ·   playback {}",
-            units::MS.from_si(t),
-            speed_label(self.time_scale)
-        );
+        // Top left: what (and, drawn with the moving parts, when).
         root.draw(&Rectangle::new(
             [
                 (px(10.0), px(10.0)),
@@ -89,11 +95,6 @@ impl Overlay {
             self.title.clone(),
             (px(20.0), px(18.0)),
             font(24.0).color(&pal::TEXT),
-        ))?;
-        root.draw(&Text::new(
-            head,
-            (px(20.0), px(48.0)),
-            font(21.0).color(&pal::TEXT),
         ))?;
 
         // Top right: the pressure legend.
@@ -133,38 +134,14 @@ impl Overlay {
             ))?;
         }
 
-        // Bottom: the strip, and the caption above it.
-        let strip_h = px(150.0);
-        let strip_top = h - strip_h - px(10.0);
-        if let Some((tc, text)) = self.caption_at(t) {
-            let cap_h = px(38.0);
-            root.draw(&Rectangle::new(
-                [
-                    (px(10.0), strip_top - cap_h - px(6.0)),
-                    (w - px(10.0), strip_top - px(6.0)),
-                ],
-                pal::PANEL.filled(),
-            ))?;
-            let style = font(22.0).color(&pal::CAPTION);
-            let line = fit(
-                root,
-                &format!("{:.1} ms: {text}", units::MS.from_si(*tc)),
-                &style,
-                (w - px(40.0)).max(1) as u32,
-            );
-            root.draw(&Text::new(
-                line,
-                (px(20.0), strip_top - cap_h + px(2.0)),
-                style,
-            ))?;
-        }
+        // Bottom: the strip (the caption above it moves).
         root.draw(&Rectangle::new(
-            [(px(10.0), strip_top), (w - px(10.0), h - px(10.0))],
+            [(px(10.0), g.strip_top), (w - px(10.0), h - px(10.0))],
             pal::PANEL.filled(),
         ))?;
         let strip = root.clone().shrink(
-            (px(14.0), strip_top + px(4.0)),
-            ((w - px(28.0)).max(2), (strip_h - px(8.0)).max(2)),
+            (px(14.0), g.strip_top + px(4.0)),
+            ((w - px(28.0)).max(2), (g.strip_h - px(8.0)).max(2)),
         );
         let halves = strip.split_evenly((1, 2));
         let z: Vec<(f64, f64)> = self
@@ -177,21 +154,94 @@ impl Overlay {
             .iter()
             .map(|&(t, _, dp)| (units::MS.from_si(t), units::MPA.from_si(dp)))
             .collect();
-        self.chart(&halves[0], "z [mm]", &z, pal::Z, t, s)?;
-        self.chart(&halves[1], "p1 − p2 [MPa]", &dp, pal::DP, t, s)?;
+        Ok([
+            self.chart(&halves[0], "z [mm]", z, pal::Z, s)?,
+            self.chart(&halves[1], "p1 − p2 [MPa]", dp, pal::DP, s)?,
+        ])
+    }
+
+    /// What changes from frame to frame: the time, the caption, the strip's cursors.
+    fn draw_moving(
+        &self,
+        root: &DrawingArea<BitMapBackend, Shift>,
+        [w, h]: [u32; 2],
+        t: f64,
+        charts: &[ChartPlace; 2],
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let g = Geometry::new([w, h]);
+        let (s, px) = (g.s, |v: f64| g.px(v));
+        let font = |size: f64| ("sans-serif", size * s).into_font();
+        let w = w as i32;
+        let head = format!(
+            "t = {:.1} ms   ·   playback {}",
+            units::MS.from_si(t),
+            speed_label(self.time_scale)
+        );
+        root.draw(&Text::new(
+            head,
+            (px(20.0), px(48.0)),
+            font(21.0).color(&pal::TEXT),
+        ))?;
+        if let Some((tc, text)) = self.caption_at(t) {
+            let cap_h = px(38.0);
+            root.draw(&Rectangle::new(
+                [
+                    (px(10.0), g.strip_top - cap_h - px(6.0)),
+                    (w - px(10.0), g.strip_top - px(6.0)),
+                ],
+                pal::PANEL.filled(),
+            ))?;
+            let style = font(22.0).color(&pal::CAPTION);
+            let line = fit(
+                root,
+                &format!("{:.1} ms: {text}", units::MS.from_si(*tc)),
+                &style,
+                (w - px(40.0)).max(1) as u32,
+            );
+            root.draw(&Text::new(
+                line,
+                (px(20.0), g.strip_top - cap_h + px(2.0)),
+                style,
+            ))?;
+        }
+        // The cursor and a dot on each curve, in the chart's own coordinates.
+        let tm = units::MS.from_si(t);
+        for (chart, colour) in charts.iter().zip([pal::Z, pal::DP]) {
+            let area = root.apply_coord_spec(Cartesian2d::<RangedCoordf64, RangedCoordf64>::new(
+                chart.t.0..chart.t.1,
+                chart.v.0..chart.v.1,
+                chart.pixels.clone(),
+            ));
+            area.draw(&PathElement::new(
+                [(tm, chart.v.0), (tm, chart.v.1)],
+                pal::CURSOR.stroke_width(px(1.5).max(1) as u32),
+            ))?;
+            let at = self
+                .strip
+                .iter()
+                .rev()
+                .find(|p| units::MS.from_si(p.0) <= tm + 1e-9);
+            if let Some(&(_, z, dp)) = at {
+                let v = if colour == pal::Z {
+                    units::MM.from_si(z)
+                } else {
+                    units::MPA.from_si(dp)
+                };
+                area.draw(&Circle::new((tm, v), px(5.0) as u32, colour.filled()))?;
+            }
+        }
         Ok(())
     }
 
-    /// One pane of the strip: the whole run's curve, the cursor at `t` and a dot on the curve.
+    /// One pane of the strip: the whole run's curve; returns where it lies.
     fn chart(
         &self,
         area: &DrawingArea<BitMapBackend, Shift>,
         label: &str,
-        points: &[(f64, f64)],
+        points: Vec<(f64, f64)>,
         colour: pal::Colour,
-        t: f64,
         s: f64,
-    ) -> Result<(), Box<dyn std::error::Error>> {
+    ) -> Result<ChartPlace, Box<dyn std::error::Error>> {
         // The strip spans the run from its first sample (0 for `render`, the range shown for
         // the window's "Export clip").
         let t_start = points.first().map_or(0.0, |p| p.0);
@@ -225,19 +275,117 @@ impl Overlay {
             .label_style(tick.clone())
             .axis_desc_style(tick)
             .draw()?;
-        chart.draw_series(LineSeries::new(
-            points.iter().copied(),
-            colour.stroke_width(px(2.0).max(1)),
-        ))?;
-        let tm = units::MS.from_si(t);
-        chart.draw_series(LineSeries::new(
-            [(tm, lo), (tm, hi)],
-            pal::CURSOR.stroke_width(px(1.5).max(1)),
-        ))?;
-        if let Some(&(_, v)) = points.iter().rev().find(|p| p.0 <= tm + 1e-9) {
-            chart.draw_series([Circle::new((tm, v), px(5.0), colour.filled())])?;
+        chart.draw_series(LineSeries::new(points, colour.stroke_width(px(2.0).max(1))))?;
+        Ok(ChartPlace {
+            pixels: chart.plotting_area().get_pixel_range(),
+            t: (t_start, t_end),
+            v: (lo, hi),
+        })
+    }
+}
+
+/// Where a chart of the strip lies: its plotting area's pixels and the ranges they show.
+#[derive(Debug, Clone)]
+struct ChartPlace {
+    pixels: (std::ops::Range<i32>, std::ops::Range<i32>),
+    /// Time [ms].
+    t: (f64, f64),
+    /// The value, in the chart's unit.
+    v: (f64, f64),
+}
+
+/// The overlay's sizes for a picture: one unit is 1 px at 720 px of height.
+struct Geometry {
+    s: f64,
+    strip_h: i32,
+    strip_top: i32,
+}
+
+impl Geometry {
+    fn new([_, h]: [u32; 2]) -> Self {
+        let s = h as f64 / 720.0;
+        let strip_h = (150.0 * s).round() as i32;
+        Self {
+            s,
+            strip_h,
+            strip_top: h as i32 - strip_h - (10.0 * s).round() as i32,
         }
-        Ok(())
+    }
+
+    fn px(&self, v: f64) -> i32 {
+        (v * self.s).round() as i32
+    }
+}
+
+/// Draws a clip's overlay frame after frame: the unchanging parts are drawn once per
+/// picture size (over black and over white, which gives each pixel's colour and how much
+/// of the picture shows through it) and laid over each frame; only the time, the caption
+/// and the cursors are drawn anew.
+pub struct Painter {
+    overlay: Overlay,
+    layer: Option<Layer>,
+}
+
+struct Layer {
+    size: [u32; 2],
+    /// The unchanging parts drawn over black: their colour, weighted by their cover.
+    over_black: Vec<u8>,
+    /// Over white minus over black: how much of the picture shows through (0..=255).
+    through: Vec<u8>,
+    charts: [ChartPlace; 2],
+}
+
+impl Painter {
+    pub fn overlay(&self) -> &Overlay {
+        &self.overlay
+    }
+
+    /// Draws the overlay for time `t` over an RGB picture of `size` pixels.
+    pub fn draw(&mut self, rgb: &mut [u8], size: [u32; 2], t: f64) -> Result<(), String> {
+        let err = |e: Box<dyn std::error::Error>| format!("drawing the overlay: {e}");
+        if rgb.len() != size[0] as usize * size[1] as usize * 3 {
+            return Err("drawing the overlay: the picture's size is wrong".into());
+        }
+        crate::plot::register_font();
+        if self.layer.as_ref().map(|l| l.size) != Some(size) {
+            let n = rgb.len();
+            let mut black = vec![0u8; n];
+            let mut white = vec![255u8; n];
+            let mut charts = None;
+            for (buf, keep) in [(&mut black, true), (&mut white, false)] {
+                let root = BitMapBackend::with_buffer(buf, (size[0], size[1])).into_drawing_area();
+                let placed = self.overlay.draw_static(&root, size).map_err(err)?;
+                root.present().map_err(|e| err(e.into()))?;
+                if keep {
+                    charts = Some(placed);
+                }
+            }
+            let through = white
+                .iter()
+                .zip(&black)
+                .map(|(w, b)| w.saturating_sub(*b))
+                .collect();
+            self.layer = charts.map(|charts| Layer {
+                size,
+                over_black: black,
+                through,
+                charts,
+            });
+        }
+        let Some(layer) = &self.layer else {
+            return Err("drawing the overlay: no layer".into());
+        };
+        // picture × how much shows through + the parts' own colour (alpha compositing)
+        for ((p, &b), &k) in rgb.iter_mut().zip(&layer.over_black).zip(&layer.through) {
+            if k != 255 {
+                *p = (b as u32 + (*p as u32 * k as u32 + 127) / 255).min(255) as u8;
+            }
+        }
+        let root = BitMapBackend::with_buffer(rgb, (size[0], size[1])).into_drawing_area();
+        self.overlay
+            .draw_moving(&root, size, t, &layer.charts)
+            .map_err(err)?;
+        root.present().map_err(|e| err(e.into()))
     }
 }
 
@@ -292,5 +440,42 @@ mod tests {
             px.iter().any(|&b| b > 200),
             "the overlay draws something light"
         );
+    }
+
+    #[test]
+    fn the_painter_draws_what_the_whole_drawing_does() {
+        let o = Overlay {
+            title: "paper's move".into(),
+            time_scale: 0.05,
+            duration: 0.3,
+            pressure_map: PressureMap::for_supply(0.0, 15e6),
+            strip: (0..=300)
+                .map(|k| {
+                    let t = k as f64 * 1e-3;
+                    (t, 0.04 * (1.0 - t / 0.3), 1e6 * (40.0 * t).sin())
+                })
+                .collect(),
+            captions: vec![(0.0, "a caption".into()), (0.1, "another one".into())],
+        };
+        let size = [640u32, 360u32];
+        // a picture with every level in it, so the compositing is checked everywhere
+        let picture: Vec<u8> = (0..size[0] * size[1] * 3)
+            .map(|i| ((i * 7) % 251) as u8)
+            .collect();
+        let mut painter = o.clone().painter();
+        for t in [0.05, 0.15, 0.25] {
+            let mut whole = picture.clone();
+            o.draw(&mut whole, size, t).unwrap();
+            let mut layered = picture.clone();
+            painter.draw(&mut layered, size, t).unwrap();
+            let worst = whole
+                .iter()
+                .zip(&layered)
+                .map(|(a, b)| (*a as i32 - *b as i32).abs())
+                .max()
+                .unwrap_or(0);
+            assert!(worst <= 2, "t = {t}: a channel differs by {worst}");
+            assert_ne!(whole, picture, "the overlay draws something");
+        }
     }
 }
