@@ -356,13 +356,40 @@ fn a_pinned_run_is_drawn_and_its_factors_shown() {
             })
             .count()
     };
-    let shown = orange(&h.render().unwrap());
+    let error_pane = |h: &Harness<'static, HydroUi>| {
+        h.state()
+            .pane_rects()
+            .into_iter()
+            .find(|(p, _)| *p == hydropos::app::ui::Pane::Error)
+            .map(|(_, r)| r)
+            .unwrap()
+    };
+    let in_rect = |img: &image::RgbaImage, r: egui::Rect, ppp: f32| {
+        let mut part = image::RgbaImage::new(img.width(), img.height());
+        for y in (r.top() * ppp) as u32..((r.bottom() * ppp) as u32).min(img.height()) {
+            for x in (r.left() * ppp) as u32..((r.right() * ppp) as u32).min(img.width()) {
+                part.put_pixel(x, y, *img.get_pixel(x, y));
+            }
+        }
+        part
+    };
+    let ppp = h.ctx.pixels_per_point();
+    let img = h.render().unwrap();
+    let shown = orange(&img);
+    // in z − z_target too, against the pin's own targets
+    let shown_error = orange(&in_rect(&img, error_pane(&h), ppp));
     h.state_mut().core.push(Command::ShowPin(0, false));
     h.run_steps(2);
-    let hidden = orange(&h.render().unwrap());
+    let img = h.render().unwrap();
+    let hidden = orange(&img);
+    let hidden_error = orange(&in_rect(&img, error_pane(&h), ppp));
     assert!(
         shown > hidden + 200,
         "pin A's pixels: {shown} shown, {hidden} hidden"
+    );
+    assert!(
+        shown_error > hidden_error + 50,
+        "pin A's pixels in z − z_target: {shown_error} shown, {hidden_error} hidden"
     );
 }
 

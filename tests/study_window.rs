@@ -298,12 +298,17 @@ fn clicking_a_point_pins_that_run() {
 
 /// Pixels of the measured points' colour inside the z pane.
 fn measured_pixels(h: &mut Harness<'static, HydroUi>) -> usize {
+    measured_pixels_in(h, hydropos::app::ui::Pane::Z)
+}
+
+/// Pixels of the measured points' colour inside `pane`.
+fn measured_pixels_in(h: &mut Harness<'static, HydroUi>, pane: hydropos::app::ui::Pane) -> usize {
     let img = h.render().unwrap();
     let rect = h
         .state()
         .pane_rects()
         .into_iter()
-        .find(|(p, _)| *p == hydropos::app::ui::Pane::Z)
+        .find(|(p, _)| *p == pane)
         .unwrap()
         .1;
     let c = hydropos::palette::ui::MEASURED_DARK;
@@ -325,6 +330,7 @@ fn a_good_measurement_is_drawn_in_the_panes_with_its_factors() {
     let mut h = drawn_window();
     h.run_steps(3);
     let before = measured_pixels(&mut h);
+    let before_error = measured_pixels_in(&mut h, hydropos::app::ui::Pane::Error);
     h.get_by_label("Measurement").click();
     h.run_steps(2);
     let file = data("rig_no_damper.csv");
@@ -342,6 +348,13 @@ fn a_good_measurement_is_drawn_in_the_panes_with_its_factors() {
     assert!(
         after > before + 100,
         "the measured points are not drawn in the z pane ({before} -> {after} pixels)"
+    );
+    // and as z − z_target in the error pane, against the run's targets
+    let after_error = measured_pixels_in(&mut h, hydropos::app::ui::Pane::Error);
+    assert!(
+        after_error > before_error + 50,
+        "the measured points are not drawn in the z − z_target pane \
+         ({before_error} -> {after_error} pixels)"
     );
     // the factors beside the model's
     assert!(h.query_by_label("measured − model").is_some());

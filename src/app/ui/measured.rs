@@ -112,7 +112,10 @@ pub fn pane_points(m: &Measurement, s: Series, a: f64, b: f64) -> Vec<[f64; 2]> 
 
 /// Draws the measured points of `m` into a pane of series `s` over `[a, b]`.
 pub fn draw_measured(pui: &mut PlotUi<'_>, m: &Measurement, s: Series, a: f64, b: f64, dark: bool) {
-    let pts = pane_points(m, s, a, b);
+    draw_points(pui, m, pane_points(m, s, a, b), dark);
+}
+
+fn draw_points(pui: &mut PlotUi<'_>, m: &Measurement, pts: Vec<[f64; 2]>, dark: bool) {
     if pts.is_empty() {
         return;
     }
@@ -126,6 +129,19 @@ pub fn draw_measured(pui: &mut PlotUi<'_>, m: &Measurement, s: Series, a: f64, b
             .color(color)
             .radius(2.6),
     );
+}
+
+/// Draws the measured z of `m` as z − z_target against `targets` over `[a, b]`.
+pub(super) fn draw_measured_error(
+    pui: &mut PlotUi<'_>,
+    m: &Measurement,
+    targets: &super::plots::Targets,
+    a: f64,
+    b: f64,
+    dark: bool,
+) {
+    let pts = targets.error_mm(pane_points(m, Series::Z, a, b));
+    draw_points(pui, m, pts, dark);
 }
 
 /// The move `shown` with the measurement's factors over its window instead of the model's

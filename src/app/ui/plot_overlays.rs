@@ -5,6 +5,7 @@
 use eframe::egui;
 use egui_plot::{Line, LineStyle, PlotPoint, PlotPoints, PlotUi, VLine};
 
+use super::plots::{Pane, Targets};
 use super::timeline::{event_color, event_line};
 use super::HydroUi;
 use crate::app::core::Command;
@@ -89,29 +90,40 @@ impl HydroUi {
 }
 
 impl Overlay<'_> {
-    /// The loaded measurement's points in pane `s` over `[a, b]`: drawn before the model's
-    /// curve, so the curve stays visible over the dots.
-    pub fn draw_under(&self, pui: &mut PlotUi<'_>, s: Option<Series>, a: f64, b: f64) {
-        if let (Some((m, dark)), Some(s)) = (self.measured, s) {
-            super::measured::draw_measured(pui, m, s, a, b, dark);
+    /// The loaded measurement's points in `pane` over `[a, b]` (in z − z_target against the
+    /// live run's `targets`: a measurement is laid over the run of its scenario): drawn
+    /// before the model's curve, so the curve stays visible over the dots.
+    pub fn draw_under(&self, pui: &mut PlotUi<'_>, pane: Pane, targets: &Targets, a: f64, b: f64) {
+        let Some((m, dark)) = self.measured else {
+            return;
+        };
+        match (pane, pane.series()) {
+            (Pane::Error, _) => super::measured::draw_measured_error(pui, m, targets, a, b, dark),
+            (_, Some(s)) => super::measured::draw_measured(pui, m, s, a, b, dark),
+            _ => {}
         }
     }
 
-    /// Draws into pane `s` over the visible time range `[a, b]`, decimated to `width_px`.
+    /// Draws into `pane` over the visible time range `[a, b]`, decimated to `width_px`.
     pub fn draw(
         &self,
         pui: &mut PlotUi<'_>,
-        s: Option<Series>,
+        pane: Pane,
         a: f64,
         b: f64,
         width_px: usize,
         data_y: Option<(f64, f64)>,
     ) -> OverlayResult {
         let mut out = OverlayResult::default();
-        // a pin in the panes of a stored series (z − z_target is derived: none there)
-        for (pin, label) in self.pins.iter().filter(|_| s.is_some()) {
-            let Some(s) = s else { break };
-            let pts = pin.history.decimated(s, a, b, width_px);
+        // a pin in the panes of a stored series, and in z − z_target against its own targets
+        for (pin, label) in &self.pins {
+            let pts = match (pane, pane.series()) {
+                (Pane::Error, _) => {
+                    Targets::of_pin(pin).error_mm(pin.history.decimated(Series::Z, a, b, width_px))
+                }
+                (Pane::Probe(_), _) | (_, None) => continue,
+                (_, Some(s)) => pin.history.decimated(s, a, b, width_px),
+            };
             pui.line(
                 Line::new(label.as_str(), PlotPoints::from(pts))
                     .color(pin.color)

@@ -166,7 +166,6 @@ pub struct Targets {
 
 impl Targets {
     pub fn of(core: &AppCore) -> Self {
-        let p = &core.params;
         let moves: Vec<Move> = core
             .log
             .moves
@@ -174,9 +173,15 @@ impl Targets {
             .copied()
             .chain(core.current_move())
             .collect();
+        Self::of_moves(&core.params, &moves, core.target())
+    }
+
+    /// The targets of a run that made `moves` (in time order) and was held at `held` when
+    /// it made none.
+    pub fn of_moves(p: &crate::model::Params, moves: &[Move], held: Option<Target>) -> Self {
         let before = match moves.first() {
             Some(m) => m.from.and_then(Target::from_number),
-            None => core.target(),
+            None => held,
         };
         let mut steps: Vec<(f64, f64)> = before
             .map(|t| (f64::NEG_INFINITY, t.position(p)))
@@ -184,6 +189,19 @@ impl Targets {
             .collect();
         steps.extend(moves.iter().map(|m| (m.t_start, m.z_target)));
         Self { steps }
+    }
+
+    /// The targets of a pinned run.
+    pub fn of_pin(pin: &crate::app::pins::Pin) -> Self {
+        let moves: Vec<Move> = pin.moves.iter().copied().chain(pin.open_move).collect();
+        Self::of_moves(&pin.params, &moves, pin.controls.target())
+    }
+
+    /// z − z_target [mm] at each of `pts` ([t, z in mm]) that has a target.
+    pub fn error_mm(&self, pts: impl IntoIterator<Item = [f64; 2]>) -> Vec<[f64; 2]> {
+        pts.into_iter()
+            .filter_map(|[t, z]| self.at(t).map(|zt| [t, z - units::MM.from_si(zt)]))
+            .collect()
     }
 
     /// z_target at time `t` [m], if a target was commanded then.
@@ -624,12 +642,12 @@ impl HydroUi {
         let series_pts: Vec<[f64; 2]> = match (pane, pane.series()) {
             (Pane::Probe(p), _) => core.probes.decimated(p, x_set.0, x_set.1, width_px),
             (_, Some(s)) => core.history.decimated(s, x_set.0, x_set.1, width_px),
-            (_, None) => core
-                .history
-                .decimated(Series::Z, x_set.0, x_set.1, width_px)
-                .into_iter()
-                .filter_map(|[t, z]| targets.at(t).map(|zt| [t, z - units::MM.from_si(zt)]))
-                .collect(),
+            (_, None) => {
+                targets.error_mm(
+                    core.history
+                        .decimated(Series::Z, x_set.0, x_set.1, width_px),
+                )
+            }
         };
         let error_r = marks.error_range(&series_pts);
         let (lo, hi) = series_pts
@@ -691,7 +709,7 @@ impl HydroUi {
                 let (a, b) = (*r.start(), *r.end());
                 pui.set_plot_bounds_y((c - (c - a) / f)..=(c + (b - c) / f));
             }
-            overlay.draw_under(pui, pane.series(), x_set.0, x_set.1);
+            overlay.draw_under(pui, pane, targets, x_set.0, x_set.1);
             pui.line(
                 Line::new(pane.title(), PlotPoints::from(series_pts))
                     .color(curve)
@@ -706,7 +724,7 @@ impl HydroUi {
             } else {
                 (lo.is_finite() && hi > lo).then_some((lo, hi))
             };
-            overlay.draw(pui, pane.series(), x_set.0, x_set.1, width_px, data_y)
+            overlay.draw(pui, pane, x_set.0, x_set.1, width_px, data_y)
         });
         Overlay::after(&resp.inner, &resp.response);
         let clicked = resp.inner.clicked;
