@@ -45,8 +45,8 @@ pub fn describe_adapter(adapter: &wgpu::AdapterInfo) -> String {
 /// software rasteriser (lavapipe/llvmpipe), where 4× multisampling triples the view's cost
 /// (131 ms against 41 ms for 1280×720 here) and the frame rate matters more than smooth edges.
 /// Clips and frame sequences follow the same rule (`render --video` of the paper's move at
-/// 1280×720 with the overlay: 9.3 frames/s with 4×, 26.5 without, `cargo bench --bench clip`; the section view is mostly
-/// straight edges, so the pictures differ little).
+/// 1280×720 with the overlay: 9.3 frames/s with 4×, 26.5 without, `cargo bench --bench
+/// clip`; the section view is mostly straight edges, so the pictures differ little).
 pub fn window_samples(adapter: &wgpu::AdapterInfo) -> u32 {
     if adapter.device_type == wgpu::DeviceType::Cpu {
         1
