@@ -675,3 +675,29 @@ fn labels_name_the_parts_and_follow_the_controls() {
     settle(&mut h);
     assert!(!hydropos::app::ui::labels_on(&h.ctx));
 }
+
+#[test]
+fn the_scenario_list_shows_the_scenario_the_window_opened_with() {
+    // the list's shown choice: the combo box's value
+    let shown = |h: &Harness<'static, HydroUi>| -> Vec<String> {
+        h.query_all_by_label("scenario")
+            .filter_map(|n| n.value())
+            .collect()
+    };
+    // opened on the paper's damper move: the list offers that one (not the first in it)
+    let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    let sc = hydropos::scenario::builtin("paper_damper.toml").unwrap();
+    core.play_scenario(&sc).unwrap();
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
+    settle(&mut h);
+    assert_eq!(
+        shown(&h),
+        ["Paper experiment: position 3 to 1, with damper"]
+    );
+    // without a scenario: the paper's move without the damper, first in the list
+    let mut h = harness();
+    settle(&mut h);
+    assert_eq!(shown(&h), ["Paper experiment: position 3 to 1, no damper"]);
+}

@@ -163,6 +163,8 @@ impl HydroUi {
         let camera = core.scene.camera(CameraPreset::Section);
         let param_text = side_panel::param_texts(&core.params);
         let param_generation = core.scene_generation;
+        let shipped = toolbar::scenario_names();
+        let loaded = core.scenario_name().map(str::to_string);
         Self {
             sleeve_slider: core.controls().sleeve_deg,
             core,
@@ -185,9 +187,9 @@ impl HydroUi {
             param_filter: String::new(),
             param_generation,
             paper_params: crate::model::Params::paper().ok(),
-            scenarios: toolbar::scenario_names(),
+            scenario_choice: toolbar::initial_choice(&shipped, loaded.as_deref()),
+            scenarios: shipped,
             param_text,
-            scenario_choice: "paper_no_damper.toml".into(),
             reset_target: Target::T3,
             theme_applied: None,
             show_events: false,

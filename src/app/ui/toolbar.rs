@@ -191,6 +191,15 @@ pub fn falls_short(r: f64, want: f64, lagging: bool) -> bool {
     lagging || r < 0.95 * want
 }
 
+/// The scenario list's first choice: the shipped scenario the window was opened with (by its
+/// name, so `--scenario assets/scenarios/paper_damper.toml` shows it), else the paper's move
+/// without the damper.
+pub(super) fn initial_choice(shipped: &[(String, String)], loaded: Option<&str>) -> String {
+    loaded
+        .and_then(|name| shipped.iter().find(|(_, n)| n == name))
+        .map_or("paper_no_damper.toml".into(), |(file, _)| file.clone())
+}
+
 /// The shipped scenarios: file name and the scenario's own name, as the list shows them.
 pub(super) fn scenario_names() -> Vec<(String, String)> {
     crate::scenario::BUILTIN
