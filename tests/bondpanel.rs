@@ -353,13 +353,7 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
     h.key_press(egui::Key::B);
     settle(&mut h);
     let pane = Pane::Probe(pe);
-    let rect = h
-        .state()
-        .pane_rects()
-        .into_iter()
-        .find(|(p, _)| *p == pane)
-        .unwrap()
-        .1;
+    let rect = common::window::pane_rect(&h, pane);
     let (x0, x1) = h.state().plots.shown;
     let x = rect.left() + ((tc - x0) / (x1 - x0)) as f32 * rect.width();
     h.hover_at(egui::pos2(x, rect.center().y));

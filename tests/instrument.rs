@@ -357,12 +357,7 @@ fn a_pinned_run_is_drawn_and_its_factors_shown() {
             .count()
     };
     let error_pane = |h: &Harness<'static, HydroUi>| {
-        h.state()
-            .pane_rects()
-            .into_iter()
-            .find(|(p, _)| *p == hydropos::app::ui::Pane::Error)
-            .map(|(_, r)| r)
-            .unwrap()
+        common::window::pane_rect(h, hydropos::app::ui::Pane::Error)
     };
     let in_rect = |img: &image::RgbaImage, r: egui::Rect, ppp: f32| {
         let mut part = image::RgbaImage::new(img.width(), img.height());

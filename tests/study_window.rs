@@ -6,6 +6,8 @@
 // A test that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
 use std::time::{Duration, Instant};
@@ -304,13 +306,7 @@ fn measured_pixels(h: &mut Harness<'static, HydroUi>) -> usize {
 /// Pixels of the measured points' colour inside `pane`.
 fn measured_pixels_in(h: &mut Harness<'static, HydroUi>, pane: hydropos::app::ui::Pane) -> usize {
     let img = h.render().unwrap();
-    let rect = h
-        .state()
-        .pane_rects()
-        .into_iter()
-        .find(|(p, _)| *p == pane)
-        .unwrap()
-        .1;
+    let rect = common::window::pane_rect(h, pane);
     let c = hydropos::palette::ui::MEASURED_DARK;
     let ppp = h.ctx.pixels_per_point();
     let mut n = 0;

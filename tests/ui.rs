@@ -397,14 +397,7 @@ fn paused_mid_move() -> Harness<'static, HydroUi> {
     h
 }
 
-fn pane_rect(h: &Harness<'static, HydroUi>, pane: hydropos::app::ui::Pane) -> egui::Rect {
-    h.state()
-        .pane_rects()
-        .into_iter()
-        .find(|(p, _)| *p == pane)
-        .map(|(_, r)| r)
-        .expect("the pane is shown")
-}
+use common::window::pane_rect;
 
 #[test]
 fn hovering_a_plot_shows_the_time_and_every_panes_value() {

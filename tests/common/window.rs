@@ -34,3 +34,16 @@ pub fn harness_3d_and_samples(
         .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app);
     (h, samples)
 }
+
+/// Where `pane` lies in the window (points); the pane must be shown.
+pub fn pane_rect(
+    h: &Harness<'static, HydroUi>,
+    pane: hydropos::app::ui::Pane,
+) -> eframe::egui::Rect {
+    h.state()
+        .pane_rects()
+        .into_iter()
+        .find(|(p, _)| *p == pane)
+        .map(|(_, r)| r)
+        .expect("the pane is shown")
+}
