@@ -694,3 +694,21 @@ fn the_scenario_list_shows_the_scenario_the_window_opened_with() {
     settle(&mut h);
     assert_eq!(shown(&h), ["Paper experiment: position 3 to 1, no damper"]);
 }
+
+/// The labelled cutaway mid-move at 1280×800 (issue 11's snapshot; looked at).
+#[test]
+fn snapshot_of_the_labelled_cutaway() {
+    let mut h = harness_with_3d();
+    settle(&mut h);
+    h.key_press(egui::Key::L);
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(20);
+    h.get_by_label("Pause").click();
+    settle(&mut h);
+    assert!(hydropos::app::ui::labels_on(&h.ctx));
+    // as the whole window's snapshot: a few hundred edge pixels differ between rasterisers
+    h.snapshot_options(
+        "hydropos_window_labels",
+        &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
+    );
+}
