@@ -204,9 +204,17 @@ impl Overlay {
                 style,
             ))?;
         }
-        // The cursor and a dot on each curve, in the chart's own coordinates.
+        // The cursor and a dot on each curve, in the chart's own coordinates; the dot sits
+        // on the last sample at or before t (the strip is in time order).
         let tm = units::MS.from_si(t);
-        for (chart, colour) in charts.iter().zip([pal::Z, pal::DP]) {
+        let k = self
+            .strip
+            .partition_point(|p| units::MS.from_si(p.0) <= tm + 1e-9);
+        let dot = k
+            .checked_sub(1)
+            .map(|k| self.strip[k])
+            .map(|(_, z, dp)| [units::MM.from_si(z), units::MPA.from_si(dp)]);
+        for (i, (chart, colour)) in charts.iter().zip([pal::Z, pal::DP]).enumerate() {
             let area = root.apply_coord_spec(Cartesian2d::<RangedCoordf64, RangedCoordf64>::new(
                 chart.t.0..chart.t.1,
                 chart.v.0..chart.v.1,
@@ -216,18 +224,8 @@ impl Overlay {
                 [(tm, chart.v.0), (tm, chart.v.1)],
                 pal::CURSOR.stroke_width(px(1.5).max(1) as u32),
             ))?;
-            let at = self
-                .strip
-                .iter()
-                .rev()
-                .find(|p| units::MS.from_si(p.0) <= tm + 1e-9);
-            if let Some(&(_, z, dp)) = at {
-                let v = if colour == pal::Z {
-                    units::MM.from_si(z)
-                } else {
-                    units::MPA.from_si(dp)
-                };
-                area.draw(&Circle::new((tm, v), px(5.0) as u32, colour.filled()))?;
+            if let Some(v) = dot {
+                area.draw(&Circle::new((tm, v[i]), px(5.0) as u32, colour.filled()))?;
             }
         }
         Ok(())
@@ -335,11 +333,38 @@ struct Layer {
     charts: [ChartPlace; 2],
 }
 
-impl Painter {
-    pub fn overlay(&self) -> &Overlay {
-        &self.overlay
+impl Layer {
+    /// Draws `overlay`'s unchanging parts for pictures of `size`: once over black, once over
+    /// white.
+    fn draw(overlay: &Overlay, size: [u32; 2]) -> Result<Self, Box<dyn std::error::Error>> {
+        let over = |fill: u8| -> Result<(Vec<u8>, [ChartPlace; 2]), Box<dyn std::error::Error>> {
+            let mut buf = vec![fill; size[0] as usize * size[1] as usize * 3];
+            let charts = {
+                let root =
+                    BitMapBackend::with_buffer(&mut buf, (size[0], size[1])).into_drawing_area();
+                let charts = overlay.draw_static(&root, size)?;
+                root.present()?;
+                charts
+            };
+            Ok((buf, charts))
+        };
+        let (over_black, charts) = over(0)?;
+        let (over_white, _) = over(255)?;
+        let through = over_white
+            .iter()
+            .zip(&over_black)
+            .map(|(w, b)| w.saturating_sub(*b))
+            .collect();
+        Ok(Self {
+            size,
+            over_black,
+            through,
+            charts,
+        })
     }
+}
 
+impl Painter {
     /// Draws the overlay for time `t` over an RGB picture of `size` pixels.
     pub fn draw(&mut self, rgb: &mut [u8], size: [u32; 2], t: f64) -> Result<(), String> {
         let err = |e: Box<dyn std::error::Error>| format!("drawing the overlay: {e}");
@@ -347,33 +372,9 @@ impl Painter {
             return Err("drawing the overlay: the picture's size is wrong".into());
         }
         crate::plot::register_font();
-        if self.layer.as_ref().map(|l| l.size) != Some(size) {
-            let n = rgb.len();
-            let mut black = vec![0u8; n];
-            let mut white = vec![255u8; n];
-            let mut charts = None;
-            for (buf, keep) in [(&mut black, true), (&mut white, false)] {
-                let root = BitMapBackend::with_buffer(buf, (size[0], size[1])).into_drawing_area();
-                let placed = self.overlay.draw_static(&root, size).map_err(err)?;
-                root.present().map_err(|e| err(e.into()))?;
-                if keep {
-                    charts = Some(placed);
-                }
-            }
-            let through = white
-                .iter()
-                .zip(&black)
-                .map(|(w, b)| w.saturating_sub(*b))
-                .collect();
-            self.layer = charts.map(|charts| Layer {
-                size,
-                over_black: black,
-                through,
-                charts,
-            });
-        }
-        let Some(layer) = &self.layer else {
-            return Err("drawing the overlay: no layer".into());
+        let layer = match &mut self.layer {
+            Some(l) if l.size == size => l,
+            slot => slot.insert(Layer::draw(&self.overlay, size).map_err(err)?),
         };
         // picture × how much shows through + the parts' own colour (alpha compositing)
         for ((p, &b), &k) in rgb.iter_mut().zip(&layer.over_black).zip(&layer.through) {

@@ -196,27 +196,19 @@ fn encode_gif(
         u16::try_from(w).map_err(|_| io::Error::other("a GIF is at most 65535 pixels wide"))?,
         u16::try_from(h).map_err(|_| io::Error::other("a GIF is at most 65535 pixels high"))?,
     );
-    // The encoder starts with the first frame: its palette is the clip's global one.
-    let mut out = Some(BufWriter::new(out));
-    let mut enc = None;
-    let mut palette: Option<super::gif_palette::GifPalette> = None;
-    for img in rx {
-        let pal =
-            palette.get_or_insert_with(|| super::gif_palette::GifPalette::train(img.as_raw()));
-        if enc.is_none() {
-            let Some(file) = out.take() else { break };
-            let mut e = gif::Encoder::new(file, w, h, &pal.rgb()).map_err(err)?;
-            e.set_repeat(gif::Repeat::Infinite).map_err(err)?;
-            enc = Some(e);
-        }
-        let Some(e) = enc.as_mut() else { break };
-        let mut frame = gif::Frame::from_indexed_pixels(w, h, pal.indices(img.as_raw()), None);
-        frame.delay = delay_cs.min(u16::MAX as u32) as u16;
-        e.write_frame(&frame).map_err(err)?;
-    }
-    let Some(enc) = enc else {
+    // The first frame trains the clip's global palette, so the encoder starts with it.
+    let mut frames = rx.into_iter();
+    let Some(first) = frames.next() else {
         return Err(io::Error::other("the clip has no frames"));
     };
+    let mut palette = super::gif_palette::GifPalette::train(first.as_raw());
+    let mut enc = gif::Encoder::new(BufWriter::new(out), w, h, &palette.rgb()).map_err(err)?;
+    enc.set_repeat(gif::Repeat::Infinite).map_err(err)?;
+    for img in std::iter::once(first).chain(frames) {
+        let mut frame = gif::Frame::from_indexed_pixels(w, h, palette.indices(img.as_raw()), None);
+        frame.delay = delay_cs.min(u16::MAX as u32) as u16;
+        enc.write_frame(&frame).map_err(err)?;
+    }
     // Writes the trailer and flushes.
     enc.into_inner().map_err(err)?.flush()
 }
