@@ -103,13 +103,7 @@ fn b_opens_the_panel_with_every_element_labelled_and_the_damper_only_when_connec
     for (b, bond) in g.bonds.iter().enumerate() {
         let v = p.values.bonds[b];
         let (e, f) = fmt_bond(bond.domain, v.effort, v.flow);
-        let texts: Vec<&str> = p
-            .texts
-            .iter()
-            .filter(|t| t.tag == Tag::Bond(b))
-            .map(|t| t.text.as_str())
-            .collect();
-        assert_eq!(texts, [e.as_str(), f.as_str()], "{}", bond.id);
+        assert_eq!(bond_texts(&p, b), [e.as_str(), f.as_str()], "{}", bond.id);
     }
     // readable: no value or label drawn smaller than the floor
     for t in p.texts.iter().filter(|t| t.tag != Tag::Decoration) {
@@ -135,6 +129,15 @@ fn b_opens_the_panel_with_every_element_labelled_and_the_damper_only_when_connec
 }
 
 /// The panel's values against the command's JSON: every bond's effort and flow.
+/// The texts the panel painted along bond `b` (its effort and its flow).
+fn bond_texts(p: &hydropos::app::ui::Painted, b: usize) -> Vec<&str> {
+    p.texts
+        .iter()
+        .filter(|t| t.tag == Tag::Bond(b))
+        .map(|t| t.text.as_str())
+        .collect()
+}
+
 fn assert_values_match(h: &Harness<'static, HydroUi>, json: &serde_json::Value) {
     let p = h
         .state()
@@ -165,13 +168,7 @@ fn assert_values_match(h: &Harness<'static, HydroUi>, json: &serde_json::Value) 
             jb["effort"].as_f64().unwrap(),
             jb["flow"].as_f64().unwrap(),
         );
-        let texts: Vec<&str> = p
-            .texts
-            .iter()
-            .filter(|t| t.tag == Tag::Bond(b))
-            .map(|t| t.text.as_str())
-            .collect();
-        assert_eq!(texts, [e.as_str(), f.as_str()], "{id}");
+        assert_eq!(bond_texts(p, b), [e.as_str(), f.as_str()], "{id}");
     }
 }
 

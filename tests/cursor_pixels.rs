@@ -19,9 +19,7 @@ use std::process::Command as Process;
 
 use image::RgbaImage;
 
-use hydropos::app::{AppCore, Command, HydroUi};
-use hydropos::model::geometry::Target;
-use hydropos::model::Params;
+use hydropos::app::{Command, HydroUi};
 
 const SCENARIO: &str = "paper_no_damper.toml";
 /// A block's mean differs by more than this (0–255, any channel): the block differs.
@@ -38,12 +36,7 @@ fn scenario_file() -> std::path::PathBuf {
 /// The window (1280×800, the 3D view made tall) after the paper's move, paused with the
 /// cursor at `t`; its picture, the 3D view's rect in pixels and its multisampling.
 fn window_at(t: f64) -> (RgbaImage, [u32; 4], u32) {
-    let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
-    let sc = hydropos::scenario::builtin(SCENARIO).unwrap();
-    core.play_scenario(&sc).unwrap();
-    core.run_to(sc.duration);
-    core.playing = false;
-    let mut app = HydroUi::new(core);
+    let mut app = HydroUi::new(common::window::core_played(SCENARIO));
     // the plots at their smallest: a big 3D view to compare
     app.plot_fraction = 0.2;
     let (mut h, samples) = common::window::harness_3d_and_samples(app, [1280.0, 800.0]);

@@ -28,11 +28,7 @@ fn scenario_file() -> std::path::PathBuf {
 
 /// The window with the paper's move played to its end (paused there).
 fn played() -> Harness<'static, HydroUi> {
-    let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
-    let sc = hydropos::scenario::builtin(SCENARIO).unwrap();
-    core.play_scenario(&sc).unwrap();
-    core.run_to(sc.duration);
-    core.playing = false;
+    let core = common::window::core_played(SCENARIO);
     Harness::builder()
         .with_size([1280.0, 800.0])
         .with_step_dt(1.0 / 60.0)

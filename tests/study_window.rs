@@ -43,11 +43,7 @@ fn window() -> Harness<'static, HydroUi> {
 /// The window drawn by kittest's wgpu renderer (for pictures and pixel checks), with the
 /// paper's move played to its end and paused.
 fn drawn_window() -> Harness<'static, HydroUi> {
-    let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
-    let sc = hydropos::scenario::builtin("paper_no_damper.toml").unwrap();
-    core.play_scenario(&sc).unwrap();
-    core.run_to(sc.duration);
-    core.playing = false;
+    let core = common::window::core_played("paper_no_damper.toml");
     Harness::builder()
         .with_size([1280.0, 800.0])
         .with_step_dt(1.0 / 60.0)

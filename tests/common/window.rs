@@ -47,3 +47,18 @@ pub fn pane_rect(
         .map(|(_, r)| r)
         .expect("the pane is shown")
 }
+
+/// The window's core with the shipped scenario `file` played to its end, paused there.
+pub fn core_played(file: &str) -> hydropos::app::AppCore {
+    let mut core = hydropos::app::AppCore::new(
+        hydropos::model::Params::paper().expect("the shipped parameter set loads"),
+        hydropos::model::geometry::Target::T3,
+        false,
+    )
+    .expect("the window's core at rest");
+    let sc = hydropos::scenario::builtin(file).expect("a shipped scenario");
+    core.play_scenario(&sc).expect("the scenario starts");
+    core.run_to(sc.duration);
+    core.playing = false;
+    core
+}
