@@ -67,8 +67,7 @@ const W: Unit = Unit::new("W", 1.0);
 /// has the same bonds first, in the same order (a test holds it), so a bond's index is the
 /// same in both.
 pub fn full_graph() -> &'static BondGraph {
-    static G: OnceLock<BondGraph> = OnceLock::new();
-    G.get_or_init(|| BondGraph::new(true))
+    graph(true)
 }
 
 /// The two graphs, without and with the damper.
