@@ -122,7 +122,7 @@ pub fn flows_in(
     let dd = p2 - p_a;
     // (3.1) the bridge rectifies p2 − p_a; |·| and sgn are smoothed over p_sg.
     let dp_bridge = (dd * dd + p.p_sg * p.p_sg).sqrt() - p.p_sg;
-    let sgn = (dd / p.p_sg).tanh();
+    let sgn = smooth_sign(dd / p.p_sg);
     let a_y = p.w_y * (y - p.y_ov).max(0.0);
     let f_stop = stop.force(p, y, v_y);
     DamperFlows {
@@ -142,6 +142,23 @@ pub fn flows_in(
     }
 }
 
+/// tanh(x) as (1 − e^(−2|x|)) / (1 + e^(−2|x|)) with x's sign: libm's `tanh` goes through
+/// `expm1` and was a fifth of the damper's right-hand side. The two agree to 4e-16 (two ulp)
+/// in absolute terms (`tests` below); only the relative error of tiny |x| is larger, where
+/// the sign multiplies a flow that is zero to that accuracy anyway.
+#[inline]
+fn smooth_sign(x: f64) -> f64 {
+    let a = x.abs();
+    // tanh(19) = 1 − 6e-17: 1 in f64.
+    let t = if a >= 19.0 {
+        1.0
+    } else {
+        let e = (-2.0 * a).exp();
+        (1.0 - e) / (1.0 + e)
+    };
+    t.copysign(x)
+}
+
 /// Spring force F_s = y/C_s + F_s0 (eq. 3.4) [N].
 #[inline]
 pub fn spring_force(p: &Params, y: f64) -> f64 {
@@ -158,4 +175,25 @@ pub fn spool_acceleration(p: &Params, f: &DamperFlows, y: f64, v_y: f64) -> f64 
 #[inline]
 pub fn accumulator_dp(p: &Params, f: &DamperFlows) -> f64 {
     (f.Q_td + f.Q_sp - f.Q_a) / p.C_a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::smooth_sign;
+
+    #[test]
+    fn smooth_sign_is_tanh() {
+        let mut x = -40.0;
+        while x <= 40.0 {
+            let (got, want) = (smooth_sign(x), x.tanh());
+            assert!((got - want).abs() <= 4e-16, "x = {x}: {got} vs {want}");
+            assert_eq!(got.signum(), want.signum(), "x = {x}");
+            x += 0.001_3;
+        }
+        for x in [0.0, 1e-300, -1e-12, 1e-6, 19.0, -19.0, 1e300, f64::INFINITY] {
+            let (got, want) = (smooth_sign(x), x.tanh());
+            assert!((got - want).abs() <= 4e-16, "x = {x}: {got} vs {want}");
+        }
+        assert!(smooth_sign(f64::NAN).is_nan());
+    }
 }

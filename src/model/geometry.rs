@@ -123,15 +123,46 @@ pub struct Opening {
 
 impl Opening {
     /// Open area towards chamber 1 for the piston at z (SPEC §9) [m²].
+    #[inline]
     pub fn area_ch1(&self, z: f64, l_p: f64) -> f64 {
         let e1 = z - 0.5 * l_p;
-        self.w * (self.s1.min(e1) - self.s0).max(0.0)
+        self.w * pos(lesser(self.s1, e1) - self.s0)
     }
 
     /// Open area towards chamber 2 for the piston at z (SPEC §9) [m²].
+    #[inline]
     pub fn area_ch2(&self, z: f64, l_p: f64) -> f64 {
         let e2 = z + 0.5 * l_p;
-        self.w * (self.s1 - self.s0.max(e2)).max(0.0)
+        self.w * pos(self.s1 - greater(self.s0, e2))
+    }
+}
+
+// `f64::min`/`max` with their NaN rules cost several instructions each; the right-hand side
+// takes 24 of them per evaluation. For numbers these are the same (a NaN state is refused by
+// the solver before it gets here).
+#[inline]
+fn lesser(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+#[inline]
+fn greater(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+/// max(x, 0).
+#[inline]
+fn pos(x: f64) -> f64 {
+    if x > 0.0 {
+        x
+    } else {
+        0.0
     }
 }
 

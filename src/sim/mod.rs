@@ -733,8 +733,9 @@ impl Simulation {
         } else {
             None
         };
+        // The last piece's buffers are reused: this runs at every step.
         let mut piece = Piece {
-            step: Step::default(),
+            step: self.piece.take().map(|p| p.step).unwrap_or_default(),
             origin: self.origin,
             friction: self.friction,
             stop: self.stop,
@@ -772,7 +773,9 @@ impl Simulation {
             }
             _ => {
                 piece.step.clone_from(&self.step);
-                self.x = State::from_slice(&self.step.y1(), &self.x);
+                let mut y1 = [0.0; crate::model::state::N_FULL];
+                self.step.y1_into(&mut y1[..n]);
+                self.x = State::from_slice(&y1[..n], &self.x);
                 let t1 = self.origin + self.step.t1();
                 self.t = if t_limit.is_finite()
                     && (t_limit - t1).abs() <= 4.0 * f64::EPSILON * t_limit.abs()

@@ -69,8 +69,17 @@ impl Step {
 
     /// The state at the end of the step.
     pub fn y1(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.n()];
+        self.y1_into(&mut out);
+        out
+    }
+
+    /// [`Self::y1`] into `out` (length n), without allocating.
+    pub fn y1_into(&self, out: &mut [f64]) {
         let n = self.n();
-        (0..n).map(|i| self.y0[i] + self.z[2 * n + i]).collect()
+        for ((o, &y), &z3) in out[..n].iter_mut().zip(&self.y0).zip(&self.z[2 * n..]) {
+            *o = y + z3;
+        }
     }
 
     /// The solution at time t (inside the step; outside it extrapolates).

@@ -6,8 +6,10 @@
 //! `DMatrix::lu` allocates the matrix and its permutation on every factorisation and goes
 //! through its generic storage on every solve; at n ≤ 11 that overhead is as large as the
 //! arithmetic. This is the textbook algorithm (Golub & Van Loan, Alg. 3.4.1: row pivoting
-//! on the largest modulus) on one flat row-major buffer reused from step to step; the tests
-//! below check it against nalgebra's LU on random and on singular matrices.
+//! on the largest modulus) on one flat row-major buffer reused from step to step; the solves
+//! run down the factors' columns with the pivots' reciprocals kept (Alg. 3.1.3's column
+//! form), and the model's two sizes have loops of fixed length (see [`Lu::solve`]). The
+//! tests below check it against nalgebra's LU on random and on singular matrices.
 
 use nalgebra::Complex;
 
@@ -23,6 +25,7 @@ pub trait Scalar:
     /// A cheap modulus for choosing pivots (|x|, or |re| + |im|).
     fn modulus(self) -> f64;
     fn is_zero(self) -> bool;
+    fn one() -> Self;
 }
 
 impl Scalar for f64 {
@@ -33,6 +36,10 @@ impl Scalar for f64 {
     #[inline]
     fn is_zero(self) -> bool {
         self == 0.0
+    }
+    #[inline]
+    fn one() -> Self {
+        1.0
     }
 }
 
@@ -45,6 +52,10 @@ impl Scalar for Complex<f64> {
     fn is_zero(self) -> bool {
         self.re == 0.0 && self.im == 0.0
     }
+    #[inline]
+    fn one() -> Self {
+        Complex::new(1.0, 0.0)
+    }
 }
 
 /// P·A = L·U of an n×n matrix, L unit lower and U upper triangular, both in `a`.
@@ -53,6 +64,12 @@ pub struct Lu<T> {
     n: usize,
     /// Row-major n×n: U on and above the diagonal, L's multipliers below.
     a: Vec<T>,
+    /// The factors by column (column k at `cols[k·n..]`), for the solves, which go down
+    /// the columns: each unknown found updates every later right-hand side at once, so the
+    /// updates are independent of each other instead of one dependent chain per row.
+    cols: Vec<T>,
+    /// 1 / U_kk: the solves multiply (a division, complex above all, costs several).
+    inv_diag: Vec<T>,
     /// Row k of the factors is row `perm[k]` of A.
     perm: Vec<usize>,
     /// A zero pivot was met: solves fail.
@@ -64,6 +81,8 @@ impl<T: Scalar> Lu<T> {
         Self {
             n,
             a: vec![T::default(); n * n],
+            cols: vec![T::default(); n * n],
+            inv_diag: vec![T::default(); n],
             perm: (0..n).collect(),
             singular: false,
         }
@@ -76,7 +95,16 @@ impl<T: Scalar> Lu<T> {
 
     /// Factors the matrix in place; returns false if it is singular.
     pub fn factor(&mut self) -> bool {
-        let n = self.n;
+        // Fixed sizes unrolled, as in [`Self::solve`].
+        match self.n {
+            8 => self.factor_n::<8>(),
+            11 => self.factor_n::<11>(),
+            _ => self.factor_n::<0>(),
+        }
+    }
+
+    fn factor_n<const N: usize>(&mut self) -> bool {
+        let n = if N == 0 { self.n } else { N };
         let a = &mut self.a;
         for (k, p) in self.perm.iter_mut().enumerate() {
             *p = k;
@@ -115,6 +143,12 @@ impl<T: Scalar> Lu<T> {
                 }
             }
         }
+        for k in 0..n {
+            for i in 0..n {
+                self.cols[k * n + i] = a[i * n + k];
+            }
+            self.inv_diag[k] = T::one() / a[k * n + k];
+        }
         !self.singular
     }
 
@@ -124,29 +158,61 @@ impl<T: Scalar> Lu<T> {
         if self.singular {
             return false;
         }
+        // The model's two sizes get loops of fixed length, which the compiler unrolls: at
+        // n ≤ 11 the loops' own branches (a new trip count for every column) cost as much
+        // as their arithmetic.
+        match self.n {
+            8 => self.solve_fixed::<8>(b),
+            11 => self.solve_fixed::<11>(b),
+            _ => self.solve_any(b, tmp),
+        }
+        true
+    }
+
+    fn solve_fixed<const N: usize>(&self, b: &mut [T]) {
+        let cols = &self.cols[..N * N];
+        let b = &mut b[..N];
+        let mut t = [T::default(); N];
+        for k in 0..N {
+            t[k] = b[self.perm[k]];
+        }
+        for k in 0..N {
+            let c = t[k];
+            for i in k + 1..N {
+                t[i] -= cols[k * N + i] * c;
+            }
+        }
+        for k in (0..N).rev() {
+            let x = t[k] * self.inv_diag[k];
+            b[k] = x;
+            for i in 0..k {
+                t[i] -= cols[k * N + i] * x;
+            }
+        }
+    }
+
+    fn solve_any(&self, b: &mut [T], tmp: &mut [T]) {
         let n = self.n;
-        let a = &self.a;
         let (b, tmp) = (&mut b[..n], &mut tmp[..n]);
         for (t, &p) in tmp.iter_mut().zip(&self.perm) {
             *t = b[p];
         }
-        // L·c = P·b (unit diagonal), then U·x = c; the slices spare the bounds checks.
-        for (i, row) in a.chunks_exact(n).enumerate() {
-            let (done, rest) = tmp.split_at_mut(i);
-            let mut s = rest[0];
-            for (&l, &c) in row[..i].iter().zip(done.iter()) {
-                s -= l * c;
+        // L·c = P·b (unit diagonal), column by column; c_k is final once the columns
+        // before k are subtracted.
+        for (k, col) in self.cols.chunks_exact(n).enumerate() {
+            let c = tmp[k];
+            for (t, &l) in tmp[k + 1..].iter_mut().zip(&col[k + 1..]) {
+                *t -= l * c;
             }
-            rest[0] = s;
         }
-        for (i, row) in a.chunks_exact(n).enumerate().rev() {
-            let mut s = tmp[i];
-            for (&u, &x) in row[i + 1..].iter().zip(b[i + 1..].iter()) {
-                s -= u * x;
+        // U·x = c, from the last column back.
+        for (k, col) in self.cols.chunks_exact(n).enumerate().rev() {
+            let x = tmp[k] * self.inv_diag[k];
+            b[k] = x;
+            for (t, &u) in tmp[..k].iter_mut().zip(&col[..k]) {
+                *t -= u * x;
             }
-            b[i] = s / row[i];
         }
-        true
     }
 }
 

@@ -362,12 +362,19 @@ impl Radau5 {
         out: &mut Step,
     ) -> Result<(), SolverError> {
         let mut work = std::mem::take(&mut self.work);
-        let r = self.step_with(sys, t, y, t_end, out, &mut work);
+        // The model's two sizes get their own copies with n a constant: the compiler then
+        // unrolls the short per-state loops, whose branches (n = 8 or 11 trips) cost as much
+        // as their arithmetic. `0` is the copy for any n (the tests' small systems).
+        let r = match self.n {
+            8 => self.step_with::<S, 8>(sys, t, y, t_end, out, &mut work),
+            11 => self.step_with::<S, 11>(sys, t, y, t_end, out, &mut work),
+            _ => self.step_with::<S, 0>(sys, t, y, t_end, out, &mut work),
+        };
         self.work = work;
         r
     }
 
-    fn step_with<S: OdeSystem + ?Sized>(
+    fn step_with<S: OdeSystem + ?Sized, const N: usize>(
         &mut self,
         sys: &S,
         t: f64,
@@ -376,7 +383,8 @@ impl Radau5 {
         out: &mut Step,
         wk: &mut Work,
     ) -> Result<(), SolverError> {
-        let n = self.n;
+        let n = if N == 0 { self.n } else { N };
+        let y = &y[..n];
         let Work {
             f0,
             sc,
@@ -396,6 +404,7 @@ impl Radau5 {
             lu_r,
             lu_c,
         } = wk;
+        let (f0, y_new, ze, err) = (&mut f0[..n], &mut y_new[..n], &mut ze[..n], &mut err[..n]);
         let span = t_end - t;
         if span <= 0.0 {
             return Err(SolverError::BadInterval { t, t_end });
@@ -463,7 +472,7 @@ impl Radau5 {
             self.scale(y, sc);
             let newton_tol =
                 (10.0 * f64::EPSILON / self.tol.rtol).max(0.03f64.min(self.tol.rtol.sqrt()));
-            let (converged, iters, rate) = self.newton(
+            let (converged, iters, rate) = self.newton::<S, N>(
                 sys,
                 t,
                 y,
@@ -611,7 +620,7 @@ struct NewtonWork<'a> {
 impl Radau5 {
     /// Simplified Newton on the collocation system in transformed variables W = T⁻¹Z.
     #[allow(clippy::too_many_arguments)]
-    fn newton<S: OdeSystem + ?Sized>(
+    fn newton<S: OdeSystem + ?Sized, const N: usize>(
         &mut self,
         sys: &S,
         t: f64,
@@ -631,7 +640,16 @@ impl Radau5 {
             tc,
         }: NewtonWork,
     ) -> (bool, usize, f64) {
-        let n = self.n;
+        let n = if N == 0 { self.n } else { N };
+        let (y, sc, z, f, ys, w) = (
+            &y[..n],
+            &sc[..n],
+            &mut z[..3 * n],
+            &mut f[..3 * n],
+            &mut ys[..n],
+            &mut w[..3 * n],
+        );
+        let (gr, gc) = (&mut gr[..n], &mut gc[..n]);
         for s in 0..3 {
             for i in 0..n {
                 w[s * n + i] = (0..3).map(|k| TI[s][k] * z[k * n + i]).sum();
@@ -662,9 +680,8 @@ impl Radau5 {
             }
             let mut s2 = 0.0;
             for i in 0..n {
-                s2 += (gr[i] / sc[i]).powi(2)
-                    + (gc[i].re / sc[i]).powi(2)
-                    + (gc[i].im / sc[i]).powi(2);
+                let r = 1.0 / sc[i];
+                s2 += (gr[i] * r).powi(2) + (gc[i].re * r).powi(2) + (gc[i].im * r).powi(2);
             }
             let dz = (s2 / (3 * n) as f64).sqrt();
             if let Some(old) = dz_old {
