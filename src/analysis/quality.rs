@@ -123,6 +123,9 @@ struct Run {
 /// 1e-5 s grid, 50 times the paper's move) before it thins them.
 pub const MAX_RUNS: usize = 1 << 18;
 
+/// Runs reserved when a move opens (0.33 s of motion on the 1e-5 s grid, 786 kB).
+const RESERVED_RUNS: usize = 1 << 15;
+
 impl QualityStream {
     /// A move switched at `t_start` with the piston at `z_start`; its first sample is
     /// `(t_start, z_start)`.
@@ -131,14 +134,19 @@ impl QualityStream {
     }
 
     fn with_bound(t_start: f64, z_start: f64, bound: usize) -> Self {
+        // Room for a move like the paper's (30 000 grid samples) from the start: growing by
+        // doubling copied the runs over and over (a tenth of a `simulate` process's own time).
+        // The memory is only reserved; the pages are touched as runs arrive.
+        let mut runs = Vec::with_capacity(bound.clamp(4, RESERVED_RUNS));
+        runs.push(Run {
+            t_first: t_start,
+            t_last: t_start,
+            z: z_start,
+        });
         Self {
             t_start,
             z_start,
-            runs: vec![Run {
-                t_first: t_start,
-                t_last: t_start,
-                z: z_start,
-            }],
+            runs,
             bound: bound.max(4),
             stride: 1,
             seen: 0,
