@@ -135,7 +135,7 @@ impl QualityStream {
 
     fn with_bound(t_start: f64, z_start: f64, bound: usize) -> Self {
         // Room for a move like the paper's (30 000 grid samples) from the start: growing by
-        // doubling copied the runs over and over (a tenth of a `simulate` process's own time).
+        // doubling copied the runs over and over (3.7 % of a `simulate` process).
         // The memory is only reserved; the pages are touched as runs arrive.
         let mut runs = Vec::with_capacity(bound.clamp(4, RESERVED_RUNS));
         runs.push(Run {

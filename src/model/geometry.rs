@@ -138,8 +138,9 @@ impl Opening {
 }
 
 // `f64::min`/`max` with their NaN rules cost several instructions each; the right-hand side
-// takes 24 of them per evaluation. For numbers these are the same (a NaN state is refused by
-// the solver before it gets here).
+// takes 24 of them per evaluation. For numbers these are the same; they differ only for a NaN
+// z, where the chambers' capacitances and dz/dt are NaN anyway and the solver refuses the
+// evaluation.
 #[inline]
 fn lesser(a: f64, b: f64) -> f64 {
     if a < b {
