@@ -59,6 +59,17 @@ fn click_at(h: &mut Harness<'static, HydroUi>, pos: egui::Pos2) {
     h.run_steps(3);
 }
 
+/// Where the panel painted last drew bond `id`'s midpoint.
+fn bond_point(h: &Harness<'static, HydroUi>, id: &str) -> egui::Pos2 {
+    let painted = h
+        .state()
+        .bondgraph
+        .last
+        .as_ref()
+        .expect("the panel painted");
+    painted.bond_point(id).expect("a bond of the graph")
+}
+
 /// `hydropos bondgraph --json` of a shipped scenario at `t`.
 fn json_at(file: &str, t: f64) -> serde_json::Value {
     let o = run(&[
@@ -267,14 +278,7 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
     let mut h = paused_at(file, 0.06);
     open_panel(&mut h);
     let id = "1_A-TF_A";
-    let at = h
-        .state()
-        .bondgraph
-        .last
-        .as_ref()
-        .unwrap()
-        .bond_point(id)
-        .unwrap();
+    let at = bond_point(&h, id);
     click_at(&mut h, at);
     let b = probes::full_graph().bond_index(id).unwrap() as u8;
     let panes: Vec<Pane> = Quantity::ALL
@@ -472,14 +476,7 @@ fn snapshot_of_the_window_with_the_bond_graph_mid_move() {
     let mut h = harness_with_3d_at("paper_damper.toml", 0.03, [1280.0, 800.0]);
     open_panel(&mut h);
     // a probe, so the picture shows one in the plots too
-    let at = h
-        .state()
-        .bondgraph
-        .last
-        .as_ref()
-        .unwrap()
-        .bond_point("1_A-TF_A")
-        .unwrap();
+    let at = bond_point(&h, "1_A-TF_A");
     click_at(&mut h, at);
     h.run_steps(3);
     h.snapshot_options(
