@@ -261,22 +261,84 @@ impl Sleeve {
         }
     }
 
-    /// Open areas (towards chamber 1, towards chamber 2) of a valve's group at z and the
-    /// sleeve angle, each opening scaled by its detent weight [m²].
-    pub fn group_areas(&self, group: Group, z: f64, sleeve_deg: f64) -> (f64, f64) {
-        let targets = match group {
-            Group::Left => [0, 1],
-            Group::Right => [2, 3],
+    /// The openings that face the drain at the sleeve angle, with their detent weights.
+    pub fn at(&self, sleeve_deg: f64) -> SleeveAt {
+        let mut at = SleeveAt {
+            sleeve_deg,
+            land_length: self.land_length,
+            groups: [GroupOpenings::default(); 2],
         };
-        let mut a = (0.0, 0.0);
-        for k in targets {
-            let w = detent_weight(Target::ALL[k], sleeve_deg);
-            if w > 0.0 {
-                for op in &self.by_target[k] {
-                    a.0 += w * op.area_ch1(z, self.land_length);
-                    a.1 += w * op.area_ch2(z, self.land_length);
+        for (g, targets) in [[0, 1], [2, 3]].into_iter().enumerate() {
+            let group = &mut at.groups[g];
+            for k in targets {
+                let w = detent_weight(Target::ALL[k], sleeve_deg);
+                if w > 0.0 {
+                    for op in &self.by_target[k] {
+                        group.items[group.len] = (w, *op);
+                        group.len += 1;
+                    }
                 }
             }
+        }
+        at
+    }
+}
+
+/// Openings of one target: two slots and up to two holes ([`openings_of`]).
+const MAX_PER_TARGET: usize = 4;
+
+/// A group's openings that face the drain, each with its detent weight.
+#[derive(Debug, Clone, Copy)]
+struct GroupOpenings {
+    len: usize,
+    items: [(f64, Opening); 2 * MAX_PER_TARGET],
+}
+
+impl Default for GroupOpenings {
+    fn default() -> Self {
+        let none = Opening {
+            target: Target::T1,
+            kind: OpeningKind::Slot1,
+            s0: 0.0,
+            s1: 0.0,
+            w: 0.0,
+        };
+        Self {
+            len: 0,
+            items: [(0.0, none); 2 * MAX_PER_TARGET],
+        }
+    }
+}
+
+/// The sleeve at one angle ([`Sleeve::at`]): the right-hand side reads the open areas at
+/// every evaluation, the angle changes only between steps, so the simulation finds the
+/// openings and their detent weights when it changes (the weights were a third of the
+/// areas' cost).
+#[derive(Debug, Clone, Copy)]
+pub struct SleeveAt {
+    sleeve_deg: f64,
+    land_length: f64,
+    groups: [GroupOpenings; 2],
+}
+
+impl SleeveAt {
+    /// The sleeve angle these openings face the drain at [deg].
+    pub fn deg(&self) -> f64 {
+        self.sleeve_deg
+    }
+
+    /// Open areas (towards chamber 1, towards chamber 2) of a valve's group at z, each
+    /// opening scaled by its detent weight [m²].
+    #[inline]
+    pub fn group_areas(&self, group: Group, z: f64) -> (f64, f64) {
+        let g = &self.groups[match group {
+            Group::Left => 0,
+            Group::Right => 1,
+        }];
+        let mut a = (0.0, 0.0);
+        for (w, op) in &g.items[..g.len] {
+            a.0 += w * op.area_ch1(z, self.land_length);
+            a.1 += w * op.area_ch2(z, self.land_length);
         }
         a
     }

@@ -2,7 +2,7 @@
 
 use super::controls::Controls;
 use super::damper::{self, DamperFlows, SpoolStop};
-use super::geometry::{Group, Sleeve};
+use super::geometry::{Group, Sleeve, SleeveAt};
 use super::hydraulics::{
     chamber_capacitances, conduit_dq, orifice_flow, sqrtr, throttle_flow, Derived,
 };
@@ -107,9 +107,9 @@ impl CylinderModel {
         }
     }
 
-    fn group_flows(&self, group: Group, x: &State, c: &Controls) -> GroupFlows {
+    fn group_flows(&self, group: Group, x: &State, c: &Controls, at: &SleeveAt) -> GroupFlows {
         let p = &self.params;
-        let (a1, a2) = self.sleeve.group_areas(group, x.z, c.sleeve_deg);
+        let (a1, a2) = at.group_areas(group, x.z);
         let k_q = self.derived.k_q;
         if c.valve_open(group) {
             // eq. 2.1: each chamber drains through its open slots to tank.
@@ -144,9 +144,14 @@ impl CylinderModel {
 
     /// [`Self::flows`] with the spool's end-stop force in the form `stop` (see [`SpoolStop`]).
     pub fn flows_in(&self, x: &State, c: &Controls, stop: SpoolStop) -> Flows {
+        self.flows_at(x, c, &self.sleeve.at(c.sleeve_deg), stop)
+    }
+
+    /// [`Self::flows_in`] with the sleeve at the controls' angle found already (`at`).
+    pub fn flows_at(&self, x: &State, c: &Controls, at: &SleeveAt, stop: SpoolStop) -> Flows {
         let p = &self.params;
-        let left = self.group_flows(Group::Left, x, c);
-        let right = self.group_flows(Group::Right, x, c);
+        let left = self.group_flows(Group::Left, x, c, at);
+        let right = self.group_flows(Group::Right, x, c, at);
         let (c1, c2) = chamber_capacitances(p, &self.derived, x.z);
         let damper = if c.damper {
             damper::flows_in(p, &self.derived, x.p1, x.p2, x.y, x.v_y, x.p_a, stop)
@@ -182,8 +187,22 @@ impl CylinderModel {
         stop: SpoolStop,
         dx: &mut [f64],
     ) -> Flows {
+        self.derivatives_at(x, c, &self.sleeve.at(c.sleeve_deg), mode, stop, dx)
+    }
+
+    /// [`Self::derivatives_in`] with the sleeve at the controls' angle found already (`at`):
+    /// the simulation finds it when the angle changes, not at each evaluation.
+    pub fn derivatives_at(
+        &self,
+        x: &State,
+        c: &Controls,
+        at: &SleeveAt,
+        mode: Friction,
+        stop: SpoolStop,
+        dx: &mut [f64],
+    ) -> Flows {
         let p = &self.params;
-        let f = self.flows_in(x, c, stop);
+        let f = self.flows_at(x, c, at, stop);
         let v = if mode == Friction::Stuck { 0.0 } else { x.v_z };
         // (2.4–2.6) supply conduits
         dx[ix::P_L1] = (f.Q_th[0] - x.Q_l1) / p.C_l;

@@ -13,7 +13,7 @@ pub use snapshot::Snapshot;
 
 use crate::model::controls::Controls;
 use crate::model::damper::SpoolStop;
-use crate::model::geometry::Target;
+use crate::model::geometry::{SleeveAt, Target};
 use crate::model::piston::{pressure_force, regime_at_rest, Friction};
 use crate::model::state::{ix, State, SCALES};
 use crate::model::steady::{steady_state, SteadyError};
@@ -251,6 +251,7 @@ impl StepView<'_> {
 struct Rhs<'a> {
     model: &'a CylinderModel,
     controls: Controls,
+    sleeve: &'a SleeveAt,
     friction: Friction,
     stop: SpoolStop,
     rest: State,
@@ -259,8 +260,14 @@ struct Rhs<'a> {
 impl OdeSystem for Rhs<'_> {
     fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
         let x = State::from_slice(y, &self.rest);
-        self.model
-            .derivatives_in(&x, &self.controls, self.friction, self.stop, dy);
+        self.model.derivatives_at(
+            &x,
+            &self.controls,
+            self.sleeve,
+            self.friction,
+            self.stop,
+            dy,
+        );
     }
     fn sparsity(&self) -> Option<&[u64]> {
         Some(&crate::model::system::SPARSITY)
@@ -290,6 +297,8 @@ const REBASE_AFTER: f64 = 1.0;
 pub struct Simulation {
     model: CylinderModel,
     controls: Controls,
+    /// The sleeve at the controls' angle, found again when the angle changes.
+    sleeve: SleeveAt,
     friction: Friction,
     /// The form of the spool's end-stop force the solver integrates (the damper's).
     stop: SpoolStop,
@@ -411,6 +420,7 @@ impl Simulation {
         let stop = SpoolStop::of(&model.params, x.y);
         Self {
             progress: ProgressGuard::default(),
+            sleeve: model.sleeve.at(controls.sleeve_deg),
             model,
             controls,
             friction,
@@ -708,11 +718,15 @@ impl Simulation {
             self.solver.restart();
         }
         self.rebase();
+        if self.sleeve.deg().to_bits() != self.controls.sleeve_deg.to_bits() {
+            self.sleeve = self.model.sleeve.at(self.controls.sleeve_deg);
+        }
         let tau = self.t - self.origin;
         let limit = t_limit - self.origin;
         let sys = Rhs {
             model: &self.model,
             controls: self.controls,
+            sleeve: &self.sleeve,
             friction: self.friction,
             stop: self.stop,
             rest: self.x,

@@ -9,7 +9,10 @@
 //! on the largest modulus) on one flat row-major buffer reused from step to step; the solves
 //! run down the factors' columns with the pivots' reciprocals kept (Alg. 3.1.3's column
 //! form), and the model's two sizes have loops of fixed length (see [`Lu::solve`]). The
-//! tests below check it against nalgebra's LU on random and on singular matrices.
+//! Newton matrices are sparse (the model's Jacobian pattern plus little fill-in), so the
+//! row updates and the complex solves visit only nonzeros — what a general dense LU does
+//! not, and a sparse solver's symbolic analysis would cost more than it saves at n = 11.
+//! The tests below check it against nalgebra's LU on random and on singular matrices.
 
 use nalgebra::Complex;
 
@@ -26,9 +29,12 @@ pub trait Scalar:
     fn modulus(self) -> f64;
     fn is_zero(self) -> bool;
     fn one() -> Self;
+    /// Whether the solves visit only the factors' nonzeros (see [`Lu::solve`]).
+    const SPARSE_SOLVES: bool;
 }
 
 impl Scalar for f64 {
+    const SPARSE_SOLVES: bool = false;
     #[inline]
     fn modulus(self) -> f64 {
         self.abs()
@@ -44,6 +50,7 @@ impl Scalar for f64 {
 }
 
 impl Scalar for Complex<f64> {
+    const SPARSE_SOLVES: bool = true;
     #[inline]
     fn modulus(self) -> f64 {
         self.re.abs() + self.im.abs()
@@ -58,6 +65,25 @@ impl Scalar for Complex<f64> {
     }
 }
 
+/// One nonzero of a triangular factor: row `i`, column `j`, value `v`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Entry<T> {
+    i: u32,
+    j: u32,
+    v: T,
+}
+
+impl<T> Entry<T> {
+    fn new(i: usize, j: usize, v: T) -> Self {
+        // n is 8 or 11 here (a few dozen at most anywhere): far inside u32.
+        Self {
+            i: i as u32,
+            j: j as u32,
+            v,
+        }
+    }
+}
+
 /// P·A = L·U of an n×n matrix, L unit lower and U upper triangular, both in `a`.
 #[derive(Debug, Clone, Default)]
 pub struct Lu<T> {
@@ -68,10 +94,19 @@ pub struct Lu<T> {
     /// the columns: each unknown found updates every later right-hand side at once, so the
     /// updates are independent of each other instead of one dependent chain per row.
     cols: Vec<T>,
+    /// For [`Scalar::SPARSE_SOLVES`]: L's nonzeros below the diagonal column by column, then
+    /// U's above it divided by their row's pivot (D⁻¹U has a unit diagonal) from the last
+    /// column back; `split` entries belong to L. The model's Newton matrices stay sparse
+    /// when factored (n = 11: 13–18 of L's 55 entries and 22–27 of U's are nonzero).
+    entries: Vec<Entry<T>>,
+    split: usize,
+    used: usize,
     /// 1 / U_kk: the solves multiply (a division, complex above all, costs several).
     inv_diag: Vec<T>,
     /// Row k of the factors is row `perm[k]` of A.
     perm: Vec<usize>,
+    /// Scratch of the factorisation: column indices.
+    nz: Vec<usize>,
     /// A zero pivot was met: solves fail.
     singular: bool,
 }
@@ -81,9 +116,13 @@ impl<T: Scalar> Lu<T> {
         Self {
             n,
             a: vec![T::default(); n * n],
-            cols: vec![T::default(); n * n],
+            cols: vec![T::default(); if T::SPARSE_SOLVES { 0 } else { n * n }],
+            entries: vec![Entry::default(); if T::SPARSE_SOLVES { n * n } else { 0 }],
+            split: 0,
+            used: 0,
             inv_diag: vec![T::default(); n],
             perm: (0..n).collect(),
+            nz: vec![0; n],
             singular: false,
         }
     }
@@ -131,23 +170,56 @@ impl<T: Scalar> Lu<T> {
                 self.singular = true;
                 continue;
             }
+            // One division per pivot, not per row (complex ones cost two real divisions).
+            let inv = T::one() / d;
+            self.inv_diag[k] = inv;
             let (top, rest) = a.split_at_mut((k + 1) * n);
-            let u_k = &top[k * n + k + 1..(k + 1) * n];
+            let u_k = &top[k * n..(k + 1) * n];
+            // The nonzero columns of U's row k right of the diagonal (written branch-free, as
+            // the entries below): the Newton matrices stay sparse, so a row update touches a
+            // few of them, not all n − k − 1.
+            let mut m = 0;
+            for j in k + 1..n {
+                self.nz[m] = j;
+                m += usize::from(!u_k[j].is_zero());
+            }
+            let nz = &self.nz[..m];
             for row in rest.chunks_exact_mut(n) {
-                let l = row[k] / d;
+                let l = row[k] * inv;
                 row[k] = l;
                 if !l.is_zero() {
-                    for (r, &u) in row[k + 1..].iter_mut().zip(u_k) {
-                        *r -= l * u;
+                    for &j in nz {
+                        row[j] -= l * u_k[j];
                     }
                 }
             }
         }
-        for k in 0..n {
-            for i in 0..n {
-                self.cols[k * n + i] = a[i * n + k];
+        if T::SPARSE_SOLVES {
+            // Every entry is written and the count moves on only past a nonzero: a branch
+            // on each entry's zero test would be mispredicted at every third one.
+            let mut m = 0;
+            for j in 0..n {
+                for i in j + 1..n {
+                    let v = a[i * n + j];
+                    self.entries[m] = Entry::new(i, j, v);
+                    m += usize::from(!v.is_zero());
+                }
             }
-            self.inv_diag[k] = T::one() / a[k * n + k];
+            self.split = m;
+            for j in (0..n).rev() {
+                for i in 0..j {
+                    let v = a[i * n + j];
+                    self.entries[m] = Entry::new(i, j, v * self.inv_diag[i]);
+                    m += usize::from(!v.is_zero());
+                }
+            }
+            self.used = m;
+        } else {
+            for k in 0..n {
+                for i in 0..n {
+                    self.cols[k * n + i] = a[i * n + k];
+                }
+            }
         }
         !self.singular
     }
@@ -162,11 +234,39 @@ impl<T: Scalar> Lu<T> {
         // n ≤ 11 the loops' own branches (a new trip count for every column) cost as much
         // as their arithmetic.
         match self.n {
+            _ if T::SPARSE_SOLVES => self.solve_sparse(b, tmp),
             8 => self.solve_fixed::<8>(b),
             11 => self.solve_fixed::<11>(b),
             _ => self.solve_any(b, tmp),
         }
         true
+    }
+
+    /// The solves over the factors' nonzeros only. For complex factors (four
+    /// multiplications an entry) this takes half the time of the unrolled dense loops; for
+    /// real ones it is slower than they are (README "Speed", fourth round).
+    fn solve_sparse(&self, b: &mut [T], tmp: &mut [T]) {
+        let n = self.n;
+        let (b, t) = (&mut b[..n], &mut tmp[..n]);
+        for (t, &p) in t.iter_mut().zip(&self.perm) {
+            *t = b[p];
+        }
+        let (lower, upper) = self.entries[..self.used].split_at(self.split);
+        // L·c = P·b (unit diagonal), down the columns: the entries of column j come after
+        // those of the columns before j, which finish c_j.
+        for e in lower {
+            let c = t[e.j as usize];
+            t[e.i as usize] -= e.v * c;
+        }
+        // D⁻¹U·x = D⁻¹c (unit diagonal), from the last column back, likewise.
+        for (t, &d) in t.iter_mut().zip(&self.inv_diag) {
+            *t = *t * d;
+        }
+        for e in upper {
+            let x = t[e.j as usize];
+            t[e.i as usize] -= e.v * x;
+        }
+        b.copy_from_slice(t);
     }
 
     fn solve_fixed<const N: usize>(&self, b: &mut [T]) {
@@ -285,6 +385,72 @@ mod tests {
                 .unwrap();
             for i in 0..n {
                 assert!((x[i] - want[i]).norm() < 1e-10, "n {n}");
+            }
+        }
+    }
+
+    /// Matrices with the Newton matrices' kind of sparsity (a diagonal and a few entries off
+    /// it, pivoting needed): the zero-skipping row updates and the complex solves over the
+    /// nonzeros agree with nalgebra's dense LU.
+    #[test]
+    fn sparse_matrices_agree_with_nalgebra() {
+        let mut r = numbers(5);
+        for n in [3, 8, 11] {
+            for _ in 0..20 {
+                let (m, b) = loop {
+                    let m = DMatrix::from_fn(n, n, |i, j| {
+                        let (a, c) = (r(), r());
+                        // ~30 % of the off-diagonal entries, a weak diagonal: rows swap.
+                        if i == j || a.abs() < 0.3 {
+                            Complex::new(if i == j { 0.1 * c } else { a / 0.3 }, r())
+                        } else {
+                            Complex::default()
+                        }
+                    });
+                    if m.clone().lu().determinant().norm() > 1e-6 {
+                        let b: Vec<Complex<f64>> = (0..n).map(|_| Complex::new(r(), r())).collect();
+                        break (m, b);
+                    }
+                };
+                let want = m
+                    .clone()
+                    .lu()
+                    .solve(&nalgebra::DVector::from_vec(b.clone()))
+                    .unwrap();
+                let mut lu = Lu::<Complex<f64>>::new(n);
+                let mut lu_re = Lu::<f64>::new(n);
+                for i in 0..n {
+                    for j in 0..n {
+                        lu.matrix_mut()[i * n + j] = m[(i, j)];
+                        lu_re.matrix_mut()[i * n + j] = m[(i, j)].re;
+                    }
+                }
+                assert!(lu.factor());
+                let mut x = b.clone();
+                assert!(lu.solve(&mut x, &mut vec![Complex::default(); n]));
+                let size = want.iter().map(|v| v.norm()).fold(1.0, f64::max);
+                for i in 0..n {
+                    assert!((x[i] - want[i]).norm() < 1e-8 * size, "n {n}");
+                }
+                // The real part alone, through the real (dense-solve) path.
+                let m_re = m.map(|v| v.re);
+                let b_re: Vec<f64> = b.iter().map(|v| v.re).collect();
+                if let Some(want) = m_re
+                    .clone()
+                    .lu()
+                    .solve(&nalgebra::DVector::from_vec(b_re.clone()))
+                    .filter(|_| m_re.clone().lu().determinant().abs() > 1e-6)
+                {
+                    assert!(lu_re.factor());
+                    let mut x = b_re;
+                    assert!(lu_re.solve(&mut x, &mut vec![0.0; n]));
+                    for i in 0..n {
+                        assert!(
+                            (x[i] - want[i]).abs() < 1e-8 * want.amax().max(1.0),
+                            "n {n}"
+                        );
+                    }
+                }
             }
         }
     }

@@ -170,7 +170,9 @@ pub struct Radau5 {
     jac_valid: bool,
     /// Last accepted step, used for Newton's starting values (None after a restart).
     last: Option<Step>,
-    work: Work,
+    /// Boxed, so a step takes it out and puts it back by moving a pointer, not ~700 bytes
+    /// twice (2 % of a move). None only while a step runs.
+    work: Option<Box<Work>>,
     /// The step size the LUs in `work` were made for with the current Jacobian (None: stale).
     lu_h: Option<f64>,
     pub stats: SolverStats,
@@ -192,7 +194,7 @@ impl Radau5 {
             jac_current: false,
             jac_valid: false,
             last: None,
-            work: Work::new(n),
+            work: Some(Box::new(Work::new(n))),
             lu_h: None,
             stats: SolverStats::default(),
         }
@@ -361,7 +363,10 @@ impl Radau5 {
         t_end: f64,
         out: &mut Step,
     ) -> Result<(), SolverError> {
-        let mut work = std::mem::take(&mut self.work);
+        let mut work = self
+            .work
+            .take()
+            .unwrap_or_else(|| Box::new(Work::new(self.n)));
         // The model's two sizes get their own copies with n a constant: the compiler then
         // unrolls the short per-state loops, whose branches (n = 8 or 11 trips) cost as much
         // as their arithmetic. `0` is the copy for any n (the tests' small systems).
@@ -370,7 +375,7 @@ impl Radau5 {
             11 => self.step_with::<S, 11>(sys, t, y, t_end, out, &mut work),
             _ => self.step_with::<S, 0>(sys, t, y, t_end, out, &mut work),
         };
-        self.work = work;
+        self.work = Some(work);
         r
     }
 
@@ -596,11 +601,14 @@ impl Radau5 {
     }
 
     fn predict_factor(&self, h: f64, err: f64) -> f64 {
+        // x^(1/4) as two square roots: `powf` was 1.4 % of a move, for a factor that only
+        // needs a few digits.
+        let fourth_root = |x: f64| x.sqrt().sqrt();
         let multiplier = match (self.h_old, self.err_old) {
-            (Some(ho), Some(eo)) if err > 0.0 => h / ho * (eo / err).powf(0.25),
+            (Some(ho), Some(eo)) if err > 0.0 => h / ho * fourth_root(eo / err),
             _ => 1.0,
         };
-        multiplier.min(1.0) * err.powf(-0.25)
+        multiplier.min(1.0) / fourth_root(err)
     }
 }
 
