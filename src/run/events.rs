@@ -379,13 +379,17 @@ impl PieceWatch {
         let y1 = &mut y1[..n];
         step.interpolate(step.t1(), y1);
         let t_tol = 1e-13 * step.t1().abs().max(1e-3);
+        // How far z can get from its start within the step: an opening's exposure changes
+        // by at most as much as z does (its slopes are 0 and ±1), so only an opening closer
+        // to its edge than this can cross and come back between the step's ends.
+        let z_reach = step.reach(ix::Z);
         for w in openings.chain(bypass) {
             let w = &w;
             let g0 = self.value(w, &step.y0);
             let g1 = self.value(w, y1);
             // A quick look at the ends first: most watches do not cross in most steps.
-            let maybe = (g0 > 0.0) != (g1 > 0.0)
-                || matches!(w, Watch::Opening(_)) && (g0.abs().min(g1.abs()) < 1e-3);
+            let maybe =
+                (g0 > 0.0) != (g1 > 0.0) || matches!(w, Watch::Opening(_)) && g0.abs() <= z_reach;
             if !maybe {
                 continue;
             }

@@ -104,6 +104,13 @@ impl Step {
     }
 
     /// The time derivative of the collocation polynomial at t.
+    /// A bound on |y_i(t) − y0_i| over the step: the polynomial is Σ l_k(θ)·Z_k, and
+    /// Σ |l_k(θ)| ≤ 1.61 on θ ∈ [0, 1] (Radau's nodes; 2 leaves room for rounding).
+    pub fn reach(&self, i: usize) -> f64 {
+        let n = self.n();
+        2.0 * (0..3).map(|k| self.z[k * n + i].abs()).fold(0.0, f64::max)
+    }
+
     pub fn derivative(&self, t: f64, out: &mut [f64]) {
         let n = self.n();
         let (_, dl) = basis((t - self.t0) / self.h);
