@@ -154,6 +154,7 @@ impl QualityStream {
     }
 
     /// Adds the sample `(t, z)` (times increasing).
+    #[inline]
     pub fn push(&mut self, t: f64, z: f64) {
         if let Some(last) = self.runs.last_mut() {
             if last.z.to_bits() == z.to_bits() {

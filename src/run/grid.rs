@@ -59,9 +59,13 @@ impl GridSampler {
     }
 
     /// [`Self::feed_until`] for a reader of z only (`f(t, z)`): the same times and the same
-    /// z, bit for bit, without interpolating the other states.
-    pub fn feed_z_until(&mut self, view: &StepView, hi: f64, f: &mut dyn FnMut(f64, f64)) {
-        self.feed_by(view, hi, |v, t| v.z_at(t), f);
+    /// z, bit for bit, without interpolating the other states. Generic over `f` and with z's
+    /// polynomial copied out of the step, so the loop over a piece's ~50 grid times is one
+    /// inlined body (this is 30 000 samples per paper move).
+    #[inline]
+    pub fn feed_z_until(&mut self, view: &StepView, hi: f64, f: impl FnMut(f64, f64)) {
+        let (z, origin) = (view.z_component(), view.origin());
+        self.feed_by(view, hi, |_, t| z.at(t - origin), f);
     }
 
     /// Moves past the grid times up to `hi` without reading the trajectory.

@@ -129,7 +129,7 @@ impl MoveTracker {
     pub fn feed_until(&mut self, view: &StepView, hi: f64) {
         match self.open.as_mut() {
             // z only: this is 30 000 samples per paper move.
-            Some(m) => self.fine.feed_z_until(view, hi, &mut |t, z| {
+            Some(m) => self.fine.feed_z_until(view, hi, |t, z| {
                 if t > m.t_start {
                     m.trace.push(t, z);
                 }

@@ -19,6 +19,7 @@ use crate::model::state::{ix, State, SCALES};
 use crate::model::steady::{steady_state, SteadyError};
 use crate::model::system::CylinderModel;
 use crate::model::Params;
+use crate::solver::dense::Component;
 use crate::solver::{events, OdeSystem, Radau5, SolverError, SolverStats, Step, Tolerances};
 
 /// Solver settings.
@@ -241,6 +242,12 @@ impl StepView<'_> {
     #[inline]
     pub fn z_at(&self, t: f64) -> f64 {
         self.step.interpolate_one(t - self.origin, ix::Z)
+    }
+    /// z's polynomial of this piece, in the piece's local time (global t − [`Self::origin`]):
+    /// `z_component().at(t - origin)` is [`Self::z_at`]`(t)` bit for bit.
+    #[inline]
+    pub fn z_component(&self) -> Component {
+        self.step.component(ix::Z)
     }
     /// The time derivative of the carried states at t (the collocation polynomial's).
     pub fn derivative_at(&self, t: f64, out: &mut [f64]) {

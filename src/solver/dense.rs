@@ -49,6 +49,25 @@ fn basis(theta: f64) -> ([f64; 3], [f64; 3]) {
     (l, dl)
 }
 
+/// One state's collocation polynomial ([`Step::component`]): what the factors' fine grid
+/// reads 30 000 times a move, in registers instead of behind the step's vectors.
+#[derive(Debug, Clone, Copy)]
+pub struct Component {
+    t0: f64,
+    h: f64,
+    y0: f64,
+    z: [f64; 3],
+}
+
+impl Component {
+    /// The state at t: [`Step::interpolate`]'s arithmetic for this state, bit for bit.
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        let (l, _) = basis((t - self.t0) / self.h);
+        self.y0 + l[0] * self.z[0] + l[1] * self.z[1] + l[2] * self.z[2]
+    }
+}
+
 impl Step {
     pub(crate) fn set(&mut self, t0: f64, h: f64, y0: &[f64], z: &[f64]) {
         self.t0 = t0;
@@ -98,12 +117,21 @@ impl Step {
     /// for a reader of one state (the quality factors' fine grid reads z only).
     #[inline]
     pub fn interpolate_one(&self, t: f64, i: usize) -> f64 {
-        let n = self.n();
-        let (l, _) = basis((t - self.t0) / self.h);
-        self.y0[i] + l[0] * self.z[i] + l[1] * self.z[n + i] + l[2] * self.z[2 * n + i]
+        self.component(i).at(t)
     }
 
-    /// The time derivative of the collocation polynomial at t.
+    /// State `i`'s polynomial copied out, for a reader that evaluates it many times.
+    #[inline]
+    pub fn component(&self, i: usize) -> Component {
+        let n = self.n();
+        Component {
+            t0: self.t0,
+            h: self.h,
+            y0: self.y0[i],
+            z: [self.z[i], self.z[n + i], self.z[2 * n + i]],
+        }
+    }
+
     /// A bound on |y_i(t) − y0_i| over the step: the polynomial is Σ l_k(θ)·Z_k, and
     /// Σ |l_k(θ)| ≤ 1.61 on θ ∈ [0, 1] (Radau's nodes; 2 leaves room for rounding).
     pub fn reach(&self, i: usize) -> f64 {
