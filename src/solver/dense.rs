@@ -139,6 +139,7 @@ impl Step {
         2.0 * (0..3).map(|k| self.z[k * n + i].abs()).fold(0.0, f64::max)
     }
 
+    /// The time derivative of the collocation polynomial at t.
     pub fn derivative(&self, t: f64, out: &mut [f64]) {
         let n = self.n();
         let (_, dl) = basis((t - self.t0) / self.h);
