@@ -322,6 +322,13 @@ pub struct SleeveAt {
 }
 
 impl SleeveAt {
+    /// The openings that face the drain, group by group in [`Target::ALL`]'s order.
+    pub fn openings(&self) -> impl Iterator<Item = &Opening> {
+        self.groups
+            .iter()
+            .flat_map(|g| g.items[..g.len].iter().map(|(_, o)| o))
+    }
+
     /// The sleeve angle these openings face the drain at [deg].
     pub fn deg(&self) -> f64 {
         self.sleeve_deg

@@ -3,7 +3,7 @@
 
 use crate::model::controls::Controls;
 use crate::model::damper::SpoolStop;
-use crate::model::geometry::{detent_weight, Opening, OpeningKind, Sleeve};
+use crate::model::geometry::{Opening, OpeningKind, Sleeve};
 use crate::model::piston::Friction;
 use crate::model::state::{ix, N_FULL};
 use crate::model::Params;
@@ -305,8 +305,7 @@ enum Watch {
 /// bypass edge (the spool's end stops are the simulation's own events: [`stop_event`]).
 #[derive(Debug, Clone)]
 pub struct PieceWatch {
-    openings: Vec<Opening>,
-    land_length: f64,
+    sleeve: Sleeve,
     y_ov: f64,
 }
 
@@ -346,17 +345,15 @@ fn exposed(o: &Opening, z: f64, l_p: f64) -> f64 {
 
 impl PieceWatch {
     pub fn new(p: &Params) -> Self {
-        let sleeve = Sleeve::new(p);
         Self {
-            openings: sleeve.openings.clone(),
-            land_length: sleeve.land_length,
+            sleeve: Sleeve::new(p),
             y_ov: p.y_ov,
         }
     }
 
     fn value(&self, w: &Watch, y: &[f64]) -> f64 {
         match w {
-            Watch::Opening(o) => exposed(o, y[ix::Z], self.land_length),
+            Watch::Opening(o) => exposed(o, y[ix::Z], self.sleeve.land_length),
             Watch::Bypass => y[ix::Y] - self.y_ov,
         }
     }
@@ -366,13 +363,9 @@ impl PieceWatch {
         // Runs for every piece: nothing allocated unless an event is found.
         let step = view.local_step();
         let n = step.n().min(N_FULL);
-        let sleeve = view.controls.sleeve_deg;
-        let openings = self
-            .openings
-            .iter()
-            // only openings that face the drain channels at this sleeve angle matter
-            .filter(|o| detent_weight(o.target, sleeve) > 0.0)
-            .map(|o| Watch::Opening(*o));
+        // only openings that face the drain channels at this sleeve angle matter
+        let at = self.sleeve.at(view.controls.sleeve_deg);
+        let openings = at.openings().map(|o| Watch::Opening(*o));
         let bypass = (view.controls.damper && n > ix::Y).then_some(Watch::Bypass);
         let first = out.len();
         let mut y1 = [0.0; N_FULL];
