@@ -3,7 +3,7 @@
 
 use crate::model::controls::Controls;
 use crate::model::damper::SpoolStop;
-use crate::model::geometry::{Opening, OpeningKind, Sleeve};
+use crate::model::geometry::{Opening, OpeningKind, Sleeve, SleeveAt};
 use crate::model::piston::Friction;
 use crate::model::state::{ix, N_FULL};
 use crate::model::Params;
@@ -306,6 +306,8 @@ enum Watch {
 #[derive(Debug, Clone)]
 pub struct PieceWatch {
     sleeve: Sleeve,
+    /// The sleeve at the last piece's angle.
+    at: Option<SleeveAt>,
     y_ov: f64,
 }
 
@@ -336,41 +338,38 @@ fn opening_event(o: &Opening, t: f64, z: f64, entering: bool) -> ModelEvent {
     }
 }
 
-/// How far the land leaves an opening uncovered at z [m] (≤ 0: covered).
-fn exposed(o: &Opening, z: f64, l_p: f64) -> f64 {
-    let e1 = z - 0.5 * l_p;
-    let e2 = z + 0.5 * l_p;
-    (o.s1.min(e1) - o.s0).max(o.s1 - o.s0.max(e2))
-}
-
 impl PieceWatch {
     pub fn new(p: &Params) -> Self {
         Self {
             sleeve: Sleeve::new(p),
+            at: None,
             y_ov: p.y_ov,
         }
     }
 
     fn value(&self, w: &Watch, y: &[f64]) -> f64 {
         match w {
-            Watch::Opening(o) => exposed(o, y[ix::Z], self.sleeve.land_length),
+            Watch::Opening(o) => o.exposure(y[ix::Z], self.sleeve.land_length),
             Watch::Bypass => y[ix::Y] - self.y_ov,
         }
     }
 
     /// The events inside `view`, in time order, appended to `out`.
-    pub fn detect(&self, view: &StepView, out: &mut Vec<ModelEvent>) {
+    pub fn detect(&mut self, view: &StepView, out: &mut Vec<ModelEvent>) {
         // Runs for every piece: nothing allocated unless an event is found.
         let step = view.local_step();
         let n = step.n().min(N_FULL);
         // only openings that face the drain channels at this sleeve angle matter
-        let at = self.sleeve.at(view.controls.sleeve_deg);
+        SleeveAt::refreshed(&mut self.at, &self.sleeve, view.controls.sleeve_deg);
+        let Some(at) = self.at.as_ref() else {
+            return;
+        };
         let openings = at.openings().map(|o| Watch::Opening(*o));
         let bypass = (view.controls.damper && n > ix::Y).then_some(Watch::Bypass);
         let first = out.len();
         let mut y1 = [0.0; N_FULL];
         let y1 = &mut y1[..n];
-        step.interpolate(step.t1(), y1);
+        step.y1_into(y1);
         let t_tol = 1e-13 * step.t1().abs().max(1e-3);
         // How far z can get from its start within the step: an opening's exposure changes
         // by at most as much as z does (its slopes are 0 and ±1), so only an opening closer
@@ -446,9 +445,9 @@ mod tests {
             // far left of the opening the land leaves its chamber-2 side open, far right
             // its chamber-1 side; centred on it, a land longer than the opening covers it
             let mid = 0.5 * (o.s0 + o.s1);
-            assert!(exposed(o, mid - l_p, l_p) > 0.0);
-            assert!(exposed(o, mid + l_p, l_p) > 0.0);
-            assert!(exposed(o, mid, l_p) <= 0.0, "{o:?}");
+            assert!(o.exposure(mid - l_p, l_p) > 0.0);
+            assert!(o.exposure(mid + l_p, l_p) > 0.0);
+            assert!(o.exposure(mid, l_p) <= 0.0, "{o:?}");
         }
     }
 }

@@ -59,13 +59,18 @@ impl GridSampler {
     }
 
     /// [`Self::feed_until`] for a reader of z only (`f(t, z)`): the same times and the same
-    /// z, bit for bit, without interpolating the other states. Generic over `f` and with z's
-    /// polynomial copied out of the step, so the loop over a piece's ~50 grid times is one
-    /// inlined body (this is 30 000 samples per paper move).
+    /// z, bit for bit, without interpolating the other states (nor z, when its polynomial
+    /// is constant: [`crate::solver::dense::Component::constant`]). Generic over `f` and with
+    /// z's polynomial copied out of the step, so the loop over a piece's ~50 grid times is
+    /// one inlined body (this is 30 000 samples per paper move).
     #[inline]
     pub fn feed_z_until(&mut self, view: &StepView, hi: f64, f: impl FnMut(f64, f64)) {
         let (z, origin) = (view.z_component(), view.origin());
-        self.feed_by(view, hi, |_, t| z.at(t - origin), f);
+        // A stuck piston's z is constant: most of a move's grid times once it has settled.
+        match z.constant() {
+            Some(c) => self.feed_by(view, hi, |_, _| c, f),
+            None => self.feed_by(view, hi, |_, t| z.at(t - origin), f),
+        }
     }
 
     /// Moves past the grid times up to `hi` without reading the trajectory.

@@ -1,7 +1,8 @@
 //! The snapshot of the simulation that every reader (renderer, plots, recorder) uses.
 
 use crate::model::controls::Controls;
-use crate::model::geometry::Target;
+use crate::model::damper::SpoolStop;
+use crate::model::geometry::{SleeveAt, Target};
 use crate::model::piston::Friction;
 use crate::model::state::State;
 use crate::model::system::{CylinderModel, Flows};
@@ -28,7 +29,21 @@ impl Snapshot {
         controls: Controls,
         friction: Friction,
     ) -> Self {
-        let flows = model.flows(&state, &controls);
+        let at = model.sleeve.at(controls.sleeve_deg);
+        Self::with_sleeve(model, &at, t, state, controls, friction)
+    }
+
+    /// [`Self::new`] with the sleeve at the controls' angle found already (the run driver
+    /// keeps it from sample to sample).
+    pub fn with_sleeve(
+        model: &CylinderModel,
+        at: &SleeveAt,
+        t: f64,
+        state: State,
+        controls: Controls,
+        friction: Friction,
+    ) -> Self {
+        let flows = model.flows_at(&state, &controls, at, SpoolStop::of(&model.params, state.y));
         Self {
             t,
             state,

@@ -60,6 +60,20 @@ pub struct Component {
 }
 
 impl Component {
+    /// The value when the polynomial is constant in floating point, as z's is while the
+    /// piston sticks (its increments are then zero or Newton's ~1e-30 residue): [`Self::at`]
+    /// returns y0 at every t in the step, bit for bit. Why that holds: each term l_k·Z_k is
+    /// below 2·|Z_k| (|l_k| ≤ 1.61 on the step), and |Z_k| < |y0|·ε/8 keeps 2·|Z_k| under
+    /// half the spacing of the floats next to y0 (which is at least |y0|·ε/4 on either side),
+    /// so every partial sum y0 + l_k·Z_k rounds back to y0. y0 = ±0 is left out (the sum
+    /// could flip its sign).
+    #[inline]
+    pub fn constant(&self) -> Option<f64> {
+        let bound = self.y0.abs() * (f64::EPSILON / 8.0);
+        (self.y0.is_finite() && self.y0 != 0.0 && self.z.iter().all(|v| v.abs() < bound))
+            .then_some(self.y0)
+    }
+
     /// The state at t: [`Step::interpolate`]'s arithmetic for this state, bit for bit.
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
@@ -98,6 +112,19 @@ impl Step {
         let n = self.n();
         for ((o, &y), &z3) in out[..n].iter_mut().zip(&self.y0).zip(&self.z[2 * n..]) {
             *o = y + z3;
+        }
+    }
+
+    /// The solution at the k-th collocation node t0 + c_k·h: y0 + Z_k, the polynomial's value
+    /// there by construction (into `out`, length n).
+    pub fn node_into(&self, k: usize, out: &mut [f64]) {
+        let n = self.n();
+        for ((o, &y), &zk) in out[..n]
+            .iter_mut()
+            .zip(&self.y0)
+            .zip(&self.z[k * n..(k + 1) * n])
+        {
+            *o = y + zk;
         }
     }
 
@@ -173,6 +200,68 @@ impl Step {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A polynomial with zero increments is constant, and `at` says so bit for bit; a
+    /// nonzero increment, or y0 = ±0, is not taken for a constant.
+    #[test]
+    fn a_constant_component_is_its_value_everywhere() {
+        let mut step = Step::default();
+        step.set(
+            0.25,
+            1e-3,
+            &[1.5, -0.0125],
+            &[1e-9, 0.0, 0.0, 0.0, -2e-9, 0.0],
+        );
+        let z = step.component(1);
+        assert_eq!(z.constant(), Some(-0.0125));
+        for k in 0..=20 {
+            let t = 0.25 + 1e-3 * k as f64 / 20.0;
+            assert_eq!(z.at(t).to_bits(), (-0.0125f64).to_bits(), "t = {t}");
+        }
+        assert_eq!(step.component(0).constant(), None);
+        // Newton's residue on a stuck piston: far below z's last bit.
+        for y0 in [0.0125, 0.015625, -0.015625, 3.0e-3] {
+            let tiny = y0 * f64::EPSILON / 8.5;
+            step.set(0.25, 1e-3, &[y0], &[tiny, -tiny, tiny]);
+            let z = step.component(0);
+            assert_eq!(z.constant(), Some(y0));
+            for k in 0..=20 {
+                let t = 0.25 + 1e-3 * k as f64 / 20.0;
+                assert_eq!(z.at(t).to_bits(), y0.to_bits(), "y0 = {y0}, t = {t}");
+            }
+            step.set(0.25, 1e-3, &[y0], &[tiny, 4.0 * tiny, tiny]);
+            assert_eq!(step.component(0).constant(), None);
+        }
+        // Random magnitudes and increments just inside the bound.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let y0 = (uniform() - 0.5) * 10f64.powf(6.0 * uniform() - 4.0);
+            let b = y0.abs() * f64::EPSILON / 8.0;
+            let z: Vec<f64> = (0..3)
+                .map(|_| (2.0 * uniform() - 1.0) * b * 0.999)
+                .collect();
+            step.set(0.0, 1e-3, &[y0], &z);
+            let c = step.component(0);
+            assert_eq!(c.constant(), Some(y0));
+            for k in 0..=16 {
+                let t = 1e-3 * k as f64 / 16.0;
+                assert_eq!(
+                    c.at(t).to_bits(),
+                    y0.to_bits(),
+                    "y0 = {y0}, z = {z:?}, t = {t}"
+                );
+            }
+        }
+        step.set(0.25, 1e-3, &[0.0, -0.0], &[0.0; 6]);
+        assert_eq!(step.component(0).constant(), None);
+        assert_eq!(step.component(1).constant(), None);
+    }
 
     /// The basis interpolates: l_k is 1 at its node, 0 at the others (and at 0), and its
     /// derivative is the difference quotient's limit.

@@ -9,18 +9,28 @@ use super::radau::C;
 /// within `t_tol`.
 pub fn locate<G: FnMut(&[f64]) -> f64>(step: &Step, g0: f64, mut g: G, t_tol: f64) -> Option<f64> {
     let n = step.n();
-    let mut y = vec![0.0; n];
-    let mut eval = |t: f64, y: &mut Vec<f64>| {
-        step.interpolate(t, y);
-        g(y)
+    // On the stack for the model's sizes: this runs two or three times per step.
+    let mut stack = [0.0; 16];
+    let mut heap = Vec::new();
+    let y: &mut [f64] = if n <= stack.len() {
+        &mut stack[..n]
+    } else {
+        heap.resize(n, 0.0);
+        &mut heap
     };
     let crossed = |a: f64, b: f64| (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0);
     let (mut ta, mut ga) = (step.t0, g0);
-    for c in C {
+    for (k, c) in C.iter().enumerate() {
         let tb = step.t0 + c * step.h;
-        let gb = eval(tb, &mut y);
+        // At a node the polynomial is y0 + Z_k: no basis to evaluate.
+        step.node_into(k, y);
+        let gb = g(y);
         if crossed(ga, gb) {
-            return Some(illinois(&mut |t| eval(t, &mut y), ta, ga, tb, gb, t_tol));
+            let mut eval = |t: f64| {
+                step.interpolate(t, y);
+                g(y)
+            };
+            return Some(illinois(&mut eval, ta, ga, tb, gb, t_tol));
         }
         ta = tb;
         ga = gb;
