@@ -348,6 +348,11 @@ impl SleeveAt {
         self.sleeve_deg
     }
 
+    /// The land's length L_p [m] (the sleeve's).
+    pub fn land_length(&self) -> f64 {
+        self.land_length
+    }
+
     /// `cached` made current for `sleeve_deg` (found again only when the angle changes), for
     /// the readers that ask at every piece or sample.
     pub fn refreshed<'a>(

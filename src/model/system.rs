@@ -139,15 +139,17 @@ impl CylinderModel {
 
     /// All flows of the circuit at a state.
     pub fn flows(&self, x: &State, c: &Controls) -> Flows {
-        self.flows_in(x, c, SpoolStop::of(&self.params, x.y))
+        self.flows_with_sleeve(x, c, &self.sleeve.at(c.sleeve_deg))
     }
 
-    /// [`Self::flows`] with the spool's end-stop force in the form `stop` (see [`SpoolStop`]).
-    pub fn flows_in(&self, x: &State, c: &Controls, stop: SpoolStop) -> Flows {
-        self.flows_at(x, c, &self.sleeve.at(c.sleeve_deg), stop)
+    /// [`Self::flows`] with the sleeve at the controls' angle found already (`at`: the run
+    /// driver keeps it from sample to sample).
+    pub fn flows_with_sleeve(&self, x: &State, c: &Controls, at: &SleeveAt) -> Flows {
+        self.flows_at(x, c, at, SpoolStop::of(&self.params, x.y))
     }
 
-    /// [`Self::flows_in`] with the sleeve at the controls' angle found already (`at`).
+    /// [`Self::flows_with_sleeve`] with the spool's end-stop force in the form `stop` (see
+    /// [`SpoolStop`]).
     pub fn flows_at(&self, x: &State, c: &Controls, at: &SleeveAt, stop: SpoolStop) -> Flows {
         let p = &self.params;
         let left = self.group_flows(Group::Left, x, c, at);

@@ -3,7 +3,7 @@
 
 use crate::model::controls::Controls;
 use crate::model::damper::SpoolStop;
-use crate::model::geometry::{Opening, OpeningKind, Sleeve, SleeveAt};
+use crate::model::geometry::{Opening, OpeningKind, SleeveAt};
 use crate::model::piston::Friction;
 use crate::model::state::{ix, N_FULL};
 use crate::model::Params;
@@ -305,9 +305,6 @@ enum Watch {
 /// bypass edge (the spool's end stops are the simulation's own events: [`stop_event`]).
 #[derive(Debug, Clone)]
 pub struct PieceWatch {
-    sleeve: Sleeve,
-    /// The sleeve at the last piece's angle.
-    at: Option<SleeveAt>,
     y_ov: f64,
 }
 
@@ -340,30 +337,24 @@ fn opening_event(o: &Opening, t: f64, z: f64, entering: bool) -> ModelEvent {
 
 impl PieceWatch {
     pub fn new(p: &Params) -> Self {
-        Self {
-            sleeve: Sleeve::new(p),
-            at: None,
-            y_ov: p.y_ov,
-        }
+        Self { y_ov: p.y_ov }
     }
 
-    fn value(&self, w: &Watch, y: &[f64]) -> f64 {
+    fn value(&self, w: &Watch, y: &[f64], land_length: f64) -> f64 {
         match w {
-            Watch::Opening(o) => o.exposure(y[ix::Z], self.sleeve.land_length),
+            Watch::Opening(o) => o.exposure(y[ix::Z], land_length),
             Watch::Bypass => y[ix::Y] - self.y_ov,
         }
     }
 
-    /// The events inside `view`, in time order, appended to `out`.
-    pub fn detect(&mut self, view: &StepView, out: &mut Vec<ModelEvent>) {
+    /// The events inside `view`, in time order, appended to `out`; `at` is the sleeve at
+    /// the piece's angle (`view.controls.sleeve_deg`).
+    pub fn detect(&self, view: &StepView, at: &SleeveAt, out: &mut Vec<ModelEvent>) {
         // Runs for every piece: nothing allocated unless an event is found.
         let step = view.local_step();
         let n = step.n().min(N_FULL);
+        let l_p = at.land_length();
         // only openings that face the drain channels at this sleeve angle matter
-        SleeveAt::refreshed(&mut self.at, &self.sleeve, view.controls.sleeve_deg);
-        let Some(at) = self.at.as_ref() else {
-            return;
-        };
         let openings = at.openings().map(|o| Watch::Opening(*o));
         let bypass = (view.controls.damper && n > ix::Y).then_some(Watch::Bypass);
         let first = out.len();
@@ -377,15 +368,15 @@ impl PieceWatch {
         let z_reach = step.reach(ix::Z);
         for w in openings.chain(bypass) {
             let w = &w;
-            let g0 = self.value(w, &step.y0);
-            let g1 = self.value(w, y1);
+            let g0 = self.value(w, &step.y0, l_p);
+            let g1 = self.value(w, y1, l_p);
             // A quick look at the ends first: most watches do not cross in most steps.
             let maybe =
                 (g0 > 0.0) != (g1 > 0.0) || matches!(w, Watch::Opening(_)) && g0.abs() <= z_reach;
             if !maybe {
                 continue;
             }
-            let Some(tl) = locate(step, g0, |yy| self.value(w, yy), t_tol) else {
+            let Some(tl) = locate(step, g0, |yy| self.value(w, yy, l_p), t_tol) else {
                 continue;
             };
             let t = view.origin() + tl;
@@ -439,7 +430,7 @@ mod tests {
     #[test]
     fn an_opening_is_exposed_until_the_land_covers_it() {
         let p = Params::paper().unwrap_or_else(|e| panic!("{e}"));
-        let s = Sleeve::new(&p);
+        let s = crate::model::geometry::Sleeve::new(&p);
         let l_p = s.land_length;
         for o in &s.openings {
             // far left of the opening the land leaves its chamber-2 side open, far right

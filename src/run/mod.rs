@@ -107,7 +107,7 @@ pub struct Runner {
     sampler: Option<GridSampler>,
     tracker: MoveTracker,
     watch: PieceWatch,
-    /// The sleeve at the last sample's angle, for the samples' flows.
+    /// The sleeve at the last piece's angle, for the event watch and the samples' flows.
     sleeve_at: Option<SleeveAt>,
     /// Events found in the piece in hand that lie after `served`.
     pending: VecDeque<ModelEvent>,
@@ -272,7 +272,12 @@ impl Runner {
         }
         let mut found = Vec::new();
         if let Some(v) = self.sim.last_piece() {
-            self.watch.detect(&v, &mut found);
+            let at = SleeveAt::refreshed(
+                &mut self.sleeve_at,
+                &self.sim.model().sleeve,
+                v.controls.sleeve_deg,
+            );
+            self.watch.detect(&v, at, &mut found);
         }
         self.friction_events(&mut found);
         found.sort_by(|a, b| a.t.total_cmp(&b.t));

@@ -1,7 +1,6 @@
 //! The snapshot of the simulation that every reader (renderer, plots, recorder) uses.
 
 use crate::model::controls::Controls;
-use crate::model::damper::SpoolStop;
 use crate::model::geometry::{SleeveAt, Target};
 use crate::model::piston::Friction;
 use crate::model::state::State;
@@ -43,7 +42,7 @@ impl Snapshot {
         controls: Controls,
         friction: Friction,
     ) -> Self {
-        let flows = model.flows_at(&state, &controls, at, SpoolStop::of(&model.params, state.y));
+        let flows = model.flows_with_sleeve(&state, &controls, at);
         Self {
             t,
             state,

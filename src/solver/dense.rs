@@ -109,10 +109,8 @@ impl Step {
 
     /// [`Self::y1`] into `out` (length n), without allocating.
     pub fn y1_into(&self, out: &mut [f64]) {
-        let n = self.n();
-        for ((o, &y), &z3) in out[..n].iter_mut().zip(&self.y0).zip(&self.z[2 * n..]) {
-            *o = y + z3;
-        }
+        // The last node is c3 = 1.
+        self.node_into(C.len() - 1, out);
     }
 
     /// The solution at the k-th collocation node t0 + c_k·h: y0 + Z_k, the polynomial's value
