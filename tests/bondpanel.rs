@@ -410,7 +410,12 @@ fn a_probe_recorded_live_equals_one_reconstructed_from_the_checkpoints() {
     core.push(Command::Control(ControlChange::ReverseValves));
     core.frame(0.0);
     core.run_to(0.4);
-    assert!(core.timeline.len() > 10);
+    // three operator actions and the timed ones: the rebuild crosses several checkpoints
+    assert!(
+        core.timeline.len() >= 8,
+        "{} checkpoints",
+        core.timeline.len()
+    );
     let live: Vec<f64> = core.probes.get(b).unwrap().values(Quantity::Power).to_vec();
     assert_eq!(live.len(), core.history.len());
     // the same bond probed now: re-served from the checkpoints

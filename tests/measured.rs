@@ -97,13 +97,18 @@ fn bad_files_are_refused_with_line_and_column() {
 
 /// The synthetic rig measurement of the README and the fit test: the model's own move 3 -> 1
 /// with R_th × 1.1 and F_c = 80 N, sampled at 1 kHz, with seeded Gaussian noise of 0.02 mm
-/// on z and 0.05 MPa on p1 and p2.
+/// on z and 0.05 MPa on p1 and p2. Made at rtol 1e-8 (the reference's tolerance) so that the
+/// "rig" does not move when the program's default tolerance does.
 fn synthetic_rig() -> String {
     let mut p = Params::paper().unwrap();
     p.set_scalar("R_th", p.R_th * 1.1).unwrap();
     p.set_scalar("F_c", 80.0).unwrap();
     let sc = builtin("paper_no_damper.toml").unwrap();
-    let run = run_case(&p, &sc, SimConfig::default(), Some(1e-3)).expect("runs");
+    let fine = SimConfig {
+        rtol: 1e-8,
+        ..SimConfig::default()
+    };
+    let run = run_case(&p, &sc, fine, Some(1e-3)).expect("runs");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
     let nz = Normal::new(0.0, 0.02e-3).unwrap();
     let np = Normal::new(0.0, 0.05e6).unwrap();

@@ -75,3 +75,63 @@ fn paper_with_damper_matches_reference() {
         [5.56, 76.8, 31.1, 0.67],
     );
 }
+
+/// The default tolerance (README "The solver": why 1e-5) keeps what the program reports of
+/// every shipped scenario as a tight one (the reference's rtol 1e-8) gives it: the quality
+/// factors within half a unit of the last digit `simulate` prints, the same events in the same order, each at the
+/// same time to 2 µs — except a move's last stick, the instant a creeping piston's velocity
+/// reaches zero, which only a tighter `--rtol` places to the microsecond.
+#[test]
+fn the_default_tolerance_reports_what_a_tight_one_does() {
+    use hydropos::run::{run_scenario, EventKind, Log, RunResult};
+    use hydropos::scenario::BUILTIN;
+    let tight = SimConfig {
+        rtol: 1e-8,
+        ..SimConfig::default()
+    };
+    for (name, _) in BUILTIN {
+        let sc = scenario(name);
+        let run = |c| run_scenario(&paper(), &sc, c, None, &mut Log::default()).unwrap();
+        let (a, b) = (run(SimConfig::default()), run(tight));
+        assert_eq!(a.moves.len(), b.moves.len(), "{name}");
+        for (m, n) in a.moves.iter().zip(&b.moves) {
+            let (f, g) = (m.factors, n.factors);
+            assert!(
+                (f.deviation_mm - g.deviation_mm).abs() < 5e-4,
+                "{name}: {f:?} {g:?}"
+            );
+            assert!(
+                (f.overshoot_pct - g.overshoot_pct).abs() < 5e-3,
+                "{name}: {f:?} {g:?}"
+            );
+            assert!(
+                (f.oscillation_pct - g.oscillation_pct).abs() < 5e-2,
+                "{name}: {f:?} {g:?}"
+            );
+            assert!(
+                (f.setting_time_ms - g.setting_time_ms).abs() < 0.05,
+                "{name}: {f:?} {g:?}"
+            );
+            assert!(
+                (f.time_constant_ms - g.time_constant_ms).abs() < 0.05,
+                "{name}: {f:?} {g:?}"
+            );
+        }
+        let kinds = |r: &RunResult| r.events.iter().map(|e| e.kind).collect::<Vec<_>>();
+        assert_eq!(kinds(&a), kinds(&b), "{name}");
+        for (e, f) in a.events.iter().zip(&b.events) {
+            let limit = if e.kind == EventKind::Stick {
+                2e-4
+            } else {
+                2e-6
+            };
+            assert!(
+                (e.t - f.t).abs() < limit,
+                "{name}: {:?} at {} s vs {} s",
+                e.kind,
+                e.t,
+                f.t
+            );
+        }
+    }
+}

@@ -255,8 +255,8 @@ fn a_missing_recordings_folder_leaves_the_csv_as_it_was() {
 fn an_existing_csv_is_replaced_only_by_a_complete_run() {
     let d = workspace();
     std::fs::write(d.path().join("old.csv"), b"precious\n").unwrap();
-    // A run that fails part way (the valve switch needs steps below 1e-5 s) keeps the old
-    // file and puts its partial rows beside it.
+    // A run that fails part way (the valve switch needs steps below 2e-5 s at any rtol up to
+    // the default 1e-5) keeps the old file and puts its partial rows beside it.
     let o = run_in(
         d.path(),
         &[
@@ -266,7 +266,7 @@ fn an_existing_csv_is_replaced_only_by_a_complete_run() {
             "--csv",
             "old.csv",
             "--h-min",
-            "1e-5",
+            "2e-5",
         ],
     );
     refused(

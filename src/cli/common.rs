@@ -16,7 +16,7 @@ pub struct SolverArgs {
     #[arg(
         long,
         value_name = "R",
-        default_value_t = 1e-6,
+        default_value_t = crate::sim::DEFAULT_RTOL,
         allow_negative_numbers = true
     )]
     pub rtol: f64,

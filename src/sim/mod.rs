@@ -22,6 +22,11 @@ use crate::model::Params;
 use crate::solver::dense::Component;
 use crate::solver::{events, OdeSystem, Radau5, SolverError, SolverStats, Step, Tolerances};
 
+/// The solver's relative tolerance unless a run asks for another (`--rtol`). 1e-5 keeps the
+/// paper's moves within 3e-5 mm of the rtol-1e-8 reference and their quality factors equal in
+/// every printed digit, at 0.7 of the steps 1e-6 takes (README "The solver").
+pub const DEFAULT_RTOL: f64 = 1e-5;
+
 /// Solver settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
@@ -34,7 +39,7 @@ pub struct SimConfig {
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
-            rtol: 1e-6,
+            rtol: DEFAULT_RTOL,
             h_min: 0.0,
         }
     }

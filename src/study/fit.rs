@@ -16,7 +16,8 @@
 //! larger than any so far, so the trust region shrinks away from it.
 //!
 //! The Jacobian is by forward differences in u (step 1e-3: 0.1 % of a positive parameter,
-//! far above the trajectory's solver noise of ~1e-6 relative), its columns run in parallel.
+//! 100 times the trajectory's solver noise at the default rtol of 1e-5), its columns run in
+//! parallel.
 //! Standard errors: cov(u) = s² (JᵀJ)⁻¹ with s² = |r|²/(m − n), mapped to v by dv/du. A
 //! column of J that is zero (the data do not depend on that parameter) or a near-null
 //! direction of the column-scaled J (singular value ratio below 1e-6: two parameters move
