@@ -23,8 +23,9 @@ use crate::solver::dense::Component;
 use crate::solver::{events, OdeSystem, Radau5, SolverError, SolverStats, Step, Tolerances};
 
 /// The solver's relative tolerance unless a run asks for another (`--rtol`). 1e-5 keeps the
-/// paper's moves within 3e-5 mm of the rtol-1e-8 reference and their quality factors equal in
-/// every printed digit, at 0.7 of the steps 1e-6 takes (README "The solver").
+/// paper's moves within 3e-5 mm of the rtol-1e-8 reference, and every shipped scenario's
+/// quality factors within half a unit of their last printed digit and its events the same
+/// (`tests/reference.rs`), in about half the steps 1e-6 takes (README "The solver").
 pub const DEFAULT_RTOL: f64 = 1e-5;
 
 /// Solver settings.
