@@ -123,31 +123,38 @@ pub struct Opening {
 
 impl Opening {
     /// How far the land leaves the opening uncovered for the piston at z [m], towards
-    /// whichever chamber is the more open (≤ 0: covered): the uncovered lengths of
-    /// [`Self::area_ch1`] and [`Self::area_ch2`] before their clamp at 0, so its zero is
-    /// where an area opens or closes (the event watch's crossing).
+    /// whichever chamber is the more open (≤ 0: covered): the larger of the uncovered lengths
+    /// behind [`Self::area_ch1`] and [`Self::area_ch2`] before their clamp at 0, so its zero
+    /// is where an area opens or closes (the event watch's crossing).
     #[inline]
     pub fn exposure(&self, z: f64, l_p: f64) -> f64 {
-        let e1 = z - 0.5 * l_p;
-        let e2 = z + 0.5 * l_p;
-        greater(
-            lesser(self.s1, e1) - self.s0,
-            self.s1 - greater(self.s0, e2),
-        )
+        greater(self.uncovered_ch1(z, l_p), self.uncovered_ch2(z, l_p))
     }
 
     /// Open area towards chamber 1 for the piston at z (SPEC §9) [m²].
     #[inline]
     pub fn area_ch1(&self, z: f64, l_p: f64) -> f64 {
-        let e1 = z - 0.5 * l_p;
-        self.w * pos(lesser(self.s1, e1) - self.s0)
+        self.w * pos(self.uncovered_ch1(z, l_p))
     }
 
     /// Open area towards chamber 2 for the piston at z (SPEC §9) [m²].
     #[inline]
     pub fn area_ch2(&self, z: f64, l_p: f64) -> f64 {
-        let e2 = z + 0.5 * l_p;
-        self.w * pos(self.s1 - greater(self.s0, e2))
+        self.w * pos(self.uncovered_ch2(z, l_p))
+    }
+
+    /// Axial length of the opening left of the land's chamber-1 edge z − L_p/2 (negative:
+    /// covered by that much).
+    #[inline]
+    fn uncovered_ch1(&self, z: f64, l_p: f64) -> f64 {
+        lesser(self.s1, z - 0.5 * l_p) - self.s0
+    }
+
+    /// Axial length of the opening right of the land's chamber-2 edge z + L_p/2 (negative:
+    /// covered by that much).
+    #[inline]
+    fn uncovered_ch2(&self, z: f64, l_p: f64) -> f64 {
+        self.s1 - greater(self.s0, z + 0.5 * l_p)
     }
 }
 
@@ -353,22 +360,6 @@ impl SleeveAt {
         self.land_length
     }
 
-    /// `cached` made current for `sleeve_deg` (found again only when the angle changes), for
-    /// the readers that ask at every piece or sample.
-    pub fn refreshed<'a>(
-        cached: &'a mut Option<SleeveAt>,
-        sleeve: &Sleeve,
-        sleeve_deg: f64,
-    ) -> &'a SleeveAt {
-        if cached
-            .as_ref()
-            .is_some_and(|a| a.sleeve_deg.to_bits() != sleeve_deg.to_bits())
-        {
-            *cached = None;
-        }
-        cached.get_or_insert_with(|| sleeve.at(sleeve_deg))
-    }
-
     /// Open areas (towards chamber 1, towards chamber 2) of a valve's group at z, each
     /// opening scaled by its detent weight [m²].
     #[inline]
@@ -389,29 +380,6 @@ impl SleeveAt {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The cached sleeve is the one at the angle asked for, also after the angle changes.
-    #[test]
-    fn the_cached_sleeve_follows_the_angle() {
-        let p = Params::paper().unwrap();
-        let s = Sleeve::new(&p);
-        let mut cached = None;
-        for deg in [0.0, 0.0, 30.0, 90.0, 90.0, -45.0, 0.0] {
-            let at = *SleeveAt::refreshed(&mut cached, &s, deg);
-            let fresh = s.at(deg);
-            assert_eq!(at.deg(), deg);
-            for k in 0..=40 {
-                let z = 1e-3 * k as f64;
-                for g in [Group::Left, Group::Right] {
-                    assert_eq!(
-                        at.group_areas(g, z),
-                        fresh.group_areas(g, z),
-                        "{deg}° z = {z}"
-                    );
-                }
-            }
-        }
-    }
 
     #[test]
     fn fig3_breakpoints_of_slot1() {

@@ -3,7 +3,7 @@
 
 use crate::model::controls::Controls;
 use crate::model::damper::SpoolStop;
-use crate::model::geometry::{Opening, OpeningKind, SleeveAt};
+use crate::model::geometry::{Opening, OpeningKind};
 use crate::model::piston::Friction;
 use crate::model::state::{ix, N_FULL};
 use crate::model::Params;
@@ -347,15 +347,14 @@ impl PieceWatch {
         }
     }
 
-    /// The events inside `view`, in time order, appended to `out`; `at` is the sleeve at
-    /// the piece's angle (`view.controls.sleeve_deg`).
-    pub fn detect(&self, view: &StepView, at: &SleeveAt, out: &mut Vec<ModelEvent>) {
+    /// The events inside `view`, in time order, appended to `out`.
+    pub fn detect(&self, view: &StepView, out: &mut Vec<ModelEvent>) {
         // Runs for every piece: nothing allocated unless an event is found.
         let step = view.local_step();
         let n = step.n().min(N_FULL);
-        let l_p = at.land_length();
+        let l_p = view.sleeve.land_length();
         // only openings that face the drain channels at this sleeve angle matter
-        let openings = at.openings().map(|o| Watch::Opening(*o));
+        let openings = view.sleeve.openings().map(|o| Watch::Opening(*o));
         let bypass = (view.controls.damper && n > ix::Y).then_some(Watch::Bypass);
         let first = out.len();
         let mut y1 = [0.0; N_FULL];

@@ -22,7 +22,6 @@ use std::collections::VecDeque;
 use std::time::Instant;
 
 use crate::model::controls::Controls;
-use crate::model::geometry::SleeveAt;
 use crate::model::{CylinderModel, Params};
 use crate::scenario::moves::{Move, MoveTracker, FINE_DT};
 use crate::scenario::Scenario;
@@ -107,8 +106,6 @@ pub struct Runner {
     sampler: Option<GridSampler>,
     tracker: MoveTracker,
     watch: PieceWatch,
-    /// The sleeve at the last piece's angle, for the event watch and the samples' flows.
-    sleeve_at: Option<SleeveAt>,
     /// Events found in the piece in hand that lie after `served`.
     pending: VecDeque<ModelEvent>,
 }
@@ -125,7 +122,6 @@ impl Runner {
             sampler: sample_dt.map(|dt| GridSampler::from_time(dt, t)),
             tracker: MoveTracker::new(sim.controls().target(), GridSampler::from_time(FINE_DT, t)),
             watch: PieceWatch::new(sim.params()),
-            sleeve_at: None,
             pending: VecDeque::new(),
             sim,
         }
@@ -272,12 +268,7 @@ impl Runner {
         }
         let mut found = Vec::new();
         if let Some(v) = self.sim.last_piece() {
-            let at = SleeveAt::refreshed(
-                &mut self.sleeve_at,
-                &self.sim.model().sleeve,
-                v.controls.sleeve_deg,
-            );
-            self.watch.detect(&v, at, &mut found);
+            self.watch.detect(&v, &mut found);
         }
         self.friction_events(&mut found);
         found.sort_by(|a, b| a.t.total_cmp(&b.t));
@@ -310,8 +301,6 @@ impl Runner {
         let pending = &mut self.pending;
         let mut err = None;
         if let Some(s) = self.sampler.as_mut() {
-            let at =
-                SleeveAt::refreshed(&mut self.sleeve_at, &model.sleeve, view.controls.sleeve_deg);
             s.feed_until(&view, hi, &mut |t, x| {
                 if err.is_some() {
                     return;
@@ -321,7 +310,8 @@ impl Runner {
                         sink.model_event(&e);
                     }
                 }
-                let snap = Snapshot::with_sleeve(model, at, t, *x, *view.controls, view.friction);
+                let snap =
+                    Snapshot::with_sleeve(model, view.sleeve, t, *x, *view.controls, view.friction);
                 err = sink.sample(&snap).err();
             });
         }
@@ -523,8 +513,6 @@ impl Runner {
             config,
         );
         self.watch = PieceWatch::new(self.sim.params());
-        // The new parameters may move the openings.
-        self.sleeve_at = None;
     }
 
     /// Ends the run at the served time: the move in progress is closed (its factors go to

@@ -209,6 +209,8 @@ pub struct StepView<'a> {
     /// The form of the spool's end-stop force during the piece.
     pub stop: SpoolStop,
     pub controls: &'a Controls,
+    /// The sleeve at the piece's angle, the one the solver integrated it with.
+    pub sleeve: &'a SleeveAt,
     /// Values of the states the solver does not carry (the damper's, while it is off).
     pub rest: &'a State,
 }
@@ -531,13 +533,20 @@ impl Simulation {
     /// The piece of trajectory handed out last (None before the first step and after a
     /// control change).
     pub fn last_piece(&self) -> Option<StepView<'_>> {
-        self.piece.as_ref().map(|p| StepView {
-            step: &p.step,
-            origin: p.origin,
-            friction: p.friction,
-            stop: p.stop,
-            controls: &p.controls,
-            rest: &p.rest,
+        // A piece lives from the step that made it to the next control change (which drops
+        // it) or step, and the sleeve is found again only at the start of a step: so it is
+        // still the piece's.
+        self.piece.as_ref().map(|p| {
+            debug_assert_eq!(self.sleeve.deg().to_bits(), p.controls.sleeve_deg.to_bits());
+            StepView {
+                step: &p.step,
+                origin: p.origin,
+                friction: p.friction,
+                stop: p.stop,
+                controls: &p.controls,
+                sleeve: &self.sleeve,
+                rest: &p.rest,
+            }
         })
     }
 
@@ -870,5 +879,31 @@ mod tests {
         // chattering: pieces without end at one instant
         let stuck = (0..2 * STALL_PIECES).find_map(|_| g.note(2.0));
         assert_eq!(stuck, Some(STALL_PIECES));
+    }
+
+    /// A piece's view hands out the sleeve at the piece's own angle: after an angle change
+    /// the old piece is gone, and the next one comes with the new sleeve.
+    #[test]
+    fn a_piece_comes_with_the_sleeve_it_was_integrated_with() {
+        use crate::model::geometry::Group;
+        let p = Params::paper().unwrap();
+        let mut sim = Simulation::at_rest(p, Target::T3, true, SimConfig::default()).unwrap();
+        sim.apply(ControlChange::ReverseValves).unwrap();
+        for deg in [0.0, 90.0, 37.5, 270.0] {
+            sim.apply(ControlChange::SleeveDeg(deg)).unwrap();
+            assert!(sim.last_piece().is_none());
+            for _ in 0..5 {
+                assert!(sim.step_piece(f64::INFINITY).unwrap());
+                let v = sim.last_piece().unwrap();
+                assert_eq!(v.sleeve.deg(), deg);
+                let fresh = sim.model().sleeve.at(deg);
+                for k in 0..=40 {
+                    let z = 1e-3 * f64::from(k);
+                    for g in [Group::Left, Group::Right] {
+                        assert_eq!(v.sleeve.group_areas(g, z), fresh.group_areas(g, z));
+                    }
+                }
+            }
+        }
     }
 }
