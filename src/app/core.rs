@@ -173,6 +173,10 @@ pub struct AppCore {
     pub pins: Pins,
     /// The scenario's captions and pauses (a guided lesson, src/app/lesson.rs).
     pub lesson: super::lesson::Lesson,
+    /// The scenario the history was started from: kept after the scenario ends and the
+    /// operator takes over (the run's own scenario is gone then), for what names the
+    /// history (pins, figures, the scenario list's choice).
+    history_scenario: Option<String>,
     /// The bond-graph probes (a sink of the run; `app::probes`).
     pub probes: Probes,
 }
@@ -206,6 +210,7 @@ impl AppCore {
             cursor: None,
             pins: Pins::default(),
             lesson: Default::default(),
+            history_scenario: None,
             probes: Probes::default(),
         };
         me.advance(0.0, None);
@@ -272,6 +277,12 @@ impl AppCore {
     /// The scenario being played, if any.
     pub fn scenario_name(&self) -> Option<&str> {
         self.run.scenario().map(|s| s.name.as_str())
+    }
+
+    /// The name of the scenario the history was started from, also after it has ended
+    /// (None for a session started by hand).
+    pub fn history_scenario(&self) -> Option<&str> {
+        self.history_scenario.as_deref()
     }
 
     /// The move in progress at the time shown: where it goes, when it started, and its
@@ -614,7 +625,7 @@ impl AppCore {
         let panes = self.history.figure_panes(t0, t1, &refs);
         let title = format!(
             "hydropos, t = {t0:.4} .. {t1:.4} s{}",
-            self.scenario_name()
+            self.history_scenario()
                 .map_or(String::new(), |n| format!(", scenario {n}"))
         );
         let r = std::fs::create_dir_all(&dir)
@@ -667,6 +678,7 @@ impl AppCore {
         self.cursor = None;
         self.lagging = false;
         self.lesson = Default::default();
+        self.history_scenario = None;
         // the start's sample, and the scenario's events at t = 0
         self.advance(self.time(), None);
     }
@@ -697,6 +709,7 @@ impl AppCore {
         )?;
         self.restart(run);
         self.lesson = super::lesson::Lesson::of(sc);
+        self.history_scenario = Some(sc.name.clone());
         self.playing = true;
         self.say(format!("playing scenario `{}`", sc.name), false);
         Ok(())
@@ -732,7 +745,7 @@ impl AppCore {
             self.say("nothing to pin yet: run the simulation first", true);
             return;
         }
-        let source = self.scenario_name().unwrap_or("session").to_string();
+        let source = self.history_scenario().unwrap_or("session").to_string();
         let open = self.run.current_move();
         let controls = self.controls();
         let now = self.time();
@@ -1031,6 +1044,24 @@ mod tests {
         c.frame(0.0);
         assert!(c.scenario_name().is_some());
         assert!(c.playing);
+    }
+
+    /// A scenario played to its end still names the history it made (the pin and the
+    /// figure's title say which run it was); a reset forgets it.
+    #[test]
+    fn a_finished_scenario_still_names_its_history() {
+        let mut c = core();
+        let sc = crate::scenario::builtin("paper_damper.toml").unwrap();
+        c.start_at(&sc, sc.duration).unwrap();
+        // the run has let go of the finished scenario, the history has not
+        assert_eq!(c.scenario_name(), None);
+        assert_eq!(c.history_scenario(), Some(sc.name.as_str()));
+        c.push(Command::PinRun);
+        c.frame(0.0);
+        assert_eq!(c.pins.pins.last().unwrap().source, sc.name);
+        c.push(Command::Reset(Target::T3));
+        c.frame(0.0);
+        assert_eq!(c.history_scenario(), None);
     }
 
     #[test]

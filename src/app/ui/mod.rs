@@ -164,7 +164,7 @@ impl HydroUi {
         let param_text = side_panel::param_texts(&core.params);
         let param_generation = core.scene_generation;
         let shipped = toolbar::scenario_names();
-        let loaded = core.scenario_name().map(str::to_string);
+        let loaded = core.history_scenario().map(str::to_string);
         Self {
             sleeve_slider: core.controls().sleeve_deg,
             core,
@@ -363,6 +363,17 @@ pub fn install_fonts(ctx: &egui::Context) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A window opened on a shipped scenario at its end (`--scenario F --at END`) lists that
+    /// scenario as the choice, not the default one.
+    #[test]
+    fn the_scenario_list_shows_the_scenario_played_to_its_end() {
+        let mut core =
+            AppCore::new(crate::model::Params::paper().unwrap(), Target::T3, false).unwrap();
+        let sc = crate::scenario::builtin("paper_damper.toml").unwrap();
+        core.start_at(&sc, sc.duration).unwrap();
+        assert_eq!(HydroUi::new(core).scenario_choice, "paper_damper.toml");
+    }
 
     #[test]
     fn persisted_state_round_trips_through_json() {
