@@ -515,3 +515,28 @@ fn snapshot_of_presentation_mode_mid_move() {
         &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
     );
 }
+
+/// Held at t = 0 by the lesson's first pause (one sample, events at t = 0), every pane keeps
+/// its range from frame to frame: the event ticks once stood on the plot's own bounds there,
+/// and an auto-bounded axis grew by its margin every frame (z ran out to −2000 mm).
+#[test]
+fn a_pane_paused_on_its_first_sample_keeps_its_range() {
+    let mut h = harness();
+    h.state_mut()
+        .core
+        .push(Command::LoadScenario(LESSON.into()));
+    h.run_steps(60);
+    assert!(!h.state().core.playing && h.state().core.time() == 0.0);
+    assert!(!h.state().core.log.events.is_empty(), "events at t = 0");
+    let before = h.state().pane_value_ranges();
+    h.run_steps(120);
+    let after = h.state().pane_value_ranges();
+    assert_eq!(before, after, "the panes' ranges moved while paused");
+    let z = after
+        .iter()
+        .find(|(p, _)| *p == hydropos::app::ui::Pane::Z)
+        .expect("the z pane is shown")
+        .1;
+    // z = 40 mm at rest and the target line at 0 mm, with egui_plot's margins
+    assert!(z.0 > -5.0 && z.1 < 45.0, "z pane shows {z:?} mm");
+}

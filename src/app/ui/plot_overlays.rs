@@ -131,16 +131,18 @@ impl Overlay<'_> {
                     .width(1.5),
             );
         }
-        // The ticks stand on the data's own range: drawn from the plot's bounds they would
-        // widen an auto-bounded axis a little more every frame.
-        let (y0, y1) = data_y.unwrap_or_else(|| {
-            let bounds = pui.plot_bounds();
-            (bounds.min()[1], bounds.max()[1])
-        });
+        // The ticks stand on the data's own range (None: no data shown, no ticks): drawn from
+        // the plot's bounds they would widen an auto-bounded axis by its margin every frame.
+        let (y0, y1) = data_y.unwrap_or_default();
         let tick = (y1 - y0) * TICK_SHARE;
         let pointer = pui.pointer_coordinate();
         let hovered_plot = pui.response().hovered();
-        for e in event_markers(self.events, a, b) {
+        let shown = if data_y.is_some() {
+            event_markers(self.events, a, b)
+        } else {
+            Vec::new()
+        };
+        for e in shown {
             pui.line(
                 Line::new("", PlotPoints::from(vec![[e.t, y0], [e.t, y0 + tick]]))
                     .color(e.color)

@@ -591,6 +591,15 @@ impl HydroUi {
             .collect()
     }
 
+    /// The values' range each pane showed in the last frame [display unit].
+    pub fn pane_value_ranges(&self) -> Vec<(Pane, (f64, f64))> {
+        self.plots
+            .frames
+            .iter()
+            .map(|(p, tr)| (*p, (tr.bounds().min()[1], tr.bounds().max()[1])))
+            .collect()
+    }
+
     /// Maximises `pane`, or restores every chosen pane when it is maximised.
     pub(super) fn toggle_maximised(&mut self, pane: Pane) {
         self.maximised = if self.maximised == Some(pane) {
@@ -686,11 +695,15 @@ impl HydroUi {
                 .label("t [s]")
                 .label_spacing(70.0..=90.0)])
             .show_axes([last, true]);
-        if lo.is_finite() && hi - lo < pane.min_span() && !error_auto {
-            let mid = 0.5 * (lo + hi);
-            plot = plot
-                .include_y(mid - 0.5 * pane.min_span())
-                .include_y(mid + 0.5 * pane.min_span());
+        // The values the pane shows: the error pane's own range, else the data's, widened to
+        // the pane's smallest span (a single sample or a resting signal included).
+        let data_y = if error_auto {
+            Some((-error_r, error_r))
+        } else {
+            shown_range(lo, hi, pane.min_span())
+        };
+        if let Some((a, b)) = data_y.filter(|_| !error_auto) {
+            plot = plot.include_y(a).include_y(b);
         }
         let curve = if dark {
             colors::CURVE_DARK
@@ -719,11 +732,6 @@ impl HydroUi {
             if let Some((t, v)) = cursor {
                 draw_cursor(pui, x_set, t, v, pane);
             }
-            let data_y = if error_auto {
-                Some((-error_r, error_r))
-            } else {
-                (lo.is_finite() && hi > lo).then_some((lo, hi))
-            };
             overlay.draw(pui, pane, x_set.0, x_set.1, width_px, data_y)
         });
         Overlay::after(&resp.inner, &resp.response);
@@ -771,6 +779,19 @@ impl HydroUi {
             clicked,
         }
     }
+}
+
+/// The values' range a pane shows for data in `[lo, hi]` (None: no data): at least
+/// `min_span` wide, around the data's middle.
+fn shown_range(lo: f64, hi: f64, min_span: f64) -> Option<(f64, f64)> {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    if hi - lo >= min_span {
+        return Some((lo, hi));
+    }
+    let mid = 0.5 * (lo + hi);
+    Some((mid - 0.5 * min_span, mid + 0.5 * min_span))
 }
 
 /// A tick label with the decimals its step needs (0.005 s steps: "0.015", not "0.01").
@@ -904,6 +925,14 @@ fn draw_cursor(pui: &mut PlotUi, x: (f64, f64), t: f64, v: f64, pane: Pane) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_pane_shows_at_least_its_smallest_span() {
+        assert_eq!(shown_range(40.0, 40.0, 2.0), Some((39.0, 41.0)));
+        assert_eq!(shown_range(0.0, 0.5, 2.0), Some((-0.75, 1.25)));
+        assert_eq!(shown_range(-3.0, 40.0, 2.0), Some((-3.0, 40.0)));
+        assert_eq!(shown_range(f64::INFINITY, f64::NEG_INFINITY, 2.0), None);
+    }
 
     #[test]
     fn nearest_sample_and_values() {
