@@ -136,6 +136,39 @@ fn keyboard_shortcuts_and_help() {
         .is_some());
 }
 
+/// The help overlay's every shortcut can be read at 1280×800: the list is taller than the
+/// window there and scrolls inside it (it once ran off the bottom, its last rows out of
+/// reach). Presentation type was looked at in the real window (kittest's zoom differs).
+#[test]
+fn the_help_scrolls_to_its_last_shortcut_inside_the_window() {
+    let mut h = harness();
+    settle(&mut h);
+    h.key_press(egui::Key::F1);
+    h.run_steps(4);
+    assert!(h.state().show_help);
+    let screen = h.ctx.content_rect();
+    let (first, _) = hydropos::app::ui::SHORTCUTS[0];
+    let (last, _) = hydropos::app::ui::SHORTCUTS.last().unwrap();
+    for _ in 0..10 {
+        h.get_by_label(first).hover();
+        h.event(egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: egui::vec2(0.0, -200.0),
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Unknown,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.run_steps(2);
+    }
+    // the help window's node carries its title, and its rect is the whole window
+    let help = h.get_by_label("Help — keyboard shortcuts (F1)").rect();
+    let rect = h.get_by_label(last).rect();
+    assert!(
+        screen.contains_rect(help) && help.contains_rect(rect),
+        "`{last}` at {rect:?}, the help at {help:?}, the window {screen:?}"
+    );
+}
+
 #[test]
 fn an_invalid_parameter_is_refused_with_the_reason() {
     let mut h = harness();

@@ -85,7 +85,28 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("plots: right-click", "maximise or hide the pane"),
 ];
 
-pub(super) fn help_ui(ui: &mut egui::Ui) {
+/// The help overlay (F1) while `show` holds; its close button clears it. Never taller than
+/// the window: the list scrolls where the window is short (1280×800, presentation type).
+pub(super) fn help_window(ctx: &egui::Context, show: &mut bool) {
+    if !*show {
+        return;
+    }
+    let mut open = true;
+    let room = (ctx.content_rect().height() - 60.0).max(120.0);
+    egui::Window::new("Help — keyboard shortcuts (F1)")
+        .open(&mut open)
+        .collapsible(false)
+        .default_height(room)
+        .max_height(room)
+        .show(ctx, |ui| {
+            egui::ScrollArea::vertical()
+                .max_height(room)
+                .show(ui, help_ui);
+        });
+    *show = open;
+}
+
+fn help_ui(ui: &mut egui::Ui) {
     egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
         for (k, what) in SHORTCUTS {
             ui.label(RichText::new(*k).strong());

@@ -320,14 +320,7 @@ impl HydroUi {
         self.bondgraph_window(ui.ctx());
         self.study_window(ui.ctx());
         self.measured_window(ui.ctx());
-        if self.show_help {
-            let mut open = true;
-            egui::Window::new("Help — keyboard shortcuts (F1)")
-                .open(&mut open)
-                .collapsible(false)
-                .show(ui.ctx(), help::help_ui);
-            self.show_help = open;
-        }
+        help::help_window(ui.ctx(), &mut self.show_help);
         if self.core.playing {
             ui.ctx().request_repaint();
         }

@@ -120,14 +120,7 @@ impl HydroUi {
             .show(ui, |ui| self.plots_ui(ui));
         egui::CentralPanel::default().show(ui, |ui| self.view_ui(ui));
         self.events_window(ui.ctx());
-        if self.show_help {
-            let mut open = true;
-            egui::Window::new("Help — keyboard shortcuts (F1)")
-                .open(&mut open)
-                .collapsible(false)
-                .show(ui.ctx(), super::help::help_ui);
-            self.show_help = open;
-        }
+        super::help::help_window(ui.ctx(), &mut self.show_help);
         if self.core.playing {
             ui.ctx().request_repaint();
         }
