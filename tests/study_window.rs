@@ -389,6 +389,21 @@ fn a_bad_measurement_shows_its_file_line_and_column() {
     assert!(h.state().core.time() > t);
 }
 
+/// Every factor plot gets the same data area, the last one's axis title included, so each
+/// has its value labels (the last, |Δz|, once had a shorter one and no labels at 1280×800).
+#[test]
+fn the_factor_plots_have_equal_data_areas() {
+    let mut h = window();
+    run_study(&mut h, f_c_study(5));
+    finish(&mut h);
+    let frames = h.state().study.plot_frames.clone();
+    assert_eq!(frames.len(), 5, "five factors, five plots: {frames:?}");
+    let (lo, hi) = frames.iter().fold((f32::INFINITY, 0.0f32), |(a, b), r| {
+        (a.min(r.height()), b.max(r.height()))
+    });
+    assert!(hi - lo < 1.0, "the plots' data areas differ: {frames:?}");
+}
+
 #[test]
 fn snapshot_of_the_study_panel_with_its_curves() {
     let mut h = drawn_window();

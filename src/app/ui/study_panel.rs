@@ -40,6 +40,8 @@ pub struct StudyPanel {
     /// Where each finished point was drawn in the last frame, in the first plot: (plan
     /// index, screen position) — what a click picks from (tests click there too).
     pub point_positions: Vec<(usize, egui::Pos2)>,
+    /// Each factor plot's data area in the last frame, top to bottom.
+    pub plot_frames: Vec<egui::Rect>,
     /// The names of the paper's two scenarios (their factors are marked).
     paper_names: [String; 2],
 }
@@ -55,6 +57,7 @@ impl Default for StudyPanel {
             pin_job: None,
             threads: threads(),
             point_positions: Vec::new(),
+            plot_frames: Vec::new(),
             paper_names: [
                 paper_name(ScenarioChoice::PaperNoDamper),
                 paper_name(ScenarioChoice::PaperDamper),
@@ -76,6 +79,9 @@ pub fn row_factors(row: &Row) -> Result<QualityFactors, String> {
 
 /// A plot axis's grid marks.
 type Spacer = Box<dyn Fn(egui_plot::GridInput) -> Vec<GridMark>>;
+
+/// The height of the parameter's axis title under the last factor pane [points].
+const X_TITLE_H: f32 = 18.0;
 
 /// A grid of round steps (1, 2, 2.5, 5 × 10^k) with about `labels` labelled marks across
 /// the axis, and fifths between them: an engineer reads a value off between two labels.
@@ -410,16 +416,21 @@ impl HydroUi {
         let list_h = if failures.is_empty() { 0.0 } else { 70.0 };
         let avail = ui.available_height() - list_h - 8.0;
         let n = chosen.len().max(1) as f32;
-        let h = (avail / n - ui.spacing().item_spacing.y).clamp(80.0, 220.0);
+        // The last pane also carries the parameter's axis title and is taller by it, so
+        // that every pane's data area, and so its value labels, is the same.
+        let h = ((avail - X_TITLE_H) / n - ui.spacing().item_spacing.y).clamp(80.0, 220.0);
         let mut clicked = None;
         let mut positions = Vec::new();
+        let mut frames = Vec::new();
         egui::ScrollArea::vertical()
             .id_salt("study plots")
             .max_height(avail.max(100.0))
             .show(ui, |ui| {
                 for (i, r) in chosen.iter().enumerate() {
                     let last = i + 1 == chosen.len();
-                    let (c, pos) = self.factor_plot(ui, r, h, last);
+                    let ph = if last { h + X_TITLE_H } else { h };
+                    let (c, pos, frame) = self.factor_plot(ui, r, ph, last);
+                    frames.push(frame);
                     clicked = clicked.or(c);
                     if i == 0 {
                         positions = pos;
@@ -427,6 +438,7 @@ impl HydroUi {
                 }
             });
         self.study.point_positions = positions;
+        self.study.plot_frames = frames;
         if !failures.is_empty() {
             let u = unit_of(&name);
             egui::ScrollArea::vertical()
@@ -446,16 +458,17 @@ impl HydroUi {
         }
     }
 
-    /// One factor against the parameter; the point clicked, and where the points are.
+    /// One factor against the parameter; the point clicked, where the points are, and the
+    /// plot's data area.
     fn factor_plot(
         &self,
         ui: &mut egui::Ui,
         r: &FactorRow,
         height: f32,
         last: bool,
-    ) -> (Option<usize>, Vec<(usize, egui::Pos2)>) {
+    ) -> (Option<usize>, Vec<(usize, egui::Pos2)>, egui::Rect) {
         let Some(job) = self.study.job.as_ref() else {
-            return (None, Vec::new());
+            return (None, Vec::new(), egui::Rect::NOTHING);
         };
         let study = &job.study;
         let name = study.plan.names.first().cloned().unwrap_or_default();
@@ -530,7 +543,9 @@ impl HydroUi {
             .include_x(x0 - pad)
             .include_x(x1 + pad)
             .x_grid_spacer(if log { log_spacer() } else { round_spacer(6.0) })
-            .y_grid_spacer(round_spacer((height / 25.0).clamp(3.0, 8.0) as f64))
+            .y_grid_spacer(round_spacer(
+                ((height - if last { X_TITLE_H } else { 0.0 }) / 25.0).clamp(3.0, 8.0) as f64,
+            ))
             .custom_x_axes(vec![AxisHints::new_x().formatter(x_label).label(if last {
                 x_title
             } else {
@@ -618,7 +633,8 @@ impl HydroUi {
                 }
             }
         }
-        (clicked, positions)
+        let frame = *resp.transform.frame();
+        (clicked, positions, frame)
     }
 }
 
