@@ -389,6 +389,33 @@ fn a_bad_measurement_shows_its_file_line_and_column() {
     assert!(h.state().core.time() > t);
 }
 
+/// A scenario played to its end can still be studied ("the scenario played"): the study
+/// runs that scenario, not the paper's move, and the choice is not greyed.
+#[test]
+fn a_finished_scenario_can_be_studied() {
+    let core = common::window::core_played("paper_damper.toml");
+    assert!(
+        core.run.scenario().is_none(),
+        "the run let go of it at its end"
+    );
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
+    run_study(
+        &mut h,
+        Setup {
+            scenario: ScenarioChoice::Current,
+            ..f_c_study(3)
+        },
+    );
+    finish(&mut h);
+    let job = h.state().study.job.as_ref().unwrap();
+    let damper = hydropos::scenario::builtin("paper_damper.toml").unwrap();
+    assert_eq!(job.study.scenario.name, damper.name);
+    assert_eq!(job.done(), 3);
+}
+
 /// Every factor plot gets the same data area, the last one's axis title included, so each
 /// has its value labels (the last, |Δz|, once had a shorter one and no labels at 1280×800).
 #[test]

@@ -175,8 +175,8 @@ pub struct AppCore {
     pub lesson: super::lesson::Lesson,
     /// The scenario the history was started from: kept after the scenario ends and the
     /// operator takes over (the run's own scenario is gone then), for what names the
-    /// history (pins, figures, the scenario list's choice).
-    history_scenario: Option<String>,
+    /// history (pins, figures, the scenario list's choice) and for a study of it.
+    history_scenario: Option<crate::scenario::Scenario>,
     /// The bond-graph probes (a sink of the run; `app::probes`).
     pub probes: Probes,
 }
@@ -282,7 +282,12 @@ impl AppCore {
     /// The name of the scenario the history was started from, also after it has ended
     /// (None for a session started by hand).
     pub fn history_scenario(&self) -> Option<&str> {
-        self.history_scenario.as_deref()
+        self.played_scenario().map(|s| s.name.as_str())
+    }
+
+    /// The scenario the history was started from, also after it has ended.
+    pub fn played_scenario(&self) -> Option<&crate::scenario::Scenario> {
+        self.history_scenario.as_ref()
     }
 
     /// The move in progress at the time shown: where it goes, when it started, and its
@@ -709,7 +714,7 @@ impl AppCore {
         )?;
         self.restart(run);
         self.lesson = super::lesson::Lesson::of(sc);
-        self.history_scenario = Some(sc.name.clone());
+        self.history_scenario = Some(sc.clone());
         self.playing = true;
         self.say(format!("playing scenario `{}`", sc.name), false);
         Ok(())

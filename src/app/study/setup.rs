@@ -36,7 +36,7 @@ impl ScenarioChoice {
 
     pub fn label(self) -> &'static str {
         match self {
-            ScenarioChoice::Current => "the scenario playing",
+            ScenarioChoice::Current => "the scenario played",
             ScenarioChoice::PaperNoDamper => "paper's move, no damper",
             ScenarioChoice::PaperDamper => "paper's move, with damper",
         }
@@ -224,7 +224,7 @@ impl Setup {
     }
 
     /// The study this form asks for, with `base` for every other parameter; `current` is the
-    /// scenario the window plays, if any.
+    /// scenario the window's history was started from, if any (also after it has ended).
     pub fn build(&self, base: &Params, current: Option<&Scenario>) -> Result<Study, String> {
         let arg = self.vary_arg(base)?;
         let vary = Vary::parse(&arg).map_err(arg_message)?;
@@ -235,7 +235,7 @@ impl Setup {
             (None, Some(sc)) => sc.clone(),
             (None, None) => {
                 return Err(
-                    "scenario: no scenario is playing; play one, or choose the paper's move".into(),
+                    "scenario: no scenario was played; play one, or choose the paper's move".into(),
                 )
             }
         };
@@ -304,7 +304,7 @@ mod tests {
         });
         assert!(e.contains("log range"), "{e}");
         let e = with(&|s| s.scenario = ScenarioChoice::Current);
-        assert!(e.starts_with("scenario: no scenario is playing"), "{e}");
+        assert!(e.starts_with("scenario: no scenario was played"), "{e}");
         let e = with(&|s| s.name = "nope".into());
         assert!(e.starts_with("parameter: `nope`"), "{e}");
     }

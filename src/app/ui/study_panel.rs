@@ -160,7 +160,7 @@ impl HydroUi {
 
     /// Starts the study the form describes (the current one is cancelled), or says why not.
     pub fn start_study(&mut self, wake: Option<Wake>) {
-        let current = self.core.run.scenario().cloned();
+        let current = self.core.played_scenario().cloned();
         match self.study.setup.build(&self.core.params, current.as_ref()) {
             Ok(study) => {
                 self.study.message = None;
@@ -297,7 +297,7 @@ impl HydroUi {
             self.study.setup.around(&params);
         }
         ui.horizontal_wrapped(|ui| {
-            let has_current = self.core.run.scenario().is_some();
+            let has_current = self.core.played_scenario().is_some();
             ui.label("scenario");
             let s = &mut self.study.setup;
             egui::ComboBox::new("study scenario", "")
@@ -308,7 +308,7 @@ impl HydroUi {
                             (ScenarioChoice::Current, true) => format!(
                                 "{} ({})",
                                 c.label(),
-                                self.core.scenario_name().unwrap_or("")
+                                self.core.history_scenario().unwrap_or("")
                             ),
                             _ => c.label().to_string(),
                         };
@@ -316,7 +316,7 @@ impl HydroUi {
                             ui.selectable_value(&mut s.scenario, c, text);
                         })
                         .response
-                        .on_disabled_hover_text("no scenario is playing");
+                        .on_disabled_hover_text("no scenario was played since the last reset");
                     }
                 });
             let running = self.study.job.as_ref().is_some_and(|j| j.running());
