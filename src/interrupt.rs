@@ -5,7 +5,10 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
-/// Set by Ctrl-C once [`catch_interrupt`] is installed.
+/// What a run stopped by [`interrupted`] says, in every message that reports it.
+pub const INTERRUPTED: &str = "interrupted (Ctrl-C or SIGTERM)";
+
+/// Set by Ctrl-C or SIGTERM once [`catch_interrupt`] is installed.
 pub fn interrupted() -> bool {
     FLAG.get().is_some_and(|f| f.load(Ordering::Relaxed))
 }

@@ -468,7 +468,7 @@ fn ctrl_c_flushes_and_closes_the_recording() {
     let out = child.wait_with_output().unwrap();
     let err = text(&out.stderr);
     assert!(!out.status.success());
-    assert!(err.contains("interrupted (Ctrl-C)"), "{err}");
+    assert!(err.contains("interrupted (Ctrl-C or SIGTERM)"), "{err}");
     assert!(err.contains("recording: `"), "{err}");
     let rb = read_rrd(&rrd).unwrap();
     assert!(rb.truncated.is_none(), "closed cleanly: {:?}", rb.truncated);

@@ -225,7 +225,7 @@ fn ctrl_c_ends_a_frame_sequence_with_its_frames_and_recording_intact() {
     let written = count();
     assert!(
         err.contains(&format!(
-            "interrupted (Ctrl-C) after {written} of 901 frames"
+            "interrupted (Ctrl-C or SIGTERM) after {written} of 901 frames"
         )),
         "{written} frames: {err}"
     );

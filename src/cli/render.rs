@@ -314,7 +314,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             drop(enc);
             let why = match &failure {
                 Some(e) => format!("{e:#}"),
-                None => "interrupted (Ctrl-C)".to_string(),
+                None => crate::interrupt::INTERRUPTED.to_string(),
             };
             failure = Some(anyhow::anyhow!(
                 "{why} after {written} of {frames} frames (t = {:.4} s); the clip `{}` was not written{}",
@@ -365,7 +365,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         };
         let why = match &failure {
             Some(e) => format!("{e:#}"),
-            None => "interrupted (Ctrl-C)".to_string(),
+            None => crate::interrupt::INTERRUPTED.to_string(),
         };
         let rec = problem.map_or(String::new(), |p| format!("; {p}"));
         bail!(

@@ -335,8 +335,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     };
     if interrupted {
         return Err(anyhow!(
-            "scenario `{}`: interrupted (Ctrl-C) or terminated (SIGTERM) at t = {t_sampled:.4} s{kept}",
-            a.scenario.display()
+            "scenario `{}`: {} at t = {t_sampled:.4} s{kept}",
+            a.scenario.display(),
+            crate::interrupt::INTERRUPTED
         ));
     }
     match result {

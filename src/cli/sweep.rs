@@ -139,7 +139,8 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     }
     if interrupted {
         return Err(anyhow!(
-            "interrupted (Ctrl-C): {} of {n} runs were not run; their rows say \"{NOT_RUN}\"",
+            "{}: {} of {n} runs were not run; their rows say \"{NOT_RUN}\"",
+            crate::interrupt::INTERRUPTED,
             rows.iter()
                 .filter(|r| matches!(r.outcome, Err(CaseError::NotRun)))
                 .count()

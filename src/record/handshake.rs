@@ -193,7 +193,10 @@ fn read_exact_by(s: &mut TcpStream, buf: &mut [u8], deadline: Instant) -> Result
     let mut got = 0;
     while got < buf.len() {
         if crate::interrupt::interrupted() {
-            return Err("interrupted (Ctrl-C) while waiting for its answer".into());
+            return Err(format!(
+                "{} while waiting for its answer",
+                crate::interrupt::INTERRUPTED
+            ));
         }
         let left = deadline.saturating_duration_since(Instant::now());
         if left.is_zero() {

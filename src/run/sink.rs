@@ -48,7 +48,7 @@ pub enum SinkError {
         #[source]
         source: std::io::Error,
     },
-    #[error("interrupted (Ctrl-C)")]
+    #[error("{}", crate::interrupt::INTERRUPTED)]
     Interrupted,
 }
 
