@@ -33,7 +33,11 @@ fn data(name: &str) -> PathBuf {
 }
 
 fn window() -> Harness<'static, HydroUi> {
-    let core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    window_of(AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap())
+}
+
+/// The window around `core`, 1280×800.
+fn window_of(core: AppCore) -> Harness<'static, HydroUi> {
     Harness::builder()
         .with_size([1280.0, 800.0])
         .with_step_dt(1.0 / 60.0)
@@ -398,10 +402,7 @@ fn a_finished_scenario_can_be_studied() {
         core.run.scenario().is_none(),
         "the run let go of it at its end"
     );
-    let mut h = Harness::builder()
-        .with_size([1280.0, 800.0])
-        .with_step_dt(1.0 / 60.0)
-        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
+    let mut h = window_of(core);
     run_study(
         &mut h,
         Setup {

@@ -176,7 +176,7 @@ pub struct AppCore {
     /// The scenario the history was started from: kept after the scenario ends and the
     /// operator takes over (the run's own scenario is gone then), for what names the
     /// history (pins, figures, the scenario list's choice) and for a study of it.
-    history_scenario: Option<crate::scenario::Scenario>,
+    played: Option<crate::scenario::Scenario>,
     /// The bond-graph probes (a sink of the run; `app::probes`).
     pub probes: Probes,
 }
@@ -210,7 +210,7 @@ impl AppCore {
             cursor: None,
             pins: Pins::default(),
             lesson: Default::default(),
-            history_scenario: None,
+            played: None,
             probes: Probes::default(),
         };
         me.advance(0.0, None);
@@ -281,13 +281,13 @@ impl AppCore {
 
     /// The name of the scenario the history was started from, also after it has ended
     /// (None for a session started by hand).
-    pub fn history_scenario(&self) -> Option<&str> {
+    pub fn played_scenario_name(&self) -> Option<&str> {
         self.played_scenario().map(|s| s.name.as_str())
     }
 
     /// The scenario the history was started from, also after it has ended.
     pub fn played_scenario(&self) -> Option<&crate::scenario::Scenario> {
-        self.history_scenario.as_ref()
+        self.played.as_ref()
     }
 
     /// The move in progress at the time shown: where it goes, when it started, and its
@@ -630,7 +630,7 @@ impl AppCore {
         let panes = self.history.figure_panes(t0, t1, &refs);
         let title = format!(
             "hydropos, t = {t0:.4} .. {t1:.4} s{}",
-            self.history_scenario()
+            self.played_scenario_name()
                 .map_or(String::new(), |n| format!(", scenario {n}"))
         );
         let r = std::fs::create_dir_all(&dir)
@@ -683,7 +683,7 @@ impl AppCore {
         self.cursor = None;
         self.lagging = false;
         self.lesson = Default::default();
-        self.history_scenario = None;
+        self.played = None;
         // the start's sample, and the scenario's events at t = 0
         self.advance(self.time(), None);
     }
@@ -714,7 +714,7 @@ impl AppCore {
         )?;
         self.restart(run);
         self.lesson = super::lesson::Lesson::of(sc);
-        self.history_scenario = Some(sc.clone());
+        self.played = Some(sc.clone());
         self.playing = true;
         self.say(format!("playing scenario `{}`", sc.name), false);
         Ok(())
@@ -750,7 +750,7 @@ impl AppCore {
             self.say("nothing to pin yet: run the simulation first", true);
             return;
         }
-        let source = self.history_scenario().unwrap_or("session").to_string();
+        let source = self.played_scenario_name().unwrap_or("session").to_string();
         let open = self.run.current_move();
         let controls = self.controls();
         let now = self.time();
@@ -1060,13 +1060,13 @@ mod tests {
         c.start_at(&sc, sc.duration).unwrap();
         // the run has let go of the finished scenario, the history has not
         assert_eq!(c.scenario_name(), None);
-        assert_eq!(c.history_scenario(), Some(sc.name.as_str()));
+        assert_eq!(c.played_scenario_name(), Some(sc.name.as_str()));
         c.push(Command::PinRun);
         c.frame(0.0);
         assert_eq!(c.pins.pins.last().unwrap().source, sc.name);
         c.push(Command::Reset(Target::T3));
         c.frame(0.0);
-        assert_eq!(c.history_scenario(), None);
+        assert_eq!(c.played_scenario_name(), None);
     }
 
     #[test]

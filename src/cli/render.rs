@@ -107,6 +107,14 @@ enum Sink {
     Video(PathBuf, VideoEncoder),
 }
 
+/// Why a render ended before its last frame: its failure, else an interrupt.
+fn why_stopped(failure: &Option<anyhow::Error>) -> String {
+    match failure {
+        Some(e) => format!("{e:#}"),
+        None => crate::interrupt::INTERRUPTED.to_string(),
+    }
+}
+
 pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let size = parse_size(&a.size)?;
     if let Some(n) = a.samples.filter(|n| !matches!(n, 1 | 4)) {
@@ -312,10 +320,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         }
         Sink::Video(path, enc) => {
             drop(enc);
-            let why = match &failure {
-                Some(e) => format!("{e:#}"),
-                None => crate::interrupt::INTERRUPTED.to_string(),
-            };
+            let why = why_stopped(&failure);
             failure = Some(anyhow::anyhow!(
                 "{why} after {written} of {frames} frames (t = {:.4} s); the clip `{}` was not written{}",
                 runner.time(),
@@ -363,10 +368,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             0 => "no frames".to_string(),
             n => format!("frame_00000.png .. frame_{:05}.png", n - 1),
         };
-        let why = match &failure {
-            Some(e) => format!("{e:#}"),
-            None => crate::interrupt::INTERRUPTED.to_string(),
-        };
+        let why = why_stopped(&failure);
         let rec = problem.map_or(String::new(), |p| format!("; {p}"));
         bail!(
             "{why} after {written} of {frames} frames (t = {:.4} s); `{}` holds {kept}{rec}",

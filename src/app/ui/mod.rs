@@ -164,7 +164,7 @@ impl HydroUi {
         let param_text = side_panel::param_texts(&core.params);
         let param_generation = core.scene_generation;
         let shipped = toolbar::scenario_names();
-        let loaded = core.history_scenario().map(str::to_string);
+        let loaded = core.played_scenario_name().map(str::to_string);
         Self {
             sleeve_slider: core.controls().sleeve_deg,
             core,

@@ -133,39 +133,48 @@ impl Overlay<'_> {
         }
         // The ticks stand on the data's own range (None: no data shown, no ticks): drawn from
         // the plot's bounds they would widen an auto-bounded axis by its margin every frame.
-        let (y0, y1) = data_y.unwrap_or_default();
+        if let Some(range) = data_y {
+            out.hovered = self.draw_event_ticks(pui, a, b, range);
+        }
+        if let Some(t) = self.cursor {
+            pui.vline(VLine::new("", t).color(colors::CURSOR).width(2.0));
+        }
+        if pui.response().clicked() {
+            out.clicked = pui.pointer_coordinate().map(|p| p.x);
+        }
+        out
+    }
+
+    /// The events in `[a, b]` as ticks at the foot of the values' range `(y0, y1)`; the text
+    /// of the one under the pointer, if any.
+    fn draw_event_ticks(
+        &self,
+        pui: &mut PlotUi<'_>,
+        a: f64,
+        b: f64,
+        (y0, y1): (f64, f64),
+    ) -> Option<String> {
         let tick = (y1 - y0) * TICK_SHARE;
-        let pointer = pui.pointer_coordinate();
-        let hovered_plot = pui.response().hovered();
-        let shown = if data_y.is_some() {
-            event_markers(self.events, a, b)
-        } else {
-            Vec::new()
-        };
-        for e in shown {
+        let pointer = pui
+            .pointer_coordinate()
+            .filter(|_| pui.response().hovered());
+        let mut hovered = None;
+        for e in event_markers(self.events, a, b) {
             pui.line(
                 Line::new("", PlotPoints::from(vec![[e.t, y0], [e.t, y0 + tick]]))
                     .color(e.color)
                     .width(2.0)
                     .allow_hover(false),
             );
-            if hovered_plot {
-                if let Some(p) = pointer {
-                    let at = pui.screen_from_plot(PlotPoint::new(e.t, p.y));
-                    let here = pui.screen_from_plot(p);
-                    if (at.x - here.x).abs() <= HOVER_PX {
-                        out.hovered = Some(e.text.clone());
-                    }
+            if let Some(p) = pointer {
+                let at = pui.screen_from_plot(PlotPoint::new(e.t, p.y));
+                let here = pui.screen_from_plot(p);
+                if (at.x - here.x).abs() <= HOVER_PX {
+                    hovered = Some(e.text);
                 }
             }
         }
-        if let Some(t) = self.cursor {
-            pui.vline(VLine::new("", t).color(colors::CURSOR).width(2.0));
-        }
-        if pui.response().clicked() {
-            out.clicked = pointer.map(|p| p.x);
-        }
-        out
+        hovered
     }
 
     /// After the pane is shown: the hovered event's text as its tooltip.

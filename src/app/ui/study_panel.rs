@@ -308,7 +308,7 @@ impl HydroUi {
                             (ScenarioChoice::Current, true) => format!(
                                 "{} ({})",
                                 c.label(),
-                                self.core.history_scenario().unwrap_or("")
+                                self.core.played_scenario_name().unwrap_or("")
                             ),
                             _ => c.label().to_string(),
                         };
@@ -416,8 +416,7 @@ impl HydroUi {
         let list_h = if failures.is_empty() { 0.0 } else { 70.0 };
         let avail = ui.available_height() - list_h - 8.0;
         let n = chosen.len().max(1) as f32;
-        // The last pane also carries the parameter's axis title and is taller by it, so
-        // that every pane's data area, and so its value labels, is the same.
+        // every plot's data area (the last one is taller by the parameter's axis title)
         let h = ((avail - X_TITLE_H) / n - ui.spacing().item_spacing.y).clamp(80.0, 220.0);
         let mut clicked = None;
         let mut positions = Vec::new();
@@ -428,8 +427,7 @@ impl HydroUi {
             .show(ui, |ui| {
                 for (i, r) in chosen.iter().enumerate() {
                     let last = i + 1 == chosen.len();
-                    let ph = if last { h + X_TITLE_H } else { h };
-                    let (c, pos, frame) = self.factor_plot(ui, r, ph, last);
+                    let (c, pos, frame) = self.factor_plot(ui, r, h, last);
                     frames.push(frame);
                     clicked = clicked.or(c);
                     if i == 0 {
@@ -458,8 +456,9 @@ impl HydroUi {
         }
     }
 
-    /// One factor against the parameter; the point clicked, where the points are, and the
-    /// plot's data area.
+    /// One factor against the parameter, its data area `height` tall (the last plot also
+    /// carries the parameter's axis title, and is taller by it, so that every plot gets the
+    /// same value labels); the point clicked, where the points are, and the data area.
     fn factor_plot(
         &self,
         ui: &mut egui::Ui,
@@ -532,7 +531,7 @@ impl HydroUi {
         };
         let pad = 0.04 * (x1 - x0).abs().max(1e-12);
         let plot = Plot::new(("study", r.field))
-            .height(height)
+            .height(if last { height + X_TITLE_H } else { height })
             .allow_drag(false)
             .allow_zoom(false)
             .allow_scroll(false)
@@ -543,9 +542,7 @@ impl HydroUi {
             .include_x(x0 - pad)
             .include_x(x1 + pad)
             .x_grid_spacer(if log { log_spacer() } else { round_spacer(6.0) })
-            .y_grid_spacer(round_spacer(
-                ((height - if last { X_TITLE_H } else { 0.0 }) / 25.0).clamp(3.0, 8.0) as f64,
-            ))
+            .y_grid_spacer(round_spacer((height / 25.0).clamp(3.0, 8.0) as f64))
             .custom_x_axes(vec![AxisHints::new_x().formatter(x_label).label(if last {
                 x_title
             } else {
