@@ -65,7 +65,7 @@ criterion_group!(benches, bench);
 
 /// `HYDROPOS_ONE_MOVE=damper` (or `no_damper`) runs that move once and exits, for counting
 /// its instructions (`valgrind --tool=callgrind --toggle-collect='*paper_move*' BENCH_BINARY`,
-/// README "Speed"): counts repeat exactly, also on a loaded machine. `HYDROPOS_RTOL` sets the
+/// docs/speed-notebook.md): counts repeat exactly, also on a loaded machine. `HYDROPOS_RTOL` sets the
 /// tolerance of that one move (default: the program's).
 fn main() {
     if let Ok(case) = std::env::var("HYDROPOS_ONE_MOVE") {

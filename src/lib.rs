@@ -1,31 +1,26 @@
 //! hydropos: the bond-graph model of a hydraulic positional cylinder (the paper "Modelling of
-//! the dynamics of a hydraulic positional cylinder"), its
-//! stiff simulation, the paper's quality factors, and the tools built on them.
+//! the dynamics of a hydraulic positional cylinder"), its stiff simulation, the paper's quality
+//! factors, and the tools built on them.
 //!
-//! Data flows one way: controls → the run driver [`run`] (advancing [`sim`]: the model in
-//! [`model`], integrated by [`solver`]) → samples ([`sim::Snapshot`]), events and moves →
-//! the sinks: plots, recorder, CSV, frames, reports.
+//! This crate is the command line ([`cli`]) on top of the workspace's layers, and re-exports
+//! each layer under one name so that the integration tests and benches read
+//! `hydropos::model`, `hydropos::render`, … (ARCHITECTURE.md draws the crates):
+//! - `hydropos-core`: the model, solver, run driver, scenarios, analysis, studies (no GPU,
+//!   window or Rerun);
+//! - `hydropos-palette`: every colour; `hydropos-scene`: the cutaway as geometry;
+//! - `hydropos-figures`: PNG figures; `hydropos-render`: wgpu; `hydropos-record`: Rerun;
+//! - `hydropos-app`: the window.
 
-// Units are written in brackets after a quantity ([m], [Pa]); they are not links.
-#![allow(rustdoc::broken_intra_doc_links)]
+pub use hydropos_core::{
+    analysis, bondgraph, interrupt, limits, measured, model, outputs, run, scenario, signals, sim,
+    solver, study, units,
+};
+pub use hydropos_figures::plot;
+pub use hydropos_figures::study as study_figure;
+pub use hydropos_palette as palette;
+pub use {
+    hydropos_app as app, hydropos_record as record, hydropos_render as render,
+    hydropos_scene as scene,
+};
 
-pub mod analysis;
-pub mod app;
-pub mod bondgraph;
 pub mod cli;
-pub mod interrupt;
-pub mod measured;
-pub mod model;
-pub mod outputs;
-pub mod palette;
-pub mod plot;
-pub mod record;
-pub mod render;
-pub mod run;
-pub mod scenario;
-pub mod scene;
-pub mod signals;
-pub mod sim;
-pub mod solver;
-pub mod study;
-pub mod units;

@@ -95,7 +95,7 @@ fn bad_files_are_refused_with_line_and_column() {
     assert!(text(&o.stderr).contains("no/such.csv"));
 }
 
-/// The synthetic rig measurement of the README and the fit test: the model's own move 3 -> 1
+/// The synthetic rig measurement of docs/studies.md and the fit test: the model's own move 3 -> 1
 /// with R_th × 1.1 and F_c = 80 N, sampled at 1 kHz, with seeded Gaussian noise of 0.02 mm
 /// on z and 0.05 MPa on p1 and p2. Made at rtol 1e-8 (the reference's tolerance) so that the
 /// "rig" does not move when the program's default tolerance does.

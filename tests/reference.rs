@@ -76,7 +76,7 @@ fn paper_with_damper_matches_reference() {
     );
 }
 
-/// The default tolerance (README "The solver": why 1e-5) keeps what the program reports of
+/// The default tolerance (docs/solver.md: why 1e-5) keeps what the program reports of
 /// every shipped scenario as a tight one (the reference's rtol 1e-8) gives it: the quality
 /// factors within half a unit of the last digit `simulate` prints, the same events in the same order, each at the
 /// same time to 2 µs — except a move's last stick, the instant a creeping piston's velocity

@@ -7,13 +7,13 @@ use anyhow::{anyhow, bail, Context};
 use clap::Args;
 
 use super::common::{emit, ParamArgs, Switch};
-use crate::bondgraph::draw::{draw, DrawOptions};
-use crate::bondgraph::{svg, BondGraph, BondValues, Layout};
-use crate::model::{CylinderModel, Params};
-use crate::outputs::{self, OutputPlan};
-use crate::run::{Log, Runner};
-use crate::scenario::Scenario;
-use crate::sim::{SimConfig, Snapshot};
+use hydropos_core::bondgraph::draw::{draw, DrawOptions};
+use hydropos_core::bondgraph::{svg, BondGraph, BondValues, Layout};
+use hydropos_core::model::{CylinderModel, Params};
+use hydropos_core::outputs::{self, OutputPlan};
+use hydropos_core::run::{Log, Runner};
+use hydropos_core::scenario::Scenario;
+use hydropos_core::sim::{SimConfig, Snapshot};
 
 /// The font the picture is set in (the SVG names it; the PNG is rasterised with it).
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -203,7 +203,7 @@ fn png_bytes(img: &image::RgbaImage) -> anyhow::Result<Vec<u8>> {
     Ok(out)
 }
 
-/// The graph and its values as the JSON the README documents (SI, power e·f positive from
+/// The graph and its values as the JSON docs/bondgraph.md documents (SI, power e·f positive from
 /// → to).
 pub fn to_json(graph: &BondGraph, values: &BondValues) -> serde_json::Value {
     use serde_json::json;
@@ -256,9 +256,9 @@ pub fn to_json(graph: &BondGraph, values: &BondValues) -> serde_json::Value {
     json!({
         "t": values.t,
         "friction": match values.friction {
-            crate::model::Friction::Stuck => "stuck",
-            crate::model::Friction::SlidingPos => "sliding+",
-            crate::model::Friction::SlidingNeg => "sliding-",
+            hydropos_core::model::Friction::Stuck => "stuck",
+            hydropos_core::model::Friction::SlidingPos => "sliding+",
+            hydropos_core::model::Friction::SlidingNeg => "sliding-",
         },
         "elements": elements,
         "junctions": junctions,

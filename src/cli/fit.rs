@@ -7,11 +7,11 @@ use clap::Args;
 
 use super::common::{emit, ParamArgs, SolverArgs, Switch};
 use super::simulate::load_scenario;
-use crate::measured::Measurement;
-use crate::outputs;
-use crate::study::figure::fmt_value;
-use crate::study::fit::{fit, parse_weights, FitResult, FitSpec};
-use crate::study::vary::unit_of;
+use hydropos_core::measured::Measurement;
+use hydropos_core::outputs;
+use hydropos_core::study::fit::{fit, parse_weights, FitResult, FitSpec};
+use hydropos_core::study::vary::unit_of;
+use hydropos_figures::study::fmt_value;
 
 #[derive(Debug, Args)]
 pub struct FitArgs {

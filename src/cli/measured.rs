@@ -3,12 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::measured::{move_factors, Measurement, FILTER_WINDOW};
-use crate::plot::{write_cases_figure, CaseTrace, MeasuredTrace};
-use crate::scenario::moves::Move;
-use crate::sim::Snapshot;
+use hydropos_core::measured::{move_factors, Measurement, FILTER_WINDOW};
+use hydropos_core::scenario::moves::Move;
+use hydropos_core::sim::Snapshot;
+use hydropos_figures::plot::{write_cases_figure, CaseTrace, MeasuredTrace};
 
-use crate::outputs;
+use hydropos_core::outputs;
 
 /// Loads `--measured` if given.
 pub fn load(path: Option<&Path>) -> anyhow::Result<Option<Measurement>> {
@@ -27,7 +27,7 @@ pub fn filter_note() -> String {
 pub fn comparison_text(m: &Measurement, moves: &[Move]) -> String {
     let mm = move_factors(m, moves);
     let mut s = format!("  measured `{}` ({}):\n", m.origin, filter_note());
-    if m.column(crate::measured::Signal::Z).is_none() {
+    if m.column(hydropos_core::measured::Signal::Z).is_none() {
         s.push_str("    no z column: no quality factors\n");
         return s;
     }
@@ -99,8 +99,8 @@ impl RunFigure {
     }
 }
 
-impl crate::run::Sink for RunFigure {
-    fn sample(&mut self, s: &Snapshot) -> Result<(), crate::run::SinkError> {
+impl hydropos_core::run::Sink for RunFigure {
+    fn sample(&mut self, s: &Snapshot) -> Result<(), hydropos_core::run::SinkError> {
         self.push(s);
         Ok(())
     }

@@ -12,7 +12,8 @@ mod sweep;
 
 use clap::{Parser, Subcommand};
 
-pub use common::{escape_controls, limits, ParamArgs};
+pub use common::{escape_controls, ParamArgs};
+pub use hydropos_core::limits;
 
 /// hydropos: a hydraulic positional cylinder, simulated from the paper's bond-graph model.
 #[derive(Debug, Parser)]
@@ -95,13 +96,13 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Fit(a)) => fit::run(a),
         None => {
             let scenario = match &cli.scenario {
-                Some(f) => Some(crate::scenario::Scenario::load(f)?),
+                Some(f) => Some(hydropos_core::scenario::Scenario::load(f)?),
                 None => None,
             };
             if let (Some(sc), Some(t)) = (&scenario, cli.at) {
-                crate::app::core::check_at(sc, t)?;
+                hydropos_app::core::check_at(sc, t)?;
             }
-            crate::app::run_window(crate::app::WindowOptions {
+            hydropos_app::run_window(hydropos_app::WindowOptions {
                 params: Some(cli.params.load()?),
                 screenshot: cli.screenshot,
                 quit_after_frames: cli.quit_after_frames,

@@ -7,11 +7,11 @@ use std::time::Duration;
 use clap::Args;
 
 use super::common::escape_controls;
-use crate::model::Params;
-use crate::outputs::{Kept, OutputPlan};
-use crate::record::{self, RecordOptions, RecordStatus, Recorder};
-use crate::scenario::Scenario;
-use crate::scene::SceneMeshes;
+use hydropos_core::model::Params;
+use hydropos_core::outputs::{Kept, OutputPlan};
+use hydropos_core::scenario::Scenario;
+use hydropos_record::{self as record, RecordOptions, RecordStatus, Recorder};
+use hydropos_scene::SceneMeshes;
 
 #[derive(Debug, Clone, Args)]
 pub struct RecordArgs {
@@ -63,7 +63,7 @@ impl RecordArgs {
         scenario: Option<&Scenario>,
         stem: &str,
         scene: Option<Arc<SceneMeshes>>,
-        measured: Option<&crate::measured::Measurement>,
+        measured: Option<&hydropos_core::measured::Measurement>,
     ) -> anyhow::Result<Option<Recorder>> {
         if !self.wanted() {
             return Ok(None);
@@ -193,4 +193,4 @@ pub fn report(st: &RecordStatus, t_sim: f64, duration: f64) -> Option<String> {
     ))
 }
 
-pub use crate::interrupt::{catch_interrupt, interrupted};
+pub use hydropos_core::interrupt::{catch_interrupt, interrupted};

@@ -6,17 +6,18 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::common::{limits, progress_bar, ParamArgs};
-use crate::outputs::{self, OutputPlan};
-use crate::record::Recorder;
-use crate::render::overlay::Overlay;
-use crate::render::video::{self, frame_count, VideoEncoder, VideoFormat};
-use crate::render::{Headless, RenderStyle};
-use crate::run::{on_sample, Fanout, Log, Runner};
-use crate::scenario::Scenario;
-use crate::scene::colormap::PressureMap;
-use crate::scene::{CameraPreset, SceneMeshes, SceneState};
-use crate::sim::SimConfig;
+use super::common::{progress_bar, ParamArgs};
+use hydropos_core::limits;
+use hydropos_core::outputs::{self, OutputPlan};
+use hydropos_core::run::{on_sample, Fanout, Log, Runner};
+use hydropos_core::scenario::Scenario;
+use hydropos_core::sim::SimConfig;
+use hydropos_record::Recorder;
+use hydropos_render::overlay::Overlay;
+use hydropos_render::video::{self, frame_count, VideoEncoder, VideoFormat};
+use hydropos_render::{Headless, RenderStyle};
+use hydropos_scene::colormap::PressureMap;
+use hydropos_scene::{CameraPreset, SceneMeshes, SceneState};
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -111,7 +112,7 @@ enum Sink {
 fn why_stopped(failure: &Option<anyhow::Error>) -> String {
     match failure {
         Some(e) => format!("{e:#}"),
-        None => crate::interrupt::INTERRUPTED.to_string(),
+        None => hydropos_core::interrupt::INTERRUPTED.to_string(),
     }
 }
 
@@ -187,7 +188,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     };
     let mut gpu = match (a.samples, a.at) {
         (Some(n), _) => Headless::with_samples(&scene, n)?,
-        (None, Some(_)) => Headless::with_samples(&scene, crate::render::SAMPLES)?,
+        (None, Some(_)) => Headless::with_samples(&scene, hydropos_render::SAMPLES)?,
         (None, None) => Headless::for_sequence(&scene)?,
     };
     let drawn_by = format!(
@@ -395,10 +396,10 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
 
 /// Simulated ahead once for the overlay: z and p1 − p2 over the whole run (every
 /// [`STRIP_DT`]) and the run's captions (the events' teaching sentences and the scenario's
-/// own, [`crate::run::captions`]). The run driver takes the same steps
+/// own, [`hydropos_core::run::captions`]). The run driver takes the same steps
 /// whatever the sampling, so the strip is the run the frames show.
 fn strip_and_captions(
-    params: &crate::model::Params,
+    params: &hydropos_core::model::Params,
     scenario: &Scenario,
     time_scale: f64,
     pressure_map: PressureMap,
@@ -416,13 +417,13 @@ fn strip_and_captions(
             strip.push((s.t, s.state.z, s.state.p1 - s.state.p2));
             Ok(())
         });
-        let mut sinks: [&mut dyn crate::run::Sink; 2] = [&mut log, &mut samples];
+        let mut sinks: [&mut dyn hydropos_core::run::Sink; 2] = [&mut log, &mut samples];
         let mut fan = Fanout(&mut sinks);
         runner.advance_to(scenario.duration, None, &mut fan)?;
         runner.finish(&mut fan);
     }
     // the window's caption table, and the lesson's own captions where the scenario has them
-    let captions = crate::run::captions::all_captions(&log.events, &scenario.cues, params)
+    let captions = hydropos_core::run::captions::all_captions(&log.events, &scenario.cues, params)
         .into_iter()
         .map(|c| (c.t, c.text))
         .collect();
@@ -447,7 +448,7 @@ pub fn save_png_rgb(img: &image::RgbImage, path: &Path, arg: &str) -> anyhow::Re
     Ok(())
 }
 
-/// Writes a PNG whole (see [`crate::outputs::write_whole`]): a failure leaves no partial
+/// Writes a PNG whole (see [`hydropos_core::outputs::write_whole`]): a failure leaves no partial
 /// file and an existing one as it was; `arg` names it in the error.
 pub fn save_png(img: &image::RgbaImage, path: &Path, arg: &str) -> anyhow::Result<()> {
     outputs::write_whole(arg, path, |w| {

@@ -6,14 +6,14 @@ use anyhow::anyhow;
 use clap::Args;
 
 use super::common::{emit, ParamArgs};
-use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER, ROWS};
-use crate::analysis::quality::QualityFactors;
-use crate::model::Params;
-use crate::plot::{write_cases_figure, CaseTrace, MeasuredTrace};
-use crate::run::{on_sample, run_scenario};
-use crate::scenario::builtin;
-use crate::scenario::moves::Move;
-use crate::sim::SimConfig;
+use hydropos_core::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER, ROWS};
+use hydropos_core::analysis::quality::QualityFactors;
+use hydropos_core::model::Params;
+use hydropos_core::run::{on_sample, run_scenario};
+use hydropos_core::scenario::builtin;
+use hydropos_core::scenario::moves::Move;
+use hydropos_core::sim::SimConfig;
+use hydropos_figures::plot::{write_cases_figure, CaseTrace, MeasuredTrace};
 
 #[derive(Debug, Args)]
 pub struct ReportArgs {
@@ -115,7 +115,7 @@ pub fn run(a: ReportArgs) -> anyhow::Result<()> {
     ];
     if let Some(p) = &a.plot {
         // Checked now (folder, inputs), written whole at the end: a failure leaves no file.
-        let mut plan = crate::outputs::OutputPlan::new();
+        let mut plan = hydropos_core::outputs::OutputPlan::new();
         for (flag, m) in [
             ("--measured", &a.measured),
             ("--measured-damper", &a.measured_damper),

@@ -5,13 +5,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, Context};
 use clap::Args;
 
-use super::common::{emit, escape_controls, limits, progress_bar, ParamArgs, SolverArgs, Switch};
+use super::common::{emit, escape_controls, progress_bar, ParamArgs, SolverArgs, Switch};
 use super::record::{self, RecordArgs};
-use crate::outputs::{self, io_reason, Kept, LineFile, OutputPlan, Staged};
-use crate::run::{run_scenario, Fanout, ModelEvent, RunResult, Sink, SinkError};
-use crate::scenario::moves::Move;
-use crate::scenario::Scenario;
-use crate::sim::Snapshot;
+use hydropos_core::limits;
+use hydropos_core::outputs::{self, io_reason, Kept, LineFile, OutputPlan, Staged};
+use hydropos_core::run::{run_scenario, Fanout, ModelEvent, RunResult, Sink, SinkError};
+use hydropos_core::scenario::moves::Move;
+use hydropos_core::scenario::Scenario;
+use hydropos_core::sim::Snapshot;
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -62,11 +63,11 @@ pub struct SimulateArgs {
     pub measured: Option<PathBuf>,
 }
 
-/// One CSV row of a snapshot: `t`, then the columns of [`crate::signals::csv_header`] (SI).
+/// One CSV row of a snapshot: `t`, then the columns of [`hydropos_core::signals::csv_header`] (SI).
 pub fn csv_row(s: &Snapshot) -> String {
     use std::fmt::Write as _;
     let mut row = fmt_t(s.t);
-    for c in crate::signals::csv_columns() {
+    for c in hydropos_core::signals::csv_columns() {
         // Writing to a String cannot fail.
         let _ = write!(row, ",{:.12e}", (c.read)(&s.state));
     }
@@ -112,7 +113,7 @@ impl Csv {
     fn create(path: &Path) -> anyhow::Result<Self> {
         let (file, staged) = outputs::create("--csv", path)?;
         let mut out = LineFile::new(file);
-        out.line(&crate::signals::csv_header(), None)
+        out.line(&hydropos_core::signals::csv_header(), None)
             .with_context(|| format!("writing `{}`", path.display()))?;
         Ok(Self {
             out,
@@ -282,7 +283,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     let sample_dt = if outputs { a.sample_dt } else { 1e-3 };
     let mut progress = Progress {
         bar: progress_bar(
-            crate::units::MS.from_si(sc.duration).round() as u64,
+            hydropos_core::units::MS.from_si(sc.duration).round() as u64,
             "simulating {pos}/{len} ms",
         ),
         t_sampled: 0.0,
@@ -337,7 +338,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         return Err(anyhow!(
             "scenario `{}`: {} at t = {t_sampled:.4} s{kept}",
             a.scenario.display(),
-            crate::interrupt::INTERRUPTED
+            hydropos_core::interrupt::INTERRUPTED
         ));
     }
     match result {
@@ -373,14 +374,14 @@ struct JsonMove<'a> {
     to: u8,
     t_start: f64,
     t_end: f64,
-    factors: &'a crate::analysis::quality::QualityFactors,
+    factors: &'a hydropos_core::analysis::quality::QualityFactors,
 }
 
 fn result_text(
     sc: &Scenario,
     res: &RunResult,
     json: bool,
-    measured: Option<&crate::measured::Measurement>,
+    measured: Option<&hydropos_core::measured::Measurement>,
 ) -> String {
     if json {
         let moves: Vec<JsonMove> = res
@@ -420,7 +421,7 @@ fn result_text(
 
 fn move_text(m: &Move) -> String {
     let from = m.from.map_or("-".to_string(), |f| f.to_string());
-    let mm = |z: f64| crate::units::MM.from_si(z);
+    let mm = |z: f64| hydropos_core::units::MM.from_si(z);
     format!(
         "  move {from} -> {} at t = {:.4} s (z {:.2} -> {:.2} mm, target {:.2} mm)\n    {}\n",
         m.to,
@@ -428,6 +429,6 @@ fn move_text(m: &Move) -> String {
         mm(m.z_start),
         mm(m.z_end),
         mm(m.z_target),
-        crate::analysis::paper::factors_text(&m.factors, "  ")
+        hydropos_core::analysis::paper::factors_text(&m.factors, "  ")
     )
 }

@@ -9,16 +9,16 @@ use clap::Args;
 use super::common::{emit, progress_bar, ParamArgs, SolverArgs, Switch};
 use super::record;
 use super::simulate::load_scenario;
-use crate::analysis::paper::ROWS;
-use crate::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER};
-use crate::analysis::quality::QualityFactors;
-use crate::model::Params;
-use crate::outputs;
-use crate::scenario::moves::Move;
-use crate::study::figure::{check_plottable, fmt_value, write_study_figure, Marks};
-use crate::study::run::{run_study, CaseError, Row, Study, NOT_RUN};
-use crate::study::spec::{shares, Share, Spec};
-use crate::study::vary::{unit_of, Plan, PlanKind, Vary};
+use hydropos_core::analysis::paper::ROWS;
+use hydropos_core::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER};
+use hydropos_core::analysis::quality::QualityFactors;
+use hydropos_core::model::Params;
+use hydropos_core::outputs;
+use hydropos_core::scenario::moves::Move;
+use hydropos_core::study::run::{run_study, CaseError, Row, Study, NOT_RUN};
+use hydropos_core::study::spec::{shares, Share, Spec};
+use hydropos_core::study::vary::{unit_of, Plan, PlanKind, Vary};
+use hydropos_figures::study::{check_plottable, fmt_value, write_study_figure, Marks};
 
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -140,7 +140,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     if interrupted {
         return Err(anyhow!(
             "{}: {} of {n} runs were not run; their rows say \"{NOT_RUN}\"",
-            crate::interrupt::INTERRUPTED,
+            hydropos_core::interrupt::INTERRUPTED,
             rows.iter()
                 .filter(|r| matches!(r.outcome, Err(CaseError::NotRun)))
                 .count()

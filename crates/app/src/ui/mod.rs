@@ -1,0 +1,403 @@
+//! The program's egui interface: toolbar, controls, parameter panel, the 3D view, the plot
+//! panes and the help overlay. It only reads the [`AppCore`] and pushes [`Command`]s.
+//!
+//! - `toolbar`: the buttons along the top and the status line;
+//! - `side_panel`: valves, sleeve, damper, camera, quality factors, parameters;
+//! - `plots`: the plot panes under the 3D view (a draggable split, remembered as a fraction
+//!   of the window);
+//! - `view3d`: the 3D cutaway and its legend;
+//! - `help`: the shortcut overlay; `keys`: the shortcuts themselves;
+//! - `timeline`: the history strip, the cursor and the event list; `plot_overlays`: the
+//!   cursor, event ticks and pinned runs in the plots; `pins`: the comparison panel;
+//! - `bondgraph`: the live bond graph panel (B), its hover texts and the probes' toggles.
+
+mod bondgraph;
+mod clip;
+mod help;
+mod keys;
+// A measurement in the window (issue 12).
+pub mod measured;
+mod pins;
+mod plot_overlays;
+mod plots;
+// Presentation mode (issue 11): its layout, keys' targets and the interface's scale.
+mod present;
+mod side_panel;
+// The Study panel (issue 12).
+pub mod study_panel;
+mod timeline;
+mod toolbar;
+mod view3d;
+
+use eframe::egui;
+
+use super::core::{AppCore, Command};
+use hydropos_core::model::geometry::Target;
+use hydropos_core::sim::ControlChange;
+use hydropos_scene::{Camera, CameraPreset};
+
+pub use bondgraph::{BondPanel, Painted, PaintedText, View as BondView, MIN_TEXT as MIN_BOND_TEXT};
+pub use help::SHORTCUTS;
+pub use plot_overlays::{event_markers, Marker};
+pub use plots::{fmt_value, Hover, Pane, PlotState};
+pub use present::{Present, PRESENT_PANES, PRESENT_ZOOM};
+pub use side_panel::{move_label, panel_params, param_source, PARAM_GROUPS};
+
+/// The share of the window's height (under the toolbar) the plots get on a first start.
+pub const DEFAULT_PLOT_FRACTION: f32 = 0.66;
+
+/// A source of wall-clock time [s], for the real-time factor (tests give a slow one).
+pub type WallClock = Box<dyn FnMut() -> f64>;
+// The labelled cutaway (issue 11).
+pub use view3d::{ghost, view_rect};
+pub use view3d::{labels_on, laid_out, set_labels_on, LaidOut};
+
+/// How the plots choose their time range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum PlotRange {
+    /// The last few seconds of simulated time.
+    Follow,
+    /// Everything since the start.
+    Full,
+    /// Wherever the user zoomed or dragged.
+    Free,
+}
+
+/// What is remembered between runs.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Persisted {
+    pub camera: Camera,
+    pub preset: CameraPreset,
+    pub dark: bool,
+    pub range: PlotRange,
+    pub follow_window_s: f64,
+    pub scale_index: usize,
+    pub damper: bool,
+    /// The panes chosen (absent in files of older versions: the default ones).
+    #[serde(default = "default_panes")]
+    pub panes: Vec<Pane>,
+    /// The plots' share of the height under the toolbar.
+    #[serde(default = "default_fraction")]
+    pub plot_fraction: f32,
+    /// The interface's scale (Ctrl+= / Ctrl+−), and the one while presenting.
+    #[serde(default = "default_zoom")]
+    pub ui_zoom: f32,
+    #[serde(default = "default_present_zoom")]
+    pub present_zoom: f32,
+}
+
+fn default_zoom() -> f32 {
+    1.0
+}
+
+fn default_present_zoom() -> f32 {
+    present::PRESENT_ZOOM
+}
+
+fn default_panes() -> Vec<Pane> {
+    Pane::DEFAULT.to_vec()
+}
+
+fn default_fraction() -> f32 {
+    DEFAULT_PLOT_FRACTION
+}
+
+/// The interface state around the core.
+pub struct HydroUi {
+    pub core: AppCore,
+    pub camera: Camera,
+    pub preset: CameraPreset,
+    pub dark: bool,
+    pub range: PlotRange,
+    pub follow_window_s: f64,
+    pub show_help: bool,
+    /// Whether the window's GPU resources for the 3D view are installed.
+    pub gpu_ready: bool,
+    /// What draws the 3D view (adapter and multisampling), shown in the status line.
+    pub renderer: Option<String>,
+    /// The plot panes chosen, and the one maximised (if any).
+    pub panes: Vec<Pane>,
+    pub maximised: Option<Pane>,
+    /// The plots' zoom, cursor and the like.
+    pub plots: plots::PlotState,
+    /// The plots' share of the height under the toolbar (the split's position).
+    pub plot_fraction: f32,
+    /// The height the split was last laid out for: when the window changes size the split
+    /// keeps its fraction.
+    split_height: Option<f32>,
+    /// Where the frame's wall time comes from: egui's clock unless a test sets one.
+    pub wall_clock: Option<WallClock>,
+    last_wall: Option<f64>,
+    /// P was pressed: save the plots at the end of this frame's plot pane.
+    save_plots_requested: bool,
+    /// The parameter panel's filter text and the panel's state.
+    pub param_filter: String,
+    /// The scene generation the parameter texts were written for.
+    param_generation: u64,
+    paper_params: Option<hydropos_core::model::Params>,
+    /// The shipped scenarios: file and the scenario's own name.
+    scenarios: Vec<(String, String)>,
+    sleeve_slider: f64,
+    param_text: Vec<String>,
+    scenario_choice: String,
+    reset_target: Target,
+    theme_applied: Option<bool>,
+    /// The event list window (E).
+    pub show_events: bool,
+    timeline_was_shown: bool,
+    /// The "Export clip" dialog and the clip being made.
+    pub clip: clip::ClipDialog,
+    /// What this frame's parts cost (`--frame-stats`; measured always, it is cheap).
+    pub frame_parts: crate::frame_stats::FrameParts,
+    /// Presentation mode and the interface's scales (ui/present.rs).
+    pub present: present::Present,
+    /// The bond-graph panel (B).
+    pub bondgraph: BondPanel,
+    /// The Study panel (S) and the loaded measurement (issue 12).
+    pub study: study_panel::StudyPanel,
+    pub measured: measured::MeasuredPanel,
+}
+
+impl HydroUi {
+    pub fn new(core: AppCore) -> Self {
+        let camera = core.scene.camera(CameraPreset::Section);
+        let param_text = side_panel::param_texts(&core.params);
+        let param_generation = core.scene_generation;
+        let shipped = toolbar::scenario_names();
+        let loaded = core.played_scenario_name().map(str::to_string);
+        Self {
+            sleeve_slider: core.controls().sleeve_deg,
+            core,
+            camera,
+            preset: CameraPreset::Section,
+            dark: true,
+            range: PlotRange::Follow,
+            follow_window_s: 0.5,
+            show_help: false,
+            gpu_ready: false,
+            renderer: None,
+            panes: Pane::DEFAULT.to_vec(),
+            maximised: None,
+            plots: plots::PlotState::default(),
+            plot_fraction: DEFAULT_PLOT_FRACTION,
+            split_height: None,
+            wall_clock: None,
+            last_wall: None,
+            save_plots_requested: false,
+            param_filter: String::new(),
+            param_generation,
+            paper_params: hydropos_core::model::Params::paper().ok(),
+            scenario_choice: toolbar::initial_choice(&shipped, loaded.as_deref()),
+            scenarios: shipped,
+            param_text,
+            reset_target: Target::T3,
+            theme_applied: None,
+            show_events: false,
+            timeline_was_shown: false,
+            clip: clip::ClipDialog::default(),
+            frame_parts: Default::default(),
+            present: Default::default(),
+            bondgraph: BondPanel::default(),
+            study: Default::default(),
+            measured: Default::default(),
+        }
+    }
+
+    pub fn persisted(&self) -> Persisted {
+        Persisted {
+            camera: self.camera,
+            preset: self.preset,
+            dark: self.dark,
+            range: self.range,
+            follow_window_s: self.follow_window_s,
+            scale_index: self.core.scale_index,
+            damper: self.core.controls().damper,
+            // a probe's panes go with the probe (probes are not remembered)
+            panes: self
+                .panes_to_keep()
+                .into_iter()
+                .filter(|p| !matches!(p, Pane::Probe(_)))
+                .collect(),
+            plot_fraction: self.plot_fraction,
+            ui_zoom: self.present.ui_zoom,
+            present_zoom: self.present.present_zoom,
+        }
+    }
+
+    pub fn restore(&mut self, p: &Persisted) {
+        self.camera = p.camera;
+        self.preset = p.preset;
+        self.dark = p.dark;
+        self.range = p.range;
+        self.follow_window_s = p.follow_window_s.clamp(0.01, 100.0);
+        self.panes = p.panes.clone();
+        self.plot_fraction = clamp_fraction(p.plot_fraction);
+        self.present.ui_zoom = present::clamp_zoom(p.ui_zoom, 1.0);
+        self.present.present_zoom = present::clamp_zoom(p.present_zoom, present::PRESENT_ZOOM);
+        self.core.push(Command::SetTimeScale(p.scale_index));
+        if p.damper {
+            self.core
+                .push(Command::Control(ControlChange::Damper(true)));
+        }
+    }
+
+    fn push(&mut self, c: Command) {
+        self.core.push(c);
+    }
+
+    /// One frame of the whole interface.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        // The wall time since the last frame, uncapped: the core caps what the simulation
+        // advances after a stall, but the real-time factor is measured against this.
+        let now = match self.wall_clock.as_mut() {
+            Some(clock) => clock(),
+            None => ui.input(|i| i.time),
+        };
+        let dt = self.last_wall.map_or(0.0, |t| now - t);
+        self.last_wall = Some(now);
+        let started = crate::frame_stats::thread_cpu();
+        crate::frame_stats::timed(&mut self.frame_parts.sim, || self.core.frame(dt));
+        if self.theme_applied.is_none() {
+            install_fonts(ui.ctx());
+        }
+        if self.theme_applied != Some(self.dark) {
+            ui.ctx().set_visuals(if self.dark {
+                egui::Visuals::dark()
+            } else {
+                egui::Visuals::light()
+            });
+            self.theme_applied = Some(self.dark);
+        }
+        self.keys(ui);
+        if self.present_ui(ui) {
+            return;
+        }
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
+            });
+        // the instrument bar: pins, events, and while paused the timeline
+        egui::Panel::bottom("timeline").show(ui, |ui| self.instrument_ui(ui));
+        if self.timeline_shown() != self.timeline_was_shown {
+            // the bar changes height: lay it out again at once, not at the next input
+            self.timeline_was_shown = self.timeline_shown();
+            ui.ctx().request_repaint();
+        }
+        if !self.core.pins.is_empty() {
+            egui::Panel::right("compare")
+                .resizable(true)
+                .default_size(250.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| self.compare_ui(ui));
+                });
+        }
+        // The plots' split: dragged by the user, kept as a fraction of the height so a
+        // bigger window gives the plots their share of it.
+        let total = ui.available_height().max(1.0);
+        let size = clamp_fraction(self.plot_fraction) * total;
+        let mut panel = egui::Panel::bottom("plots")
+            .resizable(true)
+            .size_range(120.0_f32.min(total)..=(total - 80.0).max(120.0_f32.min(total)))
+            .default_size(size);
+        if self.split_height != Some(total) {
+            panel = panel.exact_size(size);
+        }
+        let shown = panel.show(ui, |ui| {
+            let mut spent = 0.0;
+            crate::frame_stats::timed(&mut spent, || self.plots_ui(ui));
+            self.frame_parts.plots = spent;
+        });
+        if self.split_height == Some(total) {
+            self.plot_fraction = clamp_fraction(shown.response.rect.height() / total);
+        }
+        self.split_height = Some(total);
+        egui::CentralPanel::default().show(ui, |ui| self.view_ui(ui));
+        self.events_window(ui.ctx());
+        self.clip_window(ui.ctx());
+        self.bondgraph_window(ui.ctx());
+        self.study_window(ui.ctx());
+        self.measured_window(ui.ctx());
+        help::help_window(ui.ctx(), &mut self.show_help);
+        if self.core.playing {
+            ui.ctx().request_repaint();
+        }
+        self.frame_parts.ui = crate::frame_stats::thread_cpu() - started;
+    }
+}
+
+/// A plot fraction that leaves room for the 3D view and for the plots.
+fn clamp_fraction(f: f32) -> f32 {
+    if f.is_finite() {
+        f.clamp(0.2, 0.85)
+    } else {
+        DEFAULT_PLOT_FRACTION
+    }
+}
+
+/// Adds DejaVu Sans (shipped in assets/fonts) behind egui's fonts for the symbols the
+/// interface uses (→ ↑ − δ Δ ° ² ³ ×).
+pub fn install_fonts(ctx: &egui::Context) {
+    let mut defs = egui::FontDefinitions::default();
+    defs.font_data.insert(
+        "dejavu".into(),
+        std::sync::Arc::new(egui::FontData::from_static(include_bytes!(
+            "../../../../assets/fonts/DejaVuSans.ttf"
+        ))),
+    );
+    for fam in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+        defs.families.entry(fam).or_default().push("dejavu".into());
+    }
+    ctx.set_fonts(defs);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A window opened on a shipped scenario at its end (`--scenario F --at END`) lists that
+    /// scenario as the choice, not the default one.
+    #[test]
+    fn the_scenario_list_shows_the_scenario_played_to_its_end() {
+        let mut core = AppCore::new(
+            hydropos_core::model::Params::paper().unwrap(),
+            Target::T3,
+            false,
+        )
+        .unwrap();
+        let sc = hydropos_core::scenario::builtin("paper_damper.toml").unwrap();
+        core.start_at(&sc, sc.duration).unwrap();
+        assert_eq!(HydroUi::new(core).scenario_choice, "paper_damper.toml");
+    }
+
+    #[test]
+    fn persisted_state_round_trips_through_json() {
+        let core = AppCore::new(
+            hydropos_core::model::Params::paper().unwrap(),
+            Target::T3,
+            false,
+        )
+        .unwrap();
+        let mut ui = HydroUi::new(core);
+        ui.dark = false;
+        ui.range = PlotRange::Full;
+        ui.camera.orbit(0.4, 0.2);
+        let p = ui.persisted();
+        let text = serde_json::to_string(&p).unwrap();
+        let back: Persisted = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, p);
+        let core = AppCore::new(
+            hydropos_core::model::Params::paper().unwrap(),
+            Target::T3,
+            false,
+        )
+        .unwrap();
+        let mut fresh = HydroUi::new(core);
+        fresh.restore(&back);
+        assert!(!fresh.dark);
+        assert_eq!(fresh.camera, ui.camera);
+        assert_eq!(fresh.range, PlotRange::Full);
+    }
+}

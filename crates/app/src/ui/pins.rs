@@ -1,0 +1,122 @@
+//! The comparison panel (shown while runs are pinned): each pin with its colour, legend,
+//! show/hide and remove; the quality factors of every pin, of the run shown, and B − A.
+
+use eframe::egui::{self, RichText};
+
+use super::HydroUi;
+use crate::core::Command;
+use hydropos_core::analysis::paper::ROWS;
+use hydropos_core::scenario::moves::Move;
+
+impl HydroUi {
+    pub(super) fn compare_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Compare runs");
+        let c = &self.core;
+        let labels = c.pins.labels((&c.params, c.controls().damper));
+        let mut cmds = Vec::new();
+        for (i, (p, label)) in c.pins.pins.iter().zip(&labels).enumerate() {
+            ui.horizontal(|ui| {
+                let mut on = p.visible;
+                if ui
+                    .checkbox(&mut on, RichText::new(label).color(p.color))
+                    .on_hover_text(format!(
+                        "{}: {} samples to t = {:.4} s, {} events; dashed in every pane",
+                        p.source,
+                        p.history.len(),
+                        p.history.t.last().copied().unwrap_or(0.0),
+                        p.events.len()
+                    ))
+                    .changed()
+                {
+                    cmds.push(Command::ShowPin(i, on));
+                }
+                if ui
+                    .small_button("×")
+                    .on_hover_text("remove this pin")
+                    .clicked()
+                {
+                    cmds.push(Command::RemovePin(i));
+                }
+            });
+        }
+        let live_diff = c.pins.pins.last().map(|p| {
+            crate::pins::differences((&p.params, p.damper()), (&c.params, c.controls().damper))
+        });
+        if let (Some(p), Some(d)) = (c.pins.pins.last(), live_diff) {
+            let d = if d.is_empty() {
+                "the same parameters and damper".into()
+            } else {
+                d
+            };
+            ui.label(format!("{} → the run shown: {d}", p.name))
+                .on_hover_text(
+                    "what differs from the last pin to the run shown (parameters, damper)",
+                );
+        }
+        ui.add_space(4.0);
+        // The columns: each pin, the run shown, and B − A (the first two pins; with one pin,
+        // the run shown − A).
+        let mut cols: Vec<(String, Option<Move>)> = c
+            .pins
+            .pins
+            .iter()
+            .map(|p| (p.name.clone(), p.factors()))
+            .collect();
+        let shown = c.latest_factors().map(|(m, _)| m);
+        cols.push(("shown".into(), shown));
+        // issue 12: a loaded measurement's factors over the move shown
+        if let Some(m) = self.measured.loaded.as_deref() {
+            cols.push(("measured".into(), super::measured::measured_move(m, shown)));
+        }
+        let pins = &c.pins.pins;
+        let (diff_name, a, b) = match pins.len() {
+            0 => (String::new(), None, None),
+            1 => (
+                format!("shown − {}", pins[0].name),
+                pins[0].factors(),
+                shown,
+            ),
+            _ => (
+                format!("{} − {}", pins[1].name, pins[0].name),
+                pins[0].factors(),
+                pins[1].factors(),
+            ),
+        };
+        egui::Grid::new("pin factors").striped(true).show(ui, |ui| {
+            ui.label("");
+            for (name, _) in &cols {
+                ui.strong(name);
+            }
+            if !diff_name.is_empty() {
+                ui.strong(&diff_name);
+            }
+            ui.end_row();
+            for r in &ROWS {
+                ui.label(format!("{} [{}]", r.symbol, r.unit))
+                    .on_hover_text(r.name);
+                for (_, m) in &cols {
+                    ui.label(m.map_or("–".into(), |m| {
+                        format!("{:.*}", r.decimals, (r.get)(&m.factors))
+                    }));
+                }
+                if !diff_name.is_empty() {
+                    ui.label(match (a, b) {
+                        (Some(a), Some(b)) => {
+                            format!(
+                                "{:+.*}",
+                                r.decimals,
+                                (r.get)(&b.factors) - (r.get)(&a.factors)
+                            )
+                        }
+                        _ => "–".into(),
+                    });
+                }
+                ui.end_row();
+            }
+        });
+        ui.weak("each pin's last finished move (else the move it ended in)");
+        for cmd in cmds {
+            self.push(cmd);
+        }
+    }
+}

@@ -1,0 +1,221 @@
+//! The toolbar: play/pause and stepping, the time ladder, reset, scenarios, recording, theme,
+//! help; and the status line under it.
+
+use eframe::egui;
+
+use super::HydroUi;
+use crate::core::{scale_label, Command, TIME_SCALES};
+use hydropos_core::model::geometry::Target;
+use hydropos_palette::ui as colors;
+
+impl HydroUi {
+    /// The Record button and, while recording, the file, the recorded span and its size.
+    fn record_ui(&mut self, ui: &mut egui::Ui) {
+        match self.core.recorder.as_ref().map(|r| r.status()) {
+            None => {
+                if ui
+                    .button("Record")
+                    .on_hover_text("save the run as a Rerun .rrd under recordings/")
+                    .clicked()
+                {
+                    self.push(Command::StartRecording);
+                }
+            }
+            Some(st) => {
+                if ui.button("Stop recording").clicked() {
+                    self.push(Command::StopRecording);
+                }
+                let file = st
+                    .path
+                    .as_ref()
+                    .and_then(|p| p.file_name())
+                    .map_or("".into(), |f| f.to_string_lossy());
+                let text = format!(
+                    "recording {file}: {:.3} s, {:.1} MB",
+                    st.span(),
+                    hydropos_core::units::MB.from_si(st.bytes as f64)
+                );
+                match &st.error {
+                    Some(e) => ui.colored_label(colors::ERROR, format!("{text} — failed: {e}")),
+                    None => ui.colored_label(colors::RECORDING, text),
+                };
+            }
+        }
+    }
+
+    pub(super) fn toolbar_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let play = if self.core.playing { "Pause" } else { "Play" };
+            if ui.button(play).on_hover_text("Space").clicked() {
+                self.push(Command::TogglePlay);
+            }
+            if ui.button("Step frame").on_hover_text("→").clicked() {
+                self.push(Command::StepFrame);
+            }
+            if ui.button("Step 1 ms").on_hover_text("↑").clicked() {
+                self.push(Command::StepMs);
+            }
+            ui.separator();
+            let mut idx = self.core.scale_index;
+            egui::ComboBox::new("time scale", "speed")
+                .selected_text(scale_label(self.core.time_scale()))
+                .show_ui(ui, |ui| {
+                    for (i, s) in TIME_SCALES.iter().enumerate() {
+                        ui.selectable_value(&mut idx, i, scale_label(*s));
+                    }
+                });
+            if idx != self.core.scale_index {
+                self.push(Command::SetTimeScale(idx));
+            }
+            ui.separator();
+            egui::ComboBox::new("reset target", "reset at")
+                .selected_text(format!("target {}", self.reset_target))
+                .show_ui(ui, |ui| {
+                    for t in Target::ALL {
+                        ui.selectable_value(&mut self.reset_target, t, format!("target {t}"));
+                    }
+                });
+            if ui
+                .button("Reset")
+                .on_hover_text(
+                    "back to the steady state at the chosen target (R: at the active target)",
+                )
+                .clicked()
+            {
+                self.push(Command::Reset(self.reset_target));
+            }
+            ui.separator();
+            let chosen = self
+                .scenarios
+                .iter()
+                .find(|(file, _)| *file == self.scenario_choice)
+                .map_or(self.scenario_choice.clone(), |(_, name)| name.clone());
+            egui::ComboBox::new("scenario", "scenario")
+                .selected_text(chosen)
+                .show_ui(ui, |ui| {
+                    for (file, name) in &self.scenarios {
+                        ui.selectable_value(&mut self.scenario_choice, file.clone(), name)
+                            .on_hover_text(format!("assets/scenarios/{file}"));
+                    }
+                });
+            if ui.button("Play scenario").clicked() {
+                self.push(Command::LoadScenario(self.scenario_choice.clone()));
+            }
+            ui.separator();
+            self.record_ui(ui);
+            ui.separator();
+            let theme = if self.dark {
+                "Light theme"
+            } else {
+                "Dark theme"
+            };
+            if ui.button(theme).clicked() {
+                self.dark = !self.dark;
+            }
+            if ui.button("Help (F1)").clicked() {
+                self.show_help = !self.show_help;
+            }
+            if ui
+                .button("Present (F11)")
+                .on_hover_text("presentation mode: full screen, large type, the cutaway beside z and p1 − p2, the caption line")
+                .clicked()
+            {
+                let ctx = ui.ctx().clone();
+                self.set_presenting(&ctx, true);
+            }
+            ui.toggle_value(&mut self.bondgraph.open, "Bond graph")
+                .on_hover_text("B: the live bond graph (hover: equations; click a bond: plot it)");
+        });
+        ui.horizontal_wrapped(|ui| {
+            let c = &self.core;
+            ui.label(format!("t = {:.4} s", c.shown_time()));
+            ui.separator();
+            let want = c.time_scale();
+            match c.real_time_factor() {
+                Some(r) if c.playing => {
+                    let text = format!(
+                        "real-time factor {} (asked {})",
+                        fmt_factor(r),
+                        scale_label(want)
+                    );
+                    let shown = if falls_short(r, want, c.lagging) {
+                        ui.colored_label(
+                            colors::WARNING,
+                            format!("{text}: the simulation cannot keep up"),
+                        )
+                    } else {
+                        ui.label(text)
+                    };
+                    shown.on_hover_text(
+                        "simulated time over wall-clock time, measured over the last half second",
+                    );
+                }
+                _ => {
+                    ui.label(format!(
+                        "{} at {}",
+                        if c.playing { "playing" } else { "paused" },
+                        scale_label(want)
+                    ));
+                }
+            }
+            ui.separator();
+            match c.target() {
+                Some(t) => ui.label(format!("active target {t}")),
+                None => {
+                    ui.label("no active target (sleeve between detents or valves not one-open)")
+                }
+            };
+            if let Some(name) = c.scenario_name() {
+                ui.separator();
+                ui.label(format!("scenario: {name}"));
+            }
+            if let Some(r) = &self.renderer {
+                ui.separator();
+                ui.weak(r);
+            }
+            if let Some(n) = &c.notice {
+                ui.separator();
+                if n.error {
+                    ui.colored_label(colors::ERROR, &n.text);
+                } else {
+                    ui.label(&n.text);
+                }
+            }
+        });
+    }
+}
+
+/// The achieved factor `r` is short of the asked `want` (by more than the meter's 5 %
+/// jitter), or the last frame ran out of compute.
+pub fn falls_short(r: f64, want: f64, lagging: bool) -> bool {
+    lagging || r < 0.95 * want
+}
+
+/// The scenario list's first choice: the shipped scenario the window was opened with (by its
+/// name, so `--scenario assets/scenarios/paper_damper.toml` shows it), else the paper's move
+/// without the damper.
+pub(super) fn initial_choice(shipped: &[(String, String)], loaded: Option<&str>) -> String {
+    loaded
+        .and_then(|name| shipped.iter().find(|(_, n)| n == name))
+        .map_or("paper_no_damper.toml".into(), |(file, _)| file.clone())
+}
+
+/// The shipped scenarios: file name and the scenario's own name, as the list shows them.
+pub(super) fn scenario_names() -> Vec<(String, String)> {
+    hydropos_core::scenario::BUILTIN
+        .iter()
+        .map(|(file, _)| {
+            let name = hydropos_core::scenario::builtin(file).map_or(file.to_string(), |s| s.name);
+            (file.to_string(), name)
+        })
+        .collect()
+}
+
+/// A real-time factor: "0.56×" down to 0.3, "1/37×" below (as the ladder writes them).
+pub fn fmt_factor(r: f64) -> String {
+    if r >= 0.3 {
+        format!("{r:.2}×")
+    } else {
+        format!("1/{:.0}×", 1.0 / r.max(1e-9))
+    }
+}

@@ -1,0 +1,6 @@
+//! hydropos-figures: the PNG figures (plotters) — a run's plots ([`plot`]) and a study's
+//! factor curves, heat maps and histograms ([`study`]). Reads the core's results; draws
+//! nothing on a GPU.
+
+pub mod plot;
+pub mod study;

@@ -1,0 +1,399 @@
+//! The recorder's worker thread: it builds the recording stream, logs the documents and the
+//! scene, then writes each batch as columns and flushes after it.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::Receiver;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use rerun::sink::LogSink;
+use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
+
+use super::documents::{log_params, log_static};
+use super::{
+    blueprint, scene, signals, FileHandle, LogError, RecordStatus, SinkError, APP_ID, TIMELINE,
+};
+use hydropos_core::analysis::paper::{factors_text, ROWS};
+use hydropos_core::model::Params;
+use hydropos_core::scenario::moves::Move;
+use hydropos_core::scenario::Scenario;
+use hydropos_core::sim::Snapshot;
+use hydropos_scene::SceneMeshes;
+
+/// One batch handed to the worker.
+#[derive(Default)]
+pub(super) struct Batch {
+    pub(super) samples: Vec<Snapshot>,
+    pub(super) texts: Vec<(f64, String, String)>,
+    /// The model's events as points `(t, z [mm])` of the marker series.
+    pub(super) markers: Vec<(f64, f64)>,
+    pub(super) moves: Vec<Move>,
+    pub(super) params: Vec<ParamChange>,
+}
+
+/// A parameter set in use from `t` on, with the meshes built from it.
+pub(super) struct ParamChange {
+    pub(super) t: f64,
+    pub(super) params: Params,
+    pub(super) scene: Arc<SceneMeshes>,
+}
+
+impl Batch {
+    pub(super) fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+            && self.texts.is_empty()
+            && self.markers.is_empty()
+            && self.moves.is_empty()
+            && self.params.is_empty()
+    }
+}
+
+pub(super) enum Msg {
+    Batch(Batch),
+    Finish,
+}
+
+/// The worker flushes after every batch, and after this long without one.
+const FLUSH_EVERY: Duration = Duration::from_millis(500);
+/// How long a flush to a viewer may take before it counts as failed.
+const FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// What the worker thread starts from.
+pub(super) struct Setup {
+    pub(super) name: String,
+    pub(super) sinks: Vec<Box<dyn LogSink>>,
+    pub(super) file: Option<FileHandle>,
+    pub(super) params: Params,
+    pub(super) scene: Arc<SceneMeshes>,
+    /// The run's time when the recording starts [s].
+    pub(super) t0: f64,
+    pub(super) scenario: Option<Scenario>,
+    pub(super) status: Arc<Mutex<RecordStatus>>,
+    pub(super) failed: Arc<AtomicBool>,
+    pub(super) in_flight: Arc<AtomicUsize>,
+    /// Set once the file is closed (what follows may wait on a viewer).
+    pub(super) closed: Arc<AtomicBool>,
+    /// Batches still waiting after this moment are dropped (an interrupt).
+    pub(super) cutoff: Arc<Mutex<Option<Instant>>>,
+    /// A measurement logged beside the run.
+    pub(super) measured: Option<Arc<hydropos_core::measured::Measurement>>,
+}
+
+/// The worker thread's body.
+pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
+    let Setup {
+        name,
+        sinks,
+        file,
+        params,
+        scene,
+        t0,
+        scenario,
+        status,
+        failed,
+        in_flight,
+        closed,
+        cutoff,
+        measured,
+    } = setup;
+    // The stream and its layout are built here, not on the caller's thread:
+    // the run starts while they are made.
+    let rec = match RecordingStreamBuilder::new(APP_ID)
+        .recording_name(name)
+        .with_blueprint(blueprint::layout())
+        .set_sinks(sinks)
+    {
+        Ok(rec) => rec,
+        Err(e) => {
+            failed.store(true, Ordering::Relaxed);
+            if let Ok(mut s) = status.lock() {
+                s.error = Some(format!("the recording could not be set up: {e}"));
+            }
+            closed.store(true, Ordering::Release);
+            return;
+        }
+    };
+    let mut w = Worker::new(rec, file, scene, status, failed);
+    // The documents and the scene go first (while the run starts), flushed at
+    // once so that even a run killed early leaves them.
+    let r = (|| -> Result<(), LogError> {
+        log_static(&w.rec, scenario.as_ref())?;
+        log_params(&w.rec, t0, &params)?;
+        w.scene.log_static(&w.rec)?;
+        w.scene.log_meshes(&w.rec, t0)?;
+        super::measured::log(&w.rec, measured.as_deref())?;
+        Ok(())
+    })();
+    if let Err(e) = r {
+        w.fail(&e);
+    }
+    w.flush();
+    w.run(rx, &in_flight, &closed, &cutoff);
+}
+
+/// The last sample seen of a control series, and whether it was written.
+#[derive(Debug, Clone, Copy)]
+struct ControlPoint {
+    t: f64,
+    v: f64,
+    logged: bool,
+}
+
+struct Worker {
+    rec: RecordingStream,
+    file: Option<FileHandle>,
+    status: Arc<Mutex<RecordStatus>>,
+    failed: Arc<AtomicBool>,
+    signals: Vec<signals::Series>,
+    controls: Vec<signals::Series>,
+    /// The last value written of each control series.
+    last_controls: Vec<Option<ControlPoint>>,
+    /// Simulated time up to which the last successful flush wrote everything.
+    t_safe: Option<f64>,
+    scene: scene::SceneLog,
+}
+
+impl Worker {
+    fn new(
+        rec: RecordingStream,
+        file: Option<FileHandle>,
+        scene: Arc<SceneMeshes>,
+        status: Arc<Mutex<RecordStatus>>,
+        failed: Arc<AtomicBool>,
+    ) -> Self {
+        Self {
+            rec,
+            file,
+            status,
+            failed,
+            signals: signals::signals(),
+            controls: signals::controls(),
+            last_controls: vec![None; signals::controls().len()],
+            t_safe: None,
+            scene: scene::SceneLog::new(scene),
+        }
+    }
+
+    fn run(
+        mut self,
+        rx: &Receiver<Msg>,
+        in_flight: &AtomicUsize,
+        closed: &AtomicBool,
+        cutoff: &Mutex<Option<Instant>>,
+    ) {
+        let past_cutoff = || {
+            cutoff
+                .lock()
+                .ok()
+                .and_then(|c| *c)
+                .is_some_and(|c| Instant::now() >= c)
+        };
+        loop {
+            match rx.recv_timeout(FLUSH_EVERY) {
+                Ok(Msg::Batch(b)) if past_cutoff() => {
+                    in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
+                }
+                Ok(Msg::Batch(b)) => {
+                    if !self.failed.load(Ordering::Relaxed) {
+                        if let Err(e) = self.write(&b) {
+                            self.fail(&e);
+                        }
+                    }
+                    // Rerun encodes on a thread of its own behind an unbounded queue: waiting
+                    // for it after each batch keeps the memory bounded by our own queue.
+                    self.flush();
+                    in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
+                }
+                Ok(Msg::Finish) | Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => self.flush(),
+            }
+        }
+        if !self.failed.load(Ordering::Relaxed) {
+            if let Err(e) = self.scene.finish(&self.rec) {
+                self.fail(&e);
+            }
+        }
+        self.flush();
+        if let Some(f) = &self.file {
+            if let Err(e) = f.finish() {
+                self.fail(&LogError::Close {
+                    path: f.path.clone(),
+                    source: e,
+                });
+            }
+        }
+        self.update_bytes();
+        closed.store(true, Ordering::Release);
+        // Dropping the stream now may wait on a viewer; the recorder does not wait for that
+        // longer than its limit.
+    }
+
+    fn fail(&self, e: &dyn std::fmt::Display) {
+        if !self.failed.swap(true, Ordering::Relaxed) {
+            // What the last successful flush put out is safe; the batch being written when it
+            // failed may be there in part (some series, not others).
+            if let Ok(mut s) = self.status.lock() {
+                let msg = match (self.t_safe, s.t_last) {
+                    (Some(t), _) => format!("{e} (the recording holds the run up to t = {t:.4} s)"),
+                    (None, Some(t)) => format!(
+                        "{e} (no batch of samples was written whole: the file holds parts of the run \
+                         up to t = {t:.4} s at most)"
+                    ),
+                    (None, None) => format!("{e} (the recording holds no samples)"),
+                };
+                s.error.get_or_insert(msg);
+                s.t_safe = self.t_safe;
+            }
+        }
+    }
+
+    fn update_bytes(&self) {
+        if let (Some(f), Ok(mut s)) = (&self.file, self.status.lock()) {
+            s.bytes = f.bytes();
+        }
+    }
+
+    fn flush(&mut self) {
+        if self.failed.load(Ordering::Relaxed) {
+            return;
+        }
+        let t_now = self.status.lock().ok().and_then(|s| s.t_last);
+        let flushed = self.rec.flush_with_timeout(FLUSH_TIMEOUT);
+        // read after the flush: the write that failed may be this flush's own
+        let io_error = self.file.as_ref().and_then(FileHandle::error);
+        match (flushed, io_error, &self.file) {
+            // The file's own error says more than the stream's.
+            (_, Some(io), Some(f)) => self.fail(&LogError::Write {
+                path: f.path.clone(),
+                source: SinkError::Write(io),
+            }),
+            (Err(e), _, _) => self.fail(&LogError::Flush(e)),
+            (Ok(()), _, _) => {
+                self.t_safe = t_now;
+                if let Ok(mut s) = self.status.lock() {
+                    s.t_safe = t_now;
+                }
+            }
+        }
+        self.update_bytes();
+    }
+
+    /// The controls hold still most of the time, so each series gets a point where it changes
+    /// (the last sample before the change and the first after it: a step one sample wide) and
+    /// at the end of each batch.
+    fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), LogError> {
+        for (k, s) in self.controls.iter().enumerate() {
+            let (mut ts, mut vs) = (Vec::new(), Vec::new());
+            let mut state = self.last_controls.get(k).copied().flatten();
+            for snap in samples {
+                let v = s.value(snap);
+                match state.as_mut() {
+                    Some(st) if st.v == v => {
+                        st.t = snap.t;
+                        st.logged = false;
+                    }
+                    Some(st) => {
+                        if !st.logged {
+                            ts.push(st.t);
+                            vs.push(st.v);
+                        }
+                        ts.push(snap.t);
+                        vs.push(v);
+                        *st = ControlPoint {
+                            t: snap.t,
+                            v,
+                            logged: true,
+                        };
+                    }
+                    None => {
+                        ts.push(snap.t);
+                        vs.push(v);
+                        state = Some(ControlPoint {
+                            t: snap.t,
+                            v,
+                            logged: true,
+                        });
+                    }
+                }
+            }
+            if let Some(st) = state.as_mut() {
+                if !st.logged {
+                    ts.push(st.t);
+                    vs.push(st.v);
+                    st.logged = true;
+                }
+            }
+            if let Some(slot) = self.last_controls.get_mut(k) {
+                *slot = state;
+            }
+            let cols = rerun::Scalars::new(vs).columns_of_unit_batches()?;
+            self.rec.send_columns(
+                s.path.as_str(),
+                [TimeColumn::new_duration_secs(TIMELINE, ts)],
+                cols,
+            )?;
+        }
+        Ok(())
+    }
+
+    fn write(&mut self, b: &Batch) -> Result<(), LogError> {
+        if !b.samples.is_empty() {
+            let times = TimeColumn::new_duration_secs(TIMELINE, b.samples.iter().map(|s| s.t));
+            for s in &self.signals {
+                let values: Vec<f64> = b.samples.iter().map(|x| s.value(x)).collect();
+                let cols = rerun::Scalars::new(values).columns_of_unit_batches()?;
+                self.rec
+                    .send_columns(s.path.as_str(), [times.clone()], cols)?;
+            }
+            self.write_controls(&b.samples)?;
+        }
+        // The scene up to each parameter change with the meshes before it, then the new ones.
+        let mut rest = &b.samples[..];
+        for pc in &b.params {
+            let k = rest.partition_point(|s| s.t < pc.t);
+            let (before, after) = rest.split_at(k);
+            self.scene.log_batch(&self.rec, before)?;
+            rest = after;
+            self.scene.set_meshes(&self.rec, pc.t, pc.scene.clone())?;
+            log_params(&self.rec, pc.t, &pc.params)?;
+        }
+        self.scene.log_batch(&self.rec, rest)?;
+        for (t, path, text) in &b.texts {
+            self.rec.set_duration_secs(TIMELINE, *t);
+            self.rec
+                .log(path.as_str(), &rerun::TextLog::new(text.as_str()))?;
+        }
+        for (t, z_mm) in &b.markers {
+            self.rec.set_duration_secs(TIMELINE, *t);
+            self.rec
+                .log(super::EVENT_MARKERS, &rerun::Scalars::single(*z_mm))?;
+        }
+        for m in &b.moves {
+            self.rec.set_duration_secs(TIMELINE, m.t_end);
+            let q = &m.factors;
+            for r in &ROWS {
+                self.rec.log(
+                    format!("quality/{}", r.field),
+                    &rerun::Scalars::single((r.get)(q)),
+                )?;
+            }
+            let from = m.from.map_or("-".to_string(), |f| f.to_string());
+            let text = format!(
+                "move {from} -> {} ({:.4} .. {:.4} s): {}",
+                m.to,
+                m.t_start,
+                m.t_end,
+                factors_text(q, ", ")
+            );
+            self.rec.log("quality/log", &rerun::TextLog::new(text))?;
+        }
+        if let Ok(mut s) = self.status.lock() {
+            if let (Some(first), Some(last)) = (b.samples.first(), b.samples.last()) {
+                s.t_first.get_or_insert(first.t);
+                s.t_last = Some(last.t);
+                s.samples += b.samples.len() as u64;
+            }
+        }
+        Ok(())
+    }
+}

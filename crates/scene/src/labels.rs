@@ -1,0 +1,310 @@
+//! The cutaway's labels: where each named part is, from the same [`Layout`] the meshes are
+//! built from (and the state the frame's transforms come from), projected with the camera.
+//! One description of the geometry, so a label cannot drift from its part. Placement (label
+//! boxes in a row above and a row below the drawing, leader lines to the anchors) is plain
+//! geometry here; the window and the headless overlay only paint it.
+
+use hydropos_core::model::geometry::{OpeningKind, Target};
+use hydropos_core::sim::Snapshot;
+use hydropos_core::units;
+
+use super::mesh::polar;
+use super::{opening_angle, Camera, Layout, MM};
+
+/// A labelled part of the cutaway.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Label {
+    Chamber1,
+    Chamber2,
+    Piston,
+    Sleeve,
+    Slot1,
+    Slot2,
+    TravelHole,
+    Drains,
+    Throttle1,
+    Throttle2,
+    Conduit1,
+    Conduit2,
+    Valve1,
+    Valve2,
+    Spool,
+    Accumulator,
+}
+
+impl Label {
+    pub const ALL: [Label; 16] = [
+        Label::Chamber1,
+        Label::Chamber2,
+        Label::Piston,
+        Label::Sleeve,
+        Label::Slot1,
+        Label::Slot2,
+        Label::TravelHole,
+        Label::Drains,
+        Label::Throttle1,
+        Label::Throttle2,
+        Label::Conduit1,
+        Label::Conduit2,
+        Label::Valve1,
+        Label::Valve2,
+        Label::Spool,
+        Label::Accumulator,
+    ];
+
+    /// The name a student reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Label::Chamber1 => "chamber 1",
+            Label::Chamber2 => "chamber 2",
+            Label::Piston => "piston",
+            Label::Sleeve => "sleeve",
+            Label::Slot1 => "slot 1",
+            Label::Slot2 => "slot 2",
+            Label::TravelHole => "travel hole",
+            Label::Drains => "drain channels",
+            Label::Throttle1 => "throttle 1",
+            Label::Throttle2 => "throttle 2",
+            Label::Conduit1 => "conduit 1",
+            Label::Conduit2 => "conduit 2",
+            Label::Valve1 => "valve I",
+            Label::Valve2 => "valve II",
+            Label::Spool => "damper spool",
+            Label::Accumulator => "accumulator",
+        }
+    }
+
+    /// Parts of the damper: labelled only while it is connected.
+    pub fn is_damper(self) -> bool {
+        matches!(self, Label::Spool | Label::Accumulator)
+    }
+
+    /// The part's live values, in display units.
+    pub fn values(self, s: &Snapshot) -> String {
+        let x = &s.state;
+        let mpa = |p: f64| format!("{:.2} MPa", units::MPA.from_si(p));
+        let lmin = |q: f64| format!("{:.2} L/min", units::L_MIN.from_si(q));
+        let open = |o: bool| if o { "open" } else { "closed" };
+        match self {
+            Label::Chamber1 => format!("p1 = {}, out to tank {}", mpa(x.p1), lmin(s.flows.Q_out1)),
+            Label::Chamber2 => format!("p2 = {}, out to tank {}", mpa(x.p2), lmin(s.flows.Q_out2)),
+            Label::Piston => format!(
+                "z = {:.3} mm, v_z = {:.3} m/s",
+                units::MM.from_si(x.z),
+                x.v_z
+            ),
+            Label::Sleeve => format!(
+                "{:.0}°, selects {}",
+                s.controls.sleeve_deg,
+                s.target.map_or("no target".to_string(), |t| format!(
+                    "target {}",
+                    t.number()
+                ))
+            ),
+            Label::Slot1 | Label::Slot2 | Label::TravelHole | Label::Drains => format!(
+                "to tank: chamber 1 {}, chamber 2 {}",
+                lmin(s.flows.Q_out1),
+                lmin(s.flows.Q_out2)
+            ),
+            Label::Throttle1 => format!("Q_th1 = {}", lmin(s.flows.Q_th[0])),
+            Label::Throttle2 => format!("Q_th2 = {}", lmin(s.flows.Q_th[1])),
+            Label::Conduit1 => format!("p_l1 = {}, Q_l1 = {}", mpa(x.p_l1), lmin(x.Q_l1)),
+            Label::Conduit2 => format!("p_l2 = {}, Q_l2 = {}", mpa(x.p_l2), lmin(x.Q_l2)),
+            Label::Valve1 => format!("{} (targets 1, 2)", open(s.controls.valve_1)),
+            Label::Valve2 => format!("{} (targets 3, 4)", open(s.controls.valve_2)),
+            Label::Spool => format!("y = {:.3} mm", units::MM.from_si(x.y)),
+            Label::Accumulator => format!("p_a = {}", mpa(x.p_a)),
+        }
+    }
+}
+
+/// Where a label points [m], in the scene's coordinates, for a state.
+pub fn anchor(label: Label, l: &Layout, s: &Snapshot) -> [f64; 3] {
+    let z = s.state.z;
+    let half = 0.5 * l.land_length;
+    let r_mid = 0.5 * (l.r_rod + l.r_bore);
+    let theta = s.controls.sleeve_deg.to_radians();
+    // The openings of the target the sleeve selects (else target 1's), where they are now.
+    let target = s.target.unwrap_or(Target::T1);
+    let opening = |kinds: &[OpeningKind]| {
+        l.openings
+            .iter()
+            .filter(|o| o.target == target && kinds.contains(&o.kind))
+            .map(|o| polar(0.5 * (o.s0 + o.s1), l.r_bore, opening_angle(o) + theta))
+            .next()
+    };
+    let spool_x = l.spool_rest_x + l.spool_magnification * s.state.y;
+    match label {
+        Label::Chamber1 => [0.5 * (l.x_left + z - half), r_mid, 0.0],
+        Label::Chamber2 => [0.5 * (z + half + l.x_right), r_mid, 0.0],
+        Label::Piston => [z, l.r_bore - 1.0 * MM, 0.0],
+        Label::Sleeve => [l.sleeve_x[0] + 2.0 * MM, l.r_sleeve - 1.0 * MM, 0.0],
+        Label::Slot1 => opening(&[OpeningKind::Slot1]).unwrap_or([z - half, l.r_bore, 0.0]),
+        Label::Slot2 => opening(&[OpeningKind::Slot2]).unwrap_or([z + half, l.r_bore, 0.0]),
+        Label::TravelHole => {
+            opening(&[OpeningKind::HoleLeft, OpeningKind::HoleRight]).unwrap_or([z, l.r_bore, 0.0])
+        }
+        Label::Drains => {
+            let v = l.valve_pos[0];
+            [v[0] - 12.0 * MM, 0.5 * (l.r_sleeve + v[1]), 0.0]
+        }
+        Label::Throttle1 => [l.port_x[0], -(l.r_body + 14.0 * MM), 0.0],
+        Label::Throttle2 => [l.port_x[1], -(l.r_body + 14.0 * MM), 0.0],
+        Label::Conduit1 => [l.port_x[0], -(l.r_body + 4.0 * MM), 0.0],
+        Label::Conduit2 => [l.port_x[1], -(l.r_body + 4.0 * MM), 0.0],
+        Label::Valve1 => l.valve_pos[0],
+        Label::Valve2 => l.valve_pos[1],
+        Label::Spool => [spool_x, l.damper_center[1], l.damper_center[2]],
+        Label::Accumulator => l.accumulator.0,
+    }
+}
+
+/// Where the targets' marks sit [m]: above the bore at each target's piston position.
+pub fn target_mark(l: &Layout, k: usize) -> [f64; 3] {
+    [l.targets[k], l.r_body, 0.0]
+}
+
+/// Projects a scene point to the picture: pixels from the top left of a `size` view, or None
+/// when it lies behind the camera.
+pub fn project(camera: &Camera, size: [f64; 2], p: [f64; 3]) -> Option<[f64; 2]> {
+    let m = camera.view_proj(size[0] / size[1].max(1.0));
+    let v = [p[0] as f32, p[1] as f32, p[2] as f32, 1.0];
+    let mut o = [0f32; 4];
+    for (c, col) in m.iter().enumerate() {
+        for r in 0..4 {
+            o[r] += col[r] * v[c];
+        }
+    }
+    if o[3] <= 1e-6 {
+        return None;
+    }
+    let (nx, ny) = ((o[0] / o[3]) as f64, (o[1] / o[3]) as f64);
+    Some([(nx + 1.0) * 0.5 * size[0], (1.0 - ny) * 0.5 * size[1]])
+}
+
+/// A label laid out on the picture [px].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Placed {
+    pub label: Label,
+    /// The part's point.
+    pub anchor: [f64; 2],
+    /// The label box: top left and size.
+    pub at: [f64; 2],
+    pub size: [f64; 2],
+}
+
+/// Lays labels out in a row above and a row below the drawing (by which side of the
+/// cylinder's axis the part is on), each row pushed apart so no two boxes overlap, with the
+/// leader line from the box to the anchor. `width_of` gives a box's width for a name;
+/// `axis_y` is the axis's height in the picture; `rows` = [top, bottom] of the rows' boxes.
+pub fn place(
+    anchors: &[(Label, [f64; 2])],
+    view: [f64; 2],
+    box_h: f64,
+    rows: [f64; 2],
+    axis_y: f64,
+    width_of: &dyn Fn(&str) -> f64,
+) -> Vec<Placed> {
+    let gap = 0.25 * box_h;
+    let mut out = Vec::new();
+    for above in [true, false] {
+        let mut row: Vec<Placed> = anchors
+            .iter()
+            .filter(|(_, a)| (a[1] <= axis_y) == above)
+            .map(|&(label, a)| {
+                let w = width_of(label.name());
+                Placed {
+                    label,
+                    anchor: a,
+                    at: [a[0] - 0.5 * w, if above { rows[0] } else { rows[1] }],
+                    size: [w, box_h],
+                }
+            })
+            .collect();
+        row.sort_by(|a, b| a.anchor[0].total_cmp(&b.anchor[0]));
+        spread(&mut row, view[0], gap);
+        out.extend(row);
+    }
+    out
+}
+
+/// Pushes boxes in a row apart (keeping their order) and inside [0, width].
+fn spread(row: &mut [Placed], width: f64, gap: f64) {
+    // Left to right: no overlap; right to left: inside the view; again left to right for a
+    // row wider than the view (then it starts at 0 and may overflow on the right).
+    let mut x = 0.0f64;
+    for p in row.iter_mut() {
+        p.at[0] = p.at[0].max(x);
+        x = p.at[0] + p.size[0] + gap;
+    }
+    let mut right = width;
+    for p in row.iter_mut().rev() {
+        p.at[0] = p.at[0].min(right - p.size[0]);
+        right = p.at[0] - gap;
+    }
+    let mut x = 0.0f64;
+    for p in row.iter_mut() {
+        p.at[0] = p.at[0].max(x);
+        x = p.at[0] + p.size[0] + gap;
+    }
+}
+
+/// The labels shown for a state: the damper's only while it is connected.
+pub fn shown(s: &Snapshot) -> impl Iterator<Item = Label> + '_ {
+    Label::ALL
+        .into_iter()
+        .filter(move |l| s.controls.damper || !l.is_damper())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{CameraPreset, SceneMeshes};
+    use hydropos_core::model::Params;
+    use hydropos_core::sim::{SimConfig, Simulation};
+
+    #[test]
+    fn labels_point_at_their_parts_and_do_not_overlap() {
+        let p = Params::paper().unwrap();
+        let scene = SceneMeshes::build(&p);
+        let sim = Simulation::at_rest(p, Target::T3, true, SimConfig::default()).unwrap();
+        let snap = sim.snapshot();
+        let l = &scene.layout;
+        // The piston's label moves with the piston; the chambers' sit either side of it.
+        let a = anchor(Label::Piston, l, &snap);
+        assert!((a[0] - snap.state.z).abs() < 1e-12);
+        assert!(anchor(Label::Chamber1, l, &snap)[0] < a[0]);
+        assert!(anchor(Label::Chamber2, l, &snap)[0] > a[0]);
+        assert_eq!(anchor(Label::Valve2, l, &snap), l.valve_pos[1]);
+        let cam = scene.camera(CameraPreset::Section);
+        let view = [1280.0, 720.0];
+        let axis = project(&cam, view, [0.0, 0.0, 0.0]).unwrap()[1];
+        let anchors: Vec<_> = shown(&snap)
+            .map(|lb| (lb, project(&cam, view, anchor(lb, l, &snap)).unwrap()))
+            .collect();
+        assert_eq!(anchors.len(), Label::ALL.len(), "damper on: every label");
+        for (_, a) in &anchors {
+            assert!((0.0..=view[0]).contains(&a[0]) && (0.0..=view[1]).contains(&a[1]));
+        }
+        let placed = place(&anchors, view, 24.0, [8.0, 680.0], axis, &|s| {
+            9.0 * s.len() as f64
+        });
+        for (i, a) in placed.iter().enumerate() {
+            for b in &placed[i + 1..] {
+                let apart = a.at[0] + a.size[0] <= b.at[0]
+                    || b.at[0] + b.size[0] <= a.at[0]
+                    || a.at[1] != b.at[1];
+                assert!(apart, "{:?} and {:?} overlap", a.label, b.label);
+            }
+        }
+    }
+
+    #[test]
+    fn projection_puts_the_camera_target_at_the_centre() {
+        let p = Params::paper().unwrap();
+        let scene = SceneMeshes::build(&p);
+        let cam = scene.camera(CameraPreset::Isometric);
+        let c = project(&cam, [800.0, 600.0], cam.target).unwrap();
+        assert!((c[0] - 400.0).abs() < 1e-3 && (c[1] - 300.0).abs() < 1e-3);
+    }
+}
