@@ -831,10 +831,16 @@ proptest! {
         if !o.status.success() {
             prop_assert_eq!(&after, &before, "a refused run changed files: {:?} {}", args, stderr(&o));
         } else {
-            // Only the named outputs changed or appeared, by their own names: a link named as
-            // an output is replaced, never written through.
+            // Only the named outputs changed or appeared: by their own names, or, for a link
+            // named as an output, its target (written through; the link stays a link).
             let lexical = |k: usize| PathBuf::from(CANDIDATES[k].trim_start_matches("sub/../"));
-            let named: Vec<PathBuf> = [csv, rec].iter().flatten().map(|&k| lexical(k)).collect();
+            let mut named: Vec<PathBuf> = [csv, rec].iter().flatten().map(|&k| lexical(k)).collect();
+            for n in named.clone() {
+                if let Some(target) = before.get(&n).and_then(|v| v.strip_prefix("link -> ")) {
+                    named.push(PathBuf::from(target));
+                    prop_assert_eq!(&after[&n], &before[&n], "the link {:?} was replaced", n);
+                }
+            }
             for (path, v) in &after {
                 if before.get(path) != Some(v) {
                     prop_assert!(named.contains(path), "{:?} changed by {:?}", path, args);
@@ -854,17 +860,9 @@ proptest! {
 }
 
 #[test]
+#[ignore = "needs Xvfb"]
 fn the_window_recording_to_a_full_disk_exits_non_zero_and_says_so() {
-    let have_xvfb = std::env::var_os("PATH")
-        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("xvfb-run").is_file()));
-    if !have_xvfb {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "xvfb-run is missing in CI: scripts/test installs it (xvfb xauth)"
-        );
-        println!("SKIPPED: xvfb-run is not installed (Debian/Ubuntu: apt-get install xvfb xauth)");
-        return;
-    }
+    common::require_tool("xvfb-run", "apt-get install xvfb xauth");
     let d = tempfile::tempdir().unwrap();
     let runtime = d.path().join("xdg");
     std::fs::create_dir_all(&runtime).unwrap();
@@ -895,4 +893,144 @@ fn the_window_recording_to_a_full_disk_exits_non_zero_and_says_so() {
         err.contains("did not start") && err.contains("No space left on device"),
         "{err}"
     );
+}
+
+// ---- issue 23: one rule for every output ---------------------------------------------------
+
+/// `--csv /dev/stdout > run.csv` writes the CSV into run.csv through the shell's descriptor
+/// and leaves `/dev/stdout` a link (a stand-in link to `/proc/self/fd/1` here: the real
+/// /dev/stdout of the machine is not risked); the summary follows the CSV, not over it.
+#[test]
+fn a_link_to_the_stdout_descriptor_is_written_through_never_replaced() {
+    let d = workspace();
+    let stdout_link = d.path().join("stdout");
+    std::os::unix::fs::symlink("/proc/self/fd/1", &stdout_link).unwrap();
+    let out = std::fs::File::create(d.path().join("run.csv")).unwrap();
+    let o = cmd(
+        d.path(),
+        &["simulate", "--scenario", "s.toml", "--csv", "stdout"],
+    )
+    .stdout(out)
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let meta = std::fs::symlink_metadata(&stdout_link).unwrap();
+    assert!(
+        meta.file_type().is_symlink(),
+        "the link was replaced by a file"
+    );
+    let text = std::fs::read_to_string(d.path().join("run.csv")).unwrap();
+    assert!(text.starts_with("t,z,v_z,"), "{text}");
+    assert_eq!(
+        text.lines().filter(|l| l.split(',').count() == 12).count(),
+        1 + 21,
+        "every row of the CSV, 0 .. 2 ms: {text}"
+    );
+}
+
+/// `--csv /dev/stdout | head`, `--events /dev/fd/1`: a pipe is written in place.
+#[test]
+fn stdout_as_a_pipe_takes_the_csv_and_the_events() {
+    let d = workspace();
+    for (flag, path, first) in [
+        ("--csv", "/dev/stdout", "t,z,v_z,"),
+        ("--csv", "/dev/fd/1", "t,z,v_z,"),
+        ("--events", "/dev/stdout", "t,kind,text"),
+    ] {
+        let o = cmd(d.path(), &["simulate", "--scenario", "s.toml", flag, path])
+            .stdout(Stdio::piped())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{flag} {path}: {}", stderr(&o));
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(text.contains(first), "{flag} {path}: {text}");
+    }
+}
+
+/// A link the user names is written through to its target, which keeps its mode; the link
+/// stays a link.
+#[test]
+fn an_explicit_link_is_written_through_and_the_mode_is_kept() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = workspace();
+    std::fs::create_dir(d.path().join("data")).unwrap();
+    let real = d.path().join("data/real.csv");
+    std::fs::write(&real, b"old\n").unwrap();
+    std::fs::set_permissions(&real, std::fs::Permissions::from_mode(0o600)).unwrap();
+    std::os::unix::fs::symlink("data/real.csv", d.path().join("link.csv")).unwrap();
+    std::fs::write(d.path().join("private.json"), b"{}").unwrap();
+    std::fs::set_permissions(
+        d.path().join("private.json"),
+        std::fs::Permissions::from_mode(0o600),
+    )
+    .unwrap();
+    let o = run_in(
+        d.path(),
+        &[
+            "simulate",
+            "--scenario",
+            "s.toml",
+            "--csv",
+            "link.csv",
+            "--events",
+            "private.json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let link = std::fs::symlink_metadata(d.path().join("link.csv")).unwrap();
+    assert!(link.file_type().is_symlink(), "the link was replaced");
+    assert!(std::fs::read_to_string(&real).unwrap().starts_with("t,z,"));
+    for f in [real, d.path().join("private.json")] {
+        let mode = std::fs::metadata(&f).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o600, "{}", f.display());
+    }
+}
+
+/// An interrupted run keeps an existing `--events` file byte for byte, puts the partial list
+/// beside it and says so (the CSV and the recording did already; the events did not).
+#[test]
+fn an_interrupted_run_keeps_an_existing_event_list() {
+    let d = workspace();
+    let text = std::fs::read_to_string(d.path().join("s.toml"))
+        .unwrap()
+        .replace("duration = 0.002", "duration = 60");
+    std::fs::write(d.path().join("long.toml"), text).unwrap();
+    std::fs::write(d.path().join("ev.csv"), b"precious\n").unwrap();
+    let child = cmd(
+        d.path(),
+        &[
+            "simulate",
+            "--scenario",
+            "long.toml",
+            "--events",
+            "ev.csv",
+            "--record",
+            "r.rrd",
+            "--csv",
+            "r.csv",
+        ],
+    )
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped())
+    .spawn()
+    .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(
+        std::fs::read(d.path().join("ev.csv")).unwrap(),
+        b"precious\n"
+    );
+    assert!(
+        err.contains("`ev.csv` was left as it was") && err.contains("ev.csv.incomplete"),
+        "{err}"
+    );
+    let part = std::fs::read_to_string(d.path().join("ev.csv.incomplete")).unwrap();
+    assert!(part.starts_with("t,kind,text\n"), "{part}");
+    assert!(part.contains("valve_1"), "{part}");
 }

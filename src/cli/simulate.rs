@@ -213,9 +213,16 @@ impl Sink for Progress {
     }
 }
 
-/// Writes the model's events as `t,kind,text`, whole or not at all.
-fn write_events(path: &Path, events: &[ModelEvent]) -> anyhow::Result<()> {
-    outputs::write_whole("--events", path, |w| {
+/// Writes the model's events as `t,kind,text`: a complete run's whole, over an existing file;
+/// an interrupted or failed run's never over one (the partial list goes beside it as
+/// `NAME.incomplete`). Returns what to say of an incomplete list.
+fn write_events(
+    path: &Path,
+    events: &[ModelEvent],
+    complete: bool,
+    t_last: f64,
+) -> anyhow::Result<Option<String>> {
+    let kept = outputs::write_whole_or_incomplete("--events", path, complete, |w| {
         let mut w = csv::Writer::from_writer(w);
         w.write_record(["t", "kind", "text"])?;
         for e in events {
@@ -223,7 +230,22 @@ fn write_events(path: &Path, events: &[ModelEvent]) -> anyhow::Result<()> {
         }
         w.flush()
     })?;
-    Ok(())
+    if complete {
+        return Ok(None);
+    }
+    let shown = escape_controls(&path.display().to_string());
+    let span = format!("{} events up to t = {t_last:.4} s", events.len());
+    Ok(Some(match kept {
+        Kept::AtTarget(p) => format!(
+            "the event list is incomplete: `{}` holds {span}",
+            escape_controls(&p.display().to_string())
+        ),
+        Kept::Beside { kept, .. } => format!(
+            "`{shown}` was left as it was; the incomplete event list ({span}) is in `{}`",
+            escape_controls(&kept.display().to_string())
+        ),
+        Kept::Nothing => "no event list was kept".to_string(),
+    }))
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
@@ -318,8 +340,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         problems.extend(record::close(r, complete, t_sim, sc.duration));
     }
     if let (Some(path), Some(d)) = (&a.events, done) {
-        if let Err(e) = write_events(path, &d.events) {
-            problems.push(format!("{e:#}"));
+        match write_events(path, &d.events, complete, t_sim) {
+            Ok(said) => problems.extend(said),
+            Err(e) => problems.push(format!("{e:#}")),
         }
     }
     if let Some(f) = figure {

@@ -124,6 +124,10 @@ enum Found {
     Folder,
     /// A device, pipe or socket (after links).
     Special,
+    /// One of this process's open file descriptors (`/dev/stdout`, `/dev/fd/N`,
+    /// `/proc/self/fd/N`, a shell's `>(…)`): written in place through a duplicate of it,
+    /// whatever it leads to (a pipe, a terminal, or the file a shell redirected it to).
+    Descriptor(i32),
     /// A symbolic link whose target does not exist.
     Dangling(PathBuf),
 }
@@ -171,8 +175,49 @@ fn folder_of(path: &Path) -> PathBuf {
     }
 }
 
+/// The descriptor a path names when it is one of this process's own: `/dev/fd/N`,
+/// `/proc/self/fd/N`, `/proc/thread-self/fd/N` or `/proc/<our pid>/fd/N`, given so or reached
+/// through symbolic links (`/dev/stdout` → `/proc/self/fd/1`).
+fn own_descriptor(path: &Path) -> Option<i32> {
+    let of = |p: &Path| -> Option<i32> {
+        let s = p.to_str()?;
+        let pid = format!("/proc/{}/fd/", std::process::id());
+        let rest = [
+            "/dev/fd/",
+            "/proc/self/fd/",
+            "/proc/thread-self/fd/",
+            pid.as_str(),
+        ]
+        .iter()
+        .find_map(|pre| s.strip_prefix(pre))?;
+        rest.parse().ok()
+    };
+    let mut p = path.to_path_buf();
+    // a chain of links, each hop read as written (a descriptor's own link names no path)
+    for _ in 0..40 {
+        if let Some(fd) = of(&p) {
+            return Some(fd);
+        }
+        let next = std::fs::read_link(&p).ok()?;
+        p = if next.is_absolute() {
+            next
+        } else {
+            folder_of(&p).join(next)
+        };
+    }
+    None
+}
+
 /// Resolves `path` (named `arg` in messages) without creating anything.
 fn resolve(arg: &str, path: &Path) -> Result<Resolved, OutputError> {
+    if let Some(fd) = own_descriptor(path) {
+        let meta = std::fs::metadata(path).map_err(|e| io_error(arg, path, &e))?;
+        return Ok(Resolved {
+            real: path.to_path_buf(),
+            id: Some((meta.dev(), meta.ino())),
+            found: Found::Descriptor(fd),
+        });
+    }
     match std::fs::symlink_metadata(path) {
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
             let folder = folder_of(path);
@@ -286,7 +331,7 @@ impl OutputPlan {
                         target: target.clone(),
                     })
                 }
-                Found::Missing | Found::File | Found::Special => {}
+                Found::Missing | Found::File | Found::Special | Found::Descriptor(_) => {}
             }
             if let Some((input_arg, ir)) = inputs.iter().find(|(_, ir)| ir.same_as(&r)) {
                 // name the input's real path when the output reaches it another way
@@ -304,8 +349,8 @@ impl OutputPlan {
                     via,
                 });
             }
-            // Two outputs to one device (`/dev/null` twice) are harmless.
-            if r.found != Found::Special {
+            // Two outputs to one device (`/dev/null` twice, or stdout) are harmless.
+            if !matches!(r.found, Found::Special | Found::Descriptor(_)) {
                 if let Some((other_arg, other, _)) =
                     outputs.iter().find(|(_, _, or)| or.same_as(&r))
                 {
@@ -406,7 +451,11 @@ enum Mode {
 #[derive(Debug)]
 pub struct Staged {
     arg: String,
+    /// The path as the user gave it (for messages).
     target: PathBuf,
+    /// The file the output replaces: `target` with its symbolic links followed, so that a
+    /// link the user named is written through, not replaced by a file.
+    real: PathBuf,
     mode: Option<Mode>,
 }
 
@@ -437,6 +486,7 @@ pub fn create(arg: &str, path: &Path) -> Result<(File, Staged), OutputError> {
     let staged = |mode| Staged {
         arg: arg.to_string(),
         target: path.to_path_buf(),
+        real: r.real.clone(),
         mode: Some(mode),
     };
     match r.found {
@@ -445,10 +495,14 @@ pub fn create(arg: &str, path: &Path) -> Result<(File, Staged), OutputError> {
             Ok((f, staged(Mode::New)))
         }
         Found::File => {
-            let (f, temp) = temp_beside(path)
+            let (f, temp) = temp_replacing(&r.real)
                 .map_err(|e| io_error(arg, path, &e))?
                 .into_parts();
             Ok((f, staged(Mode::Replace(temp))))
+        }
+        Found::Descriptor(fd) => {
+            let f = duplicate(fd).map_err(|e| io_error(arg, path, &e))?;
+            Ok((f, staged(Mode::InPlace)))
         }
         Found::Special => {
             let f = OpenOptions::new()
@@ -486,6 +540,7 @@ pub fn create_stamped(
                 let staged = Staged {
                     arg: arg.to_string(),
                     target: path.clone(),
+                    real: path.clone(),
                     mode: Some(Mode::New),
                 };
                 return Ok((f, path, staged));
@@ -534,6 +589,26 @@ fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
     b.tempfile_in(folder_of(path))
 }
 
+/// A temporary file beside the existing file `real`, with `real`'s permissions (a 600 file
+/// stays private when it is replaced).
+fn temp_replacing(real: &Path) -> io::Result<tempfile::NamedTempFile> {
+    let temp = temp_beside(real)?;
+    if let Ok(m) = std::fs::metadata(real) {
+        std::fs::set_permissions(temp.path(), m.permissions())?;
+    }
+    Ok(temp)
+}
+
+/// A duplicate of this process's descriptor `fd` (it shares the offset: output written to
+/// `/dev/stdout` lands after what the program printed there, not over it).
+fn duplicate(fd: i32) -> io::Result<File> {
+    use std::os::fd::BorrowedFd;
+    // SAFETY: `fd` is listed in /proc/self/fd (own_descriptor found it there), so it is open
+    // for the duration of this borrow, which only duplicates it.
+    let owned = unsafe { BorrowedFd::borrow_raw(fd) }.try_clone_to_owned()?;
+    Ok(File::from(owned))
+}
+
 impl Staged {
     /// The requested path.
     pub fn target(&self) -> &Path {
@@ -554,7 +629,7 @@ impl Staged {
             if let Ok(f) = File::open(&temp) {
                 let _ = f.sync_all();
             }
-            temp.persist(&self.target)
+            temp.persist(&self.real)
                 .map_err(|e| io_error(&self.arg, &self.target, &e.error))?;
         }
         Ok(self.target.clone())
@@ -567,9 +642,9 @@ impl Staged {
         match self.mode.take() {
             Some(Mode::New) | Some(Mode::InPlace) | None => Ok(Kept::AtTarget(self.target.clone())),
             Some(Mode::Replace(temp)) => {
-                let dir = folder_of(&self.target);
+                let dir = folder_of(&self.real);
                 let name = self
-                    .target
+                    .real
                     .file_name()
                     .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
                 let mut temp = temp;
@@ -616,6 +691,28 @@ impl Drop for Staged {
     }
 }
 
+/// A whole output of a run that may have ended early (the events of an interrupted run): a
+/// complete one is written as [`write_whole`] does; an incomplete one never replaces an
+/// existing file, which is left as it was with the partial output beside it as
+/// `<name>.incomplete` (a new name or a device takes it in place). Says where it went.
+pub fn write_whole_or_incomplete(
+    arg: &str,
+    path: &Path,
+    complete: bool,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<Kept, OutputError> {
+    if complete {
+        return write_whole(arg, path, write).map(Kept::AtTarget);
+    }
+    let (f, staged) = create(arg, path)?;
+    let mut w = io::BufWriter::new(f);
+    write(&mut w)
+        .and_then(|()| w.flush())
+        .map_err(|e| io_error(arg, path, &e))?;
+    drop(w);
+    staged.keep_incomplete()
+}
+
 /// Writes a whole output at once: into a temporary file beside `path`, renamed to `path`
 /// only when `write` succeeded (replacing a file there; a name that was free must still be
 /// free, so nothing that appeared meanwhile is overwritten). A failure leaves no partial or
@@ -640,11 +737,12 @@ pub fn write_whole(
                 target,
             })
         }
-        Found::Special => {
-            let mut f = OpenOptions::new()
-                .write(true)
-                .open(path)
-                .map_err(|e| io_error(arg, path, &e))?;
+        Found::Special | Found::Descriptor(_) => {
+            let mut f = match r.found {
+                Found::Descriptor(fd) => duplicate(fd),
+                _ => OpenOptions::new().write(true).open(path),
+            }
+            .map_err(|e| io_error(arg, path, &e))?;
             write(&mut f)
                 .and_then(|()| f.flush())
                 .map_err(|e| io_error(arg, path, &e))?;
@@ -652,7 +750,13 @@ pub fn write_whole(
         }
         Found::Missing | Found::File => {}
     }
-    let mut temp = temp_beside(path).map_err(|e| io_error(arg, path, &e))?;
+    // An existing file is replaced where it really is (a link the user named stays a link).
+    let (temp, target) = if r.found == Found::File {
+        (temp_replacing(&r.real), r.real.as_path())
+    } else {
+        (temp_beside(path), path)
+    };
+    let mut temp = temp.map_err(|e| io_error(arg, path, &e))?;
     {
         let mut w = io::BufWriter::new(temp.as_file_mut());
         write(&mut w)
@@ -663,9 +767,9 @@ pub fn write_whole(
         .sync_all()
         .map_err(|e| io_error(arg, path, &e))?;
     let done = if r.found == Found::Missing {
-        temp.persist_noclobber(path)
+        temp.persist_noclobber(target)
     } else {
-        temp.persist(path)
+        temp.persist(target)
     };
     done.map_err(|e| io_error(arg, path, &e.error))?;
     Ok(path.to_path_buf())
