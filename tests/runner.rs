@@ -359,3 +359,122 @@ fn the_operator_turns_the_sleeve_through_the_angles_in_between() {
         .collect();
     assert_eq!(sleeve.len(), 2, "the command and the arrival: {sleeve:?}");
 }
+
+/// A short scenario with events at its start, in between, and at its very end (two at once).
+fn ends_with_events() -> Scenario {
+    Scenario::from_toml_str(
+        r#"
+name = "events at 0, in between and at the end"
+duration = 0.02
+[start]
+position = 3
+damper = false
+[[events]]
+t = 0.0
+valve_1 = true
+valve_2 = false
+[[events]]
+t = 0.01
+damper = true
+[[events]]
+t = 0.02
+valve_1 = false
+valve_2 = true
+[[events]]
+t = 0.02
+sleeve_deg = 90.0
+"#,
+        "ends_with_events.toml",
+    )
+    .unwrap()
+}
+
+fn kinds_at(log: &Log, t: f64) -> Vec<EventKind> {
+    log.events
+        .iter()
+        .filter(|e| e.t == t)
+        .map(|e| e.kind)
+        .collect()
+}
+
+/// A scenario's events are applied and listed wherever they fall in the run: at 0, at the
+/// duration itself, and two at one instant — at the default tolerance and finer ones.
+#[test]
+fn a_scenarios_events_at_its_start_and_at_its_end_are_applied_and_listed() {
+    let sc = ends_with_events();
+    for rtol in [1e-5, 1e-6, 1e-8] {
+        let mut c = Collect::default();
+        let cfg = SimConfig {
+            rtol,
+            ..SimConfig::default()
+        };
+        run_scenario(&paper(), &sc, cfg, Some(DT), &mut c)
+            .unwrap_or_else(|f| panic!("{}", f.error));
+        let at = |t: f64| {
+            c.log
+                .changes
+                .iter()
+                .filter(|ch| ch.t == t)
+                .map(|ch| ch.after)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(at(0.0).len(), 1, "rtol {rtol}: the start's valve change");
+        assert_eq!(at(0.01).len(), 1, "rtol {rtol}: the damper");
+        let end = at(0.02);
+        assert_eq!(
+            end.len(),
+            2,
+            "rtol {rtol}: both changes at the end: {:?}",
+            c.log.changes
+        );
+        let last = end[1];
+        assert!(
+            !last.valve_1 && last.valve_2 && last.sleeve_deg == 90.0,
+            "{last:?}"
+        );
+        let kinds = kinds_at(&c.log, 0.02);
+        for k in [EventKind::Valve1, EventKind::Valve2, EventKind::Sleeve] {
+            assert!(
+                kinds.contains(&k),
+                "rtol {rtol}: {k:?} at the end: {kinds:?}"
+            );
+        }
+        assert!(kinds_at(&c.log, 0.0).contains(&EventKind::Valve1));
+        assert!(kinds_at(&c.log, 0.01).contains(&EventKind::Damper));
+        // the last sample is still the end's, after the change
+        assert_eq!(c.samples.last().map(|s| s.t), Some(0.02));
+    }
+}
+
+/// The command line lists the end's events too: `--json` and `--events`.
+#[test]
+fn the_command_line_lists_the_events_at_the_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("end.toml");
+    std::fs::write(
+        &file,
+        std::fs::read_to_string(root().join("assets/scenarios/paper_no_damper.toml")).unwrap()
+            + "\n[[events]]\nt = 0.3\nsleeve_deg = 90.0\n",
+    )
+    .unwrap();
+    let events = dir.path().join("events.csv");
+    let o = run(&[
+        "simulate",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--json",
+        "--events",
+        events.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let listed = v["events"].as_array().unwrap();
+    assert!(
+        listed
+            .iter()
+            .any(|e| e["kind"] == "sleeve" && e["t"] == 0.3),
+        "no sleeve event at the end: {listed:?}"
+    );
+    let csv = std::fs::read_to_string(&events).unwrap();
+    assert!(csv.lines().any(|l| l.starts_with("0.3,sleeve")), "{csv}");
+}

@@ -37,7 +37,7 @@ use events::{control_events, friction_event, stop_event, PieceWatch};
 /// How fast the operator's sleeve turns while the simulation runs [deg per simulated second]:
 /// a quarter turn in 20 ms, so at the window's default 1/20× the turn takes 0.4 s to watch.
 pub const SLEEVE_RATE_DEG_S: f64 = 4500.0;
-/// Simulated time between two angles of a turning sleeve [s].
+/// Simulated time between two angles of a turning sleeve \[s\].
 pub const SLEEVE_STEP_S: f64 = 5e-4;
 
 /// Why a run stopped before its end.
@@ -149,7 +149,7 @@ impl Runner {
         Ok(r)
     }
 
-    /// The time served to the sinks: what the run shows as "now" [s].
+    /// The time served to the sinks: what the run shows as "now" \[s\].
     pub fn time(&self) -> f64 {
         self.served
     }
@@ -177,7 +177,7 @@ impl Runner {
             None => false,
         }
     }
-    /// The sleeve angle a turn in progress is heading for [deg].
+    /// The sleeve angle a turn in progress is heading for \[deg\].
     pub fn sleeve_goal(&self) -> Option<f64> {
         self.turn.map(|t| t.goal)
     }
@@ -244,6 +244,9 @@ impl Runner {
                 self.serve(hi, sink)?;
             }
             if self.served >= goal {
+                // Changes due at the goal itself (a scenario's event at its duration) are
+                // applied now: a run served to its end gets no later call that would.
+                self.apply_due(sink)?;
                 break;
             }
             if next <= self.served {
@@ -446,7 +449,7 @@ impl Runner {
         self.apply(after, Source::Operator, sink)
     }
 
-    /// The operator turns the sleeve to `goal` [deg] at [`SLEEVE_RATE_DEG_S`] through the
+    /// The operator turns the sleeve to `goal` \[deg\] at [`SLEEVE_RATE_DEG_S`] through the
     /// angles in between, as the simulation runs.
     pub fn turn_sleeve(&mut self, goal: f64, sink: &mut dyn Sink) -> Result<(), RunError> {
         self.start(sink)?;
