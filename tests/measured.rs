@@ -8,7 +8,7 @@ use common::{root, run, text};
 
 use std::path::{Path, PathBuf};
 
-use hydropos::measured::{move_factors, Measurement, Signal};
+use hydropos::measured::{move_factors, Measurement, SignalId};
 use hydropos::model::Params;
 use hydropos::record::readback::read_rrd;
 use hydropos::scenario::builtin;
@@ -27,8 +27,8 @@ const PAPER: &str = "assets/scenarios/paper_no_damper.toml";
 fn a_good_file_with_comments_a_unit_row_and_spaces_loads() {
     let m = Measurement::load(&data("measured_ok.csv")).expect("loads");
     assert_eq!(m.t, vec![0.0, 0.001, 0.002, 0.003]);
-    assert_eq!(m.signals(), vec![Signal::Z, Signal::P1, Signal::P2]);
-    assert_eq!(m.column(Signal::Z).unwrap()[1], 0.03998);
+    assert_eq!(m.signals(), vec![SignalId::Z, SignalId::P1, SignalId::P2]);
+    assert_eq!(m.column(SignalId::Z).unwrap()[1], 0.03998);
     let dp = m.dp_points().unwrap();
     assert!((dp[1].1 - 2.9e6).abs() < 1e-6);
 }
@@ -142,7 +142,7 @@ fn the_synthetic_rig_file_is_reproducible() {
     let a = Measurement::from_csv_str(&made, "made").unwrap();
     let b = Measurement::load(&path).expect("the committed file loads");
     assert_eq!(a.t, b.t);
-    for s in [Signal::Z, Signal::P1, Signal::P2] {
+    for s in [SignalId::Z, SignalId::P1, SignalId::P2] {
         let (x, y) = (a.column(s).unwrap(), b.column(s).unwrap());
         for (u, v) in x.iter().zip(y) {
             assert!((u - v).abs() <= 1e-9 * u.abs().max(1.0), "{s}: {u} vs {v}");
@@ -302,7 +302,7 @@ fn a_recording_holds_the_measured_series() {
     let m = Measurement::load(&rig).unwrap();
     let z = rb.series("measured/z");
     assert_eq!(z.len(), m.t.len(), "every measured sample");
-    for ((t, v), (tm, vm)) in z.iter().zip(m.t.iter().zip(m.column(Signal::Z).unwrap())) {
+    for ((t, v), (tm, vm)) in z.iter().zip(m.t.iter().zip(m.column(SignalId::Z).unwrap())) {
         assert!((t - tm).abs() < 1e-9 && v == vm, "{t} {v} vs {tm} {vm}");
     }
     assert_eq!(rb.series("measured/p1_minus_p2").len(), m.t.len());
@@ -310,4 +310,50 @@ fn a_recording_holds_the_measured_series() {
         !rb.series("signals/z").is_empty(),
         "the run itself is there too"
     );
+}
+
+/// The window's Export CSV (`t,p1_minus_p2,z,v_z,y,p_a`, SI) loads back as a measurement:
+/// every column is the table's signal, p1 − p2 is read as itself, and `simulate --measured`
+/// takes the file and finds the move the window played.
+#[test]
+fn a_csv_exported_from_the_window_loads_back_as_a_measurement() {
+    let core = common::window::core_played("paper_no_damper.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let said =
+        hydropos::app::export::write_csv(&core.history, dir.path(), 0.0, f64::INFINITY).unwrap();
+    let file = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "csv"))
+        .unwrap_or_else(|| panic!("no CSV written: {said}"));
+    let m = Measurement::load(&file).expect("the exported CSV loads");
+    assert_eq!(
+        m.signals(),
+        vec![
+            SignalId::P1MinusP2,
+            SignalId::Z,
+            SignalId::VZ,
+            SignalId::Y,
+            SignalId::PA
+        ]
+    );
+    // the values are the history's, in SI
+    let i = m.t.partition_point(|&t| t < 0.1);
+    let z_mm = core.history.values(hydropos::app::history::Series::Z)[i];
+    assert!((m.column(SignalId::Z).unwrap()[i] * 1e3 - z_mm).abs() < 1e-9);
+    let dp = m.dp_points().unwrap();
+    assert_eq!(dp.len(), m.t.len());
+    assert_eq!(dp[i].1, m.column(SignalId::P1MinusP2).unwrap()[i]);
+    // and the command line takes it: the measured move's factors beside the model's
+    let o = run(&[
+        "simulate",
+        "--scenario",
+        PAPER,
+        "--measured",
+        file.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["measured"].is_object(), "{v}");
 }

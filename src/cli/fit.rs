@@ -148,7 +148,7 @@ fn text(r: &FitResult, a: &FitArgs) -> String {
             "  {sig}: RMS {:.5} -> {:.5} {}\n",
             b,
             af,
-            sig.display().1
+            sig.signal().display.symbol
         ));
     }
     let n = r.fitted.len();
@@ -197,7 +197,7 @@ pub fn json_value(r: &FitResult) -> serde_json::Value {
         .map(|(s, b, a)| {
             (
                 s.name().to_string(),
-                serde_json::json!({"before": b, "after": a, "unit": s.display().1}),
+                serde_json::json!({"before": b, "after": a, "unit": s.signal().display.symbol}),
             )
         })
         .collect();

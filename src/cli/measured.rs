@@ -27,7 +27,7 @@ pub fn filter_note() -> String {
 pub fn comparison_text(m: &Measurement, moves: &[Move]) -> String {
     let mm = move_factors(m, moves);
     let mut s = format!("  measured `{}` ({}):\n", m.origin, filter_note());
-    if m.column(hydropos_core::measured::Signal::Z).is_none() {
+    if m.column(hydropos_core::measured::SignalId::Z).is_none() {
         s.push_str("    no z column: no quality factors\n");
         return s;
     }

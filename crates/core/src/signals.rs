@@ -50,6 +50,8 @@ impl Pane {
 /// One simulated signal.
 #[derive(Debug, Clone, Copy)]
 pub struct Signal {
+    /// Its id (the row's index in [`SIGNALS`]).
+    pub id: SignalId,
     /// The CSV column and the recording's entity `signals/<name>`.
     pub name: &'static str,
     /// What the window and the viewer call it ("spool y").
@@ -63,7 +65,7 @@ pub struct Signal {
     pub pane: Pane,
     /// Whether it is a CSV column (p1 − p2 is not: it is p1 minus p2).
     pub csv: bool,
-    /// Its value in a state [SI].
+    /// Its value in a state \[SI\].
     pub read: fn(&State) -> f64,
 }
 
@@ -73,20 +75,41 @@ impl Signal {
         self.display.from_si((self.read)(s))
     }
 
-    /// `"label [display unit]"`, e.g. "spool y [mm]".
+    /// `"label [display unit]"`, e.g. "spool y \[mm\]".
     pub fn display_label(&self) -> String {
         self.display.label(self.label)
     }
 
-    /// `"label [SI unit]"`, e.g. "spool y [m]".
+    /// `"label [SI unit]"`, e.g. "spool y \[m\]".
     pub fn si_label(&self) -> String {
         self.si.label(self.label)
     }
 }
 
-/// Every signal: the CSV columns in their order (after `t`), then the derived ones.
-pub const SIGNALS: [Signal; 12] = [
-    Signal {
+/// Makes [`SignalId`] and [`SIGNALS`] from one list, so that an id and its row cannot part.
+macro_rules! signals {
+    ($( $id:ident => { $($field:ident : $value:expr),* $(,)? } ),* $(,)?) => {
+        /// A signal by name: one variant per row of [`SIGNALS`], in its order. Commands, panels,
+        /// the recorder, the CSV writer and the measured-data reader name signals by it.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum SignalId {
+            $($id),*
+        }
+
+        impl SignalId {
+            /// Every signal, in the table's order.
+            pub const ALL: [SignalId; [$(SignalId::$id),*].len()] = [$(SignalId::$id),*];
+        }
+
+        /// Every signal: the CSV columns in their order (after `t`), then the derived ones.
+        pub const SIGNALS: [Signal; SignalId::ALL.len()] = [
+            $( Signal { id: SignalId::$id, $($field: $value),* } ),*
+        ];
+    };
+}
+
+signals! {
+    Z => {
         name: "z",
         label: "z",
         si: units::M,
@@ -96,7 +119,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.z,
     },
-    Signal {
+    VZ => {
         name: "v_z",
         label: "v_z",
         si: units::M_S,
@@ -106,7 +129,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.v_z,
     },
-    Signal {
+    P1 => {
         name: "p1",
         label: "p1",
         si: units::PA,
@@ -116,7 +139,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.p1,
     },
-    Signal {
+    P2 => {
         name: "p2",
         label: "p2",
         si: units::PA,
@@ -126,7 +149,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.p2,
     },
-    Signal {
+    PL1 => {
         name: "p_l1",
         label: "p_l1",
         si: units::PA,
@@ -136,7 +159,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.p_l1,
     },
-    Signal {
+    PL2 => {
         name: "p_l2",
         label: "p_l2",
         si: units::PA,
@@ -146,7 +169,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.p_l2,
     },
-    Signal {
+    QL1 => {
         name: "Q_l1",
         label: "Q_l1",
         si: units::M3_S,
@@ -156,7 +179,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.Q_l1,
     },
-    Signal {
+    QL2 => {
         name: "Q_l2",
         label: "Q_l2",
         si: units::M3_S,
@@ -166,7 +189,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.Q_l2,
     },
-    Signal {
+    Y => {
         name: "y",
         label: "spool y",
         si: units::M,
@@ -176,7 +199,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.y,
     },
-    Signal {
+    VY => {
         name: "v_y",
         label: "spool v_y",
         si: units::M_S,
@@ -186,7 +209,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.v_y,
     },
-    Signal {
+    PA => {
         name: "p_a",
         label: "accumulator p_a",
         si: units::PA,
@@ -196,7 +219,7 @@ pub const SIGNALS: [Signal; 12] = [
         csv: true,
         read: |s| s.p_a,
     },
-    Signal {
+    P1MinusP2 => {
         name: "p1_minus_p2",
         label: "p1 − p2",
         si: units::PA,
@@ -206,11 +229,44 @@ pub const SIGNALS: [Signal; 12] = [
         csv: false,
         read: |s| s.p1 - s.p2,
     },
-];
+}
+
+impl SignalId {
+    /// Its row of the table.
+    pub fn signal(self) -> &'static Signal {
+        &SIGNALS[self as usize]
+    }
+
+    /// The CSV column and the recording's entity name (the paper's symbol).
+    pub fn name(self) -> &'static str {
+        self.signal().name
+    }
+
+    /// The signal of a name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// The symbol of its SI unit, which files use.
+    pub fn unit(self) -> &'static str {
+        self.signal().si.symbol
+    }
+
+    /// Its value in a model state \[SI\].
+    pub fn read(self, x: &State) -> f64 {
+        (self.signal().read)(x)
+    }
+}
+
+impl std::fmt::Display for SignalId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// The signal of a name.
 pub fn by_name(name: &str) -> Option<&'static Signal> {
-    SIGNALS.iter().find(|s| s.name == name)
+    SignalId::from_name(name).map(SignalId::signal)
 }
 
 /// The CSV's columns after `t`, in order.

@@ -41,18 +41,18 @@ pub struct MeasuredTrace {
 impl MeasuredTrace {
     /// The points of a measurement (p1 − p2 only when both pressures are measured).
     pub fn of(m: &hydropos_core::measured::Measurement) -> Self {
-        use hydropos_core::measured::Signal;
+        use hydropos_core::measured::SignalId;
         Self {
             label: m.label(),
             dp: m.dp_points().unwrap_or_default(),
-            z: m.points(Signal::Z).unwrap_or_default(),
-            v: m.points(Signal::VZ).unwrap_or_default(),
+            z: m.points(SignalId::Z).unwrap_or_default(),
+            v: m.points(SignalId::VZ).unwrap_or_default(),
         }
     }
 }
 
-/// Writes the paper's Figs. 6 and 9 as one PNG: p1 − p2 [MPa], z [mm] and v_z [m/s] against
-/// time [ms], without the damper (left) and with it (right).
+/// Writes the paper's Figs. 6 and 9 as one PNG: p1 − p2 \[MPa\], z \[mm\] and v_z [m/s] against
+/// time \[ms\], without the damper (left) and with it (right).
 pub fn write_paper_figure(
     path: &Path,
     no_damper: &CaseTrace,
@@ -66,7 +66,7 @@ pub fn write_paper_figure(
     )
 }
 
-/// Writes p1 − p2 [MPa], z [mm] and v_z [m/s] against time [ms] of each case in a column of
+/// Writes p1 − p2 \[MPa\], z \[mm\] and v_z [m/s] against time \[ms\] of each case in a column of
 /// its own (1400 × 1000 px; one case: 900 px wide), with the measured points of a case drawn
 /// over its curves.
 pub fn write_cases_figure(
@@ -197,7 +197,7 @@ pub struct Pane {
     pub references: Vec<(String, Vec<[f64; 2]>)>,
 }
 
-/// Writes `panes` stacked over one time axis [s] as a PNG (1400 px wide, 200 px per pane): the
+/// Writes `panes` stacked over one time axis \[s\] as a PNG (1400 px wide, 200 px per pane): the
 /// window's plots as a figure for a report.
 pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::Result<()> {
     register_font();

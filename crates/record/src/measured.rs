@@ -6,7 +6,7 @@
 
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
-use hydropos_core::measured::{Measurement, Signal};
+use hydropos_core::measured::{Measurement, SignalId};
 use hydropos_core::signals::{Pane, SIGNALS};
 
 use super::TIMELINE;
@@ -26,10 +26,14 @@ pub(super) fn log(rec: &RecordingStream, m: Option<&Measurement>) -> RecordingSt
             )
         })
         .collect();
-    if let Some(dp) = m.dp_points() {
+    // p1 − p2 from both pressures, unless the file holds it as a column (logged above)
+    if let Some(dp) = m
+        .dp_points()
+        .filter(|_| m.column(SignalId::P1MinusP2).is_none())
+    {
         series.push((
             "p1_minus_p2".into(),
-            format!("p1 - p2 [{}] measured ({file})", Signal::P1.unit()),
+            format!("p1 - p2 [{}] measured ({file})", SignalId::P1.unit()),
             dp.into_iter().map(|p| p.1).collect(),
         ));
     }

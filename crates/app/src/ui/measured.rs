@@ -14,7 +14,7 @@ use egui_plot::{PlotPoints, PlotUi, Points};
 use super::HydroUi;
 use crate::history::Series;
 use hydropos_core::analysis::paper::ROWS;
-use hydropos_core::measured::{move_factors, MeasuredError, Measurement, Signal, FILTER_WINDOW};
+use hydropos_core::measured::{move_factors, MeasuredError, Measurement, SignalId, FILTER_WINDOW};
 use hydropos_core::scenario::moves::Move;
 use hydropos_palette::ui as colors;
 
@@ -87,15 +87,15 @@ impl MeasuredPanel {
 fn measured_points(m: &Measurement, s: Series) -> Option<Vec<(f64, f64)>> {
     match s {
         Series::Dp => m.dp_points(),
-        Series::Z => m.points(Signal::Z),
-        Series::Vz => m.points(Signal::VZ),
-        Series::Y => m.points(Signal::Y),
-        Series::Pa => m.points(Signal::PA),
+        Series::Z => m.points(SignalId::Z),
+        Series::Vz => m.points(SignalId::VZ),
+        Series::Y => m.points(SignalId::Y),
+        Series::Pa => m.points(SignalId::PA),
     }
 }
 
-/// The points of `m` a pane of series `s` draws over `[a, b]` [s], in the pane's display
-/// unit (at most [`MAX_POINTS`], thinned evenly).
+/// The points of `m` a pane of series `s` draws over `[a, b]` \[s\], in the pane's display
+/// unit (at most `MAX_POINTS`, thinned evenly).
 pub fn pane_points(m: &Measurement, s: Series, a: f64, b: f64) -> Vec<[f64; 2]> {
     let Some(pts) = measured_points(m, s) else {
         return Vec::new();
@@ -256,7 +256,7 @@ impl HydroUi {
     fn measured_factors_ui(&self, ui: &mut egui::Ui, m: &Measurement) {
         ui.add_space(4.0);
         ui.strong("Quality factors: model (the run shown) and measurement");
-        if m.column(Signal::Z).is_none() {
+        if m.column(SignalId::Z).is_none() {
             ui.weak("no z column: the measurement has no quality factors");
             return;
         }
@@ -337,7 +337,7 @@ mod tests {
         let z = pane_points(&m, Series::Z, f64::NEG_INFINITY, f64::INFINITY);
         assert_eq!(z.len(), m.t.len());
         // z in mm
-        assert!((z[0][1] - m.column(Signal::Z).unwrap()[0] * 1e3).abs() < 1e-12);
+        assert!((z[0][1] - m.column(SignalId::Z).unwrap()[0] * 1e3).abs() < 1e-12);
         assert!(pane_points(&m, Series::Y, 0.0, 1.0).is_empty());
         // a refused file keeps the measurement shown and says where
         let e = p.load(&data("bad_nan.csv")).unwrap_err();

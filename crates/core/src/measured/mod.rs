@@ -1,6 +1,7 @@
 //! Measured data: a CSV file of a rig's signals, in the columns and SI units of
-//! `hydropos simulate --csv` (`t, z, v_z, p1, p2, p_l1, p_l2, Q_l1, Q_l2, y, v_y, p_a`), any
-//! subset of them after `t`.
+//! `hydropos simulate --csv` (`t, z, v_z, p1, p2, p_l1, p_l2, Q_l1, Q_l2, y, v_y, p_a`) and
+//! `p1_minus_p2` (which the window's Export CSV writes), any subset of them after `t`: the
+//! names, units and readers are the one signal table's ([`crate::signals`]).
 //!
 //! A pure module: it reads and checks the file, and computes the quality factors of the
 //! measured piston position by the rules the model's are computed with
@@ -23,112 +24,16 @@ mod quality;
 use std::fmt;
 use std::path::Path;
 
-use crate::model::state::State;
-
 pub use quality::{filtered_z, move_factors, MeasuredMove, FILTER_WINDOW};
 
-/// A signal a measurement may hold: one of the CSV columns after `t`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Signal {
-    Z,
-    VZ,
-    P1,
-    P2,
-    PL1,
-    PL2,
-    QL1,
-    QL2,
-    Y,
-    VY,
-    PA,
-}
-
-impl Signal {
-    /// Every signal, in CSV column order.
-    pub const ALL: [Signal; 11] = [
-        Signal::Z,
-        Signal::VZ,
-        Signal::P1,
-        Signal::P2,
-        Signal::PL1,
-        Signal::PL2,
-        Signal::QL1,
-        Signal::QL2,
-        Signal::Y,
-        Signal::VY,
-        Signal::PA,
-    ];
-
-    /// The CSV column name (the paper's symbol).
-    pub fn name(self) -> &'static str {
-        match self {
-            Signal::Z => "z",
-            Signal::VZ => "v_z",
-            Signal::P1 => "p1",
-            Signal::P2 => "p2",
-            Signal::PL1 => "p_l1",
-            Signal::PL2 => "p_l2",
-            Signal::QL1 => "Q_l1",
-            Signal::QL2 => "Q_l2",
-            Signal::Y => "y",
-            Signal::VY => "v_y",
-            Signal::PA => "p_a",
-        }
-    }
-
-    /// The signal of a CSV column name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|s| s.name() == name)
-    }
-
-    /// The SI unit the file must use.
-    pub fn unit(self) -> &'static str {
-        match self {
-            Signal::Z | Signal::Y => "m",
-            Signal::VZ | Signal::VY => "m/s",
-            Signal::P1 | Signal::P2 | Signal::PL1 | Signal::PL2 | Signal::PA => "Pa",
-            Signal::QL1 | Signal::QL2 => "m^3/s",
-        }
-    }
-
-    /// The factor to the unit shown to people (mm, MPa, L/min, m/s) and that unit.
-    pub fn display(self) -> (f64, &'static str) {
-        match self {
-            Signal::Z | Signal::Y => (1e3, "mm"),
-            Signal::VZ | Signal::VY => (1.0, "m/s"),
-            Signal::P1 | Signal::P2 | Signal::PL1 | Signal::PL2 | Signal::PA => (1e-6, "MPa"),
-            Signal::QL1 | Signal::QL2 => (6e4, "L/min"),
-        }
-    }
-
-    /// The signal's value in a model state (SI).
-    pub fn read(self, x: &State) -> f64 {
-        match self {
-            Signal::Z => x.z,
-            Signal::VZ => x.v_z,
-            Signal::P1 => x.p1,
-            Signal::P2 => x.p2,
-            Signal::PL1 => x.p_l1,
-            Signal::PL2 => x.p_l2,
-            Signal::QL1 => x.Q_l1,
-            Signal::QL2 => x.Q_l2,
-            Signal::Y => x.y,
-            Signal::VY => x.v_y,
-            Signal::PA => x.p_a,
-        }
-    }
-}
-
-impl fmt::Display for Signal {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+/// A signal a measurement may hold: a column of the one signal table (any of `simulate
+/// --csv`'s columns, and `p1_minus_p2`, which the window's Export CSV writes).
+pub use crate::signals::SignalId;
 
 /// One measured column.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Column {
-    pub signal: Signal,
+    pub signal: SignalId,
     /// One value per row of [`Measurement::t`], SI units.
     pub values: Vec<f64>,
 }
@@ -138,7 +43,7 @@ pub struct Column {
 pub struct Measurement {
     /// The file it came from (for messages, legends and recordings).
     pub origin: String,
-    /// Sample times [s], strictly increasing.
+    /// Sample times \[s\], strictly increasing.
     pub t: Vec<f64>,
     /// The columns after `t`, in file order.
     pub columns: Vec<Column>,
@@ -213,7 +118,7 @@ impl Measurement {
             };
         let known = || {
             std::iter::once("t")
-                .chain(Signal::ALL.iter().map(|s| s.name()))
+                .chain(SignalId::ALL.iter().map(|s| s.name()))
                 .collect::<Vec<_>>()
                 .join(", ")
         };
@@ -231,7 +136,7 @@ impl Measurement {
         };
         let names: Vec<&str> = head.split(',').map(str::trim).collect();
         let mut t_col = None;
-        let mut signals: Vec<(usize, Signal)> = Vec::new();
+        let mut signals: Vec<(usize, SignalId)> = Vec::new();
         for (k, name) in names.iter().enumerate() {
             let col = Some((k + 1, name.to_string()));
             if *name == "t" {
@@ -241,7 +146,7 @@ impl Measurement {
                 t_col = Some(k);
                 continue;
             }
-            let Some(s) = Signal::from_name(name) else {
+            let Some(s) = SignalId::from_name(name) else {
                 return Err(err(
                     Some(head_line),
                     col,
@@ -380,7 +285,7 @@ impl Measurement {
     }
 
     /// The column of a signal, if measured.
-    pub fn column(&self, s: Signal) -> Option<&[f64]> {
+    pub fn column(&self, s: SignalId) -> Option<&[f64]> {
         self.columns
             .iter()
             .find(|c| c.signal == s)
@@ -388,19 +293,23 @@ impl Measurement {
     }
 
     /// The signals measured, in file order.
-    pub fn signals(&self) -> Vec<Signal> {
+    pub fn signals(&self) -> Vec<SignalId> {
         self.columns.iter().map(|c| c.signal).collect()
     }
 
     /// `(t, value)` of a signal, if measured.
-    pub fn points(&self, s: Signal) -> Option<Vec<(f64, f64)>> {
+    pub fn points(&self, s: SignalId) -> Option<Vec<(f64, f64)>> {
         self.column(s)
             .map(|v| self.t.iter().copied().zip(v.iter().copied()).collect())
     }
 
-    /// `(t, p1 − p2)` when both pressures are measured.
+    /// `(t, p1 − p2)`: the measured difference (a `p1_minus_p2` column, as the window's
+    /// Export CSV writes), else the difference of both measured pressures.
     pub fn dp_points(&self) -> Option<Vec<(f64, f64)>> {
-        let (p1, p2) = (self.column(Signal::P1)?, self.column(Signal::P2)?);
+        if let Some(dp) = self.points(SignalId::P1MinusP2) {
+            return Some(dp);
+        }
+        let (p1, p2) = (self.column(SignalId::P1)?, self.column(SignalId::P2)?);
         Some(
             self.t
                 .iter()
@@ -452,9 +361,9 @@ mod tests {
         )
         .unwrap();
         assert_eq!(m.t, vec![0.0, 0.001]);
-        assert_eq!(m.column(Signal::Z), Some(&[0.04, 0.039][..]));
-        assert_eq!(m.column(Signal::P1), Some(&[1e6, 2e6][..]));
-        assert_eq!(m.signals(), vec![Signal::P1, Signal::Z]);
+        assert_eq!(m.column(SignalId::Z), Some(&[0.04, 0.039][..]));
+        assert_eq!(m.column(SignalId::P1), Some(&[1e6, 2e6][..]));
+        assert_eq!(m.signals(), vec![SignalId::P1, SignalId::Z]);
     }
 
     #[test]

@@ -13,16 +13,16 @@
 use crate::analysis::quality::{quality_factors, QualityFactors};
 use crate::scenario::moves::Move;
 
-use super::{interpolate, Measurement, Signal};
+use super::{interpolate, Measurement, SignalId};
 
 /// Width of the centred moving average applied to measured z before its quality factors
-/// are computed [s].
+/// are computed \[s\].
 pub const FILTER_WINDOW: f64 = 5e-3;
 
 /// The measurement's `(t, z)` after the centred moving average over [`FILTER_WINDOW`]
 /// (None if z is not measured).
 pub fn filtered_z(m: &Measurement) -> Option<Vec<(f64, f64)>> {
-    let z = m.column(Signal::Z)?;
+    let z = m.column(SignalId::Z)?;
     let t = &m.t;
     let half = FILTER_WINDOW / 2.0;
     let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0f64);
@@ -109,7 +109,7 @@ mod tests {
             origin: "x".into(),
             t: t.clone(),
             columns: vec![super::super::Column {
-                signal: Signal::Z,
+                signal: SignalId::Z,
                 values: z.clone(),
             }],
         };
@@ -120,7 +120,7 @@ mod tests {
         // Alternating ±1 noise averages to ±1/5 over five samples.
         let m2 = Measurement {
             columns: vec![super::super::Column {
-                signal: Signal::Z,
+                signal: SignalId::Z,
                 values: (0..100)
                     .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
                     .collect(),

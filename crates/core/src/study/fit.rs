@@ -30,7 +30,7 @@ use std::sync::Mutex;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra_lm as lm;
 
-use crate::measured::{interpolate, Measurement, Signal};
+use crate::measured::{interpolate, Measurement, SignalId};
 use crate::model::params::{spec_of, Rule};
 use crate::model::Params;
 use crate::scenario::Scenario;
@@ -53,7 +53,7 @@ pub const POOR_REL_SIGMA: f64 = 0.5;
 pub struct FitSpec {
     pub free: Vec<String>,
     /// Signals compared and their weights; empty: every measured signal, weight 1.
-    pub weights: Vec<(Signal, f64)>,
+    pub weights: Vec<(SignalId, f64)>,
     /// Solver settings of every run.
     pub config: SimConfig,
     /// Threads for the Jacobian's columns (None: one per core).
@@ -61,21 +61,21 @@ pub struct FitSpec {
 }
 
 /// Parses `z=1,p1=0.1`.
-pub fn parse_weights(s: &str) -> Result<Vec<(Signal, f64)>, StudyError> {
+pub fn parse_weights(s: &str) -> Result<Vec<(SignalId, f64)>, StudyError> {
     let bad = |message: String| StudyError::Arg {
         origin: format!("--weights {s}"),
         message,
     };
-    let mut out: Vec<(Signal, f64)> = Vec::new();
+    let mut out: Vec<(SignalId, f64)> = Vec::new();
     for part in s.split(',') {
         let (name, w) = part
             .split_once('=')
             .ok_or_else(|| bad(format!("`{part}`: expected SIGNAL=WEIGHT, e.g. z=1,p1=0.1")))?;
-        let sig = Signal::from_name(name.trim()).ok_or_else(|| {
+        let sig = SignalId::from_name(name.trim()).ok_or_else(|| {
             bad(format!(
                 "unknown signal `{}`; signals: {}",
                 name.trim(),
-                Signal::ALL.map(Signal::name).join(", ")
+                SignalId::ALL.map(SignalId::name).join(", ")
             ))
         })?;
         let w: f64 = w
@@ -187,7 +187,7 @@ pub struct FitResult {
     pub rms_before: f64,
     pub rms_after: f64,
     /// RMS per compared signal in its display unit, before and after.
-    pub rms_by_signal: Vec<(Signal, f64, f64)>,
+    pub rms_by_signal: Vec<(SignalId, f64, f64)>,
     /// Simulations run in all.
     pub runs: usize,
     /// Measured samples compared (all signals together).
@@ -208,7 +208,7 @@ impl FitResult {
 
 /// The compared samples of one signal.
 struct Target {
-    signal: Signal,
+    signal: SignalId,
     /// Weight times the display factor.
     k: f64,
     t: Vec<f64>,
@@ -386,7 +386,7 @@ pub fn fit(
         maps.push(m);
     }
     // The compared samples: each weighted signal, inside the run.
-    let weights: Vec<(Signal, f64)> = if spec.weights.is_empty() {
+    let weights: Vec<(SignalId, f64)> = if spec.weights.is_empty() {
         measured.signals().into_iter().map(|s| (s, 1.0)).collect()
     } else {
         spec.weights.clone()
@@ -420,7 +420,7 @@ pub fn fit(
             .unzip();
         targets.push(Target {
             signal: sig,
-            k: w * sig.display().0,
+            k: w * sig.signal().display.from_si(1.0),
             t,
             v,
         });
@@ -518,7 +518,7 @@ pub fn fit(
     let mut at = 0;
     for tg in &problem.targets {
         let len = tg.t.len();
-        let k = tg.k / tg.signal.display().0;
+        let k = tg.k / tg.signal.signal().display.from_si(1.0);
         let un = |v: &[f64]| rms(&v.iter().map(|x| x / k).collect::<Vec<_>>());
         rms_by_signal.push((tg.signal, un(&r0[at..at + len]), un(&r[at..at + len])));
         at += len;
@@ -646,7 +646,7 @@ mod tests {
     #[test]
     fn weights_parse() {
         let w = parse_weights("z=1, p1=0.1").unwrap();
-        assert_eq!(w, vec![(Signal::Z, 1.0), (Signal::P1, 0.1)]);
+        assert_eq!(w, vec![(SignalId::Z, 1.0), (SignalId::P1, 0.1)]);
         assert!(parse_weights("q=1").is_err());
         assert!(parse_weights("z=-1").is_err());
         assert!(parse_weights("z=1,z=2").is_err());
