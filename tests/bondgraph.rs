@@ -633,17 +633,12 @@ fn bad_input_is_refused_and_existing_files_are_kept() {
 }
 
 #[test]
-fn the_readme_table_lists_every_element() {
-    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let section = readme
-        .split("\n## Bond graph\n")
-        .nth(1)
-        .and_then(|s| s.split("\n## ").next())
-        .expect("a Bond graph section");
+fn the_docs_table_lists_every_element() {
+    let section = std::fs::read_to_string(root().join("docs/bondgraph.md")).unwrap();
     for e in &BondGraph::new(true).elements {
         assert!(
             section.contains(&format!("`{}`", e.id)),
-            "README lacks {}",
+            "docs/bondgraph.md lacks {}",
             e.id
         );
     }

@@ -51,23 +51,11 @@ fn still(out: &Path, t: &str, size: &str, overlay: bool) -> image::RgbImage {
     image::open(out).unwrap().into_rgb8()
 }
 
-/// Whether ffmpeg and ffprobe run; in CI (`CI` set) their absence fails the test.
-fn have_ffmpeg() -> bool {
-    let ok = |p: &str| {
-        Command::new(p)
-            .arg("-version")
-            .output()
-            .is_ok_and(|o| o.status.success())
-    };
-    let have = ok("ffmpeg") && ok("ffprobe");
-    if !have {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI needs ffmpeg and ffprobe for the MP4/WebM tests: apt-get install ffmpeg"
-        );
-        eprintln!("ffmpeg/ffprobe not on PATH: skipped (apt-get install ffmpeg)");
+/// Needs ffmpeg and ffprobe: missing ones fail the test (it is ignored unless asked for).
+fn need_ffmpeg() {
+    for tool in ["ffmpeg", "ffprobe"] {
+        common::require_tool(tool, "apt-get install ffmpeg");
     }
-    have
 }
 
 #[test]
@@ -122,10 +110,9 @@ fn the_overlay_is_drawn_on_clips_and_stills_alike() {
 }
 
 #[test]
+#[ignore = "needs ffmpeg"]
 fn mp4_and_webm_are_probed() {
-    if !have_ffmpeg() {
-        return;
-    }
+    need_ffmpeg();
     let dir = tempfile::tempdir().unwrap();
     for (name, codec) in [("move.mp4", "h264"), ("move.webm", "vp9")] {
         let path = dir.path().join(name);

@@ -492,17 +492,9 @@ fn a_moment_outside_the_scenario_is_refused_before_the_window_opens() {
 }
 
 #[test]
+#[ignore = "needs Xvfb"]
 fn the_window_opens_at_a_moment_with_the_paper_pinned() {
-    let have_xvfb = std::env::var_os("PATH")
-        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("xvfb-run").is_file()));
-    if !have_xvfb {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set and xvfb-run is missing"
-        );
-        println!("SKIPPED: xvfb-run is not installed");
-        return;
-    }
+    common::require_tool("xvfb-run", "apt-get install xvfb xauth");
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("at.png");
     let file = scenario_file();

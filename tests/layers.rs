@@ -43,7 +43,14 @@ const LAYERS: &[(&str, &[&str])] = &[
 
 /// Crates the model's layer must not pull in, however deep.
 const NOT_IN_CORE: &[&str] = &[
-    "wgpu", "egui", "eframe", "winit", "rerun", "re_sdk", "plotters", "egui-wgpu",
+    "wgpu",
+    "egui",
+    "eframe",
+    "winit",
+    "rerun",
+    "re_sdk",
+    "plotters",
+    "egui-wgpu",
 ];
 
 fn root() -> &'static Path {

@@ -639,9 +639,10 @@ fn control_changes_are_steps_and_log_entries() {
 
 /// Live streaming into a real Rerun gRPC server (`rerun --port P --save FILE`, headless).
 /// Needs the Rerun CLI of the same version: `RERUN_BIN`, else `rerun` on PATH (what
-/// `pip install rerun-sdk==0.36.3` installs; scripts/test installs it). Without one a
-/// developer's run says it was skipped; with `CI` set it fails.
+/// `pip install rerun-sdk==0.36.3` installs; scripts/test installs it). Ignored unless asked
+/// for (`--include-ignored`); without a viewer it fails.
 #[test]
+#[ignore = "needs the Rerun viewer"]
 fn connect_streams_the_run_to_a_running_viewer() {
     let on_path = std::env::var_os("PATH").and_then(|p| {
         std::env::split_paths(&p)
@@ -652,11 +653,10 @@ fn connect_streams_the_run_to_a_running_viewer() {
         (Ok(b), _) => b,
         (Err(_), Some(p)) => p.to_string_lossy().into_owned(),
         (Err(_), None) => {
-            let hint = "no Rerun viewer (set RERUN_BIN or put `rerun` on PATH: \
-                        pip install rerun-sdk==0.36.3)";
-            assert!(std::env::var_os("CI").is_none(), "CI is set and {hint}");
-            eprintln!("SKIPPED: {hint}; live streaming not checked");
-            return;
+            panic!(
+                "no Rerun viewer: set RERUN_BIN or put `rerun` on PATH \
+                 (pip install rerun-sdk==0.36.3; scripts/test installs it)"
+            );
         }
     };
     let dir = tempfile::tempdir().unwrap();

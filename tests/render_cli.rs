@@ -101,13 +101,11 @@ fn bad_input_is_refused_with_what_is_allowed() {
     assert!(err.contains("no/such.toml"), "{err}");
 }
 
+// WGPU_BACKEND=metal leaves wgpu no backend on Linux: the same path as a machine without
+// any GPU driver (elsewhere metal may be there, so the test is Linux's)
+#[cfg(target_os = "linux")]
 #[test]
 fn without_an_adapter_the_message_names_the_package() {
-    // WGPU_BACKEND=metal leaves wgpu no backend on Linux: the same path as a machine
-    // without any GPU driver
-    if !cfg!(target_os = "linux") {
-        return;
-    }
     let out = Command::new(env!("CARGO_BIN_EXE_hydropos"))
         .args([
             "render",

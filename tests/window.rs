@@ -1,9 +1,11 @@
 //! The real window: started under a virtual X display (Xvfb), it saves a screenshot after a
-//! few frames and exits; the screenshot must show the 3D view and the plots. The Xvfb test
-//! skips (with a printed message) only if `xvfb-run` is not installed, and fails then when
-//! `CI` is set.
+//! few frames and exits; the screenshot must show the 3D view and the plots. The tests that
+//! need `xvfb-run` are ignored unless asked for (`scripts/test` installs it and passes
+//! `--include-ignored`), and fail when it is missing.
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -13,21 +15,9 @@ fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_hydropos")
 }
 
-fn have(cmd: &str) -> bool {
-    std::env::var_os("PATH")
-        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(cmd).is_file()))
-}
-
-/// Whether `xvfb-run` is here. Without it a developer's run says the test was skipped; with
-/// `CI` set (where scripts/test installs it) it fails, so CI never passes without looking.
-fn xvfb_or_skip() -> bool {
-    if have("xvfb-run") {
-        return true;
-    }
-    let hint = "xvfb-run is not installed (Debian/Ubuntu: apt-get install xvfb xauth)";
-    assert!(std::env::var_os("CI").is_none(), "CI is set and {hint}");
-    println!("SKIPPED: {hint}");
-    false
+/// Needs `xvfb-run`: a missing one fails the test (it is ignored unless asked for).
+fn need_xvfb() {
+    common::require_tool("xvfb-run", "apt-get install xvfb xauth");
 }
 
 fn run_with_timeout(mut cmd: Command, limit: Duration) -> (i32, String) {
@@ -84,10 +74,9 @@ fn without_a_display_the_message_says_what_to_do() {
 }
 
 #[test]
+#[ignore = "needs Xvfb"]
 fn the_real_window_under_xvfb_shows_the_3d_view_and_the_plots() {
-    if !xvfb_or_skip() {
-        return;
-    }
+    need_xvfb();
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("window.png");
     let mut cmd = under_xvfb(dir.path());
@@ -138,10 +127,9 @@ fn check_screenshot(path: &Path) {
 }
 
 #[test]
+#[ignore = "needs Xvfb"]
 fn the_window_records_from_the_start_with_record() {
-    if !xvfb_or_skip() {
-        return;
-    }
+    need_xvfb();
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("session.rrd");
     let mut cmd = under_xvfb(dir.path());

@@ -35,7 +35,7 @@ pub struct Cli {
     /// Window only: open with this scenario (TOML) loaded and playing.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<std::path::PathBuf>,
-    /// Window only: play the scenario to this simulated time [s] and pause there, the
+    /// Window only: play the scenario to this simulated time (s) and pause there, the
     /// timeline's cursor at it (needs --scenario).
     #[arg(long, value_name = "T", requires = "scenario")]
     pub at: Option<f64>,
@@ -62,6 +62,8 @@ pub struct Cli {
     pub measured: Option<std::path::PathBuf>,
     /// Window only: open the Study panel with this study running (NAME=LO:HI:N[:log], SI
     /// units as sweep's --vary; the paper's move without the damper).
+    // The doc comment is clap's help text, shown as written: its brackets are no links.
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long, value_name = "NAME=LO:HI:N")]
     pub study: Option<String>,
     #[command(flatten)]

@@ -35,7 +35,7 @@ pub struct RenderArgs {
     /// and p1 - p2 over each picture.
     #[arg(long)]
     pub overlay: bool,
-    /// Render one still at this simulated time [s] instead of the whole run.
+    /// Render one still at this simulated time (s) instead of the whole run.
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub at: Option<f64>,
     /// Frames per second of wall-clock playback.

@@ -114,3 +114,16 @@ pub fn mean_diff(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
         .sum();
     sum as f64 / a.as_raw().len() as f64
 }
+
+/// The path of `cmd` on PATH. A test that needs a tool is `#[ignore = "needs …"]` and runs
+/// with `--include-ignored` (scripts/test installs the tools first): a missing tool fails it
+/// with what to install, it is never skipped.
+pub fn require_tool(cmd: &str, install: &str) -> PathBuf {
+    std::env::var_os("PATH")
+        .and_then(|p| {
+            std::env::split_paths(&p)
+                .map(|d| d.join(cmd))
+                .find(|f| f.is_file())
+        })
+        .unwrap_or_else(|| panic!("`{cmd}` is not on PATH: {install} (scripts/test installs it)"))
+}

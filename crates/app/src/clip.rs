@@ -36,7 +36,7 @@ const STRIP_POINTS: usize = 4000;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClipRequest {
     pub format: VideoFormat,
-    /// The simulated time range [s].
+    /// The simulated time range \[s\].
     pub t0: f64,
     pub t1: f64,
     /// Simulated seconds per second of playback.

@@ -24,14 +24,14 @@ use super::timeline::{Cursor, Timeline};
 pub const TIME_SCALES: [f64; 10] = [1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001];
 /// Default: 1/20, so the paper's 0.3 s move takes 6 s to watch.
 pub const DEFAULT_SCALE_INDEX: usize = 4;
-/// Interval of the plotted history [s].
+/// Interval of the plotted history \[s\].
 pub const HISTORY_DT: f64 = 1e-4;
 /// Simulated time of one "step 1 ms".
 pub const STEP_MS: f64 = 1e-3;
 pub use hydropos_core::run::SLEEVE_RATE_DEG_S;
-/// How long a move's piston must stay stuck before its factors count as settled [s].
+/// How long a move's piston must stay stuck before its factors count as settled \[s\].
 pub const SETTLE_HOLD: f64 = 0.02;
-/// The longest wall time a frame may count (after a stall the simulation does not jump) [s].
+/// The longest wall time a frame may count (after a stall the simulation does not jump) \[s\].
 pub const MAX_FRAME_DT: f64 = 0.1;
 
 /// Writes a time scale as a fraction ("1×", "1/20×").
@@ -66,12 +66,12 @@ pub enum Command {
     StartRecording,
     /// Stop recording and close the file.
     StopRecording,
-    /// Save the plots over `t0 .. t1` [s] as one PNG figure in [`AppCore::record_dir`].
+    /// Save the plots over `t0 .. t1` \[s\] as one PNG figure in [`AppCore::record_dir`].
     SavePlots {
         t0: f64,
         t1: f64,
     },
-    /// Show the run's exact state at this time [s] (the nearest sample of the history; the
+    /// Show the run's exact state at this time \[s\] (the nearest sample of the history; the
     /// present clears the cursor).
     SetCursor(f64),
     /// Move the cursor this many samples (paused; forward from the present runs the
@@ -91,7 +91,7 @@ pub enum Command {
     ShowPin(usize, bool),
     /// Remove a pin.
     RemovePin(usize),
-    /// Write the plotted samples in `t0 ..= t1` [s] as CSV in [`AppCore::record_dir`]
+    /// Write the plotted samples in `t0 ..= t1` \[s\] as CSV in [`AppCore::record_dir`]
     /// (infinite bounds: all of them).
     ExportCsv {
         t0: f64,
@@ -236,7 +236,7 @@ impl AppCore {
         self.rtf.value
     }
 
-    /// Simulated time shown: the run's present [s].
+    /// Simulated time shown: the run's present \[s\].
     pub fn time(&self) -> f64 {
         self.run.time()
     }
@@ -254,7 +254,7 @@ impl AppCore {
         }
     }
 
-    /// The time the window shows: the cursor's, or the run's present [s].
+    /// The time the window shows: the cursor's, or the run's present \[s\].
     pub fn shown_time(&self) -> f64 {
         self.cursor.as_ref().map_or(self.time(), |c| c.time())
     }
@@ -269,7 +269,7 @@ impl AppCore {
         self.run.controls().target()
     }
 
-    /// The angle the sleeve is turning to (the operator's last sleeve command) [deg].
+    /// The angle the sleeve is turning to (the operator's last sleeve command) \[deg\].
     pub fn sleeve_goal(&self) -> Option<f64> {
         self.run.sleeve_goal()
     }
@@ -406,7 +406,7 @@ impl AppCore {
         self.time()
     }
 
-    /// Advances to `goal` [s] at once, without the frame's compute budget, sampling the history
+    /// Advances to `goal` \[s\] at once, without the frame's compute budget, sampling the history
     /// (and the recording) on the way: for scripts, tests and benchmarks that need a long run.
     pub fn run_to(&mut self, goal: f64) -> f64 {
         self.advance(goal, None)
@@ -722,7 +722,7 @@ impl AppCore {
         Ok(())
     }
 
-    /// Opens at a moment: `sc` played to `t` [s] (within its duration) and paused there.
+    /// Opens at a moment: `sc` played to `t` \[s\] (within its duration) and paused there.
     pub fn start_at(
         &mut self,
         sc: &hydropos_core::scenario::Scenario,

@@ -28,7 +28,7 @@ fn write_rows(out: &mut dyn Write, h: &History, lo: usize, hi: usize) -> std::io
     Ok(())
 }
 
-/// Writes the samples in `t0 ..= t1` [s] to `<dir>/samples-<UTC time>.csv` (the folder made
+/// Writes the samples in `t0 ..= t1` \[s\] to `<dir>/samples-<UTC time>.csv` (the folder made
 /// on first use) and says what was written, or why nothing was.
 pub fn write_csv(h: &History, dir: &Path, t0: f64, t1: f64) -> anyhow::Result<String> {
     let lo = h.t.partition_point(|&t| t < t0);

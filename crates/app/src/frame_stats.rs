@@ -37,7 +37,7 @@ pub fn timed<R>(slot: &mut f64, f: impl FnOnce() -> R) -> R {
     r
 }
 
-/// One finished frame [ms].
+/// One finished frame \[ms\].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FrameRow {
     pub frame: u64,

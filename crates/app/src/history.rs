@@ -6,15 +6,15 @@ use hydropos_core::signals::{self, Signal};
 /// A plotted quantity (in [`Series::ALL`] order: `cols` relies on it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Series {
-    /// p1 − p2 [MPa].
+    /// p1 − p2 \[MPa\].
     Dp,
-    /// Piston position [mm].
+    /// Piston position \[mm\].
     Z,
     /// Piston velocity [m/s].
     Vz,
-    /// Damper spool position [mm].
+    /// Damper spool position \[mm\].
     Y,
-    /// Accumulator pressure [MPa].
+    /// Accumulator pressure \[MPa\].
     Pa,
 }
 
@@ -45,7 +45,7 @@ impl Series {
         signals::by_name(name).unwrap_or(&signals::SIGNALS[0])
     }
 
-    /// The plot's title: the signal's label and display unit, e.g. "z [mm]".
+    /// The plot's title: the signal's label and display unit, e.g. "z \[mm\]".
     pub fn title(self) -> String {
         self.signal().display_label()
     }

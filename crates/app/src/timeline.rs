@@ -12,13 +12,13 @@ use hydropos_core::run::{Log, RunError, Runner, Sink};
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::sim::Snapshot;
 
-/// Simulated time between two periodic checkpoints while the solver works [s]: re-serving at
+/// Simulated time between two periodic checkpoints while the solver works \[s\]: re-serving at
 /// most this much costs well under a millisecond (the paper's 0.3 s move takes ~3 ms).
 pub const CHECKPOINT_DT: f64 = 0.02;
 /// Solver steps that make a checkpoint worth its memory (~15 kB): a resting piston takes few
 /// steps, so it is checkpointed every [`CHECKPOINT_MAX_DT`] only.
 pub const CHECKPOINT_STEPS: usize = 50;
-/// The longest simulated time between two checkpoints [s] (bounds the samples re-served).
+/// The longest simulated time between two checkpoints \[s\] (bounds the samples re-served).
 pub const CHECKPOINT_MAX_DT: f64 = 0.5;
 
 /// The run at one instant, and how much of the history and the log it had emitted then.

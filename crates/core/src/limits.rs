@@ -14,7 +14,7 @@ const RTOL_WHY: &str = "coarser tolerances cost more, not less (at 1e-3 the stic
     stroke); finer ones ask for more digits than the solver's double-precision Newton \
     iteration holds and take minutes per move";
 
-/// `--sample-dt`: the interval of the CSV rows and recorded samples [s].
+/// `--sample-dt`: the interval of the CSV rows and recorded samples \[s\].
 pub const SAMPLE_DT: (f64, f64) = (1e-6, 1.0);
 const SAMPLE_DT_WHY: &str = "finer than 1 µs shows nothing new (the fastest of the \
     model's motions, the supply conduits', takes ~0.1 ms) and only fills the disk; \

@@ -84,7 +84,7 @@ pub struct RecordOptions {
     pub lossless: bool,
     /// A measurement to log beside the run (`measured/*`).
     pub measured: Option<Arc<hydropos_core::measured::Measurement>>,
-    /// The run's simulated time when recording starts [s]: the parameter set and the meshes
+    /// The run's simulated time when recording starts \[s\]: the parameter set and the meshes
     /// are logged there (a scenario starts at 0, the window records from wherever it is).
     pub start_time: f64,
 }
@@ -137,7 +137,7 @@ pub struct RecordStatus {
     pub path: Option<PathBuf>,
     /// The viewer address streamed to, if any.
     pub viewer: Option<String>,
-    /// Simulated span written so far [s].
+    /// Simulated span written so far \[s\].
     pub t_first: Option<f64>,
     pub t_last: Option<f64>,
     /// Bytes written to the file.
@@ -159,7 +159,7 @@ pub struct RecordStatus {
 }
 
 impl RecordStatus {
-    /// Recorded simulated span [s].
+    /// Recorded simulated span \[s\].
     pub fn span(&self) -> f64 {
         match (self.t_first, self.t_last) {
             (Some(a), Some(b)) => b - a,
@@ -362,7 +362,7 @@ impl Recorder {
             .push((t, "controls/log".into(), format!("{source}: {what}")));
     }
 
-    /// Records that the parameter set changed at `t` [s] (the window's parameter panel): the
+    /// Records that the parameter set changed at `t` \[s\] (the window's parameter panel): the
     /// recording gets the new `docs/params`, the meshes rebuilt from it (`scene`: the ones the
     /// renderer now draws) and a `controls/log` entry, all at `t`.
     pub fn params_changed(&mut self, t: f64, params: &Params, scene: Arc<SceneMeshes>) {
@@ -380,7 +380,7 @@ impl Recorder {
         });
     }
 
-    /// Records that the window's operator went back to `t` [s] and runs on from there (a
+    /// Records that the window's operator went back to `t` \[s\] and runs on from there (a
     /// branch): a `controls/log` entry at `t`. What was recorded after `t` (up to
     /// `discarded_to`) stays in the file; the samples from `t` on are the branch's.
     pub fn branch(&mut self, t: f64, discarded_to: f64) {

@@ -25,7 +25,7 @@ pub struct EntityData {
     pub scalars: Vec<(f64, f64)>,
     /// Texts (text logs and documents).
     pub texts: Vec<String>,
-    /// Per component, the `sim_time` [s] of each row that holds it (in file order).
+    /// Per component, the `sim_time` \[s\] of each row that holds it (in file order).
     pub component_times: BTreeMap<String, Vec<f64>>,
 }
 

@@ -9,7 +9,7 @@ use super::Recorder;
 /// The entity the model's events are logged to (text entries).
 pub const EVENTS_LOG: &str = "events/log";
 
-/// The model's events as one series of points on the piston's z [mm] (in the z pane: each
+/// The model's events as one series of points on the piston's z \[mm\] (in the z pane: each
 /// marker sits on the curve where the event happened; its text is in [`EVENTS_LOG`]).
 pub const EVENT_MARKERS: &str = "events/markers";
 

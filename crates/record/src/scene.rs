@@ -85,7 +85,7 @@ fn cut(m: &hydropos_scene::Mesh) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>
     (pos, nor, tris)
 }
 
-/// Simulated time between two logged poses of the scene [s]. The signals keep every sample;
+/// Simulated time between two logged poses of the scene \[s\]. The signals keep every sample;
 /// the 3D view needs far fewer: at the window's default 1/20× a frame shows 0.8 ms, so 0.5 ms
 /// scrubs as smoothly as the window plays, at a fifth of the cost of logging every sample.
 pub const SCENE_DT: f64 = 5e-4;
@@ -145,7 +145,7 @@ impl SceneLog {
         rec.log_static(ROOT, &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())
     }
 
-    /// Every part's cut mesh, in use from `t` [s] on (without colour: see the module's doc).
+    /// Every part's cut mesh, in use from `t` \[s\] on (without colour: see the module's doc).
     pub fn log_meshes(&self, rec: &RecordingStream, t: f64) -> rerun::RecordingStreamResult<()> {
         rec.set_duration_secs(super::TIMELINE, t);
         for pm in &self.meshes.parts {
@@ -160,7 +160,7 @@ impl SceneLog {
         Ok(())
     }
 
-    /// New meshes from `t` [s] on (a parameter changed): logged at `t`, and every pose and
+    /// New meshes from `t` \[s\] on (a parameter changed): logged at `t`, and every pose and
     /// colour logged again from the next sample on (the layout they come from moved).
     pub fn set_meshes(
         &mut self,

@@ -19,7 +19,7 @@ static TIMING: AtomicBool = AtomicBool::new(false);
 static LAST_PASS_NS: AtomicU64 = AtomicU64::new(0);
 static LAST_PASS_THREAD_NS: AtomicU64 = AtomicU64::new(0);
 
-/// Turns the timing of the 3D pass on or off (see [`last_pass_seconds`]).
+/// Turns the timing of the 3D pass on or off (see [`last_pass_cpu`]).
 pub fn set_timing(on: bool) {
     TIMING.store(on, Ordering::Relaxed);
 }

@@ -23,12 +23,12 @@ fn clock(id: libc::clockid_t) -> f64 {
     }
 }
 
-/// The CPU time of the calling thread [s].
+/// The CPU time of the calling thread \[s\].
 pub fn thread_cpu() -> f64 {
     clock(libc::CLOCK_THREAD_CPUTIME_ID)
 }
 
-/// The CPU time of the whole process, every thread [s].
+/// The CPU time of the whole process, every thread \[s\].
 pub fn process_cpu() -> f64 {
     clock(libc::CLOCK_PROCESS_CPUTIME_ID)
 }

@@ -12,7 +12,7 @@ use hydropos_core::units;
 use hydropos_palette::overlay as pal;
 use hydropos_scene::colormap::{viridis_srgb, PressureMap};
 
-/// One sample of the strip: (t [s], z [m], p1 − p2 [Pa]).
+/// One sample of the strip: (t \[s\], z \[m\], p1 − p2 \[Pa\]).
 pub type StripSample = (f64, f64, f64);
 
 /// Everything the overlay needs, known before the first frame (the run is simulated once
@@ -22,11 +22,11 @@ pub struct Overlay {
     pub title: String,
     /// Simulated seconds per second of playback.
     pub time_scale: f64,
-    /// The strip's end [s] (it starts at its first sample).
+    /// The strip's end \[s\] (it starts at its first sample).
     pub duration: f64,
     pub pressure_map: PressureMap,
     pub strip: Vec<StripSample>,
-    /// Captions in time order: (t [s], text); the last one at or before a frame's time is
+    /// Captions in time order: (t \[s\], text); the last one at or before a frame's time is
     /// shown.
     pub captions: Vec<(f64, String)>,
 }

@@ -87,7 +87,7 @@ pub fn frame_count(duration: f64, dt: f64) -> u64 {
     }
 }
 
-/// GIF frame delays are whole hundredths of a second: the delay a frame rate gets [cs].
+/// GIF frame delays are whole hundredths of a second: the delay a frame rate gets \[cs\].
 pub fn gif_delay_cs(fps: f64) -> u32 {
     (100.0 / fps).round().clamp(1.0, 65535.0) as u32
 }

@@ -35,17 +35,17 @@ impl CameraPreset {
     }
 }
 
-/// Orbit camera around `target` [m]; yaw about the vertical axis, pitch above the horizon.
+/// Orbit camera around `target` \[m\]; yaw about the vertical axis, pitch above the horizon.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Camera {
     pub target: [f64; 3],
-    /// Angle about +y from the +z axis [rad].
+    /// Angle about +y from the +z axis \[rad\].
     pub yaw: f64,
-    /// Elevation [rad], kept inside ±85°.
+    /// Elevation \[rad\], kept inside ±85°.
     pub pitch: f64,
-    /// Distance from the target [m].
+    /// Distance from the target \[m\].
     pub distance: f64,
-    /// Vertical field of view [rad].
+    /// Vertical field of view \[rad\].
     pub fovy: f64,
 }
 
@@ -96,7 +96,7 @@ impl Camera {
         ]
     }
 
-    /// Turns the camera by mouse drag angles [rad].
+    /// Turns the camera by mouse drag angles \[rad\].
     pub fn orbit(&mut self, d_yaw: f64, d_pitch: f64) {
         self.yaw += d_yaw;
         let lim = 85f64.to_radians();

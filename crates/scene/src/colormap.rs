@@ -24,7 +24,7 @@ pub fn viridis_srgb(u: f64) -> [f32; 3] {
     ]
 }
 
-/// Maps pressures [Pa] onto viridis over [p_min, p_max].
+/// Maps pressures \[Pa\] onto viridis over [p_min, p_max].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PressureMap {
     pub p_min: f64,
@@ -53,7 +53,7 @@ impl PressureMap {
         self.srgb(p).map(srgb_to_linear)
     }
 
-    /// Legend ticks: (pressure [MPa], position in [0, 1]) at round MPa steps.
+    /// Legend ticks: (pressure \[MPa\], position in [0, 1]) at round MPa steps.
     pub fn legend_ticks_mpa(&self) -> Vec<(f64, f64)> {
         let (lo, hi) = (
             hydropos_core::units::MPA.from_si(self.p_min),

@@ -118,7 +118,7 @@ impl Label {
     }
 }
 
-/// Where a label points [m], in the scene's coordinates, for a state.
+/// Where a label points \[m\], in the scene's coordinates, for a state.
 pub fn anchor(label: Label, l: &Layout, s: &Snapshot) -> [f64; 3] {
     let z = s.state.z;
     let half = 0.5 * l.land_length;
@@ -159,7 +159,7 @@ pub fn anchor(label: Label, l: &Layout, s: &Snapshot) -> [f64; 3] {
     }
 }
 
-/// Where the targets' marks sit [m]: above the bore at each target's piston position.
+/// Where the targets' marks sit \[m\]: above the bore at each target's piston position.
 pub fn target_mark(l: &Layout, k: usize) -> [f64; 3] {
     [l.targets[k], l.r_body, 0.0]
 }
@@ -182,7 +182,7 @@ pub fn project(camera: &Camera, size: [f64; 2], p: [f64; 3]) -> Option<[f64; 2]>
     Some([(nx + 1.0) * 0.5 * size[0], (1.0 - ny) * 0.5 * size[1]])
 }
 
-/// A label laid out on the picture [px].
+/// A label laid out on the picture \[px\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Placed {
     pub label: Label,

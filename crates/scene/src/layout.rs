@@ -8,7 +8,7 @@ use hydropos_core::model::Params;
 
 use super::MM;
 
-/// Sizes and positions of the drawing, derived from the parameters [m].
+/// Sizes and positions of the drawing, derived from the parameters \[m\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     pub r_bore: f64,
@@ -40,7 +40,7 @@ pub struct Layout {
     pub targets: [f64; 4],
 }
 
-/// The sleeve-local angle of a target's openings (and its diametric twin at +180°) [rad].
+/// The sleeve-local angle of a target's openings (and its diametric twin at +180°) \[rad\].
 pub fn opening_angle(op: &Opening) -> f64 {
     let drain = match op.target.group() {
         Group::Left => 0.0,

@@ -1,5 +1,5 @@
 //! The cutaway scene as pure geometry: meshes of every part built once from the parameters,
-//! and per-frame transforms and colours from a [`Snapshot`]. No GPU types; the renderer and
+//! and per-frame transforms and colours from a [`Snapshot`](hydropos_core::sim::Snapshot). No GPU types; the renderer and
 //! the recorder both read this.
 //!
 //! World frame: metres; x is the cylinder axis and equals the model's axial coordinate (the

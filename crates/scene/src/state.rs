@@ -50,7 +50,7 @@ pub struct Ghost {
     pub transform: [[f32; 4]; 4],
     /// Linear RGB + alpha (the alpha is the ghost's opacity).
     pub color: [f32; 4],
-    /// Half its length along the axis [m]: its ends are outlined (seen edge-on in the
+    /// Half its length along the axis \[m\]: its ends are outlined (seen edge-on in the
     /// section view, they would not show otherwise).
     pub half_length: f32,
 }
@@ -110,7 +110,7 @@ fn lever(at: [f64; 3], along_x: bool) -> [[f32; 4]; 4] {
     m
 }
 
-/// Length of the arrow for a flow [m]: logarithmic between the two flow limits.
+/// Length of the arrow for a flow \[m\]: logarithmic between the two flow limits.
 pub fn arrow_length(q: f64) -> f64 {
     let u = ((q.abs() / ARROW_Q_MIN).log10() / (ARROW_Q_MAX / ARROW_Q_MIN).log10()).clamp(0.0, 1.0);
     (4.0 + 12.0 * u) * MM
@@ -308,8 +308,8 @@ impl SceneState {
         &self.parts[part.index()]
     }
 
-    /// Adds the ghost of another run's piston at `z` [m] and, when `y` is given (that run had
-    /// its damper on), its spool at `y` [m] (magnified as the live spool), in `color` (linear
+    /// Adds the ghost of another run's piston at `z` \[m\] and, when `y` is given (that run had
+    /// its damper on), its spool at `y` \[m\] (magnified as the live spool), in `color` (linear
     /// RGB + opacity).
     pub fn add_ghost(&mut self, scene: &SceneMeshes, z: f64, y: Option<f64>, color: [f32; 4]) {
         let l = &scene.layout;

@@ -46,7 +46,7 @@ pub use side_panel::{move_label, panel_params, param_source, PARAM_GROUPS};
 /// The share of the window's height (under the toolbar) the plots get on a first start.
 pub const DEFAULT_PLOT_FRACTION: f32 = 0.66;
 
-/// A source of wall-clock time [s], for the real-time factor (tests give a slow one).
+/// A source of wall-clock time \[s\], for the real-time factor (tests give a slow one).
 pub type WallClock = Box<dyn FnMut() -> f64>;
 // The labelled cutaway (issue 11).
 pub use view3d::{ghost, view_rect};

@@ -31,7 +31,7 @@ use hydropos_palette::ui as colors;
 pub enum Pane {
     Dp,
     Z,
-    /// z − z_target [mm]: the overshoot and the friction dead band at a readable scale.
+    /// z − z_target \[mm\]: the overshoot and the friction dead band at a readable scale.
     Error,
     Vz,
     Y,
@@ -92,7 +92,7 @@ impl Pane {
         }
     }
 
-    /// The y axis title: label and unit, e.g. "z − z_target [mm]".
+    /// The y axis title: label and unit, e.g. "z − z_target \[mm\]".
     pub fn title(self) -> String {
         format!("{} [{}]", self.label(), self.unit())
     }
@@ -116,7 +116,7 @@ impl Pane {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hover {
     pub pane: Pane,
-    /// The time under the pointer [s] and the pane's value there [display unit].
+    /// The time under the pointer \[s\] and the pane's value there [display unit].
     pub t: f64,
     pub y: f64,
 }
@@ -138,7 +138,7 @@ pub struct PlotState {
     frames: Vec<(Pane, PlotTransform)>,
     /// The pointer over a pane, if it is.
     pub hover: Option<Hover>,
-    /// The time range shown [s].
+    /// The time range shown \[s\].
     pub shown: (f64, f64),
     /// The friction dead band around a target [m], cached for (scene generation, target,
     /// damper): finding it takes a few hundred steady-state solutions.

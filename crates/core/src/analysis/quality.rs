@@ -7,13 +7,13 @@ use serde::{Deserialize, Serialize};
 pub struct QualityFactors {
     /// δp: overshoot, (max s − s_f)/s_f [%].
     pub overshoot_pct: f64,
-    /// t_p: positional setting time, the last time |s − s_f| > 2 % of s_f [ms].
+    /// t_p: positional setting time, the last time |s − s_f| > 2 % of s_f \[ms\].
     pub setting_time_ms: f64,
-    /// T: time constant, the first time s reaches 63.2 % of s_f [ms].
+    /// T: time constant, the first time s reaches 63.2 % of s_f \[ms\].
     pub time_constant_ms: f64,
     /// δ0: oscillation, A2/A1 (first undershoot after the first overshoot) [%].
     pub oscillation_pct: f64,
-    /// |Δz|: position deviation, |z_end − z_target| [mm].
+    /// |Δz|: position deviation, |z_end − z_target| \[mm\].
     pub deviation_mm: f64,
 }
 

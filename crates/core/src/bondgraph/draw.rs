@@ -18,7 +18,7 @@ pub use hydropos_palette::Rgb;
 /// The bond graph's colours (named in the palette, with every other colour).
 pub use hydropos_palette::bondgraph as colors;
 
-/// Smallest and largest |power| of the colour and width scale [W].
+/// Smallest and largest |power| of the colour and width scale \[W\].
 pub const POWER_RANGE: (f64, f64) = (1e-2, 1e4);
 
 /// Where a text is anchored horizontally.
@@ -88,7 +88,7 @@ pub struct Group {
 /// The whole picture.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Drawing {
-    /// Canvas size [px].
+    /// Canvas size \[px\].
     pub size: [f32; 2],
     pub background: Rgb,
     /// Painted in order.
@@ -98,7 +98,7 @@ pub struct Drawing {
 /// What the caller adds to the picture.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DrawOptions {
-    /// Canvas width [px]; the height follows the layout's aspect.
+    /// Canvas width \[px\]; the height follows the layout's aspect.
     pub width: f32,
     /// First title line (e.g. the scenario).
     pub title: String,
@@ -134,7 +134,7 @@ pub fn spans(text: &str) -> Vec<Span> {
     out
 }
 
-/// Estimated width of text in DejaVu Sans [px] (mean advance 0.6 em; subscripts at 70 %).
+/// Estimated width of text in DejaVu Sans \[px\] (mean advance 0.6 em; subscripts at 70 %).
 pub fn text_width(spans: &[Span], size: f32) -> f32 {
     spans
         .iter()

@@ -130,9 +130,9 @@ impl JunctionKind {
 /// The energy domain of a bond, which fixes its units.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Domain {
-    /// Pressure [Pa] and volume flow [m³/s].
+    /// Pressure \[Pa\] and volume flow [m³/s].
     Hydraulic,
-    /// Force [N] and velocity [m/s].
+    /// Force \[N\] and velocity [m/s].
     Mechanical,
 }
 
@@ -208,7 +208,7 @@ pub struct Ctx<'a> {
     pub friction: Friction,
     /// Piston velocity as the model uses it: 0 while stuck [m/s].
     pub v: f64,
-    /// Pressures of the drain channels of valve I's and valve II's groups [Pa].
+    /// Pressures of the drain channels of valve I's and valve II's groups \[Pa\].
     pub p_g: [f64; 2],
     /// Flow from chamber 1 and from chamber 2 into each group's channel [m³/s]
     /// (`q_g[j][i]`, j = group, i = chamber).
@@ -259,7 +259,7 @@ impl std::fmt::Debug for Bond {
 /// A bond's values at one state (SI, signed along from → to).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BondValue {
-    /// [Pa] or [N].
+    /// \[Pa\] or \[N\].
     pub effort: f64,
     /// [m³/s] or [m/s].
     pub flow: f64,
@@ -268,7 +268,7 @@ pub struct BondValue {
 }
 
 impl BondValue {
-    /// e·f [W], positive from → to.
+    /// e·f \[W\], positive from → to.
     pub fn power(&self) -> f64 {
         self.effort * self.flow
     }
@@ -277,7 +277,7 @@ impl BondValue {
 /// Every bond's values at one state, in the order of [`BondGraph::bonds`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BondValues {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t: f64,
     pub friction: Friction,
     pub controls: Controls,
@@ -287,7 +287,7 @@ pub struct BondValues {
 }
 
 impl BondValues {
-    /// The largest |e·f| of any bond [W].
+    /// The largest |e·f| of any bond \[W\].
     pub fn max_power(&self) -> f64 {
         self.bonds
             .iter()

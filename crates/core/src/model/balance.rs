@@ -24,7 +24,7 @@ pub struct VolumeRates {
     pub swept: [f64; 2],
 }
 
-/// Power rates [W].
+/// Power rates \[W\].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PowerRates {
     /// Delivered by the supply minus that returned to tank at p_z.
@@ -111,7 +111,7 @@ pub fn power_rates(
     }
 }
 
-/// Energy held in the state's inertances and springs [J]: ½mv² + ½I_l·Q_l² per conduit, and with
+/// Energy held in the state's inertances and springs \[J\]: ½mv² + ½I_l·Q_l² per conduit, and with
 /// the damper ½m_t·v_y², the spring and the end-stop penalty springs.
 pub fn stored_energy(model: &CylinderModel, x: &State, c: &Controls) -> f64 {
     let p = &model.params;

@@ -9,7 +9,7 @@ pub struct Controls {
     pub valve_1: bool,
     /// Control shutoff valve II (drains the right group, targets 3 and 4) is open.
     pub valve_2: bool,
-    /// Sleeve angle [deg]; detents at 0/180 (targets 1, 3) and 90/270 (targets 2, 4).
+    /// Sleeve angle \[deg\]; detents at 0/180 (targets 1, 3) and 90/270 (targets 2, 4).
     pub sleeve_deg: f64,
     /// The damper (spool valve and accumulator) is connected.
     pub damper: bool,

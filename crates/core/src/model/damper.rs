@@ -19,15 +19,15 @@ pub struct DamperFlows {
     pub Q_sp: f64,
     /// Accumulator outflow to tank through the plug, (p_a − p_z)/R_a [m³/s].
     pub Q_a: f64,
-    /// Bypass open area A_y [m²].
+    /// Bypass open area A_y \[m²\].
     pub A_y: f64,
-    /// Bridge pressure difference |p2 − p_a| (smoothed, eq. 3.1) [Pa].
+    /// Bridge pressure difference |p2 − p_a| (smoothed, eq. 3.1) \[Pa\].
     pub dp_bridge: f64,
     /// Smoothed sgn(p2 − p_a).
     pub sgn: f64,
-    /// Flow force on the spool F_th [N].
+    /// Flow force on the spool F_th \[N\].
     pub F_th: f64,
-    /// End-stop force F_stop [N].
+    /// End-stop force F_stop \[N\].
     pub F_stop: f64,
 }
 
@@ -60,7 +60,7 @@ impl SpoolStop {
     }
 
     /// F_stop in this form (SPEC §9): −k_stop·y − c_stop·v_y below, −k_stop·(y − y_max) −
-    /// c_stop·v_y above, 0 between the stops [N].
+    /// c_stop·v_y above, 0 between the stops \[N\].
     #[inline]
     pub fn force(self, p: &Params, y: f64, v_y: f64) -> f64 {
         match self {
@@ -71,7 +71,7 @@ impl SpoolStop {
     }
 
     /// A function of y that is positive while y lies on this form's side and changes sign
-    /// where the spool crosses a stop [m].
+    /// where the spool crosses a stop \[m\].
     #[inline]
     pub fn margin(self, p: &Params, y: f64) -> f64 {
         match self {
@@ -90,7 +90,7 @@ impl SpoolStop {
         }
     }
 
-    /// The position of the stop between this form and `next` (a neighbour) [m].
+    /// The position of the stop between this form and `next` (a neighbour) \[m\].
     pub fn boundary(self, next: SpoolStop, p: &Params) -> f64 {
         if self == SpoolStop::High || next == SpoolStop::High {
             p.y_max
@@ -159,7 +159,7 @@ fn smooth_sign(x: f64) -> f64 {
     t.copysign(x)
 }
 
-/// Spring force F_s = y/C_s + F_s0 (eq. 3.4) [N].
+/// Spring force F_s = y/C_s + F_s0 (eq. 3.4) \[N\].
 #[inline]
 pub fn spring_force(p: &Params, y: f64) -> f64 {
     y / p.C_s + p.F_s0

@@ -1,6 +1,6 @@
 //! Geometry of the piston land and the sleeve's openings (SPEC §2, §9; paper eq. 2.2, Fig. 3).
 //!
-//! Axial coordinates are in the frame of the piston centre z [m]: z > 0 points towards
+//! Axial coordinates are in the frame of the piston centre z \[m\]: z > 0 points towards
 //! chamber 2. The land spans [z − L_p/2, z + L_p/2]; chamber 1 lies left of it, chamber 2 right.
 //! The renderer builds its sleeve from these same openings, so a slot is drawn exactly where
 //! the model opens it.
@@ -65,7 +65,7 @@ impl Target {
         }
     }
 
-    /// Piston-centre position of the target [m].
+    /// Piston-centre position of the target \[m\].
     pub fn position(self, p: &Params) -> f64 {
         match self {
             Target::T1 => p.positions.p1,
@@ -95,7 +95,7 @@ impl std::fmt::Display for Target {
     }
 }
 
-/// A sleeve angle closer than this to a detent counts as at the detent [deg].
+/// A sleeve angle closer than this to a detent counts as at the detent \[deg\].
 pub const DETENT_TOL_DEG: f64 = 1e-6;
 
 /// Kind of an opening in the sleeve.
@@ -111,7 +111,7 @@ pub enum OpeningKind {
     HoleRight,
 }
 
-/// An opening of the sleeve: axial interval [s0, s1] [m] and circumferential length w [m].
+/// An opening of the sleeve: axial interval [s0, s1] \[m\] and circumferential length w \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Opening {
     pub target: Target,
@@ -122,7 +122,7 @@ pub struct Opening {
 }
 
 impl Opening {
-    /// How far the land leaves the opening uncovered for the piston at z [m], towards
+    /// How far the land leaves the opening uncovered for the piston at z \[m\], towards
     /// whichever chamber is the more open (≤ 0: covered): the larger of the uncovered lengths
     /// behind [`Self::area_ch1`] and [`Self::area_ch2`] before their clamp at 0, so its zero
     /// is where an area opens or closes (the event watch's crossing).
@@ -131,13 +131,13 @@ impl Opening {
         greater(self.uncovered_ch1(z, l_p), self.uncovered_ch2(z, l_p))
     }
 
-    /// Open area towards chamber 1 for the piston at z (SPEC §9) [m²].
+    /// Open area towards chamber 1 for the piston at z (SPEC §9) \[m²\].
     #[inline]
     pub fn area_ch1(&self, z: f64, l_p: f64) -> f64 {
         self.w * pos(self.uncovered_ch1(z, l_p))
     }
 
-    /// Open area towards chamber 2 for the piston at z (SPEC §9) [m²].
+    /// Open area towards chamber 2 for the piston at z (SPEC §9) \[m²\].
     #[inline]
     pub fn area_ch2(&self, z: f64, l_p: f64) -> f64 {
         self.w * pos(self.uncovered_ch2(z, l_p))
@@ -188,7 +188,7 @@ fn pos(x: f64) -> f64 {
     }
 }
 
-/// Length of the piston land, L_p = a + 2b − 2x0 (SPEC §2) [m].
+/// Length of the piston land, L_p = a + 2b − 2x0 (SPEC §2) \[m\].
 pub fn land_length(p: &Params) -> f64 {
     p.a + 2.0 * p.b - 2.0 * p.x0
 }
@@ -350,18 +350,18 @@ impl SleeveAt {
             .flat_map(|g| g.items[..g.len].iter().map(|(_, o)| o))
     }
 
-    /// The sleeve angle these openings face the drain at [deg].
+    /// The sleeve angle these openings face the drain at \[deg\].
     pub fn deg(&self) -> f64 {
         self.sleeve_deg
     }
 
-    /// The land's length L_p [m] (the sleeve's).
+    /// The land's length L_p \[m\] (the sleeve's).
     pub fn land_length(&self) -> f64 {
         self.land_length
     }
 
     /// Open areas (towards chamber 1, towards chamber 2) of a valve's group at z, each
-    /// opening scaled by its detent weight [m²].
+    /// opening scaled by its detent weight \[m²\].
     #[inline]
     pub fn group_areas(&self, group: Group, z: f64) -> (f64, f64) {
         let g = &self.groups[match group {

@@ -50,11 +50,11 @@ pub fn chamber_capacitances(p: &Params, d: &Derived, z: f64) -> (f64, f64) {
 /// Quantities derived once from the parameters (SPEC §9).
 #[derive(Debug, Clone, Copy)]
 pub struct Derived {
-    /// Piston land length L_p [m].
+    /// Piston land length L_p \[m\].
     pub l_p: f64,
     /// Viscous friction coefficient R_v = η·π·D·L_p/h + R_v_extra [N s/m].
     pub r_v: f64,
-    /// Dead volume V_d = C_min·E_c [m³].
+    /// Dead volume V_d = C_min·E_c \[m³\].
     pub v_dead: f64,
     /// Orifice coefficient of slots and holes, μ·sqrt(2/ρ) [m^1.5/kg^0.5].
     pub k_q: f64,
@@ -62,14 +62,14 @@ pub struct Derived {
     pub k_qy: f64,
     /// Flow-force coefficient 2·μ_y·cos(θ_jet) [-].
     pub k_th: f64,
-    /// Stroke ends: the smallest and largest target positions [m].
+    /// Stroke ends: the smallest and largest target positions \[m\].
     pub z_lo: f64,
     pub z_hi: f64,
 }
 
 impl Derived {
     /// The piston's physical stroke: where both chambers still hold oil, i.e. the target range
-    /// widened by the dead volume's length V_d/A on each side [m].
+    /// widened by the dead volume's length V_d/A on each side \[m\].
     pub fn stroke(&self, p: &Params) -> (f64, f64) {
         let extra = self.v_dead / p.A;
         (self.z_lo - extra, self.z_hi + extra)

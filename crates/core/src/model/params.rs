@@ -64,14 +64,14 @@ macro_rules! params {
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         #[serde(deny_unknown_fields)]
         pub struct Params {
-            $( #[doc = $what] #[doc = concat!(" [", $unit, "]")] pub $name: f64, )*
+            $( #[doc = $what] #[doc = concat!(" \\[", $unit, "\\]")] pub $name: f64, )*
             /// Law of the throttle valves (eq. 2.3).
             pub throttle_law: ThrottleLaw,
             /// Travel holes on both sides of each target instead of the approach side only.
             pub holes_both_sides: bool,
             /// Chamber capacitance varies with the piston position (C_i = V_i / E_c).
             pub variable_C: bool,
-            /// Target positions of the piston centre [m].
+            /// Target positions of the piston centre \[m\].
             pub positions: Positions,
         }
 
@@ -149,7 +149,7 @@ pub enum ThrottleLaw {
     Linear,
 }
 
-/// Target positions of the piston centre [m]; targets 1 and 2 form the left group (valve I),
+/// Target positions of the piston centre \[m\]; targets 1 and 2 form the left group (valve I),
 /// 4 and 3 the right group (valve II).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -38,7 +38,7 @@ impl Friction {
     }
 }
 
-/// Hydraulic force on the piston, A·(p1 − p2) [N].
+/// Hydraulic force on the piston, A·(p1 − p2) \[N\].
 #[inline]
 pub fn pressure_force(p: &Params, p1: f64, p2: f64) -> f64 {
     p.A * (p1 - p2)

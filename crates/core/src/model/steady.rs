@@ -260,7 +260,7 @@ fn newton(
     Err(SteadyCause::NoConvergence)
 }
 
-/// The pressure force A·(p1 − p2) of the held steady state at z [N].
+/// The pressure force A·(p1 − p2) of the held steady state at z \[N\].
 pub fn held_force(model: &CylinderModel, controls: &Controls, z: f64) -> Result<f64, SteadyError> {
     let x = steady_state(model, controls, z)?;
     Ok(pressure_force(&model.params, x.p1, x.p2))
@@ -268,7 +268,7 @@ pub fn held_force(model: &CylinderModel, controls: &Controls, z: f64) -> Result<
 
 /// The friction dead band around the commanded target: the interval of z in which the held
 /// steady state's pressure force does not overcome Coulomb friction, so a piston that stops
-/// there stays stuck [m]. Found by bisection within one slot width of the target.
+/// there stays stuck \[m\]. Found by bisection within one slot width of the target.
 pub fn dead_band(model: &CylinderModel, controls: &Controls) -> Result<(f64, f64), SteadyError> {
     let p = &model.params;
     let target = controls.target().ok_or(SteadyError {

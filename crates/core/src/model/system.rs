@@ -13,7 +13,7 @@ use super::state::{ix, State, N_BASE, N_FULL};
 /// Flows through one valve group's openings.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct GroupFlows {
-    /// Open areas towards chamber 1 and chamber 2 [m²].
+    /// Open areas towards chamber 1 and chamber 2 \[m²\].
     pub area: [f64; 2],
     /// Flow from chamber 1 and chamber 2 to tank (open valve) [m³/s].
     pub to_tank: [f64; 2],

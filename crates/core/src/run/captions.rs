@@ -293,14 +293,14 @@ pub fn caption(e: &ModelEvent, p: &Params) -> String {
 /// One caption of the caption line: from when, the sentence, and whether the lesson wrote it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Caption {
-    /// From when it is shown [s].
+    /// From when it is shown \[s\].
     pub t: f64,
     pub text: String,
     /// Written by the scenario (a lesson's `caption`), not derived from an event.
     pub from_scenario: bool,
 }
 
-/// Times this close count as one instant [s]: the sampled grid's rounding (k·1e-4 s is not
+/// Times this close count as one instant \[s\]: the sampled grid's rounding (k·1e-4 s is not
 /// always the decimal written in a scenario).
 pub const SAME_INSTANT: f64 = 1e-9;
 
@@ -359,7 +359,7 @@ fn held_over(events: &[ModelEvent], cues: &[Cue], i: usize) -> bool {
     by_event || cues.iter().any(|c| c.caption.is_some() && recent(c.t))
 }
 
-/// The caption shown at `t` [s]: the latest of the lesson's captions and the events' (those
+/// The caption shown at `t` \[s\]: the latest of the lesson's captions and the events' (those
 /// not held over by a weightier one, [`HOLD`]) at or before it; a lesson's caption wins at
 /// its instant. `events` and `cues` are in time order.
 pub fn caption_at(events: &[ModelEvent], cues: &[Cue], p: &Params, t: f64) -> Option<Caption> {

@@ -97,23 +97,23 @@ pub enum Detail {
     /// Nothing beyond the kind.
     #[default]
     None,
-    /// A valve or the damper switched `on` (open / connected) with the piston at `z` [m]
+    /// A valve or the damper switched `on` (open / connected) with the piston at `z` \[m\]
     /// and the sleeve at `sleeve_deg`.
     Switch { on: bool, z: f64, sleeve_deg: f64 },
     /// The sleeve is at `deg` (`turning`: the operator starts a turn to it).
     Sleeve { deg: f64, turning: bool },
-    /// A move to target `to` starts at `z` [m] (`from`: the target before, if any).
+    /// A move to target `to` starts at `z` \[m\] (`from`: the target before, if any).
     MoveStart { from: Option<u8>, to: u8, z: f64 },
     /// A move ended with its factors.
     MoveEnd(Move),
-    /// A friction switch at `z` [m]; `target`: the one commanded (number, position [m]).
+    /// A friction switch at `z` \[m\]; `target`: the one commanded (number, position \[m\]).
     Friction {
         from: Friction,
         to: Friction,
         z: f64,
         target: Option<(u8, f64)>,
     },
-    /// An opening crossed by the land's edge at `z` [m]; `valve_open`: its group's valve is
+    /// An opening crossed by the land's edge at `z` \[m\]; `valve_open`: its group's valve is
     /// open (it drains to tank), else it is a dead end.
     Opening {
         kind: OpeningKind,
@@ -128,7 +128,7 @@ pub enum Detail {
 /// One event of a run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ModelEvent {
-    /// When [s].
+    /// When \[s\].
     pub t: f64,
     pub kind: EventKind,
     /// What happened, in words (values in display units).
@@ -159,7 +159,7 @@ fn mm(z: f64) -> String {
     format!("{:.3} mm", z * 1e3)
 }
 
-/// The events of a change of the controls (valves, sleeve, damper), the piston at `z` [m].
+/// The events of a change of the controls (valves, sleeve, damper), the piston at `z` \[m\].
 pub fn control_events(
     t: f64,
     z: f64,
@@ -229,7 +229,7 @@ fn towards(f: Friction) -> &'static str {
     }
 }
 
-/// The event of a friction switch located by the solver; `target` is the commanded one [m].
+/// The event of a friction switch located by the solver; `target` is the commanded one \[m\].
 /// None when the regime did not change (a sliding piston that stops and at once slides on the
 /// same way, which only rounding can produce).
 pub fn friction_event(s: &FrictionSwitch, target: Option<(u8, f64)>) -> Option<ModelEvent> {

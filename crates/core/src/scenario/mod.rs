@@ -28,12 +28,12 @@ use crate::model::controls::Controls;
 use crate::model::geometry::Target;
 use crate::model::params::{one_line, show_number};
 
-/// The shortest run allowed [s]: one step of the grid the quality factors are evaluated on
+/// The shortest run allowed \[s\]: one step of the grid the quality factors are evaluated on
 /// ([`moves::FINE_DT`]); a shorter one has nothing to show or measure, and a duration like
 /// 1e-300 s is a typing slip, not an experiment.
 pub const MIN_DURATION: f64 = 1e-5;
 
-/// The longest run allowed [s]: a little over a day of simulated time. Every simulated second
+/// The longest run allowed \[s\]: a little over a day of simulated time. Every simulated second
 /// costs solver work (and output, if asked for); a day is longer than the window is left
 /// running in a lecture, and a run that needs more is better split into scenarios.
 pub const MAX_DURATION: f64 = 1e5;
@@ -55,7 +55,7 @@ fn duration_problem(d: f64) -> Option<String> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
     pub name: String,
-    /// Simulated duration [s].
+    /// Simulated duration \[s\].
     pub duration: f64,
     pub start: Target,
     pub damper: bool,
@@ -71,11 +71,11 @@ pub struct Scenario {
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Event {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     pub valve_1: Option<bool>,
     pub valve_2: Option<bool>,
-    /// Sleeve angle [deg].
+    /// Sleeve angle \[deg\].
     pub sleeve_deg: Option<f64>,
     pub damper: Option<bool>,
 }
@@ -97,13 +97,13 @@ impl Event {
 /// window's playback.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Cue {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     pub caption: Option<String>,
     pub pause: bool,
 }
 
-/// The longest caption allowed [characters]: a caption is read from the back of a room, at
+/// The longest caption allowed \[characters\]: a caption is read from the back of a room, at
 /// most two lines under the window's cutaway (a clip's overlay shows about 110 characters of
 /// it at 1280 px and cuts the rest with "…").
 pub const MAX_CAPTION_CHARS: usize = 160;

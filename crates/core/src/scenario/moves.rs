@@ -15,7 +15,7 @@ pub struct Move {
     /// The target commanded before the switch (None if none was).
     pub from: Option<u8>,
     pub to: u8,
-    /// Switching instant and end of the move's window [s].
+    /// Switching instant and end of the move's window \[s\].
     pub t_start: f64,
     pub t_end: f64,
     pub z_start: f64,
@@ -24,7 +24,7 @@ pub struct Move {
     pub factors: QualityFactors,
 }
 
-/// Step of the fine grid on which quality factors are evaluated (SPEC §7: ≤ 2e-5 s) [s].
+/// Step of the fine grid on which quality factors are evaluated (SPEC §7: ≤ 2e-5 s) \[s\].
 pub const FINE_DT: f64 = 1e-5;
 
 /// A move in progress: its switch and the trajectory of z since then, on the fine grid.
@@ -69,7 +69,7 @@ impl OpenMove {
 }
 
 /// Follows the commanded target through a run: tell it each change of the controls
-/// ([`MoveTracker::controls_changed`]) and feed it every solver step ([`MoveTracker::feed`]);
+/// ([`MoveTracker::controls_changed`]) and feed it every solver step ([`MoveTracker::feed_until`]);
 /// it keeps the open move's z on the fine grid and hands back each move as it ends.
 #[derive(Debug, Clone)]
 pub struct MoveTracker {

@@ -33,7 +33,7 @@ pub const DEFAULT_RTOL: f64 = 1e-5;
 pub struct SimConfig {
     /// Relative tolerance; absolute tolerances are rtol times each state's typical magnitude.
     pub rtol: f64,
-    /// The smallest step before the run fails [s].
+    /// The smallest step before the run fails \[s\].
     pub h_min: f64,
 }
 
@@ -129,7 +129,7 @@ pub enum SimError {
 /// How many pieces in a row may advance time by less than [`STALL_DT`] before a run counts as
 /// stuck: a stick-slip switch takes a few, a chattering one never ends.
 pub const STALL_PIECES: u32 = 10_000;
-/// What "advancing time" means for [`STALL_PIECES`] [s].
+/// What "advancing time" means for [`STALL_PIECES`] \[s\].
 pub const STALL_DT: f64 = 1e-12;
 
 /// Watches that a run advances: [`Simulation::step_piece`] reports each piece's times.
@@ -186,7 +186,7 @@ pub struct FrictionSwitch {
     pub t: f64,
     pub from: Friction,
     pub to: Friction,
-    /// Piston position at the switch [m].
+    /// Piston position at the switch \[m\].
     pub z: f64,
 }
 
@@ -230,7 +230,7 @@ impl StepView<'_> {
     pub fn local_step(&self) -> &Step {
         self.step
     }
-    /// Global time of the local step's zero [s].
+    /// Global time of the local step's zero \[s\].
     pub fn origin(&self) -> f64 {
         self.origin
     }
@@ -470,7 +470,7 @@ impl Simulation {
         s
     }
 
-    /// Global time of the state: how far the simulation has integrated [s].
+    /// Global time of the state: how far the simulation has integrated \[s\].
     pub fn time(&self) -> f64 {
         self.t
     }

@@ -10,7 +10,7 @@ use crate::model::system::{CylinderModel, Flows};
 /// simulation; they get a copy of this.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Snapshot {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t: f64,
     pub state: State,
     pub controls: Controls,
@@ -53,7 +53,7 @@ impl Snapshot {
         }
     }
 
-    /// p1 − p2 [Pa].
+    /// p1 − p2 \[Pa\].
     pub fn dp(&self) -> f64 {
         self.state.p1 - self.state.p2
     }

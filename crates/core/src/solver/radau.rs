@@ -218,7 +218,7 @@ impl Radau5 {
         self.last = None;
     }
 
-    /// [`Self::restart`], trying `h` as the first step [s] instead of estimating one: after a
+    /// [`Self::restart`], trying `h` as the first step \[s\] instead of estimating one: after a
     /// discontinuity that the steps before it resolved well (a spool stop), the step size they
     /// had is a better start than the estimate from f alone, which overshoots there.
     pub fn restart_with_step(&mut self, h: f64) {
@@ -242,7 +242,7 @@ impl Radau5 {
         }
     }
 
-    /// The size of the next step the stepper will try (0: it will choose one) [s].
+    /// The size of the next step the stepper will try (0: it will choose one) \[s\].
     pub fn proposed_step(&self) -> f64 {
         self.h
     }

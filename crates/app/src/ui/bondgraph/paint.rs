@@ -8,7 +8,7 @@ use egui::text::{LayoutJob, TextFormat};
 use hydropos_core::bondgraph::draw::{Anchor, Drawing, Group, Shape, Tag};
 use hydropos_palette::bondgraph as colors;
 
-/// Text is never painted smaller than this [points], however small the picture is scaled:
+/// Text is never painted smaller than this \[points\], however small the picture is scaled:
 /// below it the values cannot be read. The layout has room for it from about half the
 /// design size (a picture 960 points wide).
 pub const MIN_TEXT: f32 = 10.5;

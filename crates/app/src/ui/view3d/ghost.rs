@@ -9,7 +9,7 @@ use crate::AppCore;
 use hydropos_palette::ui as colors;
 use hydropos_scene::SceneState;
 
-/// A pin's piston position z and, if it ran with the damper, spool position y [m] at `t`:
+/// A pin's piston position z and, if it ran with the damper, spool position y \[m\] at `t`:
 /// its nearest sample (samples are 0.1 ms apart), none when `t` is outside its history.
 pub fn pose_at(pin: &Pin, t: f64) -> Option<(f64, Option<f64>)> {
     let h = &pin.history;
