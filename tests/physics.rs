@@ -16,7 +16,7 @@ use hydropos::solver::radau::{B, C};
 #[test]
 fn steady_state_at_each_target_holds_still() {
     for target in Target::ALL {
-        let mut sim = Simulation::at_rest(paper(), target, false, SimConfig::default()).unwrap();
+        let sim = Simulation::at_rest(paper(), target, false, SimConfig::default()).unwrap();
         let x0 = *sim.state();
         assert!(
             (x0.p1 - x0.p2).abs() < 1e3,
@@ -24,7 +24,7 @@ fn steady_state_at_each_target_holds_still() {
             x0.p1 - x0.p2
         );
         assert_eq!(x0.z, target.position(sim.params()));
-        sim.advance_to(1.0, &mut |_| {}).unwrap();
+        let sim = run_to(sim, 1.0);
         let x1 = sim.state();
         assert_eq!(x1.z, x0.z, "target {target}: the piston moved");
         assert_eq!(sim.friction(), Friction::Stuck);
@@ -41,7 +41,7 @@ fn steady_state_at_each_target_holds_still() {
 fn move_between(from: Target, to: Target, damper: bool) -> (f64, (f64, f64), Friction) {
     let mut sim = Simulation::at_rest(paper(), from, damper, SimConfig::default()).unwrap();
     sim.apply(ControlChange::Target(to)).unwrap();
-    sim.advance_to(0.4, &mut |_| {}).unwrap();
+    let sim = run_to(sim, 0.4);
     let band = dead_band(sim.model(), &Controls::holding(to, damper)).unwrap();
     (sim.state().z, band, sim.friction())
 }
@@ -125,7 +125,10 @@ fn the_spools_end_stops_are_located_events() {
         }
     }
     assert!(into >= 1 && out_of >= 1, "into {into}, out of {out_of}");
-    assert!(shortest > 1e-6, "a step of {shortest:e} s");
+    // No step crawls through a stop. (The steps that locate a switch at a thousandth of the
+    // tolerance start afresh, from about 0.5 µs; a stop stepped through takes steps of
+    // nanoseconds.)
+    assert!(shortest > 1e-7, "a step of {shortest:e} s");
 }
 
 #[derive(Default, Debug)]
@@ -171,7 +174,7 @@ fn volume_and_power_balance_close_over_a_move() {
             damper,
             SimConfig {
                 rtol: 1e-8,
-                h_min: 0.0,
+                ..SimConfig::default()
             },
         )
         .unwrap();
@@ -179,8 +182,7 @@ fn volume_and_power_balance_close_over_a_move() {
         let e0 = stored_energy(&model, sim.state(), sim.controls());
         sim.apply(ControlChange::ReverseValves).unwrap();
         let mut books = Books::default();
-        sim.advance_to(0.3, &mut |v| book(&mut books, &model, v))
-            .unwrap();
+        pieces_to(&mut sim, 0.3, &mut |v| book(&mut books, &model, v)).unwrap();
         let e1 = stored_energy(&model, sim.state(), sim.controls());
         let vol = (books.inflow - books.outflow - books.stored - books.swept) / books.inflow;
         let pow =

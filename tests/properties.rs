@@ -54,7 +54,8 @@ proptest! {
         };
         for (t, c) in events {
             let mut bad = None;
-            sim.advance_to(t.max(sim.time()), &mut |v| {
+            let goal = t.max(sim.time());
+            common::pieces_to(&mut sim, goal, &mut |v| {
                 let x = v.state_at(v.t1());
                 if bad.is_none() && !(x.is_finite() && lo <= x.z && x.z <= hi) {
                     bad = Some(x);
@@ -64,7 +65,7 @@ proptest! {
             check(&sim)?;
             sim.apply(c).unwrap();
         }
-        sim.advance_to(0.3, &mut |_| {}).unwrap();
+        common::pieces_to(&mut sim, 0.3, &mut |_| {}).unwrap();
         check(&sim)?;
     }
 }

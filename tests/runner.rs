@@ -159,11 +159,11 @@ fn the_paper_moves_stick_where_the_dense_output_says() {
         let mut sim =
             Simulation::at_rest(paper(), sc.start, sc.damper, SimConfig::default()).unwrap();
         for e in &sc.events {
-            sim.advance_to(e.t, &mut |_| {}).unwrap();
+            pieces_to(&mut sim, e.t, &mut |_| {}).unwrap();
             sim.set_controls(e.applied_to(*sim.controls())).unwrap();
         }
         let mut roots = Vec::new();
-        sim.advance_to(sc.duration, &mut |v| {
+        pieces_to(&mut sim, sc.duration, &mut |v| {
             let s = v.friction.sign();
             let g = |t: f64| s * v.state_at(t).v_z;
             // (the end of a piece cut at an event is the root to rounding, either side)

@@ -46,6 +46,7 @@ impl SolverArgs {
         Ok(hydropos_core::sim::SimConfig {
             rtol: self.rtol,
             h_min: self.h_min,
+            ..Default::default()
         })
     }
 }

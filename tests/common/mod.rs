@@ -127,3 +127,29 @@ pub fn require_tool(cmd: &str, install: &str) -> PathBuf {
         })
         .unwrap_or_else(|| panic!("`{cmd}` is not on PATH: {install} (scripts/test installs it)"))
 }
+
+/// Serves `sim` through the run driver to `t` (no samples) and hands it back: how a test that
+/// starts from a bare simulation runs it on.
+pub fn run_to(sim: hydropos::sim::Simulation, t: f64) -> hydropos::sim::Simulation {
+    let mut run = hydropos::run::Runner::new(sim, None);
+    run.advance_to(t, None, &mut hydropos::run::Log::default())
+        .unwrap_or_else(|e| panic!("the run to t = {t} s: {e}"));
+    // (the driver steps past the goal, never short of it: the state is the last step's)
+    run.simulation().clone()
+}
+
+/// Steps `sim` to `t` piece by piece, handing each piece of trajectory to `observer`: for the
+/// tests that check inside the solver's steps (the balances, the physical range), below the
+/// run driver.
+pub fn pieces_to(
+    sim: &mut hydropos::sim::Simulation,
+    t: f64,
+    observer: &mut dyn FnMut(&hydropos::sim::StepView),
+) -> Result<(), hydropos::sim::SimError> {
+    while sim.step_piece(t)? {
+        if let Some(v) = sim.last_piece() {
+            observer(&v);
+        }
+    }
+    Ok(())
+}

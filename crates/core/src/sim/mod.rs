@@ -2,10 +2,10 @@
 //! damper spool's end stops located as events and control changes applied between any two
 //! calls.
 //!
-//! One code path serves both uses: a batch run is `advance_to(event time)`, `set_controls`,
-//! … `advance_to(duration)`; the live program calls `advance_to(t)` once per frame. The
-//! stepper's step size carries over between calls, so slicing a run into frames does not
-//! change its trajectory beyond the tolerance.
+//! It is stepped one piece at a time ([`Simulation::step_piece`]) by the one run driver,
+//! [`crate::run::Runner`], for batch runs and the live window alike. The stepper's step size
+//! carries over between calls, so slicing a run into frames does not change its trajectory
+//! beyond the tolerance.
 
 mod snapshot;
 
@@ -22,10 +22,11 @@ use crate::model::Params;
 use crate::solver::dense::Component;
 use crate::solver::{events, OdeSystem, Radau5, SolverError, SolverStats, Step, Tolerances};
 
-/// The solver's relative tolerance unless a run asks for another (`--rtol`). 1e-5 keeps the
-/// paper's moves within 3e-5 mm of the rtol-1e-8 reference, and every shipped scenario's
-/// quality factors within half a unit of their last printed digit and its events the same
-/// (`tests/reference.rs`), in about half the steps 1e-6 takes (docs/solver.md).
+/// The solver's relative tolerance unless a run asks for another (`--rtol`). With the friction
+/// switches and spool stops located on finer steps ([`SimConfig::locate_switches`]), 1e-5
+/// keeps every model event of the shipped scenarios and of `crates/core/tests/accuracy.rs`'s
+/// set within 5 µs of an rtol-1e-9 run (within 3 µs as measured) and z within 5e-5 mm (within
+/// 3.5e-5 mm), in 0.6 of the steps 1e-6 takes (docs/solver.md).
 pub const DEFAULT_RTOL: f64 = 1e-5;
 
 /// Solver settings.
@@ -35,6 +36,11 @@ pub struct SimConfig {
     pub rtol: f64,
     /// The smallest step before the run fails \[s\].
     pub h_min: f64,
+    /// Locate the piston's stick, turn and slip and the spool's end stops on steps at a
+    /// thousandth of `rtol` (the approach to rest and the step that holds a switch), so that
+    /// an event's time does not depend on the tolerance. On by default; off only to measure
+    /// what it costs (`benches/simulation.rs`).
+    pub locate_switches: bool,
 }
 
 impl Default for SimConfig {
@@ -42,6 +48,7 @@ impl Default for SimConfig {
         Self {
             rtol: DEFAULT_RTOL,
             h_min: 0.0,
+            locate_switches: true,
         }
     }
 }
@@ -304,6 +311,15 @@ struct Piece {
     switched_from: Option<Friction>,
 }
 
+/// A switch is located with the run's tolerance times this (see [`Simulation::step_piece`]) ...
+const LOCATE_RTOL_FACTOR: f64 = 1e-3;
+/// ... but never finer than this, where double precision's Newton iteration runs out.
+const LOCATE_RTOL_MIN: f64 = 1e-9;
+
+/// The piston's approach to rest is stepped at the locating tolerance once it would stop
+/// within this many of the run's own steps.
+const APPROACH_STEPS: f64 = 3.0;
+
 /// After this much local time the origin moves up to the present, even without a restart [s].
 const REBASE_AFTER: f64 = 1.0;
 
@@ -325,6 +341,9 @@ pub struct Simulation {
     origin: f64,
     x: State,
     solver: Radau5,
+    /// While a switch is being located on finer steps: the run's own stepper, parked, and
+    /// the time by which the finer steps hand back to it ([`Self::step_piece`]).
+    parked: Option<(Radau5, f64)>,
     step: Step,
     piece: Option<Piece>,
     config: SimConfig,
@@ -444,6 +463,7 @@ impl Simulation {
             origin: t,
             x,
             solver,
+            parked: None,
             step: Step::default(),
             piece: None,
             config,
@@ -460,14 +480,58 @@ impl Simulation {
     }
 
     fn new_solver(controls: &Controls, config: &SimConfig) -> Radau5 {
+        Self::solver_at(controls, config, config.rtol)
+    }
+
+    fn solver_at(controls: &Controls, config: &SimConfig, rtol: f64) -> Radau5 {
         let n = CylinderModel::dim(controls.damper);
-        let mut s = Radau5::new(
-            n,
-            Tolerances::relative_to(config.rtol, &SCALES[..n]),
-            &SCALES[..n],
-        );
+        let mut s = Radau5::new(n, Tolerances::relative_to(rtol, &SCALES[..n]), &SCALES[..n]);
         s.h_min = config.h_min;
         s
+    }
+
+    /// The tolerance a switch is located with when the run's own is coarser (None: the run's
+    /// own is fine enough). See [`Self::step_piece`].
+    fn locating_rtol(&self) -> Option<f64> {
+        let fine = (self.config.rtol * LOCATE_RTOL_FACTOR).max(LOCATE_RTOL_MIN);
+        (self.config.locate_switches && fine < self.config.rtol).then_some(fine)
+    }
+
+    /// When the sliding piston decelerates towards v_z = 0 so that it would stop within a few
+    /// of the run's steps: the time until which the approach is stepped at the locating
+    /// tolerance. The stick (or turn) there is the crossing of a nearly flat v_z, so its time
+    /// is only as good as the state the steps before it leave (a finer search in the last
+    /// step alone left the paper's stick 4–15 µs off the rtol-1e-9 run's).
+    fn approaching_rest(&self) -> Option<f64> {
+        if self.friction == Friction::Stuck {
+            return None;
+        }
+        let p = self.piece.as_ref()?;
+        if p.friction != self.friction {
+            return None;
+        }
+        let mut d = [0.0; crate::model::state::N_FULL];
+        p.step.derivative(p.step.t1(), &mut d[..p.step.n()]);
+        let (v, a) = (self.x.v_z, d[ix::V_Z]);
+        let h = self.solver.proposed_step();
+        // decelerating (a NaN is not), with a step to compare with
+        let decelerating = v * a < 0.0;
+        if !decelerating || h.is_nan() || h <= 0.0 {
+            return None;
+        }
+        let to_rest = -v / a;
+        (to_rest < APPROACH_STEPS * h).then_some(self.t + 2.0 * to_rest)
+    }
+
+    /// Hands the stepping back to the run's own stepper after a switch was located on finer
+    /// steps (or when a control change or a cut ends the search); it restarts from the state
+    /// there.
+    fn unpark(&mut self) {
+        if let Some((own, _)) = self.parked.take() {
+            self.retire_solver();
+            self.solver = own;
+            self.solver.restart();
+        }
     }
 
     /// Global time of the state: how far the simulation has integrated \[s\].
@@ -514,7 +578,16 @@ impl Simulation {
     }
     /// Work done by the solver so far.
     pub fn stats(&self) -> SolverStats {
-        let s = self.solver.stats;
+        let mut s = self.solver.stats;
+        if let Some((own, _)) = &self.parked {
+            let o = own.stats;
+            s.steps += o.steps;
+            s.rejected += o.rejected;
+            s.rhs_evals += o.rhs_evals;
+            s.jacobians += o.jacobians;
+            s.factorizations += o.factorizations;
+            s.newton_iters += o.newton_iters;
+        }
         SolverStats {
             steps: self.stats.steps + s.steps,
             rejected: self.stats.rejected + s.rejected,
@@ -566,6 +639,7 @@ impl Simulation {
         if c == self.controls {
             return Ok(());
         }
+        self.unpark();
         let old = std::mem::replace(&mut self.controls, c);
         if old.damper != c.damper {
             self.retire_solver();
@@ -588,6 +662,17 @@ impl Simulation {
         if !(tl > p.step.t0 && tl < p.step.t1()) {
             return;
         }
+        let p = {
+            // a cut ends a search for a switch: the state at t is taken as it is
+            if let Some((own, _)) = self.parked.take() {
+                self.retire_solver();
+                self.solver = own;
+            }
+            match self.piece.as_mut() {
+                Some(p) => p,
+                None => return,
+            }
+        };
         p.step = p.step.truncated(tl);
         let mut x = State::from_slice(&p.step.y1(), &p.rest);
         if p.friction == Friction::Stuck {
@@ -739,6 +824,15 @@ impl Simulation {
             self.stop = to;
             self.solver.restart();
         }
+        if self.parked.is_none() {
+            if let Some(until) = self.approaching_rest() {
+                if let Some(fine) = self.locating_rtol() {
+                    let finer = Self::solver_at(&self.controls, &self.config, fine);
+                    let own = std::mem::replace(&mut self.solver, finer);
+                    self.parked = Some((own, until));
+                }
+            }
+        }
         self.rebase();
         if self.sleeve.deg().to_bits() != self.controls.sleeve_deg.to_bits() {
             self.sleeve = self.model.sleeve.at(self.controls.sleeve_deg);
@@ -769,6 +863,22 @@ impl Simulation {
         } else {
             None
         };
+        // A switch inside a step of the run's own tolerance is located again on finer steps:
+        // where the piston decelerates slowly towards v_z = 0 (or the pressure force creeps
+        // up to F_c) the switch's time is the crossing of a nearly flat function, and a
+        // coarse step's polynomial puts it tens of µs off. The step is dropped (the state
+        // stays where it was), a stepper at the locating tolerance takes over until it has
+        // found the switch or passed the dropped step's end, then the run's own stepper goes
+        // on from there. It costs a few steps per switch, not a finer tolerance everywhere.
+        if (hit.is_some() || stop_hit.is_some()) && self.parked.is_none() {
+            if let Some(fine) = self.locating_rtol() {
+                let until = self.origin + self.step.t1();
+                let finer = Self::solver_at(&self.controls, &self.config, fine);
+                let own = std::mem::replace(&mut self.solver, finer);
+                self.parked = Some((own, until));
+                return self.step_piece(t_limit);
+            }
+        }
         // The last piece's buffers are reused: this runs at every step.
         let mut piece = Piece {
             step: self.piece.take().map(|p| p.step).unwrap_or_default(),
@@ -825,6 +935,15 @@ impl Simulation {
         if self.friction == Friction::Stuck {
             self.x.v_z = 0.0;
         }
+        // The search ends at the switch, or past the end of the step that saw it.
+        let found = hit.is_some() || stop_hit.is_some();
+        if self
+            .parked
+            .as_ref()
+            .is_some_and(|(_, until)| found || self.t >= *until)
+        {
+            self.unpark();
+        }
         if let Some(last) = self.segments.last_mut() {
             last.t1 = self.t;
         }
@@ -841,22 +960,6 @@ impl Simulation {
             return Err(SimError::out_of_range(&self.x, self.t, what));
         }
         Ok(true)
-    }
-
-    /// Integrates to `t_end` (every step limited to end there), handing every piece of
-    /// trajectory to `observer`. The run driver ([`crate::run::Runner`]) is what programs
-    /// use; this is the bare primitive for tests and the steady state.
-    pub fn advance_to(
-        &mut self,
-        t_end: f64,
-        observer: &mut dyn FnMut(&StepView),
-    ) -> Result<(), SimError> {
-        while self.step_piece(t_end)? {
-            if let Some(v) = self.last_piece() {
-                observer(&v);
-            }
-        }
-        Ok(())
     }
 }
 
