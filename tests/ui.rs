@@ -173,9 +173,10 @@ fn the_help_scrolls_to_its_last_shortcut_inside_the_window() {
 fn an_invalid_parameter_is_refused_with_the_reason() {
     let mut h = harness();
     settle(&mut h);
-    h.state_mut()
-        .core
-        .push(Command::SetParam("F_c".into(), -1.0));
+    h.state_mut().core.push(Command::SetParam(
+        hydropos::model::params::ParamId::F_c,
+        -1.0,
+    ));
     settle(&mut h);
     let n = h.state().core.notice.clone().unwrap();
     assert!(n.error && n.text.contains("F_c"));
@@ -275,9 +276,10 @@ fn a_parameter_changed_while_recording_is_logged_at_its_time() {
     let area = h.state().core.params.A;
     // Applied at the start of the next frame, before the simulation advances: at this time.
     let t = h.state().core.time();
-    h.state_mut()
-        .core
-        .push(Command::SetParam("A".into(), 1.25 * area));
+    h.state_mut().core.push(Command::SetParam(
+        hydropos::model::params::ParamId::A,
+        1.25 * area,
+    ));
     h.run_steps(10);
     let after = h.state().core.scene.clone();
     assert!(
@@ -621,9 +623,10 @@ fn the_parameter_filter_and_reset_to_the_papers_values() {
     assert!(h.query_by_label("C_a [m³/Pa]").is_none());
 
     // a changed value: highlighted with a reset button back to the paper's
-    h.state_mut()
-        .core
-        .push(Command::SetParam("F_c".into(), 50.0));
+    h.state_mut().core.push(Command::SetParam(
+        hydropos::model::params::ParamId::F_c,
+        50.0,
+    ));
     h.run_steps(3);
     assert_eq!(h.state().core.params.F_c, 50.0);
     h.get_by_label("reset").click();
@@ -632,12 +635,14 @@ fn the_parameter_filter_and_reset_to_the_papers_values() {
 
     // reset all
     h.state_mut().param_filter.clear();
-    h.state_mut()
-        .core
-        .push(Command::SetParam("F_c".into(), 60.0));
-    h.state_mut()
-        .core
-        .push(Command::SetParam("C_a".into(), 1e-11));
+    h.state_mut().core.push(Command::SetParam(
+        hydropos::model::params::ParamId::F_c,
+        60.0,
+    ));
+    h.state_mut().core.push(Command::SetParam(
+        hydropos::model::params::ParamId::C_a,
+        1e-11,
+    ));
     h.run_steps(3);
     h.get_by_label("Reset all 2 to the paper's values").click();
     h.run_steps(3);

@@ -61,7 +61,7 @@ pub enum Command {
     /// Load a shipped scenario by file name and play it.
     LoadScenario(String),
     /// Set a parameter (SI value); refused with the reason if the rule does not allow it.
-    SetParam(String, f64),
+    SetParam(hydropos_core::model::params::ParamId, f64),
     /// Start recording the run to a new `.rrd` in [`AppCore::record_dir`].
     StartRecording,
     /// Stop recording and close the file.
@@ -555,9 +555,10 @@ impl AppCore {
                     );
                 }
             },
-            Command::SetParam(name, value) => {
+            Command::SetParam(id, value) => {
                 let mut p = self.params.clone();
-                match p.set_scalar(&name, value) {
+                let name = id.name();
+                match p.set_scalar(name, value) {
                     Ok(()) => self.use_params(p, format!("{name} set to {value}")),
                     Err(e) => self.say(format!("refused: {e}"), true),
                 }
@@ -1033,12 +1034,18 @@ mod tests {
         assert_eq!(c.target(), Some(Target::T2));
         assert!((c.snapshot().state.z - 0.01).abs() < 1e-9);
 
-        c.push(Command::SetParam("F_c".into(), -5.0));
+        c.push(Command::SetParam(
+            hydropos_core::model::params::ParamId::F_c,
+            -5.0,
+        ));
         c.frame(0.0);
         let n = c.notice.clone().unwrap();
         assert!(n.error && n.text.contains("F_c"), "{n:?}");
         assert_eq!(c.params.F_c, 100.0);
-        c.push(Command::SetParam("F_c".into(), 50.0));
+        c.push(Command::SetParam(
+            hydropos_core::model::params::ParamId::F_c,
+            50.0,
+        ));
         c.frame(0.0);
         assert_eq!(c.params.F_c, 50.0);
         assert_eq!(c.scene_generation, 2);

@@ -61,7 +61,7 @@ pub struct ProbePane {
 }
 
 /// Watts (the power panes' unit).
-const W: Unit = Unit::new("W", 1.0);
+const W: Unit = hydropos_core::units::W;
 
 /// The graph with the damper: every bond that can be probed. The graph without the damper
 /// has the same bonds first, in the same order (a test holds it), so a bond's index is the

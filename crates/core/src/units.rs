@@ -1,5 +1,8 @@
 //! Display units. Everything inside the program is SI; these are the units the window, the
 //! plots, the figures and the viewer's labels show, and the one place their factors live.
+//!
+//! `Unit::new` is refused everywhere else by `clippy.toml`, so a new unit is named here.
+#![allow(clippy::disallowed_methods)]
 
 /// A display unit: its symbol and the SI value of one of it (1 MPa = 1e6 Pa).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,6 +68,22 @@ pub const R_L: Unit = Unit::new("Pa s/m³", 1.0);
 pub const DEG: Unit = Unit::new("deg", 1.0);
 /// Megabytes (file sizes in the status line).
 pub const MB: Unit = Unit::new("MB", 1e6);
+/// A conduit's inertance I_l.
+pub const INERTANCE: Unit = Unit::new("Pa s²/m³", 1.0);
+/// A hydraulic capacitance (conduits, chambers, accumulator).
+pub const CAPACITANCE: Unit = Unit::new("m³/Pa", 1.0);
+/// Kilogram per cubic metre (density).
+pub const KG_M3: Unit = Unit::new("kg/m³", 1.0);
+/// Newton seconds per metre (a mechanical damping).
+pub const N_S_M: Unit = Unit::new("N s/m", 1.0);
+/// Newton per metre (a stiffness).
+pub const N_M: Unit = Unit::new("N/m", 1.0);
+/// Metres per newton (a compliance).
+pub const M_N: Unit = Unit::new("m/N", 1.0);
+/// A pure number (discharge coefficients).
+pub const ONE: Unit = Unit::new("-", 1.0);
+/// Watt (the bond graph's powers).
+pub const W: Unit = Unit::new("W", 1.0);
 
 #[cfg(test)]
 mod tests {

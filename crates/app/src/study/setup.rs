@@ -5,6 +5,7 @@
 
 use crate::ui::panel_params;
 use hydropos_core::model::params::spec_of;
+use hydropos_core::model::params::ParamId;
 use hydropos_core::model::Params;
 use hydropos_core::scenario::Scenario;
 use hydropos_core::sim::SimConfig;
@@ -78,17 +79,17 @@ impl Default for Setup {
     }
 }
 
-/// The display unit of a parameter the panel lists (SI for any other).
+/// The display unit of a parameter (every one is in the panel's table; a name that is no
+/// parameter, which the form refuses, gets a pure number).
 pub fn unit_of(name: &str) -> Unit {
-    panel_params()
-        .find(|(n, _)| *n == name)
-        .map(|(_, u)| u)
-        .unwrap_or_else(|| Unit::new(spec_of(name).map_or("", |s| s.unit), 1.0))
+    ParamId::from_name(name)
+        .and_then(|id| panel_params().find(|(p, _)| *p == id))
+        .map_or(hydropos_core::units::ONE, |(_, u)| u)
 }
 
 /// Every parameter the panel can vary: those of the parameter panel, in its order.
 pub fn names() -> Vec<&'static str> {
-    panel_params().map(|(n, _)| n).collect()
+    panel_params().map(|(id, _)| id.name()).collect()
 }
 
 /// A value rounded to 4 significant digits, written short ("0.264", "5e-7"): a range the

@@ -5,92 +5,17 @@ use eframe::egui::{self, Key};
 
 use super::HydroUi;
 use crate::core::{factor_rows, Command};
-use hydropos_core::model::params::{show_number, spec_of};
+use hydropos_core::model::params::show_number;
+use hydropos_core::model::params::ParamId;
 use hydropos_core::sim::ControlChange;
-use hydropos_core::units::{self, Unit};
+use hydropos_core::units::Unit;
 use hydropos_palette::ui as colors;
 use hydropos_scene::CameraPreset;
 
-/// Every scalar parameter, in the panel's groups, with the unit it is shown in.
-pub const PARAM_GROUPS: &[(&str, &[(&str, Unit)])] = &[
-    (
-        "Supply and throttles",
-        &[
-            ("p0", units::MPA),
-            ("p_z", units::MPA),
-            ("R_th", units::R_TH),
-            ("R_1", units::R_L),
-            ("p_tr", units::PA),
-        ],
-    ),
-    (
-        "Conduits",
-        &[
-            ("I_l", Unit::new("Pa s²/m³", 1.0)),
-            ("C_l", Unit::new("m³/Pa", 1.0)),
-            ("R_l", units::R_L),
-        ],
-    ),
-    (
-        "Chambers and oil",
-        &[
-            ("E_c", units::MPA),
-            ("C_min", Unit::new("m³/Pa", 1.0)),
-            ("C_max", Unit::new("m³/Pa", 1.0)),
-            ("rho", Unit::new("kg/m³", 1.0)),
-        ],
-    ),
-    (
-        "Piston and friction",
-        &[
-            ("A", units::CM2),
-            ("m", units::KG),
-            ("F_c", units::N),
-            ("z0", units::MM),
-            ("eta", units::PA_S),
-            ("D_bore", units::MM),
-            ("h_gap", units::MM),
-            ("R_v_extra", Unit::new("N s/m", 1.0)),
-        ],
-    ),
-    (
-        "Slots and holes",
-        &[
-            ("mu", Unit::new("-", 1.0)),
-            ("l", units::MM),
-            ("b", units::MM),
-            ("x0", units::MM),
-            ("a", units::MM),
-            ("l_h", units::MM),
-            ("b_h", units::MM),
-            ("x_h", units::MM),
-        ],
-    ),
-    (
-        "Damper",
-        &[
-            ("A_t", units::CM2),
-            ("m_t", units::KG),
-            ("C_s", Unit::new("m/N", 1.0)),
-            ("F_s0", units::N),
-            ("R_tv", Unit::new("N s/m", 1.0)),
-            ("y_ov", units::MM),
-            ("y_max", units::MM),
-            ("w_y", units::MM),
-            ("mu_y", Unit::new("-", 1.0)),
-            ("theta_jet", units::DEG),
-            ("R_td", units::R_L),
-            ("C_a", Unit::new("m³/Pa", 1.0)),
-            ("R_a", units::R_L),
-            ("k_stop", Unit::new("N/m", 1.0)),
-            ("c_stop", Unit::new("N s/m", 1.0)),
-            ("p_sg", units::PA),
-        ],
-    ),
-];
+pub use hydropos_core::model::params::PARAM_GROUPS;
 
-/// Every parameter of the panel, in its order: name and display unit.
-pub fn panel_params() -> impl Iterator<Item = (&'static str, Unit)> {
+/// Every parameter of the panel, in its order, and its display unit.
+pub fn panel_params() -> impl Iterator<Item = (ParamId, Unit)> {
     PARAM_GROUPS.iter().flat_map(|(_, ps)| ps.iter().copied())
 }
 
@@ -244,12 +169,12 @@ impl HydroUi {
             }
         });
         let paper = self.paper_params.clone();
-        let changed = |name: &str, p: &hydropos_core::model::Params| match &paper {
-            Some(paper) => p.scalar(name) != paper.scalar(name),
+        let changed = |id: ParamId, p: &hydropos_core::model::Params| match &paper {
+            Some(paper) => p.get(id) != paper.get(id),
             None => false,
         };
         let n_changed = panel_params()
-            .filter(|(n, _)| changed(n, &self.core.params))
+            .filter(|(id, _)| changed(*id, &self.core.params))
             .count();
         if n_changed > 0 {
             if let Some(paper) = &paper {
@@ -265,15 +190,15 @@ impl HydroUi {
         let mut sets = Vec::new();
         let mut k = 0;
         for (group, params) in PARAM_GROUPS {
-            let rows: Vec<(usize, &str, Unit)> = params
+            let rows: Vec<(usize, ParamId, Unit)> = params
                 .iter()
                 .enumerate()
-                .map(|(j, (n, u))| (k + j, *n, *u))
-                .filter(|(_, name, _)| {
+                .map(|(j, (id, u))| (k + j, *id, *u))
+                .filter(|(_, id, _)| {
                     filter.is_empty()
-                        || name.to_lowercase().contains(&filter)
+                        || id.name().to_lowercase().contains(&filter)
                         || group.to_lowercase().contains(&filter)
-                        || spec_of(name).is_some_and(|s| s.what.to_lowercase().contains(&filter))
+                        || id.spec().what.to_lowercase().contains(&filter)
                 })
                 .collect();
             k += params.len();
@@ -288,15 +213,16 @@ impl HydroUi {
                 egui::Grid::new(("params", *group))
                     .num_columns(4)
                     .show(ui, |ui| {
-                        for (i, name, unit) in rows {
-                            let is_changed = changed(name, &self.core.params);
-                            let mut hover = spec_of(name)
-                                .map_or(String::new(), |s| format!("{} ({})", s.what, s.rule));
+                        for (i, id, unit) in rows {
+                            let name = id.name();
+                            let is_changed = changed(id, &self.core.params);
+                            let spec = id.spec();
+                            let mut hover = format!("{} ({})", spec.what, spec.rule);
                             let source = param_source(name);
                             if let Some((_, whole)) = &source {
                                 hover = format!("{hover}\nsource: {whole}");
                             }
-                            let paper_v = paper.as_ref().and_then(|p| p.scalar(name));
+                            let paper_v = paper.as_ref().map(|p| p.get(id));
                             if let Some(v) = paper_v {
                                 hover = format!(
                                     "{hover}\nthe paper's set: {} {}",
@@ -318,7 +244,7 @@ impl HydroUi {
                                     .id_salt(("param", name)),
                             );
                             if r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter)) {
-                                sets.push((i, name, unit));
+                                sets.push((i, id, unit));
                             }
                             ui.weak(source.map_or("-".into(), |(s, _)| s));
                             if is_changed {
@@ -332,7 +258,7 @@ impl HydroUi {
                                         ))
                                         .clicked()
                                     {
-                                        self.push(Command::SetParam(name.to_string(), v));
+                                        self.push(Command::SetParam(id, v));
                                     }
                                 }
                             } else {
@@ -343,13 +269,13 @@ impl HydroUi {
                     });
             });
         }
-        for (k, name, unit) in sets {
+        for (k, id, unit) in sets {
             match self.param_text[k].trim().parse::<f64>() {
-                Ok(v) => self.push(Command::SetParam(name.to_string(), unit.to_si(v))),
+                Ok(v) => self.push(Command::SetParam(id, unit.to_si(v))),
                 Err(_) => {
                     self.core.notice = Some(crate::core::Notice {
                         text: format!(
-                            "refused: `{}` is not a number for {name}; write a decimal number such as 1.5",
+                            "refused: `{}` is not a number for {id}; write a decimal number such as 1.5",
                             self.param_text[k]
                         ),
                         error: true,
@@ -371,10 +297,7 @@ pub fn move_label(m: &hydropos_core::scenario::moves::Move) -> String {
 
 pub(super) fn param_texts(p: &hydropos_core::model::Params) -> Vec<String> {
     panel_params()
-        .map(|(n, u)| {
-            p.scalar(n)
-                .map_or(String::new(), |v| param_value_text(u.from_si(v)))
-        })
+        .map(|(id, u)| param_value_text(u.from_si(p.get(id))))
         .collect()
 }
 
@@ -384,7 +307,7 @@ mod tests {
 
     #[test]
     fn every_parameter_is_in_one_group_with_its_source() {
-        let mut names: Vec<&str> = panel_params().map(|(n, _)| n).collect();
+        let mut names: Vec<&str> = panel_params().map(|(id, _)| id.name()).collect();
         let n = names.len();
         names.sort_unstable();
         names.dedup();
@@ -406,7 +329,10 @@ mod tests {
 
     #[test]
     fn values_are_written_whole_and_without_noise() {
-        assert_eq!(param_value_text(units::MM.from_si(0.0005279)), "0.5279");
+        assert_eq!(
+            param_value_text(hydropos_core::units::MM.from_si(0.0005279)),
+            "0.5279"
+        );
         assert_eq!(param_value_text(360200.0), "360200");
         assert_eq!(param_value_text(1.28e9), "1.28e9");
         assert_eq!(param_value_text(8.5e-15), "8.5e-15");

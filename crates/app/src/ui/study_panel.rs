@@ -267,15 +267,13 @@ impl HydroUi {
                 .show_ui(ui, |ui| {
                     for (group, ps) in super::PARAM_GROUPS {
                         ui.label(RichText::new(*group).weak());
-                        for (n, u) in ps.iter() {
+                        for (id, u) in ps.iter() {
                             ui.selectable_value(
                                 &mut s.name,
-                                n.to_string(),
-                                format!("{n} [{}]", u.symbol),
+                                id.name().to_string(),
+                                u.label(id.name()),
                             )
-                            .on_hover_text(
-                                hydropos_core::model::params::spec_of(n).map_or("", |sp| sp.what),
-                            );
+                            .on_hover_text(id.spec().what);
                         }
                     }
                 });

@@ -9,6 +9,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::units::{self, Unit};
+
 /// The paper's parameter set as shipped in `assets/params/paper.toml`.
 pub const PAPER_TOML: &str = include_str!("../../../../assets/params/paper.toml");
 
@@ -80,13 +82,33 @@ macro_rules! params {
             $( ParamSpec { name: stringify!($name), unit: $unit, rule: $rule, what: $what }, )*
         ];
 
+        /// A scalar parameter by name: one variant per row of [`PARAM_SPECS`], in its order,
+        /// so that the window's commands and panels name a parameter the compiler knows.
+        #[allow(non_camel_case_types)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum ParamId {
+            $( #[doc = $what] $name, )*
+        }
+
+        impl ParamId {
+            /// Every scalar parameter, in the table's order.
+            pub const ALL: [ParamId; [$(ParamId::$name),*].len()] = [$(ParamId::$name),*];
+        }
+
         impl Params {
             /// The value of a scalar parameter by name.
             pub fn scalar(&self, name: &str) -> Option<f64> {
-                match name { $( stringify!($name) => Some(self.$name), )* _ => None }
+                ParamId::from_name(name).map(|id| self.get(id))
             }
             fn scalar_mut(&mut self, name: &str) -> Option<&mut f64> {
-                match name { $( stringify!($name) => Some(&mut self.$name), )* _ => None }
+                ParamId::from_name(name).map(|id| self.get_mut(id))
+            }
+            /// A scalar parameter's value (SI).
+            pub fn get(&self, id: ParamId) -> f64 {
+                match id { $( ParamId::$name => self.$name, )* }
+            }
+            fn get_mut(&mut self, id: ParamId) -> &mut f64 {
+                match id { $( ParamId::$name => &mut self.$name, )* }
             }
         }
     };
@@ -148,6 +170,85 @@ pub enum ThrottleLaw {
     /// Q = dp/R_1, the printed resistance read literally.
     Linear,
 }
+
+/// Every scalar parameter, in the window's groups, with the unit it is shown in (a test holds
+/// that each parameter is in exactly one group).
+pub const PARAM_GROUPS: &[(&str, &[(ParamId, Unit)])] = &[
+    (
+        "Supply and throttles",
+        &[
+            (ParamId::p0, units::MPA),
+            (ParamId::p_z, units::MPA),
+            (ParamId::R_th, units::R_TH),
+            (ParamId::R_1, units::R_L),
+            (ParamId::p_tr, units::PA),
+        ],
+    ),
+    (
+        "Conduits",
+        &[
+            (ParamId::I_l, units::INERTANCE),
+            (ParamId::C_l, units::CAPACITANCE),
+            (ParamId::R_l, units::R_L),
+        ],
+    ),
+    (
+        "Chambers and oil",
+        &[
+            (ParamId::E_c, units::MPA),
+            (ParamId::C_min, units::CAPACITANCE),
+            (ParamId::C_max, units::CAPACITANCE),
+            (ParamId::rho, units::KG_M3),
+        ],
+    ),
+    (
+        "Piston and friction",
+        &[
+            (ParamId::A, units::CM2),
+            (ParamId::m, units::KG),
+            (ParamId::F_c, units::N),
+            (ParamId::z0, units::MM),
+            (ParamId::eta, units::PA_S),
+            (ParamId::D_bore, units::MM),
+            (ParamId::h_gap, units::MM),
+            (ParamId::R_v_extra, units::N_S_M),
+        ],
+    ),
+    (
+        "Slots and holes",
+        &[
+            (ParamId::mu, units::ONE),
+            (ParamId::l, units::MM),
+            (ParamId::b, units::MM),
+            (ParamId::x0, units::MM),
+            (ParamId::a, units::MM),
+            (ParamId::l_h, units::MM),
+            (ParamId::b_h, units::MM),
+            (ParamId::x_h, units::MM),
+        ],
+    ),
+    (
+        "Damper",
+        &[
+            (ParamId::A_t, units::CM2),
+            (ParamId::m_t, units::KG),
+            (ParamId::C_s, units::M_N),
+            (ParamId::F_s0, units::N),
+            (ParamId::R_tv, units::N_S_M),
+            (ParamId::y_ov, units::MM),
+            (ParamId::y_max, units::MM),
+            (ParamId::w_y, units::MM),
+            (ParamId::mu_y, units::ONE),
+            (ParamId::theta_jet, units::DEG),
+            (ParamId::R_td, units::R_L),
+            (ParamId::C_a, units::CAPACITANCE),
+            (ParamId::R_a, units::R_L),
+            (ParamId::k_stop, units::N_M),
+            (ParamId::c_stop, units::N_S_M),
+            (ParamId::p_sg, units::PA),
+        ],
+    ),
+];
 
 /// Target positions of the piston centre \[m\]; targets 1 and 2 form the left group (valve I),
 /// 4 and 3 the right group (valve II).
@@ -384,7 +485,30 @@ fn type_error(text: &str, origin: &str, overrides: &[String], e: &toml::de::Erro
 
 /// The spec of a scalar parameter by name.
 pub fn spec_of(name: &str) -> Option<&'static ParamSpec> {
-    PARAM_SPECS.iter().find(|s| s.name == name)
+    ParamId::from_name(name).map(ParamId::spec)
+}
+
+impl ParamId {
+    /// Its row of [`PARAM_SPECS`]: name, SI unit, rule, meaning.
+    pub fn spec(self) -> &'static ParamSpec {
+        &PARAM_SPECS[self as usize]
+    }
+
+    /// Its name (the paper's symbol, the TOML key, `--set`'s name).
+    pub fn name(self) -> &'static str {
+        self.spec().name
+    }
+
+    /// The parameter of a name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+impl fmt::Display for ParamId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 fn bad(key: &str, message: String) -> ParamError {
@@ -492,6 +616,23 @@ pub(crate) fn one_line(msg: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_parameter_is_in_exactly_one_group_shown_in_its_si_dimension() {
+        let listed: Vec<ParamId> = PARAM_GROUPS
+            .iter()
+            .flat_map(|(_, ps)| ps.iter().map(|(id, _)| *id))
+            .collect();
+        let mut sorted = listed.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), listed.len(), "a parameter listed twice");
+        assert_eq!(sorted, ParamId::ALL.to_vec(), "every parameter in a group");
+        for id in ParamId::ALL {
+            assert_eq!(ParamId::from_name(id.name()), Some(id));
+            assert_eq!(spec_of(id.name()).map(|s| s.name), Some(id.name()));
+        }
+    }
 
     #[test]
     fn paper_set_loads() {
