@@ -309,7 +309,7 @@ fn a_dangling_link_at_the_default_recording_name_is_never_followed() {
     // Links at the stamped names of the next few seconds.
     let now = std::time::SystemTime::now();
     for k in 0..6 {
-        let stamp = hydropos::record::utc_stamp(now + Duration::from_secs(k));
+        let stamp = hydropos::outputs::utc_stamp(now + Duration::from_secs(k));
         std::os::unix::fs::symlink(
             victims.join(format!("v{k}")),
             rec.join(format!("s-{stamp}.rrd")),
@@ -345,7 +345,7 @@ fn a_dangling_link_at_the_default_recording_name_is_never_followed() {
             "--csv",
             &format!(
                 "recordings/s-{}.rrd",
-                hydropos::record::utc_stamp(now + Duration::from_secs(5))
+                hydropos::outputs::utc_stamp(now + Duration::from_secs(5))
             ),
         ],
     );

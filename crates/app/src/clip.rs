@@ -271,7 +271,10 @@ fn make_clip(
         .with_context(|| format!("finishing the {} clip", r.format.name()))?;
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the folder `{}`", dir.display()))?;
-    let base = format!("clip-{}", hydropos_record::utc_stamp(SystemTime::now()));
+    let base = format!(
+        "clip-{}",
+        hydropos_core::outputs::utc_stamp(SystemTime::now())
+    );
     let mut f = tmp.reopen()?;
     let path = hydropos_core::outputs::write_whole_stamped(
         "Export clip",

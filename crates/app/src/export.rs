@@ -38,7 +38,10 @@ pub fn write_csv(h: &History, dir: &Path, t0: f64, t1: f64) -> anyhow::Result<St
     }
     std::fs::create_dir_all(dir)
         .map_err(|e| anyhow::anyhow!("cannot create the folder `{}`: {e}", dir.display()))?;
-    let base = format!("samples-{}", hydropos_record::utc_stamp(SystemTime::now()));
+    let base = format!(
+        "samples-{}",
+        hydropos_core::outputs::utc_stamp(SystemTime::now())
+    );
     let path =
         hydropos_core::outputs::write_whole_stamped("Export CSV", dir, &base, "csv", |out| {
             write_rows(out, h, lo, hi)

@@ -557,6 +557,15 @@ pub fn create_stamped(
     })
 }
 
+/// `YYYYMMDDTHHMMSSZ` for a moment: the stamp of every default output name (a moment before
+/// 1970 or past jiff's range, which no clock gives, stamps as 1970).
+pub fn utc_stamp(t: std::time::SystemTime) -> String {
+    jiff::Timestamp::try_from(t)
+        .unwrap_or(jiff::Timestamp::UNIX_EPOCH)
+        .strftime("%Y%m%dT%H%M%SZ")
+        .to_string()
+}
+
 /// `<dir>/<base>.<ext>` for k = 1, `<dir>/<base>-<k>.<ext>` after.
 pub fn stamped_name(dir: &Path, base: &str, ext: &str, k: u32) -> PathBuf {
     if k <= 1 {
@@ -907,6 +916,18 @@ impl LineFile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn utc_stamps_are_calendar_dates() {
+        let t = std::time::SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(0);
+        assert_eq!(utc_stamp(t), "19700101T000000Z");
+        // 2026-12-14 18:43:12 UTC
+        let t = std::time::SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(1_797_273_792);
+        assert_eq!(utc_stamp(t), "20261214T184312Z");
+        // a leap day
+        let t = std::time::SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(951_782_400);
+        assert_eq!(utc_stamp(t), "20000229T000000Z");
+    }
 
     /// An output written whole gets the mode of a plain new file (the umask applies), not
     /// the temporary file's 0600.

@@ -51,21 +51,6 @@ impl MeasuredTrace {
     }
 }
 
-/// Writes the paper's Figs. 6 and 9 as one PNG: p1 − p2 \[MPa\], z \[mm\] and v_z [m/s] against
-/// time \[ms\], without the damper (left) and with it (right).
-pub fn write_paper_figure(
-    path: &Path,
-    no_damper: &CaseTrace,
-    damper: &CaseTrace,
-) -> anyhow::Result<()> {
-    write_cases_figure(
-        path,
-        "Positioning move 3 -> 1: without damper (Fig. 6) and with damper (Fig. 9)",
-        &[no_damper, damper],
-        &[None, None],
-    )
-}
-
 /// Writes p1 − p2 \[MPa\], z \[mm\] and v_z [m/s] against time \[ms\] of each case in a column of
 /// its own (1400 × 1000 px; one case: 900 px wide), with the measured points of a case drawn
 /// over its curves.

@@ -45,7 +45,7 @@ use hydropos_core::sim::Snapshot;
 use hydropos_scene::SceneMeshes;
 
 pub use documents::{describe_change, describe_params_change};
-pub use paths::{check_folder, default_path, stamped_path, utc_stamp};
+pub use paths::{check_folder, default_path, stamped_path};
 pub use run_sink::{EVENTS_LOG, EVENT_MARKERS};
 pub use sink::{FileHandle, SinkError};
 pub use viewer::{install_hint, parse_viewer_addr, probe_viewer, DEFAULT_PORT};

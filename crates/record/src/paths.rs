@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
+use hydropos_core::outputs;
+
 use super::RecordError;
 
 /// The default file for a run: `recordings/<stem>-<UTC timestamp>.rrd` (see [`stamped_path`]).
@@ -12,8 +14,9 @@ pub fn default_path(stem: &str) -> PathBuf {
 }
 
 /// `<dir>/<stem>-<UTC timestamp>.<ext>`, with `-2`, `-3`, … added when a file of that name
-/// exists already (two runs within one second must not overwrite each other). The stem is
-/// reduced to letters, digits, `-` and `_`.
+/// exists already (two runs within one second must not overwrite each other): the names of
+/// [`outputs::stamped_name`], the one maker of stamped names. The stem is reduced to letters,
+/// digits, `-` and `_`.
 pub fn stamped_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
     let stem: String = stem
         .chars()
@@ -25,45 +28,13 @@ pub fn stamped_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
             }
         })
         .collect();
-    let base = format!("{stem}-{}", utc_stamp(SystemTime::now()));
-    let mut path = dir.join(format!("{base}.{ext}"));
-    let mut k = 2;
+    let base = format!("{stem}-{}", outputs::utc_stamp(SystemTime::now()));
     // Any entry counts as taken, a dangling link included (`exists` would follow it). The
     // name is only a proposal: creating it uses `create_new` (hydropos_core::outputs).
-    while std::fs::symlink_metadata(&path).is_ok() {
-        path = dir.join(format!("{base}-{k}.{ext}"));
-        k += 1;
-    }
-    path
-}
-
-/// `YYYYMMDDTHHMMSSZ` for a moment.
-pub fn utc_stamp(t: SystemTime) -> String {
-    let secs = t
-        .duration_since(SystemTime::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    let (days, rem) = (secs / 86_400, secs % 86_400);
-    let (y, m, d) = civil_from_days(days as i64);
-    format!(
-        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
-        rem / 3600,
-        rem / 60 % 60,
-        rem % 60
-    )
-}
-
-/// Gregorian date of a day count since 1970-01-01 (H. Hinnant's algorithm).
-fn civil_from_days(z: i64) -> (i64, u32, u32) {
-    let z = z + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    (y, m, d)
+    (1..)
+        .map(|k| outputs::stamped_name(dir, &base, ext, k))
+        .find(|p| std::fs::symlink_metadata(p).is_err())
+        .unwrap_or_else(|| dir.join(format!("{base}.{ext}")))
 }
 
 /// Checks that a folder can take a recording: it exists (or, for the default folder, can be
@@ -93,19 +64,6 @@ pub fn check_folder(path: &Path, create: bool) -> Result<(), RecordError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::time::Duration;
-
-    #[test]
-    fn utc_stamps_are_calendar_dates() {
-        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(0);
-        assert_eq!(utc_stamp(t), "19700101T000000Z");
-        // 2026-12-14 18:43:12 UTC
-        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(1_797_273_792);
-        assert_eq!(utc_stamp(t), "20261214T184312Z");
-        // a leap day
-        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(951_782_400);
-        assert_eq!(utc_stamp(t), "20000229T000000Z");
-    }
 
     #[test]
     fn stamped_paths_never_overwrite() {

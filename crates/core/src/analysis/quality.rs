@@ -42,31 +42,48 @@ pub fn quality_factors(
             ..QualityFactors::default()
         };
     }
-    let s_max = s.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    factors_of(&s, |p| p.1, |p| p.0, |p| p.0, s_f, deviation_mm)
+}
+
+/// The paper's rules (§7) over a move's travel towards its target, given as pieces in time
+/// order: each piece's travel `s` (from the start, towards the target), and the times of its
+/// first and last sample after the move's start [s]. A sample is a piece of one instant; the
+/// streamed factors' runs of equal z are pieces of many. The one place the rules are written.
+fn factors_of<T>(
+    pieces: &[T],
+    s: impl Fn(&T) -> f64,
+    t_first: impl Fn(&T) -> f64,
+    t_last: impl Fn(&T) -> f64,
+    s_f: f64,
+    deviation_mm: f64,
+) -> QualityFactors {
+    let s_max = pieces.iter().map(&s).fold(f64::NEG_INFINITY, f64::max);
     let overshoot_pct = ((s_max - s_f) / s_f * 100.0).max(0.0);
     let band = 0.02 * s_f;
-    let setting_time_ms = s
+    // the last sample outside the band is the last of its piece
+    let setting_time_ms = pieces
         .iter()
         .rev()
-        .find(|p| (p.1 - s_f).abs() > band)
-        .map_or(0.0, |p| p.0 * 1e3);
-    let time_constant_ms = s
+        .find(|p| (s(p) - s_f).abs() > band)
+        .map_or(0.0, |p| t_last(p) * 1e3);
+    // the first sample past 63.2 % is the first of its piece
+    let time_constant_ms = pieces
         .iter()
-        .find(|p| p.1 >= 0.632 * s_f)
-        .map_or(f64::NAN, |p| p.0 * 1e3);
+        .find(|p| s(p) >= 0.632 * s_f)
+        .map_or(f64::NAN, |p| t_first(p) * 1e3);
     // First excursion above s_f (A1), then the first excursion below it after that (A2).
     let mut i = 0;
-    while i < s.len() && s[i].1 <= s_f {
+    while i < pieces.len() && s(&pieces[i]) <= s_f {
         i += 1;
     }
     let mut a1: f64 = 0.0;
-    while i < s.len() && s[i].1 > s_f {
-        a1 = a1.max(s[i].1 - s_f);
+    while i < pieces.len() && s(&pieces[i]) > s_f {
+        a1 = a1.max(s(&pieces[i]) - s_f);
         i += 1;
     }
     let mut a2: f64 = 0.0;
-    while i < s.len() && s[i].1 < s_f {
-        a2 = a2.max(s_f - s[i].1);
+    while i < pieces.len() && s(&pieces[i]) < s_f {
+        a2 = a2.max(s_f - s(&pieces[i]));
         i += 1;
     }
     let oscillation_pct = if a1 > 0.0 { a2 / a1 * 100.0 } else { 0.0 };
@@ -233,43 +250,14 @@ impl QualityStream {
                 ..QualityFactors::default()
             };
         }
-        let runs = &self.runs[..];
-        let s_max = runs.iter().map(s).fold(f64::NEG_INFINITY, f64::max);
-        let overshoot_pct = ((s_max - s_f) / s_f * 100.0).max(0.0);
-        let band = 0.02 * s_f;
-        // the last sample outside the band is the last of its run
-        let setting_time_ms = runs
-            .iter()
-            .rev()
-            .find(|r| (s(r) - s_f).abs() > band)
-            .map_or(0.0, |r| (r.t_last - t_start) * 1e3);
-        // the first sample past 63.2 % is the first of its run
-        let time_constant_ms = runs
-            .iter()
-            .find(|r| s(r) >= 0.632 * s_f)
-            .map_or(f64::NAN, |r| (r.t_first - t_start) * 1e3);
-        let mut i = 0;
-        while i < runs.len() && s(&runs[i]) <= s_f {
-            i += 1;
-        }
-        let mut a1: f64 = 0.0;
-        while i < runs.len() && s(&runs[i]) > s_f {
-            a1 = a1.max(s(&runs[i]) - s_f);
-            i += 1;
-        }
-        let mut a2: f64 = 0.0;
-        while i < runs.len() && s(&runs[i]) < s_f {
-            a2 = a2.max(s_f - s(&runs[i]));
-            i += 1;
-        }
-        let oscillation_pct = if a1 > 0.0 { a2 / a1 * 100.0 } else { 0.0 };
-        QualityFactors {
-            overshoot_pct,
-            setting_time_ms,
-            time_constant_ms,
-            oscillation_pct,
+        factors_of(
+            &self.runs,
+            s,
+            |r| r.t_first - t_start,
+            |r| r.t_last - t_start,
+            s_f,
             deviation_mm,
-        }
+        )
     }
 }
 

@@ -199,13 +199,6 @@ pub struct FitResult {
     pub converged: bool,
 }
 
-impl FitResult {
-    /// Whether every free parameter is determined by the data.
-    pub fn all_determined(&self) -> bool {
-        self.fitted.iter().all(|f| f.sigma.is_some())
-    }
-}
-
 /// The compared samples of one signal.
 struct Target {
     signal: SignalId,

@@ -27,10 +27,6 @@ impl View {
     pub fn to_screen(&self, p: [f32; 2]) -> Pos2 {
         self.origin + egui::vec2(p[0], p[1]) * self.scale
     }
-    pub fn to_design(&self, p: Pos2) -> [f32; 2] {
-        let d = (p - self.origin) / self.scale.max(1e-6);
-        [d.x, d.y]
-    }
 }
 
 /// A text as painted: its characters, where it is on the screen and what it shows.
