@@ -103,8 +103,9 @@ fn f_c_study(n: usize) -> Setup {
 #[test]
 fn a_study_fills_in_while_frames_come_and_equals_the_sweep_bit_for_bit() {
     let mut h = window();
-    // enough runs that the study outlasts a few frames of the debug build
-    let setup = f_c_study(30);
+    // enough runs that the study outlasts a few frames, also on a loaded machine (30 runs of
+    // the optimised model were done within one frame while a build shared the cores)
+    let setup = f_c_study(200);
     run_study(&mut h, setup.clone());
     let t_live = h.state().core.time();
     // frames keep coming while the runs are in flight, and rows come in between them
@@ -141,7 +142,7 @@ fn a_study_fills_in_while_frames_come_and_equals_the_sweep_bit_for_bit() {
 
     let ui = h.state();
     let job = ui.study.job.as_ref().unwrap();
-    assert_eq!(job.done(), 30);
+    assert_eq!(job.done(), 200);
     assert_eq!(job.failed(), 0);
     // the same as run_case with the same --set, bit for bit
     let base = Params::paper().unwrap().to_toml();
@@ -177,7 +178,7 @@ fn a_study_fills_in_while_frames_come_and_equals_the_sweep_bit_for_bit() {
     // double, its printing (ryu, shortest round trip) is exact
     let text = String::from_utf8(out.stdout).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(json["runs"].as_array().unwrap().len(), 30);
+    assert_eq!(json["runs"].as_array().unwrap().len(), 200);
     // a run's keys are in order (error, moves, params): its factors lie between the previous
     // run's params and its own
     let mut from = 0;
