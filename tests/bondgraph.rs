@@ -644,3 +644,28 @@ fn the_docs_table_lists_every_element() {
     }
     assert!(root().join("docs/bondgraph_damper.png").is_file());
 }
+
+/// `--at T` shows the state after the events at T (issue 23): in `two_moves.toml` the valves
+/// reverse at 0.3 s, so valve I's bond carries flow just before and none at 0.3 s.
+#[test]
+fn at_a_time_of_events_the_values_are_those_after_them() {
+    let flow_through_valve_1 = |t: &str| {
+        let v = json_of(&[
+            "bondgraph",
+            "--scenario",
+            "assets/scenarios/two_moves.toml",
+            "--at",
+            t,
+            "--json",
+        ]);
+        v["bonds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|b| b["to"] == "V_I")
+            .and_then(|b| b["flow"].as_f64())
+            .unwrap_or_else(|| panic!("no bond into V_I at {t}: {v}"))
+    };
+    assert!(flow_through_valve_1("0.2999") > 1e-5, "valve I open before");
+    assert_eq!(flow_through_valve_1("0.3"), 0.0, "valve I closed at 0.3 s");
+}

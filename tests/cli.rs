@@ -266,3 +266,85 @@ fn solver_failure_keeps_the_rows_written_so_far() {
         "the rows before the failure are kept"
     );
 }
+
+/// Thread counts are bounded and negative numbers reach the range checks (issue 23): each
+/// refusal names the argument, the value and what is allowed, before any run.
+#[test]
+fn jobs_seeds_and_row_caps_are_checked_with_their_allowed_range() {
+    let sc = "assets/scenarios/paper_no_damper.toml";
+    for args in [
+        &[
+            "sweep",
+            "--scenario",
+            sc,
+            "--vary",
+            "F_c=50:150:3",
+            "--jobs",
+            "100000",
+        ][..],
+        &[
+            "sweep",
+            "--scenario",
+            sc,
+            "--vary",
+            "F_c=50:150:3",
+            "--jobs",
+            "-1",
+        ],
+        &[
+            "sweep",
+            "--scenario",
+            sc,
+            "--vary",
+            "F_c=50:150:3",
+            "--jobs",
+            "0",
+        ],
+        &[
+            "fit",
+            "--scenario",
+            sc,
+            "--measured",
+            "tests/data/rig_no_damper.csv",
+            "--free",
+            "F_c",
+            "--jobs",
+            "100000",
+        ],
+    ] {
+        let v = args[args.len() - 1];
+        fails_with(
+            &run(args),
+            &[
+                &format!("--jobs {v} is not allowed"),
+                "a whole number of threads in [1, ",
+            ],
+        );
+    }
+    fails_with(
+        &run(&[
+            "sweep",
+            "--scenario",
+            sc,
+            "--vary",
+            "l=normal:5.279e-4:1e-5",
+            "--samples",
+            "3",
+            "--seed",
+            "-1",
+        ]),
+        &["--seed -1 is not allowed: a whole number >= 0"],
+    );
+    fails_with(
+        &run(&[
+            "simulate",
+            "--scenario",
+            sc,
+            "--csv",
+            "/dev/null",
+            "--max-rows",
+            "-1",
+        ]),
+        &["--max-rows -1 is not allowed: a whole number >= 0"],
+    );
+}

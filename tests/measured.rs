@@ -357,3 +357,13 @@ fn a_csv_exported_from_the_window_loads_back_as_a_measurement() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["measured"].is_object(), "{v}");
 }
+
+/// A spreadsheet's CSV loads: Excel's byte-order mark and quoted header and unit names
+/// (issue 23; the BOM was refused with an invisible character in the message).
+#[test]
+fn a_spreadsheets_csv_with_a_bom_and_quoted_names_loads() {
+    let text = "\u{feff}\"t\",\"z\",\"p1\"\n\"s\",\"m\",\"Pa\"\n0,0.04,7.5e6\n0.001,0.0399,9.1e6\n";
+    let m = Measurement::from_csv_str(text, "excel.csv").expect("loads");
+    assert_eq!(m.signals(), vec![SignalId::Z, SignalId::P1]);
+    assert_eq!(m.column(SignalId::Z).unwrap(), &[0.04, 0.0399]);
+}

@@ -119,8 +119,9 @@ fn failed_combinations_are_reported_and_the_rest_complete() {
         "{}",
         lines[5]
     );
-    // A solver failure (a smallest step no run can keep) is a row's error too.
-    let v = json_of(&run(&[
+    // A solver failure (a smallest step no run can keep) is a row's error too; a study whose
+    // every run failed still lists them, and exits 1 saying so.
+    let o = run(&[
         "sweep",
         "--scenario",
         PAPER,
@@ -129,7 +130,10 @@ fn failed_combinations_are_reported_and_the_rest_complete() {
         "--h-min",
         "0.01",
         "--json",
-    ]));
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("every one of the 2 runs failed"));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     for r in v["runs"].as_array().unwrap() {
         assert!(
             r["error"].as_str().unwrap().contains("stopped at t ="),
@@ -417,4 +421,25 @@ fn a_fit_says_when_the_data_cannot_determine_a_parameter() {
         &["does not measure it"],
     );
     fails_with(&fit(&["--free", "nope"]), &["unknown parameter `nope`"]);
+}
+
+/// A study whose every run fails says so and exits 1, without an empty figure (issue 23).
+#[test]
+fn a_study_whose_every_run_fails_exits_non_zero_without_a_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let fig = dir.path().join("f.png");
+    let o = common::run(&[
+        "sweep",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--vary",
+        "F_c=-3,-2",
+        "--plot",
+        fig.to_str().unwrap(),
+    ]);
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("every one of the 2 runs failed"), "{err}");
+    assert!(err.contains("no figure was written"), "{err}");
+    assert!(!fig.exists());
 }

@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use anyhow::anyhow;
 use clap::Args;
+use hydropos_core::limits;
 
 use super::common::{emit, ParamArgs, SolverArgs, Switch};
 use super::simulate::load_scenario;
@@ -41,9 +41,9 @@ pub struct FitArgs {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Threads for the Jacobian's columns (default: one per core).
-    #[arg(long, value_name = "N")]
-    pub jobs: Option<usize>,
+    /// Threads (default: one per core; at most 4 per core).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub jobs: Option<i64>,
     /// Start with the damper connected or not (overrides the scenario's start).
     #[arg(long, value_name = "on|off")]
     pub damper: Option<Switch>,
@@ -53,9 +53,7 @@ pub struct FitArgs {
 
 pub fn run(a: FitArgs) -> anyhow::Result<()> {
     let config = a.solver.config()?;
-    if a.jobs == Some(0) {
-        return Err(anyhow!("--jobs 0 is not allowed: give 1 or more threads"));
-    }
+    let jobs = limits::jobs(a.jobs)?;
     let weights = match &a.weights {
         Some(w) => parse_weights(w)?,
         None => Vec::new(),
@@ -77,7 +75,7 @@ pub fn run(a: FitArgs) -> anyhow::Result<()> {
         free: a.free.iter().map(|s| s.trim().to_string()).collect(),
         weights,
         config,
-        jobs: a.jobs,
+        jobs,
     };
     let res = fit(&start, &scenario, &measured, &spec)?;
     if let Some(out) = &a.out {

@@ -37,8 +37,8 @@ pub struct SimulateArgs {
     pub sample_dt: f64,
     /// The most samples the CSV and the recording may hold (a guard against a slip of
     /// --sample-dt or --duration filling the disk).
-    #[arg(long, value_name = "N", default_value_t = limits::MAX_ROWS)]
-    pub max_rows: u64,
+    #[arg(long, value_name = "N", default_value_t = limits::MAX_ROWS as i64, allow_negative_numbers = true)]
+    pub max_rows: i64,
     /// Write the trajectory as CSV (SI units) to FILE.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
@@ -260,7 +260,12 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             (true, false) => "the CSV, sampled",
             _ => "the recording, sampled",
         };
-        limits::rows(what, sc.duration, a.sample_dt, a.max_rows)?;
+        limits::rows(
+            what,
+            sc.duration,
+            a.sample_dt,
+            limits::count("--max-rows", a.max_rows)?,
+        )?;
     }
     // Every output is checked against the inputs and each other before anything is made.
     let mut plan = OutputPlan::new();

@@ -5,6 +5,7 @@ use std::sync::atomic::AtomicBool;
 
 use anyhow::anyhow;
 use clap::Args;
+use hydropos_core::limits;
 
 use super::common::{emit, progress_bar, ParamArgs, SolverArgs, Switch};
 use super::record;
@@ -13,7 +14,7 @@ use hydropos_core::analysis::paper::ROWS;
 use hydropos_core::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER};
 use hydropos_core::analysis::quality::QualityFactors;
 use hydropos_core::model::Params;
-use hydropos_core::outputs;
+use hydropos_core::outputs::{self, Kept};
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::study::run::{run_study, CaseError, Row, Study, NOT_RUN};
 use hydropos_core::study::spec::{shares, Share, Spec};
@@ -35,15 +36,20 @@ pub struct SweepArgs {
     #[arg(long, value_name = "N")]
     pub samples: Option<usize>,
     /// Seed of a tolerance study's draw (the same seed gives the same study).
-    #[arg(long, value_name = "S", default_value_t = 1)]
-    pub seed: u64,
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1,
+        allow_negative_numbers = true
+    )]
+    pub seed: i64,
     /// A limit on a quality factor, e.g. "deviation_mm<=2": the share of runs within it is
     /// printed (repeatable).
     #[arg(long, value_name = "FACTOR<=X")]
     pub spec: Vec<String>,
-    /// Threads (default: one per core).
-    #[arg(long, value_name = "N")]
-    pub jobs: Option<usize>,
+    /// Threads (default: one per core; at most 4 per core).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub jobs: Option<i64>,
     /// Start with the damper connected or not (overrides the scenario's start).
     #[arg(long, value_name = "on|off")]
     pub damper: Option<Switch>,
@@ -66,9 +72,8 @@ pub struct SweepArgs {
 
 pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     let config = a.solver.config()?;
-    if a.jobs == Some(0) {
-        return Err(anyhow!("--jobs 0 is not allowed: give 1 or more threads"));
-    }
+    let jobs = limits::jobs(a.jobs)?;
+    let seed = limits::count("--seed", a.seed)?;
     let varies = a
         .vary
         .iter()
@@ -79,7 +84,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
         .iter()
         .map(|s| Spec::parse(s))
         .collect::<Result<Vec<_>, _>>()?;
-    let plan = Plan::new(&varies, a.samples, a.seed)?;
+    let plan = Plan::new(&varies, a.samples, seed)?;
     if a.plot.is_some() {
         check_plottable(&plan).map_err(|e| anyhow!("{e}"))?;
     }
@@ -108,7 +113,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     record::catch_interrupt();
     let cancel = AtomicBool::new(false);
     let progress = progress_bar(n as u64, "runs {pos}/{len}");
-    let rows = run_study(&study, a.jobs, Some(&cancel), &|_row| {
+    let rows = run_study(&study, jobs, Some(&cancel), &|_row| {
         if record::interrupted() {
             cancel.store(true, std::sync::atomic::Ordering::Relaxed);
         }
@@ -119,31 +124,79 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
         .iter()
         .any(|r| matches!(r.outcome, Err(CaseError::NotRun)));
     let shares = shares(&specs, &rows);
+    let failed_all = !interrupted && rows.iter().all(|r| r.outcome.is_err());
 
+    // An interrupted study never replaces an existing CSV (its rows go beside it as
+    // .incomplete), and neither it nor a study whose every run failed draws a figure.
+    let mut said: Vec<String> = Vec::new();
     if let Some(p) = &a.csv {
-        outputs::write_text("--csv", p, &csv_text(&study.plan, &rows))?;
+        let text = csv_text(&study.plan, &rows);
+        let kept = outputs::write_whole_or_incomplete("--csv", p, !interrupted, |w| {
+            w.write_all(text.as_bytes())
+        })?;
+        if interrupted {
+            said.push(match kept {
+                Kept::AtTarget(k) => format!(
+                    "the study's CSV is incomplete: `{}` holds the runs that were done",
+                    k.display()
+                ),
+                Kept::Beside { target, kept } => format!(
+                    "`{}` was left as it was; the incomplete study is in `{}`",
+                    target.display(),
+                    kept.display()
+                ),
+                Kept::Nothing => "no CSV was kept".to_string(),
+            });
+        }
     }
-    if let Some(p) = &a.plot {
-        let marks = marks(&study, &base, &rows, &specs, &shares, &a.scenario);
-        write_study_figure(p, &study.plan, &rows, &marks)?;
-    }
+    let figure_written = match &a.plot {
+        Some(p) if !interrupted && !failed_all => {
+            let marks = marks(&study, &base, &rows, &specs, &shares, &a.scenario);
+            write_study_figure(p, &study.plan, &rows, &marks)?;
+            true
+        }
+        Some(p) => {
+            said.push(format!("no figure was written to `{}`", p.display()));
+            false
+        }
+        None => false,
+    };
     if a.json {
         emit(&format!("{}\n", json_value(&study.plan, &rows, &shares)))?;
     } else {
         emit(&text(&study, &rows, &shares))?;
-        for (flag, p) in [("CSV", &a.csv), ("figure", &a.plot)] {
-            if let Some(p) = p {
-                emit(&format!("{flag} written to {}\n", p.display()))?;
+        if !interrupted {
+            if let Some(p) = &a.csv {
+                emit(&format!("CSV written to {}\n", p.display()))?;
+            }
+        }
+        if figure_written {
+            if let Some(p) = &a.plot {
+                emit(&format!("figure written to {}\n", p.display()))?;
             }
         }
     }
+    let said = if said.is_empty() {
+        String::new()
+    } else {
+        format!("; {}", said.join("; "))
+    };
     if interrupted {
         return Err(anyhow!(
-            "{}: {} of {n} runs were not run; their rows say \"{NOT_RUN}\"",
+            "{}: {} of {n} runs were not run; their rows say \"{NOT_RUN}\"{said}",
             hydropos_core::interrupt::INTERRUPTED,
             rows.iter()
                 .filter(|r| matches!(r.outcome, Err(CaseError::NotRun)))
                 .count()
+        ));
+    }
+    if failed_all {
+        let first = rows
+            .iter()
+            .find_map(|r| r.outcome.as_ref().err())
+            .map_or(String::new(), |e| format!(" (the first: {e})"));
+        return Err(anyhow!(
+            "every one of the {n} runs failed{first}: the study has no results{said}"
         ));
     }
     Ok(())

@@ -97,3 +97,28 @@ fn bytes(b: f64) -> String {
         b => format!("{:.0} kB", b / 1e3),
     }
 }
+
+/// The most threads a study may ask for, per core: more only share the cores (each run is
+/// CPU-bound) while every thread takes its own stack (`--jobs 100000` aborted).
+pub const JOBS_PER_CORE: usize = 4;
+
+/// `--jobs`: threads of a study, 1 … [`JOBS_PER_CORE`] × the cores; None: one per core.
+pub fn jobs(v: Option<i64>) -> anyhow::Result<Option<usize>> {
+    let Some(v) = v else { return Ok(None) };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max = JOBS_PER_CORE * cores;
+    match usize::try_from(v) {
+        Ok(n) if (1..=max).contains(&n) => Ok(Some(n)),
+        _ => Err(anyhow!(
+            "--jobs {v} is not allowed: a whole number of threads in [1, {max}] ({JOBS_PER_CORE} \
+             per core on this machine's {cores}; more only share the cores, each with its own \
+             stack); leave it out for one per core"
+        )),
+    }
+}
+
+/// A count that must not be negative (`--seed`, `--max-rows`): the argument, its value and
+/// what is allowed, instead of the command line's "unexpected argument" for `-1`.
+pub fn count(arg: &str, v: i64) -> anyhow::Result<u64> {
+    u64::try_from(v).map_err(|_| anyhow!("{arg} {v} is not allowed: a whole number >= 0"))
+}

@@ -82,6 +82,7 @@ impl fmt::Display for MeasuredError {
 fn unit_matches(unit: &str, written: &str) -> bool {
     let w: String = written
         .trim()
+        .trim_matches('"')
         .trim_start_matches('[')
         .trim_end_matches(']')
         .chars()
@@ -109,6 +110,8 @@ impl Measurement {
 
     /// Parses measurement CSV text; `origin` names it in messages.
     pub fn from_csv_str(text: &str, origin: &str) -> Result<Self, MeasuredError> {
+        // Excel's "CSV UTF-8" starts with a byte-order mark
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let err =
             |line: Option<usize>, column: Option<(usize, String)>, message: String| MeasuredError {
                 origin: origin.to_string(),
@@ -134,7 +137,11 @@ impl Measurement {
                 format!("no header: the file must start (after # comments) with a line naming its columns, e.g. `t,z,p1,p2`; allowed columns: {}", known()),
             ));
         };
-        let names: Vec<&str> = head.split(',').map(str::trim).collect();
+        // spreadsheets quote the names: "t","z"
+        let names: Vec<&str> = head
+            .split(',')
+            .map(|n| n.trim().trim_matches('"').trim())
+            .collect();
         let mut t_col = None;
         let mut signals: Vec<(usize, SignalId)> = Vec::new();
         for (k, name) in names.iter().enumerate() {
