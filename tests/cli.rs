@@ -272,67 +272,40 @@ fn solver_failure_keeps_the_rows_written_so_far() {
 #[test]
 fn jobs_seeds_and_row_caps_are_checked_with_their_allowed_range() {
     let sc = "assets/scenarios/paper_no_damper.toml";
-    for args in [
-        &[
-            "sweep",
-            "--scenario",
-            sc,
-            "--vary",
-            "F_c=50:150:3",
-            "--jobs",
-            "100000",
-        ][..],
-        &[
-            "sweep",
-            "--scenario",
-            sc,
-            "--vary",
-            "F_c=50:150:3",
-            "--jobs",
-            "-1",
-        ],
-        &[
-            "sweep",
-            "--scenario",
-            sc,
-            "--vary",
-            "F_c=50:150:3",
-            "--jobs",
-            "0",
-        ],
-        &[
-            "fit",
-            "--scenario",
-            sc,
-            "--measured",
-            "tests/data/rig_no_damper.csv",
-            "--free",
-            "F_c",
-            "--jobs",
-            "100000",
-        ],
+    let sweep = ["sweep", "--scenario", sc, "--vary", "F_c=50:150:3"];
+    let fit = [
+        "fit",
+        "--scenario",
+        sc,
+        "--measured",
+        "tests/data/rig_no_damper.csv",
+        "--free",
+        "F_c",
+    ];
+    for (command, v) in [
+        (&sweep[..], "100000"),
+        (&sweep[..], "-1"),
+        (&sweep[..], "0"),
+        (&fit[..], "100000"),
     ] {
-        let v = args[args.len() - 1];
+        let args: Vec<&str> = command.iter().copied().chain(["--jobs", v]).collect();
         fails_with(
-            &run(args),
+            &run(&args),
             &[
                 &format!("--jobs {v} is not allowed"),
                 "a whole number of threads in [1, ",
             ],
         );
     }
+    let tolerance = ["--vary", "l=normal:5.279e-4:1e-5", "--samples", "3"];
+    let args: Vec<&str> = sweep[..3]
+        .iter()
+        .chain(&tolerance)
+        .copied()
+        .chain(["--seed", "-1"])
+        .collect();
     fails_with(
-        &run(&[
-            "sweep",
-            "--scenario",
-            sc,
-            "--vary",
-            "l=normal:5.279e-4:1e-5",
-            "--samples",
-            "3",
-            "--seed",
-            "-1",
-        ]),
+        &run(&args),
         &["--seed -1 is not allowed: a whole number >= 0"],
     );
     fails_with(

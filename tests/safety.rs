@@ -552,29 +552,26 @@ fn ctrl_c_while_waiting_for_a_silent_viewer_exits_within_a_second() {
     assert!(!d.path().join("r.rrd").exists());
 }
 
+/// A 60 s copy of the workspace's scenario (`long.toml`), and hydropos `args` in `d` started
+/// on it, its stderr piped.
+fn spawn_long(d: &Path, args: &[&str]) -> std::process::Child {
+    let text = std::fs::read_to_string(d.join("s.toml"))
+        .unwrap()
+        .replace("duration = 0.002", "duration = 60");
+    std::fs::write(d.join("long.toml"), text).unwrap();
+    let mut all = vec!["simulate", "--scenario", "long.toml"];
+    all.extend_from_slice(args);
+    cmd(d, &all)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 #[test]
 fn sigterm_closes_the_outputs_and_says_what_they_hold() {
     let d = workspace();
-    let text = std::fs::read_to_string(d.path().join("s.toml"))
-        .unwrap()
-        .replace("duration = 0.002", "duration = 60");
-    std::fs::write(d.path().join("long.toml"), text).unwrap();
-    let mut child = cmd(
-        d.path(),
-        &[
-            "simulate",
-            "--scenario",
-            "long.toml",
-            "--record",
-            "r.rrd",
-            "--csv",
-            "r.csv",
-        ],
-    )
-    .stdout(Stdio::null())
-    .stderr(Stdio::piped())
-    .spawn()
-    .unwrap();
+    let mut child = spawn_long(d.path(), &["--record", "r.rrd", "--csv", "r.csv"]);
     std::thread::sleep(Duration::from_millis(1500));
     let t = Instant::now();
     Command::new("kill")
@@ -991,29 +988,11 @@ fn an_explicit_link_is_written_through_and_the_mode_is_kept() {
 #[test]
 fn an_interrupted_run_keeps_an_existing_event_list() {
     let d = workspace();
-    let text = std::fs::read_to_string(d.path().join("s.toml"))
-        .unwrap()
-        .replace("duration = 0.002", "duration = 60");
-    std::fs::write(d.path().join("long.toml"), text).unwrap();
     std::fs::write(d.path().join("ev.csv"), b"precious\n").unwrap();
-    let child = cmd(
+    let child = spawn_long(
         d.path(),
-        &[
-            "simulate",
-            "--scenario",
-            "long.toml",
-            "--events",
-            "ev.csv",
-            "--record",
-            "r.rrd",
-            "--csv",
-            "r.csv",
-        ],
-    )
-    .stdout(Stdio::null())
-    .stderr(Stdio::piped())
-    .spawn()
-    .unwrap();
+        &["--events", "ev.csv", "--record", "r.rrd", "--csv", "r.csv"],
+    );
     std::thread::sleep(Duration::from_millis(1500));
     Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
