@@ -335,6 +335,9 @@ fn csv_field(s: &str) -> String {
 }
 
 /// One row per run and move (a failed run: one row with its error).
+/// The text table's column widths of the five factors, in the order of `ROWS`.
+const FACTOR_WIDTHS: [usize; 5] = [9, 10, 9, 9, 10];
+
 pub fn csv_text(plan: &Plan, rows: &[Row]) -> String {
     let mut out = String::from("run");
     for n in &plan.names {
@@ -355,19 +358,18 @@ pub fn csv_text(plan: &Plan, rows: &[Row]) -> String {
         match &r.outcome {
             Ok(moves) if !moves.is_empty() => {
                 for (k, m) in moves.iter().enumerate() {
-                    let q = &m.factors;
+                    // the factors in the header's order: the paper's table's
+                    let factors: String = ROWS
+                        .iter()
+                        .map(|row| format!(",{}", (row.get)(&m.factors)))
+                        .collect();
                     out.push_str(&format!(
-                        "{head},{},{},{},{},{},{},{},{},{},{},\n",
+                        "{head},{},{},{},{},{}{factors},\n",
                         k + 1,
                         m.from.map_or(String::new(), |f| f.to_string()),
                         m.to,
                         m.t_start,
                         m.t_end,
-                        q.overshoot_pct,
-                        q.setting_time_ms,
-                        q.time_constant_ms,
-                        q.oscillation_pct,
-                        q.deviation_mm
                     ));
                 }
             }
@@ -412,19 +414,21 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
                 match &r.outcome {
                     Ok(moves) => {
                         for m in moves {
-                            let q = &m.factors;
+                            // the paper's table's factors, each to its printed digits
+                            let factors: String = ROWS
+                                .iter()
+                                .zip(FACTOR_WIDTHS)
+                                .map(|(row, w)| {
+                                    format!(" {:>w$.d$}", (row.get)(&m.factors), d = row.decimals)
+                                })
+                                .collect();
                             out.push_str(&format!(
-                                "{vals}{:>6} {:>9.2} {:>10.1} {:>9.1} {:>9.1} {:>10.3}\n",
+                                "{vals}{:>6}{factors}\n",
                                 format!(
                                     "{}>{}",
                                     m.from.map_or("-".into(), |f| f.to_string()),
                                     m.to
                                 ),
-                                q.overshoot_pct,
-                                q.setting_time_ms,
-                                q.time_constant_ms,
-                                q.oscillation_pct,
-                                q.deviation_mm
                             ));
                         }
                         if moves.is_empty() {
