@@ -478,3 +478,19 @@ fn the_command_line_lists_the_events_at_the_end() {
     let csv = std::fs::read_to_string(&events).unwrap();
     assert!(csv.lines().any(|l| l.starts_with("0.3,sleeve")), "{csv}");
 }
+
+/// The window's core plays a scenario to its end through the same driver: the end's changes
+/// are in its log and in force when it stops.
+#[test]
+fn the_window_applies_and_lists_the_events_at_the_scenarios_end() {
+    let sc = ends_with_events();
+    let mut core = hydropos::app::AppCore::new(paper(), Target::T3, false).unwrap();
+    core.play_scenario(&sc).unwrap();
+    core.run_to(sc.duration);
+    let kinds = kinds_at(&core.log, 0.02);
+    for k in [EventKind::Valve1, EventKind::Valve2, EventKind::Sleeve] {
+        assert!(kinds.contains(&k), "{k:?} at the end: {kinds:?}");
+    }
+    let c = core.run.simulation().controls();
+    assert!(!c.valve_1 && c.valve_2 && c.sleeve_deg == 90.0, "{c:?}");
+}
