@@ -500,15 +500,8 @@ pub fn create(arg: &str, path: &Path) -> Result<(File, Staged), OutputError> {
                 .into_parts();
             Ok((f, staged(Mode::Replace(temp))))
         }
-        Found::Descriptor(fd) => {
-            let f = duplicate(fd).map_err(|e| io_error(arg, path, &e))?;
-            Ok((f, staged(Mode::InPlace)))
-        }
-        Found::Special => {
-            let f = OpenOptions::new()
-                .write(true)
-                .open(path)
-                .map_err(|e| io_error(arg, path, &e))?;
+        Found::Special | Found::Descriptor(_) => {
+            let f = open_in_place(&r.found, path).map_err(|e| io_error(arg, path, &e))?;
             Ok((f, staged(Mode::InPlace)))
         }
         Found::Folder => Err(OutputError::IsFolder {
@@ -606,6 +599,14 @@ fn temp_replacing(real: &Path) -> io::Result<tempfile::NamedTempFile> {
         std::fs::set_permissions(temp.path(), m.permissions())?;
     }
     Ok(temp)
+}
+
+/// A device, pipe or descriptor opened to be written where it is (never replaced).
+fn open_in_place(found: &Found, path: &Path) -> io::Result<File> {
+    match found {
+        Found::Descriptor(fd) => duplicate(*fd),
+        _ => OpenOptions::new().write(true).open(path),
+    }
 }
 
 /// A duplicate of this process's descriptor `fd` (it shares the offset: output written to
@@ -747,11 +748,7 @@ pub fn write_whole(
             })
         }
         Found::Special | Found::Descriptor(_) => {
-            let mut f = match r.found {
-                Found::Descriptor(fd) => duplicate(fd),
-                _ => OpenOptions::new().write(true).open(path),
-            }
-            .map_err(|e| io_error(arg, path, &e))?;
+            let mut f = open_in_place(&r.found, path).map_err(|e| io_error(arg, path, &e))?;
             write(&mut f)
                 .and_then(|()| f.flush())
                 .map_err(|e| io_error(arg, path, &e))?;

@@ -39,7 +39,7 @@ pub struct SimConfig {
     /// Locate the piston's stick, turn and slip and the spool's end stops on steps at a
     /// thousandth of `rtol` (the approach to rest and the step that holds a switch), so that
     /// an event's time does not depend on the tolerance. On by default; off only to measure
-    /// what it costs (`benches/simulation.rs`).
+    /// what it costs (`crates/core/benches/simulation.rs`).
     pub locate_switches: bool,
 }
 
@@ -523,6 +523,18 @@ impl Simulation {
         (to_rest < APPROACH_STEPS * h).then_some(self.t + 2.0 * to_rest)
     }
 
+    /// Parks the run's own stepper and steps at the locating tolerance until `until` or the next
+    /// switch; false when the run's tolerance is fine enough already (nothing changes).
+    fn park(&mut self, until: f64) -> bool {
+        let Some(fine) = self.locating_rtol() else {
+            return false;
+        };
+        let finer = Self::solver_at(&self.controls, &self.config, fine);
+        let own = std::mem::replace(&mut self.solver, finer);
+        self.parked = Some((own, until));
+        true
+    }
+
     /// Hands the stepping back to the run's own stepper after a switch was located on finer
     /// steps (or when a control change or a cut ends the search); it restarts from the state
     /// there.
@@ -578,24 +590,12 @@ impl Simulation {
     }
     /// Work done by the solver so far.
     pub fn stats(&self) -> SolverStats {
-        let mut s = self.solver.stats;
+        let mut s = self.stats;
+        s += self.solver.stats;
         if let Some((own, _)) = &self.parked {
-            let o = own.stats;
-            s.steps += o.steps;
-            s.rejected += o.rejected;
-            s.rhs_evals += o.rhs_evals;
-            s.jacobians += o.jacobians;
-            s.factorizations += o.factorizations;
-            s.newton_iters += o.newton_iters;
+            s += own.stats;
         }
-        SolverStats {
-            steps: self.stats.steps + s.steps,
-            rejected: self.stats.rejected + s.rejected,
-            rhs_evals: self.stats.rhs_evals + s.rhs_evals,
-            jacobians: self.stats.jacobians + s.jacobians,
-            factorizations: self.stats.factorizations + s.factorizations,
-            newton_iters: self.stats.newton_iters + s.newton_iters,
-        }
+        s
     }
 
     /// What the renderer, plots and recorder read.
@@ -657,22 +657,14 @@ impl Simulation {
     /// piece had ended at `t`: the run driver does this before a control change at a time the
     /// solver has already stepped past, so a change lands exactly where it was made.
     pub fn cut_at(&mut self, t: f64) {
-        let Some(p) = self.piece.as_mut() else { return };
+        let Some(p) = self.piece.as_ref() else { return };
         let tl = t - p.origin;
         if !(tl > p.step.t0 && tl < p.step.t1()) {
             return;
         }
-        let p = {
-            // a cut ends a search for a switch: the state at t is taken as it is
-            if let Some((own, _)) = self.parked.take() {
-                self.retire_solver();
-                self.solver = own;
-            }
-            match self.piece.as_mut() {
-                Some(p) => p,
-                None => return,
-            }
-        };
+        // a cut ends a search for a switch: the state at t is taken as it is
+        self.unpark();
+        let Some(p) = self.piece.as_mut() else { return };
         p.step = p.step.truncated(tl);
         let mut x = State::from_slice(&p.step.y1(), &p.rest);
         if p.friction == Friction::Stuck {
@@ -693,13 +685,7 @@ impl Simulation {
     }
 
     fn retire_solver(&mut self) {
-        let s = self.solver.stats;
-        self.stats.steps += s.steps;
-        self.stats.rejected += s.rejected;
-        self.stats.rhs_evals += s.rhs_evals;
-        self.stats.jacobians += s.jacobians;
-        self.stats.factorizations += s.factorizations;
-        self.stats.newton_iters += s.newton_iters;
+        self.stats += self.solver.stats;
     }
 
     /// A stuck piston whose pressure force now exceeds friction starts sliding.
@@ -826,11 +812,7 @@ impl Simulation {
         }
         if self.parked.is_none() {
             if let Some(until) = self.approaching_rest() {
-                if let Some(fine) = self.locating_rtol() {
-                    let finer = Self::solver_at(&self.controls, &self.config, fine);
-                    let own = std::mem::replace(&mut self.solver, finer);
-                    self.parked = Some((own, until));
-                }
+                self.park(until);
             }
         }
         self.rebase();
@@ -870,14 +852,11 @@ impl Simulation {
         // stays where it was), a stepper at the locating tolerance takes over until it has
         // found the switch or passed the dropped step's end, then the run's own stepper goes
         // on from there. It costs a few steps per switch, not a finer tolerance everywhere.
-        if (hit.is_some() || stop_hit.is_some()) && self.parked.is_none() {
-            if let Some(fine) = self.locating_rtol() {
-                let until = self.origin + self.step.t1();
-                let finer = Self::solver_at(&self.controls, &self.config, fine);
-                let own = std::mem::replace(&mut self.solver, finer);
-                self.parked = Some((own, until));
-                return self.step_piece(t_limit);
-            }
+        if (hit.is_some() || stop_hit.is_some())
+            && self.parked.is_none()
+            && self.park(self.origin + self.step.t1())
+        {
+            return self.step_piece(t_limit);
         }
         // The last piece's buffers are reused: this runs at every step.
         let mut piece = Piece {

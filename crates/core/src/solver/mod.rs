@@ -52,6 +52,18 @@ pub struct SolverStats {
     pub newton_iters: usize,
 }
 
+impl std::ops::AddAssign for SolverStats {
+    /// Adds another stepper's counters (a simulation counts the work of every stepper it had).
+    fn add_assign(&mut self, o: Self) {
+        self.steps += o.steps;
+        self.rejected += o.rejected;
+        self.rhs_evals += o.rhs_evals;
+        self.jacobians += o.jacobians;
+        self.factorizations += o.factorizations;
+        self.newton_iters += o.newton_iters;
+    }
+}
+
 /// Why the solver stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolverError {
