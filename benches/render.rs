@@ -68,12 +68,15 @@ fn ui_frame(c: &mut Criterion) {
         if history_s > 0.0 {
             app.core.run_to(history_s);
             app.range = PlotRange::Full;
-            eprintln!("  {label}: {} samples of history", app.core.history.len());
+            eprintln!(
+                "  {label}: {} samples of history",
+                app.core.run.history.len()
+            );
         }
         hydropos::render::callback::WindowScene::install(
             &rs,
-            &app.core.scene,
-            app.core.scene_generation,
+            &app.core.run.scene,
+            app.core.run.scene_generation,
         );
         app.gpu_ready = true;
         let mut h = Harness::builder()

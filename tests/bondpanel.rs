@@ -187,13 +187,13 @@ fn assert_values_match(h: &Harness<'static, HydroUi>, json: &serde_json::Value) 
 fn the_values_drawn_are_the_bondgraph_commands_at_the_present_and_at_the_cursor() {
     let mut h = paused_at("paper_damper.toml", 0.05);
     open_panel(&mut h);
-    assert!(h.state().core.cursor.is_none());
+    assert!(h.state().core.playback.cursor.is_none());
     assert_values_match(&h, &json_at("paper_damper.toml", 0.05));
     // the cursor on a sample in the past: the panel follows it, exactly
     h.state_mut().core.push(Command::SetCursor(0.0213));
     settle(&mut h);
     let t = h.state().core.shown_time();
-    assert!(h.state().core.cursor.is_some() && (t - 0.0213).abs() < HISTORY_DT);
+    assert!(h.state().core.playback.cursor.is_some() && (t - 0.0213).abs() < HISTORY_DT);
     assert_values_match(&h, &json_at("paper_damper.toml", t));
     // the damper's part is there and says so in the title
     assert!(h.state().bondgraph.last.as_ref().unwrap().damper);
@@ -292,18 +292,18 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
     assert!(h.query_by_label("probe 1_A → TF_A:").is_some());
     // at the present (the last sample): the bond's values now, in the panes' units
     let core = &h.state().core;
-    let i = core.history.len() - 1;
+    let i = core.run.history.len() - 1;
     let snap = core.snapshot();
     // (the last sample's time is the grid's, a rounding away from the present's 0.06 s)
-    assert!((core.history.t[i] - snap.t).abs() < 1e-12);
+    assert!((core.run.history.t[i] - snap.t).abs() < 1e-12);
     let v = probes::graph(true)
-        .evaluate(core.run.model(), &snap)
+        .evaluate(core.run.runner.model(), &snap)
         .unwrap()
         .bonds[b as usize];
     let want = [v.effort * 1e-6, v.flow * 6e4, v.effort * v.flow];
     for (p, w) in panes.iter().zip(want) {
         let Pane::Probe(pp) = *p else { unreachable!() };
-        let got = core.probes.value(pp, i).unwrap();
+        let got = core.run.probes.value(pp, i).unwrap();
         assert!(
             (got - w).abs() <= 1e-9 * w.abs().max(1e-9),
             "{p:?}: {got} vs {w}"
@@ -311,7 +311,7 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
     }
     // over the whole past, exact: the batch run's values at every sample
     let batch = batch_values(file, id, snap.t);
-    assert_eq!(batch.len(), core.history.len());
+    assert_eq!(batch.len(), core.run.history.len());
     let pe = ProbePane {
         bond: b,
         q: Quantity::Effort,
@@ -321,10 +321,10 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
         q: Quantity::Flow,
     };
     for (k, (t, e, f)) in batch.iter().enumerate() {
-        assert_eq!(core.history.t[k], *t);
+        assert_eq!(core.run.history.t[k], *t);
         let (ge, gf) = (
-            core.probes.value(pe, k).unwrap(),
-            core.probes.value(pf, k).unwrap(),
+            core.run.probes.value(pe, k).unwrap(),
+            core.run.probes.value(pf, k).unwrap(),
         );
         assert!(
             (ge - e * 1e-6).abs() <= 1e-9 * (e * 1e-6).abs().max(1e-9),
@@ -340,13 +340,13 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
     settle(&mut h);
     let core = &h.state().core;
     let tc = core.shown_time();
-    let kc = core.history.nearest(tc).unwrap();
-    assert_eq!(core.history.t[kc], tc);
+    let kc = core.run.history.nearest(tc).unwrap();
+    assert_eq!(core.run.history.t[kc], tc);
     let c = h.state().bondgraph.last.as_ref().unwrap();
     assert_eq!(c.values.t, tc);
     let at_cursor = c.values.bonds[b as usize].effort;
     assert_eq!(
-        core.probes.value(pe, kc).unwrap(),
+        core.run.probes.value(pe, kc).unwrap(),
         ProbePane::unit(pe).from_si(at_cursor)
     );
     // the probe pane's readout under the pointer is the bond's value at that sample (the
@@ -362,11 +362,11 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
     let hover = h.state().plots.hover.expect("over the probe pane");
     assert_eq!(hover.pane, pane);
     let core = &h.state().core;
-    let k = core.history.nearest(hover.t).unwrap();
+    let k = core.run.history.nearest(hover.t).unwrap();
     // (the values shown are the probe's, which equal the batch run's: checked above)
     let label = format!(
         "e · 1_A → TF_A = {} MPa",
-        fmt_value(core.probes.value(pe, k).unwrap())
+        fmt_value(core.run.probes.value(pe, k).unwrap())
     );
     assert!(h.query_by_label(&label).is_some(), "no readout `{label}`");
     let pp = ProbePane {
@@ -375,14 +375,14 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
     };
     let label = format!(
         "P · 1_A → TF_A = {} W",
-        fmt_value(core.probes.value(pp, k).unwrap())
+        fmt_value(core.run.probes.value(pp, k).unwrap())
     );
     assert!(h.query_by_label(&label).is_some(), "no readout `{label}`");
 
     // ✕ removes the probe and its panes
     h.get_by_label("✕").click();
     settle(&mut h);
-    assert!(h.state().core.probes.is_empty());
+    assert!(h.state().core.run.probes.is_empty());
     let shown: Vec<Pane> = h.state().pane_rects().into_iter().map(|(p, _)| p).collect();
     assert!(
         shown.iter().all(|p| !matches!(p, Pane::Probe(_))),
@@ -394,7 +394,7 @@ fn clicking_a_bond_adds_probe_panes_with_the_bonds_exact_values() {
 fn a_probe_recorded_live_equals_one_reconstructed_from_the_checkpoints() {
     // a free session with operator actions (each a checkpoint) and the damper switched on
     let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
-    core.budget = std::time::Duration::from_secs(10);
+    core.playback.budget = std::time::Duration::from_secs(10);
     let id = "1_vz-SE_c";
     core.add_probe(id);
     let b = probes::full_graph().bond_index(id).unwrap() as u8;
@@ -412,16 +412,28 @@ fn a_probe_recorded_live_equals_one_reconstructed_from_the_checkpoints() {
     core.run_to(0.4);
     // three operator actions and the timed ones: the rebuild crosses several checkpoints
     assert!(
-        core.timeline.len() >= 8,
+        core.run.timeline.len() >= 8,
         "{} checkpoints",
-        core.timeline.len()
+        core.run.timeline.len()
     );
-    let live: Vec<f64> = core.probes.get(b).unwrap().values(Quantity::Power).to_vec();
-    assert_eq!(live.len(), core.history.len());
+    let live: Vec<f64> = core
+        .run
+        .probes
+        .get(b)
+        .unwrap()
+        .values(Quantity::Power)
+        .to_vec();
+    assert_eq!(live.len(), core.run.history.len());
     // the same bond probed now: re-served from the checkpoints
     core.remove_probe(id);
     core.add_probe(id);
-    let rebuilt = core.probes.get(b).unwrap().values(Quantity::Power).to_vec();
+    let rebuilt = core
+        .run
+        .probes
+        .get(b)
+        .unwrap()
+        .values(Quantity::Power)
+        .to_vec();
     assert_eq!(rebuilt.len(), live.len());
     for (k, (a, r)) in live.iter().zip(&rebuilt).enumerate() {
         assert!(a.is_finite(), "sample {k} has no value");
@@ -429,26 +441,40 @@ fn a_probe_recorded_live_equals_one_reconstructed_from_the_checkpoints() {
             a.to_bits(),
             r.to_bits(),
             "sample {k} (t = {}): {a} vs {r}",
-            core.history.t[k]
+            core.run.history.t[k]
         );
     }
     // the damper's bond has values only while the damper is connected
     let bd = probes::full_graph().bond_index(damper_bond).unwrap() as u8;
-    let d = core.probes.get(bd).unwrap().values(Quantity::Flow);
-    let k_on = core.history.t.iter().position(|&t| t > 0.125).unwrap();
+    let d = core.run.probes.get(bd).unwrap().values(Quantity::Flow);
+    let k_on = core.run.history.t.iter().position(|&t| t > 0.125).unwrap();
     assert!(d[..100].iter().all(|v| v.is_nan()));
     assert!(d[k_on..].iter().all(|v| v.is_finite()));
     // continue from an instant in the past: the probes are cut back with the history
     core.push(Command::SetCursor(0.2));
     core.push(Command::ContinueFromHere);
     core.frame(0.0);
-    let n = core.history.len();
-    assert_eq!(core.probes.get(b).unwrap().values(Quantity::Power).len(), n);
+    let n = core.run.history.len();
+    assert_eq!(
+        core.run
+            .probes
+            .get(b)
+            .unwrap()
+            .values(Quantity::Power)
+            .len(),
+        n
+    );
     core.run_to(0.3);
-    let after: Vec<f64> = core.probes.get(b).unwrap().values(Quantity::Power).to_vec();
+    let after: Vec<f64> = core
+        .run
+        .probes
+        .get(b)
+        .unwrap()
+        .values(Quantity::Power)
+        .to_vec();
     core.remove_probe(id);
     core.add_probe(id);
-    let again = core.probes.get(b).unwrap().values(Quantity::Power);
+    let again = core.run.probes.get(b).unwrap().values(Quantity::Power);
     assert_eq!(after.len(), again.len());
     assert!(after
         .iter()
@@ -458,7 +484,7 @@ fn a_probe_recorded_live_equals_one_reconstructed_from_the_checkpoints() {
     for id in ["0_p1-1_R11", "0_p2-1_R21", "0_l1-1_l1"] {
         core.add_probe(id);
     }
-    assert_eq!(core.probes.probes.len(), probes::MAX_PROBES);
+    assert_eq!(core.run.probes.probes.len(), probes::MAX_PROBES);
     assert!(core
         .notice
         .as_ref()

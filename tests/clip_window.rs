@@ -43,7 +43,7 @@ fn request(core: &AppCore) -> ClipRequest {
         size: SIZE,
         overlay: false,
         dark: true,
-        camera: core.scene.camera(CameraPreset::Section),
+        camera: core.run.scene.camera(CameraPreset::Section),
     }
 }
 
@@ -70,9 +70,9 @@ fn files(dir: &Path) -> Vec<std::path::PathBuf> {
 
 /// The scene at the run's exact state at `t` (from the timeline), rendered as the clip does.
 fn picture_at(core: &AppCore, gpu: &mut Headless, r: &ClipRequest, t: f64) -> image::RgbImage {
-    let c = core.timeline.cursor_at(t).unwrap().unwrap();
+    let c = core.run.timeline.cursor_at(t).unwrap().unwrap();
     assert!((c.time() - t).abs() < 1e-12);
-    let state = SceneState::from_snapshot(&core.scene, &c.snapshot());
+    let state = SceneState::from_snapshot(&core.run.scene, &c.snapshot());
     let img = gpu
         .render(&state, &r.camera, r.size, &RenderStyle::dark())
         .unwrap();
@@ -108,7 +108,7 @@ fn a_clip_of_the_history_has_every_frame_at_its_exact_state() {
     assert!(mean_diff(&frames[0], &frames[3]) > 0.5);
     // Frame 2 is the run's state at t = 2/30 s (up to the GIF's 256 colours), and closer to
     // it than to the state 5 ms later.
-    let mut gpu = Headless::new(&core.scene).unwrap();
+    let mut gpu = Headless::new(&core.run.scene).unwrap();
     let exact = picture_at(&core, &mut gpu, &r, 2.0 / 30.0);
     let later = picture_at(&core, &mut gpu, &r, 2.0 / 30.0 + 0.005);
     let d = mean_diff(&frames[2], &exact);
@@ -189,14 +189,14 @@ fn an_unwritable_folder_is_named_and_the_window_goes_on() {
 fn the_export_clip_button_renders_in_the_background_and_says_what_it_wrote() {
     let dir = tempfile::tempdir().unwrap();
     let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
-    core.record_dir = dir.path().join("clips");
+    core.outputs.record_dir = dir.path().join("clips");
     let mut h = Harness::builder()
         .with_size([1280.0, 800.0])
         .with_step_dt(1.0 / 60.0)
         .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
     h.get_by_label("Reverse valves").click();
     h.run_steps(20);
-    h.state_mut().core.playing = false;
+    h.state_mut().core.playback.playing = false;
     h.run_steps(2);
     h.get_by_label("Export clip").click();
     h.run_steps(2);

@@ -77,7 +77,7 @@ fn z_at(rows: &[(f64, f64)], t: f64) -> f64 {
 /// The piston's position in the 3D scene [m] (its transform's translation along the axis).
 fn scene_z(h: &Harness<'static, HydroUi>) -> f64 {
     let core = &h.state().core;
-    let st = SceneState::from_snapshot(&core.scene, &core.snapshot());
+    let st = SceneState::from_snapshot(&core.run.scene, &core.snapshot());
     st.part(Part::Piston).transform[3][0] as f64
 }
 
@@ -98,14 +98,14 @@ fn dragging_the_timeline_shows_the_simulations_state_at_that_time() {
     settle(&mut h);
     let core = &h.state().core;
     let t = core.shown_time();
-    assert!(core.cursor.is_some(), "the cursor is set");
+    assert!(core.playback.cursor.is_some(), "the cursor is set");
     assert!(
         (t - 0.4 * end).abs() < 0.01 * end,
         "cursor at {t} s, dragged to {}",
         0.4 * end
     );
     // on a sample of the history, and the state there is the batch run's
-    assert!(core.history.t.contains(&t), "{t} is a sample time");
+    assert!(core.run.history.t.contains(&t), "{t} is a sample time");
     let want = z_at(&rows, t);
     let snap = core.snapshot();
     assert!(
@@ -120,7 +120,7 @@ fn dragging_the_timeline_shows_the_simulations_state_at_that_time() {
         scene_z(&h)
     );
     // the 3D view now differs from the end's state
-    assert!((snap.state.z - h.state().core.run.snapshot().state.z).abs() > 1e-4);
+    assert!((snap.state.z - h.state().core.run.runner.snapshot().state.z).abs() > 1e-4);
 }
 
 #[test]
@@ -131,7 +131,7 @@ fn arrows_step_one_sample_home_and_end() {
     h.state_mut().core.push(Command::SetCursor(0.05));
     settle(&mut h);
     let t0 = h.state().core.shown_time();
-    let ts = h.state().core.history.t.clone();
+    let ts = h.state().core.run.history.t.clone();
     let i = ts.iter().position(|&t| t == t0).expect("a sample");
     h.key_press(egui::Key::ArrowLeft);
     settle(&mut h);
@@ -149,7 +149,7 @@ fn arrows_step_one_sample_home_and_end() {
     assert_eq!(h.state().core.shown_time(), ts[0]);
     h.key_press(egui::Key::End);
     settle(&mut h);
-    assert!(h.state().core.cursor.is_none());
+    assert!(h.state().core.playback.cursor.is_none());
     assert_eq!(h.state().core.shown_time(), h.state().core.time());
 }
 
@@ -159,12 +159,12 @@ fn the_cursor_state_equals_every_sample_and_replay_runs_through_the_history() {
     settle(&mut h);
     let core = &mut h.state_mut().core;
     // every 97th sample: the cursor's state is the history's sample, bit for bit
-    let ts = core.history.t.clone();
-    let zs = core.history.values(Series::Z).to_vec();
+    let ts = core.run.history.t.clone();
+    let zs = core.run.history.values(Series::Z).to_vec();
     for k in (0..ts.len() - 1).step_by(97) {
         core.push(Command::SetCursor(ts[k]));
         core.frame(0.0);
-        let z = hydropos::units::MM.from_si(core.snapshot().state.z);
+        let z = core.snapshot().state.z;
         assert_eq!(core.shown_time(), ts[k]);
         assert_eq!(z, zs[k], "sample {k} at t = {}", ts[k]);
     }
@@ -176,7 +176,7 @@ fn the_cursor_state_equals_every_sample_and_replay_runs_through_the_history() {
     core.frame(0.0);
     let t = core.shown_time();
     core.frame(1.0 / 60.0);
-    assert!(core.replaying());
+    assert!(core.playback.replaying());
     assert!((core.shown_time() - t - 0.05 / 60.0).abs() < 1e-12);
     assert_eq!(core.time(), end);
     // at 1×, half a second of frames reaches the present and stops there
@@ -184,7 +184,7 @@ fn the_cursor_state_equals_every_sample_and_replay_runs_through_the_history() {
     for _ in 0..40 {
         core.frame(1.0 / 60.0);
     }
-    assert!(core.cursor.is_none() && !core.playing);
+    assert!(core.playback.cursor.is_none() && !core.playback.playing);
     assert_eq!(core.time(), end);
 }
 
@@ -200,7 +200,7 @@ fn continue_from_here_with_a_reversal_equals_the_branched_batch_run() {
     core.push(Command::ContinueFromHere);
     core.push(Command::Control(ControlChange::ReverseValves));
     core.frame(0.0);
-    assert!(core.cursor.is_none());
+    assert!(core.playback.cursor.is_none());
     assert_eq!(core.time(), tb);
     let t_end = 0.25;
     core.run_to(t_end);
@@ -228,16 +228,25 @@ fn continue_from_here_with_a_reversal_equals_the_branched_batch_run() {
     )
     .unwrap();
     let core = &h.state().core;
-    assert_eq!(core.history.t, hist.t, "the same sample times");
+    assert_eq!(core.run.history.t, hist.t, "the same sample times");
     for s in Series::ALL {
-        let (a, b) = (core.history.values(s), hist.values(s));
+        let (a, b) = (core.run.history.values(s), hist.values(s));
         let worst = a
             .iter()
             .zip(b)
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
-        // display units (mm, MPa, m/s): 1e-9 of them or better
-        assert!(worst <= 1e-9, "{:?}: max difference {worst}", s);
+        // SI (m, Pa, m/s): 1e-12 m, 1e-3 Pa or better
+        assert!(
+            worst
+                <= if matches!(s, Series::Dp | Series::Pa) {
+                    1e-3
+                } else {
+                    1e-12
+                },
+            "{:?}: max difference {worst}",
+            s
+        );
     }
     // the log too: the events of the branch are the batch run's
     let kinds = |l: &[hydropos::run::ModelEvent]| -> Vec<(String, f64)> {
@@ -246,7 +255,7 @@ fn continue_from_here_with_a_reversal_equals_the_branched_batch_run() {
             .map(|e| (e.kind.name().to_string(), e.t))
             .collect()
     };
-    let (a, b) = (kinds(&core.log.events), kinds(&log.events));
+    let (a, b) = (kinds(&core.run.log.events), kinds(&log.events));
     assert_eq!(a.len(), b.len(), "{a:?}\nvs\n{b:?}");
     for (x, y) in a.iter().zip(&b) {
         assert!(x.0 == y.0 && (x.1 - y.1).abs() < 1e-9, "{x:?} vs {y:?}");
@@ -279,7 +288,7 @@ fn the_event_markers_and_the_list_are_the_json_event_list() {
     let mut h = played();
     settle(&mut h);
     let end = h.state().core.time();
-    let markers = hydropos::app::ui::event_markers(&h.state().core.log.events, 0.0, end);
+    let markers = hydropos::app::ui::event_markers(&h.state().core.run.log.events, 0.0, end);
     // the window played the scenario to its end: the same events (the batch adds the move's
     // end at the duration, the window closes the move only when the next begins)
     let got: Vec<(String, f64)> = markers
@@ -331,12 +340,17 @@ fn a_pinned_run_is_drawn_and_its_factors_shown() {
     settle(&mut h);
     h.get_by_label("Paper A/B").click();
     settle(&mut h);
-    assert_eq!(h.state().core.pins.len(), 2, "{:?}", h.state().core.notice);
+    assert_eq!(
+        h.state().core.run.pins.len(),
+        2,
+        "{:?}",
+        h.state().core.notice
+    );
     assert!(h.query_all_by_label_contains("A: damper off").count() >= 1);
     assert!(h.query_all_by_label_contains("B: damper on").count() >= 1);
     assert!(h.query_by_label("B − A").is_some());
     // the factors of each pin in the table: A's overshoot (about 5 %) as written there
-    let a = h.state().core.pins.pins[0].factors().unwrap();
+    let a = h.state().core.run.pins.pins[0].factors().unwrap();
     let ov = format!("{:.2}", a.factors.overshoot_pct);
     assert!(h.query_all_by_label(&ov).count() >= 1, "{ov}");
     h.state_mut().range = hydropos::app::ui::PlotRange::Full;
@@ -445,7 +459,7 @@ fn a_past_instant_refuses_controls_until_continue() {
         "{}",
         n.text
     );
-    assert!(core.cursor.is_some());
+    assert!(core.playback.cursor.is_some());
 }
 
 /// `hydropos` with `args`, its exit code and its output (stderr then stdout).
@@ -530,12 +544,12 @@ fn the_window_opens_at_a_moment_with_the_paper_pinned() {
 fn a_branch_is_logged_in_the_recording() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = played();
-    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    h.state_mut().core.outputs.record_dir = dir.path().to_path_buf();
     settle(&mut h);
     h.get_by_label("Record").click();
     settle(&mut h);
     assert!(
-        h.state().core.recorder.is_some(),
+        h.state().core.outputs.recorder.is_some(),
         "{:?}",
         h.state().core.notice
     );
@@ -548,7 +562,7 @@ fn a_branch_is_logged_in_the_recording() {
     core.run_to(tb + 0.01);
     h.get_by_label("Stop recording").click();
     settle(&mut h);
-    let st = h.state().core.last_recording.clone().unwrap();
+    let st = h.state().core.outputs.last_recording.clone().unwrap();
     assert!(st.error.is_none(), "{st:?}");
     let rb = hydropos::record::readback::read_rrd(&st.path.unwrap()).unwrap();
     let log = &rb.entity("controls/log").expect("controls/log").texts;
@@ -563,11 +577,65 @@ fn a_branch_is_logged_in_the_recording() {
     );
 }
 
+/// A branch back over a parameter change undoes it in the window (one copy of the parameters,
+/// the runner's; the cutaway rebuilt) and says so in the recording, whose parameter document
+/// goes back to the set in force at the branch point.
+#[test]
+fn a_branch_back_over_a_parameter_change_undoes_it_in_the_window_and_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = played();
+    h.state_mut().core.outputs.record_dir = dir.path().to_path_buf();
+    settle(&mut h);
+    h.get_by_label("Record").click();
+    settle(&mut h);
+    let core = &mut h.state_mut().core;
+    assert!(core.outputs.recorder.is_some(), "{:?}", core.notice);
+    let paper_fc = core.params().F_c;
+    core.push(Command::SetParam(
+        hydropos::model::params::ParamId::F_c,
+        60.0,
+    ));
+    core.frame(0.0);
+    assert_eq!(core.params().F_c, 60.0);
+    let generation = core.run.scene_generation;
+    let t_change = core.time();
+    core.run_to(t_change + 0.01);
+    core.push(Command::SetCursor(t_change - 0.01));
+    core.push(Command::ContinueFromHere);
+    core.frame(0.0);
+    assert_eq!(core.params().F_c, paper_fc, "{:?}", core.notice);
+    assert_eq!(core.run.runner.params().F_c, paper_fc);
+    assert_eq!(
+        core.run.scene_generation,
+        generation + 1,
+        "the cutaway rebuilt"
+    );
+    h.get_by_label("Stop recording").click();
+    settle(&mut h);
+    let st = h.state().core.outputs.last_recording.clone().unwrap();
+    assert!(st.error.is_none(), "{st:?}");
+    let rb = hydropos::record::readback::read_rrd(&st.path.unwrap()).unwrap();
+    let docs = &rb.entity("docs/params").unwrap().texts;
+    assert_eq!(
+        docs.len(),
+        3,
+        "the start, the change and its undoing: {docs:?}"
+    );
+    assert_eq!(docs[2], docs[0], "back to the set the run started with");
+    assert_ne!(docs[1], docs[0]);
+    let log = &rb.entity("controls/log").unwrap().texts;
+    let n = log
+        .iter()
+        .filter(|l| l.starts_with("operator: parameters F_c = "))
+        .count();
+    assert_eq!(n, 2, "{log:?}");
+}
+
 #[test]
 fn save_png_draws_the_pins() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = played();
-    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    h.state_mut().core.outputs.record_dir = dir.path().to_path_buf();
     h.state_mut().core.push(Command::PinPaperAB);
     settle(&mut h);
     let core = &mut h.state_mut().core;

@@ -158,3 +158,118 @@ fn the_core_holds_no_gpu_window_plotting_or_rerun_crate() {
     // the walk itself reached the core's real dependencies
     assert!(seen.contains("nalgebra") && seen.contains("hydropos-palette"));
 }
+
+/// The colour constants of the libraries the program draws with: egui's `Color32::WHITE`,
+/// tiny_skia's `Color::BLACK`, and plotters' prelude (`BLACK`, `RED`, …). Clippy's
+/// `disallowed_methods`/`disallowed_types` (clippy.toml) see constructors and types but not
+/// constants, so this test keeps them to the palette.
+const COLOUR_TYPES: &[&str] = &["Color32", "Color", "Rgba", "Rgba32", "RGBColor"];
+const PLOTTERS_COLOURS: &[&str] = &[
+    "BLACK",
+    "WHITE",
+    "RED",
+    "GREEN",
+    "BLUE",
+    "CYAN",
+    "MAGENTA",
+    "YELLOW",
+    "TRANSPARENT",
+];
+
+/// Every `.rs` file under `dir`.
+fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The colour constants named in `code` (comments left out), as `Type::NAME` or a bare
+/// plotters name.
+fn colour_constants(code: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for line in code.lines() {
+        let line = line.split("//").next().unwrap_or("");
+        let b = line.as_bytes();
+        let mut i = 0;
+        while i < b.len() {
+            if !(b[i].is_ascii_alphabetic() || b[i] == b'_') {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
+                i += 1;
+            }
+            let word = &line[start..i];
+            let after_colons = start >= 2 && &b[start - 2..start] == b"::";
+            let in_string = b[..start].iter().filter(|&&c| c == b'"').count() % 2 == 1;
+            if in_string {
+                continue;
+            }
+            if COLOUR_TYPES.contains(&word) && line[i..].starts_with("::") {
+                let rest = &line[i + 2..];
+                let name: String = rest
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect();
+                let is_const = name.len() > 1
+                    && name
+                        .chars()
+                        .all(|c| c.is_ascii_uppercase() || c == '_' || c.is_ascii_digit());
+                if is_const {
+                    found.push(format!("{word}::{name}"));
+                }
+            } else if PLOTTERS_COLOURS.contains(&word) && !after_colons {
+                found.push(word.to_string());
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn colour_constants_are_named_only_in_the_palette() {
+    // the scan finds what it is for
+    assert_eq!(
+        colour_constants("let c = Color32::WHITE; fill(&BLACK.mix(0.5)); // Color32::RED"),
+        ["Color32::WHITE", "BLACK"]
+    );
+    assert!(colour_constants("palette::INK; x::BLACK; \"RED\"").is_empty());
+    let mut files = Vec::new();
+    for dir in ["src", "tests", "benches", "crates"] {
+        rust_files(&root().join(dir), &mut files);
+    }
+    let palette = root().join("crates/palette");
+    let this = root().join("tests/layers.rs");
+    let mut offenders = Vec::new();
+    for f in files
+        .iter()
+        .filter(|f| !f.starts_with(&palette) && **f != this)
+    {
+        let code = std::fs::read_to_string(f).unwrap();
+        for c in colour_constants(&code) {
+            offenders.push(format!(
+                "{}: {c}",
+                f.strip_prefix(root()).unwrap().display()
+            ));
+        }
+    }
+    assert!(
+        files.len() > 100,
+        "the scan reads the workspace ({} files)",
+        files.len()
+    );
+    assert!(
+        offenders.is_empty(),
+        "colour constants outside crates/palette (name the colour there):\n{}",
+        offenders.join("\n")
+    );
+}

@@ -315,7 +315,7 @@ fn the_shipped_lesson_pauses_where_it_says_and_goes_on() {
     }
 
     let mut core = AppCore::new(paper(), Target::T3, false).unwrap();
-    core.budget = std::time::Duration::from_secs(10);
+    core.playback.budget = std::time::Duration::from_secs(10);
     core.push(Command::SetTimeScale(2)); // 1/5×: a frame is 3.3 ms of the run
     core.play_scenario(&sc).unwrap();
     let mut stopped = Vec::new();
@@ -328,7 +328,7 @@ fn the_shipped_lesson_pauses_where_it_says_and_goes_on() {
         {
             break;
         }
-        if !core.playing {
+        if !core.playback.playing {
             let t = core.time();
             stopped.push(t);
             assert_eq!(core.lesson_paused_at(), Some(t));
@@ -360,7 +360,7 @@ fn the_shipped_lesson_pauses_where_it_says_and_goes_on() {
     // the window's log holds the batch run's events (the batch also closes the last move)
     let kinds = |l: &[ModelEvent]| l.iter().map(|e| (e.kind, e.t)).collect::<Vec<_>>();
     let batch = kinds(&log.events);
-    assert_eq!(kinds(&core.log.events), batch[..batch.len() - 1]);
+    assert_eq!(kinds(&core.run.log.events), batch[..batch.len() - 1]);
     assert_eq!(log.events.last().unwrap().kind, EventKind::MoveEnd);
     // after the lesson ended its captions still show at their times (the cursor)
     let c = sc.cues.iter().rfind(|c| c.caption.is_some()).unwrap();
@@ -373,11 +373,11 @@ fn the_shipped_lesson_pauses_where_it_says_and_goes_on() {
 fn an_operator_change_ends_the_lesson_pauses() {
     let sc = lesson();
     let mut core = AppCore::new(paper(), Target::T3, false).unwrap();
-    core.budget = std::time::Duration::from_secs(10);
+    core.playback.budget = std::time::Duration::from_secs(10);
     core.push(Command::SetTimeScale(0));
     core.play_scenario(&sc).unwrap();
     core.frame(1.0 / 60.0);
-    assert!(!core.playing, "the lesson opens paused at t = 0");
+    assert!(!core.playback.playing, "the lesson opens paused at t = 0");
     core.push(Command::Play);
     core.push(Command::Control(hydropos::sim::ControlChange::Target(
         Target::T2,
@@ -386,7 +386,7 @@ fn an_operator_change_ends_the_lesson_pauses() {
         core.frame(1.0 / 60.0);
     }
     assert!(
-        core.playing,
+        core.playback.playing,
         "no pause of the lesson after the operator took over"
     );
     assert!(core.time() > 1.0);
@@ -417,7 +417,7 @@ fn the_lesson_in_presentation_mode_captions_pauses_and_space() {
     let sc = lesson();
     let first = &sc.cues[0];
     assert!(first.pause && first.t == 0.0);
-    assert!(!h.state().core.playing);
+    assert!(!h.state().core.playback.playing);
     assert!(
         h.query_by_label(first.caption.as_deref().unwrap())
             .is_some(),
@@ -428,13 +428,13 @@ fn the_lesson_in_presentation_mode_captions_pauses_and_space() {
         .is_some());
     h.key_press(egui::Key::Space);
     h.run_steps(3);
-    assert!(h.state().core.playing && h.state().core.time() > 0.0);
+    assert!(h.state().core.playback.playing && h.state().core.time() > 0.0);
     // on to the next pause: the playback stops at its time
     let next = sc.cues.iter().filter(|c| c.pause).nth(1).unwrap();
     h.state_mut().core.push(Command::SetTimeScale(0));
     for _ in 0..400 {
         h.run_steps(1);
-        if !h.state().core.playing {
+        if !h.state().core.playback.playing {
             break;
         }
     }
@@ -455,12 +455,16 @@ fn the_interface_scale_is_its_own_in_each_mode_and_remembered() {
     let mut h = harness();
     h.run_steps(2);
     assert_eq!(h.ctx.zoom_factor(), 1.0);
-    let ladder = h.state().core.scale_index;
+    let ladder = h.state().core.playback.scale_index;
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Equals);
     h.run_steps(2);
     assert!((h.ctx.zoom_factor() - 1.1).abs() < 1e-6);
     assert!((h.state().present.ui_zoom - 1.1).abs() < 1e-6);
-    assert_eq!(h.state().core.scale_index, ladder, "the ladder stays");
+    assert_eq!(
+        h.state().core.playback.scale_index,
+        ladder,
+        "the ladder stays"
+    );
     h.key_press(egui::Key::F11);
     h.run_steps(2);
     assert!(
@@ -470,7 +474,7 @@ fn the_interface_scale_is_its_own_in_each_mode_and_remembered() {
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Minus);
     h.run_steps(2);
     assert!((h.state().present.present_zoom - 1.4).abs() < 1e-6);
-    assert_eq!(h.state().core.scale_index, ladder);
+    assert_eq!(h.state().core.playback.scale_index, ladder);
     h.key_press(egui::Key::F11);
     h.run_steps(2);
     assert!(
@@ -526,8 +530,8 @@ fn a_pane_paused_on_its_first_sample_keeps_its_range() {
         .core
         .push(Command::LoadScenario(LESSON.into()));
     h.run_steps(60);
-    assert!(!h.state().core.playing && h.state().core.time() == 0.0);
-    assert!(!h.state().core.log.events.is_empty(), "events at t = 0");
+    assert!(!h.state().core.playback.playing && h.state().core.time() == 0.0);
+    assert!(!h.state().core.run.log.events.is_empty(), "events at t = 0");
     let before = h.state().pane_value_ranges();
     h.run_steps(120);
     let after = h.state().pane_value_ranges();

@@ -319,8 +319,8 @@ fn a_recording_holds_the_measured_series() {
 fn a_csv_exported_from_the_window_loads_back_as_a_measurement() {
     let core = common::window::core_played("paper_no_damper.toml");
     let dir = tempfile::tempdir().unwrap();
-    let said =
-        hydropos::app::export::write_csv(&core.history, dir.path(), 0.0, f64::INFINITY).unwrap();
+    let said = hydropos::app::export::write_csv(&core.run.history, dir.path(), 0.0, f64::INFINITY)
+        .unwrap();
     let file = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -339,8 +339,8 @@ fn a_csv_exported_from_the_window_loads_back_as_a_measurement() {
     );
     // the values are the history's, in SI
     let i = m.t.partition_point(|&t| t < 0.1);
-    let z_mm = core.history.values(hydropos::app::history::Series::Z)[i];
-    assert!((m.column(SignalId::Z).unwrap()[i] * 1e3 - z_mm).abs() < 1e-9);
+    let z = core.run.history.values(hydropos::app::history::Series::Z)[i];
+    assert_eq!(m.column(SignalId::Z).unwrap()[i], z);
     let dp = m.dp_points().unwrap();
     assert_eq!(dp.len(), m.t.len());
     assert_eq!(dp[i].1, m.column(SignalId::P1MinusP2).unwrap()[i]);

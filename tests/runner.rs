@@ -487,10 +487,43 @@ fn the_window_applies_and_lists_the_events_at_the_scenarios_end() {
     let mut core = hydropos::app::AppCore::new(paper(), Target::T3, false).unwrap();
     core.play_scenario(&sc).unwrap();
     core.run_to(sc.duration);
-    let kinds = kinds_at(&core.log, 0.02);
+    let kinds = kinds_at(&core.run.log, 0.02);
     for k in [EventKind::Valve1, EventKind::Valve2, EventKind::Sleeve] {
         assert!(kinds.contains(&k), "{k:?} at the end: {kinds:?}");
     }
-    let c = core.run.simulation().controls();
+    let c = core.run.runner.simulation().controls();
     assert!(!c.valve_1 && c.valve_2 && c.sleeve_deg == 90.0, "{c:?}");
+}
+
+/// A parameter change is an event of the run like a sample: the runner tells every sink
+/// when, from what and to what (the recorder and the window's outputs take it from there).
+#[test]
+fn a_parameter_change_reaches_the_sinks_at_the_served_time() {
+    #[derive(Default)]
+    struct Changes(Vec<(f64, f64, f64)>);
+    impl Sink for Changes {
+        fn params_changed(
+            &mut self,
+            t: f64,
+            before: &hydropos::model::Params,
+            after: &hydropos::model::Params,
+        ) {
+            self.0.push((t, before.F_c, after.F_c));
+        }
+    }
+    let sim = Simulation::at_rest(paper(), Target::T3, false, SimConfig::default()).unwrap();
+    let mut r = Runner::new(sim, Some(DT));
+    let mut ch = Changes::default();
+    let mut log = Log::default();
+    {
+        let mut sinks: [&mut dyn Sink; 2] = [&mut log, &mut ch];
+        let mut fan = Fanout(&mut sinks);
+        r.advance_to(0.0123, None, &mut fan).unwrap();
+        let mut p = paper();
+        p.F_c = 55.0;
+        r.set_params(p, &mut fan);
+    }
+    assert_eq!(ch.0, [(r.time(), paper().F_c, 55.0)]);
+    assert!((r.time() - 0.0123).abs() < 1e-12);
+    assert_eq!(r.params().F_c, 55.0);
 }

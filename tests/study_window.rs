@@ -162,7 +162,7 @@ fn a_study_fills_in_while_frames_come_and_equals_the_sweep_bit_for_bit() {
         }
     }
     // ... and as `hydropos sweep --json` with the panel's --vary
-    let arg = setup.vary_arg(&ui.core.params).unwrap();
+    let arg = setup.vary_arg(ui.core.params()).unwrap();
     let out = Process::new(env!("CARGO_BIN_EXE_hydropos"))
         .args(["sweep", "--scenario"])
         .arg(root().join("assets/scenarios/paper_no_damper.toml"))
@@ -286,8 +286,8 @@ fn clicking_a_point_pins_that_run() {
     let ui = h.state();
     let job = ui.study.job.as_ref().unwrap();
     let value = job.study.plan.points[k][0];
-    assert_eq!(ui.core.pins.len(), 1, "{:?}", ui.study.message);
-    let pin = &ui.core.pins.pins[0];
+    assert_eq!(ui.core.run.pins.len(), 1, "{:?}", ui.study.message);
+    let pin = &ui.core.run.pins.pins[0];
     assert_eq!(pin.params.F_c.to_bits(), value.to_bits());
     assert!(pin.history.len() > 100);
     // the pin's move is the point's (the window's sampling does not change the run)
@@ -400,7 +400,7 @@ fn a_bad_measurement_shows_its_file_line_and_column() {
 fn a_finished_scenario_can_be_studied() {
     let core = common::window::core_played("paper_damper.toml");
     assert!(
-        core.run.scenario().is_none(),
+        core.run.runner.scenario().is_none(),
         "the run let go of it at its end"
     );
     let mut h = window_of(core);

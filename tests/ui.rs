@@ -92,10 +92,10 @@ fn reverse_valves_starts_the_papers_move() {
 fn pause_play_and_reset() {
     let mut h = harness();
     settle(&mut h);
-    assert!(h.state().core.playing);
+    assert!(h.state().core.playback.playing);
     h.get_by_label("Pause").click();
     settle(&mut h);
-    assert!(!h.state().core.playing);
+    assert!(!h.state().core.playback.playing);
     let t = h.state().core.time();
     h.run_steps(5);
     assert_eq!(h.state().core.time(), t, "paused: time stands still");
@@ -104,7 +104,7 @@ fn pause_play_and_reset() {
     assert!((h.state().core.time() - t - 1e-3).abs() < 1e-9);
     h.get_by_label("Play").click();
     settle(&mut h);
-    assert!(h.state().core.playing);
+    assert!(h.state().core.playback.playing);
     h.get_by_label("Reverse valves").click();
     h.run_steps(6);
     assert!(h.state().core.time() > 0.0);
@@ -121,7 +121,7 @@ fn keyboard_shortcuts_and_help() {
     settle(&mut h);
     h.key_press(egui::Key::Space);
     settle(&mut h);
-    assert!(!h.state().core.playing);
+    assert!(!h.state().core.playback.playing);
     h.key_press(egui::Key::Num2);
     settle(&mut h);
     assert_eq!(h.state().core.target(), Some(Target::T2));
@@ -213,7 +213,7 @@ fn snapshot_of_the_whole_window() {
 /// A window whose Record button has been clicked, recording into `dir`.
 fn recording_harness(dir: &std::path::Path) -> Harness<'static, HydroUi> {
     let mut h = harness();
-    h.state_mut().core.record_dir = dir.to_path_buf();
+    h.state_mut().core.outputs.record_dir = dir.to_path_buf();
     settle(&mut h);
     h.get_by_label("Record").click();
     settle(&mut h);
@@ -225,7 +225,7 @@ fn record_button_writes_a_readable_recording() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = recording_harness(dir.path());
     assert!(
-        h.state().core.recorder.is_some(),
+        h.state().core.outputs.recorder.is_some(),
         "{:?}",
         h.state().core.notice
     );
@@ -234,10 +234,11 @@ fn record_button_writes_a_readable_recording() {
     h.run_steps(30);
     h.get_by_label("Stop recording").click();
     settle(&mut h);
-    assert!(h.state().core.recorder.is_none());
+    assert!(h.state().core.outputs.recorder.is_none());
     let status = h
         .state()
         .core
+        .outputs
         .last_recording
         .clone()
         .expect("a finished recording");
@@ -272,8 +273,8 @@ fn a_parameter_changed_while_recording_is_logged_at_its_time() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = recording_harness(dir.path());
     h.run_steps(10);
-    let before = h.state().core.scene.clone();
-    let area = h.state().core.params.A;
+    let before = h.state().core.run.scene.clone();
+    let area = h.state().core.params().A;
     // Applied at the start of the next frame, before the simulation advances: at this time.
     let t = h.state().core.time();
     h.state_mut().core.push(Command::SetParam(
@@ -281,14 +282,14 @@ fn a_parameter_changed_while_recording_is_logged_at_its_time() {
         1.25 * area,
     ));
     h.run_steps(10);
-    let after = h.state().core.scene.clone();
+    let after = h.state().core.run.scene.clone();
     assert!(
         !std::sync::Arc::ptr_eq(&before, &after),
         "the scene was rebuilt"
     );
     h.get_by_label("Stop recording").click();
     settle(&mut h);
-    let status = h.state().core.last_recording.clone().unwrap();
+    let status = h.state().core.outputs.last_recording.clone().unwrap();
     assert!(status.error.is_none(), "{status:?}");
     let t0 = status.t_first.unwrap();
     assert!(t0 < t);
@@ -329,7 +330,7 @@ fn a_parameter_changed_while_recording_is_logged_at_its_time() {
 fn save_png_writes_the_plots_as_a_figure() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness();
-    h.state_mut().core.record_dir = dir.path().join("figures");
+    h.state_mut().core.outputs.record_dir = dir.path().join("figures");
     h.get_by_label("Reverse valves").click();
     h.run_steps(20);
     h.get_by_label("Save PNG").click();
@@ -371,7 +372,7 @@ fn save_png_writes_the_plots_as_a_figure() {
     assert_eq!(n, 2, "{:?}", h.state().core.notice);
 
     // An unwritable folder is refused with the reason, and the window goes on.
-    h.state_mut().core.record_dir = "/proc/hydropos-figures".into();
+    h.state_mut().core.outputs.record_dir = "/proc/hydropos-figures".into();
     h.get_by_label("Save PNG").click();
     settle(&mut h);
     let notice = h.state().core.notice.clone().expect("a notice");
@@ -391,7 +392,15 @@ fn a_recorded_sleeve_turn_is_one_log_entry_and_a_continuous_series() {
     assert_eq!(h.state().core.controls().sleeve_deg, 90.0);
     h.get_by_label("Stop recording").click();
     settle(&mut h);
-    let path = h.state().core.last_recording.clone().unwrap().path.unwrap();
+    let path = h
+        .state()
+        .core
+        .outputs
+        .last_recording
+        .clone()
+        .unwrap()
+        .path
+        .unwrap();
     let rb = hydropos::record::readback::read_rrd(&path).unwrap();
     assert!(
         rb.entity("controls/log").is_none_or(|e| e.texts.is_empty()),
@@ -458,6 +467,7 @@ fn hovering_a_plot_shows_the_time_and_every_panes_value() {
     assert_eq!(hover.pane, Pane::Z);
     let core = &h.state().core;
     let i = core
+        .run
         .history
         .t
         .iter()
@@ -465,10 +475,11 @@ fn hovering_a_plot_shows_the_time_and_every_panes_value() {
         .min_by(|a, b| (a.1 - hover.t).abs().total_cmp(&(b.1 - hover.t).abs()))
         .unwrap()
         .0;
-    let t = core.history.t[i];
-    let zv = core.history.values(hydropos::app::history::Series::Z)[i];
-    let dp = core.history.values(hydropos::app::history::Series::Dp)[i];
-    let zt = hydropos::model::geometry::Target::T1.position(&core.params) * 1e3;
+    let t = core.run.history.t[i];
+    // the history holds SI; the hover shows mm and MPa
+    let zv = core.run.history.values(hydropos::app::history::Series::Z)[i] * 1e3;
+    let dp = core.run.history.values(hydropos::app::history::Series::Dp)[i] * 1e-6;
+    let zt = hydropos::model::geometry::Target::T1.position(core.params()) * 1e3;
     let want = [
         format!("cursor t = {t:.5} s"),
         format!("z = {} mm", fmt_value(zv)),
@@ -514,7 +525,12 @@ fn the_real_time_factor_is_the_achieved_one_under_a_slow_clock() {
         now
     }));
     h.run_steps(12);
-    let r = h.state().core.real_time_factor().expect("measured");
+    let r = h
+        .state()
+        .core
+        .playback
+        .real_time_factor()
+        .expect("measured");
     // a frame advances at most 0.1 s × 1/20 of simulated time: 1/50 of the wall clock
     assert!((r - 0.02).abs() < 1e-6, "{r}");
     assert!(
@@ -528,16 +544,16 @@ fn the_real_time_factor_is_the_achieved_one_under_a_slow_clock() {
 fn zoom_keys_leave_the_time_ladder_alone() {
     let mut h = harness();
     settle(&mut h);
-    let i = h.state().core.scale_index;
+    let i = h.state().core.playback.scale_index;
     for k in [egui::Key::Plus, egui::Key::Equals, egui::Key::Minus] {
         h.key_press_modifiers(egui::Modifiers::COMMAND, k);
         settle(&mut h);
-        assert_eq!(h.state().core.scale_index, i, "Ctrl {k:?}");
+        assert_eq!(h.state().core.playback.scale_index, i, "Ctrl {k:?}");
     }
     // without Ctrl the keys step the ladder
     h.key_press(egui::Key::Plus);
     settle(&mut h);
-    assert_eq!(h.state().core.scale_index, i - 1);
+    assert_eq!(h.state().core.playback.scale_index, i - 1);
 }
 
 fn csv_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
@@ -553,7 +569,7 @@ fn csv_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
 fn export_csv_writes_the_range_shown() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = paused_mid_move();
-    h.state_mut().core.record_dir = dir.path().to_path_buf();
+    h.state_mut().core.outputs.record_dir = dir.path().to_path_buf();
     h.state_mut().follow_window_s = 0.01;
     h.run_steps(2);
     let (t0, t1) = h.state().plots.shown;
@@ -572,6 +588,7 @@ fn export_csv_writes_the_range_shown() {
         .collect();
     let core = &h.state().core;
     let want: Vec<f64> = core
+        .run
         .history
         .t
         .iter()
@@ -580,10 +597,16 @@ fn export_csv_writes_the_range_shown() {
         .collect();
     assert_eq!(rows.iter().map(|r| r[0]).collect::<Vec<_>>(), want);
     assert!(want.len() >= 99, "{} samples", want.len());
-    // z in metres, as the history holds it in mm
-    let k = core.history.t.iter().position(|&t| t == want[0]).unwrap();
-    let z_mm = core.history.values(hydropos::app::history::Series::Z)[k];
-    assert!((rows[0][2] - z_mm * 1e-3).abs() < 1e-15);
+    // z in metres, exactly as the history holds it
+    let k = core
+        .run
+        .history
+        .t
+        .iter()
+        .position(|&t| t == want[0])
+        .unwrap();
+    let z = core.run.history.values(hydropos::app::history::Series::Z)[k];
+    assert_eq!(rows[0][2], z);
     assert!(notice
         .text
         .contains(&format!("wrote {} samples", want.len())));
@@ -593,7 +616,7 @@ fn export_csv_writes_the_range_shown() {
     settle(&mut h);
     let files = csv_files(dir.path());
     assert_eq!(files.len(), 2, "{files:?}");
-    let n = h.state().core.history.len();
+    let n = h.state().core.run.history.len();
     let all = files
         .iter()
         .map(|f| std::fs::read_to_string(f).unwrap().lines().count() - 1)
@@ -617,7 +640,7 @@ fn the_parameter_filter_and_reset_to_the_papers_values() {
         "C_a is in the panel"
     );
     assert!(h.query_by_label("F_c [N]").is_none(), "F_c is filtered out");
-    h.state_mut().param_filter = "friction".into();
+    h.state_mut().params_panel.filter = "friction".into();
     h.run_steps(2);
     assert!(h.query_by_label("F_c [N]").is_some());
     assert!(h.query_by_label("C_a [m³/Pa]").is_none());
@@ -628,13 +651,13 @@ fn the_parameter_filter_and_reset_to_the_papers_values() {
         50.0,
     ));
     h.run_steps(3);
-    assert_eq!(h.state().core.params.F_c, 50.0);
+    assert_eq!(h.state().core.params().F_c, 50.0);
     h.get_by_label("reset").click();
     h.run_steps(3);
-    assert_eq!(h.state().core.params.F_c, 100.0);
+    assert_eq!(h.state().core.params().F_c, 100.0);
 
     // reset all
-    h.state_mut().param_filter.clear();
+    h.state_mut().params_panel.filter.clear();
     h.state_mut().core.push(Command::SetParam(
         hydropos::model::params::ParamId::F_c,
         60.0,
@@ -646,7 +669,7 @@ fn the_parameter_filter_and_reset_to_the_papers_values() {
     h.run_steps(3);
     h.get_by_label("Reset all 2 to the paper's values").click();
     h.run_steps(3);
-    assert_eq!(h.state().core.params, Params::paper().unwrap());
+    assert_eq!(h.state().core.params(), &Params::paper().unwrap());
 }
 
 /// The labelled cutaway (issue 11): `L` and the view's button turn the labels on; every part

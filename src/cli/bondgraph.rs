@@ -173,7 +173,8 @@ pub fn rasterise(svg_text: &str, size: [u32; 2]) -> anyhow::Result<image::RgbaIm
     let [w, h] = size;
     let mut pixmap =
         tiny_skia::Pixmap::new(w, h).ok_or_else(|| anyhow!("cannot make a {w}x{h} picture"))?;
-    pixmap.fill(tiny_skia::Color::WHITE);
+    let bg = hydropos_palette::bondgraph::BACKGROUND;
+    pixmap.fill(tiny_skia::Color::from_rgba8(bg.0, bg.1, bg.2, 255));
     let ts = tree.size();
     let k = (w as f32 / ts.width()).min(h as f32 / ts.height());
     let tx = (w as f32 - ts.width() * k) * 0.5;

@@ -35,8 +35,10 @@ pub fn comparison_text(m: &Measurement, moves: &[Move]) -> String {
         let from = x.from.map_or("-".to_string(), |f| f.to_string());
         match &x.factors {
             Some(q) => s.push_str(&format!(
-                "    move {from} -> {} ({} samples)\n    overshoot {:.2} %  setting time {:.1} ms  time constant {:.1} ms  oscillation {:.1} %  deviation {:.3} mm\n",
-                x.to, x.samples, q.overshoot_pct, q.setting_time_ms, q.time_constant_ms, q.oscillation_pct, q.deviation_mm
+                "    move {from} -> {} ({} samples)\n    {}\n",
+                x.to,
+                x.samples,
+                hydropos_core::analysis::paper::factors_text(q, "  ")
             )),
             None => s.push_str(&format!(
                 "    move {from} -> {}: only {} measured samples in {:.4} .. {:.4} s, no factors\n",

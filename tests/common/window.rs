@@ -23,8 +23,8 @@ pub fn harness_3d_and_samples(
     let samples = hydropos::render::window_samples(&rs.adapter.get_info());
     hydropos::render::callback::WindowScene::install(
         &rs,
-        &app.core.scene,
-        app.core.scene_generation,
+        &app.core.run.scene,
+        app.core.run.scene_generation,
     );
     app.gpu_ready = true;
     let h = Harness::builder()
@@ -59,6 +59,6 @@ pub fn core_played(file: &str) -> hydropos::app::AppCore {
     let sc = hydropos::scenario::builtin(file).expect("a shipped scenario");
     core.play_scenario(&sc).expect("the scenario starts");
     core.run_to(sc.duration);
-    core.playing = false;
+    core.playback.playing = false;
     core
 }

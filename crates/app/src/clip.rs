@@ -159,27 +159,20 @@ type GhostPose = (f64, Option<f64>, [f32; 4]);
 
 impl ClipInput {
     fn of(core: &AppCore, r: &ClipRequest) -> Self {
-        let h = &core.history;
+        let h = &core.run.history;
         let lo = h.t.partition_point(|&t| t < r.t0);
         let hi = h.t.partition_point(|&t| t <= r.t1);
         let step = ((hi - lo) / STRIP_POINTS).max(1);
-        let (z, dp) = (Series::Z.signal(), Series::Dp.signal());
         let strip = (lo..hi)
             .step_by(step)
-            .map(|i| {
-                (
-                    h.t[i],
-                    z.display.to_si(h.values(Series::Z)[i]),
-                    dp.display.to_si(h.values(Series::Dp)[i]),
-                )
-            })
+            .map(|i| (h.t[i], h.values(Series::Z)[i], h.values(Series::Dp)[i]))
             .collect();
         // the presentation mode's caption line: the events' teaching sentences and the
         // lesson's own captions
         let captions = hydropos_core::run::captions::all_captions(
-            &core.log.events,
+            &core.run.log.events,
             core.lesson.active(),
-            &core.params,
+            core.params(),
         )
         .into_iter()
         .filter(|c| c.t <= r.t1)
@@ -188,12 +181,13 @@ impl ClipInput {
         let title = core
             .scenario_name()
             .map_or_else(|| "hydropos session".to_string(), str::to_string);
-        let scene = core.scene.clone();
+        let scene = core.run.scene.clone();
         let dt = r.time_scale / FPS;
         let ghosts = (0..r.frames().min(hydropos_core::limits::MAX_FRAMES))
             .map(|k| {
                 let t = (r.t0 + k as f64 * dt).min(r.t1);
-                core.pins
+                core.run
+                    .pins
                     .pins
                     .iter()
                     .filter(|p| p.visible)
@@ -206,7 +200,7 @@ impl ClipInput {
             .collect();
         Self {
             ghosts,
-            timeline: core.timeline.clone(),
+            timeline: core.run.timeline.clone(),
             overlay: Overlay {
                 title,
                 time_scale: r.time_scale,

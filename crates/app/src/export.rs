@@ -20,8 +20,7 @@ fn write_rows(out: &mut dyn Write, h: &History, lo: usize, hi: usize) -> std::io
     for i in lo..hi {
         write!(out, "{}", h.t[i])?;
         for s in Series::ALL {
-            let sig = s.signal();
-            write!(out, ",{}", sig.display.to_si(h.values(s)[i]))?;
+            write!(out, ",{}", h.values(s)[i])?;
         }
         writeln!(out)?;
     }

@@ -1,27 +1,29 @@
 //! The plotted history: every sample kept, decimated only for drawing.
 
 use super::minmax::MinMaxPyramid;
-use hydropos_core::signals::{self, Signal};
+use hydropos_core::signals::{Signal, SignalId};
 
-/// A plotted quantity (in [`Series::ALL`] order: `cols` relies on it).
+/// A plotted quantity (in [`Series::ALL`] order: `cols` relies on it). Stored in SI, drawn
+/// in its signal's display unit (p1 − p2 in MPa, z and y in mm, v_z in m/s, p_a in MPa).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Series {
-    /// p1 − p2 \[MPa\].
+    /// p1 − p2.
     Dp,
-    /// Piston position \[mm\].
+    /// Piston position z.
     Z,
-    /// Piston velocity [m/s].
+    /// Piston velocity v_z.
     Vz,
-    /// Damper spool position \[mm\].
+    /// Damper spool position y.
     Y,
-    /// Accumulator pressure \[MPa\].
+    /// Accumulator pressure p_a.
     Pa,
 }
 
 impl Series {
     pub const ALL: [Series; 5] = [Series::Dp, Series::Z, Series::Vz, Series::Y, Series::Pa];
 
-    /// Values the y axis always includes, so a flat line does not zoom into noise.
+    /// Values the y axis always includes, so a flat line does not zoom into noise \[display
+    /// unit\].
     pub fn min_y_span(self) -> [f64; 2] {
         match self {
             Series::Dp => [-0.5, 0.5],
@@ -34,15 +36,19 @@ impl Series {
 
     /// The signal plotted, from the one table of signals.
     pub fn signal(self) -> &'static Signal {
-        let name = match self {
-            Series::Dp => "p1_minus_p2",
-            Series::Z => "z",
-            Series::Vz => "v_z",
-            Series::Y => "y",
-            Series::Pa => "p_a",
-        };
-        // Every name above is in the table (a test holds it).
-        signals::by_name(name).unwrap_or(&signals::SIGNALS[0])
+        match self {
+            Series::Dp => SignalId::P1MinusP2,
+            Series::Z => SignalId::Z,
+            Series::Vz => SignalId::VZ,
+            Series::Y => SignalId::Y,
+            Series::Pa => SignalId::PA,
+        }
+        .signal()
+    }
+
+    /// A stored value \[SI\] in the display unit.
+    pub fn display(self, si: f64) -> f64 {
+        self.signal().display.from_si(si)
     }
 
     /// The plot's title: the signal's label and display unit, e.g. "z \[mm\]".
@@ -57,7 +63,8 @@ enum InView {
     Decimate(usize, usize),
 }
 
-/// Samples in display units, one vector per series, sorted by time.
+/// Samples in SI, one vector per series, sorted by time (converted to display units only
+/// where they are drawn: [`Self::decimated`]).
 #[derive(Debug, Clone, Default)]
 pub struct History {
     pub t: Vec<f64>,
@@ -118,36 +125,40 @@ impl History {
         })
     }
 
-    /// Appends a sample in SI units (converted to the display units of [`Series`]).
+    /// Appends a sample.
     pub fn push_si(&mut self, t: f64, s: &hydropos_core::model::State) {
         if self.t.last().is_some_and(|&last| t <= last) {
             return;
         }
         self.t.push(t);
         for (c, series) in self.cols.iter_mut().zip(Series::ALL) {
-            c.push(series.signal().display_value(s));
+            c.push((series.signal().read)(s));
         }
         for (p, c) in self.pyramids.iter_mut().zip(&self.cols) {
             p.push(c);
         }
     }
 
+    /// The samples of `s` \[SI\].
     pub fn values(&self, s: Series) -> &[f64] {
         &self.cols[s as usize]
     }
 
-    /// Points to draw for `s` over [t0, t1]: the minimum and the maximum of each of `buckets`
-    /// time buckets (in time order), so no peak is lost; all samples when they are few (see
-    /// [`decimate`]).
+    /// Points to draw for `s` over [t0, t1] \[s, display unit\]: the minimum and the maximum
+    /// of each of `buckets` time buckets (in time order), so no peak is lost; all samples when
+    /// they are few (see [`decimate`]). The display units are increasing linear maps of SI,
+    /// so the extremes in SI are the extremes drawn.
     pub fn decimated(&self, s: Series, t0: f64, t1: f64, buckets: usize) -> Vec<[f64; 2]> {
-        decimate(
+        let mut pts = decimate(
             &self.t,
             self.values(s),
             &self.pyramids[s as usize],
             t0,
             t1,
             buckets,
-        )
+        );
+        to_display(s, &mut pts);
+        pts
     }
 
     /// The five panes of the saved figure over [t0, t1], decimated to the figure's width,
@@ -179,7 +190,11 @@ impl History {
         let buckets = buckets.max(1);
         let (lo, hi) = match in_view(&self.t, t0, t1, buckets) {
             InView::Decimate(lo, hi) => (lo, hi),
-            InView::Raw(lo, hi) => return (lo..hi).map(|i| [self.t[i], ys[i]]).collect(),
+            InView::Raw(lo, hi) => {
+                let mut pts: Vec<[f64; 2]> = (lo..hi).map(|i| [self.t[i], ys[i]]).collect();
+                to_display(s, &mut pts);
+                return pts;
+            }
         };
         let mut out = Vec::with_capacity(2 * buckets + 2);
         let span = (t1 - t0).max(f64::MIN_POSITIVE);
@@ -200,7 +215,15 @@ impl History {
             push_extremes(&self.t, &mut out, ys, imin, imax);
             i = j;
         }
+        to_display(s, &mut out);
         out
+    }
+}
+
+/// Points of `s` \[s, SI\] to its display unit.
+fn to_display(s: Series, pts: &mut [[f64; 2]]) {
+    for p in pts {
+        p[1] = s.display(p[1]);
     }
 }
 
@@ -300,7 +323,14 @@ mod tests {
             ..State::default()
         };
         h.push_si(0.0, &st);
-        let v: Vec<f64> = Series::ALL.iter().map(|&s| h.values(s)[0]).collect();
+        // stored in SI ...
+        let si: Vec<f64> = Series::ALL.iter().map(|&s| h.values(s)[0]).collect();
+        assert_eq!(si, [10e6, 0.04, 0.5, 1e-3, 3e6]);
+        // ... drawn in display units
+        let v: Vec<f64> = Series::ALL
+            .iter()
+            .map(|&s| h.decimated(s, -1.0, 1.0, 10)[0][1])
+            .collect();
         for (got, want) in v.iter().zip([10.0, 40.0, 0.5, 1.0, 3.0]) {
             assert!((got - want).abs() < 1e-12, "{v:?}");
         }

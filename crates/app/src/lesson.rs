@@ -57,9 +57,9 @@ impl AppCore {
     /// The caption line at the time shown: the latest caption at or before it.
     pub fn caption(&self) -> Option<Caption> {
         caption_at(
-            &self.log.events,
+            &self.run.log.events,
             self.lesson.active(),
-            &self.params,
+            self.params(),
             self.shown_time(),
         )
     }
@@ -69,14 +69,14 @@ impl AppCore {
     pub(super) fn lesson_tick(&mut self) {
         let shown = self.shown_time();
         let l = &mut self.lesson;
-        if self.playing && !l.was_playing {
+        if self.playback.playing && !l.was_playing {
             l.passed = Some(shown);
         }
-        l.was_playing = self.playing;
-        if self.run.scenario().is_some() {
+        l.was_playing = self.playback.playing;
+        if self.run.runner.scenario().is_some() {
             l.released_at = None;
         } else if l.released_at.is_none() {
-            l.released_at = Some(self.run.time());
+            l.released_at = Some(self.run.runner.time());
         }
     }
 
@@ -95,7 +95,7 @@ impl AppCore {
         if reached + 1e-12 < t {
             return; // the frame's compute ran out before it: the next frame goes on to it
         }
-        self.playing = false;
+        self.playback.playing = false;
         self.lesson.passed = Some(t);
         self.lesson.was_playing = false;
         self.notice = Some(Notice {
@@ -109,7 +109,7 @@ impl AppCore {
     pub fn lesson_paused_at(&self) -> Option<f64> {
         let t = self.lesson.passed?;
         let here = (self.shown_time() - t).abs() <= 1e-12 * t.abs().max(1.0);
-        (!self.playing && here && self.lesson.active().iter().any(|c| c.pause && c.t == t))
+        (!self.playback.playing && here && self.lesson.active().iter().any(|c| c.pause && c.t == t))
             .then_some(t)
     }
 }

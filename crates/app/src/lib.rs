@@ -164,11 +164,11 @@ impl eframe::App for HydroApp {
                 *g = Some(r);
             }
         }
-        let was_recording = self.ui.core.recorder.is_some();
+        let was_recording = self.ui.core.outputs.recorder.is_some();
         self.ui.core.finish_recording();
         if let Some(slot) = &self.record_problem {
             let core = &self.ui.core;
-            let problem = match &core.last_recording {
+            let problem = match &core.outputs.last_recording {
                 Some(st) if st.error.is_some() || st.dropped > 0 => Some(format!(
                     "the recording is incomplete: {}{}",
                     st.error.clone().unwrap_or_default(),
@@ -274,9 +274,11 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         // an unwritable folder is reported before the window opens
         match file {
             Some(p) => hydropos_record::check_folder(p, false)?,
-            None => hydropos_record::check_folder(&core.record_dir.join("session.rrd"), true)?,
+            None => {
+                hydropos_record::check_folder(&core.outputs.record_dir.join("session.rrd"), true)?
+            }
         }
-        core.record_file = file.clone();
+        core.outputs.record_file = file.clone();
         core.push(Command::StartRecording);
     }
     let result = Arc::new(Mutex::new(None));
@@ -352,7 +354,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
                 ui.start_study(Some(wake));
             }
             if let Some(rs) = cc.wgpu_render_state.as_ref() {
-                WindowScene::install(rs, &ui.core.scene, ui.core.scene_generation);
+                WindowScene::install(rs, &ui.core.run.scene, ui.core.run.scene_generation);
                 ui.gpu_ready = true;
                 ui.renderer = Some(hydropos_render::describe_adapter(&rs.adapter.get_info()));
             }

@@ -14,7 +14,7 @@
 
 use std::sync::OnceLock;
 
-use super::core::{AppCore, Notice};
+use super::core::AppCore;
 use super::history::{decimate, History};
 use super::minmax::MinMaxPyramid;
 use super::timeline::Timeline;
@@ -341,10 +341,6 @@ impl Sink for Probes {
 }
 
 impl AppCore {
-    fn tell(&mut self, text: String, error: bool) {
-        self.notice = Some(Notice { text, error });
-    }
-
     /// Probes bond `id`: its effort, flow and power over the whole history (reconstructed
     /// from the checkpoints), then live.
     pub fn add_probe(&mut self, id: &str) {
@@ -352,39 +348,39 @@ impl AppCore {
             .bond_index(id)
             .and_then(|b| u8::try_from(b).ok())
         else {
-            self.tell(format!("no bond `{id}` in the bond graph"), true);
+            self.say(format!("no bond `{id}` in the bond graph"), true);
             return;
         };
-        if self.probes.get(b).is_some() {
-            self.tell(
+        if self.run.probes.get(b).is_some() {
+            self.say(
                 format!("bond {} is probed already", bond_name(b.into())),
                 false,
             );
             return;
         }
-        if self.probes.probes.len() >= MAX_PROBES {
-            self.tell(
+        if self.run.probes.probes.len() >= MAX_PROBES {
+            self.say(
                 format!("at most {MAX_PROBES} probes: remove one (✕ beside its panes' toggles) to probe bond {}", bond_name(b.into())),
                 true,
             );
             return;
         }
         let start = std::time::Instant::now();
-        self.probes.probes.push(Probe::new(b));
-        self.probes.follow(self.run.model());
+        self.run.probes.probes.push(Probe::new(b));
+        self.run.probes.follow(self.run.runner.model());
         if let Err(e) = self.rebuild_probes() {
-            self.probes.probes.retain(|p| p.bond != b);
-            self.tell(
+            self.run.probes.probes.retain(|p| p.bond != b);
+            self.say(
                 format!("cannot probe bond {}: {e}", bond_name(b.into())),
                 true,
             );
             return;
         }
-        self.tell(
+        self.say(
             format!(
                 "probe on bond {}: e, f and P over the {} samples in the plots ({:.0} ms to re-serve the history)",
                 bond_name(b.into()),
-                self.history.len(),
+                self.run.history.len(),
                 start.elapsed().as_secs_f64() * 1e3
             ),
             false,
@@ -396,18 +392,18 @@ impl AppCore {
         let Some(b) = full_graph().bond_index(id) else {
             return;
         };
-        self.probes.probes.retain(|p| usize::from(p.bond) != b);
-        if self.probes.is_empty() {
-            self.probes.truncate(0);
+        self.run.probes.probes.retain(|p| usize::from(p.bond) != b);
+        if self.run.probes.is_empty() {
+            self.run.probes.truncate(0);
         }
     }
 
     /// Every probe's values over the whole history, re-served from the checkpoints.
     fn rebuild_probes(&mut self) -> Result<(), RunError> {
-        let bonds: Vec<u8> = self.probes.probes.iter().map(|p| p.bond).collect();
-        let rows = reconstruct(&self.timeline, &self.history, self.time(), &bonds)?;
-        self.probes.t = self.history.t.clone();
-        for (k, p) in self.probes.probes.iter_mut().enumerate() {
+        let bonds: Vec<u8> = self.run.probes.probes.iter().map(|p| p.bond).collect();
+        let rows = reconstruct(&self.run.timeline, &self.run.history, self.time(), &bonds)?;
+        self.run.probes.t = self.run.history.t.clone();
+        for (k, p) in self.run.probes.probes.iter_mut().enumerate() {
             *p = Probe::new(p.bond);
             for r in &rows {
                 p.push(r.get(k).copied().unwrap_or([f64::NAN; 3]));
@@ -419,12 +415,12 @@ impl AppCore {
     /// Puts the probes back in step with the history where something cut or restarted it
     /// without telling them (a guard: the restart and the branch do tell them).
     pub fn sync_probes(&mut self) {
-        if self.probes.is_empty() || self.probes.in_step(&self.history) {
+        if self.run.probes.is_empty() || self.run.probes.in_step(&self.run.history) {
             return;
         }
         if let Err(e) = self.rebuild_probes() {
-            self.probes.truncate(0);
-            self.tell(
+            self.run.probes.truncate(0);
+            self.say(
                 format!("the probes could not follow the history: {e}"),
                 true,
             );

@@ -136,11 +136,13 @@ pub fn write_cases_figure(
                     // Measured points under the model's line; a legend says which is which.
                     chart
                         .draw_series(pts.iter().filter(|p| p.0 * 1e3 <= t_end).map(|p| {
-                            Circle::new((p.0 * 1e3, p.1 * k), 2, BLACK.mix(0.55).filled())
+                            Circle::new((p.0 * 1e3, p.1 * k), 2, palette::INK.mix(0.55).filled())
                         }))
                         .map_err(|e| err(&e))?
                         .label(format!("measured: {}", m.label))
-                        .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.mix(0.55).filled()));
+                        .legend(|(x, y)| {
+                            Circle::new((x + 10, y), 3, palette::INK.mix(0.55).filled())
+                        });
                 }
                 let model = chart
                     .draw_series(LineSeries::new(
@@ -154,8 +156,8 @@ pub fn write_cases_figure(
                     });
                     chart
                         .configure_series_labels()
-                        .background_style(WHITE.mix(0.85))
-                        .border_style(BLACK)
+                        .background_style(palette::BACKGROUND.mix(0.85))
+                        .border_style(palette::INK)
                         .label_font(("sans-serif", 14))
                         .position(SeriesLabelPosition::UpperRight)
                         .draw()
@@ -267,8 +269,8 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
                 });
                 chart
                     .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
+                    .background_style(palette::BACKGROUND.mix(0.85))
+                    .border_style(palette::INK)
                     .label_font(("sans-serif", 14))
                     .position(SeriesLabelPosition::UpperRight)
                     .draw()

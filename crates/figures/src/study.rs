@@ -66,9 +66,7 @@ fn first_factors(rows: &[Row]) -> Vec<Option<QualityFactors>> {
         .collect()
 }
 
-use hydropos_palette::figure::{
-    Colour, FAILED as RED, MODEL as BLUE, NOTE as GREY, NO_VALUE, PAPER as ORANGE,
-};
+use hydropos_palette::figure::{Colour, BACKGROUND, FAILED, INK, MODEL, NOTE, NO_VALUE, PAPER};
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
@@ -106,7 +104,7 @@ fn draw_study(
 ) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let root = BitMapBackend::with_buffer(pixels, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
+    root.fill(&BACKGROUND).map_err(|e| err(&e))?;
     let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
     let sub = format!(
         "{} runs{}; the factors of the scenario's first move",
@@ -123,7 +121,7 @@ fn draw_study(
     root.draw(&Text::new(
         sub,
         (14, 0),
-        ("sans-serif", 16).into_font().color(&GREY),
+        ("sans-serif", 16).into_font().color(&NOTE),
     ))
     .map_err(|e| err(&e))?;
     let (_, body) = root.split_vertically(24);
@@ -218,10 +216,10 @@ fn curves(
                     .filter_map(|(x, y)| y.filter(|y| y.is_finite()).map(|y| (*x, y)))
                     .collect();
                 chart
-                    .draw_series(LineSeries::new(pts.iter().copied(), BLUE.stroke_width(2)))
+                    .draw_series(LineSeries::new(pts.iter().copied(), MODEL.stroke_width(2)))
                     .map_err(|e| e.to_string())?;
                 chart
-                    .draw_series(pts.iter().map(|&p| Circle::new(p, 4, BLUE.filled())))
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 4, MODEL.filled())))
                     .map_err(|e| e.to_string())?;
                 // Failed runs: a cross on the bottom edge at their value.
                 chart
@@ -230,7 +228,11 @@ fn curves(
                             .zip(&ys)
                             .filter(|(_, y)| y.is_none())
                             .map(|(x, _)| {
-                                Cross::new((*x, ylo + 0.04 * (yhi - ylo)), 6, RED.stroke_width(2))
+                                Cross::new(
+                                    (*x, ylo + 0.04 * (yhi - ylo)),
+                                    6,
+                                    FAILED.stroke_width(2),
+                                )
                             }),
                     )
                     .map_err(|e| e.to_string())?;
@@ -240,11 +242,11 @@ fn curves(
                             [(lxlo, py), (lxhi, py)],
                             8,
                             6,
-                            ORANGE.stroke_width(2),
+                            PAPER.stroke_width(2),
                         ))
                         .map_err(|e| e.to_string())?;
                 }
-                for (x, c) in [(paper, ORANGE), (nominal.filter(|_| !same), GREY)] {
+                for (x, c) in [(paper, PAPER), (nominal.filter(|_| !same), NOTE)] {
                     if let Some(x) = x {
                         chart
                             .draw_series(DashedLineSeries::new(
@@ -270,25 +272,25 @@ fn curves(
         }
     }
     let mut lines = vec![
-        ("blue: the model, one point per run".to_string(), BLUE),
+        ("blue: the model, one point per run".to_string(), MODEL),
         (
             format!(
                 "orange dashed, vertical: the paper's set, {name} = {}",
                 fmt_value(paper.unwrap_or(f64::NAN))
             ),
-            ORANGE,
+            PAPER,
         ),
     ];
     if marks.paper_factors.is_some() {
         lines.push((
             "orange dashed, horizontal: the paper's reported factor".into(),
-            ORANGE,
+            PAPER,
         ));
     }
     if same {
         lines.push((
             "(the nominal, this study's base set, is the paper's set)".into(),
-            GREY,
+            NOTE,
         ));
     } else {
         lines.push((
@@ -296,11 +298,11 @@ fn curves(
                 "grey dashed: the nominal (this study's base set), {name} = {}",
                 fmt_value(nominal.unwrap_or(f64::NAN))
             ),
-            GREY,
+            NOTE,
         ));
     }
     if q.iter().any(Option::is_none) {
-        lines.push(("red x: a run that failed or was refused".into(), RED));
+        lines.push(("red x: a run that failed or was refused".into(), FAILED));
     }
     notes(&panels[5], &lines)
 }
@@ -403,10 +405,10 @@ fn heat_maps(
                         let u = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
                         let c = hydropos_scene::colormap::viridis_srgb(u);
                         let rgb = hydropos_palette::figure::srgb(c);
-                        let ink = if u > 0.6 { BLACK } else { WHITE };
+                        let ink = if u > 0.6 { INK } else { BACKGROUND };
                         (rgb, Some((fmt_value(v), ink)))
                     }
-                    _ => (NO_VALUE, Some(("x".to_string(), RED))),
+                    _ => (NO_VALUE, Some(("x".to_string(), FAILED))),
                 };
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
@@ -439,7 +441,7 @@ fn heat_maps(
     let mut lines = vec![
         (
             "each cell: one run; colour: the factor (viridis)".to_string(),
-            BLACK,
+            INK,
         ),
         (
             format!(
@@ -449,13 +451,13 @@ fn heat_maps(
                 plan.names[1],
                 fmt_value(n1)
             ),
-            GREY,
+            NOTE,
         ),
     ];
     if q.iter().any(Option::is_none) {
         lines.push((
             "grey cell with a red x: a run that failed or was refused".into(),
-            RED,
+            FAILED,
         ));
     }
     notes(&panels[5], &lines)
@@ -524,7 +526,7 @@ fn histograms(panels: &[Area], q: &[Option<QualityFactors>], marks: &Marks) -> R
                 let x0 = lo + b as f64 * width;
                 Rectangle::new(
                     [(x0, 0.0), (x0 + width, f64::from(c))],
-                    BLUE.mix(0.75).filled(),
+                    MODEL.mix(0.75).filled(),
                 )
             }))
             .map_err(|e| e.to_string())?;
@@ -534,7 +536,7 @@ fn histograms(panels: &[Area], q: &[Option<QualityFactors>], marks: &Marks) -> R
                     [(s.bound, 0.0), (s.bound, f64::from(top) * 1.1)],
                     8,
                     6,
-                    RED.stroke_width(3),
+                    FAILED.stroke_width(3),
                 ))
                 .map_err(|e| e.to_string())?;
         }
@@ -545,7 +547,7 @@ fn histograms(panels: &[Area], q: &[Option<QualityFactors>], marks: &Marks) -> R
             q.len(),
             q.len() - ran
         ),
-        BLACK,
+        INK,
     )];
     for sh in &marks.shares {
         lines.push((
@@ -556,11 +558,11 @@ fn histograms(panels: &[Area], q: &[Option<QualityFactors>], marks: &Marks) -> R
                 sh.runs,
                 100.0 * sh.share
             ),
-            RED,
+            FAILED,
         ));
     }
     if !marks.specs.is_empty() {
-        lines.push(("red dashed: the limit".into(), RED));
+        lines.push(("red dashed: the limit".into(), FAILED));
     }
     notes(&panels[5], &lines)
 }

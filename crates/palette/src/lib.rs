@@ -166,6 +166,8 @@ pub mod ui {
     pub const BADGE_OPEN: Color32 = Color32::from_rgb(30, 140, 50);
     pub const BADGE_CLOSED: Color32 = Color32::from_rgb(190, 35, 35);
     pub const BADGE_TEXT: Color32 = Color32::WHITE;
+    /// The number on a target's coloured dot.
+    pub const MARK_NUMBER: Color32 = Color32::BLACK;
     /// The z − z_target gauge's needle.
     pub const NEEDLE: Color32 = Color32::from_rgb(255, 210, 80);
 
@@ -182,6 +184,8 @@ pub mod figure {
     use plotters::style::RGBColor;
 
     pub const BACKGROUND: RGBColor = RGBColor(255, 255, 255);
+    /// Text, borders and measured points.
+    pub const INK: RGBColor = RGBColor(0, 0, 0);
     /// The first (or only) curve of a pane: matplotlib's blue.
     pub const LINE: RGBColor = RGBColor(31, 119, 180);
     /// The second case beside the first: matplotlib's red.

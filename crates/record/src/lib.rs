@@ -183,8 +183,6 @@ const MAX_WAIT: Duration = Duration::from_secs(10);
 /// [`Recorder::control_change`] and [`Recorder::move_ended`], end with [`Recorder::finish`]
 /// (dropping it finishes too).
 pub struct Recorder {
-    /// The parameter set in use (to say what a change changed).
-    params: Params,
     tx: Option<SyncSender<Msg>>,
     worker: Option<std::thread::JoinHandle<()>>,
     pending: Batch,
@@ -307,7 +305,6 @@ impl Recorder {
             .spawn(move || worker::run_thread(setup, &rx))
             .map_err(|e| RecordError::Rerun(e.to_string()))?;
         Ok(Self {
-            params: params.clone(),
             tx: Some(tx),
             worker: Some(worker),
             pending: Batch::default(),
@@ -362,12 +359,11 @@ impl Recorder {
             .push((t, "controls/log".into(), format!("{source}: {what}")));
     }
 
-    /// Records that the parameter set changed at `t` \[s\] (the window's parameter panel): the
-    /// recording gets the new `docs/params`, the meshes rebuilt from it (`scene`: the ones the
-    /// renderer now draws) and a `controls/log` entry, all at `t`.
-    pub fn params_changed(&mut self, t: f64, params: &Params, scene: Arc<SceneMeshes>) {
-        let what = documents::describe_params_change(&self.params, params);
-        self.params = params.clone();
+    /// Records that the parameter set changed at `t` \[s\] from `before` to `after` (the
+    /// window's parameter panel): the recording gets the new `docs/params`, the meshes rebuilt
+    /// from it (on the worker, off the caller's thread) and a `controls/log` entry, all at `t`.
+    pub fn params_changed(&mut self, t: f64, before: &Params, after: &Params) {
+        let what = documents::describe_params_change(before, after);
         self.pending.texts.push((
             t,
             "controls/log".into(),
@@ -375,8 +371,7 @@ impl Recorder {
         ));
         self.pending.params.push(worker::ParamChange {
             t,
-            params: params.clone(),
-            scene,
+            params: after.clone(),
         });
     }
 

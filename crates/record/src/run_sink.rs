@@ -1,5 +1,6 @@
 //! The recorder as a sink of the run driver.
 
+use hydropos_core::model::Params;
 use hydropos_core::run::{ControlChanged, ModelEvent, Sink, SinkError, Source};
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::sim::Snapshot;
@@ -42,5 +43,13 @@ impl Sink for Recorder {
 
     fn move_ended(&mut self, m: &Move) {
         Recorder::move_ended(self, m);
+    }
+
+    fn params_changed(&mut self, t: f64, before: &Params, after: &Params) {
+        Recorder::params_changed(self, t, before, after);
+    }
+
+    fn branch(&mut self, t: f64, discarded_to: f64) {
+        Recorder::branch(self, t, discarded_to);
     }
 }

@@ -31,11 +31,10 @@ pub(super) struct Batch {
     pub(super) params: Vec<ParamChange>,
 }
 
-/// A parameter set in use from `t` on, with the meshes built from it.
+/// A parameter set in use from `t` on (the worker builds its meshes).
 pub(super) struct ParamChange {
     pub(super) t: f64,
     pub(super) params: Params,
-    pub(super) scene: Arc<SceneMeshes>,
 }
 
 impl Batch {
@@ -354,7 +353,8 @@ impl Worker {
             let (before, after) = rest.split_at(k);
             self.scene.log_batch(&self.rec, before)?;
             rest = after;
-            self.scene.set_meshes(&self.rec, pc.t, pc.scene.clone())?;
+            self.scene
+                .set_meshes(&self.rec, pc.t, Arc::new(SceneMeshes::build(&pc.params)))?;
             log_params(&self.rec, pc.t, &pc.params)?;
         }
         self.scene.log_batch(&self.rec, rest)?;

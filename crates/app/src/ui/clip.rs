@@ -44,7 +44,7 @@ impl HydroUi {
     /// The request the dialog's choices make now.
     pub fn clip_request(&self) -> ClipRequest {
         let d = &self.clip;
-        let h = &self.core.history;
+        let h = &self.core.run.history;
         let (first, last) = (
             h.t.first().copied().unwrap_or(0.0),
             h.t.last().copied().unwrap_or(0.0),
@@ -54,7 +54,7 @@ impl HydroUi {
         } else {
             (self.plots.shown.0.max(first), self.plots.shown.1.min(last))
         };
-        let scale = d.scale_index.unwrap_or(self.core.scale_index);
+        let scale = d.scale_index.unwrap_or(self.core.playback.scale_index);
         ClipRequest {
             format: d.format,
             t0,
@@ -70,7 +70,7 @@ impl HydroUi {
     /// Starts the clip the dialog describes (the "Export" button).
     pub fn start_clip(&mut self) {
         let request = self.clip_request();
-        match ClipJob::start(&self.core, request, self.core.record_dir.clone()) {
+        match ClipJob::start(&self.core, request, self.core.outputs.record_dir.clone()) {
             Ok(job) => {
                 self.clip.job = Some(job);
                 self.clip.last = None;
@@ -153,7 +153,7 @@ impl HydroUi {
                 });
                 ui.end_row();
                 ui.label("playback speed");
-                let current = self.clip.scale_index.unwrap_or(self.core.scale_index);
+                let current = self.clip.scale_index.unwrap_or(self.core.playback.scale_index);
                 egui::ComboBox::from_id_salt("clip speed")
                     .selected_text(scale_label(TIME_SCALES[current.min(TIME_SCALES.len() - 1)]))
                     .show_ui(ui, |ui| {
@@ -204,7 +204,7 @@ impl HydroUi {
                     r.frames() as f64 / FPS,
                     r.t0,
                     r.t1,
-                    self.core.record_dir.display(),
+                    self.core.outputs.record_dir.display(),
                     r.format.ext()
                 ));
             }

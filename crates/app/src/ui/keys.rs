@@ -23,7 +23,7 @@ impl HydroUi {
         }
         // instrument: while paused ← / → step one sample through the history
         if pressed(Key::ArrowRight) {
-            if self.core.playing {
+            if self.core.playback.playing {
                 self.push(Command::StepFrame);
             } else {
                 self.push(Command::CursorStep(1));
@@ -75,12 +75,12 @@ impl HydroUi {
             self.push(Command::Reset(t));
         }
         if pressed(Key::Minus) {
-            let i = (self.core.scale_index + 1).min(TIME_SCALES.len() - 1);
+            let i = (self.core.playback.scale_index + 1).min(TIME_SCALES.len() - 1);
             self.push(Command::SetTimeScale(i));
         }
         if pressed(Key::Plus) || pressed(Key::Equals) {
             self.push(Command::SetTimeScale(
-                self.core.scale_index.saturating_sub(1),
+                self.core.playback.scale_index.saturating_sub(1),
             ));
         }
         if pressed(Key::F1) {

@@ -261,8 +261,8 @@ impl HydroUi {
             return;
         }
         // the finished moves, and the one in progress (its factors so far)
-        let mut moves = self.core.log.moves.clone();
-        let open = self.core.run.current_move();
+        let mut moves = self.core.run.log.moves.clone();
+        let open = self.core.run.runner.current_move();
         moves.extend(open);
         if moves.is_empty() {
             ui.weak("no move yet: play the scenario the measurement was taken with (e.g. the paper's move) to compare");

@@ -2,7 +2,8 @@
 //! panes and the help overlay. It only reads the [`AppCore`] and pushes [`Command`]s.
 //!
 //! - `toolbar`: the buttons along the top and the status line;
-//! - `side_panel`: valves, sleeve, damper, camera, quality factors, parameters;
+//! - `side_panel`: valves, sleeve, damper, camera, quality factors; `params_panel`: the
+//!   parameters (a panel that owns its state and returns the commands it wants);
 //! - `plots`: the plot panes under the 3D view (a draggable split, remembered as a fraction
 //!   of the window);
 //! - `view3d`: the 3D cutaway and its legend;
@@ -22,6 +23,8 @@ mod plot_overlays;
 mod plots;
 // Presentation mode (issue 11): its layout, keys' targets and the interface's scale.
 mod present;
+// The parameter panel: its own state, returning commands.
+mod params_panel;
 mod side_panel;
 // The Study panel (issue 12).
 pub mod study_panel;
@@ -38,10 +41,12 @@ use hydropos_scene::{Camera, CameraPreset};
 
 pub use bondgraph::{BondPanel, Painted, PaintedText, View as BondView, MIN_TEXT as MIN_BOND_TEXT};
 pub use help::SHORTCUTS;
+pub use hydropos_core::model::params::PARAM_GROUPS;
+pub use params_panel::{panel_params, param_source, ParamsPanel};
 pub use plot_overlays::{event_markers, Marker};
 pub use plots::{fmt_value, Hover, Pane, PlotState};
 pub use present::{Present, PRESENT_PANES, PRESENT_ZOOM};
-pub use side_panel::{move_label, panel_params, param_source, PARAM_GROUPS};
+pub use side_panel::move_label;
 
 /// The share of the window's height (under the toolbar) the plots get on a first start.
 pub const DEFAULT_PLOT_FRACTION: f32 = 0.66;
@@ -130,15 +135,13 @@ pub struct HydroUi {
     last_wall: Option<f64>,
     /// P was pressed: save the plots at the end of this frame's plot pane.
     save_plots_requested: bool,
-    /// The parameter panel's filter text and the panel's state.
-    pub param_filter: String,
-    /// The scene generation the parameter texts were written for.
-    param_generation: u64,
+    /// The parameter panel.
+    pub params_panel: params_panel::ParamsPanel,
+    /// The paper's parameter set (the Study panel's "paper" marks).
     paper_params: Option<hydropos_core::model::Params>,
     /// The shipped scenarios: file and the scenario's own name.
     scenarios: Vec<(String, String)>,
     sleeve_slider: f64,
-    param_text: Vec<String>,
     scenario_choice: String,
     reset_target: Target,
     theme_applied: Option<bool>,
@@ -160,9 +163,7 @@ pub struct HydroUi {
 
 impl HydroUi {
     pub fn new(core: AppCore) -> Self {
-        let camera = core.scene.camera(CameraPreset::Section);
-        let param_text = side_panel::param_texts(&core.params);
-        let param_generation = core.scene_generation;
+        let camera = core.run.scene.camera(CameraPreset::Section);
         let shipped = toolbar::scenario_names();
         let loaded = core.played_scenario_name().map(str::to_string);
         Self {
@@ -184,12 +185,10 @@ impl HydroUi {
             wall_clock: None,
             last_wall: None,
             save_plots_requested: false,
-            param_filter: String::new(),
-            param_generation,
+            params_panel: Default::default(),
             paper_params: hydropos_core::model::Params::paper().ok(),
             scenario_choice: toolbar::initial_choice(&shipped, loaded.as_deref()),
             scenarios: shipped,
-            param_text,
             reset_target: Target::T3,
             theme_applied: None,
             show_events: false,
@@ -210,7 +209,7 @@ impl HydroUi {
             dark: self.dark,
             range: self.range,
             follow_window_s: self.follow_window_s,
-            scale_index: self.core.scale_index,
+            scale_index: self.core.playback.scale_index,
             damper: self.core.controls().damper,
             // a probe's panes go with the probe (probes are not remembered)
             panes: self
@@ -286,7 +285,7 @@ impl HydroUi {
             self.timeline_was_shown = self.timeline_shown();
             ui.ctx().request_repaint();
         }
-        if !self.core.pins.is_empty() {
+        if !self.core.run.pins.is_empty() {
             egui::Panel::right("compare")
                 .resizable(true)
                 .default_size(250.0)
@@ -321,7 +320,7 @@ impl HydroUi {
         self.study_window(ui.ctx());
         self.measured_window(ui.ctx());
         help::help_window(ui.ctx(), &mut self.show_help);
-        if self.core.playing {
+        if self.core.playback.playing {
             ui.ctx().request_repaint();
         }
         self.frame_parts.ui = crate::frame_stats::thread_cpu() - started;

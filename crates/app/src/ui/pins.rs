@@ -12,9 +12,9 @@ impl HydroUi {
     pub(super) fn compare_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("Compare runs");
         let c = &self.core;
-        let labels = c.pins.labels((&c.params, c.controls().damper));
+        let labels = c.run.pins.labels((c.params(), c.controls().damper));
         let mut cmds = Vec::new();
-        for (i, (p, label)) in c.pins.pins.iter().zip(&labels).enumerate() {
+        for (i, (p, label)) in c.run.pins.pins.iter().zip(&labels).enumerate() {
             ui.horizontal(|ui| {
                 let mut on = p.visible;
                 if ui
@@ -39,10 +39,10 @@ impl HydroUi {
                 }
             });
         }
-        let live_diff = c.pins.pins.last().map(|p| {
-            crate::pins::differences((&p.params, p.damper()), (&c.params, c.controls().damper))
+        let live_diff = c.run.pins.pins.last().map(|p| {
+            crate::pins::differences((&p.params, p.damper()), (c.params(), c.controls().damper))
         });
-        if let (Some(p), Some(d)) = (c.pins.pins.last(), live_diff) {
+        if let (Some(p), Some(d)) = (c.run.pins.pins.last(), live_diff) {
             let d = if d.is_empty() {
                 "the same parameters and damper".into()
             } else {
@@ -57,6 +57,7 @@ impl HydroUi {
         // The columns: each pin, the run shown, and B − A (the first two pins; with one pin,
         // the run shown − A).
         let mut cols: Vec<(String, Option<Move>)> = c
+            .run
             .pins
             .pins
             .iter()
@@ -68,7 +69,7 @@ impl HydroUi {
         if let Some(m) = self.measured.loaded.as_deref() {
             cols.push(("measured".into(), super::measured::measured_move(m, shown)));
         }
-        let pins = &c.pins.pins;
+        let pins = &c.run.pins.pins;
         let (diff_name, a, b) = match pins.len() {
             0 => (String::new(), None, None),
             1 => (

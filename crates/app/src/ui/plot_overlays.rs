@@ -64,12 +64,13 @@ impl HydroUi {
     /// The overlay of this frame.
     pub(super) fn overlay(&self) -> Overlay<'_> {
         Overlay {
-            cursor: self.core.cursor.as_ref().map(|c| c.time()),
-            events: &self.core.log.events,
+            cursor: self.core.playback.cursor.as_ref().map(|c| c.time()),
+            events: &self.core.run.log.events,
             pins: {
                 let c = &self.core;
-                let labels = c.pins.labels((&c.params, c.controls().damper));
-                c.pins
+                let labels = c.run.pins.labels((c.params(), c.controls().damper));
+                c.run
+                    .pins
                     .pins
                     .iter()
                     .zip(labels)

@@ -167,13 +167,14 @@ pub struct Targets {
 impl Targets {
     pub fn of(core: &AppCore) -> Self {
         let moves: Vec<Move> = core
+            .run
             .log
             .moves
             .iter()
             .copied()
             .chain(core.current_move())
             .collect();
-        Self::of_moves(&core.params, &moves, core.target())
+        Self::of_moves(core.params(), &moves, core.target())
     }
 
     /// The targets of a run that made `moves` (in time order) and was held at `held` when
@@ -228,16 +229,16 @@ fn nearest(ts: &[f64], t: f64) -> Option<usize> {
 
 /// A pane's value at sample `i` [display unit].
 pub fn value_at(core: &AppCore, targets: &Targets, pane: Pane, i: usize) -> Option<f64> {
-    let h = &core.history;
+    let h = &core.run.history;
     if let Pane::Probe(p) = pane {
-        return core.probes.value(p, i);
+        return core.run.probes.value(p, i);
     }
     match pane.series() {
-        Some(s) => h.values(s).get(i).copied(),
+        Some(s) => h.values(s).get(i).map(|&v| s.display(v)),
         None => {
             let t = *h.t.get(i)?;
             let z = *h.values(Series::Z).get(i)?;
-            targets.at(t).map(|zt| z - units::MM.from_si(zt))
+            targets.at(t).map(|zt| units::MM.from_si(z - zt))
         }
     }
 }
@@ -359,13 +360,13 @@ impl HydroUi {
             .and_then(|m| Target::from_number(m.to))
             .or_else(|| self.core.target())?;
         let damper = self.core.controls().damper;
-        let key = (self.core.scene_generation, target.number(), damper);
+        let key = (self.core.run.scene_generation, target.number(), damper);
         if let Some((k, band)) = self.plots.dead_band {
             if k == key {
                 return band;
             }
         }
-        let model = hydropos_core::model::system::CylinderModel::new(self.core.params.clone());
+        let model = hydropos_core::model::system::CylinderModel::new(self.core.params().clone());
         let controls = hydropos_core::model::controls::Controls::holding(target, damper);
         let band = hydropos_core::model::steady::dead_band(&model, &controls).ok();
         self.plots.dead_band = Some((key, band));
@@ -456,10 +457,10 @@ impl HydroUi {
             let sample = self
                 .plots
                 .hover
-                .and_then(|h| nearest(&self.core.history.t, h.t));
+                .and_then(|h| nearest(&self.core.run.history.t, h.t));
             match sample {
                 Some(i) => {
-                    let t = self.core.history.t[i];
+                    let t = self.core.run.history.t[i];
                     ui.strong(format!("cursor t = {t:.5} s"));
                     for &p in panes {
                         ui.separator();
@@ -471,7 +472,7 @@ impl HydroUi {
                 None => {
                     ui.weak(format!(
                         "{} samples · point at a plot for the values ·",
-                        self.core.history.len()
+                        self.core.run.history.len()
                     ));
                     for (text, color) in [
                         ("target", colors::TARGET),
@@ -653,14 +654,14 @@ impl HydroUi {
         let dark = self.dark;
         let core = &self.core;
         let series_pts: Vec<[f64; 2]> = match (pane, pane.series()) {
-            (Pane::Probe(p), _) => core.probes.decimated(p, x_set.0, x_set.1, width_px),
-            (_, Some(s)) => core.history.decimated(s, x_set.0, x_set.1, width_px),
-            (_, None) => {
-                targets.error_mm(
-                    core.history
-                        .decimated(Series::Z, x_set.0, x_set.1, width_px),
-                )
-            }
+            (Pane::Probe(p), _) => core.run.probes.decimated(p, x_set.0, x_set.1, width_px),
+            (_, Some(s)) => core.run.history.decimated(s, x_set.0, x_set.1, width_px),
+            (_, None) => targets.error_mm(core.run.history.decimated(
+                Series::Z,
+                x_set.0,
+                x_set.1,
+                width_px,
+            )),
         };
         let error_r = marks.error_range(&series_pts);
         let (lo, hi) = series_pts
@@ -670,12 +671,12 @@ impl HydroUi {
             });
         let cursor = hover
             .or(self.plots.hover)
-            .and_then(|h| nearest(&core.history.t, h.t))
+            .and_then(|h| nearest(&core.run.history.t, h.t))
             .filter(|&i| {
-                let t = core.history.t[i];
+                let t = core.run.history.t[i];
                 t >= x_set.0 && t <= x_set.1
             })
-            .and_then(|i| Some((core.history.t[i], value_at(core, targets, pane, i)?)));
+            .and_then(|i| Some((core.run.history.t[i], value_at(core, targets, pane, i)?)));
 
         let mut plot = Plot::new(("pane", pane))
             .height(height)

@@ -121,7 +121,7 @@ impl HydroUi {
         egui::CentralPanel::default().show(ui, |ui| self.view_ui(ui));
         self.events_window(ui.ctx());
         super::help::help_window(ui.ctx(), &mut self.show_help);
-        if self.core.playing {
+        if self.core.playback.playing {
             ui.ctx().request_repaint();
         }
         true
@@ -140,14 +140,18 @@ impl HydroUi {
                 self.set_presenting(&ctx, false);
             }
             ui.separator();
-            let play = if self.core.playing { "Pause" } else { "Play" };
+            let play = if self.core.playback.playing {
+                "Pause"
+            } else {
+                "Play"
+            };
             if ui.button(big(play)).on_hover_text("Space").clicked() {
                 self.push(Command::TogglePlay);
             }
             ui.label(big(&format!(
                 "t = {:.1} ms · {}",
                 self.core.shown_time() * 1e3,
-                scale_label(self.core.time_scale())
+                scale_label(self.core.playback.time_scale())
             )));
             ui.separator();
             ui.label(big("target"));

@@ -161,7 +161,7 @@ impl HydroUi {
     /// Starts the study the form describes (the current one is cancelled), or says why not.
     pub fn start_study(&mut self, wake: Option<Wake>) {
         let current = self.core.played_scenario().cloned();
-        match self.study.setup.build(&self.core.params, current.as_ref()) {
+        match self.study.setup.build(self.core.params(), current.as_ref()) {
             Ok(study) => {
                 self.study.message = None;
                 self.study.job = Some(Job::start(study, self.study.threads, wake));
@@ -191,7 +191,7 @@ impl HydroUi {
             None => ctx.request_repaint_after(std::time::Duration::from_millis(50)),
             Some(Ok(run)) => {
                 self.study.pin_job = None;
-                let p = self.core.pins.pin(
+                let p = self.core.run.pins.pin(
                     &run.source,
                     run.history,
                     &run.log,
@@ -255,7 +255,7 @@ impl HydroUi {
     }
 
     fn study_form_ui(&mut self, ui: &mut egui::Ui) {
-        let params = self.core.params.clone();
+        let params = self.core.params().clone();
         let before = self.study.setup.name.clone();
         let mut run = false;
         ui.horizontal_wrapped(|ui| {
@@ -387,7 +387,7 @@ impl HydroUi {
             ui.separator();
             ui.colored_label(colors::STUDY_PAPER, "┃ paper's value");
             let same = self.paper_params.as_ref().and_then(|p| p.scalar(&name))
-                == self.core.params.scalar(&name);
+                == self.core.params().scalar(&name);
             if same {
                 ui.colored_label(colors::STUDY_PAPER, "(current = paper's)");
             } else {
@@ -506,7 +506,7 @@ impl HydroUi {
             .map(|row| x_of(row.values[0]))
             .collect();
         let paper = self.paper_params.as_ref().and_then(|p| p.scalar(&name));
-        let current = self.core.params.scalar(&name);
+        let current = self.core.params().scalar(&name);
         let paper_factor = if study.scenario.name == self.study.paper_names[0] {
             Some((r.get)(&PAPER_NO_DAMPER))
         } else if study.scenario.name == self.study.paper_names[1] {

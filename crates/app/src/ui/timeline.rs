@@ -32,7 +32,7 @@ const STRIP_H: f32 = 26.0;
 impl HydroUi {
     /// Whether the timeline is shown: paused, or replaying the history.
     pub(super) fn timeline_shown(&self) -> bool {
-        !self.core.playing || self.core.cursor.is_some()
+        !self.core.playback.playing || self.core.playback.cursor.is_some()
     }
 
     /// The bar under the plots: Pin, paper A/B, the event list; while paused or replaying,
@@ -69,8 +69,8 @@ impl HydroUi {
     fn timeline_ui(&mut self, ui: &mut egui::Ui) {
         let c = &self.core;
         let end = c.time();
-        let start = c.history.t.first().copied().unwrap_or(0.0);
-        let what = match (&c.cursor, c.playing) {
+        let start = c.run.history.t.first().copied().unwrap_or(0.0);
+        let what = match (&c.playback.cursor, c.playback.playing) {
             (Some(_), true) => "replaying the history",
             (Some(_), false) => "a past instant",
             (None, _) => "the present",
@@ -98,7 +98,7 @@ impl HydroUi {
                 self.core.push(Command::CursorEnd);
             }
             ui.separator();
-            let can_branch = self.core.cursor.is_some();
+            let can_branch = self.core.playback.cursor.is_some();
             if ui
                 .add_enabled(can_branch, egui::Button::new("Continue from here"))
                 .on_hover_text("C: discard the history after the cursor and run on from it with the controls you change (a branch; logged in a recording)")
@@ -126,7 +126,7 @@ impl HydroUi {
         painter.rect_filled(bar, 2.0, colors::TIMELINE_HISTORY);
         let mut hovered: Option<String> = None;
         let pointer = resp.hover_pos();
-        for e in &self.core.log.events {
+        for e in &self.core.run.log.events {
             let x = x_of(e.t);
             let col = event_color(e.kind);
             painter.line_segment(
@@ -175,13 +175,13 @@ impl HydroUi {
             .default_pos([270.0, 80.0])
             .show(ctx, |ui| {
                 let shown = self.core.shown_time();
-                let n = self.core.log.events.len();
+                let n = self.core.run.log.events.len();
                 ui.label(format!(
                     "{n} events; those after t = {shown:.4} s are greyed"
                 ));
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     egui::Grid::new("event list").striped(true).show(ui, |ui| {
-                        for e in &self.core.log.events {
+                        for e in &self.core.run.log.events {
                             let later = e.t > shown + 1e-12;
                             let mut time = egui::RichText::new(format!("{:.6} s", e.t));
                             let mut kind =

@@ -11,7 +11,7 @@ use hydropos_palette::ui as colors;
 impl HydroUi {
     /// The Record button and, while recording, the file, the recorded span and its size.
     fn record_ui(&mut self, ui: &mut egui::Ui) {
-        match self.core.recorder.as_ref().map(|r| r.status()) {
+        match self.core.outputs.recorder.as_ref().map(|r| r.status()) {
             None => {
                 if ui
                     .button("Record")
@@ -45,7 +45,7 @@ impl HydroUi {
 
     pub(super) fn toolbar_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
-            let play = if self.core.playing { "Pause" } else { "Play" };
+            let play = if self.core.playback.playing { "Pause" } else { "Play" };
             if ui.button(play).on_hover_text("Space").clicked() {
                 self.push(Command::TogglePlay);
             }
@@ -56,15 +56,15 @@ impl HydroUi {
                 self.push(Command::StepMs);
             }
             ui.separator();
-            let mut idx = self.core.scale_index;
+            let mut idx = self.core.playback.scale_index;
             egui::ComboBox::new("time scale", "speed")
-                .selected_text(scale_label(self.core.time_scale()))
+                .selected_text(scale_label(self.core.playback.time_scale()))
                 .show_ui(ui, |ui| {
                     for (i, s) in TIME_SCALES.iter().enumerate() {
                         ui.selectable_value(&mut idx, i, scale_label(*s));
                     }
                 });
-            if idx != self.core.scale_index {
+            if idx != self.core.playback.scale_index {
                 self.push(Command::SetTimeScale(idx));
             }
             ui.separator();
@@ -130,15 +130,15 @@ impl HydroUi {
             let c = &self.core;
             ui.label(format!("t = {:.4} s", c.shown_time()));
             ui.separator();
-            let want = c.time_scale();
-            match c.real_time_factor() {
-                Some(r) if c.playing => {
+            let want = c.playback.time_scale();
+            match c.playback.real_time_factor() {
+                Some(r) if c.playback.playing => {
                     let text = format!(
                         "real-time factor {} (asked {})",
                         fmt_factor(r),
                         scale_label(want)
                     );
-                    let shown = if falls_short(r, want, c.lagging) {
+                    let shown = if falls_short(r, want, c.playback.lagging) {
                         ui.colored_label(
                             colors::WARNING,
                             format!("{text}: the simulation cannot keep up"),
@@ -153,7 +153,11 @@ impl HydroUi {
                 _ => {
                     ui.label(format!(
                         "{} at {}",
-                        if c.playing { "playing" } else { "paused" },
+                        if c.playback.playing {
+                            "playing"
+                        } else {
+                            "paused"
+                        },
                         scale_label(want)
                     ));
                 }

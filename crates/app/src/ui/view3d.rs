@@ -51,10 +51,10 @@ impl HydroUi {
             }
         }
         if resp.double_clicked() {
-            self.camera = self.core.scene.camera(self.preset);
+            self.camera = self.core.run.scene.camera(self.preset);
         }
         let snap = self.core.snapshot();
-        let mut state = SceneState::from_snapshot(&self.core.scene, &snap);
+        let mut state = SceneState::from_snapshot(&self.core.run.scene, &snap);
         let ghosts = ghost::add_ghosts(&self.core, &mut state);
         let painter = ui.painter_at(rect);
         let ppp = ui.ctx().pixels_per_point();
@@ -73,9 +73,9 @@ impl HydroUi {
                     RenderStyle::light()
                 },
                 size_px,
-                scene: self.core.scene.clone(),
-                generation: self.core.scene_generation,
-                moving: self.core.playing,
+                scene: self.core.run.scene.clone(),
+                generation: self.core.run.scene_generation,
+                moving: self.core.playback.playing,
             };
             painter.add(eframe::egui_wgpu::Callback::new_paint_callback(rect, cb));
         } else {
@@ -90,7 +90,14 @@ impl HydroUi {
         }
         legend_ui(&painter, rect, &state, self.core.controls().damper, &ghosts);
         // The labelled cutaway (issue 11): labels, target marks, valve badges, the gauge.
-        labels::labels_ui(ui, &painter, rect, &self.core.scene, &self.camera, &snap);
+        labels::labels_ui(
+            ui,
+            &painter,
+            rect,
+            &self.core.run.scene,
+            &self.camera,
+            &snap,
+        );
         labels::toggle_ui(ui, rect);
     }
 }

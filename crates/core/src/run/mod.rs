@@ -502,8 +502,9 @@ impl Runner {
         }
     }
 
-    /// New parameters from the served time on (the state carries over).
-    pub fn set_params(&mut self, params: Params) {
+    /// New parameters from the served time on (the state carries over), told to `sink`.
+    pub fn set_params(&mut self, params: Params, sink: &mut dyn Sink) {
+        let before = self.sim.params().clone();
         self.sim.cut_at(self.served);
         self.pending.clear();
         let snap = self.snapshot();
@@ -516,6 +517,7 @@ impl Runner {
             config,
         );
         self.watch = PieceWatch::new(self.sim.params());
+        sink.params_changed(self.served, &before, self.sim.params());
     }
 
     /// Ends the run at the served time: the move in progress is closed (its factors go to
@@ -535,19 +537,14 @@ fn move_end_event(m: &Move) -> ModelEvent {
     let from = m
         .from
         .map_or("no target".to_string(), |f| format!("target {f}"));
-    let q = &m.factors;
     ModelEvent::new(
         m.t_end,
         EventKind::MoveEnd,
         format!(
-            "move from {from} to target {} ends at z = {:.3} mm: overshoot {:.2} %, setting time {:.1} ms, time constant {:.1} ms, oscillation {:.1} %, deviation {:.3} mm",
+            "move from {from} to target {} ends at z = {:.3} mm: {}",
             m.to,
             m.z_end * 1e3,
-            q.overshoot_pct,
-            q.setting_time_ms,
-            q.time_constant_ms,
-            q.oscillation_pct,
-            q.deviation_mm
+            crate::analysis::paper::factors_text(&m.factors, ", ")
         ),
     )
     .with(events::Detail::MoveEnd(*m))

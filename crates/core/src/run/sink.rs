@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use crate::model::controls::Controls;
+use crate::model::Params;
 use crate::scenario::moves::Move;
 use crate::sim::Snapshot;
 
@@ -65,6 +66,12 @@ pub trait Sink {
     fn model_event(&mut self, _e: &ModelEvent) {}
     /// A positioning move ended, with its quality factors.
     fn move_ended(&mut self, _m: &Move) {}
+    /// The parameter set changed at `t` \[s\] (the window's panel): `after` is in force from
+    /// `t` on, the state carries over.
+    fn params_changed(&mut self, _t: f64, _before: &Params, _after: &Params) {}
+    /// The run went back to `t` \[s\] and goes on from there (the window's branch): what it
+    /// emitted after `t`, up to `discarded_to`, is no longer the run's.
+    fn branch(&mut self, _t: f64, _discarded_to: f64) {}
 }
 
 /// A sink made of a closure over the samples (see [`on_sample`]).
@@ -126,6 +133,16 @@ impl Sink for Fanout<'_, '_> {
             k.move_ended(m);
         }
     }
+    fn params_changed(&mut self, t: f64, before: &Params, after: &Params) {
+        for k in self.0.iter_mut() {
+            k.params_changed(t, before, after);
+        }
+    }
+    fn branch(&mut self, t: f64, discarded_to: f64) {
+        for k in self.0.iter_mut() {
+            k.branch(t, discarded_to);
+        }
+    }
 }
 
 impl<T: Sink + ?Sized> Sink for Option<&mut T> {
@@ -148,6 +165,16 @@ impl<T: Sink + ?Sized> Sink for Option<&mut T> {
     fn move_ended(&mut self, m: &Move) {
         if let Some(k) = self {
             k.move_ended(m);
+        }
+    }
+    fn params_changed(&mut self, t: f64, before: &Params, after: &Params) {
+        if let Some(k) = self {
+            k.params_changed(t, before, after);
+        }
+    }
+    fn branch(&mut self, t: f64, discarded_to: f64) {
+        if let Some(k) = self {
+            k.branch(t, discarded_to);
         }
     }
 }

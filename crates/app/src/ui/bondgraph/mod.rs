@@ -88,9 +88,9 @@ impl Painted {
 
 /// The model whose state the window shows: the cursor's run or the present's.
 fn shown_model(core: &AppCore) -> &CylinderModel {
-    match &core.cursor {
+    match &core.playback.cursor {
         Some(c) => c.runner.model(),
-        None => core.run.model(),
+        None => core.run.runner.model(),
     }
 }
 
@@ -147,7 +147,7 @@ impl HydroUi {
             }
         };
         ui.horizontal_wrapped(|ui| {
-            let when = match (&self.core.cursor, self.core.playing) {
+            let when = match (&self.core.playback.cursor, self.core.playback.playing) {
                 (Some(_), true) => "replaying the history",
                 (Some(_), false) => "paused: the exact state at the cursor",
                 (None, true) => "running",
@@ -192,6 +192,7 @@ impl HydroUi {
         let hovered_before = self.bondgraph.last.as_ref().and_then(|p| p.hovered);
         let probed: Vec<usize> = self
             .core
+            .run
             .probes
             .probes
             .iter()
@@ -281,7 +282,7 @@ impl HydroUi {
         else {
             return;
         };
-        if self.core.probes.get(b).is_some() {
+        if self.core.run.probes.get(b).is_some() {
             self.push(Command::RemoveProbe(id.to_string()));
             self.panes
                 .retain(|p| !matches!(p, Pane::Probe(q) if q.bond == b));
@@ -302,14 +303,14 @@ impl HydroUi {
         self.panes
             .iter()
             .copied()
-            .filter(|p| matches!(p, Pane::Probe(q) if self.core.probes.get(q.bond).is_some()))
+            .filter(|p| matches!(p, Pane::Probe(q) if self.core.run.probes.get(q.bond).is_some()))
             .collect()
     }
 
     /// In the plots' header: per probe, the toggles of its e, f and P panes and ✕ to remove it.
     pub(super) fn probe_toggles_ui(&mut self, ui: &mut egui::Ui) {
         // the panes of a probe the core refused or removed go
-        let probes = &self.core.probes;
+        let probes = &self.core.run.probes;
         self.panes
             .retain(|p| !matches!(p, Pane::Probe(q) if probes.get(q.bond).is_none()));
         let bonds: Vec<u8> = probes.probes.iter().map(|p| p.bond).collect();

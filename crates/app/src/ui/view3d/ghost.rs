@@ -19,7 +19,7 @@ pub fn pose_at(pin: &Pin, t: f64) -> Option<(f64, Option<f64>)> {
         return None;
     }
     let i = h.nearest(t)?;
-    let si = |s: Series| Some(s.signal().display.to_si(*h.values(s).get(i)?));
+    let si = |s: Series| h.values(s).get(i).copied();
     let y = if pin.damper() { si(Series::Y) } else { None };
     Some((si(Series::Z)?, y))
 }
@@ -28,14 +28,17 @@ pub fn pose_at(pin: &Pin, t: f64) -> Option<(f64, Option<f64>)> {
 /// legends (name and colour) for the view's key.
 pub fn add_ghosts(core: &AppCore, state: &mut SceneState) -> Vec<(String, egui::Color32)> {
     let t = core.shown_time();
-    let labels = core.pins.labels((&core.params, core.controls().damper));
+    let labels = core
+        .run
+        .pins
+        .labels((core.params(), core.controls().damper));
     let mut shown = Vec::new();
-    for (pin, label) in core.pins.pins.iter().zip(labels) {
+    for (pin, label) in core.run.pins.pins.iter().zip(labels) {
         if !pin.visible {
             continue;
         }
         if let Some((z, y)) = pose_at(pin, t) {
-            state.add_ghost(&core.scene, z, y, colors::ghost_linear(pin.color));
+            state.add_ghost(&core.run.scene, z, y, colors::ghost_linear(pin.color));
             shown.push((label, pin.color));
         }
     }

@@ -5,7 +5,7 @@
 //! [`hydropos_scene::labels`] (the scene's layout projected with the view's camera), so a label
 //! cannot drift from its part.
 
-use eframe::egui::{self, Align2, Color32, FontId, Key, Pos2, Rect, Stroke};
+use eframe::egui::{self, Align2, FontId, Key, Pos2, Rect, Stroke};
 
 use hydropos_core::sim::Snapshot;
 use hydropos_core::units;
@@ -104,7 +104,7 @@ pub fn labels_ui(
             Align2::CENTER_CENTER,
             format!("{}", k + 1),
             FontId::proportional(r * 1.4),
-            Color32::BLACK,
+            colors::MARK_NUMBER,
         );
     }
 
@@ -138,14 +138,14 @@ pub fn labels_ui(
     let width_of = |name: &str| match valve_named(name) {
         Some(lb) => {
             painter
-                .layout_no_wrap(badge_text(lb).1, big.clone(), Color32::WHITE)
+                .layout_no_wrap(badge_text(lb).1, big.clone(), colors::LABEL_TEXT)
                 .size()
                 .x as f64
                 + 1.0 * size as f64
         }
         None => {
             painter
-                .layout_no_wrap(name.to_string(), font.clone(), Color32::WHITE)
+                .layout_no_wrap(name.to_string(), font.clone(), colors::LABEL_TEXT)
                 .size()
                 .x as f64
                 + 0.8 * size as f64
@@ -230,7 +230,7 @@ pub fn labels_ui(
             .and_then(|(n, _)| Label::ALL.into_iter().find(|lb| lb.name() == *n));
         if let Some(lb) = on_box.or(near.map(|n| n.0)) {
             let text = format!("{}\n{}", lb.name(), lb.values(s));
-            let g = painter.layout_no_wrap(text.clone(), font.clone(), Color32::WHITE);
+            let g = painter.layout_no_wrap(text.clone(), font.clone(), colors::LABEL_TEXT);
             let mut b = Rect::from_min_size(
                 pointer + egui::vec2(16.0, 16.0),
                 g.size() + egui::vec2(16.0, 10.0),
