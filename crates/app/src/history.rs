@@ -3,6 +3,9 @@
 use super::minmax::MinMaxPyramid;
 use hydropos_core::signals::{Signal, SignalId};
 
+/// Interval of the plotted history \[s\].
+pub const HISTORY_DT: f64 = 1e-4;
+
 /// A plotted quantity (in [`Series::ALL`] order: `cols` relies on it). Stored in SI, drawn
 /// in its signal's display unit (p1 − p2 in MPa, z and y in mm, v_z in m/s, p_a in MPa).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -3,10 +3,7 @@
 //! on by the scenario's own captions) and the scenario's pauses, which stop the playback at
 //! their exact time (Space plays on). Batch runs know nothing of pauses.
 
-use hydropos_core::run::captions::{caption_at, Caption};
 use hydropos_core::scenario::{Cue, Scenario};
-
-use super::core::{AppCore, Notice};
 
 /// The lesson of the scenario being played.
 #[derive(Debug, Clone, Default)]
@@ -15,12 +12,12 @@ pub struct Lesson {
     pub cues: Vec<Cue>,
     /// The run left the scenario's plan at this time (it finished, or the operator took
     /// over): the cues after it no longer apply.
-    released_at: Option<f64>,
+    pub(crate) released_at: Option<f64>,
     /// A pause at this time does not stop the playback again: it stopped it already, or
     /// the playback was resumed there.
-    passed: Option<f64>,
+    pub(crate) passed: Option<f64>,
     /// Whether the core was playing at the last frame (a resume is seen as a change).
-    was_playing: bool,
+    pub(crate) was_playing: bool,
 }
 
 impl Lesson {
@@ -44,72 +41,11 @@ impl Lesson {
 
     /// The first pause that playing from `from` to `goal` [s] meets: from < T ≤ goal, or T
     /// = from when the playback did not start or resume there.
-    fn pause_in(&self, from: f64, goal: f64) -> Option<f64> {
+    pub(crate) fn pause_in(&self, from: f64, goal: f64) -> Option<f64> {
         self.active()
             .iter()
             .filter(|c| c.pause)
             .map(|c| c.t)
             .find(|&t| (from < t && t <= goal) || (t == from && self.passed != Some(t)))
-    }
-}
-
-impl AppCore {
-    /// The caption line at the time shown: the latest caption at or before it.
-    pub fn caption(&self) -> Option<Caption> {
-        caption_at(
-            &self.run.log.events,
-            self.lesson.active(),
-            self.params(),
-            self.shown_time(),
-        )
-    }
-
-    /// Once per frame, after the commands: notes a resume (Space plays on past a pause at
-    /// the time shown) and whether the run still follows the scenario.
-    pub(super) fn lesson_tick(&mut self) {
-        let shown = self.shown_time();
-        let l = &mut self.lesson;
-        if self.playback.playing && !l.was_playing {
-            l.passed = Some(shown);
-        }
-        l.was_playing = self.playback.playing;
-        if self.run.runner.scenario().is_some() {
-            l.released_at = None;
-        } else if l.released_at.is_none() {
-            l.released_at = Some(self.run.runner.time());
-        }
-    }
-
-    /// The goal of this frame's playback from `from` [s], cut at the lesson's next pause
-    /// (returned beside it) when the frame would pass it.
-    pub(super) fn lesson_goal(&self, from: f64, goal: f64) -> (f64, Option<f64>) {
-        match self.lesson.pause_in(from, goal) {
-            Some(t) => (t, Some(t)),
-            None => (goal, None),
-        }
-    }
-
-    /// After the frame's playback reached `reached` [s]: at the pause's time it stops.
-    pub(super) fn lesson_reached(&mut self, pause: Option<f64>, reached: f64) {
-        let Some(t) = pause else { return };
-        if reached + 1e-12 < t {
-            return; // the frame's compute ran out before it: the next frame goes on to it
-        }
-        self.playback.playing = false;
-        self.lesson.passed = Some(t);
-        self.lesson.was_playing = false;
-        self.notice = Some(Notice {
-            text: format!("the lesson pauses at t = {t:.4} s: press Space to go on"),
-            error: false,
-        });
-    }
-
-    /// The time of the pause the playback stands at, if it was stopped by one and has not
-    /// moved since.
-    pub fn lesson_paused_at(&self) -> Option<f64> {
-        let t = self.lesson.passed?;
-        let here = (self.shown_time() - t).abs() <= 1e-12 * t.abs().max(1.0);
-        (!self.playback.playing && here && self.lesson.active().iter().any(|c| c.pause && c.t == t))
-            .then_some(t)
     }
 }

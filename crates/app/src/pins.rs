@@ -6,8 +6,7 @@ use hydropos_core::run::{run_scenario, Fanout, Log, ModelEvent, Sink};
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::sim::SimConfig;
 
-use super::core::HISTORY_DT;
-use super::history::History;
+use super::history::{History, HISTORY_DT};
 
 /// The most pins kept at once (one colour each).
 pub const MAX_PINS: usize = hydropos_palette::ui::PINS.len();

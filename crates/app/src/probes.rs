@@ -14,7 +14,6 @@
 
 use std::sync::OnceLock;
 
-use super::core::AppCore;
 use super::history::{decimate, History};
 use super::minmax::MinMaxPyramid;
 use super::timeline::Timeline;
@@ -140,7 +139,7 @@ pub struct Probe {
 }
 
 impl Probe {
-    fn new(bond: u8) -> Self {
+    pub(crate) fn new(bond: u8) -> Self {
         Self {
             bond,
             cols: Default::default(),
@@ -156,7 +155,7 @@ impl Probe {
     }
 
     /// Effort, flow and power in SI → display units.
-    fn push(&mut self, si: [f64; 3]) {
+    pub(crate) fn push(&mut self, si: [f64; 3]) {
         for q in Quantity::ALL {
             let u = ProbePane { bond: self.bond, q }.unit();
             let k = q.index();
@@ -188,7 +187,7 @@ impl Probe {
 #[derive(Debug, Clone, Default)]
 pub struct Probes {
     pub probes: Vec<Probe>,
-    t: Vec<f64>,
+    pub(crate) t: Vec<f64>,
     /// The model the run's samples come from (the run's parameters), set before each drive.
     model: Option<CylinderModel>,
 }
@@ -271,7 +270,7 @@ impl Probes {
     }
 
     /// Whether the probes hold values for exactly the history's samples.
-    fn in_step(&self, history: &History) -> bool {
+    pub(crate) fn in_step(&self, history: &History) -> bool {
         self.t.len() == history.len() && self.t.last() == history.t.last()
     }
 }
@@ -337,94 +336,6 @@ impl Sink for Probes {
             p.push(v);
         }
         Ok(())
-    }
-}
-
-impl AppCore {
-    /// Probes bond `id`: its effort, flow and power over the whole history (reconstructed
-    /// from the checkpoints), then live.
-    pub fn add_probe(&mut self, id: &str) {
-        let Some(b) = full_graph()
-            .bond_index(id)
-            .and_then(|b| u8::try_from(b).ok())
-        else {
-            self.say(format!("no bond `{id}` in the bond graph"), true);
-            return;
-        };
-        if self.run.probes.get(b).is_some() {
-            self.say(
-                format!("bond {} is probed already", bond_name(b.into())),
-                false,
-            );
-            return;
-        }
-        if self.run.probes.probes.len() >= MAX_PROBES {
-            self.say(
-                format!("at most {MAX_PROBES} probes: remove one (✕ beside its panes' toggles) to probe bond {}", bond_name(b.into())),
-                true,
-            );
-            return;
-        }
-        let start = std::time::Instant::now();
-        self.run.probes.probes.push(Probe::new(b));
-        self.run.probes.follow(self.run.runner.model());
-        if let Err(e) = self.rebuild_probes() {
-            self.run.probes.probes.retain(|p| p.bond != b);
-            self.say(
-                format!("cannot probe bond {}: {e}", bond_name(b.into())),
-                true,
-            );
-            return;
-        }
-        self.say(
-            format!(
-                "probe on bond {}: e, f and P over the {} samples in the plots ({:.0} ms to re-serve the history)",
-                bond_name(b.into()),
-                self.run.history.len(),
-                start.elapsed().as_secs_f64() * 1e3
-            ),
-            false,
-        );
-    }
-
-    /// Stops probing bond `id`.
-    pub fn remove_probe(&mut self, id: &str) {
-        let Some(b) = full_graph().bond_index(id) else {
-            return;
-        };
-        self.run.probes.probes.retain(|p| usize::from(p.bond) != b);
-        if self.run.probes.is_empty() {
-            self.run.probes.truncate(0);
-        }
-    }
-
-    /// Every probe's values over the whole history, re-served from the checkpoints.
-    fn rebuild_probes(&mut self) -> Result<(), RunError> {
-        let bonds: Vec<u8> = self.run.probes.probes.iter().map(|p| p.bond).collect();
-        let rows = reconstruct(&self.run.timeline, &self.run.history, self.time(), &bonds)?;
-        self.run.probes.t = self.run.history.t.clone();
-        for (k, p) in self.run.probes.probes.iter_mut().enumerate() {
-            *p = Probe::new(p.bond);
-            for r in &rows {
-                p.push(r.get(k).copied().unwrap_or([f64::NAN; 3]));
-            }
-        }
-        Ok(())
-    }
-
-    /// Puts the probes back in step with the history where something cut or restarted it
-    /// without telling them (a guard: the restart and the branch do tell them).
-    pub fn sync_probes(&mut self) {
-        if self.run.probes.is_empty() || self.run.probes.in_step(&self.run.history) {
-            return;
-        }
-        if let Err(e) = self.rebuild_probes() {
-            self.run.probes.truncate(0);
-            self.say(
-                format!("the probes could not follow the history: {e}"),
-                true,
-            );
-        }
     }
 }
 

@@ -9,8 +9,7 @@ use hydropos_core::sim::ControlChange;
 pub const TIME_SCALES: [f64; 10] = [1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001];
 /// Default: 1/20, so the paper's 0.3 s move takes 6 s to watch.
 pub const DEFAULT_SCALE_INDEX: usize = 4;
-/// Interval of the plotted history \[s\].
-pub const HISTORY_DT: f64 = 1e-4;
+pub use crate::history::HISTORY_DT;
 /// Simulated time of one "step 1 ms".
 pub const STEP_MS: f64 = 1e-3;
 pub use hydropos_core::run::SLEEVE_RATE_DEG_S;

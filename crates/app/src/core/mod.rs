@@ -7,12 +7,15 @@
 //!   the history, log, probes, checkpoints, pins and the cutaway's meshes;
 //! - [`playback`]: playing or paused, the ladder's rung, the cursor in the history;
 //! - [`outputs`]: the recording and the files the user asks for, a sink of the run;
-//! - `cursor`: showing a past instant, stepping, branching.
+//! - `cursor`: showing a past instant, stepping, branching; `lesson`: the lesson's pauses in
+//!   the frame; `probing`: adding and re-serving bond probes.
 
 pub mod command;
 mod cursor;
+mod lesson;
 pub mod outputs;
 pub mod playback;
+mod probing;
 pub mod run;
 #[cfg(test)]
 mod tests;

@@ -71,7 +71,7 @@ impl HydroUi {
             self.push(Command::Control(ControlChange::ReverseValves));
         }
         if pressed(Key::R) {
-            let t = self.core.target().unwrap_or(self.reset_target);
+            let t = self.core.target().unwrap_or(self.toolbar.reset_target);
             self.push(Command::Reset(t));
         }
         if pressed(Key::Minus) {

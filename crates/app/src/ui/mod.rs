@@ -35,7 +35,6 @@ mod view3d;
 use eframe::egui;
 
 use super::core::{AppCore, Command};
-use hydropos_core::model::geometry::Target;
 use hydropos_core::sim::ControlChange;
 use hydropos_scene::{Camera, CameraPreset};
 
@@ -139,11 +138,9 @@ pub struct HydroUi {
     pub params_panel: params_panel::ParamsPanel,
     /// The paper's parameter set (the Study panel's "paper" marks).
     paper_params: Option<hydropos_core::model::Params>,
-    /// The shipped scenarios: file and the scenario's own name.
-    scenarios: Vec<(String, String)>,
     sleeve_slider: f64,
-    scenario_choice: String,
-    reset_target: Target,
+    /// The toolbar's own choices.
+    pub toolbar: toolbar::Toolbar,
     theme_applied: Option<bool>,
     /// The event list window (E).
     pub show_events: bool,
@@ -164,7 +161,6 @@ pub struct HydroUi {
 impl HydroUi {
     pub fn new(core: AppCore) -> Self {
         let camera = core.run.scene.camera(CameraPreset::Section);
-        let shipped = toolbar::scenario_names();
         let loaded = core.played_scenario_name().map(str::to_string);
         Self {
             sleeve_slider: core.controls().sleeve_deg,
@@ -187,9 +183,7 @@ impl HydroUi {
             save_plots_requested: false,
             params_panel: Default::default(),
             paper_params: hydropos_core::model::Params::paper().ok(),
-            scenario_choice: toolbar::initial_choice(&shipped, loaded.as_deref()),
-            scenarios: shipped,
-            reset_target: Target::T3,
+            toolbar: toolbar::Toolbar::new(loaded.as_deref()),
             theme_applied: None,
             show_events: false,
             timeline_was_shown: false,
@@ -355,6 +349,7 @@ pub fn install_fonts(ctx: &egui::Context) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use hydropos_core::model::geometry::Target;
 
     /// A window opened on a shipped scenario at its end (`--scenario F --at END`) lists that
     /// scenario as the choice, not the default one.
@@ -368,7 +363,10 @@ mod tests {
         .unwrap();
         let sc = hydropos_core::scenario::builtin("paper_damper.toml").unwrap();
         core.start_at(&sc, sc.duration).unwrap();
-        assert_eq!(HydroUi::new(core).scenario_choice, "paper_damper.toml");
+        assert_eq!(
+            HydroUi::new(core).toolbar.scenario_choice,
+            "paper_damper.toml"
+        );
     }
 
     #[test]

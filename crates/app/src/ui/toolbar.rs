@@ -69,10 +69,10 @@ impl HydroUi {
             }
             ui.separator();
             egui::ComboBox::new("reset target", "reset at")
-                .selected_text(format!("target {}", self.reset_target))
+                .selected_text(format!("target {}", self.toolbar.reset_target))
                 .show_ui(ui, |ui| {
                     for t in Target::ALL {
-                        ui.selectable_value(&mut self.reset_target, t, format!("target {t}"));
+                        ui.selectable_value(&mut self.toolbar.reset_target, t, format!("target {t}"));
                     }
                 });
             if ui
@@ -82,24 +82,25 @@ impl HydroUi {
                 )
                 .clicked()
             {
-                self.push(Command::Reset(self.reset_target));
+                self.push(Command::Reset(self.toolbar.reset_target));
             }
             ui.separator();
             let chosen = self
+                .toolbar
                 .scenarios
                 .iter()
-                .find(|(file, _)| *file == self.scenario_choice)
-                .map_or(self.scenario_choice.clone(), |(_, name)| name.clone());
+                .find(|(file, _)| *file == self.toolbar.scenario_choice)
+                .map_or(self.toolbar.scenario_choice.clone(), |(_, name)| name.clone());
             egui::ComboBox::new("scenario", "scenario")
                 .selected_text(chosen)
                 .show_ui(ui, |ui| {
-                    for (file, name) in &self.scenarios {
-                        ui.selectable_value(&mut self.scenario_choice, file.clone(), name)
+                    for (file, name) in &self.toolbar.scenarios {
+                        ui.selectable_value(&mut self.toolbar.scenario_choice, file.clone(), name)
                             .on_hover_text(format!("assets/scenarios/{file}"));
                     }
                 });
             if ui.button("Play scenario").clicked() {
-                self.push(Command::LoadScenario(self.scenario_choice.clone()));
+                self.push(Command::LoadScenario(self.toolbar.scenario_choice.clone()));
             }
             ui.separator();
             self.record_ui(ui);
@@ -195,17 +196,40 @@ pub fn falls_short(r: f64, want: f64, lagging: bool) -> bool {
     lagging || r < 0.95 * want
 }
 
+/// The toolbar's own state: the choices it offers and what is chosen in them.
+#[derive(Debug, Clone)]
+pub struct Toolbar {
+    /// The shipped scenarios: file and the scenario's own name.
+    pub scenarios: Vec<(String, String)>,
+    /// The file chosen in the scenario list.
+    pub scenario_choice: String,
+    /// The target "Reset" goes to.
+    pub reset_target: Target,
+}
+
+impl Toolbar {
+    /// `loaded`: the name of the scenario the window opened with.
+    pub fn new(loaded: Option<&str>) -> Self {
+        let scenarios = scenario_names();
+        Self {
+            scenario_choice: initial_choice(&scenarios, loaded),
+            scenarios,
+            reset_target: Target::T3,
+        }
+    }
+}
+
 /// The scenario list's first choice: the shipped scenario the window was opened with (by its
 /// name, so `--scenario assets/scenarios/paper_damper.toml` shows it), else the paper's move
 /// without the damper.
-pub(super) fn initial_choice(shipped: &[(String, String)], loaded: Option<&str>) -> String {
+fn initial_choice(shipped: &[(String, String)], loaded: Option<&str>) -> String {
     loaded
         .and_then(|name| shipped.iter().find(|(_, n)| n == name))
         .map_or("paper_no_damper.toml".into(), |(file, _)| file.clone())
 }
 
 /// The shipped scenarios: file name and the scenario's own name, as the list shows them.
-pub(super) fn scenario_names() -> Vec<(String, String)> {
+fn scenario_names() -> Vec<(String, String)> {
     hydropos_core::scenario::BUILTIN
         .iter()
         .map(|(file, _)| {
