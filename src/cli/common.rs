@@ -150,3 +150,33 @@ mod tests {
         assert!(limits::frames(10_001, 30.0, 0.05, 10_000).is_err());
     }
 }
+
+/// A move as the JSON of `simulate` and `sweep` writes it.
+#[derive(serde::Serialize)]
+pub struct JsonMove {
+    pub from: Option<u8>,
+    pub to: u8,
+    pub t_start: f64,
+    pub t_end: f64,
+    /// Whether the piston came to rest (the factors are final); `outcome` says why not.
+    pub settled: bool,
+    pub outcome: hydropos_core::scenario::moves::Outcome,
+    /// null where not defined (a move that did not settle or never travelled); |Δz| always.
+    pub factors: hydropos_core::scenario::moves::ReportedFactors,
+}
+
+/// The moves of a run for the JSON.
+pub fn json_moves(moves: &[hydropos_core::scenario::moves::Move]) -> Vec<JsonMove> {
+    moves
+        .iter()
+        .map(|m| JsonMove {
+            from: m.from,
+            to: m.to,
+            t_start: m.t_start,
+            t_end: m.t_end,
+            settled: m.settled_factors().is_some(),
+            outcome: m.outcome,
+            factors: m.reported_factors(),
+        })
+        .collect()
+}

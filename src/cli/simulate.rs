@@ -396,15 +396,6 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     }
 }
 
-#[derive(serde::Serialize)]
-struct JsonMove<'a> {
-    from: Option<u8>,
-    to: u8,
-    t_start: f64,
-    t_end: f64,
-    factors: &'a hydropos_core::analysis::quality::QualityFactors,
-}
-
 fn result_text(
     sc: &Scenario,
     res: &RunResult,
@@ -412,17 +403,7 @@ fn result_text(
     measured: Option<&hydropos_core::measured::Measurement>,
 ) -> String {
     if json {
-        let moves: Vec<JsonMove> = res
-            .moves
-            .iter()
-            .map(|m| JsonMove {
-                from: m.from,
-                to: m.to,
-                t_start: m.t_start,
-                t_end: m.t_end,
-                factors: &m.factors,
-            })
-            .collect();
+        let moves = super::common::json_moves(&res.moves);
         let mut v = serde_json::json!({ "moves": moves, "events": res.events });
         if let Some(m) = measured {
             v["measured"] = super::measured::comparison_json(m, &res.moves);
@@ -457,6 +438,6 @@ fn move_text(m: &Move) -> String {
         mm(m.z_start),
         mm(m.z_end),
         mm(m.z_target),
-        hydropos_core::analysis::paper::factors_text(&m.factors, "  ")
+        m.factors_text("  ")
     )
 }

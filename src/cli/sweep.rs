@@ -12,10 +12,8 @@ use super::record;
 use super::simulate::load_scenario;
 use hydropos_core::analysis::paper::ROWS;
 use hydropos_core::analysis::paper::{PAPER_DAMPER, PAPER_NO_DAMPER};
-use hydropos_core::analysis::quality::QualityFactors;
 use hydropos_core::model::Params;
 use hydropos_core::outputs::{self, Kept};
-use hydropos_core::scenario::moves::Move;
 use hydropos_core::study::run::{run_study, CaseError, Row, Study, NOT_RUN};
 use hydropos_core::study::spec::{shares, Share, Spec};
 use hydropos_core::study::vary::{unit_of, Plan, PlanKind, Vary};
@@ -274,28 +272,6 @@ fn marks(
     }
 }
 
-#[derive(serde::Serialize)]
-struct JsonMove<'a> {
-    from: Option<u8>,
-    to: u8,
-    t_start: f64,
-    t_end: f64,
-    factors: &'a QualityFactors,
-}
-
-fn json_moves(moves: &[Move]) -> Vec<JsonMove<'_>> {
-    moves
-        .iter()
-        .map(|m| JsonMove {
-            from: m.from,
-            to: m.to,
-            t_start: m.t_start,
-            t_end: m.t_end,
-            factors: &m.factors,
-        })
-        .collect()
-}
-
 /// `{"runs": [{"params": {NAME: value}, "moves": [...], "error": null}]}`, with `"specs"`
 /// when limits were given.
 pub fn json_value(plan: &Plan, rows: &[Row], shares: &[Share]) -> serde_json::Value {
@@ -309,7 +285,7 @@ pub fn json_value(plan: &Plan, rows: &[Row], shares: &[Share]) -> serde_json::Va
                 .map(|(n, v)| (n.clone(), serde_json::json!(v)))
                 .collect();
             let (moves, error) = match &r.outcome {
-                Ok(m) => (json_moves(m), None),
+                Ok(m) => (super::common::json_moves(m), None),
                 Err(e) => (Vec::new(), Some(e.to_string())),
             };
             serde_json::json!({ "params": params, "moves": moves, "error": error })
@@ -361,7 +337,11 @@ pub fn csv_text(plan: &Plan, rows: &[Row]) -> String {
                     // the factors in the header's order: the paper's table's
                     let factors: String = ROWS
                         .iter()
-                        .map(|row| format!(",{}", (row.get)(&m.factors)))
+                        .map(|row| match m.factor(row) {
+                            Some(v) => format!(",{v}"),
+                            // not defined: the move did not settle or never travelled
+                            None => ",".into(),
+                        })
                         .collect();
                     out.push_str(&format!(
                         "{head},{},{},{},{},{}{factors},\n",
@@ -418,8 +398,9 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
                             let factors: String = ROWS
                                 .iter()
                                 .zip(FACTOR_WIDTHS)
-                                .map(|(row, w)| {
-                                    format!(" {:>w$.d$}", (row.get)(&m.factors), d = row.decimals)
+                                .map(|(row, w)| match m.factor(row) {
+                                    Some(v) => format!(" {v:>w$.d$}", d = row.decimals),
+                                    None => format!(" {:>w$}", "—"),
                                 })
                                 .collect();
                             out.push_str(&format!(
@@ -456,12 +437,13 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
                 "{:<22} {:>10} {:>10} {:>10} {:>10}\n",
                 "factor", "mean", "sd", "min", "max"
             ));
-            for (f, unit, get) in ROWS.map(|r| (r.field, r.unit, r.get)) {
+            for row in &ROWS {
+                let (f, unit) = (row.field, row.unit);
                 let v: Vec<f64> = rows
                     .iter()
                     .filter_map(|r| r.outcome.as_ref().ok())
                     .filter_map(|m| m.first())
-                    .map(|m| get(&m.factors))
+                    .filter_map(|m| m.factor(row))
                     .filter(|v| v.is_finite())
                     .collect();
                 if v.is_empty() {

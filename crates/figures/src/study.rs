@@ -53,7 +53,8 @@ fn label(name: &str) -> String {
     format!("{name} [{}]", unit_of(name).unwrap_or("-"))
 }
 
-/// The first move's factors of each row (None: the run failed or has no move).
+/// The first move's factors of each row (None: the run failed or has no move; NaN: a factor
+/// that is not defined, the move did not settle or never travelled).
 fn first_factors(rows: &[Row]) -> Vec<Option<QualityFactors>> {
     rows.iter()
         .map(|r| {
@@ -61,9 +62,15 @@ fn first_factors(rows: &[Row]) -> Vec<Option<QualityFactors>> {
                 .as_ref()
                 .ok()
                 .and_then(|m| m.first())
-                .map(|m| m.factors)
+                .map(|m| m.defined_factors())
         })
         .collect()
+}
+
+/// A row without factors: the run failed, or its move did not settle (t_p is defined exactly
+/// when the overshoot, T and δ0 are).
+fn undefined(f: &Option<QualityFactors>) -> bool {
+    f.is_none_or(|f| f.setting_time_ms.is_nan())
 }
 
 use hydropos_palette::figure::{Colour, BACKGROUND, FAILED, INK, MODEL, NOTE, NO_VALUE, PAPER};
@@ -221,12 +228,12 @@ fn curves(
                 chart
                     .draw_series(pts.iter().map(|&p| Circle::new(p, 4, MODEL.filled())))
                     .map_err(|e| e.to_string())?;
-                // Failed runs: a cross on the bottom edge at their value.
+                // Failed runs and moves without the factor: a cross on the bottom edge.
                 chart
                     .draw_series(
                         xs.iter()
                             .zip(&ys)
-                            .filter(|(_, y)| y.is_none())
+                            .filter(|(_, y)| y.is_none_or(|y| !y.is_finite()))
                             .map(|(x, _)| {
                                 Cross::new(
                                     (*x, ylo + 0.04 * (yhi - ylo)),
@@ -301,8 +308,11 @@ fn curves(
             NOTE,
         ));
     }
-    if q.iter().any(Option::is_none) {
-        lines.push(("red x: a run that failed or was refused".into(), FAILED));
+    if q.iter().any(undefined) {
+        lines.push((
+            "red x: a run that failed or was refused, or a move that did not settle".into(),
+            FAILED,
+        ));
     }
     notes(&panels[5], &lines)
 }
@@ -353,7 +363,13 @@ fn heat_maps(
     for (k, (_, _, get)) in ROWS.iter().map(|r| (r.field, r.unit, r.get)).enumerate() {
         let area = &panels[k];
         // Row-major plan: the first --vary is the outer loop (x), the second the inner (y).
-        let cell = |i: usize, j: usize| q.get(i * ny + j).copied().flatten().map(|f| get(&f));
+        let cell = |i: usize, j: usize| {
+            q.get(i * ny + j)
+                .copied()
+                .flatten()
+                .map(|f| get(&f))
+                .filter(|v| v.is_finite())
+        };
         let (lo, hi) = finite_range((0..nx).flat_map(|i| (0..ny).filter_map(move |j| cell(i, j))))
             .unwrap_or((0.0, 1.0));
         let r = &ROWS[k];
@@ -454,9 +470,9 @@ fn heat_maps(
             NOTE,
         ),
     ];
-    if q.iter().any(Option::is_none) {
+    if q.iter().any(undefined) {
         lines.push((
-            "grey cell with a red x: a run that failed or was refused".into(),
+            "grey cell with a red x: a run that failed or was refused, or a move that did not settle".into(),
             FAILED,
         ));
     }

@@ -13,7 +13,7 @@ use super::documents::{log_params, log_static};
 use super::{
     blueprint, scene, signals, FileHandle, LogError, RecordStatus, SinkError, APP_ID, TIMELINE,
 };
-use hydropos_core::analysis::paper::{factors_text, ROWS};
+use hydropos_core::analysis::paper::ROWS;
 use hydropos_core::model::Params;
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::scenario::Scenario;
@@ -370,12 +370,13 @@ impl Worker {
         }
         for m in &b.moves {
             self.rec.set_duration_secs(TIMELINE, m.t_end);
-            let q = &m.factors;
+            // a factor that is not defined (the move did not settle or never travelled) is
+            // left out of its series; the log says why
             for r in &ROWS {
-                self.rec.log(
-                    format!("quality/{}", r.field),
-                    &rerun::Scalars::single((r.get)(q)),
-                )?;
+                if let Some(v) = m.factor(r) {
+                    self.rec
+                        .log(format!("quality/{}", r.field), &rerun::Scalars::single(v))?;
+                }
             }
             let from = m.from.map_or("-".to_string(), |f| f.to_string());
             let text = format!(
@@ -383,7 +384,7 @@ impl Worker {
                 m.to,
                 m.t_start,
                 m.t_end,
-                factors_text(q, ", ")
+                m.factors_text(", ")
             );
             self.rec.log("quality/log", &rerun::TextLog::new(text))?;
         }

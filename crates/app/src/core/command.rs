@@ -13,8 +13,7 @@ pub use crate::history::HISTORY_DT;
 /// Simulated time of one "step 1 ms".
 pub const STEP_MS: f64 = 1e-3;
 pub use hydropos_core::run::SLEEVE_RATE_DEG_S;
-/// How long a move's piston must stay stuck before its factors count as settled \[s\].
-pub const SETTLE_HOLD: f64 = 0.02;
+pub use hydropos_core::scenario::moves::SETTLE_HOLD;
 /// The longest wall time a frame may count (after a stall the simulation does not jump) \[s\].
 pub const MAX_FRAME_DT: f64 = 0.1;
 

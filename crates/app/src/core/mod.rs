@@ -22,7 +22,6 @@ mod tests;
 
 use std::time::Instant;
 
-use hydropos_core::analysis::quality::QualityFactors;
 use hydropos_core::model::geometry::Target;
 use hydropos_core::model::{Controls, Params};
 use hydropos_core::run::{RunError, Runner};
@@ -595,10 +594,28 @@ pub fn check_at(sc: &Scenario, t: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The five quality factors as (label, value with unit) rows, from [`hydropos_core::analysis::paper::ROWS`].
-pub fn factor_rows(f: &QualityFactors) -> Vec<(String, String)> {
+/// The five quality factors of `m` as (label, value with unit) rows, from
+/// [`hydropos_core::analysis::paper::ROWS`]; a factor not defined yet is "— (in progress)"
+/// while the move goes on (`done`: it has ended), and says why once it has ended.
+pub fn factor_rows(m: &Move, done: bool) -> Vec<(String, String)> {
     hydropos_core::analysis::paper::ROWS
         .iter()
-        .map(|r| (format!("{} {}", r.symbol, r.name), r.value_text(f)))
+        .map(|r| {
+            let v = match m.factor(r) {
+                Some(v) => format!("{v:.*} {}", r.decimals, r.unit),
+                None => not_defined(m, done).into(),
+            };
+            (format!("{} {}", r.symbol, r.name), v)
+        })
         .collect()
+}
+
+/// What a factor that is not defined shows.
+pub fn not_defined(m: &Move, done: bool) -> &'static str {
+    use hydropos_core::scenario::moves::Outcome;
+    match (done, m.outcome) {
+        (_, Outcome::NoTravel) if done => "— (never left its start)",
+        (false, _) => "— (in progress)",
+        _ => "— (did not settle)",
+    }
 }

@@ -291,13 +291,18 @@ impl HydroUi {
                     for r in &ROWS {
                         ui.label(format!("{} [{}]", r.symbol, r.unit))
                             .on_hover_text(r.name);
-                        let model = (r.get)(&mv.factors);
-                        ui.label(format!("{model:.*}", r.decimals));
+                        // the model's factor once its move has settled (mid-move: not yet)
+                        let model = mv.factor(r);
+                        ui.label(model.map_or("— (in progress)".into(), |v| {
+                            format!("{v:.*}", r.decimals)
+                        }));
                         match &x.factors {
                             Some(q) => {
                                 let v = (r.get)(q);
                                 ui.label(RichText::new(format!("{v:.*}", r.decimals)).strong());
-                                ui.label(format!("{:+.*}", r.decimals, v - model));
+                                ui.label(model.map_or("–".into(), |m| {
+                                    format!("{:+.*}", r.decimals, v - m)
+                                }));
                             }
                             None => {
                                 ui.label("–");

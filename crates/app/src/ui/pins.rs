@@ -56,18 +56,25 @@ impl HydroUi {
         ui.add_space(4.0);
         // The columns: each pin, the run shown, and B − A (the first two pins; with one pin,
         // the run shown − A).
-        let mut cols: Vec<(String, Option<Move>)> = c
+        // (name, move, whether it has ended: a pin's run is over, the run shown may be mid-move)
+        let mut cols: Vec<(String, Option<Move>, bool)> = c
             .run
             .pins
             .pins
             .iter()
-            .map(|p| (p.name.clone(), p.factors()))
+            .map(|p| (p.name.clone(), p.factors(), true))
             .collect();
-        let shown = c.latest_factors().map(|(m, _)| m);
-        cols.push(("shown".into(), shown));
+        let latest = c.latest_factors();
+        let shown = latest.map(|(m, _)| m);
+        let shown_done = latest.is_some_and(|(_, done)| done);
+        cols.push(("shown".into(), shown, shown_done));
         // issue 12: a loaded measurement's factors over the move shown
         if let Some(m) = self.measured.loaded.as_deref() {
-            cols.push(("measured".into(), super::measured::measured_move(m, shown)));
+            cols.push((
+                "measured".into(),
+                super::measured::measured_move(m, shown),
+                shown_done,
+            ));
         }
         let pins = &c.run.pins.pins;
         let (diff_name, a, b) = match pins.len() {
@@ -85,7 +92,7 @@ impl HydroUi {
         };
         egui::Grid::new("pin factors").striped(true).show(ui, |ui| {
             ui.label("");
-            for (name, _) in &cols {
+            for (name, _, _) in &cols {
                 ui.strong(name);
             }
             if !diff_name.is_empty() {
@@ -95,22 +102,19 @@ impl HydroUi {
             for r in &ROWS {
                 ui.label(format!("{} [{}]", r.symbol, r.unit))
                     .on_hover_text(r.name);
-                for (_, m) in &cols {
-                    ui.label(m.map_or("–".into(), |m| {
-                        format!("{:.*}", r.decimals, (r.get)(&m.factors))
+                for (_, m, done) in &cols {
+                    ui.label(m.map_or("–".into(), |m| match m.factor(r) {
+                        Some(v) => format!("{v:.*}", r.decimals),
+                        None => crate::core::not_defined(&m, *done).into(),
                     }));
                 }
                 if !diff_name.is_empty() {
-                    ui.label(match (a, b) {
-                        (Some(a), Some(b)) => {
-                            format!(
-                                "{:+.*}",
-                                r.decimals,
-                                (r.get)(&b.factors) - (r.get)(&a.factors)
-                            )
-                        }
-                        _ => "–".into(),
-                    });
+                    ui.label(
+                        match (a.and_then(|a| a.factor(r)), b.and_then(|b| b.factor(r))) {
+                            (Some(a), Some(b)) => format!("{:+.*}", r.decimals, b - a),
+                            _ => "–".into(),
+                        },
+                    );
                 }
                 ui.end_row();
             }

@@ -280,7 +280,7 @@ impl Marks {
     /// The overshoot's peak [mm], when the move has ended and overshot.
     fn peak(&self) -> Option<f64> {
         let m = self.latest.filter(|_| self.done)?;
-        let f = m.factors;
+        let f = *m.settled_factors()?;
         (f.overshoot_pct > 0.0).then(|| {
             let travel = units::MM.from_si((m.z_end - m.z_start).abs());
             let dir = (m.z_target - m.z_start).signum();
@@ -846,8 +846,10 @@ fn draw_marks(pui: &mut PlotUi, pane: Pane, x: (f64, f64), marks: &Marks) {
     let Some((band, zf, zt)) = marks.band() else {
         return;
     };
-    let f = m.factors;
+    // T and t_p only once they are defined (the move settled)
+    let f = m.settled_factors().copied();
     let time_marks = |pui: &mut PlotUi| {
+        let Some(f) = f else { return };
         if f.time_constant_ms.is_finite() {
             pui.vline(
                 VLine::new("T", m.t_start + units::MS.to_si(f.time_constant_ms))

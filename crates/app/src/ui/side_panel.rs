@@ -97,7 +97,7 @@ impl HydroUi {
                     self.core.factors_status(done)
                 ));
                 egui::Grid::new("factors").striped(true).show(ui, |ui| {
-                    for (k, v) in factor_rows(&m.factors) {
+                    for (k, v) in factor_rows(&m, done) {
                         ui.label(k);
                         ui.label(v);
                         ui.end_row();

@@ -69,10 +69,13 @@ impl Default for StudyPanel {
 /// The first move's factors of a row, or why it has none.
 pub fn row_factors(row: &Row) -> Result<QualityFactors, String> {
     match &row.outcome {
-        Ok(moves) => moves
-            .first()
-            .map(|m| m.factors)
-            .ok_or_else(|| "the run made no move (the scenario commands none)".into()),
+        Ok(moves) => match moves.first() {
+            Some(m) => m
+                .settled_factors()
+                .copied()
+                .ok_or_else(|| format!("no factors: {}", m.outcome.why_no_factors())),
+            None => Err("the run made no move (the scenario commands none)".into()),
+        },
         Err(e) => Err(e.to_string()),
     }
 }

@@ -32,6 +32,9 @@ pub struct FactorRow {
     /// Decimals the value is written with.
     pub decimals: usize,
     pub get: fn(&QualityFactors) -> f64,
+    /// Whether the factor is defined only for a move that settled (all but |Δz|, which the
+    /// end position alone gives).
+    pub needs_settling: bool,
     /// Why the model cannot match the paper's value in a case, if it cannot.
     pub reason_no_damper: Option<&'static str>,
     pub reason_damper: Option<&'static str>,
@@ -59,6 +62,7 @@ pub const ROWS: [FactorRow; 5] = [
         unit: "%",
         field: "overshoot_pct",
         decimals: 2,
+        needs_settling: true,
         get: |q| q.overshoot_pct,
         reason_no_damper: None,
         reason_damper: Some("the damper values the paper leaves out are fitted to its |Δz|; the larger overshoot the paper reports comes with a faster travel that a bypass damper cannot give (SPEC §7)"),
@@ -69,6 +73,7 @@ pub const ROWS: [FactorRow; 5] = [
         unit: "ms",
         field: "setting_time_ms",
         decimals: 1,
+        needs_settling: true,
         get: |q| q.setting_time_ms,
         reason_no_damper: None,
         reason_damper: Some(BYPASS),
@@ -79,6 +84,7 @@ pub const ROWS: [FactorRow; 5] = [
         unit: "ms",
         field: "time_constant_ms",
         decimals: 1,
+        needs_settling: true,
         get: |q| q.time_constant_ms,
         reason_no_damper: None,
         reason_damper: Some(BYPASS),
@@ -89,6 +95,7 @@ pub const ROWS: [FactorRow; 5] = [
         unit: "%",
         field: "oscillation_pct",
         decimals: 1,
+        needs_settling: true,
         get: |q| q.oscillation_pct,
         reason_no_damper: Some("friction that leaves a 1.2 mm stuck offset stops the piston before a second swing; even a frictionless loop with 5 % overshoot has A2/A1 = 5 % (SPEC §7)"),
         reason_damper: Some("the piston sticks after its first overshoot, so there is no second swing to measure (SPEC §7)"),
@@ -99,6 +106,7 @@ pub const ROWS: [FactorRow; 5] = [
         unit: "mm",
         field: "deviation_mm",
         decimals: 3,
+        needs_settling: false,
         get: |q| q.deviation_mm,
         reason_no_damper: None,
         reason_damper: None,

@@ -215,6 +215,12 @@ impl QualityStream {
         self.stride > 1
     }
 
+    /// How long z has stood still at its latest value (the piston stuck), up to the latest
+    /// sample \[s\].
+    pub fn rested_for(&self) -> f64 {
+        self.runs.last().map_or(0.0, |r| r.t_last - r.t_first)
+    }
+
     /// The latest sample.
     pub fn last(&self) -> (f64, f64) {
         self.runs

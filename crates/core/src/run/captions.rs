@@ -215,10 +215,18 @@ pub fn caption(e: &ModelEvent, p: &Params) -> String {
         (EventKind::MoveEnd, Detail::MoveEnd(m)) => {
             let from = m.from.map_or("–".into(), |f| f.to_string());
             let f = m.factors;
-            format!(
-                "move {from} → {} over: {:.1} % overshoot, settled in {:.0} ms, {:.2} mm from the target",
-                m.to, f.overshoot_pct, f.setting_time_ms, f.deviation_mm
-            )
+            match m.settled_factors() {
+                Some(f) => format!(
+                    "move {from} → {} over: {:.1} % overshoot, settled in {:.0} ms, {:.2} mm from the target",
+                    m.to, f.overshoot_pct, f.setting_time_ms, f.deviation_mm
+                ),
+                None => format!(
+                    "move {from} → {} over: {}, {:.2} mm from the target",
+                    m.to,
+                    m.outcome.why_no_factors(),
+                    f.deviation_mm
+                ),
+            }
         }
         (EventKind::Slip, Detail::Friction { to, .. }) => {
             let side = if sign(to) > 0.0 {

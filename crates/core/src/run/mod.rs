@@ -544,7 +544,7 @@ fn move_end_event(m: &Move) -> ModelEvent {
             "move from {from} to target {} ends at z = {:.3} mm: {}",
             m.to,
             m.z_end * 1e3,
-            crate::analysis::paper::factors_text(&m.factors, ", ")
+            m.factors_text(", ")
         ),
     )
     .with(events::Detail::MoveEnd(*m))

@@ -2,12 +2,61 @@
 //! run's end) ends it, and its quality factors come from z on the fine grid in between. The
 //! batch runner, the window and `hydropos render` all follow moves with one [`MoveTracker`].
 
+use crate::analysis::paper::{factors_text, FactorRow, ROWS};
 use crate::analysis::quality::{QualityFactors, QualityStream};
 use crate::model::geometry::Target;
 use crate::model::Params;
 use crate::sim::StepView;
 
 use crate::run::GridSampler;
+
+/// How long a move's piston must stay stuck before the move's factors count as final \[s\]:
+/// a stuck piston can still slip, so T, t_p and the overshoot may change until then.
+pub const SETTLE_HOLD: f64 = 0.02;
+/// The travel towards the target below which a piston counts as never having left its start
+/// \[m\] (1 µm; a stuck piston's z is exact, so a real move is far above it).
+pub const NO_TRAVEL: f64 = 1e-6;
+
+/// Whether a move's factors describe a positioning that happened and finished.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The piston came to rest and stayed stuck for [`SETTLE_HOLD`] before the move ended:
+    /// its factors are final.
+    Settled,
+    /// The move ended (the next command, or the run's end) while the piston was moving or had
+    /// rested less than [`SETTLE_HOLD`]: overshoot, t_p, T and δ0 are not defined yet.
+    Unsettled,
+    /// The piston never left its start (travel towards the target ≤ [`NO_TRAVEL`]): there is
+    /// no travel to measure overshoot, t_p, T or δ0 against.
+    NoTravel,
+}
+
+impl Outcome {
+    /// Of a move whose trace is `trace`, towards `z_target`.
+    fn of(trace: &QualityStream, z_start: f64, z_target: f64) -> Self {
+        let dir = if z_target >= z_start { 1.0 } else { -1.0 };
+        if (trace.last().1 - z_start) * dir <= NO_TRAVEL {
+            Outcome::NoTravel
+        } else if trace.rested_for() >= SETTLE_HOLD {
+            Outcome::Settled
+        } else {
+            Outcome::Unsettled
+        }
+    }
+
+    /// Why there are no factors, in words ("" when settled).
+    pub fn why_no_factors(self) -> String {
+        match self {
+            Outcome::Settled => String::new(),
+            Outcome::Unsettled => format!(
+                "the piston had not settled when the move ended (it must rest {:.0} ms before the factors count)",
+                SETTLE_HOLD * 1e3
+            ),
+            Outcome::NoTravel => "the piston never left its start".into(),
+        }
+    }
+}
 
 /// One positioning move: from the commanded target's switch to the next change.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -21,7 +70,76 @@ pub struct Move {
     pub z_start: f64,
     pub z_target: f64,
     pub z_end: f64,
+    /// The factors over the move's window; only overshoot, t_p, T and δ0 of a
+    /// [`Outcome::Settled`] move mean anything (|Δz| always does): read them through
+    /// [`Move::settled_factors`].
     pub factors: QualityFactors,
+    pub outcome: Outcome,
+}
+
+impl Move {
+    /// The factors, if the move happened and settled.
+    pub fn settled_factors(&self) -> Option<&QualityFactors> {
+        (self.outcome == Outcome::Settled).then_some(&self.factors)
+    }
+
+    /// One factor of the paper's table, if it is defined for this move.
+    pub fn factor(&self, row: &FactorRow) -> Option<f64> {
+        (self.outcome == Outcome::Settled || !row.needs_settling).then(|| (row.get)(&self.factors))
+    }
+
+    /// The factors in words ("overshoot 5.00 %, …"), or why there are none and |Δz| at the end.
+    pub fn factors_text(&self, sep: &str) -> String {
+        match self.outcome {
+            Outcome::Settled => factors_text(&self.factors, sep),
+            o => format!(
+                "no factors: {}{sep}position deviation {:.3} mm at the end",
+                o.why_no_factors(),
+                self.factors.deviation_mm
+            ),
+        }
+    }
+
+    /// The factors with NaN for each one that is not defined (for figures, which leave NaN
+    /// out).
+    pub fn defined_factors(&self) -> QualityFactors {
+        let r = self.reported_factors();
+        let v = |x: Option<f64>| x.unwrap_or(f64::NAN);
+        QualityFactors {
+            overshoot_pct: v(r.overshoot_pct),
+            setting_time_ms: v(r.setting_time_ms),
+            time_constant_ms: v(r.time_constant_ms),
+            oscillation_pct: v(r.oscillation_pct),
+            deviation_mm: r.deviation_mm,
+        }
+    }
+
+    /// The factors as files write them: each one that is defined, else null.
+    pub fn reported_factors(&self) -> ReportedFactors {
+        let f = |field: &str| {
+            ROWS.iter()
+                .find(|r| r.field == field)
+                .and_then(|r| self.factor(r))
+        };
+        ReportedFactors {
+            overshoot_pct: f("overshoot_pct"),
+            setting_time_ms: f("setting_time_ms"),
+            time_constant_ms: f("time_constant_ms"),
+            oscillation_pct: f("oscillation_pct"),
+            deviation_mm: self.factors.deviation_mm,
+        }
+    }
+}
+
+/// A move's factors as the JSON writes them: null where the move did not settle (or never
+/// travelled); |Δz| always.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ReportedFactors {
+    pub overshoot_pct: Option<f64>,
+    pub setting_time_ms: Option<f64>,
+    pub time_constant_ms: Option<f64>,
+    pub oscillation_pct: Option<f64>,
+    pub deviation_mm: f64,
 }
 
 /// Step of the fine grid on which quality factors are evaluated (SPEC §7: ≤ 2e-5 s) \[s\].
@@ -64,6 +182,7 @@ impl OpenMove {
             z_target,
             z_end,
             factors: self.trace.factors(z_target),
+            outcome: Outcome::of(&self.trace, self.z_start, z_target),
         }
     }
 }
@@ -113,6 +232,19 @@ impl MoveTracker {
         p: &Params,
     ) -> Option<Move> {
         if now == self.commanded {
+            return None;
+        }
+        if let Some(m) = self.open.as_ref().filter(|m| m.t_start == t) {
+            // Another change at the instant the open move began (a scenario's events at one
+            // time): one control change, so one move, from where the first came from.
+            let from = m.from;
+            self.open = now
+                .filter(|&to| Some(to) != from)
+                .map(|to| OpenMove::start(from, to, t, z));
+            self.commanded = now;
+            if now.is_some() {
+                self.last_target = now;
+            }
             return None;
         }
         let ended = self.finish(t, z, p);
@@ -216,5 +348,88 @@ mod tests {
                 assert_eq!(bits(&m.factors), bits(&full), "{name}: {m:?} vs {full:?}");
             }
         }
+    }
+
+    fn moves_of(params: &Params, sc: &crate::scenario::Scenario) -> Vec<Move> {
+        let mut log = Log::default();
+        run_scenario(params, sc, SimConfig::default(), None, &mut log).unwrap();
+        log.moves
+    }
+
+    /// A move reports factors only when it happened: the paper's move settles; the same move
+    /// cut off mid-travel, or with a friction the piston cannot break, has none (|Δz| only).
+    #[test]
+    fn factors_only_for_moves_that_happened() {
+        let paper = Params::paper().unwrap();
+        let sc = builtin("paper_no_damper.toml").unwrap();
+        let m = moves_of(&paper, &sc);
+        assert_eq!(m.len(), 1);
+        assert_eq!(m[0].outcome, Outcome::Settled);
+        assert!(m[0].settled_factors().is_some());
+        let t_p = &ROWS[1];
+        assert_eq!(m[0].factor(t_p), Some(m[0].factors.setting_time_ms));
+
+        // cut off 0.1 ms before the piston would have rested: no t_p, T, δp or δ0
+        let short = sc.clone().with_duration(0.03, "test").unwrap();
+        let m = moves_of(&paper, &short);
+        assert_eq!(m[0].outcome, Outcome::Unsettled, "{m:?}");
+        assert_eq!(m[0].factor(t_p), None);
+        let dev = ROWS.iter().find(|r| r.field == "deviation_mm").unwrap();
+        assert_eq!(m[0].factor(dev), Some(m[0].factors.deviation_mm));
+        let r = m[0].reported_factors();
+        assert_eq!(
+            (
+                r.overshoot_pct,
+                r.setting_time_ms,
+                r.time_constant_ms,
+                r.oscillation_pct
+            ),
+            (None, None, None, None)
+        );
+        assert!(m[0]
+            .factors_text(", ")
+            .starts_with("no factors: the piston had not settled"));
+
+        // a friction the pressures cannot beat: the piston never leaves target 3
+        let mut stuck = paper.clone();
+        stuck.F_c = 1e9;
+        let m = moves_of(&stuck, &sc);
+        assert_eq!(m[0].outcome, Outcome::NoTravel, "{m:?}");
+        assert!(m[0].settled_factors().is_none());
+        assert!((m[0].factors.deviation_mm - 40.0).abs() < 1e-6, "{m:?}");
+    }
+
+    /// Many changes at one instant are one control change: one move, from where the first
+    /// came from (a scenario listing 2000 events at t = 0.05 made 1999 zero-length moves).
+    #[test]
+    fn changes_at_one_instant_make_one_move() {
+        let paper = Params::paper().unwrap();
+        let mut text = String::from(
+            "name = \"many at once\"\nduration = 0.3\n[start]\nposition = 3\ndamper = false\n",
+        );
+        for k in 0..200 {
+            let (v1, v2) = if k % 2 == 0 {
+                (true, false)
+            } else {
+                (false, true)
+            };
+            text.push_str(&format!(
+                "[[events]]\nt = 0.05\nvalve_1 = {v1}\nvalve_2 = {v2}\n"
+            ));
+        }
+        // the last pair leaves valve II open: back to target 3, so no move at all ...
+        let sc = crate::scenario::Scenario::from_toml_str(&text, "test").unwrap();
+        assert!(
+            moves_of(&paper, &sc).is_empty(),
+            "{:?}",
+            moves_of(&paper, &sc)
+        );
+        // ... one more leaves valve I open: one move 3 -> 1 from t = 0.05
+        text.push_str("[[events]]\nt = 0.05\nvalve_1 = true\nvalve_2 = false\n");
+        let sc = crate::scenario::Scenario::from_toml_str(&text, "test").unwrap();
+        let m = moves_of(&paper, &sc);
+        assert_eq!(m.len(), 1, "{m:?}");
+        assert_eq!((m[0].from, m[0].to, m[0].t_start), (Some(3), 1, 0.05));
+        assert_eq!(m[0].outcome, Outcome::Settled);
     }
 }

@@ -78,10 +78,18 @@ impl Spec {
         }
     }
 
-    /// Whether a run meets the limit: it ran, and every one of its moves does.
+    /// Whether a run meets the limit: it ran, and every one of its moves does (a move whose
+    /// factor is not defined, one that did not settle or never travelled, does not).
     pub fn run_holds(&self, row: &Row) -> bool {
+        let defined = |m: &crate::scenario::moves::Move| {
+            ROWS.iter()
+                .find(|r| r.field == self.factor)
+                .is_some_and(|r| m.factor(r).is_some())
+        };
         match &row.outcome {
-            Ok(moves) => !moves.is_empty() && moves.iter().all(|m| self.holds(&m.factors)),
+            Ok(moves) => {
+                !moves.is_empty() && moves.iter().all(|m| defined(m) && self.holds(&m.factors))
+            }
             Err(_) => false,
         }
     }
