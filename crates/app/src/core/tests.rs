@@ -150,3 +150,32 @@ fn labels_of_the_ladder() {
     assert_eq!(scale_label(0.05), "1/20×");
     assert_eq!(scale_label(0.001), "1/1000×");
 }
+
+/// Mid-move the factors that are not defined yet read "— (in progress)", not numbers (the
+/// overshoot was "0.00 %" at its peak); once the piston has rested they are the move's.
+#[test]
+fn factors_not_yet_defined_read_in_progress() {
+    let mut c = core();
+    c.push(Command::SetTimeScale(0));
+    c.push(Command::Control(ControlChange::ReverseValves));
+    c.frame(0.0);
+    c.run_to(0.01);
+    let (m, done) = c.latest_factors().unwrap();
+    assert!(!done);
+    let rows = factor_rows(&m, done);
+    assert_eq!(rows.len(), 5);
+    for (label, value) in &rows[..4] {
+        assert_eq!(value, "— (in progress)", "{label}");
+    }
+    assert!(
+        rows[4].1.ends_with(" mm"),
+        "|Δz| as it stands: {:?}",
+        rows[4]
+    );
+    c.run_to(0.3);
+    let (m, done) = c.latest_factors().unwrap();
+    assert!(!done, "still the move in progress, settled");
+    let rows = factor_rows(&m, done);
+    assert!(rows.iter().all(|(_, v)| !v.starts_with('—')), "{rows:?}");
+    assert!(rows[0].1.ends_with(" %"), "{rows:?}");
+}

@@ -90,6 +90,7 @@ impl HydroUi {
                 pins[1].factors(),
             ),
         };
+        let mut undefined: Vec<String> = Vec::new();
         egui::Grid::new("pin factors").striped(true).show(ui, |ui| {
             ui.label("");
             for (name, _, _) in &cols {
@@ -102,11 +103,24 @@ impl HydroUi {
             for r in &ROWS {
                 ui.label(format!("{} [{}]", r.symbol, r.unit))
                     .on_hover_text(r.name);
-                for (_, m, done) in &cols {
-                    ui.label(m.map_or("–".into(), |m| match m.factor(r) {
-                        Some(v) => format!("{v:.*}", r.decimals),
-                        None => crate::core::not_defined(&m, *done).into(),
-                    }));
+                for (name, m, done) in &cols {
+                    match m.map(|m| (m, m.factor(r))) {
+                        None => {
+                            ui.label("–");
+                        }
+                        Some((_, Some(v))) => {
+                            ui.label(format!("{v:.*}", r.decimals));
+                        }
+                        Some((m, None)) => {
+                            // short in the table (it keeps its width), said below it
+                            let why = crate::core::not_defined(&m, *done);
+                            ui.label("—").on_hover_text(why);
+                            let note = format!("{name} {}", why.trim_start_matches("— "));
+                            if !undefined.contains(&note) {
+                                undefined.push(note);
+                            }
+                        }
+                    }
                 }
                 if !diff_name.is_empty() {
                     ui.label(
@@ -119,6 +133,9 @@ impl HydroUi {
                 ui.end_row();
             }
         });
+        if !undefined.is_empty() {
+            ui.weak(format!("— not defined yet: {}", undefined.join(", ")));
+        }
         ui.weak("each pin's last finished move (else the move it ended in)");
         for cmd in cmds {
             self.push(cmd);
