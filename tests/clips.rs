@@ -283,3 +283,219 @@ fn a_clip_says_how_it_was_drawn_and_takes_the_samples_asked() {
         assert_ne!(auto[2], smooth[2], "the edges differ");
     }
 }
+
+/// Pixels of the overlay colour `c` (±`tol` a channel) in `a` that are not of it in `b`,
+/// among `cols` and the bottom quarter's rows (where the strip is): their mean column and
+/// row, and how many. Two stills of one run at two times differ only in what moves, so
+/// this finds a cursor or a dot without knowing how the overlay is laid out.
+fn moved(
+    a: &image::RgbImage,
+    b: &image::RgbImage,
+    c: [u8; 3],
+    cols: std::ops::Range<u32>,
+) -> (f64, f64, usize) {
+    let is = |p: &image::Rgb<u8>| (0..3).all(|k| p[k].abs_diff(c[k]) <= 12);
+    let (mut x, mut y, mut n) = (0.0, 0.0, 0);
+    for row in a.height() * 3 / 4..a.height() {
+        for col in cols.clone() {
+            if is(a.get_pixel(col, row)) && !is(b.get_pixel(col, row)) {
+                x += col as f64;
+                y += row as f64;
+                n += 1;
+            }
+        }
+    }
+    assert!(
+        n > 0,
+        "nothing of the colour {c:?} moved in columns {cols:?}"
+    );
+    (x / n as f64, y / n as f64, n)
+}
+
+/// The mean row of the colour `c` in column `col` (and its neighbours) of the bottom quarter.
+fn curve_row(img: &image::RgbImage, c: [u8; 3], col: f64) -> f64 {
+    let is = |p: &image::Rgb<u8>| (0..3).all(|k| p[k].abs_diff(c[k]) <= 12);
+    let col = col.round() as u32;
+    let rows: Vec<u32> = (img.height() * 3 / 4..img.height())
+        .filter(|&r| (col - 1..=col + 1).any(|x| is(img.get_pixel(x, r))))
+        .collect();
+    assert!(
+        !rows.is_empty(),
+        "no curve of the colour {c:?} in column {col}"
+    );
+    rows.iter().sum::<u32>() as f64 / rows.len() as f64
+}
+
+/// Issue 25: the strip's cursor dots sit on their curves at the frame's time. Read back from
+/// `render --at --overlay` stills of the paper's move: the dot's row (what moved between the
+/// stills at 100 and 200 ms) is the curve's row in that column (read from the other still,
+/// where no dot covers it), and for z it is the row the run's own z(100 ms) has on the
+/// curve's scale, found from the curve's rows where z is flat (at 0 and 250 ms).
+#[test]
+fn the_strips_dots_sit_on_their_curves() {
+    use hydropos::palette::overlay as pal;
+    let rgb = |c: hydropos::palette::overlay::Colour| [c.0, c.1, c.2];
+    let (_, run) = common::run_sampled(
+        &common::paper(),
+        &common::scenario("paper_no_damper.toml"),
+        hydropos::sim::SimConfig::default(),
+        1e-4,
+    );
+    let z_at = |t: f64| {
+        run.iter()
+            .rev()
+            .find(|s| s.t <= t + 1e-9)
+            .map(|s| s.state.z)
+            .unwrap()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    for size in ["1280x720", "1920x1080"] {
+        let a = still(&dir.path().join("a.png"), "0.1", size, true);
+        let b = still(&dir.path().join("b.png"), "0.2", size, true);
+        let half = a.width() / 2;
+        // The cursors at 100 and 200 ms give each half's time axis.
+        let col = |cols: std::ops::Range<u32>| {
+            let c1 = moved(&a, &b, rgb(pal::CURSOR), cols.clone()).0;
+            let c2 = moved(&b, &a, rgb(pal::CURSOR), cols).0;
+            move |t: f64| c1 + (t - 0.1) / 0.1 * (c2 - c1)
+        };
+        for (colour, cols) in [(pal::Z, 0..half), (pal::DP, half..a.width())] {
+            let x = col(cols);
+            // around the cursor only: elsewhere the other still's cursor covers the curve
+            let reach = a.height() / 60;
+            let near = x(0.1).round() as u32 - reach..x(0.1).round() as u32 + reach + 1;
+            let (dot_col, dot_row, n) = moved(&a, &b, rgb(colour), near);
+            let curve = curve_row(&b, rgb(colour), x(0.1));
+            assert!(n > 20, "{size}: the dot has {n} pixels");
+            assert!(
+                (dot_col - x(0.1)).abs() < 2.0,
+                "{size}: the dot is at column {dot_col:.1}, the cursor at {:.1}",
+                x(0.1)
+            );
+            assert!(
+                (dot_row - curve).abs() < 2.5,
+                "{size}, {colour:?}: the dot is at row {dot_row:.1}, the curve at 100 ms at row {curve:.1}"
+            );
+            if colour == pal::Z {
+                // rows of the curve where z is flat: its scale, as the picture shows it
+                let (r0, r1) = (
+                    curve_row(&a, rgb(colour), x(0.0) + 1.0),
+                    curve_row(&a, rgb(colour), x(0.25)),
+                );
+                let (z0, z1) = (z_at(0.0), z_at(0.25));
+                let want = r0 + (z_at(0.1) - z0) / (z1 - z0) * (r1 - r0);
+                assert!(
+                    (dot_row - want).abs() < 2.5,
+                    "{size}: the z dot is at row {dot_row:.1}; z(100 ms) = {:.2} mm is at row {want:.1} \
+                     (z = {:.2} mm at row {r0:.1}, {:.2} mm at row {r1:.1})",
+                    z_at(0.1) * 1e3,
+                    z0 * 1e3,
+                    z1 * 1e3
+                );
+            }
+        }
+    }
+}
+
+/// Whether a triangle and a rectangle (left, top, right, bottom) share a point: no axis
+/// (x, y, the triangle's edges' normals) separates them.
+fn triangle_meets_rect(t: [[f64; 2]; 3], r: [f64; 4]) -> bool {
+    let corners = [[r[0], r[1]], [r[2], r[1]], [r[2], r[3]], [r[0], r[3]]];
+    let mut axes = vec![[1.0, 0.0], [0.0, 1.0]];
+    for k in 0..3 {
+        let (a, b) = (t[k], t[(k + 1) % 3]);
+        axes.push([b[1] - a[1], a[0] - b[0]]);
+    }
+    axes.iter().all(|n| {
+        let span = |ps: &[[f64; 2]]| {
+            ps.iter()
+                .map(|p| p[0] * n[0] + p[1] * n[1])
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
+                    (lo.min(d), hi.max(d))
+                })
+        };
+        let (a, b) = (span(&t), span(&corners));
+        a.0 <= b.1 && b.0 <= a.1
+    })
+}
+
+/// Issue 25: with the overlay, the cutaway is rendered above the caption and the strip, so
+/// they never cover it: every triangle of the drawing (the static parts, which hold the
+/// moving ones), projected with the camera `render` frames it with into the view the
+/// overlay leaves, lies inside that view and off the caption's and the strip's rectangles,
+/// and in the section and isometric views off the title's and the legend's too (the damper
+/// preset is a close-up that fills its view by design).
+#[test]
+fn the_overlay_leaves_the_cutaway_uncovered() {
+    use hydropos::render::overlay::frame_layout;
+    use hydropos::scene::{labels, CameraPreset, Part, SceneMeshes};
+    let scene = SceneMeshes::build(&common::paper());
+    for size in [[640, 360], [1280, 720], [1920, 1080]] {
+        let l = frame_layout(size);
+        let view = [
+            (l.scene[2] - l.scene[0]) as f64,
+            (l.scene[3] - l.scene[1]) as f64,
+        ];
+        let rect = |r: [i32; 4]| r.map(|v| v as f64);
+        let shown = rect(l.scene);
+        for preset in CameraPreset::ALL {
+            let cam = scene.camera(preset);
+            let name = format!("{}x{} {}", size[0], size[1], preset.name());
+            let close_up = preset == CameraPreset::Damper;
+            let panels = if close_up {
+                // it runs out of its view, which the renderer clips it to: the view itself
+                // must end above the band
+                for r in [l.caption, l.strip] {
+                    assert!(
+                        r[1] >= l.scene[3],
+                        "{name}: {r:?} lies in the view {:?}",
+                        l.scene
+                    );
+                }
+                vec![]
+            } else {
+                vec![
+                    ("caption", l.caption),
+                    ("strip", l.strip),
+                    ("title", l.title),
+                    ("legend", l.legend),
+                ]
+            };
+            let mut triangles = 0;
+            for pm in &scene.parts {
+                if matches!(pm.part, Part::Piston | Part::Chamber1 | Part::Chamber2) {
+                    continue;
+                }
+                let at = |i: u32| {
+                    let p = pm.mesh.positions[i as usize];
+                    let [x, y] =
+                        labels::project(&cam, view, [p[0] as f64, p[1] as f64, p[2] as f64])
+                            .unwrap();
+                    [x + shown[0], y + shown[1]]
+                };
+                for tri in pm.mesh.indices.chunks_exact(3) {
+                    let t = [at(tri[0]), at(tri[1]), at(tri[2])];
+                    triangles += 1;
+                    if !close_up {
+                        assert!(
+                            t.iter().all(|p| p[0] >= shown[0]
+                                && p[0] <= shown[2]
+                                && p[1] >= shown[1]
+                                && p[1] <= shown[3]),
+                            "{name}: {:?} of the drawing runs out of its view {shown:?}",
+                            pm.part
+                        );
+                    }
+                    for (what, r) in &panels {
+                        assert!(
+                            !triangle_meets_rect(t, rect(*r)),
+                            "{name}: the {what} {r:?} covers {:?} at {t:?}",
+                            pm.part
+                        );
+                    }
+                }
+            }
+            assert!(triangles > 1000, "{name}: {triangles} triangles");
+        }
+    }
+}

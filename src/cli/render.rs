@@ -13,7 +13,7 @@ use hydropos_core::run::{on_sample, Fanout, Log, Runner};
 use hydropos_core::scenario::Scenario;
 use hydropos_core::sim::SimConfig;
 use hydropos_record::Recorder;
-use hydropos_render::overlay::Overlay;
+use hydropos_render::overlay::{self, Overlay};
 use hydropos_render::video::{self, frame_count, VideoEncoder, VideoFormat};
 use hydropos_render::{Headless, RenderStyle};
 use hydropos_scene::colormap::PressureMap;
@@ -180,7 +180,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     } else {
         RenderStyle::dark()
     };
-    let mut overlay = if a.overlay {
+    let mut painter = if a.overlay {
         let map = PressureMap::for_supply(scene.layout.p_z, scene.layout.p0);
         Some(strip_and_captions(&params, &scenario, a.time_scale, map)?.painter())
     } else {
@@ -211,13 +211,15 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let mut runner = Runner::for_scenario(params, &scenario, SimConfig::default(), sample_dt)?;
     let mut picture = |runner: &Runner| -> anyhow::Result<image::RgbImage> {
         let state = SceneState::from_snapshot(&scene, &runner.snapshot());
-        let img = gpu.render(&state, &camera, size, &style)?;
-        let mut rgb = image::DynamicImage::ImageRgba8(img).into_rgb8();
-        if let Some(o) = overlay.as_mut() {
-            o.draw(&mut rgb, size, runner.time())
-                .map_err(anyhow::Error::msg)?;
-        }
-        Ok(rgb)
+        Ok(overlay::frame(
+            &mut gpu,
+            &state,
+            &camera,
+            size,
+            &style,
+            painter.as_mut(),
+            runner.time(),
+        )?)
     };
 
     let duration = scenario.duration;

@@ -15,7 +15,7 @@ use std::time::SystemTime;
 
 use anyhow::{bail, Context};
 
-use hydropos_render::overlay::Overlay;
+use hydropos_render::overlay::{self, Overlay};
 use hydropos_render::video::{self, VideoEncoder, VideoFormat};
 use hydropos_render::{Headless, RenderStyle};
 use hydropos_scene::colormap::PressureMap;
@@ -256,12 +256,15 @@ fn make_clip(
         for &(z, y, colour) in input.ghosts.get(k as usize).into_iter().flatten() {
             state.add_ghost(&input.scene, z, y, colour);
         }
-        let img = gpu.render(&state, &r.camera, r.size, &style)?;
-        let mut rgb = image::DynamicImage::ImageRgba8(img).into_rgb8();
-        if let Some(p) = painter.as_mut() {
-            p.draw(&mut rgb, r.size, c.time())
-                .map_err(anyhow::Error::msg)?;
-        }
+        let rgb = overlay::frame(
+            &mut gpu,
+            &state,
+            &r.camera,
+            r.size,
+            &style,
+            painter.as_mut(),
+            c.time(),
+        )?;
         enc.push(rgb)
             .with_context(|| format!("encoding the {} clip", r.format.name()))?;
         done.store(k + 1, Ordering::Relaxed);

@@ -3,6 +3,10 @@
 //! z and p1 − p2 over the whole run with a cursor at the frame's time. Drawn on the CPU
 //! (plotters, the bundled DejaVu Sans) into the frame's RGB pixels, sized from its height so
 //! a 1920×1080 clip reads like a 1280×720 one.
+//!
+//! The caption and the strip lie in a band at the bottom of the frame and the cutaway is
+//! rendered in the rows above it ([`frame`], [`frame_layout`]), so they never cover the
+//! model; the title and the legend sit in the top corners, where the framed model leaves room.
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
@@ -11,6 +15,9 @@ use plotters::prelude::*;
 use hydropos_core::units;
 use hydropos_palette::overlay as pal;
 use hydropos_scene::colormap::{viridis_srgb, PressureMap};
+use hydropos_scene::{Camera, SceneState};
+
+use crate::{Headless, RenderError, RenderStyle};
 
 /// One sample of the strip: (t \[s\], z \[m\], p1 − p2 \[Pa\]).
 pub type StripSample = (f64, f64, f64);
@@ -46,6 +53,73 @@ pub fn speed_label(time_scale: f64) -> String {
             hydropos_core::model::params::show_number(time_scale)
         )
     }
+}
+
+/// A rectangle of a frame in pixels: left, top, right, bottom (right and bottom outside it).
+pub type PixelRect = [i32; 4];
+
+/// Where a frame with the overlay has each thing, for a picture size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameLayout {
+    /// Where the cutaway is rendered: the whole width, the rows above the band.
+    pub scene: PixelRect,
+    /// The title, time and speed (top left, over the cutaway's view).
+    pub title: PixelRect,
+    /// The pressure legend (top right, over the cutaway's view).
+    pub legend: PixelRect,
+    /// The caption line, at the top of the band.
+    pub caption: PixelRect,
+    /// The strip of z and p1 − p2, at the bottom of the band.
+    pub strip: PixelRect,
+}
+
+/// The layout of a frame of `size` with the overlay.
+pub fn frame_layout(size: [u32; 2]) -> FrameLayout {
+    Geometry::new(size).layout
+}
+
+/// Why a frame could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum FrameError {
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("{0}")]
+    Overlay(String),
+}
+
+/// One frame of `size` at simulated time `t`, as `render` and the window's "Export clip"
+/// make them. Without an overlay the cutaway fills the frame. With one, the cutaway is
+/// rendered in the rows above the overlay's band (the camera frames the model in that
+/// shorter view), the band gets the style's background, and the overlay is drawn: the
+/// caption and the strip below the model, never over it.
+pub fn frame(
+    gpu: &mut Headless,
+    state: &SceneState,
+    camera: &Camera,
+    size: [u32; 2],
+    style: &RenderStyle,
+    overlay: Option<&mut Painter>,
+    t: f64,
+) -> Result<image::RgbImage, FrameError> {
+    let Some(painter) = overlay else {
+        let img = gpu.render(state, camera, size, style)?;
+        return Ok(image::DynamicImage::ImageRgba8(img).into_rgb8());
+    };
+    let rows = frame_layout(size).scene[3].clamp(1, size[1] as i32) as u32;
+    let view = gpu.render(state, camera, [size[0], rows], style)?;
+    let view = image::DynamicImage::ImageRgba8(view).into_rgb8();
+    // the renderer clears to the style's linear background; the band gets the same sRGB
+    let bg = style
+        .background
+        .map(|c| (hydropos_palette::linear_to_srgb(c) * 255.0).round() as u8);
+    let mut rgb = image::RgbImage::from_pixel(size[0], size[1], image::Rgb(bg));
+    // the same width: the view's pixels are the frame's first rows
+    let top = view.as_raw();
+    rgb.as_mut()[..top.len()].copy_from_slice(top);
+    painter
+        .draw(rgb.as_mut(), size, t)
+        .map_err(FrameError::Overlay)?;
+    Ok(rgb)
 }
 
 impl Overlay {
@@ -84,14 +158,12 @@ impl Overlay {
         let g = Geometry::new([w, h]);
         let (s, px) = (g.s, |v: f64| g.px(v));
         let font = |size: f64| ("sans-serif", size * s).into_font();
-        let (w, h) = (w as i32, h as i32);
+        let w = w as i32;
+        let l = &g.layout;
 
         // Top left: what (and, drawn with the moving parts, when).
         root.draw(&Rectangle::new(
-            [
-                (px(10.0), px(10.0)),
-                (px(10.0) + px(620.0).min(w - px(20.0)), px(78.0)),
-            ],
+            [(l.title[0], l.title[1]), (l.title[2], l.title[3])],
             pal::PANEL.filled(),
         ))?;
         root.draw(&Text::new(
@@ -104,10 +176,7 @@ impl Overlay {
         let bar_h = px(200.0);
         let (bx, by) = (w - px(92.0), px(46.0));
         root.draw(&Rectangle::new(
-            [
-                (bx - px(12.0), px(10.0)),
-                (w - px(10.0), by + bar_h + px(14.0)),
-            ],
+            [(l.legend[0], l.legend[1]), (l.legend[2], l.legend[3])],
             pal::PANEL.filled(),
         ))?;
         root.draw(&Text::new(
@@ -138,13 +207,17 @@ impl Overlay {
         }
 
         // Bottom: the strip (the caption above it moves).
+        let st = l.strip;
         root.draw(&Rectangle::new(
-            [(px(10.0), g.strip_top), (w - px(10.0), h - px(10.0))],
+            [(st[0], st[1]), (st[2], st[3])],
             pal::PANEL.filled(),
         ))?;
         let strip = root.clone().shrink(
-            (px(14.0), g.strip_top + px(4.0)),
-            ((w - px(28.0)).max(2), (g.strip_h - px(8.0)).max(2)),
+            (st[0] + px(4.0), st[1] + px(4.0)),
+            (
+                (st[2] - st[0] - px(8.0)).max(2),
+                (st[3] - st[1] - px(8.0)).max(2),
+            ),
         );
         let halves = strip.split_evenly((1, 2));
         let z: Vec<(f64, f64)> = self
@@ -186,12 +259,9 @@ impl Overlay {
             font(21.0).color(&pal::TEXT),
         ))?;
         if let Some((tc, text)) = self.caption_at(t) {
-            let cap_h = px(38.0);
+            let c = g.layout.caption;
             root.draw(&Rectangle::new(
-                [
-                    (px(10.0), g.strip_top - cap_h - px(6.0)),
-                    (w - px(10.0), g.strip_top - px(6.0)),
-                ],
+                [(c[0], c[1]), (c[2], c[3])],
                 pal::PANEL.filled(),
             ))?;
             let style = font(22.0).color(&pal::CAPTION);
@@ -201,14 +271,12 @@ impl Overlay {
                 &style,
                 (w - px(40.0)).max(1) as u32,
             );
-            root.draw(&Text::new(
-                line,
-                (px(20.0), g.strip_top - cap_h + px(2.0)),
-                style,
-            ))?;
+            root.draw(&Text::new(line, (px(20.0), c[1] + px(8.0)), style))?;
         }
-        // The cursor and a dot on each curve, in the chart's own coordinates; the dot sits
-        // on the last sample at or before t (the strip is in time order).
+        // The cursor and a dot on each curve, through the very mapping the curve was drawn
+        // with (a mapping rebuilt from the plotting area's pixels put the values' axis
+        // upside down: plotters counts a chart's rows from the bottom); the dot sits on the
+        // last sample at or before t (the strip is in time order).
         let tm = units::MS.from_si(t);
         let k = self
             .strip
@@ -218,11 +286,7 @@ impl Overlay {
             .map(|k| self.strip[k])
             .map(|(_, z, dp)| [units::MM.from_si(z), units::MPA.from_si(dp)]);
         for (i, (chart, colour)) in charts.iter().zip([pal::Z, pal::DP]).enumerate() {
-            let area = root.apply_coord_spec(Cartesian2d::<RangedCoordf64, RangedCoordf64>::new(
-                chart.t.0..chart.t.1,
-                chart.v.0..chart.v.1,
-                chart.pixels.clone(),
-            ));
+            let area = root.apply_coord_spec(chart.coord.clone());
             area.draw(&PathElement::new(
                 [(tm, chart.v.0), (tm, chart.v.1)],
                 pal::CURSOR.stroke_width(px(1.5).max(1) as u32),
@@ -278,38 +342,53 @@ impl Overlay {
             .draw()?;
         chart.draw_series(LineSeries::new(points, colour.stroke_width(px(2.0).max(1))))?;
         Ok(ChartPlace {
-            pixels: chart.plotting_area().get_pixel_range(),
-            t: (t_start, t_end),
+            coord: chart.as_coord_spec().clone(),
             v: (lo, hi),
         })
     }
 }
 
-/// Where a chart of the strip lies: its plotting area's pixels and the ranges they show.
-#[derive(Debug, Clone)]
+/// Where a chart of the strip lies: the chart's own mapping from (time [ms], value) to the
+/// frame's pixels, which drew its curve, and the values' range it shows.
+#[derive(Clone)]
 struct ChartPlace {
-    pixels: (std::ops::Range<i32>, std::ops::Range<i32>),
-    /// Time [ms].
-    t: (f64, f64),
-    /// The value, in the chart's unit.
+    coord: Cartesian2d<RangedCoordf64, RangedCoordf64>,
+    /// The value, in the chart's unit: bottom and top of the plotting area.
     v: (f64, f64),
 }
 
 /// The overlay's sizes for a picture: one unit is 1 px at 720 px of height.
 struct Geometry {
     s: f64,
-    strip_h: i32,
-    strip_top: i32,
+    layout: FrameLayout,
 }
 
 impl Geometry {
-    fn new([_, h]: [u32; 2]) -> Self {
+    fn new([w, h]: [u32; 2]) -> Self {
         let s = h as f64 / 720.0;
-        let strip_h = (150.0 * s).round() as i32;
+        let px = |v: f64| (v * s).round() as i32;
+        let (w, h) = (w as i32, h as i32);
+        let strip_top = h - px(150.0) - px(10.0);
+        let caption_top = strip_top - px(6.0) - px(38.0);
         Self {
             s,
-            strip_h,
-            strip_top: h as i32 - strip_h - (10.0 * s).round() as i32,
+            layout: FrameLayout {
+                scene: [0, 0, w, caption_top - px(6.0)],
+                title: [
+                    px(10.0),
+                    px(10.0),
+                    px(10.0) + px(620.0).min(w - px(20.0)),
+                    px(78.0),
+                ],
+                legend: [
+                    w - px(92.0) - px(12.0),
+                    px(10.0),
+                    w - px(10.0),
+                    px(46.0) + px(200.0) + px(14.0),
+                ],
+                caption: [px(10.0), caption_top, w - px(10.0), strip_top - px(6.0)],
+                strip: [px(10.0), strip_top, w - px(10.0), h - px(10.0)],
+            },
         }
     }
 
