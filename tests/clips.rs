@@ -312,17 +312,22 @@ fn moved(
     (x / n as f64, y / n as f64, n)
 }
 
-/// The mean row of the colour `c` in column `col` (and its neighbours) of the bottom quarter.
+/// The mean row of the colour `c` in column `col` (and its neighbours) of the bottom quarter:
+/// of its lowest run of rows, as the pane's title row (the value, in the curve's colour) lies
+/// above its curve.
 fn curve_row(img: &image::RgbImage, c: [u8; 3], col: f64) -> f64 {
     let is = |p: &image::Rgb<u8>| (0..3).all(|k| p[k].abs_diff(c[k]) <= 12);
     let col = col.round() as u32;
-    let rows: Vec<u32> = (img.height() * 3 / 4..img.height())
+    let mut rows: Vec<u32> = (img.height() * 3 / 4..img.height())
         .filter(|&r| (col - 1..=col + 1).any(|x| is(img.get_pixel(x, r))))
         .collect();
     assert!(
         !rows.is_empty(),
         "no curve of the colour {c:?} in column {col}"
     );
+    if let Some(k) = rows.windows(2).rposition(|w| w[1] > w[0] + 1) {
+        rows.drain(..=k);
+    }
     rows.iter().sum::<u32>() as f64 / rows.len() as f64
 }
 

@@ -11,6 +11,7 @@
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use hydropos_core::units;
 use hydropos_palette::overlay as pal;
@@ -285,6 +286,7 @@ impl Overlay {
             .checked_sub(1)
             .map(|k| self.strip[k])
             .map(|(_, z, dp)| [units::MM.from_si(z), units::MPA.from_si(dp)]);
+        let names = [("z", "mm"), ("p1 − p2", "MPa")];
         for (i, (chart, colour)) in charts.iter().zip([pal::Z, pal::DP]).enumerate() {
             let area = root.apply_coord_spec(chart.coord.clone());
             area.draw(&PathElement::new(
@@ -293,6 +295,16 @@ impl Overlay {
             ))?;
             if let Some(v) = dot {
                 area.draw(&Circle::new((tm, v[i]), px(5.0) as u32, colour.filled()))?;
+                // the value itself, in the pane's title row: the axis alone gives it to a
+                // few millimetres at best
+                let (name, unit) = names[i];
+                root.draw(&Text::new(
+                    format!("{name} = {} {unit}", two_decimals(v[i])),
+                    chart.header,
+                    font(19.0)
+                        .color(&colour)
+                        .pos(Pos::new(HPos::Right, VPos::Top)),
+                ))?;
             }
         }
         Ok(())
@@ -324,9 +336,9 @@ impl Overlay {
         let px = |v: f64| (v * s).round() as u32;
         let tick = ("sans-serif", 15.0 * s).into_font().color(&pal::DIM);
         let mut chart = ChartBuilder::on(area)
-            .margin_right(px(14.0))
-            .margin_top(px(6.0))
-            .x_label_area_size(px(30.0))
+            .margin_right(px(28.0))
+            .margin_top(px(4.0))
+            .x_label_area_size(px(20.0))
             .y_label_area_size(px(56.0))
             .caption(label, ("sans-serif", 17.0 * s).into_font().color(&colour))
             .build_cartesian_2d(t_start..t_end, lo..hi)?;
@@ -334,16 +346,21 @@ impl Overlay {
             .configure_mesh()
             .disable_mesh()
             .x_labels(6)
-            .y_labels(4)
-            .x_desc("t [ms]")
+            .y_labels(5)
+            // the time's unit on its ticks rather than under them: the rows it frees go to
+            // the curves, which then have room for five value ticks
+            .x_label_formatter(&|t| format!("{} ms", tick_label(t)))
+            .y_label_formatter(&tick_label)
             .axis_style(pal::DIM)
             .label_style(tick.clone())
             .axis_desc_style(tick)
             .draw()?;
         chart.draw_series(LineSeries::new(points, colour.stroke_width(px(2.0).max(1))))?;
+        let (xs, _) = chart.plotting_area().get_pixel_range();
         Ok(ChartPlace {
             coord: chart.as_coord_spec().clone(),
             v: (lo, hi),
+            header: (xs.end, area.get_pixel_range().1.start + px(4.0) as i32),
         })
     }
 }
@@ -355,6 +372,25 @@ struct ChartPlace {
     coord: Cartesian2d<RangedCoordf64, RangedCoordf64>,
     /// The value, in the chart's unit: bottom and top of the plotting area.
     v: (f64, f64),
+    /// The top right of the pane's title row, where the value at the cursor is written.
+    header: (i32, i32),
+}
+
+/// A value with two decimals, never "-0.00".
+fn two_decimals(v: f64) -> String {
+    let r = (v * 100.0).round() / 100.0;
+    format!("{:.2}", if r == 0.0 { 0.0 } else { r })
+}
+
+/// A tick label: no decimals where the tick is whole ("40", not "40.0"), never "-0".
+fn tick_label(v: &f64) -> String {
+    let r = (v * 10.0).round() / 10.0;
+    let r = if r == 0.0 { 0.0 } else { r };
+    if r.fract() == 0.0 {
+        format!("{r:.0}")
+    } else {
+        format!("{r:.1}")
+    }
 }
 
 /// The overlay's sizes for a picture: one unit is 1 px at 720 px of height.
@@ -503,6 +539,28 @@ mod tests {
         assert_eq!(speed_label(0.05), "1/20× slow motion");
         assert_eq!(speed_label(1.0), "real time");
         assert_eq!(speed_label(2.0), "2× fast");
+    }
+
+    #[test]
+    fn values_and_ticks_read_plainly() {
+        assert_eq!(two_decimals(-1.6437), "-1.64");
+        assert_eq!(two_decimals(-0.001), "0.00", "never -0.00");
+        assert_eq!(tick_label(&40.0), "40");
+        assert_eq!(tick_label(&-0.0), "0");
+        assert_eq!(tick_label(&2.5), "2.5");
+    }
+
+    #[test]
+    fn the_band_lies_below_the_view_at_every_size() {
+        for size in [[320, 180], [1280, 720], [1920, 1080], [1280, 800]] {
+            let l = frame_layout(size);
+            assert!(l.scene[3] > size[1] as i32 / 2, "{size:?}: {l:?}");
+            assert!(
+                l.caption[1] >= l.scene[3] && l.strip[1] >= l.caption[3],
+                "{l:?}"
+            );
+            assert!(l.strip[3] <= size[1] as i32, "{l:?}");
+        }
     }
 
     #[test]
