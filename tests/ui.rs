@@ -540,6 +540,81 @@ fn zoom_keys_leave_the_time_ladder_alone() {
     assert_eq!(h.state().core.scale_index, i - 1);
 }
 
+/// One frame's worth of a key press: the real window gets a quick Ctrl+− as one frame's
+/// events (Ctrl down, the key down and up, Ctrl up; at 12 frames/s on a software rasteriser a
+/// frame is 80 ms long), where kittest's `key_press_modifiers` gives each event a frame.
+fn press_in_one_frame(
+    h: &mut Harness<'static, HydroUi>,
+    modifiers: egui::Modifiers,
+    key: egui::Key,
+) {
+    let k = |pressed| egui::Event::Key {
+        key,
+        pressed,
+        modifiers,
+        repeat: false,
+        physical_key: None,
+    };
+    h.input_mut().events.extend([
+        egui::Event::ModifiersChanged(modifiers),
+        k(true),
+        k(false),
+        egui::Event::ModifiersChanged(egui::Modifiers::NONE),
+    ]);
+    h.step();
+    settle(h);
+}
+
+/// Issue 25: a Ctrl+− or Ctrl+= that the window gets within one frame zooms the interface
+/// and leaves the time ladder alone. The frame's modifiers end with Ctrl up and egui zooms
+/// at the end of the pass, after the shortcuts have seen the key, so only the key's own
+/// modifiers tell: (it stepped the ladder, 1/20× ↔ 1/50×, in the real window).
+#[test]
+fn a_quick_ctrl_minus_zooms_and_leaves_the_time_ladder_alone() {
+    let mut h = harness();
+    settle(&mut h);
+    let i = h.state().core.scale_index;
+    // Ctrl on Linux and Windows is egui's command too; Cmd on a Mac is command alone
+    let ctrl = egui::Modifiers {
+        ctrl: true,
+        command: true,
+        ..Default::default()
+    };
+    let cmd = egui::Modifiers {
+        mac_cmd: true,
+        command: true,
+        ..Default::default()
+    };
+    for (mods, key) in [
+        (ctrl, egui::Key::Minus),
+        (ctrl, egui::Key::Equals),
+        (ctrl, egui::Key::Plus),
+        (cmd, egui::Key::Minus),
+        (cmd, egui::Key::Equals),
+    ] {
+        let zoom = h.ctx.zoom_factor();
+        press_in_one_frame(&mut h, mods, key);
+        assert_ne!(
+            h.ctx.zoom_factor(),
+            zoom,
+            "{mods:?} {key:?} zooms the interface"
+        );
+        assert_eq!(
+            h.state().core.scale_index,
+            i,
+            "{mods:?} {key:?} stepped the time ladder"
+        );
+    }
+    // the plain keys still step it, one rung a press
+    let none = egui::Modifiers::NONE;
+    press_in_one_frame(&mut h, none, egui::Key::Minus);
+    assert_eq!(h.state().core.scale_index, i + 1, "− is one rung slower");
+    press_in_one_frame(&mut h, none, egui::Key::Equals);
+    assert_eq!(h.state().core.scale_index, i, "= is one rung faster");
+    press_in_one_frame(&mut h, none, egui::Key::Plus);
+    assert_eq!(h.state().core.scale_index, i - 1, "+ is one rung faster");
+}
+
 fn csv_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     let mut v: Vec<_> = std::fs::read_dir(dir)
         .map(|d| d.map(|e| e.unwrap().path()).collect())

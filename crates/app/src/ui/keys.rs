@@ -13,11 +13,23 @@ impl HydroUi {
             return;
         }
         // With Ctrl (or Cmd, Alt) held a key belongs to egui (Ctrl+plus/minus zoom the
-        // interface) or to the system: none of these shortcuts reacts to it.
-        if ui.input(|i| i.modifiers.command || i.modifiers.ctrl || i.modifiers.alt) {
-            return;
-        }
-        let pressed = |k: Key| ui.input(|i| i.key_pressed(k));
+        // interface) or to the system: none of these shortcuts reacts to it. What counts is
+        // the key event's own modifiers, not the frame's: the frame's are the state after
+        // all its events, and a quick Ctrl+− within one slow frame (80 ms at 12 frames/s)
+        // ends with Ctrl up, while egui zooms only at the end of the pass, after this has
+        // seen the key (it stepped the time ladder so).
+        let pressed = |k: Key| {
+            ui.input(|i| {
+                i.events.iter().any(|e| {
+                    matches!(e, egui::Event::Key { key, pressed: true, modifiers, .. }
+                        if *key == k
+                            && !(modifiers.command
+                                || modifiers.ctrl
+                                || modifiers.mac_cmd
+                                || modifiers.alt))
+                })
+            })
+        };
         if pressed(Key::Space) {
             self.push(Command::TogglePlay);
         }
