@@ -1,4 +1,5 @@
 //! Evaluating runs: the paper's quality factors and its reported values.
 
+pub mod modes;
 pub mod paper;
 pub mod quality;

@@ -1,0 +1,137 @@
+//! The linearised modes of the model at any instant of a run: eigenvalues, damping, time
+//! constants, participation of each state and a plain name (issue 22).
+//!
+//! - [`jacobian`]: the Jacobian of the right-hand side (central differences) in the friction
+//!   regime of the instant, states scaled by their typical sizes;
+//! - [`eigen`]: eigenvalues, eigenvectors, participation factors;
+//! - [`naming`]: the states' symbols and a mode's name from its participation;
+//! - [`track`]: following the modes from instant to instant along a run.
+//!
+//! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
+//! needs the eigenvectors too. faer's `eigen` gives both; built without default features it
+//! adds 32 small crates and cost 43 s of wall time (55 s of CPU) on the 2-core build machine
+//! under load for a debug build (measured for this module), against inverse iteration
+//! written here on top of nalgebra — more code of our own to get right for near-equal
+//! eigenvalues, which the chamber modes of both sides are at mid-stroke.
+//!
+//! **Scaling.** Neither solver balances the matrix, and the states span fourteen decades
+//! (pressures of 1e7 Pa beside positions of 1e-2 m): the Jacobian is taken in states scaled
+//! by their typical sizes ([`crate::model::state::SCALES`]), a similarity transform that
+//! leaves the eigenvalues and the participation factors unchanged and the matrix's entries
+//! within a few decades.
+
+pub mod eigen;
+pub mod jacobian;
+pub mod naming;
+pub mod track;
+
+pub use eigen::EigenError;
+pub use jacobian::{linearise, Linearisation};
+pub use track::Tracker;
+
+use crate::model::{CylinderModel, Friction};
+use crate::sim::Snapshot;
+use faer::c64;
+
+/// One mode: an eigenvalue λ = re + i·im of the linearisation (a complex pair once, im ≥ 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode {
+    /// Re λ \[1/s\].
+    pub re: f64,
+    /// Im λ \[1/s\] (≥ 0).
+    pub im: f64,
+    /// |Im λ| / 2π \[Hz\] (0 for a real mode).
+    pub freq_hz: f64,
+    /// The damping ratio −Re λ / |λ| (1 for a decaying real mode, negative when it grows).
+    pub zeta: f64,
+    /// The time constant −1 / Re λ \[s\] (negative when the mode grows, infinite at Re λ = 0).
+    pub tau_s: f64,
+    /// Each state's share of the mode (symbol, share), in the state order; the shares sum to 1.
+    pub participation: Vec<(&'static str, f64)>,
+    /// A plain name from the dominant states ([`naming::name`]).
+    pub name: String,
+    /// The mode's shape: the right eigenvector in SI units, in the order of `participation`,
+    /// its largest scaled entry 1 (the amplitudes are relative).
+    pub shape: Vec<c64>,
+}
+
+impl Mode {
+    /// The mode of eigenvalue `lambda` with participation `shares` of states `symbols`.
+    pub fn new(lambda: c64, symbols: &[&'static str], shares: &[f64], shape: Vec<c64>) -> Self {
+        let (re, im) = (lambda.re, lambda.im.abs());
+        let mag = re.hypot(im);
+        let participation: Vec<(&'static str, f64)> = symbols
+            .iter()
+            .copied()
+            .zip(shares.iter().copied())
+            .collect();
+        Self {
+            re,
+            im,
+            freq_hz: im / std::f64::consts::TAU,
+            zeta: if mag > 0.0 { -re / mag } else { 0.0 },
+            tau_s: -1.0 / re,
+            name: naming::name(&participation),
+            participation,
+            shape,
+        }
+    }
+
+    /// The state with the largest share.
+    pub fn dominant(&self) -> Option<&'static str> {
+        self.participation
+            .iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|p| p.0)
+    }
+}
+
+/// The modes at one instant of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModesAt {
+    /// Simulated time \[s\].
+    pub t: f64,
+    /// The friction regime the linearisation holds (stuck: v_z and z dropped).
+    pub friction: Friction,
+    pub damper: bool,
+    /// Every eigenvalue (complex pairs once), slowest first.
+    pub modes: Vec<Mode>,
+}
+
+/// The modes of a linearisation whose states are called `symbols`.
+pub fn modes_of(lin: &Linearisation, symbols: &[&'static str]) -> Result<Vec<Mode>, EigenError> {
+    let pairs = eigen::eigen_pairs(&lin.a, lin.dim())?;
+    Ok(pairs
+        .into_iter()
+        .map(|p| {
+            let shape = p
+                .vector
+                .iter()
+                .zip(&lin.scales)
+                .map(|(v, s)| v * *s)
+                .collect();
+            Mode::new(p.lambda, symbols, &p.shares, shape)
+        })
+        .collect())
+}
+
+/// The model's modes at a snapshot of a run, in the snapshot's friction regime.
+pub fn modes_at(model: &CylinderModel, snap: &Snapshot) -> Result<ModesAt, EigenError> {
+    let lin = linearise(model, &snap.state, &snap.controls, snap.friction);
+    let symbols: Vec<&'static str> = lin.states.iter().map(|&j| naming::SYMBOLS[j]).collect();
+    Ok(ModesAt {
+        t: snap.t,
+        friction: snap.friction,
+        damper: snap.controls.damper,
+        modes: modes_of(&lin, &symbols)?,
+    })
+}
+
+/// The name of a friction regime as the command line prints it.
+pub fn friction_name(f: Friction) -> &'static str {
+    match f {
+        Friction::Stuck => "stuck",
+        Friction::SlidingPos => "sliding+",
+        Friction::SlidingNeg => "sliding-",
+    }
+}

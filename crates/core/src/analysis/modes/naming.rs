@@ -1,0 +1,73 @@
+//! The states' paper symbols and a plain name for a mode from the states that take part in it.
+
+use crate::model::state::N_FULL;
+
+/// The paper's symbol of each state, in the order of [`crate::model::state::ix`].
+pub const SYMBOLS: [&str; N_FULL] = [
+    "p_l1", "p_l2", "Q_l1", "Q_l2", "p1", "p2", "v_z", "z", "y", "v_y", "p_a",
+];
+
+/// The parts of the circuit a mode can belong to, with the states that make them up: each
+/// side's conduit and chamber on its own, so that a name says which side rings.
+const PARTS: [(&str, &[&str]); 10] = [
+    ("conduit pressure p_l1", &["p_l1"]),
+    ("conduit pressure p_l2", &["p_l2"]),
+    ("conduit flow Q_l1", &["Q_l1"]),
+    ("conduit flow Q_l2", &["Q_l2"]),
+    ("chamber pressure p1", &["p1"]),
+    ("chamber pressure p2", &["p2"]),
+    ("piston", &["v_z"]),
+    ("positioning loop", &["z"]),
+    ("damper spool", &["y", "v_y"]),
+    ("accumulator", &["p_a"]),
+];
+
+/// A part is named when it holds at least this share of the mode (at most [`MAX_PARTS`] of
+/// them, largest first); the largest part is named always.
+pub const NAMED_SHARE: f64 = 0.25;
+/// The most parts a name lists.
+pub const MAX_PARTS: usize = 3;
+
+/// The plain name of a mode from its participation shares (symbol, share): the parts of
+/// the circuit holding a large share, largest first, joined by " + " ("chamber pressure p1 +
+/// conduit flow Q_l1"). Symbols of no part (a test system's) are parts of their own.
+pub fn name(shares: &[(&'static str, f64)]) -> String {
+    let mut parts: Vec<(&str, f64)> = Vec::new();
+    for &(sym, share) in shares {
+        let part = PARTS
+            .iter()
+            .find(|(_, states)| states.contains(&sym))
+            .map_or(sym, |(name, _)| name);
+        match parts.iter_mut().find(|(n, _)| *n == part) {
+            Some((_, s)) => *s += share,
+            None => parts.push((part, share)),
+        }
+    }
+    parts.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let named: Vec<&str> = parts
+        .iter()
+        .enumerate()
+        .filter(|(k, (_, s))| *k == 0 || *s >= NAMED_SHARE)
+        .take(MAX_PARTS)
+        .map(|(_, (n, _))| *n)
+        .collect();
+    named.join(" + ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_largest_part_names_the_mode() {
+        assert_eq!(
+            name(&[("y", 0.2), ("v_y", 0.2), ("p2", 0.3)]),
+            "damper spool + chamber pressure p2"
+        );
+        assert_eq!(
+            name(&[("Q_l1", 0.45), ("p1", 0.5), ("p_l1", 0.05)]),
+            "chamber pressure p1 + conduit flow Q_l1"
+        );
+        assert_eq!(name(&[("x", 0.2), ("v", 0.1)]), "x");
+    }
+}

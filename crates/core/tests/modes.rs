@@ -1,0 +1,239 @@
+//! The linearised modes (issue 22): a linear system with poles known in closed form through
+//! the same eigen and participation code, and the paper's state at rest and mid-move against
+//! an independent computation made here (a central-difference Jacobian at another step, in
+//! SI units, and nalgebra's complex eigenvalues).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use hydropos_core::analysis::modes::{self, jacobian, Linearisation, Mode};
+use hydropos_core::model::damper::SpoolStop;
+use hydropos_core::model::params::PAPER_TOML;
+use hydropos_core::model::state::{ix, State};
+use hydropos_core::model::{CylinderModel, Friction, Params};
+use hydropos_core::run::{Log, Runner};
+use hydropos_core::scenario::builtin;
+use hydropos_core::sim::{SimConfig, Snapshot};
+
+fn paper() -> Params {
+    Params::from_toml_str(PAPER_TOML, "paper.toml", &[]).unwrap()
+}
+
+fn snapshot(scenario: &str, t: f64) -> (CylinderModel, Snapshot) {
+    let sc = builtin(scenario).unwrap();
+    let mut r = Runner::for_scenario(paper(), &sc, SimConfig::default(), None).unwrap();
+    r.advance_to(t, None, &mut Log::default()).unwrap();
+    (r.model().clone(), r.snapshot())
+}
+
+fn print(m: &[Mode]) {
+    for m in m {
+        let top: Vec<String> = {
+            let mut p = m.participation.clone();
+            p.sort_by(|a, b| b.1.total_cmp(&a.1));
+            p.iter()
+                .take(3)
+                .map(|(s, v)| format!("{s} {v:.2}"))
+                .collect()
+        };
+        eprintln!(
+            "{:>14.6e} {:>14.6e} {:>10.2} Hz  ζ {:>6.3}  {}  [{}]",
+            m.re,
+            m.im,
+            m.freq_hz,
+            m.zeta,
+            m.name,
+            top.join(", ")
+        );
+    }
+}
+
+/// Prints the modes of the paper's runs (`cargo test -p hydropos-core --test modes -- --nocapture`).
+#[test]
+fn the_paper_s_modes_are_where_the_issue_says() {
+    for (sc, t) in [
+        ("paper_no_damper.toml", 0.0),
+        ("paper_no_damper.toml", 0.05),
+        ("paper_damper.toml", 0.0),
+        ("paper_damper.toml", 0.05),
+        ("paper_damper.toml", 0.29),
+    ] {
+        let (model, snap) = snapshot(sc, t);
+        let m = modes::modes_at(&model, &snap).unwrap();
+        eprintln!(
+            "{sc} t={t} {:?} z={} v={}",
+            m.friction, snap.state.z, snap.state.v_z
+        );
+        print(&m.modes);
+        let n = if m.damper { 11 } else { 8 } - if m.friction == Friction::Stuck { 2 } else { 0 };
+        let counted: usize = m.modes.iter().map(|m| if m.im > 0.0 { 2 } else { 1 }).sum();
+        assert_eq!(
+            counted, n,
+            "{sc} at {t}: every eigenvalue once (pairs twice)"
+        );
+        for mode in &m.modes {
+            let sum: f64 = mode.participation.iter().map(|p| p.1).sum();
+            assert!((sum - 1.0).abs() < 1e-9, "shares sum to {sum}");
+            assert!(mode.re < 0.0, "{sc} at {t}: an unstable mode {mode:?}");
+        }
+        // a lightly damped conduit–chamber mode, 0.5–2.5 kHz, ζ 0.03–0.4
+        assert!(
+            m.modes.iter().any(|x| (500.0..2500.0).contains(&x.freq_hz)
+                && (0.03..0.4).contains(&x.zeta)
+                && x.name.contains("chamber pressure")
+                && x.name.contains("conduit flow")),
+            "{sc} at {t}: no conduit–chamber mode"
+        );
+        if m.damper {
+            assert!(
+                m.modes
+                    .iter()
+                    .any(|x| (100.0..140.0).contains(&x.freq_hz)
+                        && x.name.starts_with("damper spool")),
+                "{sc} at {t}: no spool mode near 120 Hz"
+            );
+        }
+        if m.friction != Friction::Stuck {
+            assert!(
+                m.modes.iter().any(|x| x.freq_hz < 20.0
+                    && x.participation.iter().any(|&(s, v)| s == "z" && v > 0.3)),
+                "{sc} at {t}: no slow positioning mode"
+            );
+        }
+    }
+}
+
+/// A mass–spring–damper m·ẍ + c·ẋ + k·x = 0 with a first-order filter w' = (x − w)/τ read off
+/// it: poles −ζω ± iω√(1 − ζ²) and −1/τ in closed form; the pair is shared half and half by x
+/// and v (|p_x| = |p_v| for any underdamped oscillator: p_x = a/(a + λ²), |λ²| = |a| = ω²),
+/// the filter's mode is w's alone (A is block-triangular), whatever the states' scales.
+#[test]
+fn a_mass_spring_damper_has_its_closed_form_poles() {
+    let (m, k, c, tau): (f64, f64, f64, f64) = (2.0, 8.0e4, 40.0, 1e-3);
+    let omega = (k / m).sqrt();
+    let zeta = c / (2.0 * (k * m).sqrt());
+    let f = |x: &[f64], dx: &mut [f64]| {
+        dx[0] = x[1];
+        dx[1] = (-k * x[0] - c * x[1]) / m;
+        dx[2] = (x[0] - x[2]) / tau;
+    };
+    let scales = vec![1e-3, 1.0, 1e-3];
+    let a = jacobian::central_differences(&[1e-3, 0.1, 0.0], &[1e-8, 1e-6, 1e-8], &scales, f);
+    let lin = Linearisation {
+        states: vec![0, 1, 2],
+        scales,
+        a,
+    };
+    let modes = modes::modes_of(&lin, &["x", "v", "w"]).unwrap();
+    assert_eq!(modes.len(), 2, "{modes:?}");
+    let pair = modes.iter().find(|m| m.im > 0.0).unwrap();
+    let real = modes.iter().find(|m| m.im == 0.0).unwrap();
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    assert!(rel(pair.re, -zeta * omega) < 1e-8, "{pair:?}");
+    assert!(rel(pair.im, omega * (1.0 - zeta * zeta).sqrt()) < 1e-8);
+    assert!(rel(pair.freq_hz, pair.im / std::f64::consts::TAU) < 1e-15);
+    assert!(rel(pair.zeta, zeta) < 1e-8);
+    assert!(rel(pair.tau_s, 1.0 / (zeta * omega)) < 1e-8);
+    assert!(rel(real.re, -1.0 / tau) < 1e-8 && rel(real.tau_s, tau) < 1e-8);
+    assert!(rel(real.zeta, 1.0) < 1e-12);
+    let share = |m: &Mode, s: &str| m.participation.iter().find(|p| p.0 == s).unwrap().1;
+    assert!((share(pair, "x") - 0.5).abs() < 1e-8, "{pair:?}");
+    assert!((share(pair, "v") - 0.5).abs() < 1e-8);
+    assert!(share(pair, "w") < 1e-8);
+    assert!((share(real, "w") - 1.0).abs() < 1e-8, "{real:?}");
+    assert_eq!(real.name, "w");
+    // slowest first
+    assert!(pair.re.hypot(pair.im) < real.re.abs());
+}
+
+/// The states kept in a regime, chosen here apart from the library: the damper's three
+/// when connected, v_z and z only while the piston slides.
+fn kept(damper: bool, friction: Friction) -> Vec<usize> {
+    let mut k = vec![ix::P_L1, ix::P_L2, ix::Q_L1, ix::Q_L2, ix::P1, ix::P2];
+    if friction != Friction::Stuck {
+        k.extend([ix::V_Z, ix::Z]);
+    }
+    if damper {
+        k.extend([ix::Y, ix::V_Y, ix::P_A]);
+    }
+    k.sort();
+    k
+}
+
+/// The eigenvalues of the model at a snapshot computed apart from the library: a
+/// central-difference Jacobian through `derivatives_in` at other steps (3 p_tr/1000 for a
+/// pressure, 3e-4 of the state's size else), balanced by the state's own magnitude (not the
+/// library's typical sizes), and nalgebra's Schur form.
+fn independent_eigenvalues(model: &CylinderModel, snap: &Snapshot) -> Vec<nalgebra::Complex<f64>> {
+    let keep = kept(snap.controls.damper, snap.friction);
+    let n = keep.len();
+    let x0 = snap.state.to_array();
+    let size: Vec<f64> = keep
+        .iter()
+        .map(|&j| match j {
+            ix::P_L1 | ix::P_L2 | ix::P1 | ix::P2 | ix::P_A => x0[j].abs().max(1e5),
+            ix::Q_L1 | ix::Q_L2 => 1e-4,
+            ix::V_Z | ix::V_Y => 0.1,
+            _ => 1e-3,
+        })
+        .collect();
+    let dim = CylinderModel::dim(snap.controls.damper);
+    let eval = |x: &[f64; 11]| {
+        let mut d = vec![0.0; dim];
+        let s = State::from_slice(x, &snap.state);
+        model.derivatives_in(
+            &s,
+            &snap.controls,
+            snap.friction,
+            SpoolStop::of(&model.params, snap.state.y),
+            &mut d,
+        );
+        d
+    };
+    let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for (c, &j) in keep.iter().enumerate() {
+        let h = match j {
+            ix::P_L1 | ix::P_L2 | ix::P1 | ix::P2 | ix::P_A => 3e-3 * model.params.p_tr,
+            _ => 3e-4 * size[c],
+        };
+        let (mut xp, mut xm) = (x0, x0);
+        xp[j] += h;
+        xm[j] -= h;
+        let (fp, fm) = (eval(&xp), eval(&xm));
+        for (r, &i) in keep.iter().enumerate() {
+            a[(r, c)] = (fp[i] - fm[i]) / (2.0 * h) * size[c] / size[r];
+        }
+    }
+    a.complex_eigenvalues().iter().copied().collect()
+}
+
+#[test]
+fn the_paper_s_modes_agree_with_an_independent_computation() {
+    for (sc, t) in [
+        ("paper_no_damper.toml", 0.0),
+        ("paper_no_damper.toml", 0.05),
+        ("paper_damper.toml", 0.0),
+        ("paper_damper.toml", 0.05),
+    ] {
+        let (model, snap) = snapshot(sc, t);
+        let mine = modes::modes_at(&model, &snap).unwrap();
+        let theirs = independent_eigenvalues(&model, &snap);
+        let counted: usize = mine
+            .modes
+            .iter()
+            .map(|m| if m.im > 0.0 { 2 } else { 1 })
+            .sum();
+        assert_eq!(counted, theirs.len(), "{sc} at {t}");
+        for m in &mine.modes {
+            let l = nalgebra::Complex::new(m.re, m.im);
+            let d = theirs
+                .iter()
+                .map(|e| (e - l).norm())
+                .fold(f64::INFINITY, f64::min);
+            // both are central differences: O(h²) apart; 1e-4 of |λ| is far above that and
+            // far below any two of the modes' distances
+            assert!(
+                d <= 1e-4 * l.norm(),
+                "{sc} at {t}: {l} has no partner within {d} ({theirs:?})"
+            );
+        }
+    }
+}
