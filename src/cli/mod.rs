@@ -4,10 +4,12 @@ mod bondgraph;
 mod common;
 mod fit;
 mod measured;
+mod modes;
 mod record;
 pub mod render;
 mod report;
 mod simulate;
+mod spectrum;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -85,6 +87,12 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Fit parameters to a measurement (Levenberg–Marquardt) and write the fitted set.
     Fit(fit::FitArgs),
+    /// The linearised modes at an instant of a scenario (eigenvalues, frequency, damping,
+    /// participation), or along a row of instants, each mode tracked.
+    Modes(modes::ModesArgs),
+    /// The amplitude spectrum of a signal of a run or a measurement over a window, its peaks
+    /// and the damped modes fitted to it (matrix pencil).
+    Spectrum(spectrum::SpectrumArgs),
 }
 
 /// Runs the parsed command.
@@ -96,6 +104,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Bondgraph(a)) => bondgraph::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Fit(a)) => fit::run(a),
+        Some(Command::Modes(a)) => modes::run(a),
+        Some(Command::Spectrum(a)) => spectrum::run(a),
         None => {
             let scenario = match &cli.scenario {
                 Some(f) => Some(hydropos_core::scenario::Scenario::load(f)?),

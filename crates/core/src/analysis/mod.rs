@@ -3,3 +3,4 @@
 pub mod modes;
 pub mod paper;
 pub mod quality;
+pub mod spectrum;

@@ -5,7 +5,8 @@
 //!   regime of the instant, states scaled by their typical sizes;
 //! - [`eigen`]: eigenvalues, eigenvectors, participation factors;
 //! - [`naming`]: the states' symbols and a mode's name from its participation;
-//! - [`track`]: following the modes from instant to instant along a run.
+//! - [`track`]: following the modes from instant to instant;
+//! - [`along`]: the modes at a row of instants of a run, tracked.
 //!
 //! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
 //! needs the eigenvectors too. faer's `eigen` gives both; built without default features it
@@ -20,11 +21,13 @@
 //! leaves the eigenvalues and the participation factors unchanged and the matrix's entries
 //! within a few decades.
 
+pub mod along;
 pub mod eigen;
 pub mod jacobian;
 pub mod naming;
 pub mod track;
 
+pub use along::{along, instants, Tracked};
 pub use eigen::EigenError;
 pub use jacobian::{linearise, Linearisation};
 pub use track::Tracker;
@@ -32,6 +35,16 @@ pub use track::Tracker;
 use crate::model::{CylinderModel, Friction};
 use crate::sim::Snapshot;
 use faer::c64;
+
+/// Why the modes at an instant could not be found.
+#[derive(Debug, thiserror::Error)]
+pub enum ModesError {
+    /// The run did not reach the instant.
+    #[error(transparent)]
+    Run(#[from] crate::run::RunError),
+    #[error(transparent)]
+    Eigen(#[from] EigenError),
+}
 
 /// One mode: an eigenvalue λ = re + i·im of the linearisation (a complex pair once, im ≥ 0).
 #[derive(Debug, Clone, PartialEq)]

@@ -1,0 +1,230 @@
+//! `hydropos modes`: the linearised modes of the model at one instant of a scenario, or at a
+//! row of instants along it, each mode followed by continuity (issue 22).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::bail;
+use clap::Args;
+use serde_json::{json, Value};
+
+use super::common::{emit, ParamArgs, SolverArgs, Switch};
+use hydropos_core::analysis::modes::{self, friction_name, Mode, ModesAt, Tracked};
+use hydropos_core::run::{Log, Runner};
+
+/// The most instants one `--from … --to … --every …` row may hold.
+pub const MAX_INSTANTS: usize = 100_000;
+
+#[derive(Debug, Args)]
+pub struct ModesArgs {
+    /// Scenario file (TOML), e.g. assets/scenarios/paper_damper.toml.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+    /// Simulated time [s] of the linearisation, in [0, the scenario's duration]; the state
+    /// after the events at T.
+    #[arg(long, value_name = "T", allow_negative_numbers = true, conflicts_with_all = ["from", "to", "every"])]
+    pub at: Option<f64>,
+    /// The first instant of a row of instants along the run [s] (with --to and --every).
+    #[arg(long, value_name = "T0", allow_negative_numbers = true, requires_all = ["to", "every"])]
+    pub from: Option<f64>,
+    /// The last instant of the row [s].
+    #[arg(long, value_name = "T1", allow_negative_numbers = true, requires_all = ["from", "every"])]
+    pub to: Option<f64>,
+    /// The interval between the row's instants [s]; the row is printed as CSV (or JSON with
+    /// --json), each mode with the id of its track.
+    #[arg(long, value_name = "DT", allow_negative_numbers = true, requires_all = ["from", "to"])]
+    pub every: Option<f64>,
+    /// Start with the damper connected or not (overrides the scenario's start).
+    #[arg(long, value_name = "on|off")]
+    pub damper: Option<Switch>,
+    #[command(flatten)]
+    pub params: ParamArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+    /// Print JSON instead of a table (one instant) or CSV (a row).
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: ModesArgs) -> anyhow::Result<()> {
+    let config = a.solver.config()?;
+    let params = a.params.load()?;
+    let scenario = super::simulate::load_scenario(&a.scenario, a.damper, None)?;
+    let d = scenario.duration;
+    let within = |name: &str, t: f64| -> anyhow::Result<()> {
+        if !(t.is_finite() && (0.0..=d).contains(&t)) {
+            bail!(
+                "{name} {t} s is not allowed: a time in [0, {d}] s, the run of `{}`",
+                a.scenario.display()
+            );
+        }
+        Ok(())
+    };
+    let times = match (a.at, a.from, a.to, a.every) {
+        (Some(t), None, None, None) => {
+            within("--at", t)?;
+            vec![t]
+        }
+        (None, Some(t0), Some(t1), Some(dt)) => {
+            within("--from", t0)?;
+            within("--to", t1)?;
+            if t1 < t0 {
+                bail!("--to {t1} s is not allowed: it must not lie before --from {t0} s");
+            }
+            if !(dt.is_finite() && dt > 0.0) {
+                bail!("--every {dt} s is not allowed: a positive interval in seconds");
+            }
+            let n = (t1 - t0) / dt + 1.0;
+            if n > MAX_INSTANTS as f64 {
+                bail!(
+                    "--every {dt} s is not allowed: from {t0} s to {t1} s it makes {n:.3e} \
+                     instants, at most {MAX_INSTANTS} (a larger --every or a shorter range)"
+                );
+            }
+            modes::instants(t0, t1, dt)
+        }
+        _ => bail!(
+            "give the instant: --at T, or a row of instants --from T0 --to T1 --every DT \
+             (times in [0, {d}] s, the run of `{}`)",
+            a.scenario.display()
+        ),
+    };
+    let mut runner = Runner::for_scenario(params, &scenario, config, None)?;
+    if let [t] = times[..] {
+        runner.advance_to(t, None, &mut Log::default())?;
+        let at = modes::modes_at(runner.model(), &runner.snapshot())?;
+        let text = if a.json {
+            format!("{}\n", instant_json(&at, None))
+        } else {
+            table(&at, &a.scenario.display().to_string())
+        };
+        return emit(&text);
+    }
+    let row = modes::along(&mut runner, &times)?;
+    let text = if a.json {
+        let instants: Vec<Value> = row
+            .iter()
+            .map(|r| instant_json(&r.at, Some(&r.tracks)))
+            .collect();
+        format!(
+            "{}\n",
+            json!({
+                "from": times.first(),
+                "to": times.last(),
+                "every": a.every,
+                "instants": instants,
+            })
+        )
+    } else {
+        csv(&row)
+    };
+    emit(&text)
+}
+
+/// One mode as the JSON of docs/oscillations.md.
+fn mode_json(m: &Mode, track: Option<usize>) -> Value {
+    let participation: serde_json::Map<String, Value> = m
+        .participation
+        .iter()
+        .map(|(s, v)| (s.to_string(), json!(v)))
+        .collect();
+    let mut v = json!({
+        "re": m.re,
+        "im": m.im,
+        "freq_hz": m.freq_hz,
+        "zeta": m.zeta,
+        // infinite at Re λ = 0: JSON has no infinity, null says "no decay"
+        "tau_s": m.tau_s.is_finite().then_some(m.tau_s),
+        "participation": participation,
+        "name": m.name,
+    });
+    if let (Some(t), Some(o)) = (track, v.as_object_mut()) {
+        o.insert("track".into(), json!(t));
+    }
+    v
+}
+
+fn instant_json(at: &ModesAt, tracks: Option<&[usize]>) -> Value {
+    let modes: Vec<Value> = at
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(k, m)| mode_json(m, tracks.and_then(|t| t.get(k).copied())))
+        .collect();
+    json!({
+        "t": at.t,
+        "friction": friction_name(at.friction),
+        "damper": at.damper,
+        "modes": modes,
+    })
+}
+
+/// The largest shares, "p1 0.50, Q_l1 0.47".
+fn top_shares(m: &Mode, n: usize) -> String {
+    let mut p = m.participation.clone();
+    p.sort_by(|a, b| b.1.total_cmp(&a.1));
+    p.iter()
+        .take(n)
+        .map(|(s, v)| format!("{s} {v:.2}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The table of the modes at one instant, slowest first.
+fn table(at: &ModesAt, scenario: &str) -> String {
+    let mut s = format!(
+        "modes of `{scenario}` at t = {} s (piston {}, damper {}), slowest first:\n",
+        at.t,
+        friction_name(at.friction),
+        if at.damper { "on" } else { "off" }
+    );
+    let _ = writeln!(
+        s,
+        "{:>3}  {:>12}  {:>12}  {:>9}  {:>6}  {:>11}  {:<42} participation (largest)",
+        "#", "re [1/s]", "im [1/s]", "f [Hz]", "zeta", "tau [ms]", "name"
+    );
+    for (k, m) in at.modes.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{:>3}  {:>12.5e}  {:>12.5e}  {:>9.2}  {:>6.3}  {:>11.4e}  {:<42} {}",
+            k + 1,
+            m.re,
+            m.im,
+            m.freq_hz,
+            m.zeta,
+            m.tau_s * 1e3,
+            m.name,
+            top_shares(m, 3)
+        );
+    }
+    s
+}
+
+/// The row of instants as CSV, one line per mode and instant.
+fn csv(row: &[Tracked]) -> String {
+    let mut s = String::from("t,track,friction,damper,re,im,freq_hz,zeta,tau_s,dominant,name\n");
+    for r in row {
+        for (m, id) in r.at.modes.iter().zip(&r.tracks) {
+            let _ = writeln!(
+                s,
+                "{},{id},{},{},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{},{}",
+                r.at.t,
+                friction_name(r.at.friction),
+                r.at.damper,
+                m.re,
+                m.im,
+                m.freq_hz,
+                m.zeta,
+                m.tau_s,
+                m.dominant().unwrap_or(""),
+                // names hold no commas; a quote keeps the CSV whole should one ever do
+                if m.name.contains(',') {
+                    format!("\"{}\"", m.name.replace('"', "\"\""))
+                } else {
+                    m.name.clone()
+                }
+            );
+        }
+    }
+    s
+}

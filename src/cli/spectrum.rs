@@ -1,0 +1,292 @@
+//! `hydropos spectrum`: the amplitude spectrum of one signal of a run or of a measurement
+//! over a window, its peaks, and the damped sinusoids fitted to it (matrix pencil); with a
+//! scenario, the model's linearised modes at the window's start beside them (issue 22).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::bail;
+use clap::Args;
+use serde_json::{json, Value};
+
+use super::common::{emit, ParamArgs, SolverArgs, Switch};
+use hydropos_core::analysis::modes::{self, friction_name, ModesAt};
+use hydropos_core::analysis::spectrum::{self, Analysis, Window, MIN_SAMPLES};
+use hydropos_core::limits;
+use hydropos_core::measured::Measurement;
+use hydropos_core::run::{on_sample, Log, Runner};
+use hydropos_core::signals::SignalId;
+
+/// How many peaks are listed.
+const PEAKS: usize = 10;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WindowArg {
+    Hann,
+    Rect,
+}
+
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["scenario", "measured"])))]
+pub struct SpectrumArgs {
+    /// Scenario file (TOML) whose run is analysed.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// A measurement (CSV with the columns of simulate --csv, SI units) to analyse instead.
+    #[arg(long, value_name = "FILE.csv")]
+    pub measured: Option<PathBuf>,
+    /// The signal, by its name in the signal table (z, v_z, p1, p2, p1_minus_p2, …).
+    #[arg(long, value_name = "NAME")]
+    pub signal: String,
+    /// The window's start [s] (default: the run's or the file's start).
+    #[arg(long, value_name = "T0", allow_negative_numbers = true)]
+    pub from: Option<f64>,
+    /// The window's end [s] (default: the run's or the file's end).
+    #[arg(long, value_name = "T1", allow_negative_numbers = true)]
+    pub to: Option<f64>,
+    /// The interval the window is sampled (a run) or resampled (a file) at [s] (default:
+    /// 1e-5 for a run, the file's median interval for a file; 1e-6 to 1).
+    #[arg(long, value_name = "DT", allow_negative_numbers = true)]
+    pub sample_dt: Option<f64>,
+    /// The window the samples are weighed with before the transform.
+    #[arg(long, value_name = "hann|rect", default_value = "hann")]
+    pub window: WindowArg,
+    /// Start with the damper connected or not (a scenario; overrides its start).
+    #[arg(long, value_name = "on|off")]
+    pub damper: Option<Switch>,
+    #[command(flatten)]
+    pub params: ParamArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+    /// Print JSON instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The names `--signal` allows.
+fn allowed_signals() -> String {
+    SignalId::ALL
+        .iter()
+        .map(|s| s.name())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The window [from, to] within [lo, hi], refused with what is allowed.
+fn window(a: &SpectrumArgs, lo: f64, hi: f64, what: &str) -> anyhow::Result<(f64, f64)> {
+    let from = a.from.unwrap_or(lo);
+    let to = a.to.unwrap_or(hi);
+    for (name, v) in [("--from", from), ("--to", to)] {
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            bail!("{name} {v} s is not allowed: a time in [{lo}, {hi}] s, {what}");
+        }
+    }
+    if to <= from {
+        bail!("--to {to} s is not allowed: it must lie after --from {from} s");
+    }
+    Ok((from, to))
+}
+
+pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
+    let Some(signal) = SignalId::from_name(&a.signal) else {
+        bail!(
+            "--signal `{}` is not allowed: one of {}",
+            super::common::escape_controls(&a.signal),
+            allowed_signals()
+        );
+    };
+    if let Some(dt) = a.sample_dt {
+        limits::sample_dt(dt)?;
+    }
+    let win = match a.window {
+        WindowArg::Hann => Window::Hann,
+        WindowArg::Rect => Window::Rect,
+    };
+    let (from, to, dt, y, model) = if let Some(path) = &a.scenario {
+        let config = a.solver.config()?;
+        let params = a.params.load()?;
+        let sc = super::simulate::load_scenario(path, a.damper, None)?;
+        let what = format!("the run of `{}`", path.display());
+        let (from, to) = window(&a, 0.0, sc.duration, &what)?;
+        let dt = a.sample_dt.unwrap_or(1e-5);
+        check_count(from, to, dt)?;
+        let mut y = Vec::new();
+        let mut runner = Runner::for_scenario(params.clone(), &sc, config, Some(dt))?;
+        // the grid's samples in the window (the run's own sampling: no interpolation here)
+        runner.advance_to(
+            to,
+            None,
+            &mut on_sample(|s| {
+                if s.t >= from - 1e-12 && s.t <= to + 1e-12 {
+                    y.push(signal.read(&s.state));
+                }
+                Ok(())
+            }),
+        )?;
+        let mut at = Runner::for_scenario(params, &sc, config, None)?;
+        at.advance_to(from, None, &mut Log::default())?;
+        let m = modes::modes_at(at.model(), &at.snapshot())?;
+        (from, to, dt, y, Some(m))
+    } else if let Some(path) = &a.measured {
+        let m = Measurement::load(path)?;
+        let points = match signal {
+            SignalId::P1MinusP2 => m.dp_points(),
+            s => m.points(s),
+        };
+        let Some(points) = points else {
+            let has: Vec<&str> = m.signals().iter().map(|s| s.name()).collect();
+            bail!(
+                "--signal {}: `{}` has no such column; it has t and {} (p1_minus_p2 also from p1 and p2)",
+                signal.name(),
+                path.display(),
+                has.join(", ")
+            );
+        };
+        let (t, v): (Vec<f64>, Vec<f64>) = points.into_iter().unzip();
+        let (lo, hi) = (
+            t.first().copied().unwrap_or(0.0),
+            t.last().copied().unwrap_or(0.0),
+        );
+        let (from, to) = window(&a, lo, hi, &format!("the span of `{}`", path.display()))?;
+        let dt = match a.sample_dt {
+            Some(dt) => dt,
+            None => median_interval(&t).unwrap_or(1e-3),
+        };
+        check_count(from, to, dt)?;
+        (from, to, dt, spectrum::resample(&t, &v, from, to, dt), None)
+    } else {
+        bail!("give the signal's source: --scenario FILE or --measured FILE.csv");
+    };
+    if y.len() < MIN_SAMPLES {
+        bail!(
+            "the window from --from {from} s to --to {to} s holds {} samples every \
+             --sample-dt {dt} s: at least {MIN_SAMPLES} are needed (a longer window or a \
+             smaller --sample-dt)",
+            y.len()
+        );
+    }
+    let an = spectrum::analyse(&y, dt, win, PEAKS);
+    let text = if a.json {
+        format!(
+            "{}\n",
+            to_json(signal, from, to, dt, win, &an, model.as_ref())
+        )
+    } else {
+        tables(signal, from, to, dt, win, y.len(), &an, model.as_ref())
+    };
+    emit(&text)
+}
+
+/// Refuses a window that would hold more samples than a CSV may.
+fn check_count(from: f64, to: f64, dt: f64) -> anyhow::Result<()> {
+    limits::rows("the window", to - from, dt, limits::MAX_ROWS)
+}
+
+fn median_interval(t: &[f64]) -> Option<f64> {
+    let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    d.sort_by(f64::total_cmp);
+    d.get(d.len() / 2).copied().filter(|v| *v > 0.0)
+}
+
+fn to_json(
+    signal: SignalId,
+    from: f64,
+    to: f64,
+    dt: f64,
+    win: Window,
+    an: &Analysis,
+    model: Option<&ModesAt>,
+) -> Value {
+    let peaks: Vec<Value> = an
+        .peaks
+        .iter()
+        .map(|p| json!({"freq_hz": p.freq_hz, "amplitude": p.amplitude}))
+        .collect();
+    let fitted: Vec<Value> = an
+        .fit
+        .modes
+        .iter()
+        .map(|m| json!({"freq_hz": m.freq_hz, "zeta": m.zeta, "amplitude": m.amplitude, "phase": m.phase}))
+        .collect();
+    let mut v = json!({
+        "signal": signal.name(),
+        "unit": signal.unit(),
+        "from": from,
+        "to": to,
+        "sample_dt": dt,
+        "window": win.name(),
+        "freq_hz": an.spectrum.freq_hz,
+        "amplitude": an.spectrum.amplitude,
+        "peaks": peaks,
+        "modes": fitted,
+        "order": an.fit.order,
+    });
+    if let (Some(m), Some(o)) = (model, v.as_object_mut()) {
+        let lin: Vec<Value> = m
+            .modes
+            .iter()
+            .filter(|x| x.im > 0.0)
+            .map(|x| json!({"freq_hz": x.freq_hz, "zeta": x.zeta, "name": x.name}))
+            .collect();
+        o.insert(
+            "model_modes".into(),
+            json!({"t": m.t, "friction": friction_name(m.friction), "damper": m.damper, "modes": lin}),
+        );
+    }
+    v
+}
+
+#[allow(clippy::too_many_arguments)]
+fn tables(
+    signal: SignalId,
+    from: f64,
+    to: f64,
+    dt: f64,
+    win: Window,
+    n: usize,
+    an: &Analysis,
+    model: Option<&ModesAt>,
+) -> String {
+    let unit = signal.unit();
+    let mut s = format!(
+        "spectrum of {} [{unit}] from {from} s to {to} s: {n} samples every {dt} s, {} window, detrended\n",
+        signal.name(),
+        win.name()
+    );
+    let _ = writeln!(
+        s,
+        "\npeaks (largest first):\n{:>12}  {:>14}",
+        "f [Hz]",
+        format!("amplitude [{unit}]")
+    );
+    for p in &an.peaks {
+        let _ = writeln!(s, "{:>12.2}  {:>14.4e}", p.freq_hz, p.amplitude);
+    }
+    let _ = writeln!(
+        s,
+        "\ndamped modes fitted (matrix pencil, order {}; drift and noise left out):\n{:>12}  {:>8}  {:>14}  {:>11}",
+        an.fit.order, "f [Hz]", "zeta", format!("amplitude [{unit}]"), "phase [rad]"
+    );
+    for m in &an.fit.modes {
+        let _ = writeln!(
+            s,
+            "{:>12.2}  {:>8.4}  {:>14.4e}  {:>11.3}",
+            m.freq_hz, m.zeta, m.amplitude, m.phase
+        );
+    }
+    if let Some(m) = model {
+        let _ = writeln!(
+            s,
+            "\nthe model's linearised oscillating modes at t = {} s (piston {}, damper {}):\n{:>12}  {:>8}  name",
+            m.t,
+            friction_name(m.friction),
+            if m.damper { "on" } else { "off" },
+            "f [Hz]",
+            "zeta"
+        );
+        for x in m.modes.iter().filter(|x| x.im > 0.0) {
+            let _ = writeln!(s, "{:>12.2}  {:>8.4}  {}", x.freq_hz, x.zeta, x.name);
+        }
+    }
+    s
+}
