@@ -281,6 +281,8 @@ fn program_args(s: &Shown) -> (Vec<String>, bool) {
         "fit",
         "render",
         "bondgraph",
+        "modes",
+        "spectrum",
         "help",
     ];
     let window = !args

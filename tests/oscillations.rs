@@ -35,7 +35,13 @@ fn modes_at_an_instant_as_json_and_as_a_table() {
     // 11 states, sliding: every eigenvalue once, pairs counted twice
     let n: usize = modes
         .iter()
-        .map(|m| if m["im"].as_f64().unwrap() > 0.0 { 2 } else { 1 })
+        .map(|m| {
+            if m["im"].as_f64().unwrap() > 0.0 {
+                2
+            } else {
+                1
+            }
+        })
         .sum();
     assert_eq!(n, 11);
     for m in modes {
@@ -50,18 +56,31 @@ fn modes_at_an_instant_as_json_and_as_a_table() {
             .sum();
         assert!((sum - 1.0).abs() < 1e-9, "{m}");
     }
-    assert!(modes.iter().any(|m| m["name"] == "damper spool"
-        && (100.0..140.0).contains(&m["freq_hz"].as_f64().unwrap())));
+    assert!(modes
+        .iter()
+        .any(|m| m["name"] == "damper spool"
+            && (100.0..140.0).contains(&m["freq_hz"].as_f64().unwrap())));
     let o = run(&["modes", "--scenario", DAMPER, "--at", "0.05"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = text(&o.stdout);
-    assert!(t.contains("sliding-") && t.contains("damper spool") && t.contains("zeta"), "{t}");
+    assert!(
+        t.contains("sliding-") && t.contains("damper spool") && t.contains("zeta"),
+        "{t}"
+    );
 }
 
 #[test]
 fn modes_along_a_run_are_tracked() {
     let o = run(&[
-        "modes", "--scenario", DAMPER, "--from", "0.04", "--to", "0.06", "--every", "0.005",
+        "modes",
+        "--scenario",
+        DAMPER,
+        "--from",
+        "0.04",
+        "--to",
+        "0.06",
+        "--every",
+        "0.005",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = text(&o.stdout);
@@ -81,7 +100,15 @@ fn modes_along_a_run_are_tracked() {
         .collect();
     assert_eq!(spool.len(), 1, "{t}");
     let v = ok_json(&[
-        "modes", "--scenario", DAMPER, "--from", "0", "--to", "0.002", "--every", "0.001",
+        "modes",
+        "--scenario",
+        DAMPER,
+        "--from",
+        "0",
+        "--to",
+        "0.002",
+        "--every",
+        "0.001",
         "--json",
     ]);
     assert_eq!(v["instants"].as_array().unwrap().len(), 3);
@@ -105,20 +132,44 @@ fn modes_refuse_instants_outside_the_run_and_bad_rows() {
     for every in ["0", "-0.001", "nan"] {
         fails_with(
             &run(&[
-                "modes", "--scenario", DAMPER, "--from", "0", "--to", "0.1", "--every", every,
+                "modes",
+                "--scenario",
+                DAMPER,
+                "--from",
+                "0",
+                "--to",
+                "0.1",
+                "--every",
+                every,
             ]),
             &["--every", "not allowed", "positive interval"],
         );
     }
     fails_with(
         &run(&[
-            "modes", "--scenario", DAMPER, "--from", "0", "--to", "0.3", "--every", "1e-9",
+            "modes",
+            "--scenario",
+            DAMPER,
+            "--from",
+            "0",
+            "--to",
+            "0.3",
+            "--every",
+            "1e-9",
         ]),
         &["--every 0.000000001 s is not allowed", "at most 100000"],
     );
     fails_with(
         &run(&[
-            "modes", "--scenario", DAMPER, "--from", "0.2", "--to", "0.1", "--every", "0.01",
+            "modes",
+            "--scenario",
+            DAMPER,
+            "--from",
+            "0.2",
+            "--to",
+            "0.1",
+            "--every",
+            "0.01",
         ]),
         &["--to 0.1 s is not allowed", "before --from"],
     );
@@ -127,8 +178,16 @@ fn modes_refuse_instants_outside_the_run_and_bad_rows() {
 #[test]
 fn spectrum_of_a_run_has_the_model_s_modes_beside_the_fitted_ones() {
     let v = ok_json(&[
-        "spectrum", "--scenario", DAMPER, "--signal", "p1_minus_p2", "--from", "0.25", "--to",
-        "0.3", "--json",
+        "spectrum",
+        "--scenario",
+        DAMPER,
+        "--signal",
+        "p1_minus_p2",
+        "--from",
+        "0.25",
+        "--to",
+        "0.3",
+        "--json",
     ]);
     assert_eq!(v["signal"], "p1_minus_p2");
     assert_eq!(v["unit"], "Pa");
@@ -148,34 +207,104 @@ fn spectrum_refuses_unknown_signals_short_windows_and_missing_columns() {
     );
     fails_with(
         &run(&[
-            "spectrum", "--scenario", DAMPER, "--signal", "p1", "--from", "0.1", "--to", "0.1001",
+            "spectrum",
+            "--scenario",
+            DAMPER,
+            "--signal",
+            "p1",
+            "--from",
+            "0.1",
+            "--to",
+            "0.1001",
         ]),
         &["holds 11 samples", "at least 16"],
     );
     fails_with(
         &run(&[
-            "spectrum", "--scenario", DAMPER, "--signal", "p1", "--from", "0.1", "--to", "0.5",
+            "spectrum",
+            "--scenario",
+            DAMPER,
+            "--signal",
+            "p1",
+            "--from",
+            "0.1",
+            "--to",
+            "0.5",
         ]),
         &["--to 0.5 s is not allowed", "[0, 0.3] s"],
     );
     fails_with(
         &run(&[
-            "spectrum", "--measured", "tests/data/rig_no_damper.csv", "--signal", "y",
+            "spectrum",
+            "--measured",
+            "tests/data/rig_no_damper.csv",
+            "--signal",
+            "y",
         ]),
         &["--signal y", "has no such column", "it has t and"],
     );
     // a missing source is clap's usage error (exit 2), naming both choices
     let o = run(&["spectrum", "--signal", "p1"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("<--scenario <FILE>|--measured <FILE.csv>>"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("<--scenario <FILE>|--measured <FILE.csv>>"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
 fn spectrum_of_a_measurement() {
     let v = ok_json(&[
-        "spectrum", "--measured", "tests/data/rig_no_damper.csv", "--signal", "z", "--json",
+        "spectrum",
+        "--measured",
+        "tests/data/rig_no_damper.csv",
+        "--signal",
+        "z",
+        "--json",
     ]);
     assert_eq!(v["signal"], "z");
     assert!(v["model_modes"].is_null());
-    assert!((v["sample_dt"].as_f64().unwrap() - 1e-3).abs() < 1e-9, "{}", v["sample_dt"]);
+    assert!(
+        (v["sample_dt"].as_f64().unwrap() - 1e-3).abs() < 1e-9,
+        "{}",
+        v["sample_dt"]
+    );
+}
+
+#[test]
+fn spectrum_plot_is_a_png_and_an_unwritable_one_is_refused_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("s.png");
+    let o = run(&[
+        "spectrum",
+        "--scenario",
+        DAMPER,
+        "--signal",
+        "p1_minus_p2",
+        "--from",
+        "0",
+        "--to",
+        "0.02",
+        "--window",
+        "rect",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (1400, 600));
+    let bad = dir.path().join("no/such/folder/s.png");
+    fails_with(
+        &run(&[
+            "spectrum",
+            "--scenario",
+            DAMPER,
+            "--signal",
+            "p1",
+            "--plot",
+            bad.to_str().unwrap(),
+        ]),
+        &["--plot"],
+    );
 }

@@ -14,6 +14,7 @@ use hydropos_core::analysis::modes::{self, friction_name, ModesAt};
 use hydropos_core::analysis::spectrum::{self, Analysis, Window, MIN_SAMPLES};
 use hydropos_core::limits;
 use hydropos_core::measured::Measurement;
+use hydropos_core::outputs::OutputPlan;
 use hydropos_core::run::{on_sample, Log, Runner};
 use hydropos_core::signals::SignalId;
 
@@ -61,6 +62,10 @@ pub struct SpectrumArgs {
     /// Print JSON instead of the tables.
     #[arg(long)]
     pub json: bool,
+    /// Write the spectrum as PNG (log-frequency axis; the fitted modes and, for a run, the
+    /// model's linearised modes marked).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
 }
 
 /// The names `--signal` allows.
@@ -97,6 +102,21 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
     };
     if let Some(dt) = a.sample_dt {
         limits::sample_dt(dt)?;
+    }
+    if let Some(out) = &a.plot {
+        // checked against the inputs before anything is read or run
+        let mut plan = OutputPlan::new();
+        if let Some(p) = &a.scenario {
+            plan.input("--scenario", p);
+        }
+        if let Some(p) = &a.measured {
+            plan.input("--measured", p);
+        }
+        if let Some(p) = &a.params.params {
+            plan.input("--params", p);
+        }
+        plan.output("--plot", out);
+        plan.check()?;
     }
     let win = match a.window {
         WindowArg::Hann => Window::Hann,
@@ -174,7 +194,28 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
     } else {
         tables(signal, from, to, dt, win, y.len(), &an, model.as_ref())
     };
-    emit(&text)
+    emit(&text)?;
+    if let Some(out) = &a.plot {
+        let fig = hydropos_figures::spectrum::SpectrumFigure {
+            title: format!(
+                "{} from {from} s to {to} s ({} window)",
+                signal.name(),
+                win.name()
+            ),
+            y_label: format!("amplitude [{}]", signal.unit()),
+            freq_hz: an.spectrum.freq_hz.clone(),
+            amplitude: an.spectrum.amplitude.clone(),
+            fitted: an.fit.modes.iter().map(|m| m.freq_hz).collect(),
+            model: model
+                .iter()
+                .flat_map(|m| m.modes.iter().filter(|x| x.im > 0.0))
+                .map(|x| (x.freq_hz, x.name.clone()))
+                .collect(),
+        };
+        hydropos_figures::spectrum::write_spectrum_figure(out, &fig)?;
+        eprintln!("wrote {}", out.display());
+    }
+    Ok(())
 }
 
 /// Refuses a window that would hold more samples than a CSV may.

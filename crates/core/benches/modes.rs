@@ -34,7 +34,8 @@ fn bench(c: &mut Criterion) {
     });
     // the same instants' snapshots, collected once: what the modes alone cost
     let mut snaps = Vec::new();
-    let mut r = Runner::for_scenario(params.clone(), &sc, SimConfig::default(), Some(1e-4)).unwrap();
+    let mut r =
+        Runner::for_scenario(params.clone(), &sc, SimConfig::default(), Some(1e-4)).unwrap();
     r.advance_to(
         0.3,
         None,

@@ -237,3 +237,79 @@ fn the_paper_s_modes_agree_with_an_independent_computation() {
         }
     }
 }
+
+/// The linear and the nonlinear pictures agree: chamber 1's pressure of the paper's cylinder
+/// at rest at target 3 (no damper, piston stuck), knocked by 100 Pa (a tenth of p_tr, so the
+/// square-root laws stay in their linear part), rings at the frequency and damping of the
+/// linearised chamber mode there, as the matrix pencil reads them off the simulated p1.
+#[test]
+fn a_knocked_chamber_rings_at_its_linearised_mode() {
+    use hydropos_core::analysis::spectrum;
+    use hydropos_core::model::Target;
+    use hydropos_core::run::on_sample;
+    use hydropos_core::sim::Simulation;
+    // the tightest tolerance: its absolute error (1e-10 · 1e8 Pa) lies far below the knock
+    let config = SimConfig {
+        rtol: 1e-10,
+        ..SimConfig::default()
+    };
+    let rest = Simulation::at_rest(paper(), Target::T3, false, config).unwrap();
+    let model = rest.model().clone();
+    let (x0, c) = (*rest.state(), *rest.controls());
+    let linear = modes::modes_at(&model, &rest.snapshot()).unwrap();
+    let chamber = linear
+        .modes
+        .iter()
+        .find(|m| m.im > 0.0 && m.name.contains("chamber pressure p1"))
+        .unwrap()
+        .clone();
+    let knocked = State {
+        p1: x0.p1 + 100.0,
+        ..x0
+    };
+    let sim = Simulation::from_state(model, knocked, c, 0.0, config);
+    let dt = 2e-6;
+    let mut r = Runner::new(sim, Some(dt));
+    let mut y = Vec::new();
+    r.advance_to(
+        4e-3,
+        None,
+        &mut on_sample(|s| {
+            assert_eq!(
+                s.friction,
+                Friction::Stuck,
+                "the knock does not free the piston"
+            );
+            y.push(s.state.p1 - x0.p1);
+            Ok(())
+        }),
+    )
+    .unwrap();
+    let fit = spectrum::fit(&y, dt);
+    let m = fit
+        .modes
+        .iter()
+        .min_by(|a, b| {
+            (a.freq_hz - chamber.freq_hz)
+                .abs()
+                .total_cmp(&(b.freq_hz - chamber.freq_hz).abs())
+        })
+        .unwrap();
+    eprintln!(
+        "linearised {:.2} Hz ζ {:.4}; fitted {:.2} Hz ζ {:.4} (order {}, {} modes)",
+        chamber.freq_hz,
+        chamber.zeta,
+        m.freq_hz,
+        m.zeta,
+        fit.order,
+        fit.modes.len()
+    );
+    assert!(
+        (m.freq_hz - chamber.freq_hz).abs() < 0.01 * chamber.freq_hz,
+        "{m:?} vs {chamber:?}"
+    );
+    assert!(
+        (m.zeta - chamber.zeta).abs() < 0.1 * chamber.zeta,
+        "{m:?} vs {chamber:?}"
+    );
+}

@@ -3,4 +3,5 @@
 //! nothing on a GPU.
 
 pub mod plot;
+pub mod spectrum;
 pub mod study;

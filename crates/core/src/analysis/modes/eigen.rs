@@ -31,11 +31,16 @@ pub enum EigenError {
     NotFinite { row: usize, col: usize },
     #[error("the eigenvalue iteration did not converge")]
     NoConvergence,
+    #[error("a matrix of {len} entries is not {n} × {n}")]
+    NotSquare { len: usize, n: usize },
 }
 
 /// Every eigenvalue of the n × n row-major `a` with im ≥ 0 (a complex pair once), ordered by
 /// |λ|, slowest first.
 pub fn eigen_pairs(a: &[f64], n: usize) -> Result<Vec<EigenPair>, EigenError> {
+    if a.len() != n * n {
+        return Err(EigenError::NotSquare { len: a.len(), n });
+    }
     if let Some(k) = a.iter().position(|v| !v.is_finite()) {
         return Err(EigenError::NotFinite {
             row: k / n.max(1),

@@ -1,0 +1,107 @@
+//! The amplitude spectrum of a signal as a PNG (`hydropos spectrum --plot`): the spectrum on
+//! a log-frequency axis, the fitted modes' and the model's linearised modes' frequencies
+//! marked.
+
+use std::path::Path;
+
+use anyhow::anyhow;
+use plotters::prelude::*;
+
+use hydropos_palette::figure as palette;
+
+/// What the figure shows.
+#[derive(Debug, Clone, Default)]
+pub struct SpectrumFigure {
+    pub title: String,
+    /// The amplitude axis's label, with the unit.
+    pub y_label: String,
+    pub freq_hz: Vec<f64>,
+    pub amplitude: Vec<f64>,
+    /// Frequencies of the fitted damped modes \[Hz\] (solid marks).
+    pub fitted: Vec<f64>,
+    /// The model's linearised modes: frequency \[Hz\] and a label (dashed marks).
+    pub model: Vec<(f64, String)>,
+}
+
+/// Writes the figure (1400 × 600 px) to `path` through the output protocol.
+pub fn write_spectrum_figure(path: &Path, fig: &SpectrumFigure) -> anyhow::Result<()> {
+    super::plot::register_font();
+    let err = |e: &dyn std::fmt::Display| anyhow!("drawing the figure `{}`: {e}", path.display());
+    // a log axis starts at the first bin above DC
+    let pts: Vec<(f64, f64)> = fig
+        .freq_hz
+        .iter()
+        .zip(&fig.amplitude)
+        .filter(|(f, a)| **f > 0.0 && a.is_finite())
+        .map(|(f, a)| (*f, *a))
+        .collect();
+    let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
+        return Err(anyhow!(
+            "nothing to plot: the spectrum has no bin above 0 Hz"
+        ));
+    };
+    let (f0, f1) = (first.0, last.0.max(first.0 * 10.0));
+    let top = pts
+        .iter()
+        .map(|p| p.1)
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let size = (1400u32, 600u32);
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        root.fill(&palette::BACKGROUND).map_err(|e| err(&e))?;
+        let root = root
+            .titled(&fig.title, ("sans-serif", 24))
+            .map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .margin(14)
+            .x_label_area_size(40)
+            .y_label_area_size(90)
+            .build_cartesian_2d((f0..f1).log_scale(), 0.0..top * 1.1)
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("f [Hz]")
+            .y_desc(fig.y_label.as_str())
+            .label_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (f, label) in &fig.model {
+            if !(f0..=f1).contains(f) {
+                continue;
+            }
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(*f, 0.0), (*f, top * 1.1)],
+                    8,
+                    5,
+                    palette::PAPER.stroke_width(2),
+                ))
+                .map_err(|e| err(&e))?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{label} {f:.0} Hz"),
+                    (*f, top * 1.05),
+                    ("sans-serif", 14).into_font().color(&palette::NOTE),
+                )))
+                .map_err(|e| err(&e))?;
+        }
+        for f in fig.fitted.iter().filter(|f| (f0..=f1).contains(*f)) {
+            chart
+                .draw_series(LineSeries::new(
+                    [(*f, 0.0), (*f, top * 0.95)],
+                    palette::SECOND_LINE.stroke_width(1),
+                ))
+                .map_err(|e| err(&e))?;
+        }
+        chart
+            .draw_series(LineSeries::new(pts, palette::LINE.stroke_width(2)))
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    hydropos_core::outputs::write_whole("--plot", path, |w| {
+        hydropos_core::outputs::encode_png_rgb(w, &pixels, [size.0, size.1])
+    })?;
+    Ok(())
+}
