@@ -6,7 +6,7 @@
 //! - [`eigen`]: eigenvalues, eigenvectors, participation factors;
 //! - [`naming`]: the states' symbols and a mode's name from its participation;
 //! - [`track`]: following the modes from instant to instant;
-//! - [`along`]: the modes at a row of instants of a run, tracked.
+//! - [`mod@along`]: the modes at a row of instants of a run, tracked.
 //!
 //! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
 //! needs the eigenvectors too. faer's `eigen` gives both; built without default features it

@@ -90,7 +90,7 @@ pub fn amplitude_spectrum(y: &[f64], dt: f64, window: Window) -> Spectrum {
         .enumerate()
         .map(|(k, c)| {
             // one-sided: every bin but DC and (even n) Nyquist holds half of the power
-            let one_sided = if k == 0 || (n % 2 == 0 && k == n / 2) {
+            let one_sided = if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
                 1.0
             } else {
                 2.0

@@ -1,7 +1,7 @@
 //! The spectrum and the damping of a signal, of a run or of a measurement (issue 22): the
 //! detrended amplitude spectrum and its peaks ([`fft`]), and the damped sinusoids fitted to
 //! the window by the matrix pencil ([`pencil`]). The samples are resampled evenly first
-//! ([`resample`]): a measurement's time stamps need not be.
+//! ([`mod@resample`]): a measurement's time stamps need not be.
 
 pub mod fft;
 pub mod pencil;

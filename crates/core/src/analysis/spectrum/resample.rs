@@ -4,7 +4,7 @@
 /// every k with from + k·dt ≤ to, within the signal's span.
 pub fn resample(t: &[f64], y: &[f64], from: f64, to: f64, dt: f64) -> Vec<f64> {
     let n = t.len().min(y.len());
-    if n == 0 || !(dt > 0.0) {
+    if n == 0 || dt.is_nan() || dt <= 0.0 {
         return Vec::new();
     }
     let (lo, hi) = (from.max(t[0]), to.min(t[n - 1]));
