@@ -261,6 +261,7 @@ fn to_json(
         "peaks": peaks,
         "modes": fitted,
         "order": an.fit.order,
+        "fit_sample_dt": an.fit.dt,
     });
     if let (Some(m), Some(o)) = (model, v.as_object_mut()) {
         let lin: Vec<Value> = m
@@ -305,8 +306,17 @@ fn tables(
     }
     let _ = writeln!(
         s,
-        "\ndamped modes fitted (matrix pencil, order {}; drift and noise left out):\n{:>12}  {:>8}  {:>14}  {:>11}",
-        an.fit.order, "f [Hz]", "zeta", format!("amplitude [{unit}]"), "phase [rad]"
+        "\ndamped modes fitted (matrix pencil, order {}{}; drift and noise left out):\n{:>12}  {:>8}  {:>14}  {:>11}",
+        an.fit.order,
+        if an.fit.dt > dt {
+            format!(", on block means every {} s", an.fit.dt)
+        } else {
+            String::new()
+        },
+        "f [Hz]",
+        "zeta",
+        format!("amplitude [{unit}]"),
+        "phase [rad]"
     );
     for m in &an.fit.modes {
         let _ = writeln!(

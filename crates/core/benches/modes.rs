@@ -24,6 +24,18 @@ fn bench(c: &mut Criterion) {
     c.bench_function("modes_at_one_instant", |b| {
         b.iter(|| modes::modes_at(&model, &snap).unwrap().modes.len())
     });
+    // its two parts: the Jacobian (22 right-hand sides) and the eigen-decomposition
+    c.bench_function("modes_at_one_instant/jacobian", |b| {
+        b.iter(|| {
+            modes::linearise(&model, &snap.state, &snap.controls, snap.friction)
+                .a
+                .len()
+        })
+    });
+    let lin = modes::linearise(&model, &snap.state, &snap.controls, snap.friction);
+    c.bench_function("modes_at_one_instant/eigen", |b| {
+        b.iter(|| modes::eigen::eigen_pairs(&lin.a, lin.dim()).unwrap().len())
+    });
     let times = modes::instants(0.0, 0.3, 1e-4);
     c.bench_function("modes_every_1e-4s_of_the_paper_move_with_its_run", |b| {
         b.iter(|| {

@@ -53,6 +53,33 @@ pub fn detrend(y: &mut [f64]) {
     }
 }
 
+/// Weighs `x` by `window` in place; returns the window's coherent gain Σw.
+pub fn apply_window(x: &mut [f64], window: Window) -> f64 {
+    let n = x.len();
+    match window {
+        // a single sample has no window to fall off in (as `weight`)
+        Window::Rect => n as f64,
+        Window::Hann if n < 2 => n as f64,
+        Window::Hann => {
+            // cos(2πk/(n−1)) by rotation, re-seeded exactly every block: a million cos()
+            // calls would cost as much as the transform itself
+            let step = std::f64::consts::TAU / (n.max(2) - 1) as f64;
+            let (ds, dc) = step.sin_cos();
+            let mut gain = 0.0;
+            for (b, block) in x.chunks_mut(1024).enumerate() {
+                let (mut s, mut c) = ((b * 1024) as f64 * step).sin_cos();
+                for v in block {
+                    let w = 0.5 - 0.5 * c;
+                    gain += w;
+                    *v *= w;
+                    (s, c) = (s * dc + c * ds, c * dc - s * ds);
+                }
+            }
+            gain
+        }
+    }
+}
+
 /// An amplitude spectrum: bin frequencies and amplitudes in the signal's unit (a sinusoid of
 /// amplitude A on a bin shows A there).
 #[derive(Debug, Clone, PartialEq)]
@@ -64,21 +91,21 @@ pub struct Spectrum {
 /// The one-sided amplitude spectrum of `y` (detrended here) sampled every `dt`, windowed by
 /// `window`, scaled by the window's coherent gain Σw.
 pub fn amplitude_spectrum(y: &[f64], dt: f64, window: Window) -> Spectrum {
-    let n = y.len();
+    let mut x = y.to_vec();
+    detrend(&mut x);
+    spectrum_of_detrended(x, dt, window)
+}
+
+/// [`amplitude_spectrum`] of samples detrended already (taken over as the transform's buffer).
+pub fn spectrum_of_detrended(mut x: Vec<f64>, dt: f64, window: Window) -> Spectrum {
+    let n = x.len();
     if n == 0 {
         return Spectrum {
             freq_hz: Vec::new(),
             amplitude: Vec::new(),
         };
     }
-    let mut x = y.to_vec();
-    detrend(&mut x);
-    let mut gain = 0.0;
-    for (k, v) in x.iter_mut().enumerate() {
-        let w = window.weight(k, n);
-        gain += w;
-        *v *= w;
-    }
+    let gain = apply_window(&mut x, window);
     let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
     let mut out = fft.make_output_vec();
     // realfft fails only on buffers of the wrong length, which these are not
@@ -148,6 +175,21 @@ pub fn peaks(s: &Spectrum, max: usize) -> Vec<Peak> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_hann_weights_by_rotation_are_the_window_s() {
+        for n in [1, 2, 7, 1024, 5000] {
+            let mut x = vec![1.0; n];
+            let gain = apply_window(&mut x, Window::Hann);
+            let mut sum = 0.0;
+            for (k, v) in x.iter().enumerate() {
+                let w = Window::Hann.weight(k, n);
+                sum += w;
+                assert!((v - w).abs() < 1e-12, "n {n}, k {k}: {v} vs {w}");
+            }
+            assert!((gain - sum).abs() < 1e-9, "n {n}");
+        }
+    }
 
     #[test]
     fn a_sinusoid_on_a_bin_shows_its_amplitude_and_frequency() {

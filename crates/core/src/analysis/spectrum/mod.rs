@@ -25,13 +25,15 @@ pub struct Analysis {
 
 /// The spectrum, its peaks (at most `max_peaks`) and the fit of evenly sampled `y`.
 pub fn analyse(y: &[f64], dt: f64, window: Window, max_peaks: usize) -> Analysis {
-    let spectrum = amplitude_spectrum(y, dt, window);
-    let peaks = peaks(&spectrum, max_peaks);
     let mut d = y.to_vec();
     detrend(&mut d);
+    // the fit reads the detrended samples before the transform takes them over
+    let fit = fit(&d, dt);
+    let spectrum = fft::spectrum_of_detrended(d, dt, window);
+    let peaks = peaks(&spectrum, max_peaks);
     Analysis {
         spectrum,
         peaks,
-        fit: fit(&d, dt),
+        fit,
     }
 }

@@ -14,10 +14,10 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 /// The most samples the fit looks at: a longer window is decimated (block means, an FIR
 /// filter, which changes the amplitudes a little but not the poles) down to this.
-pub const MAX_FIT_SAMPLES: usize = 4096;
+pub const MAX_FIT_SAMPLES: usize = 2048;
 /// The largest pencil parameter L (the Hankel rows' length less one): N/3 is best for noise,
-/// but the SVD's cost grows with L²; 120 leaves room for 60 modes.
-pub const MAX_PENCIL: usize = 120;
+/// but the SVD's cost grows with L²; 100 leaves room for 40 modes.
+pub const MAX_PENCIL: usize = 100;
 /// A singular value counts as signal when it stands this many times above the median.
 pub const NOISE_FACTOR: f64 = 6.0;
 /// ... and above this share of the largest (what double precision resolves).
