@@ -200,6 +200,18 @@ fn table(at: &ModesAt, scenario: &str) -> String {
     s
 }
 
+/// A time without float noise (0.013, not 0.013000000000000001): the row's instants are
+/// from + k·every.
+fn fmt_t(t: f64) -> String {
+    let r = format!("{t:.12}");
+    let r = r.trim_end_matches('0').trim_end_matches('.');
+    if r.is_empty() || r == "-" {
+        "0".into()
+    } else {
+        r.to_string()
+    }
+}
+
 /// The row of instants as CSV, one line per mode and instant.
 fn csv(row: &[Tracked]) -> String {
     let mut s = String::from("t,track,friction,damper,re,im,freq_hz,zeta,tau_s,dominant,name\n");
@@ -208,7 +220,7 @@ fn csv(row: &[Tracked]) -> String {
             let _ = writeln!(
                 s,
                 "{},{id},{},{},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{},{}",
-                r.at.t,
+                fmt_t(r.at.t),
                 friction_name(r.at.friction),
                 r.at.damper,
                 m.re,

@@ -313,3 +313,55 @@ fn a_knocked_chamber_rings_at_its_linearised_mode() {
         "{m:?} vs {chamber:?}"
     );
 }
+
+/// Along the paper's whole moves every millisecond (sliding, sticking, holes covered, the
+/// spool on and off its stops): every instant gives every eigenvalue, the shares sum to 1,
+/// and chamber 1's conduit–chamber mode stays on one track from rest to rest while its
+/// frequency climbs as chamber 1 empties.
+#[test]
+fn the_modes_along_the_paper_s_moves_are_whole_and_tracked() {
+    for sc in ["paper_no_damper.toml", "paper_damper.toml"] {
+        let s = builtin(sc).unwrap();
+        let mut r = Runner::for_scenario(paper(), &s, SimConfig::default(), None).unwrap();
+        let row = modes::along(&mut r, &modes::instants(0.0, 0.3, 1e-3)).unwrap();
+        assert_eq!(row.len(), 301);
+        let mut chamber1 = std::collections::BTreeSet::new();
+        let mut f = Vec::new();
+        for tr in &row {
+            let at = &tr.at;
+            let n =
+                if at.damper { 11 } else { 8 } - if at.friction == Friction::Stuck { 2 } else { 0 };
+            let counted: usize = at
+                .modes
+                .iter()
+                .map(|m| if m.im > 0.0 { 2 } else { 1 })
+                .sum();
+            assert_eq!(counted, n, "{sc} at {}", at.t);
+            for (m, id) in at.modes.iter().zip(&tr.tracks) {
+                let sum: f64 = m.participation.iter().map(|p| p.1).sum();
+                assert!(
+                    (sum - 1.0).abs() < 1e-9 && m.re.is_finite(),
+                    "{sc} at {}: {m:?}",
+                    at.t
+                );
+                if m.im > 0.0 && m.freq_hz > 500.0 && m.name.contains("chamber pressure p1") {
+                    chamber1.insert(*id);
+                    f.push(m.freq_hz);
+                }
+            }
+        }
+        assert_eq!(
+            chamber1.len(),
+            1,
+            "{sc}: chamber 1's mode on tracks {chamber1:?}"
+        );
+        let (lo, hi) = f
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
+        eprintln!("{sc}: chamber 1's mode from {lo:.0} to {hi:.0} Hz");
+        assert!(
+            hi > 1.5 * lo,
+            "{sc}: chamber 1's mode hardly moves ({lo}..{hi} Hz)"
+        );
+    }
+}

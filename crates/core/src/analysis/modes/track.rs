@@ -1,11 +1,14 @@
 //! Following each mode from one instant to the next, so that a mode along a run is one
 //! series (the chamber mode's frequency falling as the piston travels).
 //!
-//! Modes are matched greedily by a distance that weighs how far the eigenvalue moved on a
-//! log scale (|ln|λ_a| − ln|λ_b||), how far its angle in the upper half-plane (its ζ) turned,
-//! and how much its participation changed (1 − Σ_i min(share_a,i, share_b,i)); a mode with no
-//! partner within [`MAX_DISTANCE`] starts a new track, and a track with no partner ends (the
-//! piston sticking removes v_z and z, a complex pair may split into two real modes).
+//! Modes are matched greedily by a distance that weighs how far the eigenvalue moved
+//! relative to its size, |λ_a − λ_b| / (|λ_a| + |λ_b| + [`FLOOR`]), and how much its
+//! participation changed, 1 − Σ_i min(share_a,i, share_b,i); a mode with no partner within
+//! [`MAX_DISTANCE`] starts a new track, and a track with no partner ends (the piston sticking
+//! removes v_z and z, a complex pair may split into two real modes). The floor keeps a real
+//! eigenvalue near zero (z while the slot areas hardly depend on it: an integrator) on one
+//! track as it wanders about 0 by a fraction of 1/s, where a log scale or the angle would
+//! jump.
 
 use super::Mode;
 
@@ -26,10 +29,14 @@ pub struct Tracker {
     next_id: usize,
 }
 
+/// Eigenvalues this close to 0 \[1/s\] count as alike (a time constant of a second, slower
+/// than anything a move of a fraction of a second shows).
+pub const FLOOR: f64 = 1.0;
+
 /// The distance between two modes (see the module's text).
 pub fn distance(a: &Mode, b: &Mode) -> f64 {
-    let mag = |m: &Mode| m.re.hypot(m.im).max(f64::MIN_POSITIVE).ln();
-    let angle = |m: &Mode| m.im.atan2(m.re);
+    let size = |m: &Mode| m.re.hypot(m.im);
+    let moved = (a.re - b.re).hypot(a.im - b.im) / (size(a) + size(b) + FLOOR);
     let overlap: f64 = a
         .participation
         .iter()
@@ -40,7 +47,7 @@ pub fn distance(a: &Mode, b: &Mode) -> f64 {
                 .map_or(0.0, |(_, pb)| pa.min(*pb))
         })
         .sum();
-    (mag(a) - mag(b)).abs() + (angle(a) - angle(b)).abs() + (1.0 - overlap).max(0.0)
+    moved + (1.0 - overlap).max(0.0)
 }
 
 impl Tracker {
@@ -81,5 +88,33 @@ impl Tracker {
             })
             .collect();
         ids
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::c64;
+
+    fn mode(re: f64, im: f64, shares: &[(&'static str, f64)]) -> Mode {
+        let syms: Vec<&'static str> = shares.iter().map(|s| s.0).collect();
+        let v: Vec<f64> = shares.iter().map(|s| s.1).collect();
+        Mode::new(c64::new(re, im), &syms, &v, Vec::new())
+    }
+
+    #[test]
+    fn modes_keep_their_tracks_as_they_drift_and_new_ones_start() {
+        let mut t = Tracker::new();
+        let a = mode(-600.0, 1.1e4, &[("p1", 0.5), ("Q_l1", 0.5)]);
+        let b = mode(0.17, 0.0, &[("z", 0.9), ("v_z", 0.1)]);
+        let ids = t.assign(&[a.clone(), b.clone()]);
+        // the chamber mode climbs 5 %, the integrator wanders across 0
+        let a2 = mode(-620.0, 1.16e4, &[("p1", 0.52), ("Q_l1", 0.48)]);
+        let b2 = mode(-0.002, 0.0, &[("z", 0.88), ("v_z", 0.12)]);
+        let c = mode(-250.0, 720.0, &[("y", 0.5), ("v_y", 0.5)]);
+        let ids2 = t.assign(&[c, b2, a2]);
+        assert_eq!(ids2[1], ids[1]);
+        assert_eq!(ids2[2], ids[0]);
+        assert!(!ids.contains(&ids2[0]), "the spool's mode is new");
     }
 }
