@@ -589,7 +589,7 @@ fn press_in_one_frame(
 fn a_quick_ctrl_minus_zooms_and_leaves_the_time_ladder_alone() {
     let mut h = harness();
     settle(&mut h);
-    let i = h.state().core.scale_index;
+    let i = h.state().core.playback.scale_index;
     // Ctrl on Linux and Windows is egui's command too; Cmd on a Mac is command alone
     let ctrl = egui::Modifiers {
         ctrl: true,
@@ -616,7 +616,7 @@ fn a_quick_ctrl_minus_zooms_and_leaves_the_time_ladder_alone() {
             "{mods:?} {key:?} zooms the interface"
         );
         assert_eq!(
-            h.state().core.scale_index,
+            h.state().core.playback.scale_index,
             i,
             "{mods:?} {key:?} stepped the time ladder"
         );
@@ -624,11 +624,23 @@ fn a_quick_ctrl_minus_zooms_and_leaves_the_time_ladder_alone() {
     // the plain keys still step it, one rung a press
     let none = egui::Modifiers::NONE;
     press_in_one_frame(&mut h, none, egui::Key::Minus);
-    assert_eq!(h.state().core.scale_index, i + 1, "− is one rung slower");
+    assert_eq!(
+        h.state().core.playback.scale_index,
+        i + 1,
+        "− is one rung slower"
+    );
     press_in_one_frame(&mut h, none, egui::Key::Equals);
-    assert_eq!(h.state().core.scale_index, i, "= is one rung faster");
+    assert_eq!(
+        h.state().core.playback.scale_index,
+        i,
+        "= is one rung faster"
+    );
     press_in_one_frame(&mut h, none, egui::Key::Plus);
-    assert_eq!(h.state().core.scale_index, i - 1, "+ is one rung faster");
+    assert_eq!(
+        h.state().core.playback.scale_index,
+        i - 1,
+        "+ is one rung faster"
+    );
 }
 
 fn csv_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
