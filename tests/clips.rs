@@ -504,3 +504,38 @@ fn the_overlay_leaves_the_cutaway_uncovered() {
         }
     }
 }
+
+/// A GIF stores its frame delay in hundredths of a second: at --fps 1000 it plays at 100 fps,
+/// and the summary says so instead of claiming 1000.
+#[test]
+fn a_gif_faster_than_gif_can_store_says_what_it_plays_at() {
+    let dir = tempfile::tempdir().unwrap();
+    let gif = dir.path().join("fast.gif");
+    let (code, err) = hydropos(&[
+        "render",
+        "--scenario",
+        SCENARIO,
+        "--size",
+        "160x90",
+        "--fps",
+        "1000",
+        "--time-scale",
+        "100",
+        "--video",
+        gif.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains(
+            "at 100 fps (asked 1000: a GIF's frame delay is whole hundredths of a second)"
+        ),
+        "{err}"
+    );
+    // and the file's delays are 1 cs
+    let file = std::fs::File::open(&gif).unwrap();
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut d = opts.read_info(file).unwrap();
+    let f = d.read_next_frame().unwrap().unwrap();
+    assert_eq!(f.delay, 1);
+}

@@ -237,3 +237,31 @@ fn ctrl_c_ends_a_frame_sequence_with_its_frames_and_recording_intact() {
     let t_last = z.last().unwrap().0;
     assert!(t_last > 0.0 && t_last < 0.3, "t_last {t_last}");
 }
+
+/// A render without XDG_RUNTIME_DIR (CI, ssh, containers) says only what it wrote: the
+/// Wayland probe's "XDG_RUNTIME_DIR is invalid or not set" was printed twice on every render.
+#[test]
+fn a_render_without_a_runtime_dir_prints_no_wayland_noise() {
+    let dir = tempfile::tempdir().unwrap();
+    let still = dir.path().join("still.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_hydropos"))
+        .args([
+            "render",
+            "--scenario",
+            "assets/scenarios/paper_no_damper.toml",
+            "--at",
+            "0.1",
+            "--size",
+            "64x36",
+            "--out",
+            still.to_str().unwrap(),
+        ])
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line, what was written: {err}");
+    assert!(err.starts_with("wrote "), "{err}");
+}

@@ -346,12 +346,26 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         if let Some(p) = problem {
             bail!("the clip {} was written, but {p}", path.display());
         }
+        // a GIF stores its frame delay in whole hundredths of a second: say what it plays at
+        let fps = match format {
+            Some(VideoFormat::Gif) => {
+                let stored = 100.0 / f64::from(hydropos_render::video::gif_delay_cs(a.fps));
+                if (stored - a.fps).abs() > 1e-9 * a.fps {
+                    format!(
+                        "{stored} fps (asked {}: a GIF's frame delay is whole hundredths of a second)",
+                        a.fps
+                    )
+                } else {
+                    format!("{} fps", a.fps)
+                }
+            }
+            _ => format!("{} fps", a.fps),
+        };
         eprintln!(
-            "wrote {} ({}, {frames} frames at {} fps, {:.4} s simulated per frame, {}x{}, {:.1} MB; \
+            "wrote {} ({}, {frames} frames at {fps}, {:.4} s simulated per frame, {}x{}, {:.1} MB; \
              {:.1} frames/s on {})",
             path.display(),
             format.map_or("", VideoFormat::name),
-            a.fps,
             dt,
             size[0],
             size[1],

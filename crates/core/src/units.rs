@@ -35,6 +35,16 @@ impl Unit {
 }
 
 /// Seconds.
+/// `v` with `decimals` decimals, never "-0.000" (a negative number that rounds to zero is
+/// written as zero).
+pub fn fixed(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
+}
+
 pub const S: Unit = Unit::new("s", 1.0);
 /// Milliseconds.
 pub const MS: Unit = Unit::new("ms", 1e-3);
@@ -97,5 +107,13 @@ mod tests {
         assert!((L_MIN.from_si(1e-4) - 6.0).abs() < 1e-12);
         assert!((MS.from_si(MS.to_si(33.0)) - 33.0).abs() < 1e-12);
         assert_eq!(MM.label("z"), "z [mm]");
+    }
+
+    #[test]
+    fn no_negative_zero_is_written() {
+        assert_eq!(fixed(-1e-9, 6), "0.000000");
+        assert_eq!(fixed(-0.0, 3), "0.000");
+        assert_eq!(fixed(-0.0005, 3), "-0.001");
+        assert_eq!(fixed(0.04, 6), "0.040000");
     }
 }

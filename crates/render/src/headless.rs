@@ -62,15 +62,21 @@ impl Headless {
         scene: &SceneMeshes,
         samples: impl FnOnce(&wgpu::AdapterInfo) -> u32,
     ) -> Result<Self, RenderError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::default(),
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        let (instance, adapter) = without_wayland_probe_noise(|| {
+            let instance = wgpu::Instance::new(
+                wgpu::InstanceDescriptor::new_without_display_handle_from_env(),
+            );
+            let adapter =
+                pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::default(),
+                    force_fallback_adapter: false,
+                    compatible_surface: None,
+                    apply_limit_buckets: false,
+                }));
+            (instance, adapter)
+        });
+        let adapter = adapter.map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        drop(instance);
         let adapter_info = adapter.get_info();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("hydropos headless"),
@@ -181,4 +187,46 @@ impl Headless {
         RgbaImage::from_raw(w, h, pixels)
             .ok_or_else(|| RenderError::Readback("wrong number of bytes".into()))
     }
+}
+
+/// Runs `f` (the adapter's search) with the process's stderr silenced when there is no
+/// `XDG_RUNTIME_DIR`: wgpu's EGL backend probes for a Wayland display through libwayland,
+/// which then prints "error: XDG_RUNTIME_DIR is invalid or not set in the environment." twice
+/// on every headless render (CI, ssh, containers), though nothing is wrong. Whatever really
+/// fails comes back through wgpu's results, which are reported as errors.
+#[cfg(unix)]
+fn without_wayland_probe_noise<R>(f: impl FnOnce() -> R) -> R {
+    /// Puts stderr back when dropped (also if `f` panics, so its message is seen).
+    struct Restore(i32);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            // SAFETY: `self.0` is the duplicate of fd 2 made below, closed once here.
+            unsafe {
+                libc::dup2(self.0, 2);
+                libc::close(self.0);
+            }
+        }
+    }
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return f();
+    }
+    // SAFETY: descriptor calls on fd 2, its duplicate and a fresh /dev/null.
+    let _restore = unsafe {
+        let saved = libc::dup(2);
+        if saved < 0 {
+            return f();
+        }
+        let null = libc::open(c"/dev/null".as_ptr(), libc::O_WRONLY);
+        if null >= 0 {
+            libc::dup2(null, 2);
+            libc::close(null);
+        }
+        Restore(saved)
+    };
+    f()
+}
+
+#[cfg(not(unix))]
+fn without_wayland_probe_noise<R>(f: impl FnOnce() -> R) -> R {
+    f()
 }

@@ -389,12 +389,20 @@ impl Bounds {
     /// What is outside the range, in words, or None.
     pub fn violation(&self, x: &State) -> Option<String> {
         if !x.is_finite() {
-            return Some(format!("a state is not finite ({x:?})"));
+            let bad: Vec<String> = crate::signals::SIGNALS
+                .iter()
+                .filter(|s| s.csv && !(s.read)(x).is_finite())
+                .map(|s| format!("{} = {}", s.name, (s.read)(x)))
+                .collect();
+            return Some(format!("a state is not finite ({})", bad.join(", ")));
         }
         if !(self.z.0..=self.z.1).contains(&x.z) {
+            let f = |v: f64| crate::units::fixed(v, 6);
             return Some(format!(
-                "z = {:.6} m is outside the stroke [{:.6}, {:.6}] m",
-                x.z, self.z.0, self.z.1
+                "z = {} m is outside the stroke [{}, {}] m",
+                f(x.z),
+                f(self.z.0),
+                f(self.z.1)
             ));
         }
         for (name, p) in [
