@@ -533,10 +533,13 @@ fn the_real_time_factor_is_the_achieved_one_under_a_slow_clock() {
         .expect("measured");
     // a frame advances at most 0.1 s × 1/20 of simulated time: 1/50 of the wall clock
     assert!((r - 0.02).abs() < 1e-6, "{r}");
+    // the frame rate holds it back, not the simulation: said so, and not as a warning
     assert!(
-        h.query_by_label("real-time factor 1/50× (asked 1/20×): the simulation cannot keep up")
-            .is_some(),
-        "the status line shows the achieved factor"
+        h.query_by_label(
+            "playing at 1/50× (asked 1/20×): the frame rate limits it (4.0 frames/s; a frame moves the run by at most 0.1 s of wall time)"
+        )
+        .is_some(),
+        "the status line shows the achieved factor and what limits it"
     );
 }
 

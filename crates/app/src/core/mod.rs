@@ -183,8 +183,11 @@ impl AppCore {
         let step = sim_wall_dt * self.playback.time_scale();
         if self.playback.replaying() && sim_wall_dt > 0.0 {
             // Replay: the stored run served again from its checkpoints, no new simulation.
-            let (goal, pause) = self.lesson_goal(self.shown_time(), self.shown_time() + step);
+            let from = self.shown_time();
+            let (goal, pause) = self.lesson_goal(from, from + step);
             self.cursor_to(goal);
+            self.playback
+                .count(self.shown_time() - from, wall_dt, false);
             self.lesson_reached(pause, self.shown_time());
             if self.playback.cursor.is_none() {
                 self.playback.playing = false;
@@ -202,7 +205,8 @@ impl AppCore {
             let deadline = Instant::now() + self.playback.budget;
             let reached = self.advance(goal, Some(deadline));
             self.playback.lagging = reached + 1e-12 < goal;
-            self.playback.count(reached - t0, wall_dt);
+            let behind = self.playback.lagging;
+            self.playback.count(reached - t0, wall_dt, behind);
             self.lesson_reached(pause, reached);
         }
         self.sync_probes();

@@ -179,3 +179,33 @@ fn factors_not_yet_defined_read_in_progress() {
     assert!(rows.iter().all(|(_, v)| !v.starts_with('—')), "{rows:?}");
     assert!(rows[0].1.ends_with(" %"), "{rows:?}");
 }
+
+/// A lesson's pause at one of its events shows the state after the event: at 0.6 s of the
+/// paper lesson ("Part 2: the damper is connected") the damper is in, as the caption says.
+#[test]
+fn a_lesson_pause_at_an_event_shows_the_state_after_it() {
+    let mut c = core();
+    let sc = hydropos_core::scenario::builtin("lesson_paper.toml").unwrap();
+    c.play_scenario(&sc).unwrap();
+    c.push(Command::SetTimeScale(0));
+    c.playback.budget = Duration::from_secs(10);
+    let mut paused_at = Vec::new();
+    for _ in 0..2000 {
+        c.frame(1.0 / 60.0);
+        if let Some(t) = c.lesson_paused_at() {
+            if paused_at.last() != Some(&t) {
+                paused_at.push(t);
+            }
+            if t == 0.6 {
+                break;
+            }
+            c.push(Command::Play);
+        }
+    }
+    assert_eq!(paused_at.last(), Some(&0.6), "{paused_at:?}");
+    assert_eq!(c.shown_time(), 0.6);
+    assert!(c.controls().damper, "the damper is connected at the pause");
+    assert!(c.snapshot().controls.damper);
+    let caption = c.caption().unwrap();
+    assert!(caption.text.starts_with("Part 2"), "{}", caption.text);
+}

@@ -131,38 +131,15 @@ impl HydroUi {
             let c = &self.core;
             ui.label(format!("t = {:.4} s", c.shown_time()));
             ui.separator();
-            let want = c.playback.time_scale();
-            match c.playback.real_time_factor() {
-                Some(r) if c.playback.playing => {
-                    let text = format!(
-                        "real-time factor {} (asked {})",
-                        fmt_factor(r),
-                        scale_label(want)
-                    );
-                    let shown = if falls_short(r, want, c.playback.lagging) {
-                        ui.colored_label(
-                            colors::WARNING,
-                            format!("{text}: the simulation cannot keep up"),
-                        )
-                    } else {
-                        ui.label(text)
-                    };
-                    shown.on_hover_text(
-                        "simulated time over wall-clock time, measured over the last half second",
-                    );
-                }
-                _ => {
-                    ui.label(format!(
-                        "{} at {}",
-                        if c.playback.playing {
-                            "playing"
-                        } else {
-                            "paused"
-                        },
-                        scale_label(want)
-                    ));
-                }
-            }
+            let (text, warn) = c.playback.status();
+            let shown = if warn {
+                ui.colored_label(colors::WARNING, text)
+            } else {
+                ui.label(text)
+            };
+            shown.on_hover_text(
+                "simulated time over wall-clock time and the frame rate, measured over the last half second",
+            );
             ui.separator();
             match c.target() {
                 Some(t) => ui.label(format!("active target {t}")),
@@ -188,12 +165,6 @@ impl HydroUi {
             }
         });
     }
-}
-
-/// The achieved factor `r` is short of the asked `want` (by more than the meter's 5 %
-/// jitter), or the last frame ran out of compute.
-pub fn falls_short(r: f64, want: f64, lagging: bool) -> bool {
-    lagging || r < 0.95 * want
 }
 
 /// The toolbar's own state: the choices it offers and what is chosen in them.
@@ -239,11 +210,3 @@ fn scenario_names() -> Vec<(String, String)> {
         .collect()
 }
 
-/// A real-time factor: "0.56×" down to 0.3, "1/37×" below (as the ladder writes them).
-pub fn fmt_factor(r: f64) -> String {
-    if r >= 0.3 {
-        format!("{r:.2}×")
-    } else {
-        format!("1/{:.0}×", 1.0 / r.max(1e-9))
-    }
-}
