@@ -863,3 +863,64 @@ fn snapshot_of_the_labelled_cutaway() {
         &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
     );
 }
+
+/// A refused value does not stay in its field: the field goes back to the value in force and
+/// the reason is written under it (besides the status line, far away).
+#[test]
+fn a_refused_parameter_goes_back_with_the_reason_beside_it() {
+    let mut h = harness();
+    settle(&mut h);
+    h.get_by_label("Parameters").click();
+    settle(&mut h);
+    h.state_mut().params_panel.filter = "friction".into();
+    h.run_steps(2);
+    let id = hydropos::model::params::ParamId::F_c;
+    assert_eq!(h.state().params_panel.text_of(id), Some("100"));
+    // F_c's field: the "100" on F_c's row
+    let row = h.get_by_label("F_c [N]").rect().center().y;
+    h.get_all_by_value("100")
+        .min_by(|a, b| {
+            let d = |n: &egui_kittest::Node<'_>| (n.rect().center().y - row).abs();
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap()
+        .click();
+    h.run_steps(1);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run_steps(1);
+    h.event(egui::Event::Text("-5".into()));
+    h.run_steps(1);
+    assert_eq!(h.state().params_panel.text_of(id), Some("-5"));
+    h.key_press(egui::Key::Enter);
+    h.run_steps(4);
+    assert_eq!(h.state().core.params().F_c, 100.0, "refused");
+    assert_eq!(
+        h.state().params_panel.text_of(id),
+        Some("100"),
+        "the field shows the value in force"
+    );
+    let reasons = h.query_all_by_label_contains("refused: F_c").count();
+    assert_eq!(reasons, 2, "under the field and in the status line");
+}
+
+/// A sleeve change refused while a past instant is shown leaves the slider at the angle in
+/// force, not at the one asked for.
+#[test]
+fn a_refused_sleeve_turn_leaves_the_slider_at_the_angle_in_force() {
+    let mut h = harness();
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(30);
+    h.state_mut().core.push(Command::SetCursor(0.0005));
+    settle(&mut h);
+    assert!(h.state().core.playback.cursor.is_some());
+    h.get_by_label("90°").click();
+    h.run_steps(3);
+    let n = h.state().core.notice.clone().unwrap();
+    assert!(n.error && n.text.contains("not applied"), "{n:?}");
+    assert_eq!(h.state().core.controls().sleeve_deg, 0.0);
+    assert_eq!(
+        h.state().sleeve_slider(),
+        0.0,
+        "the slider shows the angle in force"
+    );
+}

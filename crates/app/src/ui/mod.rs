@@ -139,6 +139,9 @@ pub struct HydroUi {
     /// The paper's parameter set (the Study panel's "paper" marks).
     paper_params: Option<hydropos_core::model::Params>,
     sleeve_slider: f64,
+    /// The sleeve slider was dragged or edited in the last frame (it then shows the user's
+    /// angle, else the one in force).
+    sleeve_dragging: bool,
     /// The toolbar's own choices.
     pub toolbar: toolbar::Toolbar,
     theme_applied: Option<bool>,
@@ -159,11 +162,17 @@ pub struct HydroUi {
 }
 
 impl HydroUi {
+    /// The angle the sleeve slider shows \[deg\].
+    pub fn sleeve_slider(&self) -> f64 {
+        self.sleeve_slider
+    }
+
     pub fn new(core: AppCore) -> Self {
         let camera = core.run.scene.camera(CameraPreset::Section);
         let loaded = core.played_scenario_name().map(str::to_string);
         Self {
             sleeve_slider: core.controls().sleeve_deg,
+            sleeve_dragging: false,
             core,
             camera,
             preset: CameraPreset::Section,

@@ -32,6 +32,12 @@ pub struct ParamsPanel {
     paper: Option<Params>,
     /// The text of each parameter's field, in [`panel_params`] order.
     text: Vec<String>,
+    /// A field entered in the last frame and the parameters' generation then: if it has not
+    /// changed by the next frame, the core refused the value.
+    submitted: Option<(usize, u64)>,
+    /// A field whose value was refused, and why (shown under it; the field is back at the
+    /// value in force).
+    refused: Option<(usize, String)>,
 }
 
 impl Default for ParamsPanel {
@@ -41,6 +47,8 @@ impl Default for ParamsPanel {
             generation: None,
             paper: Params::paper().ok(),
             text: Vec::new(),
+            submitted: None,
+            refused: None,
         }
     }
 }
@@ -54,10 +62,35 @@ pub struct PanelOut {
 }
 
 impl ParamsPanel {
+    /// The text in the field of `id` (what the user sees).
+    pub fn text_of(&self, id: ParamId) -> Option<&str> {
+        let k = panel_params().position(|(p, _)| p == id)?;
+        self.text.get(k).map(String::as_str)
+    }
+
     /// Draws the panel for the parameters in force (`generation`: the run's scene
-    /// generation, which changes with them) and returns what the user asked for.
-    pub fn ui(&mut self, ui: &mut egui::Ui, params: &Params, generation: u64) -> PanelOut {
+    /// generation, which changes with them; `notice`: the core's last message, the reason
+    /// of a refusal) and returns what the user asked for.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        params: &Params,
+        generation: u64,
+        notice: Option<&Notice>,
+    ) -> PanelOut {
         let mut out = PanelOut::default();
+        if let Some((k, g)) = self.submitted.take() {
+            self.refused = (g == generation).then(|| {
+                // not applied: the field goes back to the value in force, the reason beside it
+                let why = notice
+                    .filter(|n| n.error)
+                    .map_or("not applied".to_string(), |n| n.text.clone());
+                (k, why)
+            });
+            if g == generation {
+                self.text = param_texts(params);
+            }
+        }
         if self.generation != Some(generation) || self.text.len() != PARAM_COUNT {
             // the parameters changed (here or by a command): show the values in use
             self.text = param_texts(params);
@@ -155,6 +188,9 @@ impl ParamsPanel {
                             if r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter)) {
                                 sets.push((i, id, unit));
                             }
+                            if r.changed() {
+                                self.refused.take_if(|(k, _)| *k == i);
+                            }
                             ui.weak(source.map_or("-".into(), |(s, _)| s));
                             if is_changed {
                                 if let Some(v) = paper_v {
@@ -174,21 +210,29 @@ impl ParamsPanel {
                                 ui.label("");
                             }
                             ui.end_row();
+                            if let Some((_, why)) = self.refused.as_ref().filter(|(k, _)| *k == i) {
+                                ui.label("");
+                                ui.colored_label(colors::ERROR, why);
+                                ui.end_row();
+                            }
                         }
                     });
             });
         }
         for (k, id, unit) in sets {
             match self.text[k].trim().parse::<f64>() {
-                Ok(v) => out.commands.push(Command::SetParam(id, unit.to_si(v))),
+                Ok(v) => {
+                    out.commands.push(Command::SetParam(id, unit.to_si(v)));
+                    self.submitted = Some((k, generation));
+                }
                 Err(_) => {
-                    out.notice = Some(Notice {
-                        text: format!(
-                            "refused: `{}` is not a number for {id}; write a decimal number such as 1.5",
-                            self.text[k]
-                        ),
-                        error: true,
-                    });
+                    let text = format!(
+                        "refused: `{}` is not a number for {id}; write a decimal number such as 1.5",
+                        self.text[k]
+                    );
+                    self.text = param_texts(params);
+                    self.refused = Some((k, text.clone()));
+                    out.notice = Some(Notice { text, error: true });
                 }
             }
         }

@@ -40,11 +40,16 @@ impl HydroUi {
                 }
             }
         });
+        if !self.sleeve_dragging {
+            // the angle in force (or being turned to): a refused change does not stay shown
+            self.sleeve_slider = self.core.sleeve_goal().unwrap_or(c.sleeve_deg);
+        }
         let r = ui.add(
             egui::Slider::new(&mut self.sleeve_slider, 0.0..=360.0)
                 .suffix("°")
                 .text("angle"),
         );
+        self.sleeve_dragging = r.dragged() || r.has_focus();
         if r.changed() {
             self.push(Command::Control(ControlChange::SleeveDeg(
                 self.sleeve_slider,
@@ -75,9 +80,12 @@ impl HydroUi {
         egui::CollapsingHeader::new("Parameters")
             .default_open(false)
             .show(ui, |ui| {
-                let out =
-                    self.params_panel
-                        .ui(ui, self.core.params(), self.core.run.scene_generation);
+                let out = self.params_panel.ui(
+                    ui,
+                    self.core.params(),
+                    self.core.run.scene_generation,
+                    self.core.notice.as_ref(),
+                );
                 for c in out.commands {
                     self.push(c);
                 }

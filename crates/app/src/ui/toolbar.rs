@@ -209,4 +209,3 @@ fn scenario_names() -> Vec<(String, String)> {
         })
         .collect()
 }
-
