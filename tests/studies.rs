@@ -416,6 +416,28 @@ fn a_fit_says_when_the_data_cannot_determine_a_parameter() {
         "{}",
         text(&o.stdout)
     );
+    // --out keeps an undetermined parameter at its start value and says so
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fitted.toml");
+    let o = fit(&[
+        "--free",
+        "F_c,A_t",
+        "--weights",
+        "z=1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let written = std::fs::read_to_string(&out).unwrap();
+    let paper_a_t = hydropos::model::Params::paper().unwrap().A_t;
+    let p = hydropos::model::Params::load(&out, &[]).unwrap();
+    assert_eq!(p.A_t, paper_a_t, "{written}");
+    assert_ne!(p.F_c, 100.0, "the determined one is fitted");
+    assert!(
+        written.contains("# A_t is kept at its start value")
+            && written.contains("the data do not determine it"),
+        "{written}"
+    );
     fails_with(
         &fit(&["--free", "F_c", "--weights", "v_z=1"]),
         &["does not measure it"],

@@ -233,9 +233,21 @@ fn fitted_toml(r: &FitResult, a: &FitArgs) -> String {
         ));
     }
     s.push_str(&format!(
-        "# RMS of the weighted residuals: {:e} before, {:e} after\n\n",
+        "# RMS of the weighted residuals: {:e} before, {:e} after\n",
         r.rms_before, r.rms_after
     ));
-    s.push_str(&r.params.to_toml());
+    // A value the data do not determine is no result (R_th = 6.857e42 was written): the
+    // file keeps such a parameter at its start value and says so.
+    let mut params = r.params.clone();
+    for f in r.fitted.iter().filter(|f| f.sigma.is_none()) {
+        if params.set_scalar(&f.name, f.start).is_ok() {
+            s.push_str(&format!(
+                "# {} is kept at its start value {:e}: the data do not determine it\n",
+                f.name, f.start
+            ));
+        }
+    }
+    s.push('\n');
+    s.push_str(&params.to_toml());
     s
 }
