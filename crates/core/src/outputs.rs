@@ -572,13 +572,16 @@ fn create_new(path: &Path) -> io::Result<File> {
     OpenOptions::new().write(true).create_new(true).open(path)
 }
 
-/// A temporary file in the folder of `path`, named after it (`.run.csv.XXXXXX.part`), that
-/// removes itself unless persisted.
+/// A temporary file in the folder of `path`, named after it and this process
+/// (`.run.csv.<pid>.XXXXXX.part`), that removes itself unless persisted. The leftovers of
+/// earlier runs of the same output that were killed (SIGKILL, a crash: nothing could remove
+/// them) are removed first.
 fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
     let name = path
         .file_name()
         .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
-    let prefix = format!(".{name}.");
+    remove_leftovers(&folder_of(path), &name);
+    let prefix = format!(".{name}.{}.", std::process::id());
     let mut b = tempfile::Builder::new();
     b.prefix(&prefix).suffix(".part");
     // The file becomes the user's output: the mode a plain `File::create` gives (0666 less
@@ -589,6 +592,38 @@ fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
         b.permissions(std::fs::Permissions::from_mode(0o666));
     }
     b.tempfile_in(folder_of(path))
+}
+
+/// Removes `.<name>.<pid>.XXXXXX.part` files in `folder` whose process is gone: the partial
+/// outputs of runs that were killed. A file of a live process (another run writing the same
+/// output now) is left alone; where there is no /proc to tell, nothing is removed.
+fn remove_leftovers(folder: &Path, name: &str) {
+    let proc_fs = Path::new("/proc/self");
+    if !proc_fs.exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return;
+    };
+    let prefix = format!(".{name}.");
+    for e in entries.flatten() {
+        let file = e.file_name();
+        let Some(rest) = file
+            .to_str()
+            .and_then(|f| f.strip_prefix(&prefix))
+            .filter(|r| r.ends_with(".part"))
+        else {
+            continue;
+        };
+        let Some(pid) = rest.split('.').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        let alive = Path::new("/proc").join(pid.to_string()).exists();
+        if !alive && e.file_type().is_ok_and(|t| t.is_file()) {
+            // best effort: a leftover that cannot be removed does no harm
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// A temporary file beside the existing file `real`, with `real`'s permissions (a 600 file
@@ -1117,5 +1152,31 @@ mod tests {
         assert_eq!(lf.written(), (0, None));
         s.discard();
         assert!(Path::new("/dev/full").exists());
+    }
+
+    /// The partial output of a killed run (SIGKILL leaves its `.NAME.<pid>.XXXX.part`) is
+    /// removed by the next run of that output; one of a live process is not.
+    #[test]
+    fn the_leftovers_of_a_killed_run_are_removed_by_the_next() {
+        let d = tempfile::tempdir().unwrap();
+        let dead = d.path().join(".run.csv.4194999999.AbCdEf.part");
+        let live = d
+            .path()
+            .join(format!(".run.csv.{}.XyZ123.part", std::process::id()));
+        let other = d.path().join(".other.csv.4194999999.AbCdEf.part");
+        for f in [&dead, &live, &other] {
+            std::fs::write(f, b"partial").unwrap();
+        }
+        let out = d.path().join("run.csv");
+        write_whole("--csv", &out, |w| w.write_all(b"t,z\n")).unwrap();
+        assert_eq!(std::fs::read(&out).unwrap(), b"t,z\n");
+        assert!(!dead.exists(), "the killed run's leftover is removed");
+        assert!(live.exists(), "a live writer's file is left alone");
+        assert!(other.exists(), "another output's file is left alone");
+        let names: Vec<String> = std::fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names.len(), 3, "{names:?}");
     }
 }
