@@ -196,15 +196,22 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
     };
     emit(&text)?;
     if let Some(out) = &a.plot {
+        // drawn in the signal's display unit (MPa, mm), as the window shows it
+        let sig = signal.signal();
         let fig = hydropos_figures::spectrum::SpectrumFigure {
             title: format!(
-                "{} from {from} s to {to} s ({} window)",
-                signal.name(),
+                "spectrum of {} from {from} s to {to} s ({} window)",
+                sig.label,
                 win.name()
             ),
-            y_label: format!("amplitude [{}]", signal.unit()),
+            y_label: format!("amplitude [{}]", sig.display.symbol),
             freq_hz: an.spectrum.freq_hz.clone(),
-            amplitude: an.spectrum.amplitude.clone(),
+            amplitude: an
+                .spectrum
+                .amplitude
+                .iter()
+                .map(|&a| sig.display.from_si(a))
+                .collect(),
             fitted: an.fit.modes.iter().map(|m| m.freq_hz).collect(),
             model: model
                 .iter()

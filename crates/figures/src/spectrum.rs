@@ -65,6 +65,8 @@ pub fn write_spectrum_figure(path: &Path, fig: &SpectrumFigure) -> anyhow::Resul
             .x_desc("f [Hz]")
             .y_desc(fig.y_label.as_str())
             .label_style(("sans-serif", 16))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .draw()
             .map_err(|e| err(&e))?;
         for (f, label) in &fig.model {
@@ -91,9 +93,38 @@ pub fn write_spectrum_figure(path: &Path, fig: &SpectrumFigure) -> anyhow::Resul
             chart
                 .draw_series(LineSeries::new(
                     [(*f, 0.0), (*f, top * 0.95)],
-                    palette::SECOND_LINE.stroke_width(1),
+                    palette::SECOND_LINE.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("fit {f:.0} Hz"),
+                    (*f, top * 0.97),
+                    ("sans-serif", 14).into_font().color(&palette::SECOND_LINE),
+                )))
+                .map_err(|e| err(&e))?;
+        }
+        // what the marks are
+        let key = [
+            (
+                palette::PAPER,
+                "dashed: the model's linearised modes at the window's start",
+            ),
+            (
+                palette::SECOND_LINE,
+                "solid: the damped modes fitted to the signal",
+            ),
+        ];
+        for (k, (colour, text)) in key.iter().enumerate() {
+            if (k == 0 && fig.model.is_empty()) || (k == 1 && fig.fitted.is_empty()) {
+                continue;
+            }
+            root.draw(&Text::new(
+                *text,
+                (size.0 as i32 - 520, 48 + 20 * k as i32),
+                ("sans-serif", 15).into_font().color(colour),
+            ))
+            .map_err(|e| err(&e))?;
         }
         chart
             .draw_series(LineSeries::new(pts, palette::LINE.stroke_width(2)))
@@ -104,4 +135,30 @@ pub fn write_spectrum_figure(path: &Path, fig: &SpectrumFigure) -> anyhow::Resul
         hydropos_core::outputs::encode_png_rgb(w, &pixels, [size.0, size.1])
     })?;
     Ok(())
+}
+
+/// A tick's label: no trailing ".0", thousands without an exponent ("1000", "0.25", "2e-5").
+fn tick(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if (1e-3..1e6).contains(&a) {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn ticks_read_plainly() {
+        assert_eq!(super::tick(1000.0), "1000");
+        assert_eq!(super::tick(350000.0), "350000");
+        assert_eq!(super::tick(0.25), "0.25");
+        assert_eq!(super::tick(0.0), "0");
+        assert_eq!(super::tick(2e-5), "2e-5");
+    }
 }
