@@ -539,3 +539,57 @@ fn a_gif_faster_than_gif_can_store_says_what_it_plays_at() {
     let f = d.read_next_frame().unwrap().unwrap();
     assert_eq!(f.delay, 1);
 }
+
+/// An `ffmpeg` on PATH that is this shell script, for the clip to meet.
+fn fake_ffmpeg(dir: &Path, script: &str) -> String {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let f = bin.join("ffmpeg");
+    std::fs::write(&f, format!("#!/bin/sh\n{script}\n")).unwrap();
+    std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o755)).unwrap();
+    format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    )
+}
+
+/// Every outside encoder is bounded: an ffmpeg whose `-version` hangs, one that stops reading
+/// its frames, and one that exits 0 writing nothing each end the clip with the reason, in
+/// about the timeout, leaving no file.
+#[test]
+fn a_hung_stalled_or_lying_ffmpeg_ends_the_clip_with_the_reason() {
+    let cases = [
+        ("sleep 30", "`ffmpeg -version` did not answer within 1 s"),
+        (
+            "[ \"$1\" = -version ] && exit 0\nsleep 30",
+            "was stopped (HYDROPOS_FFMPEG_TIMEOUT_S",
+        ),
+        (
+            "[ \"$1\" = -version ] && exit 0\ncat > /dev/null\nexit 0",
+            "wrote nothing (not a valid MP4",
+        ),
+    ];
+    for (script, want) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let path = fake_ffmpeg(dir.path(), script);
+        let clip = dir.path().join("move.mp4");
+        let started = std::time::Instant::now();
+        let o = Command::new(env!("CARGO_BIN_EXE_hydropos"))
+            .args(clip_args(clip.to_str().unwrap(), "160x90", &[]))
+            .env("PATH", path)
+            .env("HYDROPOS_FFMPEG_TIMEOUT_S", "1")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{script}: {err}");
+        assert!(err.contains(want), "{script}: {err}");
+        assert!(
+            started.elapsed().as_secs_f64() < 20.0,
+            "{script}: took {:?}",
+            started.elapsed()
+        );
+        assert!(!clip.exists(), "{script}: no clip is left");
+    }
+}

@@ -6,8 +6,9 @@
 use std::io::{self, BufWriter, Read, Write};
 use std::path::Path;
 use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use image::RgbImage;
 
@@ -59,17 +60,48 @@ impl VideoFormat {
     }
 }
 
-/// Checks that `ffmpeg` runs; the message says how to install it.
+/// How long ffmpeg may go without answering: `-version`, taking a frame, or finishing the
+/// clip after its last frame \[s\]. `HYDROPOS_FFMPEG_TIMEOUT_S` sets it (a slow machine
+/// encoding a long 1080p clip may want more); past it ffmpeg is killed and the clip fails
+/// with that reason instead of hanging.
+pub fn ffmpeg_timeout() -> Duration {
+    let s = std::env::var("HYDROPOS_FFMPEG_TIMEOUT_S")
+        .ok()
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .unwrap_or(30.0);
+    Duration::from_secs_f64(s.min(86_400.0))
+}
+
+/// Checks that `ffmpeg` runs, within [`ffmpeg_timeout`]; the message says how to install it.
 pub fn check_ffmpeg() -> Result<(), String> {
-    match Command::new("ffmpeg")
+    let mut child = match Command::new("ffmpeg")
         .arg("-version")
+        .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
-        .status()
+        .spawn()
     {
-        Ok(s) if s.success() => Ok(()),
-        Ok(s) => Err(format!("`ffmpeg -version` failed ({s}); {INSTALL}")),
-        Err(e) => Err(format!("`ffmpeg` is not on PATH ({e}); {INSTALL}")),
+        Ok(c) => c,
+        Err(e) => return Err(format!("`ffmpeg` is not on PATH ({e}); {INSTALL}")),
+    };
+    let limit = ffmpeg_timeout();
+    let start = Instant::now();
+    loop {
+        match child.try_wait() {
+            Ok(Some(s)) if s.success() => return Ok(()),
+            Ok(Some(s)) => return Err(format!("`ffmpeg -version` failed ({s}); {INSTALL}")),
+            Ok(None) if start.elapsed() >= limit => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!(
+                    "`ffmpeg -version` did not answer within {:.0} s and was stopped; {INSTALL}",
+                    limit.as_secs_f64()
+                ));
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(10)),
+            Err(e) => return Err(format!("`ffmpeg -version` could not be waited for: {e}")),
+        }
     }
 }
 
@@ -100,6 +132,8 @@ pub struct VideoEncoder {
     worker: Option<JoinHandle<io::Result<()>>>,
     file: Option<tempfile::NamedTempFile>,
     format: VideoFormat,
+    /// ffmpeg's process id, to stop it when it stops answering.
+    ffmpeg: Option<u32>,
 }
 
 impl VideoEncoder {
@@ -113,6 +147,7 @@ impl VideoEncoder {
         // A few frames in flight: enough to keep both cores busy, little memory (2.8 MB each
         // at 1280×720).
         let (tx, rx) = sync_channel::<RgbImage>(3);
+        let mut ffmpeg = None;
         let worker = match format {
             VideoFormat::Gif => {
                 let out = file.reopen()?;
@@ -123,6 +158,7 @@ impl VideoEncoder {
             }
             VideoFormat::Mp4 | VideoFormat::Webm => {
                 let mut child = spawn_ffmpeg(format, size, fps, file.path())?;
+                ffmpeg = Some(child.id());
                 let stdin = child
                     .stdin
                     .take()
@@ -137,6 +173,7 @@ impl VideoEncoder {
             worker: Some(worker),
             file: Some(file),
             format,
+            ffmpeg,
         })
     }
 
@@ -144,41 +181,130 @@ impl VideoEncoder {
         self.format
     }
 
-    /// Queues a frame (waits while the queue is full). An error means the encoder has
-    /// stopped; [`finish`](Self::finish) says why.
+    /// Queues a frame (waits while the queue is full, at most [`ffmpeg_timeout`] for ffmpeg).
+    /// An error means the encoder has stopped; [`finish`](Self::finish) says why.
     pub fn push(&mut self, frame: RgbImage) -> io::Result<()> {
-        match &self.tx {
-            Some(tx) => tx
-                .send(frame)
-                .map_err(|_| io::Error::other("the encoder stopped")),
-            None => Err(io::Error::other("the encoder was finished")),
+        let Some(tx) = &self.tx else {
+            return Err(io::Error::other("the encoder was finished"));
+        };
+        let limit = ffmpeg_timeout();
+        let start = Instant::now();
+        let mut frame = frame;
+        loop {
+            match tx.try_send(frame) {
+                Ok(()) => return Ok(()),
+                Err(TrySendError::Disconnected(_)) => {
+                    return Err(io::Error::other("the encoder stopped"))
+                }
+                Err(TrySendError::Full(f)) => {
+                    if self.ffmpeg.is_some() && start.elapsed() >= limit {
+                        self.stop_ffmpeg();
+                        return Err(io::Error::other(format!(
+                            "ffmpeg took no frame for {:.0} s and was stopped (HYDROPOS_FFMPEG_TIMEOUT_S sets how long it may take)",
+                            limit.as_secs_f64()
+                        )));
+                    }
+                    frame = f;
+                    std::thread::sleep(Duration::from_millis(2));
+                }
+            }
         }
     }
 
+    /// Kills ffmpeg (it stopped answering, or the clip is abandoned).
+    fn stop_ffmpeg(&mut self) {
+        if let Some(pid) = self.ffmpeg.take() {
+            if let Ok(pid) = i32::try_from(pid) {
+                // SAFETY: a signal to the process group of the child this encoder started
+                // (not yet waited for: the feeder thread reaps it after its pipe breaks).
+                unsafe {
+                    libc::kill(-pid, libc::SIGKILL);
+                }
+            }
+        }
+    }
+
+    /// Waits for the encoder thread, at most [`ffmpeg_timeout`] when ffmpeg encodes
+    /// (ffmpeg is stopped after that).
+    fn join(&mut self) -> Option<std::thread::Result<io::Result<()>>> {
+        let w = self.worker.take()?;
+        if self.ffmpeg.is_some() {
+            let limit = ffmpeg_timeout();
+            let start = Instant::now();
+            while !w.is_finished() {
+                if start.elapsed() >= limit {
+                    self.stop_ffmpeg();
+                    let _ = w.join();
+                    return Some(Ok(Err(io::Error::other(format!(
+                        "ffmpeg did not finish the clip within {:.0} s of its last frame and was stopped (HYDROPOS_FFMPEG_TIMEOUT_S sets how long it may take)",
+                        limit.as_secs_f64()
+                    )))));
+                }
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        }
+        let r = w.join();
+        // the feeder has waited for ffmpeg: its pid is no longer ours to signal
+        self.ffmpeg = None;
+        Some(r)
+    }
+
     /// Ends the clip: waits for the encoder and returns the temporary file holding it
-    /// (removed when dropped).
+    /// (removed when dropped), checked to be a file of its format (an encoder that exits
+    /// without error but writes nothing, or something else, is an error).
     pub fn finish(mut self) -> io::Result<tempfile::NamedTempFile> {
         self.tx = None;
-        match self.worker.take().map(JoinHandle::join) {
+        let file = match self.join() {
             Some(Ok(Ok(()))) => self
                 .file
                 .take()
-                .ok_or_else(|| io::Error::other("the encoder was finished")),
-            Some(Ok(Err(e))) => Err(e),
-            Some(Err(_)) => Err(io::Error::other("the encoder thread panicked")),
-            None => Err(io::Error::other("the encoder was finished")),
-        }
+                .ok_or_else(|| io::Error::other("the encoder was finished"))?,
+            Some(Ok(Err(e))) => return Err(e),
+            Some(Err(_)) => return Err(io::Error::other("the encoder thread panicked")),
+            None => return Err(io::Error::other("the encoder was finished")),
+        };
+        check_container(self.format, file.path())?;
+        Ok(file)
+    }
+}
+
+/// Whether `path` starts as a file of `format` does (GIF's "GIF8", MP4's "ftyp" box, WebM's
+/// EBML header).
+fn check_container(format: VideoFormat, path: &Path) -> io::Result<()> {
+    let mut head = [0u8; 12];
+    let n = std::fs::File::open(path)?.read(&mut head)?;
+    let ok = match format {
+        VideoFormat::Gif => n >= 4 && &head[..4] == b"GIF8",
+        VideoFormat::Mp4 => n >= 8 && &head[4..8] == b"ftyp",
+        VideoFormat::Webm => n >= 4 && head[..4] == [0x1A, 0x45, 0xDF, 0xA3],
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(io::Error::other(format!(
+            "the encoder ended without error but wrote {} (not a valid {} file): check the ffmpeg on PATH",
+            if n == 0 {
+                "nothing".to_string()
+            } else {
+                format!("{n}+ bytes of something else")
+            },
+            format.name()
+        )))
     }
 }
 
 impl Drop for VideoEncoder {
     fn drop(&mut self) {
         // Abandoned (an error or Ctrl-C): close the queue so the worker ends; ffmpeg sees the
-        // end of its input and exits. The temporary file is removed with `self.file`.
+        // end of its input and exits (or is stopped after the timeout). The temporary file is
+        // removed with `self.file`.
         self.tx = None;
-        if let Some(w) = self.worker.take() {
-            let _ = w.join();
+        // the clip is abandoned: nothing of ffmpeg's is wanted any more (a stalled one would
+        // otherwise outlive an interrupted run)
+        if self.worker.as_ref().is_some_and(|w| !w.is_finished()) {
+            self.stop_ffmpeg();
         }
+        let _ = self.join();
     }
 }
 
@@ -257,6 +383,10 @@ fn spawn_ffmpeg(format: VideoFormat, [w, h]: [u32; 2], fps: f64, out: &Path) -> 
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
+    // its own process group, so that stopping it stops whatever it started too (a child
+    // holding its stderr open would keep the clip waiting); the run stops it on Ctrl-C
+    #[cfg(unix)]
+    std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
     cmd.spawn()
         .map_err(|e| io::Error::new(e.kind(), format!("starting ffmpeg failed: {e}; {INSTALL}")))
 }
