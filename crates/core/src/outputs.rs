@@ -597,33 +597,53 @@ fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
 /// Removes `.<name>.<pid>.XXXXXX.part` files in `folder` whose process is gone: the partial
 /// outputs of runs that were killed. A file of a live process (another run writing the same
 /// output now) is left alone; where there is no /proc to tell, nothing is removed.
+///
+/// The folder is read once per process (the first output written there): a frame sequence
+/// writes thousands of files into one folder, and reading it again for each would cost
+/// the square of its length.
 fn remove_leftovers(folder: &Path, name: &str) {
-    let proc_fs = Path::new("/proc/self");
-    if !proc_fs.exists() {
-        return;
-    }
-    let Ok(entries) = std::fs::read_dir(folder) else {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    /// Per folder read: the leftovers found there, as (`.<name>`, path), not yet removed.
+    static FOUND: OnceLock<Mutex<HashMap<PathBuf, Vec<(String, PathBuf)>>>> = OnceLock::new();
+    let Ok(mut found) = FOUND.get_or_init(Mutex::default).lock() else {
         return;
     };
-    let prefix = format!(".{name}.");
-    for e in entries.flatten() {
-        let file = e.file_name();
-        let Some(rest) = file
-            .to_str()
-            .and_then(|f| f.strip_prefix(&prefix))
-            .filter(|r| r.ends_with(".part"))
-        else {
-            continue;
-        };
-        let Some(pid) = rest.split('.').next().and_then(|p| p.parse::<u32>().ok()) else {
-            continue;
-        };
-        let alive = Path::new("/proc").join(pid.to_string()).exists();
-        if !alive && e.file_type().is_ok_and(|t| t.is_file()) {
-            // best effort: a leftover that cannot be removed does no harm
-            let _ = std::fs::remove_file(e.path());
+    let here = found
+        .entry(folder.to_path_buf())
+        .or_insert_with(|| leftovers_in(folder));
+    let head = format!(".{name}");
+    here.retain(|(h, path)| {
+        if *h != head {
+            return true;
         }
+        // best effort: a leftover that cannot be removed does no harm
+        let _ = std::fs::remove_file(path);
+        false
+    });
+}
+
+/// The `.<name>.<pid>.XXXXXX.part` files in `folder` whose process is gone, as (`.<name>`,
+/// path).
+fn leftovers_in(folder: &Path) -> Vec<(String, PathBuf)> {
+    if !Path::new("/proc/self").exists() {
+        return Vec::new();
     }
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .filter_map(|e| {
+            let file = e.file_name();
+            let (rest, _random) = file.to_str()?.strip_suffix(".part")?.rsplit_once('.')?;
+            let (head, pid) = rest.rsplit_once('.')?;
+            let pid = pid.parse::<u32>().ok()?;
+            let dead = !Path::new("/proc").join(pid.to_string()).exists();
+            (dead && head.starts_with('.')).then(|| (head.to_string(), e.path()))
+        })
+        .collect()
 }
 
 /// A temporary file beside the existing file `real`, with `real`'s permissions (a 600 file
