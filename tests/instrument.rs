@@ -540,8 +540,9 @@ fn the_window_opens_at_a_moment_with_the_paper_pinned() {
     assert!(n > 200, "{n} pixels of pin A's colour");
 }
 
-#[test]
-fn a_branch_is_logged_in_the_recording() {
+/// The played scenario with the Record button pressed, recording into a folder of its own
+/// (kept while the harness is used).
+fn recording_a_played_run() -> (tempfile::TempDir, Harness<'static, HydroUi>) {
     let dir = tempfile::tempdir().unwrap();
     let mut h = played();
     h.state_mut().core.outputs.record_dir = dir.path().to_path_buf();
@@ -553,6 +554,12 @@ fn a_branch_is_logged_in_the_recording() {
         "{:?}",
         h.state().core.notice
     );
+    (dir, h)
+}
+
+#[test]
+fn a_branch_is_logged_in_the_recording() {
+    let (_dir, mut h) = recording_a_played_run();
     let core = &mut h.state_mut().core;
     core.push(Command::SetCursor(0.1));
     core.push(Command::ContinueFromHere);
@@ -582,14 +589,8 @@ fn a_branch_is_logged_in_the_recording() {
 /// goes back to the set in force at the branch point.
 #[test]
 fn a_branch_back_over_a_parameter_change_undoes_it_in_the_window_and_the_recording() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut h = played();
-    h.state_mut().core.outputs.record_dir = dir.path().to_path_buf();
-    settle(&mut h);
-    h.get_by_label("Record").click();
-    settle(&mut h);
+    let (_dir, mut h) = recording_a_played_run();
     let core = &mut h.state_mut().core;
-    assert!(core.outputs.recorder.is_some(), "{:?}", core.notice);
     let paper_fc = core.params().F_c;
     core.push(Command::SetParam(
         hydropos::model::params::ParamId::F_c,

@@ -604,8 +604,10 @@ fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
 fn remove_leftovers(folder: &Path, name: &str) {
     use std::collections::HashMap;
     use std::sync::{Mutex, OnceLock};
-    /// Per folder read: the leftovers found there, as (`.<name>`, path), not yet removed.
-    static FOUND: OnceLock<Mutex<HashMap<PathBuf, Vec<(String, PathBuf)>>>> = OnceLock::new();
+    /// The leftovers found in a folder, as (`.<name>`, path), not yet removed.
+    type Leftovers = Vec<(String, PathBuf)>;
+    /// Per folder read.
+    static FOUND: OnceLock<Mutex<HashMap<PathBuf, Leftovers>>> = OnceLock::new();
     let Ok(mut found) = FOUND.get_or_init(Mutex::default).lock() else {
         return;
     };

@@ -187,6 +187,12 @@ impl VideoEncoder {
         let Some(tx) = &self.tx else {
             return Err(io::Error::other("the encoder was finished"));
         };
+        if self.ffmpeg.is_none() {
+            // our own encoder thread (GIF): no outside process to time, so wait on the queue
+            return tx
+                .send(frame)
+                .map_err(|_| io::Error::other("the encoder stopped"));
+        }
         let limit = ffmpeg_timeout();
         let start = Instant::now();
         let mut frame = frame;
@@ -197,7 +203,7 @@ impl VideoEncoder {
                     return Err(io::Error::other("the encoder stopped"))
                 }
                 Err(TrySendError::Full(f)) => {
-                    if self.ffmpeg.is_some() && start.elapsed() >= limit {
+                    if start.elapsed() >= limit {
                         self.stop_ffmpeg();
                         return Err(io::Error::other(format!(
                             "ffmpeg took no frame for {:.0} s and was stopped (HYDROPOS_FFMPEG_TIMEOUT_S sets how long it may take)",

@@ -272,7 +272,8 @@ impl HydroUi {
         let last = moves.len() - 1;
         for (i, (mv, x)) in moves.iter().zip(&mm).enumerate().rev().take(3) {
             let from = mv.from.map_or("-".to_string(), |f| f.to_string());
-            let so_far = if open.is_some() && i == last {
+            let in_progress = open.is_some() && i == last;
+            let so_far = if in_progress {
                 ", in progress: the model's factors so far"
             } else {
                 ""
@@ -291,11 +292,13 @@ impl HydroUi {
                     for r in &ROWS {
                         ui.label(format!("{} [{}]", r.symbol, r.unit))
                             .on_hover_text(r.name);
-                        // the model's factor once its move has settled (mid-move: not yet)
+                        // the model's factor once its move has settled; else why not, as
+                        // the Quality factors panel says it
                         let model = mv.factor(r);
-                        ui.label(model.map_or("— (in progress)".into(), |v| {
-                            format!("{v:.*}", r.decimals)
-                        }));
+                        ui.label(model.map_or_else(
+                            || crate::core::not_defined(mv, !in_progress).to_string(),
+                            |v| format!("{v:.*}", r.decimals),
+                        ));
                         match &x.factors {
                             Some(q) => {
                                 let v = (r.get)(q);

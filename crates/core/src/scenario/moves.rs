@@ -2,7 +2,7 @@
 //! run's end) ends it, and its quality factors come from z on the fine grid in between. The
 //! batch runner, the window and `hydropos render` all follow moves with one [`MoveTracker`].
 
-use crate::analysis::paper::{factors_text, FactorRow, ROWS};
+use crate::analysis::paper::{factors_text, FactorRow};
 use crate::analysis::quality::{QualityFactors, QualityStream};
 use crate::model::geometry::Target;
 use crate::model::Params;
@@ -114,18 +114,16 @@ impl Move {
         }
     }
 
-    /// The factors as files write them: each one that is defined, else null.
+    /// The factors as files write them: each one that is defined, else null (the four that
+    /// need a settled move, `needs_settling` in [`crate::analysis::paper::ROWS`]; |Δz|
+    /// always).
     pub fn reported_factors(&self) -> ReportedFactors {
-        let f = |field: &str| {
-            ROWS.iter()
-                .find(|r| r.field == field)
-                .and_then(|r| self.factor(r))
-        };
+        let settled = self.settled_factors();
         ReportedFactors {
-            overshoot_pct: f("overshoot_pct"),
-            setting_time_ms: f("setting_time_ms"),
-            time_constant_ms: f("time_constant_ms"),
-            oscillation_pct: f("oscillation_pct"),
+            overshoot_pct: settled.map(|q| q.overshoot_pct),
+            setting_time_ms: settled.map(|q| q.setting_time_ms),
+            time_constant_ms: settled.map(|q| q.time_constant_ms),
+            oscillation_pct: settled.map(|q| q.oscillation_pct),
             deviation_mm: self.factors.deviation_mm,
         }
     }
@@ -292,6 +290,7 @@ impl MoveTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::paper::ROWS;
     use crate::analysis::quality::quality_factors;
     use crate::run::{on_sample, run_scenario, Fanout, Log, Sink};
     use crate::scenario::{builtin, BUILTIN};
@@ -397,6 +396,20 @@ mod tests {
         assert_eq!(m[0].outcome, Outcome::NoTravel, "{m:?}");
         assert!(m[0].settled_factors().is_none());
         assert!((m[0].factors.deviation_mm - 40.0).abs() < 1e-6, "{m:?}");
+    }
+
+    /// The reported factors (the JSON's) and the table's `needs_settling` say the same.
+    #[test]
+    fn the_reported_factors_follow_the_tables_needs_settling() {
+        let paper = Params::paper().unwrap();
+        let sc = builtin("paper_no_damper.toml").unwrap();
+        let short = sc.with_duration(0.03, "test").unwrap();
+        for m in moves_of(&paper, &short) {
+            let json = serde_json::to_value(m.reported_factors()).unwrap();
+            for r in &ROWS {
+                assert_eq!(json[r.field].as_f64(), m.factor(r), "{}", r.field);
+            }
+        }
     }
 
     /// Many changes at one instant are one control change: one move, from where the first
