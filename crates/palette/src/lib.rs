@@ -168,6 +168,18 @@ pub mod ui {
     pub const BADGE_TEXT: Color32 = Color32::WHITE;
     /// The number on a target's coloured dot.
     pub const MARK_NUMBER: Color32 = Color32::BLACK;
+    /// The Modes panel (O): each family of modes (`analysis::modes::naming::FAMILIES`:
+    /// conduit, chambers, piston, positioning loop, damper spool, accumulator) in the pole
+    /// map, the table and the strip; the animated mode's ring.
+    pub const MODE_FAMILIES: [Color32; 6] = [
+        Color32::from_rgb(80, 160, 255),
+        Color32::from_rgb(240, 120, 60),
+        Color32::from_rgb(120, 200, 120),
+        Color32::from_rgb(230, 200, 60),
+        Color32::from_rgb(220, 100, 220),
+        Color32::from_rgb(110, 220, 200),
+    ];
+    pub const MODE_ANIMATED: Color32 = Color32::from_rgb(255, 80, 80);
     /// The z − z_target gauge's needle.
     pub const NEEDLE: Color32 = Color32::from_rgb(255, 210, 80);
 

@@ -4,6 +4,7 @@
 
 use std::sync::Arc;
 
+use hydropos_core::analysis::modes::{self, ModesAlong};
 use hydropos_core::model::Params;
 use hydropos_core::run::{Fanout, Log, RunError, Runner, Sink};
 use hydropos_core::scenario::Scenario;
@@ -26,6 +27,9 @@ pub struct Run {
     pub log: Log,
     /// The bond-graph probes (a sink of the run; `app::probes`).
     pub probes: Probes,
+    /// The linearised modes along the run, every millisecond (a sink of the run; the Modes
+    /// panel's strip).
+    pub modes: ModesAlong,
     /// Checkpoints of the run, to show any past instant exactly.
     pub timeline: Timeline,
     /// Reference runs drawn over this one.
@@ -44,11 +48,13 @@ pub struct Run {
 impl Run {
     pub fn new(runner: Runner) -> Self {
         let scene = Arc::new(SceneMeshes::build(runner.params()));
+        let modes = ModesAlong::new(runner.model().clone(), modes::sink::EVERY_S);
         Self {
             runner,
             history: History::default(),
             log: Log::default(),
             probes: Probes::default(),
+            modes,
             timeline: Timeline::default(),
             pins: Pins::default(),
             scene,
@@ -68,17 +74,18 @@ impl Run {
     }
 
     /// The one list of the window's sinks, fed in this order: the history, the log, the
-    /// outputs (the recording, if any) and the probes. `outputs` is left out where the run
-    /// re-serves what the outputs have already taken (a branch).
+    /// outputs (the recording, if any), the probes and the modes. `outputs` is left out
+    /// where the run re-serves what the outputs have already taken (a branch).
     fn with_sinks<R>(
         history: &mut History,
         log: &mut Log,
         outputs: Option<&mut WindowOutputs>,
         probes: &mut Probes,
+        modes: &mut ModesAlong,
         f: impl FnOnce(&mut dyn Sink) -> R,
     ) -> R {
         let mut outputs = outputs;
-        let mut sinks: [&mut dyn Sink; 4] = [history, log, &mut outputs, probes];
+        let mut sinks: [&mut dyn Sink; 5] = [history, log, &mut outputs, probes, modes];
         f(&mut Fanout(&mut sinks))
     }
 
@@ -95,6 +102,7 @@ impl Run {
             &mut self.log,
             Some(outputs),
             &mut self.probes,
+            &mut self.modes,
             |sink| f(runner, sink),
         )
     }
@@ -105,6 +113,8 @@ impl Run {
         self.runner = runner;
         self.history.clear();
         self.probes.clear_samples();
+        self.modes.clear();
+        self.modes.follow(self.runner.model());
         self.log = Log::default();
         self.timeline.clear();
         self.played = played;
@@ -155,6 +165,8 @@ impl Run {
         self.history.truncate(ck.history_len);
         self.probes.truncate(ck.history_len);
         self.probes.follow(ck.runner.model());
+        self.modes.truncate_after(ck.time());
+        self.modes.follow(ck.runner.model());
         self.log.events.truncate(ck.events);
         self.log.moves.truncate(ck.moves);
         self.log.changes.truncate(ck.changes);
@@ -164,6 +176,7 @@ impl Run {
             &mut self.log,
             None,
             &mut self.probes,
+            &mut self.modes,
             |sink| timeline.branch_at(t, sink),
         )?;
         let Some((runner, _)) = served else {

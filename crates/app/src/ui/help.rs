@@ -60,6 +60,11 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "L",
         "labels on the cutaway: parts, targets 1–4, valve badges, z − z_target gauge",
     ),
+    // The Modes panel (issue 22).
+    (
+        "O",
+        "the Modes panel: the linearised modes at the time shown (pole map, table, the modes along the run); ▶ animates a mode in the cutaway",
+    ),
     // The Study panel (issue 12).
     (
         "S",

@@ -59,6 +59,9 @@ impl HydroUi {
         if pressed(Key::B) {
             self.bondgraph.open = !self.bondgraph.open;
         }
+        if pressed(Key::O) {
+            self.modes.open = !self.modes.open;
+        }
         if pressed(Key::S) {
             self.toggle_study();
         }

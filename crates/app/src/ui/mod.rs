@@ -10,12 +10,16 @@
 //! - `help`: the shortcut overlay; `keys`: the shortcuts themselves;
 //! - `timeline`: the history strip, the cursor and the event list; `plot_overlays`: the
 //!   cursor, event ticks and pinned runs in the plots; `pins`: the comparison panel;
-//! - `bondgraph`: the live bond graph panel (B), its hover texts and the probes' toggles.
+//! - `bondgraph`: the live bond graph panel (B), its hover texts and the probes' toggles;
+//! - `modes`: the Modes panel (O): pole map, mode table, the modes along the run, and the
+//!   mode animation in the cutaway.
 
 mod bondgraph;
 mod clip;
 mod help;
 mod keys;
+// The Modes panel and the mode animation (issue 22).
+pub mod modes;
 // A measurement in the window (issue 12).
 pub mod measured;
 mod pins;
@@ -159,6 +163,8 @@ pub struct HydroUi {
     /// The Study panel (S) and the loaded measurement (issue 12).
     pub study: study_panel::StudyPanel,
     pub measured: measured::MeasuredPanel,
+    /// The Modes panel (O) and the mode animated in the cutaway (issue 22).
+    pub modes: modes::ModesPanel,
 }
 
 impl HydroUi {
@@ -202,6 +208,7 @@ impl HydroUi {
             bondgraph: BondPanel::default(),
             study: Default::default(),
             measured: Default::default(),
+            modes: Default::default(),
         }
     }
 
@@ -245,6 +252,25 @@ impl HydroUi {
 
     fn push(&mut self, c: Command) {
         self.core.push(c);
+    }
+
+    /// The wall time of this frame \[s\] (the clock [`Self::ui`] read).
+    pub fn wall_now(&self) -> f64 {
+        self.last_wall.unwrap_or(0.0)
+    }
+
+    /// A mode animation ends when the run plays on or another instant is shown: it swings
+    /// about the state it was chosen at.
+    fn follow_animation(&mut self) {
+        let shown = self.core.shown_time();
+        if self
+            .modes
+            .animation
+            .as_ref()
+            .is_some_and(|a| self.core.playback.playing || a.base.t != shown)
+        {
+            self.modes.stop();
+        }
     }
 
     /// One frame of the whole interface.
@@ -296,6 +322,8 @@ impl HydroUi {
                     egui::ScrollArea::vertical().show(ui, |ui| self.compare_ui(ui));
                 });
         }
+        self.modes_panel(ui);
+        self.follow_animation();
         // The plots' split: dragged by the user, kept as a fraction of the height so a
         // bigger window gives the plots their share of it.
         let total = ui.available_height().max(1.0);
@@ -323,7 +351,7 @@ impl HydroUi {
         self.study_window(ui.ctx());
         self.measured_window(ui.ctx());
         help::help_window(ui.ctx(), &mut self.show_help);
-        if self.core.playback.playing {
+        if self.core.playback.playing || self.modes.animation.is_some() {
             ui.ctx().request_repaint();
         }
         self.frame_parts.ui = crate::frame_stats::thread_cpu() - started;

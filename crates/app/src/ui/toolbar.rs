@@ -126,6 +126,8 @@ impl HydroUi {
             }
             ui.toggle_value(&mut self.bondgraph.open, "Bond graph")
                 .on_hover_text("B: the live bond graph (hover: equations; click a bond: plot it)");
+            ui.toggle_value(&mut self.modes.open, "Modes")
+                .on_hover_text("O: the linearised modes at the time shown; ▶ animates one in the cutaway");
         });
         ui.horizontal_wrapped(|ui| {
             let c = &self.core;

@@ -23,6 +23,14 @@ pub fn view_rect(ctx: &egui::Context) -> Option<egui::Rect> {
 }
 
 impl HydroUi {
+    /// The state the cutaway draws: the one shown, or a mode's swing about it (issue 22).
+    pub fn drawn_snapshot(&self) -> hydropos_core::sim::Snapshot {
+        match &self.modes.animation {
+            Some(a) => a.snapshot(super::bondgraph::shown_model(&self.core), self.wall_now()),
+            None => self.core.snapshot(),
+        }
+    }
+
     pub(super) fn view_ui(&mut self, ui: &mut egui::Ui) {
         let mut spent = 0.0;
         crate::frame_stats::timed(&mut spent, || self.view_inner(ui));
@@ -53,7 +61,7 @@ impl HydroUi {
         if resp.double_clicked() {
             self.camera = self.core.run.scene.camera(self.preset);
         }
-        let snap = self.core.snapshot();
+        let snap = self.drawn_snapshot();
         let mut state = SceneState::from_snapshot(&self.core.run.scene, &snap);
         let ghosts = ghost::add_ghosts(&self.core, &mut state);
         let painter = ui.painter_at(rect);
@@ -99,7 +107,26 @@ impl HydroUi {
             &snap,
         );
         labels::toggle_ui(ui, rect);
+        if let Some(a) = &self.modes.animation {
+            caption_ui(&painter, rect, &a.caption());
+        }
     }
+}
+
+/// The animated mode's caption under the labels' toggle in large type (read from the back
+/// of a lecture hall), wrapped clear of the colour bar.
+fn caption_ui(painter: &egui::Painter, rect: egui::Rect, text: &str) {
+    let galley = painter.layout(
+        text.to_string(),
+        egui::FontId::proportional(18.0),
+        colors::LEGEND_TEXT,
+        // clear of the colour bar at the right
+        (rect.width() - 130.0).max(100.0),
+    );
+    let pos = egui::pos2(rect.left() + 12.0, rect.top() + 40.0);
+    let back = egui::Rect::from_min_size(pos, galley.size()).expand(6.0);
+    painter.rect_filled(back, 4.0, colors::LEGEND_BACKGROUND);
+    painter.galley(pos, galley, colors::LEGEND_TEXT);
 }
 
 /// The pressure colour bar (MPa), the spool magnification, the arrow scale and the pinned

@@ -87,7 +87,7 @@ impl Painted {
 }
 
 /// The model whose state the window shows: the cursor's run or the present's.
-fn shown_model(core: &AppCore) -> &CylinderModel {
+pub(in crate::ui) fn shown_model(core: &AppCore) -> &CylinderModel {
     match &core.playback.cursor {
         Some(c) => c.runner.model(),
         None => core.run.runner.model(),

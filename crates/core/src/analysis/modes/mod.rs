@@ -6,7 +6,9 @@
 //! - [`eigen`]: eigenvalues, eigenvectors, participation factors;
 //! - [`naming`]: the states' symbols and a mode's name from its participation;
 //! - [`track`]: following the modes from instant to instant;
-//! - [`mod@along`]: the modes at a row of instants of a run, tracked.
+//! - [`mod@along`]: the modes at a row of instants of a run, tracked;
+//! - [`sink`]: the same as a sink of the run driver, as the run is made (the window, the
+//!   recording).
 //!
 //! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
 //! needs the eigenvectors too. faer's `eigen` gives both; built without default features it
@@ -25,11 +27,13 @@ pub mod along;
 pub mod eigen;
 pub mod jacobian;
 pub mod naming;
+pub mod sink;
 pub mod track;
 
 pub use along::{along, instants, Tracked};
 pub use eigen::EigenError;
 pub use jacobian::{linearise, Linearisation};
+pub use sink::ModesAlong;
 pub use track::Tracker;
 
 use crate::model::{CylinderModel, Friction};

@@ -54,6 +54,30 @@ pub fn name(shares: &[(&'static str, f64)]) -> String {
     named.join(" + ")
 }
 
+/// The families of parts a mode's colour and legend go by (the window's pole map and
+/// strip), in the order of [`family`]'s indices.
+pub const FAMILIES: [&str; 6] = [
+    "conduit",
+    "chambers",
+    "piston",
+    "positioning loop",
+    "damper spool",
+    "accumulator",
+];
+
+/// The family (an index into [`FAMILIES`]) of a state's symbol; an unknown symbol (a test
+/// system's) counts as a chamber.
+pub fn family(symbol: &str) -> usize {
+    match symbol {
+        "p_l1" | "p_l2" | "Q_l1" | "Q_l2" => 0,
+        "v_z" => 2,
+        "z" => 3,
+        "y" | "v_y" => 4,
+        "p_a" => 5,
+        _ => 1,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,297 @@
+//! The Modes panel (O, toolbar "Modes"; issue 22): the linearised modes at the time shown —
+//! live while playing, exact at the cursor when paused or scrubbing —, as a pole map, a
+//! table with names and participation bars, and a strip of the modes' frequencies and
+//! damping over the whole run that scrubs with the timeline. A row's ▶ animates that mode's
+//! shape in the cutaway ([`animation`]).
+//!
+//! - [`animation`]: the swing of the cutaway along a mode's eigenvector;
+//! - `pole_map`: the complex plane on symmetric log axes (fast and slow modes both read);
+//! - `strip`: each tracked mode's frequency and ζ along the run (`Run::modes`, a sink).
+//!
+//! It reads the core and pushes commands only (the cursor, a pause); the modes at the time
+//! shown are found here, from the shown state, as `hydropos modes --at` finds them.
+
+pub mod animation;
+mod pole_map;
+mod strip;
+
+use eframe::egui::{self, RichText};
+
+use super::HydroUi;
+use crate::core::Command;
+use animation::{fmt_hz, fmt_tau, ModeAnimation};
+use hydropos_core::analysis::modes::{friction_name, modes_at, naming, Mode, ModesAt};
+use hydropos_core::units::fixed;
+use hydropos_palette::ui as colors;
+
+/// The Modes panel's state.
+#[derive(Default)]
+pub struct ModesPanel {
+    pub open: bool,
+    /// The mode being animated in the cutaway.
+    pub animation: Option<ModeAnimation>,
+    /// The modes last found, and the time and parameters they were found for (paused, they
+    /// are not found again each frame).
+    shown: Option<Shown>,
+}
+
+struct Shown {
+    t: f64,
+    params: hydropos_core::model::Params,
+    modes: Result<ModesAt, String>,
+}
+
+impl ModesPanel {
+    /// The modes the panel shows (after a frame with it open).
+    pub fn modes(&self) -> Option<&ModesAt> {
+        self.shown.as_ref().and_then(|s| s.modes.as_ref().ok())
+    }
+
+    /// Stops the animation.
+    pub fn stop(&mut self) {
+        self.animation = None;
+    }
+}
+
+/// The order the table lists modes in: the oscillating ones by falling frequency, then the
+/// real ones by falling rate (the ones a user looks for first at the top).
+pub fn table_order(modes: &[Mode]) -> Vec<usize> {
+    let mut ix: Vec<usize> = (0..modes.len()).collect();
+    ix.sort_by(|&a, &b| {
+        let (ma, mb) = (&modes[a], &modes[b]);
+        (mb.freq_hz > 0.0)
+            .cmp(&(ma.freq_hz > 0.0))
+            .then(mb.freq_hz.total_cmp(&ma.freq_hz))
+            .then(mb.re.abs().total_cmp(&ma.re.abs()))
+    });
+    ix
+}
+
+/// Real modes at least this fast \[1/s\] are listed in one line under the table, not as rows.
+pub const FAST_RATE: f64 = 1e5;
+
+/// A real mode faster than [`FAST_RATE`].
+pub fn is_fast(m: &Mode) -> bool {
+    m.freq_hz == 0.0 && m.re <= -FAST_RATE
+}
+
+/// A mode's colour: its dominant state's family.
+pub fn mode_colour(m: &Mode) -> egui::Color32 {
+    colors::MODE_FAMILIES[m.dominant().map_or(1, naming::family)]
+}
+
+/// The text of a mode's frequency cell: "1.69 kHz" or "real".
+pub fn freq_text(m: &Mode) -> String {
+    if m.freq_hz > 0.0 {
+        fmt_hz(m.freq_hz)
+    } else {
+        "real".into()
+    }
+}
+
+impl HydroUi {
+    /// The Modes panel at the right of the window (docked: it covers nothing).
+    pub(super) fn modes_panel(&mut self, ui: &mut egui::Ui) {
+        if !self.modes.open {
+            self.modes.animation = None;
+            return;
+        }
+        // a fixed share of the window: the cutaway it animates stays in view, and the
+        // table's columns are laid out for this width
+        let width = (0.3 * ui.ctx().content_rect().width()).clamp(PANEL_MIN, PANEL_MAX);
+        egui::Panel::right("modes")
+            .resizable(false)
+            .exact_size(width)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.modes_ui(ui));
+            });
+    }
+
+    /// Finds the modes at the time shown unless they were found for it already.
+    fn modes_now(&mut self) {
+        let snap = self.core.snapshot();
+        if let Some(s) = &self.modes.shown {
+            if s.t == snap.t && &s.params == self.core.params() {
+                return;
+            }
+        }
+        let model = super::bondgraph::shown_model(&self.core);
+        let modes = modes_at(model, &snap).map_err(|e| e.to_string());
+        self.modes.shown = Some(Shown {
+            t: snap.t,
+            params: self.core.params().clone(),
+            modes,
+        });
+    }
+
+    fn modes_ui(&mut self, ui: &mut egui::Ui) {
+        self.modes_now();
+        let Some(shown) = &self.modes.shown else {
+            return;
+        };
+        let at = match &shown.modes {
+            Ok(at) => at.clone(),
+            Err(e) => {
+                ui.colored_label(colors::ERROR, format!("no modes at this instant: {e}"));
+                return;
+            }
+        };
+        let when = if self.core.playback.cursor.is_some() {
+            "at the cursor"
+        } else if self.core.playback.playing {
+            "live"
+        } else {
+            "at the present"
+        };
+        ui.horizontal_wrapped(|ui| {
+            ui.heading(format!("Modes at t = {} ms", fixed(at.t * 1e3, 1)));
+            ui.label(format!(
+                "({when}; piston {}, damper {})",
+                friction_name(at.friction),
+                if at.damper { "on" } else { "off" }
+            ));
+        });
+        if at.friction == hydropos_core::model::Friction::Stuck {
+            ui.label("The piston is stuck: z and v_z are held, as the hybrid model holds them.");
+        }
+        pole_map::pole_map(ui, &at.modes, self.animated_index(&at));
+        ui.add_space(4.0);
+        let chosen = self.modes_table(ui, &at);
+        if let Some(choice) = chosen {
+            self.choose_animation(&at, choice);
+        }
+        ui.add_space(6.0);
+        ui.label(RichText::new("Along the run (click: show that instant)").strong());
+        if let Some(t) = strip::strip(ui, &self.core.run.modes, self.core.shown_time()) {
+            self.push(Command::SetCursor(t));
+        }
+        if let Some((t, e)) = &self.core.run.modes.failed {
+            ui.colored_label(
+                colors::ERROR,
+                format!(
+                    "the modes at t = {} ms could not be found: {e}",
+                    fixed(t * 1e3, 1)
+                ),
+            );
+        }
+    }
+
+    /// The index (in `at.modes`) of the mode animated, if it is one of the modes shown.
+    fn animated_index(&self, at: &ModesAt) -> Option<usize> {
+        let a = self.modes.animation.as_ref()?;
+        at.modes
+            .iter()
+            .position(|m| m.re == a.mode.re && m.im == a.mode.im)
+    }
+
+    /// The table; returns the row whose ▶ / ■ was pressed (Some(None): stop).
+    fn modes_table(&mut self, ui: &mut egui::Ui, at: &ModesAt) -> Option<Option<usize>> {
+        let animated = self.animated_index(at);
+        let mut pressed = None;
+        egui::Grid::new("modes_table")
+            .striped(true)
+            .num_columns(5)
+            .spacing([8.0, 4.0])
+            .show(ui, |ui| {
+                for h in ["", "mode and what it is made of", "f", "ζ", "τ"] {
+                    ui.label(RichText::new(h).strong());
+                }
+                ui.end_row();
+                for i in table_order(&at.modes) {
+                    let m = &at.modes[i];
+                    if is_fast(m) {
+                        continue;
+                    }
+                    let on = animated == Some(i);
+                    let button = if on { "■" } else { "▶" };
+                    if ui
+                        .add(egui::Button::new(
+                            RichText::new(button).color(mode_colour(m)),
+                        ))
+                        .on_hover_text(if on {
+                            "stop the animation"
+                        } else {
+                            "animate this mode's shape in the cutaway"
+                        })
+                        .clicked()
+                    {
+                        pressed = Some(if on { None } else { Some(i) });
+                    }
+                    ui.vertical(|ui| {
+                        ui.set_max_width(NAME_WIDTH);
+                        ui.add(egui::Label::new(&m.name).wrap());
+                        participation_bar(ui, m);
+                    });
+                    ui.label(RichText::new(freq_text(m)).strong());
+                    ui.label(fixed(m.zeta, 3));
+                    ui.label(fmt_tau(m.tau_s));
+                    ui.end_row();
+                }
+            });
+        let fast: Vec<&Mode> = at.modes.iter().filter(|m| is_fast(m)).collect();
+        if !fast.is_empty() {
+            let names: Vec<&str> = fast.iter().map(|m| m.name.as_str()).collect();
+            ui.label(format!(
+                "and {} real mode{} faster than {} 1/s (τ under 10 µs, gone before a plot shows it): {}",
+                fast.len(),
+                if fast.len() == 1 { "" } else { "s" },
+                pole_map::decade_label(FAST_RATE),
+                names.join(", ")
+            ));
+        }
+        pressed
+    }
+
+    /// Starts or stops the animation of a mode; starting pauses the run (the swing is about
+    /// the state shown).
+    fn choose_animation(&mut self, at: &ModesAt, choice: Option<usize>) {
+        match choice {
+            None => self.modes.animation = None,
+            Some(i) => {
+                self.push(Command::Pause);
+                let now = self.wall_now();
+                self.modes.animation = Some(ModeAnimation::new(
+                    at.modes[i].clone(),
+                    self.core.snapshot(),
+                    now,
+                ));
+            }
+        }
+    }
+}
+
+/// The width of the table's name column (names wrap; the bar is as wide) [points].
+const NAME_WIDTH: f32 = 150.0;
+/// The panel's width: 30 % of the window within these \[points\].
+const PANEL_MIN: f32 = 380.0;
+const PANEL_MAX: f32 = 520.0;
+
+/// The largest shares of a mode as a bar of its states' families and their symbols.
+fn participation_bar(ui: &mut egui::Ui, m: &Mode) {
+    let mut shares: Vec<(&str, f64)> = m.participation.clone();
+    shares.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let (rect, resp) = ui.allocate_exact_size(egui::vec2(NAME_WIDTH, 14.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let mut x = rect.left();
+    for (sym, s) in &shares {
+        let w = (*s as f32).clamp(0.0, 1.0) * rect.width();
+        let r = egui::Rect::from_min_size(egui::pos2(x, rect.top()), egui::vec2(w, rect.height()));
+        painter.rect_filled(r, 0.0, colors::MODE_FAMILIES[naming::family(sym)]);
+        if w > 34.0 {
+            painter.text(
+                r.center(),
+                egui::Align2::CENTER_CENTER,
+                *sym,
+                egui::FontId::proportional(11.0),
+                colors::MARK_NUMBER,
+            );
+        }
+        x += w;
+    }
+    let text: Vec<String> = shares
+        .iter()
+        .filter(|(_, s)| *s >= 0.005)
+        .map(|(sym, s)| format!("{sym} {} %", fixed(s * 100.0, 0)))
+        .collect();
+    resp.on_hover_text(text.join(", "));
+}

@@ -1,0 +1,150 @@
+//! The Modes panel (O) and the mode animation in the window (issue 22), under egui_kittest:
+//! the panel lists what `hydropos modes --at t` lists, the strip follows the run, and the
+//! animation swings the drawn piston at the shown rate.
+// A test that cannot go on fails with its message: unwrapping is its way to say so.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+use common::{run, stderr, text};
+
+use std::cell::Cell;
+use std::rc::Rc;
+
+use eframe::egui;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use hydropos::app::ui::modes::{freq_text, is_fast, table_order};
+use hydropos::app::{AppCore, HydroUi};
+use hydropos::model::geometry::Target;
+use hydropos::model::Params;
+
+const FILE: &str = "paper_no_damper.toml";
+
+/// The window played to `t` of `FILE` and paused there (as `--at t`), its wall clock in the
+/// test's hands.
+fn paused_at(t: f64) -> (Harness<'static, HydroUi>, Rc<Cell<f64>>) {
+    let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    core.start_at(&hydropos::scenario::builtin(FILE).unwrap(), t)
+        .unwrap();
+    let mut app = HydroUi::new(core);
+    let clock = Rc::new(Cell::new(100.0));
+    let c = clock.clone();
+    app.wall_clock = Some(Box::new(move || c.get()));
+    let h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app);
+    (h, clock)
+}
+
+fn open_panel(h: &mut Harness<'static, HydroUi>) {
+    h.run_steps(2);
+    h.key_press(egui::Key::O);
+    h.run_steps(3);
+    assert!(h.state().modes.open, "O opens the panel");
+}
+
+#[test]
+fn the_panel_at_t_lists_what_modes_at_t_lists() {
+    let t = 0.05;
+    let o = run(&[
+        "modes",
+        "--scenario",
+        &format!("assets/scenarios/{FILE}"),
+        "--at",
+        "0.05",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cli: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    let cli_modes = cli["modes"].as_array().unwrap();
+
+    let (mut h, _) = paused_at(t);
+    open_panel(&mut h);
+    let shown = h.state().modes.modes().expect("modes shown").clone();
+    assert!((shown.t - t).abs() < 1e-12);
+    assert_eq!(cli["friction"], "sliding-");
+    assert_eq!(shown.modes.len(), cli_modes.len(), "every eigenvalue");
+    for (m, c) in shown.modes.iter().zip(cli_modes) {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-9);
+        assert!(close(m.re, c["re"].as_f64().unwrap()), "{} vs {c}", m.re);
+        assert!(close(m.im, c["im"].as_f64().unwrap()), "{} vs {c}", m.im);
+        assert_eq!(m.name, c["name"].as_str().unwrap());
+    }
+    // each mode's row: its name and frequency are on screen; the fast real ones in a line
+    for i in table_order(&shown.modes) {
+        let m = &shown.modes[i];
+        if is_fast(m) {
+            continue;
+        }
+        assert!(
+            h.query_by_label(&freq_text(m)).is_some(),
+            "no row shows {}",
+            freq_text(m)
+        );
+        assert!(
+            h.query_by_label(&m.name).is_some(),
+            "no row names {}",
+            m.name
+        );
+    }
+    assert!(h.query_by_label("Modes at t = 50.0 ms").is_some());
+    // the strip holds the run's linearisations up to t, one a millisecond
+    let along = &h.state().core.run.modes;
+    assert_eq!(along.points().len(), 51, "0 … 50 ms");
+    assert!((along.points().last().unwrap().at.t - t).abs() < 1e-9);
+}
+
+#[test]
+fn the_mode_animation_swings_the_drawn_piston_at_the_shown_rate() {
+    let (mut h, clock) = paused_at(0.05);
+    open_panel(&mut h);
+    let z0 = h.state().core.snapshot().state.z;
+    // the positioning loop's row: its ▶ button is the one left of its name
+    let shown = h.state().modes.modes().unwrap().clone();
+    let (k, loop_mode) = table_order(&shown.modes)
+        .into_iter()
+        .filter(|&i| !is_fast(&shown.modes[i]))
+        .enumerate()
+        .find(|(_, i)| shown.modes[*i].name.starts_with("positioning loop"))
+        .map(|(k, i)| (k, shown.modes[i].clone()))
+        .expect("the positioning loop's mode mid-move");
+    let buttons: Vec<_> = h.query_all_by_label("▶").collect();
+    buttons[k].click();
+    h.run_steps(2);
+    let a = h.state().modes.animation.as_ref().expect("animating");
+    assert_eq!(a.mode.im, loop_mode.im);
+    let started = a.started;
+    let caption = a.caption();
+    assert!(
+        caption.contains("positioning loop") && caption.contains("slower"),
+        "the caption says which mode and how it is shown: {caption}"
+    );
+    let z_at = |h: &mut Harness<'static, HydroUi>, wall: f64| {
+        clock.set(started + wall);
+        h.run_steps(1);
+        h.state().drawn_snapshot().state.z - z0
+    };
+    let (d0, d1, d2, d3, d4) = (
+        z_at(&mut h, 0.0),
+        z_at(&mut h, 0.25),
+        z_at(&mut h, 0.5),
+        z_at(&mut h, 0.75),
+        z_at(&mut h, 1.25),
+    );
+    // one swing a second: opposite after half a second, back after a whole one
+    let amplitude = d0.hypot(d1);
+    assert!(amplitude > 1e-3, "the piston swings visibly: {amplitude} m");
+    assert!(
+        (d0 + d2).abs() < 1e-9 && (d1 + d3).abs() < 1e-9,
+        "{d0} {d1} {d2} {d3}"
+    );
+    assert!((d1 - d4).abs() < 1e-9, "{d1} {d4}");
+    // the run itself stays where it was
+    assert_eq!(h.state().core.snapshot().state.z, z0);
+    assert!(!h.state().core.playback.playing);
+    // playing on ends the animation
+    h.key_press(egui::Key::Space);
+    h.run_steps(2);
+    assert!(h.state().modes.animation.is_none());
+}
