@@ -717,3 +717,77 @@ fn connect_streams_the_run_to_a_running_viewer() {
     }
     assert!(a.entity("scene/piston").is_some() && a.entity("docs/params").is_some());
 }
+
+/// The recording carries the modes along the run (issue 22): each tracked oscillating mode's
+/// frequency and ζ a millisecond, equal to `hydropos modes --at t`, and the pole map at the
+/// end, laid out in the blueprint's tabs.
+#[test]
+fn the_recording_carries_the_modes_along_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let out = simulate("paper_no_damper.toml", &["--record", rrd.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let rb = read_rrd(&rrd).unwrap();
+    let freq: Vec<&String> = rb
+        .entities
+        .keys()
+        .filter(|k| k.starts_with("modes/freq_hz/"))
+        .collect();
+    assert!(
+        freq.iter().any(|k| k.contains("chambers")),
+        "a chamber mode's series: {freq:?}"
+    );
+    for k in &freq {
+        let zeta = k.replace("freq_hz", "zeta");
+        assert_eq!(
+            rb.series(k).len(),
+            rb.series(&zeta).len(),
+            "{k} and {zeta} side by side"
+        );
+    }
+    // at 100 ms every oscillating mode `modes --at` lists is in a series, at that instant
+    let o = run(&[
+        "modes",
+        "--scenario",
+        &scenario("paper_no_damper.toml"),
+        "--at",
+        "0.1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let at_100: Vec<f64> = freq
+        .iter()
+        .filter_map(|k| {
+            rb.series(k)
+                .iter()
+                .find(|(t, _)| (t - 0.1).abs() < 1e-9)
+                .map(|p| p.1)
+        })
+        .collect();
+    let listed: Vec<f64> = v["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["freq_hz"].as_f64().unwrap())
+        .filter(|f| *f > 0.0)
+        .collect();
+    assert_eq!(at_100.len(), listed.len(), "{at_100:?} vs {listed:?}");
+    for f in &listed {
+        assert!(
+            at_100.iter().any(|g| (g - f).abs() <= 1e-9 * f),
+            "{f} Hz not recorded at 0.1 s: {at_100:?}"
+        );
+    }
+    // the chamber modes along the whole run: one point a millisecond
+    let longest = freq.iter().map(|k| rb.series(k).len()).max().unwrap();
+    assert!(longest >= 290, "{longest} points");
+    let map = rb
+        .entity("modes/pole_map")
+        .expect("the pole map at the end");
+    assert!(
+        map.components.iter().any(|c| c.contains("positions")),
+        "{:?}",
+        map.components
+    );
+}

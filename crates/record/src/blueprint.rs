@@ -1,8 +1,9 @@
-//! The layout a recording opens with: the 3D view beside the plots.
+//! The layout a recording opens with: the 3D view beside the plots; the logs, documents,
+//! quality factors and modes in tabs under the 3D view.
 
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Horizontal, Spatial3DView, Tabs, TextDocumentView, TextLogView,
-    TimeSeriesView, Vertical,
+    Blueprint, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextDocumentView,
+    TextLogView, TimeSeriesView, Vertical,
 };
 
 use super::signals;
@@ -32,6 +33,15 @@ pub fn layout() -> Blueprint {
                 .with_contents(["/docs/scenario"])
                 .into(),
             series("Quality factors", &["/quality/**"]),
+            // the modes along the run (issue 22): frequency, damping, the pole map at the end
+            series(
+                "Mode frequencies [Hz]",
+                &[&format!("/{}/**", super::modes::FREQ)],
+            ),
+            series("Mode damping ζ", &[&format!("/{}/**", super::modes::ZETA)]),
+            Spatial2DView::new("Pole map (symlog Re λ → , f ↑)")
+                .with_contents([format!("/{}", super::modes::POLE_MAP)])
+                .into(),
         ])
         .into(),
     ])

@@ -19,6 +19,8 @@ mod blueprint;
 mod documents;
 pub mod handshake;
 mod measured;
+// The modes along the run (issue 22).
+pub mod modes;
 mod paths;
 pub mod readback;
 mod run_sink;
@@ -379,6 +381,7 @@ impl Recorder {
     /// branch): a `controls/log` entry at `t`. What was recorded after `t` (up to
     /// `discarded_to`) stays in the file; the samples from `t` on are the branch's.
     pub fn branch(&mut self, t: f64, discarded_to: f64) {
+        self.pending.branches.push((self.pending.samples.len(), t));
         self.pending.texts.push((
             t,
             "controls/log".into(),

@@ -29,6 +29,8 @@ pub(super) struct Batch {
     pub(super) markers: Vec<(f64, f64)>,
     pub(super) moves: Vec<Move>,
     pub(super) params: Vec<ParamChange>,
+    /// Branches: (the number of `samples` before it, the time the run goes on from \[s\]).
+    pub(super) branches: Vec<(usize, f64)>,
 }
 
 /// A parameter set in use from `t` on (the worker builds its meshes).
@@ -44,6 +46,7 @@ impl Batch {
             && self.markers.is_empty()
             && self.moves.is_empty()
             && self.params.is_empty()
+            && self.branches.is_empty()
     }
 }
 
@@ -112,7 +115,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
             return;
         }
     };
-    let mut w = Worker::new(rec, file, scene, status, failed);
+    let mut w = Worker::new(rec, file, scene, status, failed, &params);
     // The documents and the scene go first (while the run starts), flushed at
     // once so that even a run killed early leaves them.
     let r = (|| -> Result<(), LogError> {
@@ -150,6 +153,8 @@ struct Worker {
     /// Simulated time up to which the last successful flush wrote everything.
     t_safe: Option<f64>,
     scene: scene::SceneLog,
+    /// The modes along the run (issue 22).
+    modes: super::modes::ModesLog,
 }
 
 impl Worker {
@@ -159,6 +164,7 @@ impl Worker {
         scene: Arc<SceneMeshes>,
         status: Arc<Mutex<RecordStatus>>,
         failed: Arc<AtomicBool>,
+        params: &Params,
     ) -> Self {
         Self {
             rec,
@@ -170,6 +176,7 @@ impl Worker {
             last_controls: vec![None; signals::controls().len()],
             t_safe: None,
             scene: scene::SceneLog::new(scene),
+            modes: super::modes::ModesLog::new(params),
         }
     }
 
@@ -208,6 +215,9 @@ impl Worker {
             }
         }
         if !self.failed.load(Ordering::Relaxed) {
+            if let Err(e) = self.modes.finish(&self.rec) {
+                self.fail(&e);
+            }
             if let Err(e) = self.scene.finish(&self.rec) {
                 self.fail(&e);
             }
@@ -335,6 +345,31 @@ impl Worker {
         Ok(())
     }
 
+    /// Feeds the batch's samples to the modes in their order, with its branches (by their
+    /// place among the samples) and parameter changes (by time), and logs what they found.
+    fn write_modes(&mut self, b: &Batch) -> Result<(), LogError> {
+        let mut params = b.params.iter().peekable();
+        let mut branches = b.branches.iter().peekable();
+        for (i, s) in b.samples.iter().enumerate() {
+            while let Some(&&(_, t)) = branches.peek().filter(|(k, _)| *k <= i) {
+                self.modes.branch(t);
+                branches.next();
+            }
+            while let Some(pc) = params.peek().filter(|pc| pc.t <= s.t) {
+                self.modes.params(&pc.params);
+                params.next();
+            }
+            self.modes.sample(s);
+        }
+        for &(_, t) in branches {
+            self.modes.branch(t);
+        }
+        for pc in params {
+            self.modes.params(&pc.params);
+        }
+        self.modes.log_new(&self.rec)
+    }
+
     fn write(&mut self, b: &Batch) -> Result<(), LogError> {
         if !b.samples.is_empty() {
             let times = TimeColumn::new_duration_secs(TIMELINE, b.samples.iter().map(|s| s.t));
@@ -358,6 +393,7 @@ impl Worker {
             log_params(&self.rec, pc.t, &pc.params)?;
         }
         self.scene.log_batch(&self.rec, rest)?;
+        self.write_modes(b)?;
         for (t, path, text) in &b.texts {
             self.rec.set_duration_secs(TIMELINE, *t);
             self.rec
