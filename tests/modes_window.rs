@@ -148,3 +148,107 @@ fn the_mode_animation_swings_the_drawn_piston_at_the_shown_rate() {
     h.run_steps(2);
     assert!(h.state().modes.animation.is_none());
 }
+
+/// The oscillating mode `modes --at` finds at `t` of the ringing lesson whose name starts
+/// with `name`: (f [Hz], ζ).
+fn lesson_mode(t: f64, name: &str) -> (f64, f64) {
+    let o = run(&[
+        "modes",
+        "--scenario",
+        "assets/scenarios/lesson_ringing.toml",
+        "--at",
+        &t.to_string(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    let m = v["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["name"].as_str().unwrap().starts_with(name))
+        .unwrap_or_else(|| panic!("no {name} mode at {t}: {v}"));
+    (m["freq_hz"].as_f64().unwrap(), m["zeta"].as_f64().unwrap())
+}
+
+/// "Why does the pressure ring?" (issue 22, item 7): its pauses open the Modes panel and
+/// animate the mode they talk about, and its captions say the modes' own numbers.
+#[test]
+fn the_ringing_lesson_shows_the_modes_it_talks_about() {
+    let sc = hydropos::scenario::builtin("lesson_ringing.toml").unwrap();
+    let said = |t: f64| -> String {
+        sc.cues
+            .iter()
+            .find(|c| c.t == t && c.caption.is_some())
+            .and_then(|c| c.caption.clone())
+            .unwrap()
+    };
+    for c in sc.cues.iter().filter_map(|c| c.caption.as_ref()) {
+        assert!(c.chars().count() <= 110, "fits a clip's caption line: {c}");
+    }
+    // the captions' numbers are the model's
+    let (f2, z2) = lesson_mode(0.003, "chamber pressure p2");
+    assert!(said(0.003).contains(&format!("{:.2} kHz, ζ {:.3}", f2 / 1e3, z2)));
+    let (f1, _) = lesson_mode(0.05, "chamber pressure p1");
+    let (fl, _) = lesson_mode(0.05, "positioning loop");
+    assert!(said(0.05).contains(&format!("{:.2} kHz", f1 / 1e3)), "{f1}");
+    assert!(said(0.05).contains(&format!("{fl:.1} Hz")), "{fl}");
+    let (fs, _) = lesson_mode(0.653, "damper spool");
+    assert!(said(0.653).contains(&format!("{fs:.0} Hz")), "{fs}");
+
+    let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    core.play_scenario(&sc).unwrap();
+    core.push(hydropos::app::Command::SetTimeScale(2));
+    let mut app = HydroUi::new(core);
+    let clock = Rc::new(Cell::new(0.0));
+    let c = clock.clone();
+    app.wall_clock = Some(Box::new(move || {
+        c.set(c.get() + 1.0 / 60.0);
+        c.get()
+    }));
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app);
+    // plays from pause to pause (Space goes on), noting what each shows
+    let mut seen = Vec::new();
+    for _ in 0..3000 {
+        h.run_steps(1);
+        let s = h.state();
+        if let Some(t) = s.core.lesson_paused_at() {
+            let animated = s.modes.animation.as_ref().map(|a| a.mode.name.clone());
+            seen.push((t, s.modes.open, animated));
+            if t >= 0.653 {
+                break;
+            }
+            h.key_press(egui::Key::Space);
+        }
+    }
+    let at = |t: f64| {
+        seen.iter()
+            .find(|(u, _, _)| (u - t).abs() < 1e-12)
+            .unwrap_or_else(|| panic!("no pause at {t}: {seen:?}"))
+            .clone()
+    };
+    assert_eq!(
+        at(0.0).1,
+        false,
+        "the panel stays shut until the lesson asks"
+    );
+    let (_, open, animated) = at(0.003);
+    assert!(open);
+    assert!(
+        animated
+            .as_deref()
+            .unwrap()
+            .starts_with("chamber pressure p2"),
+        "{animated:?}"
+    );
+    let (_, open, animated) = at(0.05);
+    assert!(
+        open && animated.is_none(),
+        "a pause that shows the panel only"
+    );
+    let (_, _, animated) = at(0.653);
+    assert_eq!(animated.as_deref(), Some("damper spool"));
+}

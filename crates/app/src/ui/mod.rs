@@ -285,6 +285,7 @@ impl HydroUi {
         self.last_wall = Some(now);
         let started = crate::frame_stats::thread_cpu();
         crate::frame_stats::timed(&mut self.frame_parts.sim, || self.core.frame(dt));
+        self.lesson_modes();
         if self.theme_applied.is_none() {
             install_fonts(ui.ctx());
         }

@@ -472,6 +472,8 @@ mod tests {
             t: 0.045,
             caption: Some("look".into()),
             pause: false,
+            show_modes: false,
+            animate_mode: None,
         }];
         assert_eq!(at(&cues, 0.06).as_deref(), Some("look"));
         assert_eq!(at(&cues, 0.045).as_deref(), Some("look"));

@@ -14,6 +14,8 @@
 //! # damper = true           # optional
 //! # caption = "valve I opens: watch chamber 1 drain"   # optional: the caption line from t on
 //! # pause = true            # optional: the window pauses here (batch runs ignore it)
+//! # show_modes = true       # optional, with a pause: the window opens its Modes panel
+//! # animate_mode = "p2"     # optional, with a pause: and animates the mode p2 rings in most
 //! ```
 //!
 //! An event may carry only a caption and/or a pause (no control change): a guided lesson.
@@ -101,6 +103,12 @@ pub struct Cue {
     pub t: f64,
     pub caption: Option<String>,
     pub pause: bool,
+    /// At the pause the window opens its Modes panel (issue 22).
+    pub show_modes: bool,
+    /// At the pause the window animates the oscillating mode in which this state (a symbol
+    /// of `analysis::modes::naming::SYMBOLS`, "p2") or this family of states (of `FAMILIES`,
+    /// "damper spool") takes the largest share.
+    pub animate_mode: Option<String>,
 }
 
 /// The longest caption allowed \[characters\]: a caption is read from the back of a room, at
@@ -138,6 +146,9 @@ struct RawEvent {
     caption: Option<String>,
     #[serde(default)]
     pause: bool,
+    #[serde(default)]
+    show_modes: bool,
+    animate_mode: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -253,6 +264,31 @@ impl Scenario {
             if let Some(why) = e.caption.as_deref().and_then(caption_problem) {
                 return Err(err(event_line(k), format!("`caption` {why}")));
             }
+            if let Some(f) = &e.animate_mode {
+                use crate::analysis::modes::naming::{FAMILIES, SYMBOLS};
+                if !SYMBOLS.contains(&f.as_str()) && !FAMILIES.contains(&f.as_str()) {
+                    let quoted = |v: &[&str]| {
+                        v.iter()
+                            .map(|f| format!("{f:?}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    };
+                    return Err(err(
+                        event_line(k),
+                        format!(
+                            "`animate_mode` = {f:?} is neither a state nor a family of modes: a state ({}) or a family ({})",
+                            quoted(&SYMBOLS),
+                            quoted(&FAMILIES)
+                        ),
+                    ));
+                }
+            }
+            if (e.show_modes || e.animate_mode.is_some()) && !e.pause {
+                return Err(err(
+                    event_line(k),
+                    "`show_modes` and `animate_mode` need `pause = true`: the Modes panel shows the paused instant".into(),
+                ));
+            }
         }
         // stable sorts: events at one instant keep their file order
         let mut cues: Vec<Cue> = raw
@@ -263,6 +299,8 @@ impl Scenario {
                 t: e.t,
                 caption: e.caption.as_ref().map(|c| c.trim().to_string()),
                 pause: e.pause,
+                show_modes: e.show_modes || e.animate_mode.is_some(),
+                animate_mode: e.animate_mode.clone(),
             })
             .collect();
         cues.sort_by(|a, b| a.t.total_cmp(&b.t));
@@ -340,6 +378,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
     (
         "lesson_paper.toml",
         include_str!("../../../../assets/scenarios/lesson_paper.toml"),
+    ),
+    (
+        "lesson_ringing.toml",
+        include_str!("../../../../assets/scenarios/lesson_ringing.toml"),
     ),
 ];
 

@@ -33,6 +33,8 @@ pub struct ModesPanel {
     /// The modes last found, and the time and parameters they were found for (paused, they
     /// are not found again each frame).
     shown: Option<Shown>,
+    /// The lesson pause whose Modes cues were applied (once per pause).
+    lesson_applied: Option<f64>,
 }
 
 struct Shown {
@@ -89,7 +91,69 @@ pub fn freq_text(m: &Mode) -> String {
     }
 }
 
+/// The oscillating mode in which `which` — a state's symbol ("p2") or a family of states
+/// ([`naming::FAMILIES`], "damper spool") — takes the largest share.
+pub fn mode_of(modes: &[Mode], which: &str) -> Option<usize> {
+    let family = naming::FAMILIES.iter().position(|f| *f == which);
+    let share = |m: &Mode| -> f64 {
+        m.participation
+            .iter()
+            .filter(|(s, _)| *s == which || Some(naming::family(s)) == family)
+            .map(|p| p.1)
+            .sum()
+    };
+    (0..modes.len())
+        .filter(|&i| modes[i].freq_hz > 0.0)
+        .max_by(|&a, &b| share(&modes[a]).total_cmp(&share(&modes[b])))
+        .filter(|&i| share(&modes[i]) > 0.0)
+}
+
 impl HydroUi {
+    /// A lesson's pause that shows the modes (`show_modes`, `animate_mode`): the panel
+    /// opens and the family's mode swings in the cutaway, once per pause.
+    pub(super) fn lesson_modes(&mut self) {
+        let Some(t) = self.core.lesson_paused_at() else {
+            self.modes.lesson_applied = None;
+            return;
+        };
+        if self.modes.lesson_applied == Some(t) {
+            return;
+        }
+        self.modes.lesson_applied = Some(t);
+        let cues: Vec<_> = self
+            .core
+            .lesson
+            .active()
+            .iter()
+            .filter(|c| c.t == t && c.show_modes)
+            .cloned()
+            .collect();
+        if cues.is_empty() {
+            return;
+        }
+        self.modes.open = true;
+        let Some(which) = cues.iter().find_map(|c| c.animate_mode.clone()) else {
+            return;
+        };
+        let snap = self.core.snapshot();
+        let found = modes_at(super::bondgraph::shown_model(&self.core), &snap);
+        match found {
+            Ok(at) => match mode_of(&at.modes, &which) {
+                Some(i) => {
+                    self.modes.animation =
+                        Some(ModeAnimation::new(at.modes[i].clone(), snap, self.wall_now()));
+                }
+                None => self.core.say(
+                    format!(
+                        "the lesson asks for the mode of {which}, but no oscillating mode holds it at t = {t:.4} s"
+                    ),
+                    false,
+                ),
+            },
+            Err(e) => self.core.say(format!("no modes at t = {t:.4} s: {e}"), true),
+        }
+    }
+
     /// The Modes panel at the right of the window (docked: it covers nothing).
     pub(super) fn modes_panel(&mut self, ui: &mut egui::Ui) {
         if !self.modes.open {
