@@ -3,6 +3,7 @@
 mod bondgraph;
 mod common;
 mod fit;
+mod fmu;
 mod measured;
 mod modes;
 mod record;
@@ -93,6 +94,9 @@ pub enum Command {
     /// The amplitude spectrum of a signal of a run or a measurement over a window, its peaks
     /// and the damped modes fitted to it (matrix pencil).
     Spectrum(spectrum::SpectrumArgs),
+    /// Write the cylinder as an FMI 3.0 co-simulation FMU (for FMPy, OpenModelica, Simulink,
+    /// Dymola, ...; docs/fmu_python.md).
+    Fmu(fmu::FmuArgs),
 }
 
 /// Runs the parsed command.
@@ -106,6 +110,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Fit(a)) => fit::run(a),
         Some(Command::Modes(a)) => modes::run(a),
         Some(Command::Spectrum(a)) => spectrum::run(a),
+        Some(Command::Fmu(a)) => fmu::run(a),
         None => {
             let scenario = match &cli.scenario {
                 Some(f) => Some(hydropos_core::scenario::Scenario::load(f)?),

@@ -44,3 +44,80 @@ impl Controls {
         }
     }
 }
+
+/// What kind of value a control takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlKind {
+    /// Open or closed, connected or not.
+    Switch,
+    /// An angle \[deg\].
+    AngleDeg,
+}
+
+/// One of the operator's controls: its name (a scenario event's key, the FMU's input), kind
+/// and meaning. The FMU's inputs are generated from [`CONTROL_SPECS`].
+#[derive(Debug, Clone, Copy)]
+pub struct ControlSpec {
+    pub name: &'static str,
+    pub kind: ControlKind,
+    pub what: &'static str,
+    /// Its value in a set of controls (a switch as 0 or 1).
+    pub read: fn(&Controls) -> f64,
+    /// Sets it (a switch is on for a value other than 0).
+    pub write: fn(&mut Controls, f64),
+}
+
+/// Every control, in the order of [`Controls`]' fields.
+pub const CONTROL_SPECS: [ControlSpec; 4] = [
+    ControlSpec {
+        name: "valve_1",
+        kind: ControlKind::Switch,
+        what: "Control shutoff valve I is open (drains the left group, targets 1 and 2).",
+        read: |c| f64::from(u8::from(c.valve_1)),
+        write: |c, v| c.valve_1 = v != 0.0,
+    },
+    ControlSpec {
+        name: "valve_2",
+        kind: ControlKind::Switch,
+        what: "Control shutoff valve II is open (drains the right group, targets 3 and 4).",
+        read: |c| f64::from(u8::from(c.valve_2)),
+        write: |c, v| c.valve_2 = v != 0.0,
+    },
+    ControlSpec {
+        name: "sleeve_deg",
+        kind: ControlKind::AngleDeg,
+        what: "Sleeve angle; detents at 0/180 (targets 1, 3) and 90/270 (targets 2, 4).",
+        read: |c| c.sleeve_deg,
+        write: |c, v| c.sleeve_deg = v,
+    },
+    ControlSpec {
+        name: "damper",
+        kind: ControlKind::Switch,
+        what: "The damper (spool valve and accumulator, Fig. 8) is connected.",
+        read: |c| f64::from(u8::from(c.damper)),
+        write: |c, v| c.damper = v != 0.0,
+    },
+];
+
+#[cfg(test)]
+mod table_tests {
+    use super::*;
+
+    #[test]
+    fn every_control_is_read_and_written_by_its_row() {
+        let mut c = Controls {
+            valve_1: false,
+            valve_2: false,
+            sleeve_deg: 0.0,
+            damper: false,
+        };
+        for (k, spec) in CONTROL_SPECS.iter().enumerate() {
+            (spec.write)(&mut c, 1.0 + k as f64);
+            assert_ne!((spec.read)(&c), 0.0, "{}", spec.name);
+        }
+        assert_eq!(
+            (c.valve_1, c.valve_2, c.sleeve_deg, c.damper),
+            (true, true, 3.0, true)
+        );
+    }
+}

@@ -107,6 +107,12 @@ macro_rules! params {
             pub fn get(&self, id: ParamId) -> f64 {
                 match id { $( ParamId::$name => self.$name, )* }
             }
+            /// Sets a scalar parameter without checking it: for a caller that sets several
+            /// and then calls [`Params::validate`] once (the FMU's parameters, whose relations,
+            /// like p_z < p0, hold only for the whole set).
+            pub fn set_unchecked(&mut self, id: ParamId, v: f64) {
+                *self.get_mut(id) = v;
+            }
             fn get_mut(&mut self, id: ParamId) -> &mut f64 {
                 match id { $( ParamId::$name => &mut self.$name, )* }
             }
