@@ -39,6 +39,9 @@ const LAYERS: &[(&str, &[&str])] = &[
             "hydropos-palette",
         ],
     ),
+    // the FMU's shared library and the Python module: thin layers over the core alone
+    ("hydropos-fmu", &["hydropos-core"]),
+    ("hydropos-python", &["hydropos-core"]),
 ];
 
 /// Crates the model's layer must not pull in, however deep.
@@ -131,32 +134,36 @@ fn the_core_holds_no_gpu_window_plotting_or_rerun_crate() {
             .unwrap_or_default();
         graph.entry(name).or_default().extend(list);
     }
-    // From the core: a workspace crate through its manifest's non-optional dependencies (the
-    // core asks for no features), every other crate through the lock (more than it may use).
-    let mut seen = BTreeSet::new();
-    let mut todo = vec!["hydropos-core".to_string()];
-    while let Some(c) = todo.pop() {
-        if !seen.insert(c.clone()) {
-            continue;
+    // From the core, the FMU's library and the Python module (each is loaded into another
+    // program: no GPU, window or Rerun in them): a workspace crate through its manifest's
+    // non-optional dependencies (they ask for no features), every other crate through the
+    // lock (more than it may use).
+    for top in ["hydropos-core", "hydropos-fmu", "hydropos-python"] {
+        let mut seen = BTreeSet::new();
+        let mut todo = vec![top.to_string()];
+        while let Some(c) = todo.pop() {
+            if !seen.insert(c.clone()) {
+                continue;
+            }
+            let next: Vec<String> = match members.get(&c) {
+                Some(m) => deps(m)
+                    .into_iter()
+                    .filter(|(_, optional)| !optional)
+                    .map(|(d, _)| d)
+                    .collect(),
+                None => graph.get(&c).cloned().unwrap_or_default(),
+            };
+            todo.extend(next);
         }
-        let next: Vec<String> = match members.get(&c) {
-            Some(m) => deps(m)
-                .into_iter()
-                .filter(|(_, optional)| !optional)
-                .map(|(d, _)| d)
-                .collect(),
-            None => graph.get(&c).cloned().unwrap_or_default(),
-        };
-        todo.extend(next);
-    }
-    for bad in NOT_IN_CORE {
+        for bad in NOT_IN_CORE {
+            assert!(!seen.contains(*bad), "{top}'s dependency tree holds {bad}");
+        }
+        // the walk itself reached the core's real dependencies
         assert!(
-            !seen.contains(*bad),
-            "hydropos-core's dependency tree holds {bad}"
+            seen.contains("nalgebra") && seen.contains("hydropos-palette"),
+            "{top}"
         );
     }
-    // the walk itself reached the core's real dependencies
-    assert!(seen.contains("nalgebra") && seen.contains("hydropos-palette"));
 }
 
 /// The colour constants of the libraries the program draws with: egui's `Color32::WHITE`,

@@ -6,7 +6,6 @@ use anyhow::Context;
 use clap::Args;
 
 use hydropos_core::limits;
-use hydropos_core::model::params::PAPER_TOML;
 use hydropos_core::model::Params;
 
 /// The solver's settings, with their limits (one definition for every command that runs the
@@ -65,11 +64,10 @@ pub struct ParamArgs {
 impl ParamArgs {
     /// The validated parameter set.
     pub fn load(&self) -> anyhow::Result<Params> {
-        let p = match &self.params {
-            Some(path) => Params::load(path, &self.set)?,
-            None => Params::from_toml_str(PAPER_TOML, "assets/params/paper.toml", &self.set)?,
-        };
-        Ok(p)
+        Ok(hydropos_core::export::load_params(
+            self.params.as_deref(),
+            &self.set,
+        )?)
     }
 }
 
@@ -151,32 +149,4 @@ mod tests {
     }
 }
 
-/// A move as the JSON of `simulate` and `sweep` writes it.
-#[derive(serde::Serialize)]
-pub struct JsonMove {
-    pub from: Option<u8>,
-    pub to: u8,
-    pub t_start: f64,
-    pub t_end: f64,
-    /// Whether the piston came to rest (the factors are final); `outcome` says why not.
-    pub settled: bool,
-    pub outcome: hydropos_core::scenario::moves::Outcome,
-    /// null where not defined (a move that did not settle or never travelled); |Δz| always.
-    pub factors: hydropos_core::scenario::moves::ReportedFactors,
-}
-
-/// The moves of a run for the JSON.
-pub fn json_moves(moves: &[hydropos_core::scenario::moves::Move]) -> Vec<JsonMove> {
-    moves
-        .iter()
-        .map(|m| JsonMove {
-            from: m.from,
-            to: m.to,
-            t_start: m.t_start,
-            t_end: m.t_end,
-            settled: m.settled_factors().is_some(),
-            outcome: m.outcome,
-            factors: m.reported_factors(),
-        })
-        .collect()
-}
+pub use hydropos_core::export::json_moves;

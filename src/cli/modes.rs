@@ -52,13 +52,10 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
     let scenario = super::simulate::load_scenario(&a.scenario, a.damper, None)?;
     let d = scenario.duration;
     let within = |name: &str, t: f64| -> anyhow::Result<()> {
-        if !(t.is_finite() && (0.0..=d).contains(&t)) {
-            bail!(
-                "{name} {t} s is not allowed: a time in [0, {d}] s, the run of `{}`",
-                a.scenario.display()
-            );
+        match hydropos_core::export::instant_problem(name, t, d, &a.scenario) {
+            Some(why) => bail!("{why}"),
+            None => Ok(()),
         }
-        Ok(())
     };
     let times = match (a.at, a.from, a.to, a.every) {
         (Some(t), None, None, None) => {
@@ -121,43 +118,7 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
     emit(&text)
 }
 
-/// One mode as the JSON of docs/oscillations.md.
-fn mode_json(m: &Mode, track: Option<usize>) -> Value {
-    let participation: serde_json::Map<String, Value> = m
-        .participation
-        .iter()
-        .map(|(s, v)| (s.to_string(), json!(v)))
-        .collect();
-    let mut v = json!({
-        "re": m.re,
-        "im": m.im,
-        "freq_hz": m.freq_hz,
-        "zeta": m.zeta,
-        // infinite at Re λ = 0: JSON has no infinity, null says "no decay"
-        "tau_s": m.tau_s.is_finite().then_some(m.tau_s),
-        "participation": participation,
-        "name": m.name,
-    });
-    if let (Some(t), Some(o)) = (track, v.as_object_mut()) {
-        o.insert("track".into(), json!(t));
-    }
-    v
-}
-
-fn instant_json(at: &ModesAt, tracks: Option<&[usize]>) -> Value {
-    let modes: Vec<Value> = at
-        .modes
-        .iter()
-        .enumerate()
-        .map(|(k, m)| mode_json(m, tracks.and_then(|t| t.get(k).copied())))
-        .collect();
-    json!({
-        "t": at.t,
-        "friction": friction_name(at.friction),
-        "damper": at.damper,
-        "modes": modes,
-    })
-}
+use hydropos_core::export::instant_json;
 
 /// The largest shares, "p1 0.50, Q_l1 0.47".
 fn top_shares(m: &Mode, n: usize) -> String {

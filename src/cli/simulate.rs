@@ -63,27 +63,7 @@ pub struct SimulateArgs {
     pub measured: Option<PathBuf>,
 }
 
-/// One CSV row of a snapshot: `t`, then the columns of [`hydropos_core::signals::csv_header`] (SI).
-pub fn csv_row(s: &Snapshot) -> String {
-    use std::fmt::Write as _;
-    let mut row = fmt_t(s.t);
-    for c in hydropos_core::signals::csv_columns() {
-        // Writing to a String cannot fail.
-        let _ = write!(row, ",{:.12e}", (c.read)(&s.state));
-    }
-    row
-}
-
-fn fmt_t(t: f64) -> String {
-    // Grid times print without float noise (0.0001, not 0.00010000000000000002).
-    let r = format!("{:.10}", t);
-    let r = r.trim_end_matches('0').trim_end_matches('.');
-    if r.is_empty() {
-        "0".into()
-    } else {
-        r.to_string()
-    }
-}
+pub use hydropos_core::export::{csv_row, fmt_t};
 
 /// The scenario with the command line's overrides.
 pub fn load_scenario(
@@ -91,14 +71,11 @@ pub fn load_scenario(
     damper: Option<Switch>,
     duration: Option<f64>,
 ) -> anyhow::Result<Scenario> {
-    let mut sc = Scenario::load(path)?;
-    if let Some(d) = duration {
-        sc = sc.with_duration(d, "--duration")?;
-    }
-    if let Some(d) = damper {
-        sc.damper = d == Switch::On;
-    }
-    Ok(sc)
+    Ok(hydropos_core::export::load_scenario(
+        path,
+        damper.map(|d| d == Switch::On),
+        duration,
+    )?)
 }
 
 /// The CSV being written: its rows go out in whole lines, and it is settled at the end.

@@ -302,63 +302,13 @@ pub fn json_value(plan: &Plan, rows: &[Row], shares: &[Share]) -> serde_json::Va
     v
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+/// One row per run and move (a failed run: one row with its error).
+pub fn csv_text(plan: &Plan, rows: &[Row]) -> String {
+    hydropos_core::export::sweep_csv(plan, rows)
 }
 
-/// One row per run and move (a failed run: one row with its error).
 /// The text table's column widths of the five factors, in the order of `ROWS`.
 const FACTOR_WIDTHS: [usize; 5] = [9, 10, 9, 9, 10];
-
-pub fn csv_text(plan: &Plan, rows: &[Row]) -> String {
-    let mut out = String::from("run");
-    for n in &plan.names {
-        out.push(',');
-        out.push_str(&csv_field(n));
-    }
-    out.push_str(",move,from,to,t_start,t_end");
-    for f in ROWS.map(|r| r.field) {
-        out.push(',');
-        out.push_str(f);
-    }
-    out.push_str(",error\n");
-    for r in rows {
-        let head = std::iter::once(r.index.to_string())
-            .chain(r.values.iter().map(|v| format!("{v}")))
-            .collect::<Vec<_>>()
-            .join(",");
-        match &r.outcome {
-            Ok(moves) if !moves.is_empty() => {
-                for (k, m) in moves.iter().enumerate() {
-                    // the factors in the header's order: the paper's table's
-                    let factors: String = ROWS
-                        .iter()
-                        .map(|row| match m.factor(row) {
-                            Some(v) => format!(",{v}"),
-                            // not defined: the move did not settle or never travelled
-                            None => ",".into(),
-                        })
-                        .collect();
-                    out.push_str(&format!(
-                        "{head},{},{},{},{},{}{factors},\n",
-                        k + 1,
-                        m.from.map_or(String::new(), |f| f.to_string()),
-                        m.to,
-                        m.t_start,
-                        m.t_end,
-                    ));
-                }
-            }
-            Ok(_) => out.push_str(&format!("{head},,,,,,,,,,,no move\n")),
-            Err(e) => out.push_str(&format!("{head},,,,,,,,,,,{}\n", csv_field(&e.to_string()))),
-        }
-    }
-    out
-}
 
 /// The text report: a table of the runs (a sweep) or the spread of the factors and the
 /// shares within the limits (a tolerance study).

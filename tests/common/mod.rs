@@ -153,3 +153,45 @@ pub fn pieces_to(
     }
     Ok(())
 }
+
+/// The Python that has `modules`: `$HYDROPOS_PYTHON` (scripts/test sets it to its venv under
+/// ~/.cache/hydropos/), else `python3` on PATH. A test that needs it is `#[ignore = "needs …"]`;
+/// a Python without the modules fails it with what to install, it is never skipped.
+pub fn python_with(modules: &[&str]) -> PathBuf {
+    let py =
+        std::env::var_os("HYDROPOS_PYTHON").map_or_else(|| PathBuf::from("python3"), PathBuf::from);
+    let ok = Command::new(&py)
+        .arg("-c")
+        .arg(format!("import {}", modules.join(", ")))
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        ok,
+        "`{}` cannot import {}: run scripts/test (it installs them into a venv under \
+         ~/.cache/hydropos/ and sets HYDROPOS_PYTHON), or pip install them",
+        py.display(),
+        modules.join(", ")
+    );
+    py
+}
+
+/// Runs pytest on `tests/python/FILE` with `python`, the command line named by HYDROPOS_BIN;
+/// fails with pytest's output.
+pub fn pytest(python: &Path, file: &str, env: &[(&str, &std::ffi::OsStr)]) {
+    let mut cmd = Command::new(python);
+    cmd.args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
+        .arg(root().join("tests/python").join(file))
+        .env("HYDROPOS_BIN", BIN)
+        .env("HYDROPOS_ROOT", root())
+        .current_dir(root());
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let o = cmd.output().expect("run pytest");
+    assert!(
+        o.status.success(),
+        "pytest {file} failed:\n{}\n{}",
+        text(&o.stdout),
+        stderr(&o)
+    );
+}

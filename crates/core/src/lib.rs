@@ -10,6 +10,7 @@
 
 pub mod analysis;
 pub mod bondgraph;
+pub mod export;
 pub mod interrupt;
 pub mod limits;
 pub mod measured;

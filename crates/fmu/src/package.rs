@@ -37,8 +37,8 @@ pub fn built_library_name() -> String {
 }
 
 /// Where the FMU's shared library is found: `$HYDROPOS_FMU_LIB`, else beside the running
-/// executable (where `cargo build -p hydropos-fmu` puts it), else in its `deps/` folder (where
-/// cargo puts it when it is built as a dependency of the command line).
+/// executable (where `cargo build -p hydropos-fmu` puts it) or in its `deps/` folder (where
+/// cargo puts it when it is built as a dependency of the command line), the newer of the two.
 pub fn find_library() -> Result<PathBuf, String> {
     if let Some(p) = std::env::var_os("HYDROPOS_FMU_LIB") {
         let p = PathBuf::from(p);
@@ -56,13 +56,20 @@ pub fn find_library() -> Result<PathBuf, String> {
         std::env::current_exe().map_err(|e| format!("cannot find the running program: {e}"))?;
     let dir = exe.parent().unwrap_or(Path::new("."));
     let mut tried = Vec::new();
-    // a test binary runs from deps/, the command line from the profile's folder
+    let mut found: Option<(std::time::SystemTime, PathBuf)> = None;
+    // a test binary runs from deps/, the command line from the profile's folder; where both
+    // hold one, the newer is this build's (the other is left from an earlier build)
     for d in [dir.to_path_buf(), dir.join("deps"), dir.join("..")] {
         let p = d.join(built_library_name());
-        if p.is_file() {
-            return Ok(p);
+        if let Ok(m) = p.metadata().and_then(|m| m.modified()) {
+            if found.as_ref().is_none_or(|(t, _)| m > *t) {
+                found = Some((m, p.clone()));
+            }
         }
         tried.push(p.display().to_string());
+    }
+    if let Some((_, p)) = found {
+        return Ok(p);
     }
     Err(format!(
         "the FMU's shared library {} was not found (looked for {}): build it with `cargo build -p \
