@@ -221,7 +221,8 @@ fn shown_commands() -> Vec<Shown> {
         let text = std::fs::read_to_string(&page).unwrap();
         let (_, blocks) = split_fences(&text);
         for (info, lines) in blocks {
-            if info == "text" || info == "toml" {
+            // python blocks are the Python module's examples (tests/python runs its API)
+            if info == "text" || info == "toml" || info == "python" {
                 continue;
             }
             let mut i = 0;
@@ -283,6 +284,7 @@ fn program_args(s: &Shown) -> (Vec<String>, bool) {
         "bondgraph",
         "modes",
         "spectrum",
+        "fmu",
         "help",
     ];
     let window = !args
