@@ -271,7 +271,7 @@ fn build() -> Vec<Variable> {
             Causality::Output,
             "continuous",
             Some(s.si.symbol),
-            format!("{} ({})", capitalised(s.what), s.label),
+            format!("{} ({})", s.what, s.label),
         );
     }
     push(
@@ -286,14 +286,6 @@ fn build() -> Vec<Variable> {
             .into(),
     );
     out
-}
-
-fn capitalised(s: &str) -> String {
-    let mut c = s.chars();
-    match c.next() {
-        Some(f) => f.to_uppercase().chain(c).collect(),
-        None => String::new(),
-    }
 }
 
 /// Every variable, in value-reference order.
