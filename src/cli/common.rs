@@ -5,6 +5,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 
+/// The moves of a run for the JSON (shared with the Python module).
+pub use hydropos_core::export::json_moves;
 use hydropos_core::limits;
 use hydropos_core::model::Params;
 
@@ -148,5 +150,3 @@ mod tests {
         assert!(limits::frames(10_001, 30.0, 0.05, 10_000).is_err());
     }
 }
-
-pub use hydropos_core::export::json_moves;

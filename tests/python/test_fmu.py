@@ -125,3 +125,16 @@ def test_a_start_position_out_of_range_is_refused(fmu):
         slave.exitInitializationMode()
     assert any("`start_position` = 5 is not a target: it must be 1, 2, 3 or 4" in m for m in logged)
     slave.freeInstance()
+
+
+def test_the_fmus_start_values_are_the_parameter_set_it_was_written_with(tmp_path):
+    path = tmp_path / "light.fmu"
+    hydropos("fmu", "--out", path, "--set", "F_c=50", "--set", "m=2.5")
+    md = read_model_description(str(path))
+    start = {v.name: v.start for v in md.modelVariables}
+    assert float(start["F_c"]) == 50 and float(start["m"]) == 2.5
+    csv = simulate_csv(tmp_path, "assets/scenarios/paper_no_damper.toml",
+                       "--set", "F_c=50", "--set", "m=2.5")
+    res = run(path, [(0.0, True, False, 0.0, False)], 0.3)
+    assert_matches(res, csv)
+    assert np.max(np.abs(res["z"] - csv["z"])) < 1e-9

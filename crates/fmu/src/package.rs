@@ -15,11 +15,8 @@ pub const PARAMS_RESOURCE: &str = "params.toml";
 
 /// The FMI platform tuple of this build (FMI 3.0, section 2.5.1.4), e.g. `x86_64-linux`.
 pub fn platform() -> String {
-    let arch = match std::env::consts::ARCH {
-        "x86" => "x86",
-        "aarch64" => "aarch64",
-        other => other,
-    };
+    // Rust's names of the architectures are FMI's (x86_64, aarch64, x86)
+    let arch = std::env::consts::ARCH;
     let os = match std::env::consts::OS {
         "macos" => "darwin",
         other => other,
