@@ -126,13 +126,15 @@ inp = np.array([(0.0, True, False), (1.0, True, False)], dtype=[("time", float),
 ts = []
 for _ in range({REPEATS}):
     t0 = time.perf_counter()
-    simulate_fmu(p, stop_time=0.3, output_interval=1e-3, input=inp, start_values={{"start_position": 3}},
-                 model_description=md, unzipdir=d, output=["z", "p1", "p2"])
+    simulate_fmu(d, stop_time=0.3, output_interval=1e-3, input=inp, start_values={{"start_position": 3}},
+                 model_description=md, output=["z", "p1", "p2"])
     ts.append(time.perf_counter() - t0)
 print(sorted(ts)[len(ts) // 2])
 "#
             );
-            match run_python(&script).and_then(|s| s.parse::<f64>().ok()) {
+            // FMPy prints its warnings on stdout: the figure is the last line
+            let last = |s: String| s.lines().last().and_then(|l| l.trim().parse::<f64>().ok());
+            match run_python(&script).and_then(last) {
                 Some(t) => println!(
                     "  the FMU under FMPy at 1 ms steps:              {:8.2} ms  ({:.2}x simulate)",
                     t * 1e3,
