@@ -28,6 +28,8 @@ unsafe extern "C" fn logger(
 struct Master {
     _dir: tempfile::TempDir,
     inst: *mut c_void,
+    // boxed: the logger's environment pointer must not move when the Master does
+    #[allow(clippy::box_collection)]
     log: Box<Vec<(Status, String, String)>>,
 }
 
