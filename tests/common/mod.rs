@@ -183,6 +183,8 @@ pub fn pytest(python: &Path, file: &str, env: &[(&str, &std::ffi::OsStr)]) {
         .arg(root().join("tests/python").join(file))
         .env("HYDROPOS_BIN", BIN)
         .env("HYDROPOS_ROOT", root())
+        // no __pycache__ left in the source tree
+        .env("PYTHONDONTWRITEBYTECODE", "1")
         .current_dir(root());
     for (k, v) in env {
         cmd.env(k, v);

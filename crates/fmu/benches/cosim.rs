@@ -69,6 +69,9 @@ fn run_python(script: &str) -> Option<String> {
 }
 
 fn main() {
+    // `cargo test --all-targets` runs a bench once without `--bench`: then only the
+    // in-process part, once (the figures are `cargo bench`'s)
+    let measuring = std::env::args().any(|a| a == "--bench");
     let params = Params::paper().unwrap();
     let sc = builtin("paper_no_damper.toml").unwrap();
     println!(
@@ -108,6 +111,10 @@ fn main() {
         fmu_inproc * 1e3,
         fmu_inproc / simulate
     );
+    if !measuring {
+        println!("(FMPy and Python are timed by `cargo bench -p hydropos-fmu --bench cosim`)");
+        return;
+    }
 
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().to_path_buf();

@@ -34,7 +34,6 @@ pub type LogCallback =
 
 /// What the master hands the FMU, and the instance.
 pub struct Fmu {
-    name: CString,
     env: *mut c_void,
     logger: LogCallback,
     logging_on: bool,
@@ -108,7 +107,7 @@ fn shipped_params(resource_path: Option<String>) -> Result<Params, String> {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
-    instance_name: *const c_char,
+    _instance_name: *const c_char,
     instantiation_token: *const c_char,
     resource_path: *const c_char,
     _visible: bool,
@@ -122,16 +121,14 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     _intermediate_update: *mut c_void,
 ) -> *mut c_void {
     let made = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: strings from the master.
-        let name = unsafe { text(instance_name) }.unwrap_or_default();
         let mut fmu = Fmu {
-            name: CString::new(name.replace('\0', " ")).unwrap_or_default(),
             env: instance_environment,
             logger: log_message,
             logging_on,
             instance: Instance::new(Params::paper().map_err(|e| e.to_string()).ok()?),
             strings: Vec::new(),
         };
+        // SAFETY: strings from the master.
         let token = unsafe { text(instantiation_token) }.unwrap_or_default();
         if token != variables::token() {
             fmu.error(&format!(
@@ -153,7 +150,6 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
                 return None;
             }
         }
-        let _ = &fmu.name;
         Some(Box::into_raw(Box::new(fmu)) as *mut c_void)
     }));
     made.ok().flatten().unwrap_or(std::ptr::null_mut())

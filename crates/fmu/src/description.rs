@@ -40,7 +40,7 @@ pub fn model_description(params: &Params) -> String {
     let _ = writeln!(
         x,
         "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"hydropos\" \
-         description=\"Bond-graph model of a hydraulic positional cylinder (the paper's Figs. 2, 8): \
+         description=\"Bond-graph model of a hydraulic positional cylinder (the bond graph of the paper's Figs. 5 and 8): \
          the piston, its chambers, supply lines, metering slots, travel holes and the damper, \
          solved by the project's Radau IIA with its stick/slip and hole events\" \
          generationTool=\"hydropos {}\" instantiationToken=\"{}\" \
