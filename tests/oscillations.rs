@@ -308,3 +308,166 @@ fn spectrum_plot_is_a_png_and_an_unwritable_one_is_refused_first() {
         &["--plot"],
     );
 }
+
+/// The oscillating mode whose name starts with `name` in a JSON mode list.
+fn freq_of(modes: &serde_json::Value, name: &str) -> f64 {
+    modes
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["im"].as_f64().unwrap() > 0.0 && m["name"].as_str().unwrap().starts_with(name))
+        .unwrap_or_else(|| panic!("no oscillating {name} mode in {modes}"))["freq_hz"]
+        .as_f64()
+        .unwrap()
+}
+
+#[test]
+fn the_root_locus_holds_the_modes_at_the_given_value_and_moves_them_as_physics_says() {
+    const NO_DAMPER: &str = "assets/scenarios/paper_no_damper.toml";
+    let at = ok_json(&["modes", "--scenario", NO_DAMPER, "--at", "0.05", "--json"]);
+    // the paper's m = 12 kg is the second of 6, 12, 18, 24
+    let v = ok_json(&[
+        "modes",
+        "--scenario",
+        NO_DAMPER,
+        "--at",
+        "0.05",
+        "--vary",
+        "m=6:24:4",
+        "--json",
+    ]);
+    assert_eq!(v["t"], 0.05);
+    assert_eq!(v["vary"]["name"], "m");
+    assert_eq!(v["vary"]["unit"], "kg");
+    assert_eq!(v["paper_value"], 12.0);
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 4);
+    assert_eq!(points[1]["value"], 12.0);
+    for (got, want) in [
+        (&points[1]["modes"], &at["modes"]),
+        (&v["paper"], &at["modes"]),
+    ] {
+        let (g, w) = (got.as_array().unwrap(), want.as_array().unwrap());
+        assert_eq!(g.len(), w.len());
+        for (a, b) in g.iter().zip(w) {
+            for k in ["re", "im", "freq_hz", "zeta", "name"] {
+                assert_eq!(a[k], b[k], "{k}: {a} vs {b}");
+            }
+        }
+    }
+    // a heavier piston lowers the chamber 1 + conduit mode (the piston's share of its
+    // stiffness falls) and the positioning loop's
+    let f: Vec<f64> = points
+        .iter()
+        .map(|p| freq_of(&p["modes"], "chamber pressure p1"))
+        .collect();
+    assert!(f.windows(2).all(|w| w[1] < w[0]), "{f:?}");
+    // the conduit's oil column on chamber 2: ω ≈ 1/√(I_l·C2), so 4× I_l about halves it
+    let v = ok_json(&[
+        "modes",
+        "--scenario",
+        NO_DAMPER,
+        "--at",
+        "0.05",
+        "--vary",
+        "I_l=1e8:4e8:2",
+        "--json",
+    ]);
+    let f: Vec<f64> = v["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| freq_of(&p["modes"], "chamber pressure p2"))
+        .collect();
+    let ratio = f[0] / f[1];
+    assert!((1.7..2.3).contains(&ratio), "{f:?}: ratio {ratio}");
+    // damper off and on: the spool's mode appears
+    let v = ok_json(&[
+        "modes",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0.05",
+        "--vary",
+        "damper",
+        "--json",
+    ]);
+    let p = v["points"].as_array().unwrap();
+    assert_eq!(
+        (p[0]["damper"].clone(), p[1]["damper"].clone()),
+        (false.into(), true.into())
+    );
+    let named = |k: usize| {
+        p[k]["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["name"] == "damper spool")
+    };
+    assert!(!named(0) && named(1), "{v}");
+}
+
+#[test]
+fn the_root_locus_draws_a_pole_map_and_refuses_bad_ranges() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("locus.png");
+    let o = run(&[
+        "modes",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0.05",
+        "--vary",
+        "R_td=1e8:1e11:7:log",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = text(&o.stdout);
+    assert!(t.starts_with("R_td,track,friction,damper,re,im"), "{t}");
+    // 11 eigenvalues per value, a complex pair on one line
+    let values: std::collections::BTreeSet<&str> = t
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(values.len(), 7, "{t}");
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (1400, 900));
+    // a second run refuses to overwrite nothing but an input; the scenario is an input
+    fails_with(
+        &run(&[
+            "modes",
+            "--scenario",
+            DAMPER,
+            "--at",
+            "0.05",
+            "--vary",
+            "m=1:2:2",
+            "--plot",
+            DAMPER,
+        ]),
+        &["--plot"],
+    );
+    for (arg, needles) in [
+        (
+            "foo=1:2:3",
+            &["--vary foo=1:2:3", "unknown parameter `foo`", "R_td"][..],
+        ),
+        ("m=3:1:3", &["LO = 3 must be below HI = 1"][..]),
+        ("m=1:3:1", &["N = 1 is not allowed", "2 to 1000"][..]),
+        ("m=1:3:x", &["N `x`"][..]),
+        ("m=-1:3:4", &["`m` = -1 kg is not allowed", "> 0"][..]),
+        ("m=0:3:4:log", &["a log range needs LO > 0"][..]),
+        ("m", &["no range"][..]),
+        ("damper=on:off", &["`damper` (off, then on)"][..]),
+    ] {
+        fails_with(
+            &run(&["modes", "--scenario", DAMPER, "--at", "0.05", "--vary", arg]),
+            needles,
+        );
+    }
+    // --vary needs --at
+    let o = run(&["modes", "--scenario", DAMPER, "--vary", "m=1:2:2"]);
+    assert!(!o.status.success());
+}

@@ -3,6 +3,7 @@
 mod bondgraph;
 mod common;
 mod fit;
+mod locus;
 mod measured;
 mod modes;
 mod record;

@@ -10,6 +10,7 @@ use serde_json::{json, Value};
 
 use super::common::{emit, ParamArgs, SolverArgs, Switch};
 use hydropos_core::analysis::modes::{self, friction_name, Mode, ModesAt, Tracked};
+use hydropos_core::outputs::OutputPlan;
 use hydropos_core::run::{Log, Runner};
 
 /// The most instants one `--from … --to … --every …` row may hold.
@@ -41,6 +42,16 @@ pub struct ModesArgs {
     pub params: ParamArgs,
     #[command(flatten)]
     pub solver: SolverArgs,
+    /// The root locus at --at: the modes as one parameter varies, NAME=LO:HI:N (N values,
+    /// evenly spaced; NAME=LO:HI:N:log evenly in log), NAME any parameter of the table
+    /// (R_td, C_a, m, E_c, R_l, …), or `damper` (off and on). The state is the run's at T;
+    /// printed as CSV (or JSON with --json), one line per value and mode.
+    #[arg(long, value_name = "NAME=LO:HI:N[:log]", requires = "at")]
+    pub vary: Option<String>,
+    /// Draw the root locus as a PNG (with --vary): the poles in the complex plane on
+    /// symmetric-log axes, coloured by the value, the paper's value ringed.
+    #[arg(long, value_name = "FILE.png", requires = "vary")]
+    pub plot: Option<PathBuf>,
     /// Print JSON instead of a table (one instant) or CSV (a row).
     #[arg(long)]
     pub json: bool,
@@ -49,6 +60,20 @@ pub struct ModesArgs {
 pub fn run(a: ModesArgs) -> anyhow::Result<()> {
     let config = a.solver.config()?;
     let params = a.params.load()?;
+    let vary = match &a.vary {
+        Some(arg) => Some(super::locus::parse_vary(arg, &params)?),
+        None => None,
+    };
+    if let Some(out) = &a.plot {
+        // checked against the inputs before anything is run
+        let mut plan = OutputPlan::new();
+        plan.input("--scenario", &a.scenario);
+        if let Some(p) = &a.params.params {
+            plan.input("--params", p);
+        }
+        plan.output("--plot", out);
+        plan.check()?;
+    }
     let scenario = super::simulate::load_scenario(&a.scenario, a.damper, None)?;
     let d = scenario.duration;
     let within = |name: &str, t: f64| -> anyhow::Result<()> {
@@ -92,6 +117,9 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
     let mut runner = Runner::for_scenario(params, &scenario, config, None)?;
     if let [t] = times[..] {
         runner.advance_to(t, None, &mut Log::default())?;
+        if let Some(v) = &vary {
+            return super::locus::run(&a, v, runner.model(), &runner.snapshot());
+        }
         let at = modes::modes_at(runner.model(), &runner.snapshot())?;
         let text = if a.json {
             format!("{}\n", instant_json(&at, None))
@@ -122,7 +150,7 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
 }
 
 /// One mode as the JSON of docs/oscillations.md.
-fn mode_json(m: &Mode, track: Option<usize>) -> Value {
+pub(super) fn mode_json(m: &Mode, track: Option<usize>) -> Value {
     let participation: serde_json::Map<String, Value> = m
         .participation
         .iter()
@@ -144,7 +172,7 @@ fn mode_json(m: &Mode, track: Option<usize>) -> Value {
     v
 }
 
-fn instant_json(at: &ModesAt, tracks: Option<&[usize]>) -> Value {
+pub(super) fn instant_json(at: &ModesAt, tracks: Option<&[usize]>) -> Value {
     let modes: Vec<Value> = at
         .modes
         .iter()
@@ -202,7 +230,7 @@ fn table(at: &ModesAt, scenario: &str) -> String {
 
 /// A time without float noise (0.013, not 0.013000000000000001): the row's instants are
 /// from + k·every.
-fn fmt_t(t: f64) -> String {
+pub(super) fn fmt_t(t: f64) -> String {
     let r = format!("{t:.12}");
     let r = r.trim_end_matches('0').trim_end_matches('.');
     if r.is_empty() || r == "-" {

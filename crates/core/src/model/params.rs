@@ -503,6 +503,15 @@ impl ParamId {
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
+
+    /// The unit it is shown in ([`PARAM_GROUPS`]; SI where no group lists it).
+    pub fn display_unit(self) -> Unit {
+        PARAM_GROUPS
+            .iter()
+            .flat_map(|(_, rows)| rows.iter())
+            .find(|(id, _)| *id == self)
+            .map_or(Unit::new(self.spec().unit, 1.0), |(_, u)| *u)
+    }
 }
 
 impl fmt::Display for ParamId {

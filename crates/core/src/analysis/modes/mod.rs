@@ -6,7 +6,8 @@
 //! - [`eigen`]: eigenvalues, eigenvectors, participation factors;
 //! - [`naming`]: the states' symbols and a mode's name from its participation;
 //! - [`track`]: following the modes from instant to instant;
-//! - [`mod@along`]: the modes at a row of instants of a run, tracked.
+//! - [`mod@along`]: the modes at a row of instants of a run, tracked;
+//! - [`locus`]: the root locus, the modes at one state as one parameter varies.
 //!
 //! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
 //! needs the eigenvectors too. faer's `eigen` gives both; built without default features it
@@ -24,12 +25,14 @@
 pub mod along;
 pub mod eigen;
 pub mod jacobian;
+pub mod locus;
 pub mod naming;
 pub mod track;
 
 pub use along::{along, instants, Tracked};
 pub use eigen::EigenError;
 pub use jacobian::{linearise, Linearisation};
+pub use locus::{locus, LocusPoint, Varied};
 pub use track::Tracker;
 
 use crate::model::{CylinderModel, Friction};
