@@ -471,3 +471,110 @@ fn the_root_locus_draws_a_pole_map_and_refuses_bad_ranges() {
     let o = run(&["modes", "--scenario", DAMPER, "--vary", "m=1:2:2"]);
     assert!(!o.status.success());
 }
+
+#[test]
+fn four_estimates_of_the_main_mode_agree_where_they_should_and_say_why_not() {
+    let v = ok_json(&[
+        "modes",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0",
+        "--estimates",
+        "--json",
+    ]);
+    let f = |k: &str| {
+        v[k]["freq_hz"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{k}: {v}"))
+    };
+    let (wh, eig, peak, dec) = (
+        f("hydraulic_natural"),
+        f("eigenvalue"),
+        f("spectrum_peak"),
+        f("log_decrement"),
+    );
+    // the chamber 1 + conduit mode rings above the closed-chamber ω_h, by less than 3×
+    assert!((1.0..3.0).contains(&(eig / wh)), "{v}");
+    // the run rings at the linearised mode: the peak and the log decrement within 10 %
+    assert!((peak / eig - 1.0).abs() < 0.1, "{v}");
+    assert!((dec / eig - 1.0).abs() < 0.1, "{v}");
+    let zeta = v["log_decrement"]["zeta"].as_f64().unwrap();
+    assert!((0.15..0.5).contains(&zeta), "{v}");
+    // V2 at target 3 (z = 40 mm) is chamber 2's dead volume C_min·E_c
+    let v2 = v["hydraulic_natural"]["v2"].as_f64().unwrap();
+    assert!((v2 / (8.5e-15 * 8.95e8) - 1.0).abs() < 1e-9, "{v2}");
+    assert!(v["differences"].as_str().unwrap().contains("ω_h"), "{v}");
+    assert_eq!(v["positioning_loop"]["oscillates"], false);
+    assert!(v["stick_slip"].is_null(), "{v}");
+    // the table says the same in words
+    let o = run(&["modes", "--scenario", DAMPER, "--at", "0", "--estimates"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = text(&o.stdout);
+    for needle in [
+        "textbook ω_h",
+        "two-chamber form",
+        "log decrement",
+        "where and why",
+        "positioning loop: z does not oscillate",
+    ] {
+        assert!(t.contains(needle), "{needle}: {t}");
+    }
+    fails_with(
+        &run(&[
+            "modes",
+            "--scenario",
+            DAMPER,
+            "--at",
+            "0.3",
+            "--estimates",
+        ]),
+        &["--window", "fewer than 16 samples"],
+    );
+    fails_with(
+        &run(&[
+            "modes",
+            "--scenario",
+            DAMPER,
+            "--at",
+            "0",
+            "--estimates",
+            "--signal",
+            "nope",
+        ]),
+        &["--signal `nope` is not allowed", "p1_minus_p2"],
+    );
+}
+
+#[test]
+fn a_stick_slip_limit_cycle_is_found_in_the_events_and_none_in_the_paper_s_move() {
+    // a small viscous friction and a large Coulomb force: the piston sticks and slips again
+    // and again short of target 1
+    let v = ok_json(&[
+        "modes",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--at",
+        "0.05",
+        "--estimates",
+        "--set",
+        "F_c=200",
+        "--set",
+        "eta=0.002",
+        "--json",
+    ]);
+    let c = &v["stick_slip"];
+    assert_eq!(c["limit_cycle"], true, "{v}");
+    assert!(c["sticks"].as_u64().unwrap() >= 3, "{v}");
+    assert!(c["period_s"].as_f64().unwrap() > 0.0, "{v}");
+    let v = ok_json(&[
+        "modes",
+        "--scenario",
+        "assets/scenarios/paper_no_damper.toml",
+        "--at",
+        "0.05",
+        "--estimates",
+        "--json",
+    ]);
+    assert!(v["stick_slip"].is_null(), "{v}");
+}

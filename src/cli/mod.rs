@@ -2,6 +2,7 @@
 
 mod bondgraph;
 mod common;
+mod estimates;
 mod fit;
 mod locus;
 mod measured;

@@ -52,6 +52,29 @@ pub struct ModesArgs {
     /// symmetric-log axes, coloured by the value, the paper's value ringed.
     #[arg(long, value_name = "FILE.png", requires = "vary")]
     pub plot: Option<PathBuf>,
+    /// Four estimates of the main mode at --at side by side (the textbook ω_h, the
+    /// eigenvalue, the spectrum's peak and the log decrement of --signal over --window after
+    /// T), the positioning loop's damping from z about its target, and a stick–slip limit
+    /// cycle if the run's events hold one.
+    #[arg(long, requires = "at", conflicts_with = "vary")]
+    pub estimates: bool,
+    /// The signal the spectrum and the log decrement read (with --estimates).
+    #[arg(
+        long,
+        value_name = "NAME",
+        default_value = "p1_minus_p2",
+        requires = "estimates"
+    )]
+    pub signal: String,
+    /// The span after --at they read [s] (with --estimates).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0.02,
+        allow_negative_numbers = true,
+        requires = "estimates"
+    )]
+    pub window: f64,
     /// Print JSON instead of a table (one instant) or CSV (a row).
     #[arg(long)]
     pub json: bool,
@@ -114,6 +137,7 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
             a.scenario.display()
         ),
     };
+    let params_for_estimates = params.clone();
     let mut runner = Runner::for_scenario(params, &scenario, config, None)?;
     if let [t] = times[..] {
         runner.advance_to(t, None, &mut Log::default())?;
@@ -121,6 +145,18 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
             return super::locus::run(&a, v, runner.model(), &runner.snapshot());
         }
         let at = modes::modes_at(runner.model(), &runner.snapshot())?;
+        if a.estimates {
+            let (model, snap) = (runner.model().clone(), runner.snapshot());
+            return super::estimates::run(
+                &a,
+                &params_for_estimates,
+                &scenario,
+                config,
+                &model,
+                &snap,
+                &at,
+            );
+        }
         let text = if a.json {
             format!("{}\n", instant_json(&at, None))
         } else {

@@ -365,3 +365,55 @@ fn the_modes_along_the_paper_s_moves_are_whole_and_tracked() {
         );
     }
 }
+
+#[test]
+fn with_the_conduits_blocked_the_piston_rings_at_the_textbook_omega_h() {
+    use hydropos_core::analysis::estimates::hydraulic_natural;
+    use hydropos_core::analysis::modes::locus::{modes_with, Varied};
+    use hydropos_core::model::params::ParamId;
+    // mid-move, sliding: a huge conduit inertance I_l stops the flow into the chambers, so
+    // the chambers are closed and the piston's mass rings on their oil, as ω_h assumes
+    let (model, snap) = snapshot("paper_no_damper.toml", 0.05);
+    assert_ne!(snap.friction, Friction::Stuck);
+    let at = modes_with(&model, &snap, Varied::Param(ParamId::I_l), 1e12).unwrap();
+    print(&at.modes);
+    let hn = hydraulic_natural(&model, snap.state.z);
+    let piston = at
+        .modes
+        .iter()
+        .filter(|m| m.im > 0.0)
+        .max_by(|a, b| {
+            let s = |m: &Mode| {
+                m.participation
+                    .iter()
+                    .find(|p| p.0 == "v_z")
+                    .map_or(0.0, |p| p.1)
+            };
+            s(a).total_cmp(&s(b))
+        })
+        .unwrap();
+    assert!(
+        (piston.freq_hz / hn.freq_hz - 1.0).abs() < 0.02,
+        "piston mode {} Hz vs ω_h {} Hz",
+        piston.freq_hz,
+        hn.freq_hz
+    );
+    // its damping is the piston's viscous friction R_v on that spring, and a little more:
+    // the slots' flow out of the chamber (found 1.2× ζ_h)
+    assert!(
+        (1.0..1.4).contains(&(piston.zeta / hn.zeta)),
+        "ζ {} vs ζ_h {}",
+        piston.zeta,
+        hn.zeta
+    );
+    // and with the paper's conduits it is the conduit–chamber mode that rings, well above
+    let at = modes::modes_at(&model, &snap).unwrap();
+    let chamber = at
+        .modes
+        .iter()
+        .filter(|m| m.im > 0.0 && m.name.starts_with("chamber pressure p1"))
+        .map(|m| m.freq_hz)
+        .next()
+        .unwrap();
+    assert!(chamber > 2.0 * hn.freq_hz, "{chamber} vs {}", hn.freq_hz);
+}

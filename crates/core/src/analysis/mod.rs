@@ -1,5 +1,6 @@
 //! Evaluating runs: the paper's quality factors and its reported values.
 
+pub mod estimates;
 pub mod modes;
 pub mod paper;
 pub mod quality;
