@@ -521,14 +521,7 @@ fn four_estimates_of_the_main_mode_agree_where_they_should_and_say_why_not() {
         assert!(t.contains(needle), "{needle}: {t}");
     }
     fails_with(
-        &run(&[
-            "modes",
-            "--scenario",
-            DAMPER,
-            "--at",
-            "0.3",
-            "--estimates",
-        ]),
+        &run(&["modes", "--scenario", DAMPER, "--at", "0.3", "--estimates"]),
         &["--window", "fewer than 16 samples"],
     );
     fails_with(
@@ -577,4 +570,82 @@ fn a_stick_slip_limit_cycle_is_found_in_the_events_and_none_in_the_paper_s_move(
         "--json",
     ]);
     assert!(v["stick_slip"].is_null(), "{v}");
+}
+
+#[test]
+fn the_spectrogram_is_a_png_of_its_size_and_bad_segments_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    // a measured chirp, 200 Hz to 1200 Hz over 1 s, in p1 [Pa]
+    let csv = dir.path().join("chirp.csv");
+    let mut s = String::from("t,p1\n");
+    for k in 0..10_000 {
+        let t = k as f64 * 1e-4;
+        let p = 1e5 * (std::f64::consts::TAU * (200.0 * t + 500.0 * t * t)).sin() + 5e6;
+        s.push_str(&format!("{t},{p}\n"));
+    }
+    std::fs::write(&csv, s).unwrap();
+    let png = dir.path().join("sg.png");
+    let o = run(&[
+        "spectrum",
+        "--measured",
+        csv.to_str().unwrap(),
+        "--signal",
+        "p1",
+        "--spectrogram",
+        png.to_str().unwrap(),
+        "--segment",
+        "0.04",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (1400, 700));
+    // a run: the model's modes drawn over it
+    let png2 = dir.path().join("run.png");
+    let o = run(&[
+        "spectrum",
+        "--scenario",
+        DAMPER,
+        "--signal",
+        "p1_minus_p2",
+        "--to",
+        "0.1",
+        "--spectrogram",
+        png2.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(png2.exists());
+    for (flag, value, needle) in [
+        ("--segment", "2", "--segment 2 s is not allowed"),
+        ("--segment", "0.0001", "between 16 samples"),
+        ("--overlap", "0.99", "--overlap 0.99 is not allowed"),
+        ("--max-freq", "-5", "--max-freq -5 Hz is not allowed"),
+    ] {
+        let bad = dir.path().join("bad.png");
+        let o = run(&[
+            "spectrum",
+            "--measured",
+            csv.to_str().unwrap(),
+            "--signal",
+            "p1",
+            "--spectrogram",
+            bad.to_str().unwrap(),
+            flag,
+            value,
+        ]);
+        fails_with(&o, &[needle]);
+        assert!(!bad.exists(), "{flag} {value} left a file");
+    }
+    // the output is checked before anything runs: never onto an input
+    fails_with(
+        &run(&[
+            "spectrum",
+            "--measured",
+            csv.to_str().unwrap(),
+            "--signal",
+            "p1",
+            "--spectrogram",
+            csv.to_str().unwrap(),
+        ]),
+        &["--spectrogram"],
+    );
 }

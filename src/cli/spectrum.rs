@@ -66,7 +66,42 @@ pub struct SpectrumArgs {
     /// model's linearised modes marked).
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Write the spectrogram as PNG: the short-time amplitude spectrum over the window (time
+    /// on x, frequency on y, level in dB as colour), for a run with the model's lightly
+    /// damped modes along it (ζ < 0.5) drawn over it.
+    #[arg(long, value_name = "FILE.png")]
+    pub spectrogram: Option<PathBuf>,
+    /// The spectrogram's segment [s] (its frequency resolution is 1/S; default 0.01).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0.01,
+        allow_negative_numbers = true,
+        requires = "spectrogram"
+    )]
+    pub segment: f64,
+    /// The share of a segment the next one overlaps (0 to 0.95; default 0.75).
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 0.75,
+        allow_negative_numbers = true,
+        requires = "spectrogram"
+    )]
+    pub overlap: f64,
+    /// The spectrogram's highest frequency [Hz] (default: 5000 or the Nyquist frequency,
+    /// whichever is lower).
+    #[arg(
+        long,
+        value_name = "HZ",
+        allow_negative_numbers = true,
+        requires = "spectrogram"
+    )]
+    pub max_freq: Option<f64>,
 }
+
+/// The most segments a spectrogram may hold.
+const MAX_SEGMENTS: usize = 5000;
 
 /// The names `--signal` allows.
 fn allowed_signals() -> String {
@@ -103,7 +138,26 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
     if let Some(dt) = a.sample_dt {
         limits::sample_dt(dt)?;
     }
-    if let Some(out) = &a.plot {
+    if a.spectrogram.is_some() {
+        if !(a.overlap.is_finite() && (0.0..=0.95).contains(&a.overlap)) {
+            bail!(
+                "--overlap {} is not allowed: a share of the segment in [0, 0.95]",
+                a.overlap
+            );
+        }
+        if !(a.segment.is_finite() && a.segment > 0.0) {
+            bail!(
+                "--segment {} s is not allowed: a positive duration in seconds",
+                a.segment
+            );
+        }
+        if let Some(f) = a.max_freq {
+            if !(f.is_finite() && f > 0.0) {
+                bail!("--max-freq {f} Hz is not allowed: a positive frequency");
+            }
+        }
+    }
+    if a.plot.is_some() || a.spectrogram.is_some() {
         // checked against the inputs before anything is read or run
         let mut plan = OutputPlan::new();
         if let Some(p) = &a.scenario {
@@ -115,13 +169,19 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
         if let Some(p) = &a.params.params {
             plan.input("--params", p);
         }
-        plan.output("--plot", out);
+        if let Some(out) = &a.plot {
+            plan.output("--plot", out);
+        }
+        if let Some(out) = &a.spectrogram {
+            plan.output("--spectrogram", out);
+        }
         plan.check()?;
     }
     let win = match a.window {
         WindowArg::Hann => Window::Hann,
         WindowArg::Rect => Window::Rect,
     };
+    let mut run_for_modes = None;
     let (from, to, dt, y, model) = if let Some(path) = &a.scenario {
         let config = a.solver.config()?;
         let params = a.params.load()?;
@@ -143,9 +203,10 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
                 Ok(())
             }),
         )?;
-        let mut at = Runner::for_scenario(params, &sc, config, None)?;
+        let mut at = Runner::for_scenario(params.clone(), &sc, config, None)?;
         at.advance_to(from, None, &mut Log::default())?;
         let m = modes::modes_at(at.model(), &at.snapshot())?;
+        run_for_modes = Some((params, sc, config));
         (from, to, dt, y, Some(m))
     } else if let Some(path) = &a.measured {
         let m = Measurement::load(path)?;
@@ -185,6 +246,11 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
             y.len()
         );
     }
+    // the spectrogram's arguments checked before the output is printed
+    let stft = match &a.spectrogram {
+        Some(_) => Some(short_time(&a, &y, dt, from, win)?),
+        None => None,
+    };
     let an = spectrum::analyse(&y, dt, win, PEAKS);
     let text = if a.json {
         format!(
@@ -222,7 +288,99 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
         hydropos_figures::spectrum::write_spectrum_figure(out, &fig)?;
         eprintln!("wrote {}", out.display());
     }
+    if let (Some(out), Some(sg)) = (&a.spectrogram, stft) {
+        let modes = match run_for_modes {
+            Some((params, sc, config)) => modes_along(params, &sc, config, &sg.t)?,
+            None => Vec::new(),
+        };
+        let sig = signal.signal();
+        let nyquist = 0.5 / dt;
+        let fig = hydropos_figures::spectrogram::SpectrogramFigure {
+            title: format!(
+                "spectrogram of {} from {from} s to {to} s ({} s {} segments, {:.0} % overlap)",
+                sig.label,
+                a.segment,
+                win.name(),
+                100.0 * a.overlap
+            ),
+            unit: sig.display.symbol.to_string(),
+            f_max: a.max_freq.unwrap_or(5000.0).min(nyquist),
+            t: sg.t,
+            freq_hz: sg.freq_hz,
+            amplitude: sg
+                .amplitude
+                .iter()
+                .map(|r| r.iter().map(|&v| sig.display.from_si(v)).collect())
+                .collect(),
+            modes,
+        };
+        hydropos_figures::spectrogram::write_spectrogram_figure(out, &fig)?;
+        eprintln!("wrote {}", out.display());
+    }
     Ok(())
+}
+
+/// The short-time spectrum of the window's samples, its segment and overlap checked.
+fn short_time(
+    a: &SpectrumArgs,
+    y: &[f64],
+    dt: f64,
+    from: f64,
+    win: Window,
+) -> anyhow::Result<spectrum::Spectrogram> {
+    let seg = (a.segment / dt).round();
+    if seg < MIN_SAMPLES as f64 || seg > y.len() as f64 {
+        bail!(
+            "--segment {} s is not allowed: {seg} samples every {dt} s; between {MIN_SAMPLES} \
+             samples ({} s) and the window's {} samples ({} s)",
+            a.segment,
+            MIN_SAMPLES as f64 * dt,
+            y.len(),
+            y.len() as f64 * dt
+        );
+    }
+    let seg = seg as usize;
+    let hop = ((seg as f64 * (1.0 - a.overlap)).round() as usize).max(1);
+    let n = (y.len() - seg) / hop + 1;
+    if n > MAX_SEGMENTS {
+        bail!(
+            "--overlap {}: {n} segments of --segment {} s, at most {MAX_SEGMENTS} (a smaller \
+             --overlap, a longer --segment or a shorter window)",
+            a.overlap,
+            a.segment
+        );
+    }
+    Ok(spectrum::spectrogram(y, dt, from, seg, hop, win))
+}
+
+/// The model's lightly damped oscillating modes (ζ < 0.5) at the segments' centres, each
+/// track of at least 3 instants as a label and its (t, f) points.
+fn modes_along(
+    params: hydropos_core::model::Params,
+    sc: &hydropos_core::scenario::Scenario,
+    config: hydropos_core::sim::SimConfig,
+    times: &[f64],
+) -> anyhow::Result<Vec<(String, Vec<(f64, f64)>)>> {
+    let mut runner = Runner::for_scenario(params, sc, config, None)?;
+    let row = modes::along(&mut runner, times)?;
+    let mut tracks: std::collections::BTreeMap<usize, (String, Vec<(f64, f64)>)> =
+        std::collections::BTreeMap::new();
+    for r in &row {
+        for (m, id) in r.at.modes.iter().zip(&r.tracks) {
+            if m.im > 0.0 && m.zeta < 0.5 {
+                let e = tracks
+                    .entry(*id)
+                    .or_insert_with(|| (String::new(), Vec::new()));
+                e.0 = m.name.clone();
+                e.1.push((r.at.t, m.freq_hz));
+            }
+        }
+    }
+    Ok(tracks
+        .into_values()
+        .filter(|(_, p)| p.len() >= 3)
+        .map(|(name, p)| (format!("model: {name}"), p))
+        .collect())
 }
 
 /// Refuses a window that would hold more samples than a CSV may.

@@ -4,5 +4,6 @@
 
 pub mod locus;
 pub mod plot;
+pub mod spectrogram;
 pub mod spectrum;
 pub mod study;

@@ -138,7 +138,7 @@ pub fn write_spectrum_figure(path: &Path, fig: &SpectrumFigure) -> anyhow::Resul
 }
 
 /// A tick's label: no trailing ".0", thousands without an exponent ("1000", "0.25", "2e-5").
-fn tick(v: f64) -> String {
+pub(crate) fn tick(v: f64) -> String {
     if v == 0.0 {
         return "0".into();
     }

@@ -1,15 +1,18 @@
 //! The spectrum and the damping of a signal, of a run or of a measurement (issue 22): the
 //! detrended amplitude spectrum and its peaks ([`fft`]), and the damped sinusoids fitted to
-//! the window by the matrix pencil ([`pencil`]). The samples are resampled evenly first
+//! the window by the matrix pencil ([`pencil`]); the short-time spectrum over a run
+//! ([`stft`]). The samples are resampled evenly first
 //! ([`mod@resample`]): a measurement's time stamps need not be.
 
 pub mod fft;
 pub mod pencil;
 pub mod resample;
+pub mod stft;
 
 pub use fft::{amplitude_spectrum, detrend, peaks, Peak, Spectrum, Window};
 pub use pencil::{fit, Fit, FittedMode};
 pub use resample::resample;
+pub use stft::{spectrogram, Spectrogram};
 
 /// The fewest samples a window must hold for a spectrum and a fit.
 pub const MIN_SAMPLES: usize = 16;
