@@ -214,13 +214,16 @@ fn figure(
 ) -> hydropos_figures::locus::LocusFigure {
     use hydropos_figures::locus::{fmt_value, LocusFigure, LocusPole};
     let (label, show): (String, Box<dyn Fn(f64) -> f64>) = match v.varied {
-        Varied::Param(id) => {
-            let u = id.display_unit();
-            (
+        Varied::Param(id) => match id.display_unit() {
+            Some(u) => (
                 format!("{} [{}]", id.name(), u.symbol),
                 Box::new(move |x| u.from_si(x)),
-            )
-        }
+            ),
+            None => (
+                format!("{} [{}]", id.name(), id.spec().unit),
+                Box::new(|x| x),
+            ),
+        },
         Varied::Damper => ("damper (0 off, 1 on)".into(), Box::new(|x| x)),
     };
     let poles = points

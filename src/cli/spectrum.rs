@@ -360,10 +360,10 @@ fn modes_along(
     sc: &hydropos_core::scenario::Scenario,
     config: hydropos_core::sim::SimConfig,
     times: &[f64],
-) -> anyhow::Result<Vec<(String, Vec<(f64, f64)>)>> {
+) -> anyhow::Result<Vec<hydropos_figures::spectrogram::ModeLine>> {
     let mut runner = Runner::for_scenario(params, sc, config, None)?;
     let row = modes::along(&mut runner, times)?;
-    let mut tracks: std::collections::BTreeMap<usize, (String, Vec<(f64, f64)>)> =
+    let mut tracks: std::collections::BTreeMap<usize, hydropos_figures::spectrogram::ModeLine> =
         std::collections::BTreeMap::new();
     for r in &row {
         for (m, id) in r.at.modes.iter().zip(&r.tracks) {

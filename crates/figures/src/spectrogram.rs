@@ -14,6 +14,9 @@ pub const SIZE: (u32, u32) = (1400, 700);
 /// The colour scale's span below the largest amplitude \[dB\].
 pub const RANGE_DB: f64 = 60.0;
 
+/// One of the model's modes along the run: a label and its (t \[s\], f \[Hz\]) points.
+pub type ModeLine = (String, Vec<(f64, f64)>);
+
 /// What the figure shows (display units: s, Hz, the signal's unit).
 #[derive(Debug, Clone, Default)]
 pub struct SpectrogramFigure {
@@ -28,7 +31,7 @@ pub struct SpectrogramFigure {
     /// The frequency axis's top \[Hz\].
     pub f_max: f64,
     /// The model's modes along the run: each a label and its (t, f) points.
-    pub modes: Vec<(String, Vec<(f64, f64)>)>,
+    pub modes: Vec<ModeLine>,
 }
 
 /// The rendered picture: RGB pixels, and the heat map's pixel rectangle (left, top, right,

@@ -111,7 +111,7 @@ pub fn log_decrement_of(y: &[f64], dt: f64) -> Option<LogDecrement> {
         .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1))?
         .0;
     let first = swings[start].1;
-    if !(first > 0.0) {
+    if !first.is_finite() || first <= 0.0 {
         return None;
     }
     let used: Vec<(f64, f64)> = swings[start..]
@@ -167,6 +167,9 @@ pub struct StickSlipCycle {
     pub to: f64,
 }
 
+/// A stick: when \[s\], where (z \[m\]) and the target it is held from (number, z \[m\]).
+type Stick = (f64, f64, Option<(u8, f64)>);
+
 /// The fewest sticks (each after a slip) that make a cycle.
 pub const MIN_STICKS: usize = 3;
 
@@ -175,7 +178,7 @@ pub const MIN_STICKS: usize = 3;
 /// (a new command starts a new move, not a cycle).
 pub fn stick_slip_cycle(events: &[ModelEvent]) -> Option<StickSlipCycle> {
     // the sticks since the last control change, with their position and target
-    let mut sticks: Vec<(f64, f64, Option<(u8, f64)>)> = Vec::new();
+    let mut sticks: Vec<Stick> = Vec::new();
     for e in events {
         match (e.kind, e.detail) {
             (EventKind::Valve1 | EventKind::Valve2 | EventKind::Sleeve | EventKind::Damper, _) => {

@@ -504,13 +504,14 @@ impl ParamId {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
 
-    /// The unit it is shown in ([`PARAM_GROUPS`]; SI where no group lists it).
-    pub fn display_unit(self) -> Unit {
+    /// The unit it is shown in, from its group of [`PARAM_GROUPS`] (a test holds that every
+    /// parameter is in one).
+    pub fn display_unit(self) -> Option<Unit> {
         PARAM_GROUPS
             .iter()
             .flat_map(|(_, rows)| rows.iter())
             .find(|(id, _)| *id == self)
-            .map_or(Unit::new(self.spec().unit, 1.0), |(_, u)| *u)
+            .map(|(_, u)| *u)
     }
 }
 
