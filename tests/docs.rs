@@ -283,6 +283,7 @@ fn program_args(s: &Shown) -> (Vec<String>, bool) {
         "bondgraph",
         "modes",
         "spectrum",
+        "bode",
         "help",
     ];
     let window = !args

@@ -649,3 +649,150 @@ fn the_spectrogram_is_a_png_of_its_size_and_bad_segments_are_refused() {
         &["--spectrogram"],
     );
 }
+
+#[test]
+fn the_bode_plot_peaks_at_the_chamber_mode_and_bad_arguments_are_refused() {
+    let v = ok_json(&[
+        "bode",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0.05",
+        "--input",
+        "p0",
+        "--output",
+        "p1-p2",
+        "--f-min",
+        "100",
+        "--f-max",
+        "5000",
+        "--points",
+        "600",
+        "--json",
+    ]);
+    assert_eq!(v["unit"], "Pa/Pa");
+    let f: Vec<f64> = v["freq_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let m: Vec<f64> = v["magnitude"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!((f.len(), m.len()), (600, 600));
+    let k = (0..m.len()).max_by(|a, b| m[*a].total_cmp(&m[*b])).unwrap();
+    // the supply's ripple reaches p1 − p2 most at chamber 1's conduit–chamber mode
+    let modes = ok_json(&["modes", "--scenario", DAMPER, "--at", "0.05", "--json"]);
+    let fm = freq_of(&modes["modes"], "chamber pressure p1");
+    assert!(
+        (f[k] / fm - 1.0).abs() < 0.05,
+        "peak at {} Hz, the mode at {fm} Hz",
+        f[k]
+    );
+    // a force on the sliding piston: z falls as 1/(m ω²) far above the loop (−40 dB/decade)
+    let v = ok_json(&[
+        "bode",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0.05",
+        "--input",
+        "force",
+        "--output",
+        "z",
+        "--f-min",
+        "200",
+        "--f-max",
+        "400",
+        "--points",
+        "2",
+        "--json",
+    ]);
+    let m: Vec<f64> = v["magnitude"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let slope = (m[1] / m[0]).log10() / 2f64.log10();
+    assert!((-2.3..-1.7).contains(&slope), "{m:?}: slope {slope}");
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("bode.png");
+    let o = run(&[
+        "bode",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0.05",
+        "--input",
+        "force",
+        "--output",
+        "p1",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(text(&o.stdout).starts_with("freq_hz,magnitude [Pa/N],phase_deg\n"));
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (1400, 900));
+    for (args, needle) in [
+        (
+            &["--input", "foo", "--output", "z"][..],
+            "--input `foo` is not allowed: one of p0, force, sleeve",
+        ),
+        (
+            &["--input", "p0", "--output", "bar"][..],
+            "--output `bar` is not allowed: one of z, p1, p1-p2",
+        ),
+        (
+            &["--input", "p0", "--output", "z", "--f-min", "0"][..],
+            "--f-min 0 Hz is not allowed",
+        ),
+        (
+            &["--input", "p0", "--output", "z", "--f-max", "0.5"][..],
+            "above --f-min",
+        ),
+        (
+            &["--input", "p0", "--output", "z", "--points", "1"][..],
+            "--points 1 is not allowed",
+        ),
+    ] {
+        let mut a = vec!["bode", "--scenario", DAMPER, "--at", "0.05"];
+        a.extend_from_slice(args);
+        fails_with(&run(&a), &[needle]);
+    }
+    // at a detent a small turn of the sleeve changes no opening: nothing to draw, said so
+    let none = dir.path().join("none.png");
+    let o = run(&[
+        "bode",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0.05",
+        "--input",
+        "sleeve",
+        "--output",
+        "z",
+        "--plot",
+        none.to_str().unwrap(),
+    ]);
+    fails_with(&o, &["the response is zero at every frequency"]);
+    fails_with(
+        &run(&[
+            "bode",
+            "--scenario",
+            DAMPER,
+            "--at",
+            "1",
+            "--input",
+            "p0",
+            "--output",
+            "z",
+        ]),
+        &["--at 1 s is not allowed", "[0, 0.3] s"],
+    );
+}

@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and one module per subcommand.
 
+mod bode;
 mod bondgraph;
 mod common;
 mod estimates;
@@ -95,6 +96,9 @@ pub enum Command {
     /// The amplitude spectrum of a signal of a run or a measurement over a window, its peaks
     /// and the damped modes fitted to it (matrix pencil).
     Spectrum(spectrum::SpectrumArgs),
+    /// The frequency response of the linearisation at an instant, from an input (p0, a force
+    /// on the piston, the sleeve angle) to an output (z, p1, p1 − p2), as CSV, JSON, a Bode plot.
+    Bode(bode::BodeArgs),
 }
 
 /// Runs the parsed command.
@@ -108,6 +112,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Fit(a)) => fit::run(a),
         Some(Command::Modes(a)) => modes::run(a),
         Some(Command::Spectrum(a)) => spectrum::run(a),
+        Some(Command::Bode(a)) => bode::run(a),
         None => {
             let scenario = match &cli.scenario {
                 Some(f) => Some(hydropos_core::scenario::Scenario::load(f)?),

@@ -2,6 +2,7 @@
 //! factor curves, heat maps and histograms ([`study`]). Reads the core's results; draws
 //! nothing on a GPU.
 
+pub mod bode;
 pub mod locus;
 pub mod plot;
 pub mod spectrogram;

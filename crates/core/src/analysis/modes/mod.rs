@@ -7,7 +7,8 @@
 //! - [`naming`]: the states' symbols and a mode's name from its participation;
 //! - [`track`]: following the modes from instant to instant;
 //! - [`mod@along`]: the modes at a row of instants of a run, tracked;
-//! - [`locus`]: the root locus, the modes at one state as one parameter varies.
+//! - [`locus`]: the root locus, the modes at one state as one parameter varies;
+//! - [`bode`]: the frequency response of the linearisation from an input to an output.
 //!
 //! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
 //! needs the eigenvectors too. faer's `eigen` gives both; built without default features it
@@ -23,6 +24,7 @@
 //! within a few decades.
 
 pub mod along;
+pub mod bode;
 pub mod eigen;
 pub mod jacobian;
 pub mod locus;
