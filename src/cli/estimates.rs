@@ -123,11 +123,12 @@ pub fn run(
     let eig = chamber_mode(at);
     let an = spectrum::analyse(win, DT, Window::Rect, 20);
     // the ringing's peak: the largest within a factor 2 of the chamber mode (the run's slow
-    // pressure change puts larger ones at the low bins), else the largest
-    let near = |p: &&spectrum::Peak| {
-        eig.is_none_or(|m| p.freq_hz > 0.5 * m.freq_hz && p.freq_hz < 2.0 * m.freq_hz)
-    };
-    let peak = an.peaks.iter().find(near).or(an.peaks.first()).copied();
+    // pressure change puts larger ones at the low bins); none where nothing rings near it
+    let peak = an
+        .peaks
+        .iter()
+        .find(|p| eig.is_some_and(|m| p.freq_hz > 0.5 * m.freq_hz && p.freq_hz < 2.0 * m.freq_hz))
+        .copied();
     let fitted = peak.and_then(|p| {
         an.fit
             .modes
@@ -169,6 +170,7 @@ pub fn run(
         },
     };
     let cycle = estimates::stick_slip_cycle(&c.events);
+    let stuck = snap.friction == hydropos_core::model::Friction::Stuck;
     let why = differences(
         &hn,
         eig,
@@ -176,6 +178,7 @@ pub fn run(
         dec.as_ref(),
         model,
         signal,
+        stuck,
     );
     let text = if a.json {
         let v = json!({
@@ -258,6 +261,7 @@ fn differences(
     dec: Option<&LogDecrement>,
     model: &CylinderModel,
     signal: SignalId,
+    stuck: bool,
 ) -> String {
     let mut s = String::new();
     if let Some(m) = eig {
@@ -283,7 +287,12 @@ fn differences(
             (100.0 * conduits).max(0.0),
             (100.0 * piston).max(0.0)
         );
-        if piston < 0.1 {
+        if stuck {
+            s.push_str(
+                " — the oil column of the conduit rings on the chamber's capacitance; the \
+                 piston is stuck here, friction holds it, and takes no part",
+            );
+        } else if piston < 0.1 {
             s.push_str(
                 " — the oil column of the conduit rings on the chamber's capacitance, not the \
                  piston on the oil (the piston's own mode is the slow positioning loop)",
@@ -384,12 +393,15 @@ fn table(
         &format!("spectrum peak of {} in [{t}, {to}] s", signal.name()),
         peak.map(|p| p.freq_hz),
         fitted.map(|f| f.zeta),
-        &fitted.map_or("no peak".into(), |f| {
-            format!(
-                "rect window; ζ of the matrix-pencil mode at {:.1} Hz",
-                f.freq_hz
-            )
-        }),
+        &fitted.map_or(
+            "no peak within a factor 2 of the mode: nothing rings near it".into(),
+            |f| {
+                format!(
+                    "rect window; ζ of the matrix-pencil mode at {:.1} Hz",
+                    f.freq_hz
+                )
+            },
+        ),
     );
     row(
         &mut s,
