@@ -224,7 +224,7 @@ fn figure(
                 Box::new(|x| x),
             ),
         },
-        Varied::Damper => ("damper (0 off, 1 on)".into(), Box::new(|x| x)),
+        Varied::Damper => ("damper".into(), Box::new(|x| x)),
     };
     let poles = points
         .iter()
@@ -270,6 +270,10 @@ fn figure(
         param_label: label,
         values: v.values.iter().map(|&x| show(x)).collect(),
         poles,
+        value_labels: match v.varied {
+            Varied::Damper => vec!["off".into(), "on".into()],
+            Varied::Param(_) => Vec::new(),
+        },
         log: v.log,
         paper: paper_marks,
         paper_label,

@@ -34,6 +34,8 @@ pub struct LocusFigure {
     /// The values in the display unit, in the order of the poles' `value`.
     pub values: Vec<f64>,
     pub poles: Vec<LocusPole>,
+    /// Names of the values for the key ("off", "on"); empty: the values' numbers.
+    pub value_labels: Vec<String>,
     /// The values are spaced evenly in log (the colour scale says so).
     pub log: bool,
     /// The poles at the paper's value (re, im \[1/s\], and a label for an oscillating one).
@@ -236,15 +238,20 @@ pub fn write_locus_figure(path: &Path, fig: &LocusFigure) -> anyhow::Result<()> 
             .map_err(|e| err(&e))?;
         }
         let style = ("sans-serif", 17).into_font().color(&palette::INK);
-        let (first, last) = (fig.values[0], fig.values[n - 1]);
+        let name = |k: usize| {
+            fig.value_labels
+                .get(k)
+                .cloned()
+                .unwrap_or_else(|| fmt_value(fig.values[k]))
+        };
         key.draw(&Text::new(
-            format!("{} = {}", fig.param_label, fmt_value(first)),
+            format!("{} = {}", fig.param_label, name(0)),
             (bar_x0, bar_y + 32),
             style.clone(),
         ))
         .map_err(|e| err(&e))?;
         key.draw(&Text::new(
-            fmt_value(last),
+            name(n - 1),
             (bar_x1 - 60, bar_y + 32),
             style.clone(),
         ))
