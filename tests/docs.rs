@@ -285,6 +285,7 @@ fn program_args(s: &Shown) -> (Vec<String>, bool) {
         "modes",
         "spectrum",
         "fmu",
+        "bode",
         "help",
     ];
     let window = !args

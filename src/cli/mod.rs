@@ -1,9 +1,12 @@
 //! Command-line interface: argument parsing and one module per subcommand.
 
+mod bode;
 mod bondgraph;
 mod common;
+mod estimates;
 mod fit;
 mod fmu;
+mod locus;
 mod measured;
 mod modes;
 mod record;
@@ -97,6 +100,9 @@ pub enum Command {
     /// Write the cylinder as an FMI 3.0 co-simulation FMU (for FMPy, OpenModelica, Simulink,
     /// Dymola, ...; docs/fmu_python.md).
     Fmu(fmu::FmuArgs),
+    /// The frequency response of the linearisation at an instant, from an input (p0, a force
+    /// on the piston, the sleeve angle) to an output (z, p1, p1 − p2), as CSV, JSON, a Bode plot.
+    Bode(bode::BodeArgs),
 }
 
 /// Runs the parsed command.
@@ -111,6 +117,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Modes(a)) => modes::run(a),
         Some(Command::Spectrum(a)) => spectrum::run(a),
         Some(Command::Fmu(a)) => fmu::run(a),
+        Some(Command::Bode(a)) => bode::run(a),
         None => {
             let scenario = match &cli.scenario {
                 Some(f) => Some(hydropos_core::scenario::Scenario::load(f)?),

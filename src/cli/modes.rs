@@ -10,6 +10,7 @@ use serde_json::{json, Value};
 
 use super::common::{emit, ParamArgs, SolverArgs, Switch};
 use hydropos_core::analysis::modes::{self, friction_name, Mode, ModesAt, Tracked};
+use hydropos_core::outputs::OutputPlan;
 use hydropos_core::run::{Log, Runner};
 
 /// The most instants one `--from … --to … --every …` row may hold.
@@ -41,6 +42,39 @@ pub struct ModesArgs {
     pub params: ParamArgs,
     #[command(flatten)]
     pub solver: SolverArgs,
+    /// The root locus at --at: the modes as one parameter varies, NAME=LO:HI:N (N values,
+    /// evenly spaced; NAME=LO:HI:N:log evenly in log), NAME any parameter of the table
+    /// (R_td, C_a, m, E_c, R_l, …), or `damper` (off and on). The state is the run's at T;
+    /// printed as CSV (or JSON with --json), one line per value and mode.
+    #[arg(long, value_name = "NAME=LO:HI:N[:log]", requires = "at")]
+    pub vary: Option<String>,
+    /// Draw the root locus as a PNG (with --vary): the poles in the complex plane on
+    /// symmetric-log axes, coloured by the value, the paper's value ringed.
+    #[arg(long, value_name = "FILE.png", requires = "vary")]
+    pub plot: Option<PathBuf>,
+    /// Four estimates of the main mode at --at side by side (the textbook ω_h, the
+    /// eigenvalue, the spectrum's peak and the log decrement of --signal over --window after
+    /// T), the positioning loop's damping from z about its target, and a stick–slip limit
+    /// cycle if the run's events hold one.
+    #[arg(long, requires = "at", conflicts_with = "vary")]
+    pub estimates: bool,
+    /// The signal the spectrum and the log decrement read (with --estimates).
+    #[arg(
+        long,
+        value_name = "NAME",
+        default_value = "p1_minus_p2",
+        requires = "estimates"
+    )]
+    pub signal: String,
+    /// The span after --at they read [s] (with --estimates).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0.02,
+        allow_negative_numbers = true,
+        requires = "estimates"
+    )]
+    pub window: f64,
     /// Print JSON instead of a table (one instant) or CSV (a row).
     #[arg(long)]
     pub json: bool,
@@ -49,6 +83,20 @@ pub struct ModesArgs {
 pub fn run(a: ModesArgs) -> anyhow::Result<()> {
     let config = a.solver.config()?;
     let params = a.params.load()?;
+    let vary = match &a.vary {
+        Some(arg) => Some(super::locus::parse_vary(arg, &params)?),
+        None => None,
+    };
+    if let Some(out) = &a.plot {
+        // checked against the inputs before anything is run
+        let mut plan = OutputPlan::new();
+        plan.input("--scenario", &a.scenario);
+        if let Some(p) = &a.params.params {
+            plan.input("--params", p);
+        }
+        plan.output("--plot", out);
+        plan.check()?;
+    }
     let scenario = super::simulate::load_scenario(&a.scenario, a.damper, None)?;
     let d = scenario.duration;
     let within = |name: &str, t: f64| -> anyhow::Result<()> {
@@ -86,10 +134,26 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
             a.scenario.display()
         ),
     };
+    let params_for_estimates = params.clone();
     let mut runner = Runner::for_scenario(params, &scenario, config, None)?;
     if let [t] = times[..] {
         runner.advance_to(t, None, &mut Log::default())?;
+        if let Some(v) = &vary {
+            return super::locus::run(&a, v, runner.model(), &runner.snapshot());
+        }
         let at = modes::modes_at(runner.model(), &runner.snapshot())?;
+        if a.estimates {
+            let (model, snap) = (runner.model().clone(), runner.snapshot());
+            return super::estimates::run(
+                &a,
+                &params_for_estimates,
+                &scenario,
+                config,
+                &model,
+                &snap,
+                &at,
+            );
+        }
         let text = if a.json {
             format!("{}\n", instant_json(&at, None))
         } else {
@@ -118,7 +182,7 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
     emit(&text)
 }
 
-use hydropos_core::export::instant_json;
+pub(super) use hydropos_core::export::instant_json;
 
 /// The largest shares, "p1 0.50, Q_l1 0.47".
 fn top_shares(m: &Mode, n: usize) -> String {
@@ -163,7 +227,7 @@ fn table(at: &ModesAt, scenario: &str) -> String {
 
 /// A time without float noise (0.013, not 0.013000000000000001): the row's instants are
 /// from + k·every.
-fn fmt_t(t: f64) -> String {
+pub(super) fn fmt_t(t: f64) -> String {
     let r = format!("{t:.12}");
     let r = r.trim_end_matches('0').trim_end_matches('.');
     if r.is_empty() || r == "-" {

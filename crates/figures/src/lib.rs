@@ -2,6 +2,9 @@
 //! factor curves, heat maps and histograms ([`study`]). Reads the core's results; draws
 //! nothing on a GPU.
 
+pub mod bode;
+pub mod locus;
 pub mod plot;
+pub mod spectrogram;
 pub mod spectrum;
 pub mod study;

@@ -509,6 +509,16 @@ impl ParamId {
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
+
+    /// The unit it is shown in, from its group of [`PARAM_GROUPS`] (a test holds that every
+    /// parameter is in one).
+    pub fn display_unit(self) -> Option<Unit> {
+        PARAM_GROUPS
+            .iter()
+            .flat_map(|(_, rows)| rows.iter())
+            .find(|(id, _)| *id == self)
+            .map(|(_, u)| *u)
+    }
 }
 
 impl fmt::Display for ParamId {

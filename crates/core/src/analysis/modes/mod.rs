@@ -9,6 +9,8 @@
 //! - [`mod@along`]: the modes at a row of instants of a run, tracked;
 //! - [`sink`]: the same as a sink of the run driver, as the run is made (the window, the
 //!   recording).
+//! - [`locus`]: the root locus, the modes at one state as one parameter varies;
+//! - [`bode`]: the frequency response of the linearisation from an input to an output.
 //!
 //! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
 //! needs the eigenvectors too. faer's `eigen` gives both; built without default features it
@@ -24,8 +26,10 @@
 //! within a few decades.
 
 pub mod along;
+pub mod bode;
 pub mod eigen;
 pub mod jacobian;
+pub mod locus;
 pub mod naming;
 pub mod sink;
 pub mod track;
@@ -33,6 +37,7 @@ pub mod track;
 pub use along::{along, instants, Tracked};
 pub use eigen::EigenError;
 pub use jacobian::{linearise, Linearisation};
+pub use locus::{locus, LocusPoint, Varied};
 pub use sink::ModesAlong;
 pub use track::Tracker;
 
