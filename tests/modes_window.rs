@@ -230,11 +230,7 @@ fn the_ringing_lesson_shows_the_modes_it_talks_about() {
             .unwrap_or_else(|| panic!("no pause at {t}: {seen:?}"))
             .clone()
     };
-    assert_eq!(
-        at(0.0).1,
-        false,
-        "the panel stays shut until the lesson asks"
-    );
+    assert!(!at(0.0).1, "the panel stays shut until the lesson asks");
     let (_, open, animated) = at(0.003);
     assert!(open);
     assert!(
