@@ -206,10 +206,8 @@ fn the_ringing_lesson_shows_the_modes_it_talks_about() {
         c.set(c.get() + 1.0 / 60.0);
         c.get()
     }));
-    let mut h = Harness::builder()
-        .with_size([1280.0, 800.0])
-        .with_step_dt(1.0 / 60.0)
-        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), app);
+    let mut h = common::window::harness_3d(app, [1280.0, 800.0]);
+    let shots = std::env::var_os("HYDROPOS_SHOTS").map(std::path::PathBuf::from);
     // plays from pause to pause (Space goes on), noting what each shows
     let mut seen = Vec::new();
     for _ in 0..3000 {
@@ -218,6 +216,22 @@ fn the_ringing_lesson_shows_the_modes_it_talks_about() {
         if let Some(t) = s.core.lesson_paused_at() {
             let animated = s.modes.animation.as_ref().map(|a| a.mode.name.clone());
             seen.push((t, s.modes.open, animated));
+            if let Some(dir) = &shots {
+                // the pause as the lecture hall sees it: presentation mode, half a swing on
+                let name = format!("lesson_ringing_{:.0}ms", t * 1e3);
+                h.render()
+                    .unwrap()
+                    .save(dir.join(format!("{name}.png")))
+                    .unwrap();
+                h.state_mut().present.on = true;
+                h.run_steps(3);
+                h.render()
+                    .unwrap()
+                    .save(dir.join(format!("{name}_present.png")))
+                    .unwrap();
+                h.state_mut().present.on = false;
+                h.run_steps(2);
+            }
             if t >= 0.653 {
                 break;
             }
@@ -247,4 +261,57 @@ fn the_ringing_lesson_shows_the_modes_it_talks_about() {
     );
     let (_, _, animated) = at(0.653);
     assert_eq!(animated.as_deref(), Some("damper spool"));
+}
+
+/// The root locus in the panel: at the run's value the poles are the panel's own; four times
+/// the conduits' inertance (I_l × 4) halves the chamber modes' frequency about (the oil
+/// column rings on the chamber's compliance); the paths are drawn. With
+/// `HYDROPOS_SHOTS=DIR` the window is rendered there at 1280×800 and 1920×1080.
+#[test]
+fn the_root_locus_moves_the_poles_as_the_parameter_does() {
+    use hydropos::model::params::ParamId;
+    let (mut h, _) = paused_at(0.05);
+    open_panel(&mut h);
+    let shown = h.state().modes.modes().unwrap().clone();
+    h.state_mut().modes.locus.param = ParamId::from_name("I_l");
+    h.run_steps(2);
+    let at_run = h.state().modes.locus.modes_at_slider().unwrap().clone();
+    for (a, b) in at_run.modes.iter().zip(&shown.modes) {
+        assert!(
+            (a.re - b.re).abs() <= 1e-9 * a.re.abs().max(1.0),
+            "{} {}",
+            a.re,
+            b.re
+        );
+        assert!((a.im - b.im).abs() <= 1e-9 * a.im.abs().max(1.0));
+    }
+    assert!(h.state().modes.locus.overlay().paths.len() >= shown.modes.len());
+    h.state_mut().modes.locus.factor = 4.0;
+    h.run_steps(2);
+    let stiff = h.state().modes.locus.modes_at_slider().unwrap().clone();
+    let chamber = |m: &[hydropos::analysis::modes::Mode]| -> f64 {
+        m.iter()
+            .filter(|m| m.name.starts_with("chamber pressure p1"))
+            .map(|m| m.freq_hz)
+            .next()
+            .unwrap()
+    };
+    let ratio = chamber(&stiff.modes) / chamber(&shown.modes);
+    assert!((0.4..0.65).contains(&ratio), "I_l × 4 gives f × {ratio}");
+    if let Some(dir) = std::env::var_os("HYDROPOS_SHOTS") {
+        for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+            let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+            core.start_at(&hydropos::scenario::builtin(FILE).unwrap(), 0.05)
+                .unwrap();
+            let mut app = HydroUi::new(core);
+            app.modes.open = true;
+            app.modes.locus.param = ParamId::from_name("I_l");
+            app.modes.locus.factor = 4.0;
+            let mut h = common::window::harness_3d(app, size);
+            h.run_steps(4);
+            let img = h.render().unwrap();
+            let p = std::path::Path::new(&dir).join(format!("modes_locus_{}.png", size[0]));
+            img.save(&p).unwrap();
+        }
+    }
 }

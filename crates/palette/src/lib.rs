@@ -180,6 +180,9 @@ pub mod ui {
         Color32::from_rgb(110, 220, 200),
     ];
     pub const MODE_ANIMATED: Color32 = Color32::from_rgb(255, 80, 80);
+    /// The root locus in the pole map: each mode's path, and its poles at the slider's value.
+    pub const LOCUS_PATH: Color32 = Color32::from_gray(140);
+    pub const LOCUS_AT: Color32 = Color32::from_rgb(255, 120, 200);
     /// The z − z_target gauge's needle.
     pub const NEEDLE: Color32 = Color32::from_rgb(255, 210, 80);
 

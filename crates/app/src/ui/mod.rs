@@ -261,7 +261,7 @@ impl HydroUi {
 
     /// A mode animation ends when the run plays on or another instant is shown: it swings
     /// about the state it was chosen at.
-    fn follow_animation(&mut self) {
+    pub(super) fn follow_animation(&mut self) {
         let shown = self.core.shown_time();
         if self
             .modes

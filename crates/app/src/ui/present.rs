@@ -114,14 +114,21 @@ impl HydroUi {
         egui::Panel::top("present bar").show(ui, |ui| self.present_bar_ui(ui));
         egui::Panel::bottom("caption line").show(ui, |ui| caption_ui(ui, &self.core));
         let width = ui.available_width();
-        egui::Panel::right("present plots")
-            .resizable(false)
-            .exact_size((0.45 * width).max(200.0))
-            .show(ui, |ui| self.plots_ui(ui));
+        if self.modes.open {
+            // the Modes panel (a lesson's pause may open it) takes the plots' side: the
+            // cutaway keeps the rest, large enough to see a mode swing from the back
+            self.modes_panel(ui);
+            self.follow_animation();
+        } else {
+            egui::Panel::right("present plots")
+                .resizable(false)
+                .exact_size((0.45 * width).max(200.0))
+                .show(ui, |ui| self.plots_ui(ui));
+        }
         egui::CentralPanel::default().show(ui, |ui| self.view_ui(ui));
         self.events_window(ui.ctx());
         super::help::help_window(ui.ctx(), &mut self.show_help);
-        if self.core.playback.playing {
+        if self.core.playback.playing || self.modes.animation.is_some() {
             ui.ctx().request_repaint();
         }
         true

@@ -6,12 +6,14 @@
 //!
 //! - [`animation`]: the swing of the cutaway along a mode's eigenvector;
 //! - `pole_map`: the complex plane on symmetric log axes (fast and slow modes both read);
+//! - [`locus`]: the root locus over a parameter, drawn in the pole map;
 //! - `strip`: each tracked mode's frequency and ζ along the run (`Run::modes`, a sink).
 //!
 //! It reads the core and pushes commands only (the cursor, a pause); the modes at the time
 //! shown are found here, from the shown state, as `hydropos modes --at` finds them.
 
 pub mod animation;
+pub mod locus;
 mod pole_map;
 mod strip;
 
@@ -35,6 +37,8 @@ pub struct ModesPanel {
     shown: Option<Shown>,
     /// The lesson pause whose Modes cues were applied (once per pause).
     lesson_applied: Option<f64>,
+    /// The root locus section.
+    pub locus: locus::LocusPanel,
 }
 
 struct Shown {
@@ -218,7 +222,13 @@ impl HydroUi {
         if at.friction == hydropos_core::model::Friction::Stuck {
             ui.label("The piston is stuck: z and v_z are held, as the hybrid model holds them.");
         }
-        pole_map::pole_map(ui, &at.modes, self.animated_index(&at));
+        let overlay = self.modes.locus.overlay();
+        pole_map::pole_map(ui, &at.modes, self.animated_index(&at), &overlay);
+        {
+            let snap = self.core.snapshot();
+            let model = super::bondgraph::shown_model(&self.core);
+            self.modes.locus.ui(ui, model, &snap);
+        }
         ui.add_space(4.0);
         let chosen = self.modes_table(ui, &at);
         if let Some(choice) = chosen {

@@ -6,7 +6,9 @@
 //! near zero it is linear, beyond ten it counts decades.
 
 use eframe::egui;
-use egui_plot::{AxisHints, GridMark, MarkerShape, Plot, PlotPoints, Points, VLine};
+use egui_plot::{AxisHints, GridMark, Line, MarkerShape, Plot, PlotPoints, Points, VLine};
+
+use super::locus::Overlay;
 
 use hydropos_core::analysis::modes::{naming, Mode};
 use hydropos_palette::ui as colors;
@@ -70,8 +72,9 @@ fn decade_marks(input: egui_plot::GridInput) -> Vec<GridMark> {
     marks
 }
 
-/// Draws the pole map of `modes`; the animated mode (an index) ringed.
-pub fn pole_map(ui: &mut egui::Ui, modes: &[Mode], animated: Option<usize>) {
+/// Draws the pole map of `modes`; the animated mode (an index) ringed; a root locus's paths
+/// and its poles at the slider's value under them.
+pub fn pole_map(ui: &mut egui::Ui, modes: &[Mode], animated: Option<usize>, locus: &Overlay) {
     let plot = Plot::new("pole_map")
         .height(190.0)
         .allow_drag(false)
@@ -96,6 +99,22 @@ pub fn pole_map(ui: &mut egui::Ui, modes: &[Mode], animated: Option<usize>) {
             .min_thickness(44.0)]);
     plot.show(ui, |pui| {
         pui.vline(VLine::new("", 0.0).color(colors::BAND).width(1.0));
+        for path in &locus.paths {
+            pui.line(
+                Line::new("", PlotPoints::from(path.clone()))
+                    .color(colors::LOCUS_PATH)
+                    .width(1.5),
+            );
+        }
+        if !locus.at.is_empty() {
+            pui.points(
+                Points::new("at the slider's value", PlotPoints::from(locus.at.clone()))
+                    .radius(7.0)
+                    .filled(false)
+                    .shape(MarkerShape::Circle)
+                    .color(colors::LOCUS_AT),
+            );
+        }
         for (fam, name) in naming::FAMILIES.iter().enumerate() {
             let pts: Vec<[f64; 2]> = modes
                 .iter()
