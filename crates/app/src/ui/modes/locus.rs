@@ -86,7 +86,7 @@ impl LocusPanel {
             )
             .labelled_by(over.id);
             ui.label("… ×");
-            ui.label(format!("{}", show_number(self.span)));
+            ui.label(show_number(self.span));
         });
         let Some(id) = self.param else {
             self.found = None;
@@ -145,7 +145,9 @@ impl LocusPanel {
                 at: None,
             });
         }
-        let f = self.found.as_mut().expect("found above");
+        let Some(f) = self.found.as_mut() else {
+            return;
+        };
         let factor = self.factor.to_bits();
         if f.at.as_ref().is_none_or(|(k, _)| *k != factor) {
             let at = modes_with(model, snap, Varied::Param(id), v0 * self.factor)
