@@ -315,3 +315,60 @@ fn the_root_locus_moves_the_poles_as_the_parameter_does() {
         }
     }
 }
+
+/// Pinned runs show their modes (A/B: where the damper puts the poles): with the paper's
+/// A/B pinned, the panel at 3 ms lists A's lightly damped chamber-2 mode and B's damper
+/// spool, as `modes --at` finds them in those scenarios.
+#[test]
+fn pinned_runs_show_their_modes_beside_the_live_one() {
+    let (mut h, _) = paused_at(0.003);
+    h.state_mut().core.push(hydropos::app::Command::PinPaperAB);
+    h.run_steps(2);
+    open_panel(&mut h);
+    let pins = h.state().pins_at(0.003);
+    assert_eq!(pins.len(), 2, "A and B");
+    let spool = |at: &hydropos::analysis::modes::ModesAt| {
+        at.modes
+            .iter()
+            .any(|m| m.name == "damper spool" && m.freq_hz > 0.0)
+    };
+    assert!(
+        !spool(&pins[0].2) && spool(&pins[1].2),
+        "the damper's mode in B only"
+    );
+    let (f_b, _) = {
+        let o = run(&[
+            "modes",
+            "--scenario",
+            "assets/scenarios/paper_damper.toml",
+            "--at",
+            "0.003",
+            "--json",
+        ]);
+        let v: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+        let m = v["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["name"] == "damper spool")
+            .unwrap()
+            .clone();
+        (m["freq_hz"].as_f64().unwrap(), m["zeta"].as_f64().unwrap())
+    };
+    let shown = pins[1]
+        .2
+        .modes
+        .iter()
+        .find(|m| m.name == "damper spool")
+        .unwrap();
+    assert!(
+        (shown.freq_hz - f_b).abs() <= 1e-9 * f_b,
+        "{} vs {f_b}",
+        shown.freq_hz
+    );
+    let line = format!("{} ζ", freq_text(shown));
+    assert!(
+        h.query_by_label_contains(&line).is_some(),
+        "B's line lists {line}"
+    );
+}

@@ -1,7 +1,8 @@
 //! Comparing runs: a pinned run (its samples, events, moves, parameters and controls) kept as
 //! a reference, drawn dashed over the live or replayed run and labelled by what differs.
 
-use hydropos_core::model::{Controls, Params};
+use hydropos_core::analysis::modes::{sink::EVERY_S, ModesAlong};
+use hydropos_core::model::{Controls, CylinderModel, Params};
 use hydropos_core::run::{run_scenario, Fanout, Log, ModelEvent, Sink};
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::sim::SimConfig;
@@ -19,6 +20,8 @@ pub struct Pin {
     /// Where it came from: the scenario's name or "session".
     pub source: String,
     pub history: History,
+    /// The modes along it (the Modes panel shows them beside the live run's).
+    pub modes: ModesAlong,
     pub events: Vec<ModelEvent>,
     pub moves: Vec<Move>,
     pub params: Params,
@@ -117,6 +120,7 @@ impl Pins {
         source: &str,
         history: History,
         log: &Log,
+        modes: ModesAlong,
         params: &Params,
         controls: Controls,
         open_move: Option<Move>,
@@ -136,6 +140,7 @@ impl Pins {
             name: letter.to_string(),
             source: source.to_string(),
             history,
+            modes,
             events: log.events.clone(),
             moves: log.moves.clone(),
             params: params.clone(),
@@ -160,12 +165,20 @@ impl Pins {
     }
 }
 
+/// What a batch run leaves for a pin.
+pub struct Batch {
+    /// The scenario's name.
+    pub name: String,
+    pub history: History,
+    pub log: Log,
+    pub modes: ModesAlong,
+    /// The controls at its end.
+    pub controls: Controls,
+}
+
 /// Runs one of the shipped scenarios as a batch (history sampled as the window's) for a pin:
-/// its history, its log, its end controls.
-pub fn batch_for_pin(
-    params: &Params,
-    scenario_file: &str,
-) -> anyhow::Result<(String, History, Log, Controls)> {
+/// its history, its log, the modes along it, its end controls.
+pub fn batch_for_pin(params: &Params, scenario_file: &str) -> anyhow::Result<Batch> {
     let sc = hydropos_core::scenario::builtin(scenario_file)
         .ok_or_else(|| anyhow::anyhow!("no shipped scenario `{scenario_file}`"))?;
     batch_of_scenario(params, &sc)
@@ -175,10 +188,11 @@ pub fn batch_for_pin(
 pub fn batch_of_scenario(
     params: &Params,
     sc: &hydropos_core::scenario::Scenario,
-) -> anyhow::Result<(String, History, Log, Controls)> {
+) -> anyhow::Result<Batch> {
     let mut history = History::default();
     let mut log = Log::default();
-    let mut sinks: [&mut dyn Sink; 2] = [&mut history, &mut log];
+    let mut modes = ModesAlong::new(CylinderModel::new(params.clone()), EVERY_S);
+    let mut sinks: [&mut dyn Sink; 3] = [&mut history, &mut log, &mut modes];
     let r = run_scenario(
         params,
         sc,
@@ -187,5 +201,11 @@ pub fn batch_of_scenario(
         &mut Fanout(&mut sinks),
     )
     .map_err(|f| anyhow::anyhow!("scenario `{}`: {}", sc.name, f.error))?;
-    Ok((sc.name.clone(), history, log, r.last.controls))
+    Ok(Batch {
+        name: sc.name.clone(),
+        history,
+        log,
+        modes,
+        controls: r.last.controls,
+    })
 }

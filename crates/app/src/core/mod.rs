@@ -511,6 +511,7 @@ impl AppCore {
             &source,
             run.history.clone(),
             &run.log,
+            run.modes.clone(),
             run.runner.params(),
             controls,
             open,
@@ -531,10 +532,17 @@ impl AppCore {
         for file in ["paper_no_damper.toml", "paper_damper.toml"] {
             let run = &mut self.run;
             match crate::pins::batch_for_pin(run.runner.params(), file) {
-                Ok((name, history, log, controls)) => {
-                    let p = run
-                        .pins
-                        .pin(&name, history, &log, run.runner.params(), controls, None);
+                Ok(b) => {
+                    let name = b.name;
+                    let p = run.pins.pin(
+                        &name,
+                        b.history,
+                        &b.log,
+                        b.modes,
+                        run.runner.params(),
+                        b.controls,
+                        None,
+                    );
                     names.push(format!("{} ({name})", p.name));
                 }
                 Err(e) => {

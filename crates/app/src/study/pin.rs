@@ -15,6 +15,7 @@ pub struct PointRun {
     pub source: String,
     pub history: History,
     pub log: Log,
+    pub modes: hydropos_core::analysis::modes::ModesAlong,
     pub params: Params,
     pub controls: Controls,
 }
@@ -40,12 +41,13 @@ impl PinJob {
                     .map_err(|e| e.to_string())
                     .and_then(|params| {
                         crate::pins::batch_of_scenario(&params, &scenario)
-                            .map(|(name, history, log, controls)| PointRun {
-                                source: format!("study {what} ({name})"),
-                                history,
-                                log,
+                            .map(|b| PointRun {
+                                source: format!("study {what} ({})", b.name),
+                                history: b.history,
+                                log: b.log,
+                                modes: b.modes,
                                 params,
-                                controls,
+                                controls: b.controls,
                             })
                             .map_err(|e| format!("{e:#}"))
                     });

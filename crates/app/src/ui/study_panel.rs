@@ -198,6 +198,7 @@ impl HydroUi {
                     &run.source,
                     run.history,
                     &run.log,
+                    run.modes,
                     &run.params,
                     run.controls,
                     None,

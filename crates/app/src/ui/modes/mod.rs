@@ -223,7 +223,16 @@ impl HydroUi {
             ui.label("The piston is stuck: z and v_z are held, as the hybrid model holds them.");
         }
         let overlay = self.modes.locus.overlay();
-        pole_map::pole_map(ui, &at.modes, self.animated_index(&at), &overlay);
+        let pins = self.pins_at(at.t);
+        let poles: Vec<pole_map::PinPoles> = pins
+            .iter()
+            .map(|(label, color, at)| pole_map::PinPoles {
+                label: label.clone(),
+                color: *color,
+                modes: &at.modes,
+            })
+            .collect();
+        pole_map::pole_map(ui, &at.modes, self.animated_index(&at), &overlay, &poles);
         {
             let snap = self.core.snapshot();
             let model = super::bondgraph::shown_model(&self.core);
@@ -234,9 +243,38 @@ impl HydroUi {
         if let Some(choice) = chosen {
             self.choose_animation(&at, choice);
         }
+        for (label, color, pin) in &pins {
+            let modes: Vec<String> = table_order(&pin.modes)
+                .into_iter()
+                .map(|i| &pin.modes[i])
+                .filter(|m| m.freq_hz > 0.0)
+                .map(|m| format!("{} ζ {}", freq_text(m), fixed(m.zeta, 3)))
+                .collect();
+            ui.colored_label(
+                *color,
+                format!(
+                    "◇ {label}: {}",
+                    if modes.is_empty() {
+                        "no oscillating mode".into()
+                    } else {
+                        modes.join(" · ")
+                    }
+                ),
+            );
+        }
         ui.add_space(6.0);
         ui.label(RichText::new("Along the run (click: show that instant)").strong());
-        if let Some(t) = strip::strip(ui, &self.core.run.modes, self.core.shown_time()) {
+        let pinned: Vec<(egui::Color32, &hydropos_core::analysis::modes::ModesAlong)> = self
+            .core
+            .run
+            .pins
+            .pins
+            .iter()
+            .filter(|p| p.visible)
+            .map(|p| (p.color, &p.modes))
+            .collect();
+        let clicked = strip::strip(ui, &self.core.run.modes, &pinned, self.core.shown_time());
+        if let Some(t) = clicked {
             self.push(Command::SetCursor(t));
         }
         if let Some((t, e)) = &self.core.run.modes.failed {
@@ -248,6 +286,26 @@ impl HydroUi {
                 ),
             );
         }
+    }
+
+    /// Each visible pin's modes at `t` (its last linearisation at or before it), with its
+    /// legend and colour.
+    pub fn pins_at(&self, t: f64) -> Vec<(String, egui::Color32, ModesAt)> {
+        let c = &self.core;
+        let labels = c.run.pins.labels((c.params(), c.controls().damper));
+        c.run
+            .pins
+            .pins
+            .iter()
+            .zip(labels)
+            .filter(|(p, _)| p.visible)
+            .filter_map(|(p, label)| {
+                let points = p.modes.points();
+                let k = points.partition_point(|q| q.at.t <= t + 1e-12);
+                let q = points.get(k.checked_sub(1)?)?;
+                Some((label, p.color, q.at.clone()))
+            })
+            .collect()
     }
 
     /// The index (in `at.modes`) of the mode animated, if it is one of the modes shown.

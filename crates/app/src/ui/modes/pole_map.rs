@@ -72,9 +72,22 @@ fn decade_marks(input: egui_plot::GridInput) -> Vec<GridMark> {
     marks
 }
 
+/// A pinned run's poles at the time shown: its legend, its colour and its modes.
+pub struct PinPoles<'a> {
+    pub label: String,
+    pub color: egui::Color32,
+    pub modes: &'a [Mode],
+}
+
 /// Draws the pole map of `modes`; the animated mode (an index) ringed; a root locus's paths
-/// and its poles at the slider's value under them.
-pub fn pole_map(ui: &mut egui::Ui, modes: &[Mode], animated: Option<usize>, locus: &Overlay) {
+/// and its poles at the slider's value under them; the pinned runs' poles as diamonds.
+pub fn pole_map(
+    ui: &mut egui::Ui,
+    modes: &[Mode],
+    animated: Option<usize>,
+    locus: &Overlay,
+    pins: &[PinPoles],
+) {
     let plot = Plot::new("pole_map")
         .height(190.0)
         .allow_drag(false)
@@ -129,6 +142,20 @@ pub fn pole_map(ui: &mut egui::Ui, modes: &[Mode], animated: Option<usize>, locu
                     .radius(5.0)
                     .shape(MarkerShape::Cross)
                     .color(colors::MODE_FAMILIES[fam]),
+            );
+        }
+        for p in pins {
+            let pts: Vec<[f64; 2]> = p
+                .modes
+                .iter()
+                .map(|m| [symlog(m.re), symlog(m.freq_hz)])
+                .collect();
+            pui.points(
+                Points::new(p.label.as_str(), PlotPoints::from(pts))
+                    .radius(6.0)
+                    .filled(false)
+                    .shape(MarkerShape::Diamond)
+                    .color(p.color),
             );
         }
         if let Some(m) = animated.and_then(|i| modes.get(i)) {

@@ -37,9 +37,17 @@ fn tracks(modes: &ModesAlong) -> BTreeMap<usize, Track> {
     out
 }
 
-/// Draws the strip; returns the time clicked \[s\], if any.
-pub fn strip(ui: &mut egui::Ui, modes: &ModesAlong, shown_t: f64) -> Option<f64> {
+/// Draws the strip (the pinned runs' modes dashed in their colours); returns the time
+/// clicked \[s\], if any.
+pub fn strip(
+    ui: &mut egui::Ui,
+    modes: &ModesAlong,
+    pins: &[(egui::Color32, &ModesAlong)],
+    shown_t: f64,
+) -> Option<f64> {
     let tracks = tracks(modes);
+    let pinned: Vec<(egui::Color32, BTreeMap<usize, Track>)> =
+        pins.iter().map(|(c, m)| (*c, self::tracks(m))).collect();
     if tracks.is_empty() {
         ui.label("No oscillating mode yet: the run has not been linearised (play it).");
         return None;
@@ -95,6 +103,21 @@ pub fn strip(ui: &mut egui::Ui, modes: &ModesAlong, shown_t: f64) -> Option<f64>
             plot = plot.include_y(0.0).include_y(0.5);
         }
         let resp = plot.show(ui, |pui| {
+            for (color, tracks) in &pinned {
+                for t in tracks.values() {
+                    let pts: Vec<[f64; 2]> = t
+                        .points
+                        .iter()
+                        .map(|p| [p[0], if col == 1 { symlog(p[1]) } else { p[2] }])
+                        .collect();
+                    pui.line(
+                        Line::new("", PlotPoints::from(pts))
+                            .color(*color)
+                            .style(egui_plot::LineStyle::dashed_loose())
+                            .width(1.5),
+                    );
+                }
+            }
             for t in tracks.values() {
                 let pts: Vec<[f64; 2]> = t
                     .points
