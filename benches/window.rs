@@ -1,7 +1,8 @@
 //! The real window's frame rate and what each part of a frame costs, under a virtual display
 //! (Xvfb; on a machine without a GPU the 3D view and egui are drawn by llvmpipe/lavapipe).
 //! Runs `hydropos --frame-stats` for `WINDOW_FRAMES` frames (default 60) at 1280×800 and
-//! 1920×1080, playing the paper's damper move (plots live) and paused at t = 0.1 s, and
+//! 1920×1080, playing the paper's damper move (plots live) and paused at t = 0.1 s, each
+//! with and without the Modes panel, and
 //! prints frames/s, the CPU time per frame (every thread) and the breakdown.
 //! Run with `cargo bench --bench window` (needs `xvfb-run`; skipped without it).
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
@@ -36,15 +37,19 @@ fn main() {
             .join(" ")
     );
     for size in ["1280x800", "1920x1080"] {
+        // the Modes panel (issue 22) must not cost more than 2 ms a frame: its cases beside
+        // the same ones without it
         for (case, extra) in [
             ("playing (plots live)", &[][..]),
+            ("playing, Modes panel open", &["--modes"][..]),
             ("paused at t = 0.1 s", &["--at", "0.1"][..]),
+            ("paused at t = 0.1 s, Modes panel open", &["--at", "0.1", "--modes"][..]),
         ] {
             let name = format!("{size} {case}");
             if !only.is_empty() && !only.split(',').any(|o| name.contains(o)) {
                 continue;
             }
-            let csv = dir.path().join(format!("{size}-{}.csv", extra.len()));
+            let csv = dir.path().join(format!("{size}-{}.csv", extra.join("_")));
             let xdg = dir.path().join("xdg");
             std::fs::create_dir_all(&xdg).unwrap();
             let out = Command::new("xvfb-run")

@@ -62,6 +62,10 @@ pub struct Cli {
     /// Window only: open with the bond-graph panel shown (B toggles it).
     #[arg(long)]
     pub bondgraph: bool,
+    /// Window only: open with the Modes panel shown (O toggles it): the linearised modes at
+    /// the time shown, the pole map, the modes along the run.
+    #[arg(long)]
+    pub modes: bool,
     /// Window only: load this measured CSV at the start (its points in the plots, its
     /// factors in the Measurement window).
     #[arg(long, value_name = "FILE.csv")]
@@ -152,6 +156,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 },
                 present: cli.present,
                 bondgraph: cli.bondgraph,
+                modes: cli.modes,
                 measured: cli.measured,
                 study: cli.study,
             })

@@ -61,6 +61,8 @@ pub struct WindowOptions {
     pub present: bool,
     /// Open with the bond-graph panel shown (`--bondgraph`).
     pub bondgraph: bool,
+    /// Open with the Modes panel shown (`--modes`).
+    pub modes: bool,
     /// Load this measurement at the start (`--measured FILE`; an input, only read).
     pub measured: Option<PathBuf>,
     /// Open the Study panel with this study running (`--study NAME=LO:HI:N[:log]`, SI).
@@ -270,6 +272,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
     }
     let from_scenario = opts.scenario.is_some();
     let open_bondgraph = opts.bondgraph;
+    let open_modes = opts.modes;
     if let Some(file) = &opts.record {
         // an unwritable folder is reported before the window opens
         match file {
@@ -323,6 +326,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
             let remembered = cc.storage.and_then(|s| s.get_string("window")).is_some();
             let fit_to_monitor = !scripted && !sized && !remembered;
             ui.bondgraph.open = open_bondgraph;
+            ui.modes.open = open_modes;
             if !scripted {
                 if let Some(p) = cc
                     .storage
