@@ -43,7 +43,10 @@ fn main() {
             ("playing (plots live)", &[][..]),
             ("playing, Modes panel open", &["--modes"][..]),
             ("paused at t = 0.1 s", &["--at", "0.1"][..]),
-            ("paused at t = 0.1 s, Modes panel open", &["--at", "0.1", "--modes"][..]),
+            (
+                "paused at t = 0.1 s, Modes panel open",
+                &["--at", "0.1", "--modes"][..],
+            ),
         ] {
             let name = format!("{size} {case}");
             if !only.is_empty() && !only.split(',').any(|o| name.contains(o)) {

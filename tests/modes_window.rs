@@ -372,3 +372,52 @@ fn pinned_runs_show_their_modes_beside_the_live_one() {
         "B's line lists {line}"
     );
 }
+
+/// The spectrum view: the spectrum of p1 − p2 the panel draws over a range is the one
+/// `hydropos spectrum` gives of the same run and range (its largest peak at the same
+/// frequency and amplitude, in MPa), and the view shows its peaks.
+#[test]
+fn the_spectrum_view_is_the_spectrum_command_s() {
+    use hydropos::app::ui::modes::spectrum::SpectrumView;
+    let (mut h, _) = paused_at(0.05);
+    open_panel(&mut h);
+    assert!(
+        h.query_by_label_contains("peaks: ").is_some(),
+        "the view lists its peaks"
+    );
+    let found = SpectrumView::of(
+        &h.state().core.run.history,
+        hydropos::app::history::Series::Dp,
+        0.0,
+        0.02,
+    );
+    let o = run(&[
+        "spectrum",
+        "--scenario",
+        &format!("assets/scenarios/{FILE}"),
+        "--signal",
+        "p1_minus_p2",
+        "--from",
+        "0",
+        "--to",
+        "0.02",
+        "--sample-dt",
+        "1e-4",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    let p = &v["peaks"][0];
+    let (f, a) = found.peaks[0];
+    let df = 1.0 / 0.02;
+    assert!(
+        (f - p["freq_hz"].as_f64().unwrap()).abs() <= df,
+        "{f} Hz vs {p}"
+    );
+    // the JSON in SI (Pa), the view in the display unit (MPa)
+    let a_cli = p["amplitude"].as_f64().unwrap() / 1e6;
+    assert!(
+        (a - a_cli).abs() <= 1e-9 * a_cli.abs(),
+        "{a} MPa vs {a_cli} MPa"
+    );
+}

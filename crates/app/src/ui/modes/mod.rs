@@ -7,6 +7,7 @@
 //! - [`animation`]: the swing of the cutaway along a mode's eigenvector;
 //! - `pole_map`: the complex plane on symmetric log axes (fast and slow modes both read);
 //! - [`locus`]: the root locus over a parameter, drawn in the pole map;
+//! - [`spectrum`]: the spectrum of a plotted signal over the plots' range, the modes marked;
 //! - `strip`: each tracked mode's frequency and ζ along the run (`Run::modes`, a sink).
 //!
 //! It reads the core and pushes commands only (the cursor, a pause); the modes at the time
@@ -15,6 +16,7 @@
 pub mod animation;
 pub mod locus;
 mod pole_map;
+pub mod spectrum;
 mod strip;
 
 use eframe::egui::{self, RichText};
@@ -39,6 +41,8 @@ pub struct ModesPanel {
     lesson_applied: Option<f64>,
     /// The root locus section.
     pub locus: locus::LocusPanel,
+    /// The spectrum section.
+    pub spectrum: spectrum::SpectrumView,
 }
 
 struct Shown {
@@ -277,6 +281,11 @@ impl HydroUi {
         if let Some(t) = clicked {
             self.push(Command::SetCursor(t));
         }
+        ui.add_space(6.0);
+        let (t0, t1) = self.plots.shown;
+        self.modes
+            .spectrum
+            .ui(ui, &self.core.run.history, t0, t1, &at.modes);
         if let Some((t, e)) = &self.core.run.modes.failed {
             ui.colored_label(
                 colors::ERROR,
