@@ -153,6 +153,16 @@ impl Pins {
         &self.pins[n]
     }
 
+    /// The visible pins, each with its legend ([`Self::labels`] against the live run).
+    pub fn visible_labelled(&self, live: (&Params, bool)) -> Vec<(&Pin, String)> {
+        let labels = self.labels(live);
+        self.pins
+            .iter()
+            .zip(labels)
+            .filter(|(p, _)| p.visible)
+            .collect()
+    }
+
     pub fn remove(&mut self, i: usize) {
         if i < self.pins.len() {
             self.pins.remove(i);

@@ -68,14 +68,9 @@ impl HydroUi {
             events: &self.core.run.log.events,
             pins: {
                 let c = &self.core;
-                let labels = c.run.pins.labels((c.params(), c.controls().damper));
                 c.run
                     .pins
-                    .pins
-                    .iter()
-                    .zip(labels)
-                    .filter(|(p, _)| p.visible)
-                    .collect()
+                    .visible_labelled((c.params(), c.controls().damper))
             },
             measured: self.measured.loaded.as_deref().map(|m| (m, self.dark)),
         }

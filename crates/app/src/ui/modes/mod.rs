@@ -301,13 +301,10 @@ impl HydroUi {
     /// legend and colour.
     pub fn pins_at(&self, t: f64) -> Vec<(String, egui::Color32, ModesAt)> {
         let c = &self.core;
-        let labels = c.run.pins.labels((c.params(), c.controls().damper));
         c.run
             .pins
-            .pins
-            .iter()
-            .zip(labels)
-            .filter(|(p, _)| p.visible)
+            .visible_labelled((c.params(), c.controls().damper))
+            .into_iter()
             .filter_map(|(p, label)| {
                 let points = p.modes.points();
                 let k = points.partition_point(|q| q.at.t <= t + 1e-12);

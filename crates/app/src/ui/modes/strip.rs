@@ -18,6 +18,18 @@ struct Track {
     points: Vec<[f64; 3]>,
 }
 
+impl Track {
+    /// Its line in the strip's pane `col` (1: symlog f, 2: ζ) over t \[ms\].
+    fn line(&self, col: usize) -> PlotPoints<'static> {
+        let pts: Vec<[f64; 2]> = self
+            .points
+            .iter()
+            .map(|p| [p[0], if col == 1 { symlog(p[1]) } else { p[2] }])
+            .collect();
+        PlotPoints::from(pts)
+    }
+}
+
 fn tracks(modes: &ModesAlong) -> BTreeMap<usize, Track> {
     let mut out: BTreeMap<usize, Track> = BTreeMap::new();
     for p in modes.points() {
@@ -105,13 +117,8 @@ pub fn strip(
         let resp = plot.show(ui, |pui| {
             for (color, tracks) in &pinned {
                 for t in tracks.values() {
-                    let pts: Vec<[f64; 2]> = t
-                        .points
-                        .iter()
-                        .map(|p| [p[0], if col == 1 { symlog(p[1]) } else { p[2] }])
-                        .collect();
                     pui.line(
-                        Line::new("", PlotPoints::from(pts))
+                        Line::new("", t.line(col))
                             .color(*color)
                             .style(egui_plot::LineStyle::dashed_loose())
                             .width(1.5),
@@ -119,13 +126,8 @@ pub fn strip(
                 }
             }
             for t in tracks.values() {
-                let pts: Vec<[f64; 2]> = t
-                    .points
-                    .iter()
-                    .map(|p| [p[0], if col == 1 { symlog(p[1]) } else { p[2] }])
-                    .collect();
                 pui.line(
-                    Line::new("", PlotPoints::from(pts))
+                    Line::new("", t.line(col))
                         .color(colors::MODE_FAMILIES[t.family])
                         .width(2.0),
                 );

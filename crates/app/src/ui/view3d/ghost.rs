@@ -28,15 +28,9 @@ pub fn pose_at(pin: &Pin, t: f64) -> Option<(f64, Option<f64>)> {
 /// legends (name and colour) for the view's key.
 pub fn add_ghosts(core: &AppCore, state: &mut SceneState) -> Vec<(String, egui::Color32)> {
     let t = core.shown_time();
-    let labels = core
-        .run
-        .pins
-        .labels((core.params(), core.controls().damper));
+    let live = (core.params(), core.controls().damper);
     let mut shown = Vec::new();
-    for (pin, label) in core.run.pins.pins.iter().zip(labels) {
-        if !pin.visible {
-            continue;
-        }
+    for (pin, label) in core.run.pins.visible_labelled(live) {
         if let Some((z, y)) = pose_at(pin, t) {
             state.add_ghost(&core.run.scene, z, y, colors::ghost_linear(pin.color));
             shown.push((label, pin.color));
