@@ -955,9 +955,9 @@ fn an_explicit_link_is_written_through_and_the_mode_is_kept() {
     std::fs::write(&real, b"old\n").unwrap();
     std::fs::set_permissions(&real, std::fs::Permissions::from_mode(0o600)).unwrap();
     std::os::unix::fs::symlink("data/real.csv", d.path().join("link.csv")).unwrap();
-    std::fs::write(d.path().join("private.json"), b"{}").unwrap();
+    std::fs::write(d.path().join("private.events.csv"), b"{}").unwrap();
     std::fs::set_permissions(
-        d.path().join("private.json"),
+        d.path().join("private.events.csv"),
         std::fs::Permissions::from_mode(0o600),
     )
     .unwrap();
@@ -970,14 +970,14 @@ fn an_explicit_link_is_written_through_and_the_mode_is_kept() {
             "--csv",
             "link.csv",
             "--events",
-            "private.json",
+            "private.events.csv",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let link = std::fs::symlink_metadata(d.path().join("link.csv")).unwrap();
     assert!(link.file_type().is_symlink(), "the link was replaced");
     assert!(std::fs::read_to_string(&real).unwrap().starts_with("t,z,"));
-    for f in [real, d.path().join("private.json")] {
+    for f in [real, d.path().join("private.events.csv")] {
         let mode = std::fs::metadata(&f).unwrap().permissions().mode() & 0o777;
         assert_eq!(mode, 0o600, "{}", f.display());
     }

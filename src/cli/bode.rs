@@ -12,7 +12,7 @@ use serde_json::json;
 use super::common::{emit, ParamArgs, SolverArgs, Switch};
 use hydropos_core::analysis::modes::bode::{self, Input, Output};
 use hydropos_core::analysis::modes::{self, friction_name};
-use hydropos_core::outputs::OutputPlan;
+use hydropos_core::outputs::{Format, OutputPlan};
 use hydropos_core::run::{Log, Runner};
 
 /// The most frequencies one response may hold.
@@ -106,7 +106,7 @@ pub fn run(a: BodeArgs) -> anyhow::Result<()> {
         if let Some(p) = &a.params.params {
             plan.input("--params", p);
         }
-        plan.output("--plot", out);
+        plan.output("--plot", out, Format::PNG);
         plan.check()?;
     }
     let config = a.solver.config()?;

@@ -91,7 +91,7 @@ pub fn run(a: BondgraphArgs) -> anyhow::Result<()> {
         if let Some(p) = &a.params.params {
             plan.input("--params", p);
         }
-        plan.output("--out", out);
+        plan.output("--out", out, outputs::Format::SVG_OR_PNG);
         plan.check()?;
     }
     let params = a.params.load()?;

@@ -69,7 +69,7 @@ pub fn run(a: FitArgs) -> anyhow::Result<()> {
         if let Some(p) = &a.params.params {
             inputs.push(("--params", p.as_path()));
         }
-        outputs::check_pairs(&inputs, &[("--out", out.as_path())])?;
+        outputs::check_pairs(&inputs, &[("--out", out.as_path(), outputs::Format::TOML)])?;
     }
     let spec = FitSpec {
         free: a.free.iter().map(|s| s.trim().to_string()).collect(),

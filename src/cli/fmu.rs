@@ -6,7 +6,7 @@ use anyhow::{anyhow, bail};
 use clap::Args;
 
 use super::common::{escape_controls, ParamArgs};
-use hydropos_core::outputs::{self, OutputPlan};
+use hydropos_core::outputs::{self, Format, OutputPlan};
 use hydropos_fmu::package;
 
 #[derive(Debug, Args)]
@@ -32,7 +32,7 @@ pub fn run(a: FmuArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.params.params {
         plan.input("--params", p);
     }
-    plan.output("--out", &a.out);
+    plan.output("--out", &a.out, Format::FMU);
     plan.check()?;
     let params = a.params.load()?;
     let lib = package::find_library().map_err(|e| anyhow!("{e}"))?;

@@ -67,7 +67,7 @@ pub struct RunFigure {
 impl RunFigure {
     /// Checks that `path` can be written (and is no input) before the run.
     pub fn new(path: &Path, label: &str, inputs: &[(&str, &Path)]) -> anyhow::Result<Self> {
-        outputs::check_pairs(inputs, &[("--plot", path)])?;
+        outputs::check_pairs(inputs, &[("--plot", path, outputs::Format::PNG)])?;
         Ok(Self {
             path: path.to_path_buf(),
             trace: CaseTrace {

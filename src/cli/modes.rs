@@ -10,7 +10,7 @@ use serde_json::{json, Value};
 
 use super::common::{emit, ParamArgs, SolverArgs, Switch};
 use hydropos_core::analysis::modes::{self, friction_name, Mode, ModesAt, Tracked};
-use hydropos_core::outputs::OutputPlan;
+use hydropos_core::outputs::{Format, OutputPlan};
 use hydropos_core::run::{Log, Runner};
 
 /// The most instants one `--from … --to … --every …` row may hold.
@@ -94,7 +94,7 @@ pub fn run(a: ModesArgs) -> anyhow::Result<()> {
         if let Some(p) = &a.params.params {
             plan.input("--params", p);
         }
-        plan.output("--plot", out);
+        plan.output("--plot", out, Format::PNG);
         plan.check()?;
     }
     let scenario = super::simulate::load_scenario(&a.scenario, a.damper, None)?;

@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::common::escape_controls;
 use hydropos_core::model::Params;
-use hydropos_core::outputs::{Kept, OutputPlan};
+use hydropos_core::outputs::{Format, Kept, OutputPlan};
 use hydropos_core::scenario::Scenario;
 use hydropos_record::{self as record, RecordOptions, RecordStatus, Recorder};
 use hydropos_scene::SceneMeshes;
@@ -39,7 +39,7 @@ impl RecordArgs {
     /// anything is created).
     pub fn plan(&self, plan: &mut OutputPlan) {
         if let Some(Some(p)) = &self.record {
-            plan.output("--record", p);
+            plan.output("--record", p, Format::RRD);
         }
     }
 

@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::common::{progress_bar, ParamArgs};
 use hydropos_core::limits;
-use hydropos_core::outputs::{self, OutputPlan};
+use hydropos_core::outputs::{self, Format, OutputPlan};
 use hydropos_core::run::{on_sample, Fanout, Log, Runner};
 use hydropos_core::scenario::Scenario;
 use hydropos_core::sim::SimConfig;
@@ -160,10 +160,10 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     }
     match (&a.video, &a.out) {
         (Some(v), _) => {
-            plan.output("--video", v);
+            plan.output("--video", v, Format::CLIP);
         }
         (None, Some(out)) if a.at.is_some() => {
-            plan.output("--out", out);
+            plan.output("--out", out, Format::PNG);
         }
         (None, Some(out)) => {
             plan.frame_folder("--out", out);

@@ -125,7 +125,8 @@ pub fn run(a: ReportArgs) -> anyhow::Result<()> {
                 plan.input(flag, m);
             }
         }
-        plan.output("--plot", p).check()?;
+        plan.output("--plot", p, hydropos_core::outputs::Format::PNG)
+            .check()?;
     }
     let cases = run_paper_cases(&params)?;
     if a.json {

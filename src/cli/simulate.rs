@@ -8,7 +8,7 @@ use clap::Args;
 use super::common::{emit, escape_controls, progress_bar, ParamArgs, SolverArgs, Switch};
 use super::record::{self, RecordArgs};
 use hydropos_core::limits;
-use hydropos_core::outputs::{self, io_reason, Kept, LineFile, OutputPlan, Staged};
+use hydropos_core::outputs::{self, io_reason, Format, Kept, LineFile, OutputPlan, Staged};
 use hydropos_core::run::{run_scenario, Fanout, ModelEvent, RunResult, Sink, SinkError};
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::scenario::Scenario;
@@ -251,16 +251,16 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         plan.input("--params", p);
     }
     if let Some(p) = &a.csv {
-        plan.output("--csv", p);
+        plan.output("--csv", p, Format::CSV);
     }
     if let Some(p) = &a.measured {
         plan.input("--measured", p);
     }
     if let Some(p) = &a.events {
-        plan.output("--events", p);
+        plan.output("--events", p, Format::CSV);
     }
     if let Some(p) = &a.plot {
-        plan.output("--plot", p);
+        plan.output("--plot", p, Format::PNG);
     }
     a.rec.plan(&mut plan);
     plan.check()?;

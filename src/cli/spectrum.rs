@@ -14,7 +14,7 @@ use hydropos_core::analysis::modes::{self, friction_name, ModesAt};
 use hydropos_core::analysis::spectrum::{self, Analysis, Window, MIN_SAMPLES};
 use hydropos_core::limits;
 use hydropos_core::measured::Measurement;
-use hydropos_core::outputs::OutputPlan;
+use hydropos_core::outputs::{Format, OutputPlan};
 use hydropos_core::run::{on_sample, Log, Runner};
 use hydropos_core::signals::SignalId;
 
@@ -170,10 +170,10 @@ pub fn run(a: SpectrumArgs) -> anyhow::Result<()> {
             plan.input("--params", p);
         }
         if let Some(out) = &a.plot {
-            plan.output("--plot", out);
+            plan.output("--plot", out, Format::PNG);
         }
         if let Some(out) = &a.spectrogram {
-            plan.output("--spectrogram", out);
+            plan.output("--spectrogram", out, Format::PNG);
         }
         plan.check()?;
     }

@@ -92,12 +92,12 @@ pub fn run(a: SweepArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.params.params {
         inputs.push(("--params", p.as_path()));
     }
-    let mut outs: Vec<(&str, &std::path::Path)> = Vec::new();
+    let mut outs: Vec<(&str, &std::path::Path, outputs::Format)> = Vec::new();
     if let Some(p) = &a.csv {
-        outs.push(("--csv", p.as_path()));
+        outs.push(("--csv", p.as_path(), outputs::Format::CSV));
     }
     if let Some(p) = &a.plot {
-        outs.push(("--plot", p.as_path()));
+        outs.push(("--plot", p.as_path(), outputs::Format::PNG));
     }
     outputs::check_pairs(&inputs, &outs)?;
 

@@ -237,13 +237,13 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         plan.input("--scenario", p);
     }
     if let Some(Some(p)) = &opts.record {
-        plan.output("--record", p);
+        plan.output("--record", p, hydropos_core::outputs::Format::RRD);
     }
     if let Some(p) = &opts.screenshot {
-        plan.output("--screenshot", p);
+        plan.output("--screenshot", p, hydropos_core::outputs::Format::PNG);
     }
     if let Some(p) = &opts.frame_stats {
-        plan.output("--frame-stats", p);
+        plan.output("--frame-stats", p, hydropos_core::outputs::Format::CSV);
     }
     if let Some(p) = &opts.measured {
         plan.input("--measured", p);

@@ -26,6 +26,9 @@ pub fn catch_interrupt() {
     // outputs within a second; a second one ends the process at once.
     let _ = ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::Relaxed) {
+            // the outputs' claims go with the process (the kernel drops their locks; this
+            // removes their files too)
+            crate::outputs::release_claims();
             std::process::exit(130);
         }
     });

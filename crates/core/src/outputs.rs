@@ -87,6 +87,25 @@ pub enum OutputError {
         path: PathBuf,
         target: PathBuf,
     },
+    #[error(
+        "{arg} `{path}` ends in .{ext}, but {arg} writes {what}: give a name ending in {allowed}"
+    )]
+    WrongExtension {
+        arg: String,
+        path: PathBuf,
+        ext: String,
+        what: &'static str,
+        allowed: String,
+    },
+    #[error(
+        "{arg} `{path}` is being written by another run of hydropos{by}: two runs never write \
+         one file; wait for it to end or choose another name"
+    )]
+    Claimed {
+        arg: String,
+        path: PathBuf,
+        by: String,
+    },
     #[error("cannot write {arg} `{path}`: {reason}; choose a path in a writable folder")]
     Io {
         arg: String,
@@ -97,16 +116,98 @@ pub enum OutputError {
 
 /// Checks `outputs` (`(argument, path)`) against `inputs` and each other before anything is
 /// created (an [`OutputPlan`] built from the pairs).
-pub fn check_pairs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<(), OutputError> {
+pub fn check_pairs(
+    inputs: &[(&str, &Path)],
+    outputs: &[(&str, &Path, Format)],
+) -> Result<(), OutputError> {
     let mut plan = OutputPlan::new();
     for (arg, p) in inputs {
         plan.input(arg, p);
     }
-    for (arg, p) in outputs {
-        plan.output(arg, p);
+    for (arg, p, f) in outputs {
+        plan.output(arg, p, *f);
     }
     plan.check()
 }
+
+/// What an output's bytes are, so that its name cannot promise another format: a figure
+/// named `x.jpg` holds PNG bytes that a viewer trusting the name refuses, and `fit --out
+/// fitted.csv` would hand TOML to a spreadsheet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Format {
+    /// In words, for the message ("a PNG picture").
+    pub what: &'static str,
+    /// The extensions (lower case, without the dot) that name it.
+    pub exts: &'static [&'static str],
+}
+
+impl Format {
+    pub const PNG: Format = Format {
+        what: "a PNG picture",
+        exts: &["png"],
+    };
+    pub const CSV: Format = Format {
+        what: "CSV text",
+        exts: &["csv", "txt"],
+    };
+    pub const TOML: Format = Format {
+        what: "a TOML parameter file",
+        exts: &["toml"],
+    };
+    pub const RRD: Format = Format {
+        what: "a Rerun recording",
+        exts: &["rrd"],
+    };
+    pub const FMU: Format = Format {
+        what: "an FMU (a zip archive)",
+        exts: &["fmu"],
+    };
+    pub const SVG_OR_PNG: Format = Format {
+        what: "an SVG or PNG picture",
+        exts: &["svg", "png"],
+    };
+    pub const CLIP: Format = Format {
+        what: "a GIF, MP4 or WebM clip",
+        exts: &["gif", "mp4", "webm"],
+    };
+    pub const TEXT: Format = Format {
+        what: "text",
+        exts: &["txt", "csv", "log"],
+    };
+
+    /// Refuses a name whose extension is that of another known format. A name without an
+    /// extension, or with one no program reads as a format (`run.old`), is taken as it is.
+    pub fn check(&self, arg: &str, path: &Path) -> Result<(), OutputError> {
+        let Some(ext) = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        else {
+            return Ok(());
+        };
+        if self.exts.contains(&ext.as_str()) || !KNOWN_EXTENSIONS.contains(&ext.as_str()) {
+            return Ok(());
+        }
+        Err(OutputError::WrongExtension {
+            arg: arg.to_string(),
+            path: path.to_path_buf(),
+            ext,
+            what: self.what,
+            allowed: self
+                .exts
+                .iter()
+                .map(|e| format!(".{e}"))
+                .collect::<Vec<_>>()
+                .join(" or "),
+        })
+    }
+}
+
+/// Extensions that promise a format: an output named with one of these must hold it.
+const KNOWN_EXTENSIONS: &[&str] = &[
+    "png", "jpg", "jpeg", "gif", "bmp", "tif", "tiff", "webp", "svg", "pdf", "eps", "mp4", "webm",
+    "mkv", "avi", "mov", "rrd", "fmu", "zip", "gz", "csv", "tsv", "txt", "toml", "json", "yaml",
+    "yml", "xlsx", "xls", "html", "mat", "h5",
+];
 
 /// [`write_whole`] of a text.
 pub fn write_text(arg: &str, path: &Path, text: &str) -> Result<PathBuf, OutputError> {
@@ -277,7 +378,7 @@ fn resolve(arg: &str, path: &Path) -> Result<Resolved, OutputError> {
 #[derive(Debug, Default)]
 pub struct OutputPlan {
     inputs: Vec<(String, PathBuf)>,
-    files: Vec<(String, PathBuf)>,
+    files: Vec<(String, PathBuf, Format)>,
     folders: Vec<(String, PathBuf)>,
 }
 
@@ -292,9 +393,10 @@ impl OutputPlan {
         self
     }
 
-    /// A file the run writes.
-    pub fn output(&mut self, arg: &str, path: &Path) -> &mut Self {
-        self.files.push((arg.to_string(), path.to_path_buf()));
+    /// A file the run writes, holding `format`.
+    pub fn output(&mut self, arg: &str, path: &Path, format: Format) -> &mut Self {
+        self.files
+            .push((arg.to_string(), path.to_path_buf(), format));
         self
     }
 
@@ -305,8 +407,29 @@ impl OutputPlan {
         self
     }
 
-    /// Refuses the first output that would destroy or mix data; creates nothing.
+    /// Refuses the first output that would destroy or mix data, then claims every output for
+    /// this process ([`claim`]): a second run naming one of them is refused now, at its
+    /// start, not after all its work. Creates no output (the claims are hidden files beside
+    /// them, removed at exit by [`release_claims`]); a claim that cannot be made because the
+    /// folder cannot be written to refuses the run here, before anything else.
     pub fn check(&self) -> Result<(), OutputError> {
+        let targets = self.check_names()?;
+        let mut taken = Vec::new();
+        for (arg, path, real) in targets {
+            taken.push(claim_held(&arg, &path, &real)?);
+        }
+        // all or nothing: the claims become the process's only when every one was made
+        hold(taken.into_iter().flatten());
+        Ok(())
+    }
+
+    /// The checks of [`OutputPlan::check`] without the claims; returns what to claim as
+    /// (argument, path as given, real path).
+    fn check_names(&self) -> Result<Vec<(String, PathBuf, PathBuf)>, OutputError> {
+        let mut claims = Vec::new();
+        // checked after every name was compared with the others: a clash between outputs is
+        // what the user must hear of first
+        let mut formats = Vec::new();
         // An input that cannot be resolved was not read from disk (a built-in): nothing to
         // protect.
         let inputs: Vec<(&str, Resolved)> = self
@@ -315,7 +438,7 @@ impl OutputPlan {
             .filter_map(|(a, p)| resolve(a, p).ok().map(|r| (a.as_str(), r)))
             .collect();
         let mut outputs: Vec<(&str, &Path, Resolved)> = Vec::new();
-        for (arg, path) in &self.files {
+        for (arg, path, format) in &self.files {
             let r = resolve(arg, path)?;
             match &r.found {
                 Found::Folder => {
@@ -362,10 +485,24 @@ impl OutputPlan {
                     });
                 }
             }
+            // Only files are named by format and claimed: a device or pipe takes any bytes
+            // and is shared by design.
+            if matches!(r.found, Found::Missing | Found::File) {
+                formats.push((arg, path, format));
+                claims.push((arg.clone(), path.clone(), r.real.clone()));
+            }
             outputs.push((arg, path, r));
+        }
+        for (arg, path, format) in formats {
+            format.check(arg, path)?;
         }
         for (arg, path) in &self.folders {
             check_frame_folder(arg, path)?;
+            if let Some(name) = path.file_name() {
+                if let Ok(parent) = std::fs::canonicalize(folder_of(path)) {
+                    claims.push((arg.clone(), path.clone(), parent.join(name)));
+                }
+            }
             // A file output inside the frame folder under a frame's name would be overwritten
             // by a frame; only frame_NNNNN.png names are written there.
             if let Ok(real) = std::fs::canonicalize(path) {
@@ -386,8 +523,123 @@ impl OutputPlan {
                 }
             }
         }
-        Ok(())
+        Ok(claims)
     }
+}
+
+/// A run's hold on one output name: `.<name>.claim` beside it, locked (`flock`) while the run
+/// lives. The kernel drops the lock when the process ends however it ends, so a killed run's
+/// claim file is taken over (and removed) by the next run; dropping the claim removes it.
+#[derive(Debug)]
+pub struct Claim {
+    path: PathBuf,
+    file: File,
+}
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        // Removed while still locked: a run that opened it meanwhile sees, once it gets the
+        // lock, that the name no longer leads to its file, and makes a new one.
+        let _ = std::fs::remove_file(&self.path);
+        let _ = self.file.unlock();
+    }
+}
+
+/// The claim file of an output whose real path is `real`.
+fn claim_path(real: &Path) -> PathBuf {
+    let name = real
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    folder_of(real).join(format!(".{name}.claim"))
+}
+
+/// Claims the output `path` (named `arg`) for this process until the claim is dropped;
+/// refused when another process holds it, or when its folder cannot be written to.
+pub fn claim(arg: &str, path: &Path) -> Result<Claim, OutputError> {
+    let r = resolve(arg, path)?;
+    take_claim(arg, path, &claim_path(&r.real))
+}
+
+fn take_claim(arg: &str, path: &Path, at: &Path) -> Result<Claim, OutputError> {
+    use std::fs::TryLockError;
+    for _ in 0..100 {
+        if std::fs::symlink_metadata(at).is_ok_and(|m| m.file_type().is_symlink()) {
+            // a claim is never a link: one planted there is not followed
+            let _ = std::fs::remove_file(at);
+        }
+        let file = OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(at)
+            .map_err(|e| io_error(arg, path, &e))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => {
+                let by = std::fs::read_to_string(at)
+                    .ok()
+                    .and_then(|s| s.trim().parse::<u32>().ok())
+                    .map(|pid| format!(" (pid {pid})"))
+                    .unwrap_or_default();
+                return Err(OutputError::Claimed {
+                    arg: arg.to_string(),
+                    path: path.to_path_buf(),
+                    by,
+                });
+            }
+            Err(TryLockError::Error(e)) => return Err(io_error(arg, path, &e)),
+        }
+        // The lock holds only if the name still leads to the file locked (the run before may
+        // have removed it between our open and our lock).
+        let same = match (file.metadata(), std::fs::symlink_metadata(at)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        };
+        if !same {
+            continue;
+        }
+        let mut file = file;
+        let _ = file.set_len(0);
+        let _ = write!(file, "{}", std::process::id());
+        return Ok(Claim {
+            path: at.to_path_buf(),
+            file,
+        });
+    }
+    Err(OutputError::Io {
+        arg: arg.to_string(),
+        path: path.to_path_buf(),
+        reason: format!("its claim `{}` keeps changing", at.display()),
+    })
+}
+
+/// The claims this process holds (by claim path), released by [`release_claims`].
+fn held() -> std::sync::MutexGuard<'static, Vec<Claim>> {
+    use std::sync::{Mutex, OnceLock};
+    static HELD: OnceLock<Mutex<Vec<Claim>>> = OnceLock::new();
+    HELD.get_or_init(Mutex::default)
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// A claim for `real`, or none when this process holds it already (a plan checked twice).
+fn claim_held(arg: &str, path: &Path, real: &Path) -> Result<Option<Claim>, OutputError> {
+    let at = claim_path(real);
+    if held().iter().any(|c| c.path == at) {
+        return Ok(None);
+    }
+    take_claim(arg, path, &at).map(Some)
+}
+
+fn hold(claims: impl Iterator<Item = Claim>) {
+    held().extend(claims);
+}
+
+/// Releases (and removes) every claim this process holds: call once the outputs are written
+/// or given up, before the process exits (a process killed before is released by the
+/// kernel, and its claim files removed by the next run of those outputs).
+pub fn release_claims() {
+    held().clear();
 }
 
 /// Whether a name is one of the frames `render` writes.
@@ -1110,34 +1362,34 @@ mod tests {
         for out in [&input, &hard, &soft, &dotted] {
             let e = OutputPlan::new()
                 .input("--scenario", &input)
-                .output("--csv", out)
+                .output("--csv", out, Format::CSV)
                 .check()
                 .unwrap_err();
             assert!(matches!(e, OutputError::IsInput { .. }), "{out:?}: {e}");
         }
         let x = d.path().join("x");
         let e = OutputPlan::new()
-            .output("--csv", &x)
-            .output("--record", &x)
+            .output("--csv", &x, Format::CSV)
+            .output("--record", &x, Format::RRD)
             .check()
             .unwrap_err();
         assert!(matches!(e, OutputError::SameOutput { .. }), "{e}");
         let e = OutputPlan::new()
-            .output("--csv", d.path())
+            .output("--csv", d.path(), Format::CSV)
             .check()
             .unwrap_err();
         assert!(matches!(e, OutputError::IsFolder { .. }), "{e}");
         let e = OutputPlan::new()
-            .output("--csv", &d.path().join("no/x.csv"))
+            .output("--csv", &d.path().join("no/x.csv"), Format::CSV)
             .check()
             .unwrap_err();
         assert!(matches!(e, OutputError::NoFolder { .. }), "{e}");
         OutputPlan::new()
             .input("--scenario", &input)
-            .output("--csv", &d.path().join("a.csv"))
-            .output("--record", &d.path().join("a.rrd"))
-            .output("--x", Path::new("/dev/null"))
-            .output("--y", Path::new("/dev/null"))
+            .output("--csv", &d.path().join("a.csv"), Format::CSV)
+            .output("--record", &d.path().join("a.rrd"), Format::RRD)
+            .output("--x", Path::new("/dev/null"), Format::CSV)
+            .output("--y", Path::new("/dev/null"), Format::CSV)
             .check()
             .unwrap();
     }
