@@ -625,3 +625,119 @@ fn an_output_another_run_holds_is_refused_at_the_start() {
     }
     report("a claimed output", failures);
 }
+
+/// hydropos `args` in `dir`, without a display.
+fn hydropos_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(BIN);
+    c.args(args)
+        .current_dir(dir)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("RERUN")
+        .stdin(Stdio::null());
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run hydropos")
+}
+
+/// A clip is encoded in its destination's folder: a missing (or full) `$TMPDIR` does not
+/// fail it, and nothing of it is left behind.
+#[test]
+fn a_clip_is_encoded_beside_its_output_not_in_the_temp_folder() {
+    let d = workspace();
+    std::fs::create_dir(d.path().join("clips")).unwrap();
+    let o = hydropos_in(
+        d.path(),
+        &["render", "--scenario", "s.toml", "--video", "clips/c.gif"],
+        &[("TMPDIR", "/nonexistent/tmp")],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(Holds::Gif.wrong(&d.path().join("clips/c.gif")).is_none());
+    let names: Vec<_> = std::fs::read_dir(d.path().join("clips"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, ["c.gif"], "only the clip is left");
+}
+
+/// A tmpfs of `kib` KiB at `dir` (root only); unmounted when dropped.
+struct Tiny(PathBuf);
+
+impl Tiny {
+    fn mount(dir: &Path, kib: u32) -> Option<Tiny> {
+        std::fs::create_dir(dir).unwrap();
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={kib}k"), "tmpfs"])
+            .arg(dir)
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then(|| Tiny(dir.to_path_buf()))
+    }
+}
+
+impl Drop for Tiny {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// A full disk in the middle of a frame sequence or a clip says so (not "interrupted"),
+/// names the file, exits 1, and leaves no partial frame under a frame's name and nothing of
+/// the clip.
+#[test]
+fn a_full_disk_mid_sequence_says_so_and_leaves_no_partial_frame() {
+    let d = workspace();
+    let text = std::fs::read_to_string(d.path().join("s.toml")).unwrap();
+    std::fs::write(
+        d.path().join("s50.toml"),
+        text.replace("duration = 0.002", "duration = 0.05"),
+    )
+    .unwrap();
+    let Some(tiny) = Tiny::mount(&d.path().join("tiny"), 400) else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "no tmpfs could be mounted (needs root)"
+        );
+        eprintln!("skipped: no tmpfs could be mounted (needs root)");
+        return;
+    };
+    let o = hydropos_in(
+        d.path(),
+        &["render", "--scenario", "s50.toml", "--out", "tiny/frames"],
+        &[],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("No space left on device") && err.contains("tiny/frames/frame_0"),
+        "{err}"
+    );
+    assert!(!err.contains("interrupted"), "{err}");
+    for e in std::fs::read_dir(tiny.0.join("frames")).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(name.starts_with("frame_"), "left behind: {name}");
+        let bytes = std::fs::read(&p).unwrap();
+        assert!(
+            bytes.ends_with(b"IEND\xaeB`\x82"),
+            "{name} is a partial PNG ({} bytes)",
+            bytes.len()
+        );
+    }
+    std::fs::remove_dir_all(tiny.0.join("frames")).unwrap();
+    let o = hydropos_in(
+        d.path(),
+        &["render", "--scenario", "s50.toml", "--video", "tiny/c.gif"],
+        &[],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("No space left on device") && err.contains("tiny/c.gif"),
+        "{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&tiny.0).unwrap().collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}

@@ -251,13 +251,14 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let mut sink = match (&a.video, format, &a.out) {
         (Some(path), Some(format), _) => Sink::Video(
             path.clone(),
-            VideoEncoder::start(format, size, a.fps).with_context(|| {
-                format!(
-                    "starting the {} encoder for `{}`",
-                    format.name(),
-                    path.display()
-                )
-            })?,
+            VideoEncoder::start(format, size, a.fps, outputs::temp_for("--video", path)?)
+                .with_context(|| {
+                    format!(
+                        "starting the {} encoder for `{}`",
+                        format.name(),
+                        path.display()
+                    )
+                })?,
         ),
         (_, _, Some(out)) => {
             made_folder = !out.exists();
@@ -308,10 +309,9 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         Sink::Video(path, enc) if written == frames => {
             progress.set_message("encoding");
             match enc.finish().and_then(|tmp| {
-                let mut f = tmp.reopen()?;
-                outputs::write_whole("--video", &path, |w| std::io::copy(&mut f, w).map(|_| ()))
-                    .map_err(std::io::Error::other)?;
-                Ok(std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0))
+                let bytes = tmp.as_file().metadata().map(|m| m.len()).unwrap_or(0);
+                outputs::commit_temp("--video", &path, tmp).map_err(std::io::Error::other)?;
+                Ok(bytes)
             }) {
                 Ok(bytes) => Some((path, bytes)),
                 Err(e) => {
@@ -337,7 +337,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     };
     progress.finish_and_clear();
     let problem = end_recording(recorder, &mut runner, written == frames, duration);
-    if let Some(e) = failure.take().filter(|_| a.video.is_some()) {
+    // (a frame folder's failure is said below, with the frames it holds)
+    if let Some(e) = failure.take_if(|_| a.video.is_some()) {
         let rec = problem.map_or(String::new(), |p| format!("; {p}"));
         bail!("{e:#}{rec}");
     }

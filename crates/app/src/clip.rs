@@ -230,7 +230,15 @@ fn make_clip(
     };
     let frames = r.frames();
     let dt = r.time_scale / FPS;
-    let mut enc = VideoEncoder::start(r.format, r.size, FPS)
+    // The clip is encoded in its folder (not $TMPDIR) and renamed to its stamped name.
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the folder `{}`", dir.display()))?;
+    let base = format!(
+        "clip-{}",
+        hydropos_core::outputs::utc_stamp(SystemTime::now())
+    );
+    let temp = hydropos_core::outputs::temp_in("Export clip", dir, &base)?;
+    let mut enc = VideoEncoder::start(r.format, r.size, FPS, temp)
         .with_context(|| format!("starting the {} encoder", r.format.name()))?;
     let mut cursor = None;
     let mut painter = r.overlay.then(|| input.overlay.clone().painter());
@@ -266,20 +274,8 @@ fn make_clip(
     let tmp = enc
         .finish()
         .with_context(|| format!("finishing the {} clip", r.format.name()))?;
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create the folder `{}`", dir.display()))?;
-    let base = format!(
-        "clip-{}",
-        hydropos_core::outputs::utc_stamp(SystemTime::now())
-    );
-    let mut f = tmp.reopen()?;
-    let path = hydropos_core::outputs::write_whole_stamped(
-        "Export clip",
-        dir,
-        &base,
-        r.format.ext(),
-        |w| std::io::copy(&mut f, w).map(|_| ()),
-    )?;
+    let path =
+        hydropos_core::outputs::commit_stamped("Export clip", dir, &base, r.format.ext(), tmp)?;
     Ok(format!(
         "wrote {} ({}, {frames} frames, t = {:.4} .. {:.4} s at {}, {}x{})",
         path.display(),

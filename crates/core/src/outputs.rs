@@ -1090,6 +1090,105 @@ pub fn write_whole(
     Ok(path.to_path_buf())
 }
 
+/// A temporary file for a whole output that another program writes by name (ffmpeg's
+/// clip): in the folder of the target's real path, so that a small or full `$TMPDIR` cannot
+/// fail a clip whose destination has room, and the rename at the end moves no bytes. It is
+/// named `.NAME.<pid>.XXXXXX.part` like every temporary, so a killed run's is removed by the
+/// next; it is removed when dropped. A device or descriptor target (`/dev/stdout`) has no
+/// folder to write beside: its temporary is in the temp folder, copied in at the end.
+pub fn temp_for(arg: &str, path: &Path) -> Result<tempfile::NamedTempFile, OutputError> {
+    let r = resolve(arg, path)?;
+    let temp = match r.found {
+        Found::Missing => temp_beside(path),
+        Found::File => temp_replacing(&r.real),
+        Found::Special | Found::Descriptor(_) => tempfile::Builder::new()
+            .prefix(".hydropos-output-")
+            .suffix(".part")
+            .tempfile(),
+        Found::Folder => {
+            return Err(OutputError::IsFolder {
+                arg: arg.to_string(),
+                path: path.to_path_buf(),
+            })
+        }
+        Found::Dangling(target) => {
+            return Err(OutputError::DanglingLink {
+                arg: arg.to_string(),
+                path: path.to_path_buf(),
+                target,
+            })
+        }
+    };
+    temp.map_err(|e| io_error(arg, path, &e))
+}
+
+/// Puts a complete temporary file of [`temp_for`] under its name: renamed over an existing
+/// file (its mode kept) or to a name that must still be free, or copied into a device.
+pub fn commit_temp(
+    arg: &str,
+    path: &Path,
+    temp: tempfile::NamedTempFile,
+) -> Result<PathBuf, OutputError> {
+    let r = resolve(arg, path)?;
+    let err = |e: &io::Error| io_error(arg, path, e);
+    match r.found {
+        Found::Special | Found::Descriptor(_) => {
+            let mut f = open_in_place(&r.found, path).map_err(|e| err(&e))?;
+            let mut from = temp.reopen().map_err(|e| err(&e))?;
+            io::copy(&mut from, &mut f)
+                .and_then(|_| f.flush())
+                .map_err(|e| err(&e))?;
+        }
+        Found::Missing | Found::File => {
+            temp.as_file().sync_all().map_err(|e| err(&e))?;
+            let done = if r.found == Found::Missing {
+                temp.persist_noclobber(path)
+            } else {
+                temp.persist(&r.real)
+            };
+            done.map_err(|e| err(&e.error))?;
+        }
+        Found::Folder => {
+            return Err(OutputError::IsFolder {
+                arg: arg.to_string(),
+                path: path.to_path_buf(),
+            })
+        }
+        Found::Dangling(target) => {
+            return Err(OutputError::DanglingLink {
+                arg: arg.to_string(),
+                path: path.to_path_buf(),
+                target,
+            })
+        }
+    }
+    Ok(path.to_path_buf())
+}
+
+/// A temporary file in `dir` for an output that will take a stamped name there
+/// ([`commit_stamped`]).
+pub fn temp_in(arg: &str, dir: &Path, base: &str) -> Result<tempfile::NamedTempFile, OutputError> {
+    temp_beside(&dir.join(base)).map_err(|e| io_error(arg, dir, &e))
+}
+
+/// Gives a complete temporary file of [`temp_in`] the first free stamped name (see
+/// [`create_stamped`]) in `dir`, by a rename. Returns the name used.
+pub fn commit_stamped(
+    arg: &str,
+    dir: &Path,
+    base: &str,
+    ext: &str,
+    temp: tempfile::NamedTempFile,
+) -> Result<PathBuf, OutputError> {
+    let (file, path, staged) = create_stamped(arg, dir, base, ext)?;
+    drop(file);
+    temp.persist(&path)
+        .map_err(|e| io_error(arg, &path, &e.error))?;
+    let mut staged = staged;
+    staged.mode = None;
+    Ok(path)
+}
+
 /// [`write_whole`] under a stamped new name (see [`create_stamped`]): the first free one of
 /// `<base>.<ext>`, `<base>-2.<ext>`, … Returns the name used.
 pub fn write_whole_stamped(

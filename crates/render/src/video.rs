@@ -1,7 +1,8 @@
 //! Clips for slides: frames encoded as GIF (pure Rust, the `image` crate's encoder) or as
 //! MP4 / WebM through the system's `ffmpeg`, on a thread of their own so that encoding
-//! overlaps drawing. The encoder writes into a private temporary file; the caller copies it
-//! to the user's name whole ([`hydropos_core::outputs::write_whole`]) only when every frame is in.
+//! overlaps drawing. The encoder writes into a temporary file beside the destination; the caller
+//! renames it to the user's name ([`hydropos_core::outputs::commit_temp`]) only when every frame
+//! is in.
 
 use std::io::{self, BufWriter, Read, Write};
 use std::path::Path;
@@ -137,13 +138,17 @@ pub struct VideoEncoder {
 }
 
 impl VideoEncoder {
-    /// Starts an encoder of `size` = [width, height] frames at `fps` frames per second.
-    pub fn start(format: VideoFormat, size: [u32; 2], fps: f64) -> io::Result<Self> {
-        let suffix = format!(".{}", format.ext());
-        let file = tempfile::Builder::new()
-            .prefix(".hydropos-clip-")
-            .suffix(&suffix)
-            .tempfile()?;
+    /// Starts an encoder of `size` = [width, height] frames at `fps` frames per second,
+    /// writing into `file`: a temporary file beside the clip's destination
+    /// ([`hydropos_core::outputs::temp_for`]), not in `$TMPDIR`, so that a small or full
+    /// temp folder cannot fail a clip whose destination has room. It is removed if the clip
+    /// fails.
+    pub fn start(
+        format: VideoFormat,
+        size: [u32; 2],
+        fps: f64,
+        file: tempfile::NamedTempFile,
+    ) -> io::Result<Self> {
         // A few frames in flight: enough to keep both cores busy, little memory (2.8 MB each
         // at 1280×720).
         let (tx, rx) = sync_channel::<RgbImage>(3);
@@ -189,19 +194,21 @@ impl VideoEncoder {
         };
         if self.ffmpeg.is_none() {
             // our own encoder thread (GIF): no outside process to time, so wait on the queue
-            return tx
-                .send(frame)
-                .map_err(|_| io::Error::other("the encoder stopped"));
+            if tx.send(frame).is_ok() {
+                return Ok(());
+            }
+            return Err(self.why_stopped());
         }
         let limit = ffmpeg_timeout();
         let start = Instant::now();
         let mut frame = frame;
         loop {
+            let Some(tx) = &self.tx else {
+                return Err(io::Error::other("the encoder was finished"));
+            };
             match tx.try_send(frame) {
                 Ok(()) => return Ok(()),
-                Err(TrySendError::Disconnected(_)) => {
-                    return Err(io::Error::other("the encoder stopped"))
-                }
+                Err(TrySendError::Disconnected(_)) => return Err(self.why_stopped()),
                 Err(TrySendError::Full(f)) => {
                     if start.elapsed() >= limit {
                         self.stop_ffmpeg();
@@ -214,6 +221,17 @@ impl VideoEncoder {
                     std::thread::sleep(Duration::from_millis(2));
                 }
             }
+        }
+    }
+
+    /// Why the encoder thread ended before its last frame (a full disk, ffmpeg's own error):
+    /// its error, so that the message says the reason and not only that it stopped.
+    fn why_stopped(&mut self) -> io::Error {
+        self.tx = None;
+        match self.join() {
+            Some(Ok(Err(e))) => e,
+            Some(Err(_)) => io::Error::other("the encoder thread panicked"),
+            _ => io::Error::other("the encoder stopped"),
         }
     }
 
