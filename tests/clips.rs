@@ -199,8 +199,8 @@ fn an_interrupted_clip_leaves_the_old_file_as_it_was() {
     let dir = tempfile::tempdir().unwrap();
     let gif = dir.path().join("talk.gif");
     std::fs::write(&gif, b"the clip of last year's lecture").unwrap();
-    // Long enough to interrupt: 3001 frames. The encoder's temporary file (under TMPDIR)
-    // shows that the run has started drawing and catches Ctrl-C.
+    // Long enough to interrupt: 3001 frames. The encoder's temporary file (beside the clip,
+    // not under TMPDIR) shows that the run has started drawing and catches Ctrl-C.
     let tmp = tempfile::tempdir().unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_hydropos"))
         .args([
@@ -222,7 +222,7 @@ fn an_interrupted_clip_leaves_the_old_file_as_it_was() {
         .spawn()
         .unwrap();
     let t0 = std::time::Instant::now();
-    while std::fs::read_dir(tmp.path()).unwrap().count() == 0 {
+    while std::fs::read_dir(dir.path()).unwrap().count() < 2 {
         assert!(t0.elapsed().as_secs() < 120, "the clip never started");
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
@@ -247,7 +247,7 @@ fn an_interrupted_clip_leaves_the_old_file_as_it_was() {
     let temps: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
     assert!(
         temps.is_empty(),
-        "the encoder's temporary file is removed: {temps:?}"
+        "nothing is written under TMPDIR: {temps:?}"
     );
 }
 

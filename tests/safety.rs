@@ -762,6 +762,59 @@ fn control_characters_never_reach_the_terminal() {
     assert!(!o.stderr.contains(&0x1b) && !o.stderr.contains(&0x07));
 }
 
+/// A bidirectional override in a scenario's name is printed as an escape (it would print
+/// the rest of the line reversed), and a caption holding one is refused; a caption's limit is
+/// in characters as read ("é" written as e + a combining accent is one).
+#[test]
+fn bidi_controls_are_escaped_and_captions_are_counted_in_characters() {
+    let d = workspace();
+    let text = std::fs::read_to_string(d.path().join("s.toml")).unwrap();
+    let named = text.replacen("name = \"", "name = \"\\u202Eevil ", 1);
+    std::fs::write(d.path().join("s.toml"), &named).unwrap();
+    let o = run_in(d.path(), &["simulate", "--scenario", "s.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!out.contains('\u{202e}'), "{out}");
+    assert!(out.contains("\\u{202e}evil"), "{out}");
+    // 150 accented letters, each two code points: 150 characters, within the 160
+    let accents = "e\u{301}".repeat(150);
+    let captioned = format!("{text}caption = \"{accents}\"\n");
+    std::fs::write(d.path().join("c.toml"), captioned).unwrap();
+    let o = run_in(d.path(), &["simulate", "--scenario", "c.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let flipped = format!("{text}caption = \"abc \\u202E def\"\n");
+    std::fs::write(d.path().join("b.toml"), flipped).unwrap();
+    let o = run_in(d.path(), &["simulate", "--scenario", "b.toml"]);
+    refused(&o, &["b.toml", "caption", "U+202E"]);
+    assert!(!stderr(&o).contains('\u{202e}'), "{}", stderr(&o));
+}
+
+/// A title or caption with a character the bundled font lacks is refused before any frame is
+/// drawn (it was drawn as empty boxes), naming the character.
+#[test]
+fn an_overlay_text_the_font_cannot_draw_is_refused_naming_the_character() {
+    let d = workspace();
+    let text = std::fs::read_to_string(d.path().join("s.toml")).unwrap();
+    let named = text.replacen("name = \"", "name = \"\u{6f22}\u{5b57} ", 1);
+    std::fs::write(d.path().join("cjk.toml"), named).unwrap();
+    let before = snapshot(d.path());
+    let o = run_in(
+        d.path(),
+        &[
+            "render",
+            "--scenario",
+            "cjk.toml",
+            "--overlay",
+            "--at",
+            "0.001",
+            "--out",
+            "still.png",
+        ],
+    );
+    refused(&o, &["--overlay", "U+6F22", "U+5B57", "DejaVu Sans"]);
+    assert_eq!(snapshot(d.path()), before, "nothing was written");
+}
+
 // ---- the property ------------------------------------------------------------------------
 
 /// The paths a careless user might give as an output.

@@ -104,16 +104,21 @@ pub fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
     pb
 }
 
-/// `s` with control characters (escape sequences, carriage returns, …) written as `\u{..}`
-/// escapes, so that echoed input cannot move the cursor or recolour the terminal. Newlines
+/// `s` with control characters (escape sequences, carriage returns, …) and bidirectional
+/// controls (U+202E RIGHT-TO-LEFT OVERRIDE, the isolates, the marks) written as `\u{..}`
+/// escapes, so that echoed input cannot move the cursor, recolour the terminal, or flip the
+/// rest of a printed line (a scenario named "\u{202e}lmth.exe" would print reversed). Newlines
 /// and tabs stay.
 pub fn escape_controls(s: &str) -> String {
-    if !s.chars().any(|c| c.is_control() && c != '\n' && c != '\t') {
+    let escaped = |c: char| {
+        (c.is_control() && c != '\n' && c != '\t') || hydropos_core::text::is_bidi_control(c)
+    };
+    if !s.chars().any(escaped) {
         return s.to_string();
     }
     s.chars()
         .map(|c| {
-            if c.is_control() && c != '\n' && c != '\t' {
+            if escaped(c) {
                 c.escape_unicode().to_string()
             } else {
                 c.to_string()
@@ -131,6 +136,10 @@ mod tests {
         assert_eq!(escape_controls("plain\nline"), "plain\nline");
         assert_eq!(escape_controls("a\u{1b}[31mred"), "a\\u{1b}[31mred");
         assert_eq!(escape_controls("x\ry\u{7}"), "x\\u{d}y\\u{7}");
+        assert_eq!(
+            escape_controls("name \u{202e}txt.exe\u{2066}"),
+            "name \\u{202e}txt.exe\\u{2066}"
+        );
     }
 
     #[test]

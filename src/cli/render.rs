@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::common::{progress_bar, ParamArgs};
+use super::common::{escape_controls, progress_bar, ParamArgs};
 use hydropos_core::limits;
 use hydropos_core::outputs::{self, Format, OutputPlan};
 use hydropos_core::run::{on_sample, Fanout, Log, Runner};
@@ -440,10 +440,40 @@ fn strip_and_captions(
         runner.finish(&mut fan);
     }
     // the window's caption table, and the lesson's own captions where the scenario has them
-    let captions = hydropos_core::run::captions::all_captions(&log.events, &scenario.cues, params)
-        .into_iter()
-        .map(|c| (c.t, c.text))
-        .collect();
+    let captions: Vec<(f64, String)> =
+        hydropos_core::run::captions::all_captions(&log.events, &scenario.cues, params)
+            .into_iter()
+            .map(|c| (c.t, c.text))
+            .collect();
+    // The overlay draws with the bundled font only: a character it lacks would be an empty
+    // box on every frame, so such a title or caption is refused before any frame is drawn.
+    let texts = std::iter::once(("the scenario's name".to_string(), &scenario.name)).chain(
+        captions
+            .iter()
+            .map(|(t, text)| (format!("the caption at t = {t:.4} s"), text)),
+    );
+    for (what, text) in texts {
+        let missing = hydropos_figures::plot::undrawable(text);
+        if !missing.is_empty() {
+            let listed: Vec<String> = missing
+                .iter()
+                .map(|&c| {
+                    format!(
+                        "{} (U+{:04X})",
+                        escape_controls(&c.to_string()),
+                        u32::from(c)
+                    )
+                })
+                .collect();
+            bail!(
+                "--overlay: {what} `{}` holds {}, which the bundled font ({}) cannot draw: \
+                 write it with Latin, Greek or Cyrillic letters, or leave --overlay out",
+                escape_controls(text),
+                listed.join(", "),
+                hydropos_figures::plot::FONT_NAME
+            );
+        }
+    }
     Ok(Overlay {
         title: scenario.name.clone(),
         time_scale,

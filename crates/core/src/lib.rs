@@ -22,4 +22,5 @@ pub mod signals;
 pub mod sim;
 pub mod solver;
 pub mod study;
+pub mod text;
 pub mod units;

@@ -20,6 +20,34 @@ pub struct CaseTrace {
 
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
+/// The bundled font, for messages.
+pub const FONT_NAME: &str = "DejaVu Sans";
+
+/// The characters of `text` the bundled font has no glyph for (each once, in order), which a
+/// figure or overlay would draw as an empty box; whitespace and controls are not drawn, so
+/// not listed.
+pub fn undrawable(text: &str) -> Vec<char> {
+    static FACE: std::sync::OnceLock<Option<ttf_parser::Face<'static>>> =
+        std::sync::OnceLock::new();
+    let Some(face) = FACE
+        .get_or_init(|| ttf_parser::Face::parse(FONT, 0).ok())
+        .as_ref()
+    else {
+        return Vec::new();
+    };
+    let mut missing = Vec::new();
+    for c in text.chars() {
+        if !c.is_whitespace()
+            && !c.is_control()
+            && face.glyph_index(c).is_none()
+            && !missing.contains(&c)
+        {
+            missing.push(c);
+        }
+    }
+    missing
+}
+
 pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {

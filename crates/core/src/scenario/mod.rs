@@ -126,7 +126,15 @@ fn caption_problem(c: &str) -> Option<String> {
             "holds a line break or another control character: a caption is one line of text".into(),
         );
     }
-    let n = c.chars().count();
+    if let Some(b) = c.chars().find(|&ch| crate::text::is_bidi_control(ch)) {
+        return Some(format!(
+            "holds the bidirectional control U+{:04X}: it would reorder the caption (and the \
+             line it is printed on); write the text in reading order",
+            u32::from(b)
+        ));
+    }
+    // in characters as a reader counts them: "é" written as e + a combining accent is one
+    let n = crate::text::characters(c);
     (n > MAX_CAPTION_CHARS).then(|| {
         format!(
             "has {n} characters: at most {MAX_CAPTION_CHARS} are allowed (one caption line, read from the back of a room); split it over two events"
