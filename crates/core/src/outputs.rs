@@ -1527,6 +1527,38 @@ mod tests {
         assert!(Path::new("/dev/full").exists());
     }
 
+    /// A claimed output is refused to a second claimer, named with the holder's pid, and
+    /// free again (its claim file gone) once the claim is dropped; a name promising another
+    /// format is refused.
+    #[test]
+    fn a_claimed_output_is_refused_until_released_and_extensions_match() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("run.csv");
+        let held = claim("--csv", &out).unwrap();
+        // a second open file description: the lock is not shared with the first
+        let e = claim("--csv", &out).unwrap_err().to_string();
+        assert!(
+            e.contains("being written by another run")
+                && e.contains(&format!("pid {}", std::process::id())),
+            "{e}"
+        );
+        drop(held);
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
+        drop(claim("--csv", &out).unwrap());
+        let e = OutputPlan::new()
+            .output("--plot", &d.path().join("fig.jpg"), Format::PNG)
+            .check()
+            .unwrap_err();
+        assert!(matches!(e, OutputError::WrongExtension { .. }), "{e}");
+        OutputPlan::new()
+            .output("--plot", &d.path().join("fig"), Format::PNG)
+            .output("--csv", &d.path().join("run.old"), Format::CSV)
+            .check()
+            .unwrap();
+        release_claims();
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
+    }
+
     /// The partial output of a killed run (SIGKILL leaves its `.NAME.<pid>.XXXX.part`) is
     /// removed by the next run of that output; one of a live process is not.
     #[test]
