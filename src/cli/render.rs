@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::common::{progress_bar, ParamArgs};
+use super::common::{escape_controls, progress_bar, ParamArgs};
 use hydropos_core::limits;
-use hydropos_core::outputs::{self, OutputPlan};
+use hydropos_core::outputs::{self, Format, OutputPlan};
 use hydropos_core::run::{on_sample, Fanout, Log, Runner};
 use hydropos_core::scenario::Scenario;
 use hydropos_core::sim::SimConfig;
@@ -160,10 +160,10 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     }
     match (&a.video, &a.out) {
         (Some(v), _) => {
-            plan.output("--video", v);
+            plan.output("--video", v, Format::CLIP);
         }
         (None, Some(out)) if a.at.is_some() => {
-            plan.output("--out", out);
+            plan.output("--out", out, Format::PNG);
         }
         (None, Some(out)) => {
             plan.frame_folder("--out", out);
@@ -251,13 +251,14 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let mut sink = match (&a.video, format, &a.out) {
         (Some(path), Some(format), _) => Sink::Video(
             path.clone(),
-            VideoEncoder::start(format, size, a.fps).with_context(|| {
-                format!(
-                    "starting the {} encoder for `{}`",
-                    format.name(),
-                    path.display()
-                )
-            })?,
+            VideoEncoder::start(format, size, a.fps, outputs::temp_for("--video", path)?)
+                .with_context(|| {
+                    format!(
+                        "starting the {} encoder for `{}`",
+                        format.name(),
+                        path.display()
+                    )
+                })?,
         ),
         (_, _, Some(out)) => {
             made_folder = !out.exists();
@@ -308,10 +309,9 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         Sink::Video(path, enc) if written == frames => {
             progress.set_message("encoding");
             match enc.finish().and_then(|tmp| {
-                let mut f = tmp.reopen()?;
-                outputs::write_whole("--video", &path, |w| std::io::copy(&mut f, w).map(|_| ()))
-                    .map_err(std::io::Error::other)?;
-                Ok(std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0))
+                let bytes = tmp.as_file().metadata().map(|m| m.len()).unwrap_or(0);
+                outputs::commit_temp("--video", &path, tmp).map_err(std::io::Error::other)?;
+                Ok(bytes)
             }) {
                 Ok(bytes) => Some((path, bytes)),
                 Err(e) => {
@@ -337,7 +337,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     };
     progress.finish_and_clear();
     let problem = end_recording(recorder, &mut runner, written == frames, duration);
-    if let Some(e) = failure.take().filter(|_| a.video.is_some()) {
+    // (a frame folder's failure is said below, with the frames it holds)
+    if let Some(e) = failure.take_if(|_| a.video.is_some()) {
         let rec = problem.map_or(String::new(), |p| format!("; {p}"));
         bail!("{e:#}{rec}");
     }
@@ -439,10 +440,40 @@ fn strip_and_captions(
         runner.finish(&mut fan);
     }
     // the window's caption table, and the lesson's own captions where the scenario has them
-    let captions = hydropos_core::run::captions::all_captions(&log.events, &scenario.cues, params)
-        .into_iter()
-        .map(|c| (c.t, c.text))
-        .collect();
+    let captions: Vec<(f64, String)> =
+        hydropos_core::run::captions::all_captions(&log.events, &scenario.cues, params)
+            .into_iter()
+            .map(|c| (c.t, c.text))
+            .collect();
+    // The overlay draws with the bundled font only: a character it lacks would be an empty
+    // box on every frame, so such a title or caption is refused before any frame is drawn.
+    let texts = std::iter::once(("the scenario's name".to_string(), &scenario.name)).chain(
+        captions
+            .iter()
+            .map(|(t, text)| (format!("the caption at t = {t:.4} s"), text)),
+    );
+    for (what, text) in texts {
+        let missing = hydropos_figures::plot::undrawable(text);
+        if !missing.is_empty() {
+            let listed: Vec<String> = missing
+                .iter()
+                .map(|&c| {
+                    format!(
+                        "{} (U+{:04X})",
+                        escape_controls(&c.to_string()),
+                        u32::from(c)
+                    )
+                })
+                .collect();
+            bail!(
+                "--overlay: {what} `{}` holds {}, which the bundled font ({}) cannot draw: \
+                 write it with Latin, Greek or Cyrillic letters, or leave --overlay out",
+                escape_controls(text),
+                listed.join(", "),
+                hydropos_figures::plot::FONT_NAME
+            );
+        }
+    }
     Ok(Overlay {
         title: scenario.name.clone(),
         time_scale,
