@@ -796,3 +796,166 @@ fn the_bode_plot_peaks_at_the_chamber_mode_and_bad_arguments_are_refused() {
         &["--at 1 s is not allowed", "[0, 0.3] s"],
     );
 }
+
+/// `bode --sweep`: the response measured on the nonlinear model by a sine sweep beside the
+/// linearisation's (issue 22, item 3), in JSON, CSV and on the plot; bad sweep arguments are
+/// refused naming them.
+#[test]
+fn the_sine_sweep_measures_what_the_linearisation_says_near_the_chamber_mode() {
+    let args = [
+        "bode",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0.088",
+        "--input",
+        "force",
+        "--output",
+        "p1-p2",
+        "--f-min",
+        "1200",
+        "--f-max",
+        "2500",
+        "--sweep",
+        "--sweep-points",
+        "4",
+        "--amplitude",
+        "5",
+    ];
+    let mut j = args.to_vec();
+    j.push("--json");
+    let v = ok_json(&j);
+    let sw = &v["sweep"];
+    assert_eq!(sw["amplitude"], 5.0);
+    assert_eq!(sw["amplitude_unit"], "N");
+    assert_eq!(sw["cycles"], 10);
+    let pts = sw["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 4);
+    for p in pts {
+        let (m, l) = (
+            p["magnitude"].as_f64().unwrap(),
+            p["linear_magnitude"].as_f64().unwrap(),
+        );
+        assert!((m / l - 1.0).abs() < 0.2, "{p}");
+        let dphi = p["phase_deg"].as_f64().unwrap() - p["linear_phase_deg"].as_f64().unwrap();
+        assert!(dphi.abs() < 20.0, "{p}");
+        assert!(p["coherence"].as_f64().unwrap() > 0.9, "{p}");
+        assert!(p["t_end"].as_f64().unwrap() > 0.088, "{p}");
+    }
+    // the CSV: one row per swept frequency
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = text(&o.stdout);
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "freq_hz,magnitude [Pa/N],phase_deg,linear_magnitude [Pa/N],linear_phase_deg,\
+         coherence,share"
+    );
+    assert_eq!(lines.count(), 4);
+    // stuck: z does not respond to the force, no coherence to give
+    let v = ok_json(&[
+        "bode",
+        "--scenario",
+        DAMPER,
+        "--at",
+        "0.2",
+        "--input",
+        "force",
+        "--output",
+        "z",
+        "--f-min",
+        "1000",
+        "--f-max",
+        "2000",
+        "--sweep",
+        "--sweep-points",
+        "2",
+        "--json",
+    ]);
+    for p in v["sweep"]["points"].as_array().unwrap() {
+        assert_eq!(p["magnitude"], 0.0, "{p}");
+        assert!(p["coherence"].is_null() && p["share"].is_null(), "{p}");
+    }
+    // the plot carries the points
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("sweep.png");
+    let mut a = args.to_vec();
+    a.extend_from_slice(&["--plot", png.to_str().unwrap()]);
+    let o = run(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (1400, 900));
+    for (extra, needle) in [
+        (
+            &["--input", "sleeve", "--output", "z", "--sweep"][..],
+            "--sweep is not allowed with --input sleeve",
+        ),
+        (
+            &[
+                "--input",
+                "force",
+                "--output",
+                "z",
+                "--sweep",
+                "--amplitude",
+                "0",
+            ][..],
+            "--amplitude 0 N is not allowed: a positive amplitude",
+        ),
+        (
+            &[
+                "--input",
+                "p0",
+                "--output",
+                "z",
+                "--sweep",
+                "--amplitude",
+                "-3",
+            ][..],
+            "--amplitude -3 Pa is not allowed",
+        ),
+        (
+            &[
+                "--input",
+                "force",
+                "--output",
+                "z",
+                "--sweep",
+                "--amplitude",
+                "inf",
+            ][..],
+            "--amplitude inf N is not allowed",
+        ),
+        (
+            &[
+                "--input", "force", "--output", "z", "--sweep", "--cycles", "2",
+            ][..],
+            "--cycles 2 is not allowed: 3 to 1000",
+        ),
+        (
+            &[
+                "--input",
+                "force",
+                "--output",
+                "z",
+                "--sweep",
+                "--sweep-points",
+                "1",
+            ][..],
+            "--sweep-points 1 is not allowed: 2 to 200",
+        ),
+        (
+            &["--input", "force", "--output", "z", "--amplitude", "5"][..],
+            "--amplitude is not allowed without --sweep",
+        ),
+        (
+            &["--input", "force", "--output", "z", "--cycles", "5"][..],
+            "--cycles is not allowed without --sweep",
+        ),
+    ] {
+        let mut a = vec!["bode", "--scenario", DAMPER, "--at", "0.088"];
+        a.extend_from_slice(extra);
+        fails_with(&run(&a), &[needle]);
+    }
+}

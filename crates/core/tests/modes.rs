@@ -417,3 +417,129 @@ fn with_the_conduits_blocked_the_piston_rings_at_the_textbook_omega_h() {
         .unwrap();
     assert!(chamber > 2.0 * hn.freq_hz, "{chamber} vs {}", hn.freq_hz);
 }
+
+/// The frequency response measured on the nonlinear model by a simulated sine sweep agrees
+/// with the linearisation's near the chamber mode, for a small force on the sliding piston
+/// (issue 22, item 3): at 88 ms of the paper's move with the damper the piston slides
+/// towards target 1 slowly and the chamber mode (1.77 kHz, ζ 0.05) moves by under 1 % until
+/// the stick at 0.102 s. Measured: within 11 % in gain and 9° in phase from 1.2 to 2.5 kHz,
+/// coherence above 0.98 and share above 0.97 — the tolerances below are 20 %, 20° and 0.9.
+/// At 700 Hz the 15 cycles run past the stick, and the coherence (0.41) says the number is no
+/// transfer function; at a stuck instant nothing responds to the force at all.
+#[test]
+fn a_small_sine_sweep_measures_the_linearisation_s_response() {
+    use hydropos_core::analysis::modes::bode::{self, Input, Output};
+    use hydropos_core::analysis::modes::sweep::{self, SweepSettings};
+    use hydropos_core::model::excitation::ExcitedInput;
+    let sc = builtin("paper_damper.toml").unwrap();
+    let mut r = Runner::for_scenario(paper(), &sc, SimConfig::default(), None).unwrap();
+    r.advance_to(0.088, None, &mut Log::default()).unwrap();
+    let snap = r.snapshot();
+    assert_eq!(snap.friction, Friction::SlidingPos);
+    let model = r.model().clone();
+    let lin = modes::linearise(&model, &snap.state, &snap.controls, snap.friction);
+    let b = bode::input_column(
+        &model,
+        &snap.state,
+        &snap.controls,
+        snap.friction,
+        &lin,
+        Input::Force,
+    );
+    let s = SweepSettings {
+        amplitude: 5.0,
+        ..SweepSettings::default()
+    };
+    let measure = |output, f| {
+        let h = bode::response(&lin, &b, output, &[f])[0];
+        let m = sweep::measure(r.simulation(), ExcitedInput::Force, output, f, &s).unwrap();
+        eprintln!(
+            "{output:?} {f} Hz: linear {:.4e}, measured {:.4e} (x{:.3}, {:.1} deg), \
+             coherence {:.4}, share {:.4}",
+            h.norm(),
+            m.h.norm(),
+            m.h.norm() / h.norm(),
+            (m.h / h).arg().to_degrees(),
+            m.coherence,
+            m.share
+        );
+        (h, m)
+    };
+    for output in [Output::P1MinusP2, Output::Z] {
+        for f in [1200.0, 1500.0, 1650.0, 1750.0, 1850.0, 2000.0, 2500.0] {
+            let (h, m) = measure(output, f);
+            let ratio = m.h.norm() / h.norm();
+            let dphi = (m.h / h).arg().to_degrees();
+            assert!((ratio - 1.0).abs() < 0.2, "{output:?} {f} Hz: x{ratio}");
+            assert!(dphi.abs() < 20.0, "{output:?} {f} Hz: {dphi} deg");
+            assert!(m.coherence > 0.9, "{output:?} {f} Hz: {m:?}");
+            assert!(m.share > 0.9, "{output:?} {f} Hz: {m:?}");
+        }
+    }
+    // past the stick the response is no transfer function, and the coherence says so
+    let (_, m) = measure(Output::P1MinusP2, 700.0);
+    assert!(m.coherence < 0.5, "{m:?}");
+    // stuck (at target 1): the force moves nothing, z does not respond
+    let mut stuck = Runner::for_scenario(paper(), &sc, SimConfig::default(), None).unwrap();
+    stuck.advance_to(0.2, None, &mut Log::default()).unwrap();
+    assert_eq!(stuck.snapshot().friction, Friction::Stuck);
+    let m = sweep::measure(
+        stuck.simulation(),
+        ExcitedInput::Force,
+        Output::Z,
+        1500.0,
+        &s,
+    )
+    .unwrap();
+    assert_eq!(m.h.norm(), 0.0);
+    assert!(m.coherence.is_nan() && m.share.is_nan(), "{m:?}");
+}
+
+/// An excitation of amplitude zero changes no bit of the paper's runs (without one nothing of
+/// the sweep's code runs at all; `tests/oscillations.rs` and the before/after `simulate --csv`
+/// of the commit hold that): every piece's time and state are the same as the plain run's.
+#[test]
+fn a_zero_excitation_leaves_the_paper_s_runs_bit_identical() {
+    use hydropos_core::model::excitation::{Excitation, ExcitedInput};
+    use hydropos_core::model::{Controls, Target};
+    use hydropos_core::sim::Simulation;
+    for damper in [false, true] {
+        let mut plain =
+            Simulation::at_rest(paper(), Target::T3, damper, SimConfig::default()).unwrap();
+        plain
+            .set_controls(Controls {
+                valve_1: true,
+                valve_2: false,
+                ..*plain.controls()
+            })
+            .unwrap();
+        for input in [ExcitedInput::Force, ExcitedInput::P0] {
+            let mut zero = plain.clone();
+            zero.set_excitation(Some(Excitation {
+                input,
+                amplitude: 0.0,
+                freq_hz: 1000.0,
+                t0: 0.0,
+                ramp_s: 0.003,
+            }));
+            let mut a = plain.clone();
+            let mut steps = 0;
+            while a.step_piece(0.3).unwrap() {
+                assert!(zero.step_piece(0.3).unwrap());
+                steps += 1;
+                assert_eq!(a.time().to_bits(), zero.time().to_bits(), "step {steps}");
+                assert_eq!(a.friction(), zero.friction());
+                for (x, y) in a.state().to_array().iter().zip(zero.state().to_array()) {
+                    assert_eq!(
+                        x.to_bits(),
+                        y.to_bits(),
+                        "{input:?} step {steps} at {}",
+                        a.time()
+                    );
+                }
+            }
+            assert!(!zero.step_piece(0.3).unwrap());
+            assert!(steps > 100, "{steps} steps");
+        }
+    }
+}

@@ -1,5 +1,7 @@
 //! The Bode plot of the linearisation as a PNG (`hydropos bode --plot`): magnitude in dB and
-//! phase in degrees over a log-frequency axis, the oscillating modes' frequencies dashed.
+//! phase in degrees over a log-frequency axis, the oscillating modes' frequencies dashed, and
+//! the response measured on the nonlinear model by a sine sweep as points (filled where the
+//! coherence is at least [`COHERENT`], hollow where it is not).
 
 use std::path::Path;
 
@@ -20,7 +22,24 @@ pub struct BodeFigure {
     pub phase_deg: Vec<f64>,
     /// The oscillating modes: frequency \[Hz\] and a label.
     pub modes: Vec<(f64, String)>,
+    /// The sine sweep's points (none without one) and the key's line for them.
+    pub measured: Vec<MeasuredPoint>,
+    pub measured_label: String,
 }
+
+/// One frequency the sine sweep measured.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct MeasuredPoint {
+    pub freq_hz: f64,
+    /// |H| in the figure's unit.
+    pub magnitude: f64,
+    pub phase_deg: f64,
+    /// γ² (NaN: no response).
+    pub coherence: f64,
+}
+
+/// A measured point is drawn filled from this coherence on.
+pub const COHERENT: f64 = 0.9;
 
 fn range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let (lo, hi) = v
@@ -46,9 +65,19 @@ pub fn write_bode_figure(path: &Path, fig: &BodeFigure) -> anyhow::Result<()> {
     let (Some(&f0), Some(&f1)) = (fig.freq_hz.first(), fig.freq_hz.last()) else {
         return Err(anyhow!("nothing to plot: no frequencies"));
     };
+    let db_of = |m: f64| if m > 0.0 { 20.0 * m.log10() } else { f64::NAN };
     let (Some(dbr), Some(phr)) = (
-        range(db.iter().copied()),
-        range(fig.phase_deg.iter().copied()),
+        range(
+            db.iter()
+                .copied()
+                .chain(fig.measured.iter().map(|p| db_of(p.magnitude))),
+        ),
+        range(
+            fig.phase_deg
+                .iter()
+                .copied()
+                .chain(fig.measured.iter().map(|p| p.phase_deg)),
+        ),
     ) else {
         return Err(anyhow!(
             "nothing to plot: the response is zero at every frequency (the input does not \
@@ -127,6 +156,43 @@ pub fn write_bode_figure(path: &Path, fig: &BodeFigure) -> anyhow::Result<()> {
             chart
                 .draw_series(LineSeries::new(piece, palette::LINE.stroke_width(2)))
                 .map_err(|e| err(&e))?;
+            // the sine sweep's points over the linear curve
+            let pts: Vec<(f64, f64, bool)> = fig
+                .measured
+                .iter()
+                .map(|p| {
+                    let y = if k == 0 {
+                        db_of(p.magnitude)
+                    } else {
+                        p.phase_deg
+                    };
+                    (p.freq_hz, y, p.coherence >= COHERENT)
+                })
+                .filter(|(f, y, _)| y.is_finite() && (f0..=f1).contains(f))
+                .collect();
+            chart
+                .draw_series(pts.iter().map(|&(f, y, filled)| {
+                    let style = if filled {
+                        palette::SECOND_LINE.filled()
+                    } else {
+                        palette::SECOND_LINE.stroke_width(2)
+                    };
+                    Circle::new((f, y), 6, style)
+                }))
+                .map_err(|e| err(&e))?;
+            if k == 0 && !fig.measured.is_empty() {
+                let key = format!(
+                    "line: linearisation;  ● {} (○: coherence below {COHERENT})",
+                    fig.measured_label
+                );
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        key,
+                        (f0 * 1.1, dbr.0 + 0.06 * (dbr.1 - dbr.0)),
+                        ("sans-serif", 16).into_font().color(&palette::INK),
+                    )))
+                    .map_err(|e| err(&e))?;
+            }
         }
         root.present().map_err(|e| err(&e))?;
     }

@@ -12,9 +12,16 @@ pub fn sqrtr(dp: f64, p_tr: f64) -> f64 {
 /// Flow through a throttle valve from supply p0 to the conduit at p_l (eq. 2.3) [m³/s].
 #[inline]
 pub fn throttle_flow(p: &Params, p_l: f64) -> f64 {
+    throttle_flow_from(p, p.p0, p_l)
+}
+
+/// [`throttle_flow`] from a supply at `p0` instead of the parameters' (a supply driven by a
+/// sine sweep, [`super::excitation`]).
+#[inline]
+pub fn throttle_flow_from(p: &Params, p0: f64, p_l: f64) -> f64 {
     match p.throttle_law {
-        ThrottleLaw::Sqrt => sqrtr(p.p0 - p_l, p.p_tr) / p.R_th,
-        ThrottleLaw::Linear => (p.p0 - p_l) / p.R_1,
+        ThrottleLaw::Sqrt => sqrtr(p0 - p_l, p.p_tr) / p.R_th,
+        ThrottleLaw::Linear => (p0 - p_l) / p.R_1,
     }
 }
 

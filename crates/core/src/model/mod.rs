@@ -11,6 +11,7 @@
 //! - [`hydraulics`]: throttles, conduits, orifices and chambers (eqs. 2.1–2.7);
 //! - [`piston`]: the piston with viscous and stick/slip Coulomb friction (eqs. 2.8–2.9);
 //! - [`damper`]: spool valve, bypass, check-valve bridge and accumulator (eqs. 3.1–3.5);
+//! - [`excitation`]: an optional sine on one input (the simulated sine sweep);
 //! - [`system`]: the assembled right-hand side for the solver;
 //! - [`steady`]: the hydraulic steady state with the piston held;
 //! - [`balance`]: volume and power bookkeeping of the bond graph.
@@ -18,6 +19,7 @@
 pub mod balance;
 pub mod controls;
 pub mod damper;
+pub mod excitation;
 pub mod geometry;
 pub mod hydraulics;
 pub mod params;

@@ -56,7 +56,12 @@ pub fn acceleration(p: &Params, r_v: f64, mode: Friction, p1: f64, p2: f64, v: f
 /// The regime after the piston's velocity has reached zero, or while it is stuck: it sticks
 /// if the pressure force does not overcome F_c, else it slides along the force (SPEC §4).
 pub fn regime_at_rest(p: &Params, p1: f64, p2: f64) -> Friction {
-    let f = pressure_force(p, p1, p2);
+    regime_under(p, pressure_force(p, p1, p2))
+}
+
+/// [`regime_at_rest`] under the total force `f` on the piston (the pressure force and an
+/// external one, [`super::excitation`]).
+pub fn regime_under(p: &Params, f: f64) -> Friction {
     if f.abs() <= p.F_c {
         Friction::Stuck
     } else {

@@ -13,8 +13,10 @@ pub use snapshot::Snapshot;
 
 use crate::model::controls::Controls;
 use crate::model::damper::SpoolStop;
+use crate::model::excitation::{Excitation, ExcitedInput};
 use crate::model::geometry::{SleeveAt, Target};
-use crate::model::piston::{pressure_force, regime_at_rest, Friction};
+use crate::model::hydraulics::throttle_flow_from;
+use crate::model::piston::{pressure_force, regime_under, Friction};
 use crate::model::state::{ix, State, SCALES};
 use crate::model::steady::{steady_state, SteadyError};
 use crate::model::system::CylinderModel;
@@ -277,10 +279,13 @@ struct Rhs<'a> {
     friction: Friction,
     stop: SpoolStop,
     rest: State,
+    excitation: Option<Excitation>,
+    /// Global time of the solver's local zero \[s\] (the excitation runs on global time).
+    origin: f64,
 }
 
 impl OdeSystem for Rhs<'_> {
-    fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         let x = State::from_slice(y, &self.rest);
         self.model.derivatives_at(
             &x,
@@ -290,6 +295,24 @@ impl OdeSystem for Rhs<'_> {
             self.stop,
             dy,
         );
+        // Without an excitation nothing below runs: the paper's runs are as before.
+        if let Some(e) = &self.excitation {
+            let p = &self.model.params;
+            let u = e.at(self.origin + t);
+            match e.input {
+                // eq. 2.8: m·dv_z/dt = A·(p1 − p2) − R_v·v_z − F_c·s + F_ext (stuck: held)
+                ExcitedInput::Force => {
+                    if self.friction != Friction::Stuck {
+                        dy[ix::V_Z] += u / p.m;
+                    }
+                }
+                // eq. 2.3 with the supply at p0 + u, then eq. 2.4 as in derivatives_at
+                ExcitedInput::P0 => {
+                    dy[ix::P_L1] = (throttle_flow_from(p, p.p0 + u, x.p_l1) - x.Q_l1) / p.C_l;
+                    dy[ix::P_L2] = (throttle_flow_from(p, p.p0 + u, x.p_l2) - x.Q_l2) / p.C_l;
+                }
+            }
+        }
     }
     fn sparsity(&self) -> Option<&[u64]> {
         Some(&crate::model::system::SPARSITY)
@@ -354,6 +377,9 @@ pub struct Simulation {
     /// The physical range the state must stay in (the stroke, a pressure band).
     bounds: Bounds,
     progress: ProgressGuard,
+    /// A sine on one input (a sine sweep's, [`Self::set_excitation`]); None in every run but
+    /// the sweep's.
+    excitation: Option<Excitation>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -454,7 +480,7 @@ impl Simulation {
     ) -> Self {
         let solver = Self::new_solver(&controls, &config);
         let friction = if x.v_z == 0.0 {
-            regime_at_rest(&model.params, x.p1, x.p2)
+            crate::model::piston::regime_at_rest(&model.params, x.p1, x.p2)
         } else {
             Friction::sliding_along(x.v_z)
         };
@@ -484,6 +510,7 @@ impl Simulation {
             stop_switches: Vec::new(),
             stats: SolverStats::default(),
             bounds,
+            excitation: None,
         }
     }
 
@@ -661,6 +688,47 @@ impl Simulation {
         Ok(())
     }
 
+    /// Drives one input with a sine from now on (None: stops it). The sine sweep of
+    /// [`crate::analysis::modes::sweep`] sets it on a copy of a run; the run driver never does.
+    pub fn set_excitation(&mut self, e: Option<Excitation>) {
+        if e == self.excitation {
+            return;
+        }
+        self.unpark();
+        self.excitation = e;
+        self.solver.restart();
+        self.piece = None;
+        self.recheck_friction();
+    }
+
+    /// Goes on at relative tolerance `rtol` (a fresh stepper from the present state): the
+    /// sine sweep's runs are stepped finer than the run they continue.
+    pub fn set_rtol(&mut self, rtol: f64) {
+        if rtol == self.config.rtol {
+            return;
+        }
+        self.unpark();
+        self.retire_solver();
+        self.config.rtol = rtol;
+        self.solver = Self::new_solver(&self.controls, &self.config);
+        self.piece = None;
+    }
+
+    /// The excitation driving an input, if any.
+    pub fn excitation(&self) -> Option<&Excitation> {
+        self.excitation.as_ref()
+    }
+
+    /// The force on the piston at global time `t` besides friction: A·(p1 − p2), and the
+    /// external force of an excitation (eq. 2.8).
+    fn piston_force(&self, t: f64, p1: f64, p2: f64) -> f64 {
+        let f = pressure_force(&self.model.params, p1, p2);
+        match &self.excitation {
+            Some(e) if e.input == ExcitedInput::Force => f + e.force_at(t),
+            _ => f,
+        }
+    }
+
     /// Cuts the last piece at `t` (inside it) and continues from the state there, as if the
     /// piece had ended at `t`: the run driver does this before a control change at a time the
     /// solver has already stepped past, so a change lands exactly where it was made.
@@ -699,7 +767,10 @@ impl Simulation {
     /// A stuck piston whose pressure force now exceeds friction starts sliding.
     fn recheck_friction(&mut self) {
         if self.friction == Friction::Stuck {
-            let f = regime_at_rest(&self.model.params, self.x.p1, self.x.p2);
+            let f = regime_under(
+                &self.model.params,
+                self.piston_force(self.t, self.x.p1, self.x.p2),
+            );
             if f != Friction::Stuck {
                 self.switch_friction(f);
             }
@@ -727,12 +798,12 @@ impl Simulation {
         }
     }
 
-    /// The event function of the current regime: it changes sign when the regime ends.
-    fn event_value(&self, y: &[f64]) -> f64 {
+    /// The event function of the current regime at global time `t`: it changes sign when the
+    /// regime ends.
+    fn event_value(&self, t: f64, y: &[f64]) -> f64 {
         match self.friction {
             Friction::Stuck => {
-                pressure_force(&self.model.params, y[ix::P1], y[ix::P2]).abs()
-                    - self.model.params.F_c
+                self.piston_force(t, y[ix::P1], y[ix::P2]).abs() - self.model.params.F_c
             }
             f => f.sign() * y[ix::V_Z],
         }
@@ -797,12 +868,10 @@ impl Simulation {
         let mut y = [0.0; crate::model::state::N_FULL];
         y[..n].copy_from_slice(&self.x.to_array()[..n]);
         let y = &y[..n];
-        if self.friction == Friction::Stuck && self.event_value(y) > 0.0 {
-            self.switch_friction(Friction::sliding_along(pressure_force(
-                &self.model.params,
-                self.x.p1,
-                self.x.p2,
-            )));
+        if self.friction == Friction::Stuck && self.event_value(self.t, y) > 0.0 {
+            self.switch_friction(Friction::sliding_along(
+                self.piston_force(self.t, self.x.p1, self.x.p2),
+            ));
             self.solver.restart();
         }
         // A spool on the far side of its form's stop (reached at the very end of a step, or
@@ -836,13 +905,21 @@ impl Simulation {
             friction: self.friction,
             stop: self.stop,
             rest: self.x,
+            excitation: self.excitation,
+            origin: self.origin,
         };
         if let Err(source) = self.solver.step(&sys, tau, y, limit, &mut self.step) {
             return Err(self.error_here(source));
         }
-        let g0 = self.event_value(y);
+        let g0 = self.event_value(self.t, y);
         let t_tol = 1e-13 * tau.abs().max(1e-3);
-        let hit = events::locate(&self.step, g0, |yy| self.event_value(yy), t_tol);
+        let origin = self.origin;
+        let hit = events::locate_t(
+            &self.step,
+            g0,
+            |tl, yy| self.event_value(origin + tl, yy),
+            t_tol,
+        );
         // The spool's end stops: located like the friction switches, so no step spans the
         // jump of the stop's damping force.
         let stop_hit = if self.carries_spool() {
@@ -891,13 +968,10 @@ impl Simulation {
                 self.t = self.origin + te;
                 // Leaving a stick phase the piston slides along the force; a sliding piston
                 // whose velocity reached zero sticks or reverses.
+                let force = self.piston_force(self.t, self.x.p1, self.x.p2);
                 let next = match self.friction {
-                    Friction::Stuck => Friction::sliding_along(pressure_force(
-                        &self.model.params,
-                        self.x.p1,
-                        self.x.p2,
-                    )),
-                    _ => regime_at_rest(&self.model.params, self.x.p1, self.x.p2),
+                    Friction::Stuck => Friction::sliding_along(force),
+                    _ => regime_under(&self.model.params, force),
                 };
                 self.x.v_z = 0.0;
                 piece.switched_from = Some(self.friction);

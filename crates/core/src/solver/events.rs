@@ -8,6 +8,17 @@ use super::radau::C;
 /// returns within the step is still seen. Returns the time, found by the Illinois method to
 /// within `t_tol`.
 pub fn locate<G: FnMut(&[f64]) -> f64>(step: &Step, g0: f64, mut g: G, t_tol: f64) -> Option<f64> {
+    locate_t(step, g0, |_, y| g(y), t_tol)
+}
+
+/// [`locate`] for an event function of the step's (local) time as well as of the state: the
+/// stick/slip test under a force that varies in time (a sine sweep's).
+pub fn locate_t<G: FnMut(f64, &[f64]) -> f64>(
+    step: &Step,
+    g0: f64,
+    mut g: G,
+    t_tol: f64,
+) -> Option<f64> {
     let n = step.n();
     // On the stack for the model's sizes: this runs two or three times per step.
     let mut stack = [0.0; 16];
@@ -24,11 +35,11 @@ pub fn locate<G: FnMut(&[f64]) -> f64>(step: &Step, g0: f64, mut g: G, t_tol: f6
         let tb = step.t0 + c * step.h;
         // At a node the polynomial is y0 + Z_k: no basis to evaluate.
         step.node_into(k, y);
-        let gb = g(y);
+        let gb = g(tb, y);
         if crossed(ga, gb) {
             let mut eval = |t: f64| {
                 step.interpolate(t, y);
-                g(y)
+                g(t, y)
             };
             return Some(illinois(&mut eval, ta, ga, tb, gb, t_tol));
         }

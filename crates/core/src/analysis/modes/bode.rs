@@ -77,6 +77,14 @@ impl Output {
     pub fn from_name(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|o| o.name() == s)
     }
+    /// Its value at a state (SI).
+    pub fn of(self, x: &State) -> f64 {
+        match self {
+            Output::Z => x.z,
+            Output::P1 => x.p1,
+            Output::P1MinusP2 => x.p1 - x.p2,
+        }
+    }
     /// Its weight on each full state (the row of C in SI).
     fn weight(self, j: usize) -> f64 {
         match (self, j) {

@@ -10,7 +10,8 @@
 //! - [`sink`]: the same as a sink of the run driver, as the run is made (the window, the
 //!   recording).
 //! - [`locus`]: the root locus, the modes at one state as one parameter varies;
-//! - [`bode`]: the frequency response of the linearisation from an input to an output.
+//! - [`bode`]: the frequency response of the linearisation from an input to an output;
+//! - [`sweep`]: the same response measured on the nonlinear model by a simulated sine sweep.
 //!
 //! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
 //! needs the eigenvectors too. faer's `eigen` gives both; built without default features it
@@ -32,6 +33,7 @@ pub mod jacobian;
 pub mod locus;
 pub mod naming;
 pub mod sink;
+pub mod sweep;
 pub mod track;
 
 pub use along::{along, instants, Tracked};
