@@ -37,16 +37,31 @@ pub const FLOOR: f64 = 1.0;
 pub fn distance(a: &Mode, b: &Mode) -> f64 {
     let size = |m: &Mode| m.re.hypot(m.im);
     let moved = (a.re - b.re).hypot(a.im - b.im) / (size(a) + size(b) + FLOOR);
-    let overlap: f64 = a
-        .participation
-        .iter()
-        .map(|(s, pa)| {
-            b.participation
-                .iter()
-                .find(|(t, _)| t == s)
-                .map_or(0.0, |(_, pb)| pa.min(*pb))
-        })
-        .sum();
+    // Two instants in the same regime list the same states in the same order: then the
+    // partner of each share is at its own index (the same sum, term by term, as the search
+    // below, which a change of regime needs).
+    let same_states = a.participation.len() == b.participation.len()
+        && a.participation
+            .iter()
+            .zip(&b.participation)
+            .all(|((s, _), (t, _))| s == t);
+    let overlap: f64 = if same_states {
+        a.participation
+            .iter()
+            .zip(&b.participation)
+            .map(|((_, pa), (_, pb))| pa.min(*pb))
+            .sum()
+    } else {
+        a.participation
+            .iter()
+            .map(|(s, pa)| {
+                b.participation
+                    .iter()
+                    .find(|(t, _)| t == s)
+                    .map_or(0.0, |(_, pb)| pa.min(*pb))
+            })
+            .sum()
+    };
     moved + (1.0 - overlap).max(0.0)
 }
 
@@ -100,6 +115,23 @@ mod tests {
         let syms: Vec<&'static str> = shares.iter().map(|s| s.0).collect();
         let v: Vec<f64> = shares.iter().map(|s| s.1).collect();
         Mode::new(c64::new(re, im), &syms, &v, Vec::new())
+    }
+
+    #[test]
+    fn the_same_states_in_the_same_order_give_the_searched_distance_to_the_bit() {
+        let a = mode(-600.0, 1.1e4, &[("p1", 0.3), ("Q_l1", 0.6), ("z", 0.1)]);
+        let b = mode(
+            -610.0,
+            1.2e4,
+            &[("p1", 0.1 / 3.0), ("Q_l1", 0.7), ("z", 0.8 / 3.0)],
+        );
+        // the same shares listed in another order take the search
+        let c = mode(
+            -610.0,
+            1.2e4,
+            &[("z", 0.8 / 3.0), ("p1", 0.1 / 3.0), ("Q_l1", 0.7)],
+        );
+        assert_eq!(distance(&a, &b).to_bits(), distance(&a, &c).to_bits());
     }
 
     #[test]
