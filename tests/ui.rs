@@ -924,3 +924,70 @@ fn a_refused_sleeve_turn_leaves_the_slider_at_the_angle_in_force() {
         "the slider shows the angle in force"
     );
 }
+
+/// The window at `size` on a first start (a move played, paused), laid out.
+fn first_start(size: [f32; 2]) -> Harness<'static, HydroUi> {
+    let core = common::window::core_played("paper_damper.toml");
+    let mut h = Harness::builder()
+        .with_size(size)
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
+    h.run_steps(4);
+    h
+}
+
+/// Issue 25, item 1: on a first start the 3D view takes at least half the window under the
+/// toolbar, the camera frames the drawing to ≥ 60 % of the view's width inside it, and no
+/// key over the view (colour bar, info box, labels' toggle) covers the drawing's outline — at
+/// 1280×800 and 1920×1080, in every camera preset.
+#[test]
+fn the_cutaway_fills_half_the_window_and_the_keys_keep_clear_of_it() {
+    for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+        let mut h = first_start(size);
+        let view = hydropos::app::ui::view_rect(&h.ctx).expect("the 3D view was laid out");
+        let toolbar_bottom = hydropos::app::ui::toolbar_rect(&h.ctx)
+            .expect("the toolbar was laid out")
+            .bottom();
+        let below = size[0] * (size[1] - toolbar_bottom);
+        let share = view.area() / below;
+        assert!(
+            share >= 0.5,
+            "at {size:?} the 3D view {view:?} is {:.0} % of the window under the toolbar",
+            100.0 * share
+        );
+        for preset in hydropos::scene::CameraPreset::ALL {
+            h.state_mut().frame_preset(preset);
+            h.run_steps(2);
+            let app = h.state();
+            let view = hydropos::app::ui::view_rect(&h.ctx).unwrap();
+            let b = app
+                .camera
+                .projected_box(
+                    [view.width() as f64, view.height() as f64],
+                    &app.core.run.scene.framed_points(preset),
+                )
+                .expect("the drawing is in front of the camera");
+            let outline = egui::Rect::from_min_max(
+                view.min + egui::vec2(b[0] as f32, b[1] as f32),
+                view.min + egui::vec2(b[2] as f32, b[3] as f32),
+            );
+            let what = format!(
+                "{} at {size:?}: outline {outline:?} in {view:?}",
+                preset.name()
+            );
+            assert!(outline.width() >= 0.6 * view.width(), "too small: {what}");
+            assert!(
+                view.expand(0.5).contains_rect(outline),
+                "outside the view: {what}"
+            );
+            let keys = hydropos::app::ui::legend_rects(&h.ctx);
+            assert_eq!(keys.len(), 3, "the colour bar, the info box, the toggle");
+            for k in keys {
+                assert!(
+                    !k.intersects(outline),
+                    "the key {k:?} covers the drawing: {what}"
+                );
+            }
+        }
+    }
+}

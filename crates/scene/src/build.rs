@@ -7,6 +7,7 @@ use hydropos_core::model::geometry::Group;
 use hydropos_core::model::Params;
 use hydropos_palette::scene::{BODY, BRASS, BRONZE, DAMPER, OFF, OPEN, STEEL};
 
+use super::camera::Frame;
 use super::layout::{opening_angle, Layout};
 use super::mesh::{self, Mesh};
 use super::{colormap, Camera, CameraPreset, GhostShape, Part, MM, SEG};
@@ -86,19 +87,64 @@ impl SceneMeshes {
 
     /// Bounds of the static drawing (the piston at both stroke ends included).
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
-        let mut lo = [f32::INFINITY; 3];
-        let mut hi = [f32::NEG_INFINITY; 3];
+        union_bounds(
+            self.parts
+                .iter()
+                .filter(|pm| !matches!(pm.part, Part::Piston | Part::Chamber1 | Part::Chamber2)),
+        )
+    }
+
+    /// What a preset frames \[m\]: the points of the whole drawing with the piston and its
+    /// rod at both ends of the travel, or for the damper preset those of the damper, its lines
+    /// and the accumulator. Every few vertices: the outline, not every facet.
+    pub fn framed_points(&self, preset: CameraPreset) -> Vec<[f64; 3]> {
+        let damper = |p: Part| {
+            matches!(
+                p,
+                Part::DamperBody
+                    | Part::Spool
+                    | Part::DamperLine1
+                    | Part::DamperLine2
+                    | Part::Accumulator
+                    | Part::AccumulatorShell
+            )
+        };
+        let ends = {
+            let t = &self.layout.targets;
+            [
+                t.iter().copied().fold(f64::INFINITY, f64::min),
+                t.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ]
+        };
+        let mut out = Vec::new();
         for pm in &self.parts {
-            if matches!(pm.part, Part::Piston | Part::Chamber1 | Part::Chamber2) {
-                continue;
-            }
-            let (a, b) = pm.mesh.bounds();
-            for k in 0..3 {
-                lo[k] = lo[k].min(a[k]);
-                hi[k] = hi[k].max(b[k]);
+            let shifts: &[f64] = match (preset, pm.part) {
+                (CameraPreset::Damper, p) if !damper(p) => &[],
+                (_, Part::Chamber1 | Part::Chamber2) => &[],
+                // drawn where their valve is: inside the drawing anyway
+                (_, Part::Valve1Handle | Part::Valve2Handle) => &[],
+                (_, Part::Piston) => &ends,
+                _ => &[0.0],
+            };
+            let stride = (pm.mesh.positions.len() / 400).max(1);
+            for &dx in shifts {
+                out.extend(
+                    pm.mesh
+                        .positions
+                        .iter()
+                        .step_by(stride)
+                        .map(|p| [p[0] as f64 + dx, p[1] as f64, p[2] as f64]),
+                );
             }
         }
-        (lo, hi)
+        out
+    }
+
+    /// The camera of a preset turned as [`Self::camera`] and framed so that what the preset
+    /// shows fills `frame` (the window's view, whatever its shape, clear of its legends).
+    pub fn framed_camera(&self, preset: CameraPreset, frame: &Frame) -> Camera {
+        self.camera(preset)
+            .framed(&self.framed_points(preset), frame)
     }
 
     /// The camera of a preset, framed on this scene.
@@ -106,6 +152,20 @@ impl SceneMeshes {
         let d = self.layout.damper_center;
         Camera::preset(preset, self.bounds(), [d[0], d[1] + 8.0 * MM, d[2]])
     }
+}
+
+/// The bounds of some parts' meshes together.
+fn union_bounds<'a>(parts: impl Iterator<Item = &'a PartMesh>) -> ([f32; 3], [f32; 3]) {
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
+    for pm in parts {
+        let (a, b) = pm.mesh.bounds();
+        for k in 0..3 {
+            lo[k] = lo[k].min(a[k]);
+            hi[k] = hi[k].max(b[k]);
+        }
+    }
+    (lo, hi)
 }
 
 fn build_part(part: Part, l: &Layout) -> (Mesh, [f32; 3]) {

@@ -35,6 +35,27 @@ impl CameraPreset {
     }
 }
 
+/// Where a view frames its drawing: its size and the margins its keys take \[px\].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    pub size: [f64; 2],
+    /// Left, top, right, bottom: kept free of the drawing for the legends over the view.
+    pub margins: [f64; 4],
+    /// The share of the free area's width or height (whichever binds) the drawing takes.
+    pub fill: f64,
+}
+
+impl Frame {
+    /// A view of `size` with no margins.
+    pub fn plain(size: [f64; 2]) -> Self {
+        Self {
+            size,
+            margins: [0.0; 4],
+            fill: 0.9,
+        }
+    }
+}
+
 /// Orbit camera around `target` \[m\]; yaw about the vertical axis, pitch above the horizon.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Camera {
@@ -84,6 +105,66 @@ impl Camera {
                 fovy,
             },
         }
+    }
+
+    /// This camera turned the same way, moved back or forth and panned so that the points
+    /// `pts` \[m\] (the outline of what is framed) fill `frame`'s free area: the projected
+    /// bounding box as large as fits in the view less its margins, centred there. Perspective
+    /// makes the size depend non-linearly on the distance, hence the iteration.
+    pub fn framed(mut self, pts: &[[f64; 3]], frame: &Frame) -> Self {
+        let [w, h] = [frame.size[0].max(1.0), frame.size[1].max(1.0)];
+        let [ml, mt, mr, mb] = frame.margins;
+        // a free area of at least a quarter of the view each way, whatever the margins
+        let (iw, ih) = ((w - ml - mr).max(0.25 * w), (h - mt - mb).max(0.25 * h));
+        let (cx, cy) = (ml + 0.5 * (w - ml - mr), mt + 0.5 * (h - mt - mb));
+        for _ in 0..60 {
+            let Some([x0, y0, x1, y1]) = self.projected_box([w, h], pts) else {
+                self.distance *= 1.5;
+                continue;
+            };
+            let s = ((x1 - x0) / iw).max((y1 - y0) / ih) / frame.fill;
+            if s.is_finite() && s > 0.0 {
+                self.distance = (self.distance * s.powf(0.7)).clamp(1e-3, 10.0);
+            }
+            // pan by the centre's offset, in fractions of the view's height
+            let (dx, dy) = (cx - 0.5 * (x0 + x1), cy - 0.5 * (y0 + y1));
+            self.pan(0.7 * dx / h, 0.7 * dy / h);
+        }
+        self
+    }
+
+    /// The picture's bounding box of `pts` \[px from the top left of a `size` view\]:
+    /// [left, top, right, bottom], or None when a point lies behind the camera.
+    pub fn projected_box(&self, size: [f64; 2], pts: &[[f64; 3]]) -> Option<[f64; 4]> {
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for &p in pts {
+            let [x, y] = self.project(size, p)?;
+            b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
+        }
+        b[0].is_finite().then_some(b)
+    }
+
+    /// Projects a scene point to the picture: pixels from the top left of a `size` view, or
+    /// None when it lies behind the camera.
+    pub fn project(&self, size: [f64; 2], p: [f64; 3]) -> Option<[f64; 2]> {
+        let m = self.view_proj(size[0] / size[1].max(1.0));
+        let v = [p[0] as f32, p[1] as f32, p[2] as f32, 1.0];
+        let mut o = [0f32; 4];
+        for (c, col) in m.iter().enumerate() {
+            for r in 0..4 {
+                o[r] += col[r] * v[c];
+            }
+        }
+        if o[3] <= 1e-6 {
+            return None;
+        }
+        let (nx, ny) = ((o[0] / o[3]) as f64, (o[1] / o[3]) as f64);
+        Some([(nx + 1.0) * 0.5 * size[0], (1.0 - ny) * 0.5 * size[1]])
     }
 
     pub fn eye(&self) -> [f64; 3] {

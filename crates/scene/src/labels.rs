@@ -167,19 +167,7 @@ pub fn target_mark(l: &Layout, k: usize) -> [f64; 3] {
 /// Projects a scene point to the picture: pixels from the top left of a `size` view, or None
 /// when it lies behind the camera.
 pub fn project(camera: &Camera, size: [f64; 2], p: [f64; 3]) -> Option<[f64; 2]> {
-    let m = camera.view_proj(size[0] / size[1].max(1.0));
-    let v = [p[0] as f32, p[1] as f32, p[2] as f32, 1.0];
-    let mut o = [0f32; 4];
-    for (c, col) in m.iter().enumerate() {
-        for r in 0..4 {
-            o[r] += col[r] * v[c];
-        }
-    }
-    if o[3] <= 1e-6 {
-        return None;
-    }
-    let (nx, ny) = ((o[0] / o[3]) as f64, (o[1] / o[3]) as f64);
-    Some([(nx + 1.0) * 0.5 * size[0], (1.0 - ny) * 0.5 * size[1]])
+    camera.project(size, p)
 }
 
 /// A label laid out on the picture \[px\].

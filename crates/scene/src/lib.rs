@@ -144,6 +144,40 @@ mod tests {
         (p, s)
     }
 
+    /// In every preset, at the 3D view's shapes of a 1280×800 and a 1920×1080 window, what
+    /// the preset shows spans ≥ 60 % of the view's width and stays inside the view, clear of
+    /// the legends' margins (issue 25).
+    #[test]
+    fn every_preset_fills_the_view_clear_of_the_legends() {
+        let (_, s) = scene();
+        for size in [[690.0, 720.0], [1120.0, 1000.0]] {
+            let frame = camera::Frame {
+                size,
+                margins: [4.0, 80.0, 84.0, 4.0],
+                fill: 0.92,
+            };
+            for preset in CameraPreset::ALL {
+                let cam = s.framed_camera(preset, &frame);
+                let [x0, y0, x1, y1] = cam
+                    .projected_box(size, &s.framed_points(preset))
+                    .expect("in front of the camera");
+                let what = format!(
+                    "{} at {size:?}: box {x0:.0}..{x1:.0} × {y0:.0}..{y1:.0}",
+                    preset.name()
+                );
+                assert!(x1 - x0 >= 0.6 * size[0], "too small: {what}");
+                assert!(
+                    x0 >= 4.0 - 0.5 && x1 <= size[0] - 84.0 + 0.5,
+                    "into the sides: {what}"
+                );
+                assert!(
+                    y0 >= 80.0 - 0.5 && y1 <= size[1] - 4.0 + 0.5,
+                    "into the top or bottom: {what}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn every_part_has_a_mesh_and_a_unique_name() {
         let (_, s) = scene();

@@ -4,8 +4,8 @@
 //! - `toolbar`: the buttons along the top and the status line;
 //! - `side_panel`: valves, sleeve, damper, camera, quality factors; `params_panel`: the
 //!   parameters (a panel that owns its state and returns the commands it wants);
-//! - `plots`: the plot panes under the 3D view (a draggable split, remembered as a fraction
-//!   of the window);
+//! - `plots`: the plot panes beside the 3D view (a draggable split, remembered as a fraction
+//!   of the width);
 //! - `view3d`: the 3D cutaway and its legend;
 //! - `help`: the shortcut overlay; `keys`: the shortcuts themselves;
 //! - `timeline`: the history strip, the cursor and the event list; `plot_overlays`: the
@@ -51,13 +51,24 @@ pub use plots::{fmt_value, Hover, Pane, PlotState};
 pub use present::{Present, PRESENT_PANES, PRESENT_ZOOM};
 pub use side_panel::move_label;
 
-/// The share of the window's height (under the toolbar) the plots get on a first start.
-pub const DEFAULT_PLOT_FRACTION: f32 = 0.66;
+/// The share of the width beside the controls the plots get on a first start: they stand at
+/// the right of the 3D view, which keeps the drawing's near-square shape and gets over half
+/// the window (issue 25: the cutaway is the centrepiece, readable from the back of a hall).
+pub const DEFAULT_PLOT_FRACTION: f32 = 0.26;
+/// The controls panel's width on a first start [points].
+pub const CONTROLS_WIDTH: f32 = 220.0;
+
+const TOOLBAR_RECT_ID: &str = "hydropos.toolbar.rect";
+
+/// Where the last frame drew the toolbar (with the status line) \[points\].
+pub fn toolbar_rect(ctx: &egui::Context) -> Option<egui::Rect> {
+    ctx.data(|d| d.get_temp(egui::Id::unique(TOOLBAR_RECT_ID)))
+}
 
 /// A source of wall-clock time \[s\], for the real-time factor (tests give a slow one).
 pub type WallClock = Box<dyn FnMut() -> f64>;
 // The labelled cutaway (issue 11).
-pub use view3d::{ghost, view_rect};
+pub use view3d::{ghost, legend_rects, view_rect};
 pub use view3d::{labels_on, laid_out, set_labels_on, LaidOut};
 
 /// How the plots choose their time range.
@@ -75,6 +86,10 @@ pub enum PlotRange {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Persisted {
     pub camera: Camera,
+    /// The camera is the preset's, framed to the view (refitted at every resize), not one
+    /// the user turned (absent in older files: their camera is kept as it was).
+    #[serde(default)]
+    pub camera_framed: bool,
     pub preset: CameraPreset,
     pub dark: bool,
     pub range: PlotRange,
@@ -84,9 +99,11 @@ pub struct Persisted {
     /// The panes chosen (absent in files of older versions: the default ones).
     #[serde(default = "default_panes")]
     pub panes: Vec<Pane>,
-    /// The plots' share of the height under the toolbar.
+    /// The plots' share of the width beside the controls (files of older versions had
+    /// `plot_fraction`, a share of the height with the plots below: ignored, so they load
+    /// with the plots beside the view at their default share).
     #[serde(default = "default_fraction")]
-    pub plot_fraction: f32,
+    pub plot_width: f32,
     /// The interface's scale (Ctrl+= / Ctrl+−), and the one while presenting.
     #[serde(default = "default_zoom")]
     pub ui_zoom: f32,
@@ -115,6 +132,10 @@ pub struct HydroUi {
     pub core: AppCore,
     pub camera: Camera,
     pub preset: CameraPreset,
+    /// The camera follows the preset's framing of the view (until the user turns, pans or
+    /// zooms it), and what it was last framed for: the view's size and margins, the scene.
+    pub camera_framed: bool,
+    framed_for: Option<([u32; 2], [u32; 4], u64)>,
     pub dark: bool,
     pub range: PlotRange,
     pub follow_window_s: f64,
@@ -128,11 +149,11 @@ pub struct HydroUi {
     pub maximised: Option<Pane>,
     /// The plots' zoom, cursor and the like.
     pub plots: plots::PlotState,
-    /// The plots' share of the height under the toolbar (the split's position).
+    /// The plots' share of the width beside the controls (the split's position).
     pub plot_fraction: f32,
-    /// The height the split was last laid out for: when the window changes size the split
+    /// The width the split was last laid out for: when the window changes size the split
     /// keeps its fraction.
-    split_height: Option<f32>,
+    split_width: Option<f32>,
     /// Where the frame's wall time comes from: egui's clock unless a test sets one.
     pub wall_clock: Option<WallClock>,
     last_wall: Option<f64>,
@@ -182,6 +203,8 @@ impl HydroUi {
             core,
             camera,
             preset: CameraPreset::Section,
+            camera_framed: true,
+            framed_for: None,
             dark: true,
             range: PlotRange::Follow,
             follow_window_s: 0.5,
@@ -192,7 +215,7 @@ impl HydroUi {
             maximised: None,
             plots: plots::PlotState::default(),
             plot_fraction: DEFAULT_PLOT_FRACTION,
-            split_height: None,
+            split_width: None,
             wall_clock: None,
             last_wall: None,
             save_plots_requested: false,
@@ -215,6 +238,7 @@ impl HydroUi {
     pub fn persisted(&self) -> Persisted {
         Persisted {
             camera: self.camera,
+            camera_framed: self.camera_framed,
             preset: self.preset,
             dark: self.dark,
             range: self.range,
@@ -227,7 +251,7 @@ impl HydroUi {
                 .into_iter()
                 .filter(|p| !matches!(p, Pane::Probe(_)))
                 .collect(),
-            plot_fraction: self.plot_fraction,
+            plot_width: self.plot_fraction,
             ui_zoom: self.present.ui_zoom,
             present_zoom: self.present.present_zoom,
         }
@@ -235,12 +259,14 @@ impl HydroUi {
 
     pub fn restore(&mut self, p: &Persisted) {
         self.camera = p.camera;
+        self.camera_framed = p.camera_framed;
+        self.framed_for = None;
         self.preset = p.preset;
         self.dark = p.dark;
         self.range = p.range;
         self.follow_window_s = p.follow_window_s.clamp(0.01, 100.0);
         self.panes = p.panes.clone();
-        self.plot_fraction = clamp_fraction(p.plot_fraction);
+        self.plot_fraction = clamp_fraction(p.plot_width);
         self.present.ui_zoom = present::clamp_zoom(p.ui_zoom, 1.0);
         self.present.present_zoom = present::clamp_zoom(p.present_zoom, present::PRESENT_ZOOM);
         self.core.push(Command::SetTimeScale(p.scale_index));
@@ -248,6 +274,14 @@ impl HydroUi {
             self.core
                 .push(Command::Control(ControlChange::Damper(true)));
         }
+    }
+
+    /// Shows the preset `p`, framed to the view from the next frame on.
+    pub fn frame_preset(&mut self, p: CameraPreset) {
+        self.preset = p;
+        self.camera = self.core.run.scene.camera(p);
+        self.camera_framed = true;
+        self.framed_for = None;
     }
 
     fn push(&mut self, c: Command) {
@@ -301,10 +335,12 @@ impl HydroUi {
         if self.present_ui(ui) {
             return;
         }
-        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
+        let bar = egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
+        ui.ctx()
+            .data_mut(|d| d.insert_temp(egui::Id::unique(TOOLBAR_RECT_ID), bar.response.rect));
         egui::Panel::left("controls")
             .resizable(true)
-            .default_size(300.0)
+            .default_size(CONTROLS_WIDTH)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
             });
@@ -325,15 +361,15 @@ impl HydroUi {
         }
         self.modes_panel(ui);
         self.follow_animation();
-        // The plots' split: dragged by the user, kept as a fraction of the height so a
+        // The plots' split: dragged by the user, kept as a fraction of the width so a
         // bigger window gives the plots their share of it.
-        let total = ui.available_height().max(1.0);
+        let total = ui.available_width().max(1.0);
         let size = clamp_fraction(self.plot_fraction) * total;
-        let mut panel = egui::Panel::bottom("plots")
+        let mut panel = egui::Panel::right("plots")
             .resizable(true)
-            .size_range(120.0_f32.min(total)..=(total - 80.0).max(120.0_f32.min(total)))
+            .size_range(160.0_f32.min(total)..=(total - 160.0).max(160.0_f32.min(total)))
             .default_size(size);
-        if self.split_height != Some(total) {
+        if self.split_width != Some(total) {
             panel = panel.exact_size(size);
         }
         let shown = panel.show(ui, |ui| {
@@ -341,10 +377,10 @@ impl HydroUi {
             crate::frame_stats::timed(&mut spent, || self.plots_ui(ui));
             self.frame_parts.plots = spent;
         });
-        if self.split_height == Some(total) {
-            self.plot_fraction = clamp_fraction(shown.response.rect.height() / total);
+        if self.split_width == Some(total) {
+            self.plot_fraction = clamp_fraction(shown.response.rect.width() / total);
         }
-        self.split_height = Some(total);
+        self.split_width = Some(total);
         egui::CentralPanel::default().show(ui, |ui| self.view_ui(ui));
         self.events_window(ui.ctx());
         self.clip_window(ui.ctx());
@@ -362,7 +398,7 @@ impl HydroUi {
 /// A plot fraction that leaves room for the 3D view and for the plots.
 fn clamp_fraction(f: f32) -> f32 {
     if f.is_finite() {
-        f.clamp(0.2, 0.85)
+        f.clamp(0.15, 0.75)
     } else {
         DEFAULT_PLOT_FRACTION
     }
@@ -434,5 +470,23 @@ mod tests {
         assert!(!fresh.dark);
         assert_eq!(fresh.camera, ui.camera);
         assert_eq!(fresh.range, PlotRange::Full);
+    }
+
+    /// A file of an older version (the plots below the view, `plot_fraction` a share of the
+    /// height) loads, with the plots beside the view at their default share.
+    #[test]
+    fn an_older_persisted_file_loads_with_the_plots_beside() {
+        let core = AppCore::new(
+            hydropos_core::model::Params::paper().unwrap(),
+            Target::T3,
+            false,
+        )
+        .unwrap();
+        let mut v = serde_json::to_value(HydroUi::new(core).persisted()).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("plot_width");
+        o.insert("plot_fraction".into(), serde_json::json!(0.66));
+        let back: Persisted = serde_json::from_value(v).unwrap();
+        assert_eq!(back.plot_width, DEFAULT_PLOT_FRACTION);
     }
 }

@@ -65,12 +65,11 @@ impl HydroUi {
         ui.horizontal_wrapped(|ui| {
             for p in CameraPreset::ALL {
                 if ui.selectable_label(self.preset == p, p.name()).clicked() {
-                    self.preset = p;
-                    self.camera = self.core.run.scene.camera(p);
+                    self.frame_preset(p);
                 }
             }
             if ui.button("reset view").clicked() {
-                self.camera = self.core.run.scene.camera(self.preset);
+                self.frame_preset(self.preset);
             }
         });
         ui.label("drag: orbit · right/middle drag: pan · wheel: zoom · double-click: reset");

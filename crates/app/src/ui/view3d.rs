@@ -16,6 +16,19 @@ use hydropos_render::RenderStyle;
 use hydropos_scene::{colormap, SceneState};
 
 const VIEW_RECT_ID: &str = "hydropos.view3d.rect";
+const LEGEND_RECTS_ID: &str = "hydropos.view3d.legends";
+
+/// The labels' toggle at the view's top left [points]: the top margin the framing keeps.
+const TOP_MARGIN: f32 = 44.0;
+/// The labels' toggle's width with its gap [points].
+const TOGGLE_W: f32 = 136.0;
+
+/// Where the last frame drew the keys over the 3D view (the colour bar's and the info box's
+/// backings, the labels' toggle) \[points\]: the framing keeps the drawing clear of them.
+pub fn legend_rects(ctx: &egui::Context) -> Vec<egui::Rect> {
+    ctx.data(|d| d.get_temp(egui::Id::unique(LEGEND_RECTS_ID)))
+        .unwrap_or_default()
+}
 
 /// Where the last frame drew the 3D view (points), for tests and tools.
 pub fn view_rect(ctx: &egui::Context) -> Option<egui::Rect> {
@@ -41,9 +54,11 @@ impl HydroUi {
         let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         ui.ctx()
             .data_mut(|d| d.insert_temp(egui::Id::unique(VIEW_RECT_ID), rect));
+        // the user's own view from the first turn, pan or zoom on: no refitting then
         if resp.dragged_by(egui::PointerButton::Primary) {
             let d = resp.drag_delta();
             self.camera.orbit(-d.x as f64 * 0.01, d.y as f64 * 0.01);
+            self.camera_framed &= d == egui::Vec2::ZERO;
         }
         if resp.dragged_by(egui::PointerButton::Secondary)
             || resp.dragged_by(egui::PointerButton::Middle)
@@ -51,20 +66,26 @@ impl HydroUi {
             let d = resp.drag_delta();
             let hgt = rect.height().max(1.0) as f64;
             self.camera.pan(d.x as f64 / hgt, d.y as f64 / hgt);
+            self.camera_framed &= d == egui::Vec2::ZERO;
         }
         if resp.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y) as f64;
             if scroll != 0.0 {
                 self.camera.zoom((-scroll * 0.003).exp());
+                self.camera_framed = false;
             }
         }
         if resp.double_clicked() {
-            self.camera = self.core.run.scene.camera(self.preset);
+            self.frame_preset(self.preset);
         }
         let snap = self.drawn_snapshot();
         let mut state = SceneState::from_snapshot(&self.core.run.scene, &snap);
         let ghosts = ghost::add_ghosts(&self.core, &mut state);
         let painter = ui.painter_at(rect);
+        let legend = Legend::lay_out(&painter, rect, &state, self.core.controls().damper, &ghosts);
+        ui.ctx()
+            .data_mut(|d| d.insert_temp(egui::Id::unique(LEGEND_RECTS_ID), legend.rects.clone()));
+        self.frame_camera(rect, &legend);
         let ppp = ui.ctx().pixels_per_point();
         let size_px = [
             (rect.width() * ppp).round().max(1.0) as u32,
@@ -96,7 +117,7 @@ impl HydroUi {
                 colors::NO_VIEW_TEXT,
             );
         }
-        legend_ui(&painter, rect, &state, self.core.controls().damper, &ghosts);
+        legend.paint(&painter, &state);
         // The labelled cutaway (issue 11): labels, target marks, valve badges, the gauge.
         labels::labels_ui(
             ui,
@@ -129,81 +150,143 @@ fn caption_ui(painter: &egui::Painter, rect: egui::Rect, text: &str) {
     painter.galley(pos, galley, colors::LEGEND_TEXT);
 }
 
-/// The pressure colour bar (MPa), the spool magnification, the arrow scale and the pinned
-/// runs' ghosts (each in its colour), over the view.
-fn legend_ui(
-    painter: &egui::Painter,
-    rect: egui::Rect,
-    state: &SceneState,
-    damper: bool,
-    ghosts: &[(String, egui::Color32)],
-) {
-    let map = state.pressure_map;
-    let bar = egui::Rect::from_min_size(
-        egui::pos2(rect.right() - 70.0, rect.top() + 30.0),
-        egui::vec2(16.0, (rect.height() - 90.0).clamp(40.0, 260.0)),
-    );
-    let steps = 48;
-    let text = colors::LEGEND_TEXT;
-    let bg = colors::LEGEND_BACKGROUND;
-    painter.rect_filled(
-        egui::Rect::from_min_max(
+/// The keys over the view, laid out before the drawing is framed so the framing keeps clear
+/// of them: the pressure colour bar (MPa) at the right; the spool
+/// magnification, the arrow scale and the pinned runs' ghosts (each in its colour) at the top.
+struct Legend {
+    bar: egui::Rect,
+    info_at: egui::Pos2,
+    info: std::sync::Arc<egui::Galley>,
+    /// The backings of the bar and the info box, and the labels' toggle.
+    rects: Vec<egui::Rect>,
+}
+
+impl Legend {
+    fn lay_out(
+        painter: &egui::Painter,
+        rect: egui::Rect,
+        state: &SceneState,
+        damper: bool,
+        ghosts: &[(String, egui::Color32)],
+    ) -> Self {
+        let bar = egui::Rect::from_min_size(
+            egui::pos2(rect.right() - 70.0, rect.top() + 30.0),
+            egui::vec2(16.0, (rect.height() - 90.0).clamp(40.0, 260.0)),
+        );
+        let bar_back = egui::Rect::from_min_max(
             egui::pos2(bar.left() - 6.0, bar.top() - 24.0),
             egui::pos2(rect.right() - 4.0, bar.bottom() + 8.0),
-        ),
-        4.0,
-        bg,
-    );
-    for k in 0..steps {
-        let u0 = k as f32 / steps as f32;
-        let u1 = (k + 1) as f32 / steps as f32;
-        let c = colormap::viridis_srgb(1.0 - (u0 as f64 + 0.5 / steps as f64));
-        let r = egui::Rect::from_min_max(
-            egui::pos2(bar.left(), bar.top() + u0 * bar.height()),
-            egui::pos2(bar.right(), bar.top() + u1 * bar.height()),
         );
-        painter.rect_filled(r, 0.0, colors::color32(c));
+        let mut lines = vec![
+            "section plane z = 0 (front half cut away)".to_string(),
+            format!(
+                "flow arrows: length grows with log |Q|, {:.0e} to {:.0e} m³/s",
+                hydropos_scene::ARROW_Q_MIN,
+                hydropos_scene::ARROW_Q_MAX
+            ),
+        ];
+        if damper {
+            lines.push(format!(
+                "spool travel drawn ×{:.0}",
+                state.spool_magnification
+            ));
+        } else {
+            lines.push("damper off (grey)".into());
+        }
+        // at the top, right of the labels' toggle and left of the colour bar: the drawing
+        // is wider than the free corners the box could share, so a band it keeps clear of
+        let info_at = egui::pos2(rect.left() + TOGGLE_W + 8.0, rect.top() + 8.0);
+        let mut job = ghost::legend_job(&lines, colors::LEGEND_TEXT, ghosts);
+        job.wrap.max_width = (bar_back.left() - 12.0 - info_at.x).max(120.0);
+        let info = painter.layout_job(job);
+        let info_back = egui::Rect::from_min_size(info_at, info.size()).expand(4.0);
+        let toggle = egui::Rect::from_min_size(rect.min, egui::vec2(TOGGLE_W, TOP_MARGIN - 4.0));
+        Self {
+            bar,
+            info_at,
+            info,
+            rects: vec![bar_back, info_back, toggle],
+        }
     }
-    painter.text(
-        egui::pos2(bar.left() - 2.0, bar.top() - 20.0),
-        egui::Align2::LEFT_TOP,
-        "p [MPa]",
-        egui::FontId::proportional(12.0),
-        text,
-    );
-    for (mpa, u) in map.legend_ticks_mpa() {
-        let y = bar.bottom() - u as f32 * bar.height();
+
+    /// The margins [left, top, right, bottom] of `rect` the keys take \[points\]: the drawing
+    /// is framed inside the rest.
+    fn margins(&self, rect: egui::Rect) -> [f64; 4] {
+        let [bar_back, info_back, _] = [self.rects[0], self.rects[1], self.rects[2]];
+        [
+            4.0,
+            TOP_MARGIN.max(info_back.bottom() - rect.top() + 4.0),
+            (rect.right() - bar_back.left() + 4.0),
+            4.0,
+        ]
+        .map(f64::from)
+    }
+
+    fn paint(&self, painter: &egui::Painter, state: &SceneState) {
+        let map = state.pressure_map;
+        let bar = self.bar;
+        let steps = 48;
+        let text = colors::LEGEND_TEXT;
+        let bg = colors::LEGEND_BACKGROUND;
+        painter.rect_filled(self.rects[0], 4.0, bg);
+        for k in 0..steps {
+            let u0 = k as f32 / steps as f32;
+            let u1 = (k + 1) as f32 / steps as f32;
+            let c = colormap::viridis_srgb(1.0 - (u0 as f64 + 0.5 / steps as f64));
+            let r = egui::Rect::from_min_max(
+                egui::pos2(bar.left(), bar.top() + u0 * bar.height()),
+                egui::pos2(bar.right(), bar.top() + u1 * bar.height()),
+            );
+            painter.rect_filled(r, 0.0, colors::color32(c));
+        }
         painter.text(
-            egui::pos2(bar.right() + 4.0, y),
-            egui::Align2::LEFT_CENTER,
-            format!("{mpa:.1}"),
-            egui::FontId::proportional(11.0),
+            egui::pos2(bar.left() - 2.0, bar.top() - 20.0),
+            egui::Align2::LEFT_TOP,
+            "p [MPa]",
+            egui::FontId::proportional(12.0),
             text,
         );
+        for (mpa, u) in map.legend_ticks_mpa() {
+            let y = bar.bottom() - u as f32 * bar.height();
+            painter.text(
+                egui::pos2(bar.right() + 4.0, y),
+                egui::Align2::LEFT_CENTER,
+                format!("{mpa:.1}"),
+                egui::FontId::proportional(11.0),
+                text,
+            );
+        }
+        // on the same dark backing as the colour bar, so it reads on both themes' backgrounds
+        painter.rect_filled(self.rects[1], 4.0, bg);
+        painter.galley(self.info_at, self.info.clone(), text);
     }
-    let mut lines = vec![
-        "section plane z = 0 (front half cut away)".to_string(),
-        format!(
-            "flow arrows: length grows with log |Q|, {:.0e} to {:.0e} m³/s",
-            hydropos_scene::ARROW_Q_MIN,
-            hydropos_scene::ARROW_Q_MAX
-        ),
-    ];
-    if damper {
-        lines.push(format!(
-            "spool travel drawn ×{:.0}",
-            state.spool_magnification
-        ));
-    } else {
-        lines.push("damper off (grey)".into());
+}
+
+impl HydroUi {
+    /// Frames the preset's drawing to fill the view clear of the keys, again whenever the
+    /// view's size, the keys or the scene change (while the camera is the preset's).
+    fn frame_camera(&mut self, rect: egui::Rect, legend: &Legend) {
+        if !self.camera_framed {
+            return;
+        }
+        let size = [rect.width() as f64, rect.height() as f64];
+        let margins = legend.margins(rect);
+        let key = (
+            size.map(|v| v.round() as u32),
+            margins.map(|v| v.round() as u32),
+            self.core.run.scene_generation,
+        );
+        if self.framed_for == Some(key) {
+            return;
+        }
+        self.framed_for = Some(key);
+        self.camera = self.core.run.scene.framed_camera(
+            self.preset,
+            &hydropos_scene::camera::Frame {
+                size,
+                margins,
+                fill: 0.94,
+            },
+        );
     }
-    // on the same dark backing as the colour bar, so it reads on both themes' backgrounds
-    let galley = painter.layout_job(ghost::legend_job(&lines, text, ghosts));
-    let at = egui::pos2(rect.left() + 8.0, rect.bottom() - 8.0 - galley.size().y);
-    painter.rect_filled(
-        egui::Rect::from_min_size(at, galley.size()).expand(4.0),
-        4.0,
-        bg,
-    );
-    painter.galley(at, galley, text);
 }
