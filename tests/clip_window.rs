@@ -44,6 +44,7 @@ fn request(core: &AppCore) -> ClipRequest {
         overlay: false,
         dark: true,
         camera: core.run.scene.camera(CameraPreset::Section),
+        pressure_colours: hydropos::scene::PressureColours::Absolute,
     }
 }
 

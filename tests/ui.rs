@@ -991,3 +991,24 @@ fn the_cutaway_fills_half_the_window_and_the_keys_keep_clear_of_it() {
         }
     }
 }
+
+/// Issue 25, item 3: "Pressure colours: difference" in the side panel colours the oil
+/// and is remembered.
+#[test]
+fn the_difference_colours_are_chosen_in_the_side_panel() {
+    let mut h = first_start([1280.0, 800.0]);
+    assert_eq!(
+        h.state().pressure_colours,
+        hydropos::scene::PressureColours::Absolute
+    );
+    h.get_by_label("difference").click();
+    h.run_steps(2);
+    assert_eq!(
+        h.state().pressure_colours,
+        hydropos::scene::PressureColours::Difference
+    );
+    assert_eq!(
+        h.state().persisted().pressure_colours,
+        hydropos::scene::PressureColours::Difference
+    );
+}

@@ -17,7 +17,7 @@ use hydropos_render::overlay::{self, Overlay};
 use hydropos_render::video::{self, frame_count, VideoEncoder, VideoFormat};
 use hydropos_render::{Headless, RenderStyle};
 use hydropos_scene::colormap::PressureMap;
-use hydropos_scene::{CameraPreset, SceneMeshes, SceneState};
+use hydropos_scene::{CameraPreset, PressureColours, SceneMeshes, SceneState};
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -63,6 +63,11 @@ pub struct RenderArgs {
     /// Camera preset: section, isometric or damper.
     #[arg(long, value_name = "NAME", default_value = "section")]
     pub camera: String,
+    /// Pressure colours: absolute (tank to supply on viridis) or difference (relative to the
+    /// chambers' mean on a diverging map, ± a tenth of the supply pressure: p1 > p2 at a
+    /// glance).
+    #[arg(long, value_name = "NAME", default_value = "absolute")]
+    pub pressure_colours: String,
     /// Light background instead of dark.
     #[arg(long)]
     pub light: bool,
@@ -90,6 +95,16 @@ pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
         return Err(bad());
     }
     Ok([w, h])
+}
+
+fn parse_pressure_colours(s: &str) -> anyhow::Result<PressureColours> {
+    PressureColours::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = PressureColours::ALL.iter().map(|c| c.name()).collect();
+        anyhow::anyhow!(
+            "--pressure-colours `{s}` is not allowed; allowed: {}",
+            names.join(", ")
+        )
+    })
 }
 
 fn parse_camera(s: &str) -> anyhow::Result<CameraPreset> {
@@ -122,6 +137,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         bail!("--samples {n} is not allowed: 1 (no multisampling) or 4");
     }
     let preset = parse_camera(&a.camera)?;
+    let colours = parse_pressure_colours(&a.pressure_colours)?;
     if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
         bail!("--fps {} is not allowed: a number in (0, 1000]", a.fps);
     }
@@ -181,7 +197,12 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         RenderStyle::dark()
     };
     let mut painter = if a.overlay {
-        let map = PressureMap::for_supply(scene.layout.p_z, scene.layout.p0);
+        let (p_z, p0) = (scene.layout.p_z, scene.layout.p0);
+        let map = match colours {
+            PressureColours::Absolute => PressureMap::for_supply(p_z, p0),
+            // the legend counts from the mean: which mean does not matter
+            PressureColours::Difference => PressureMap::clip_difference(p_z, p0, 0.0, 0.0),
+        };
         Some(strip_and_captions(&params, &scenario, a.time_scale, map)?.painter())
     } else {
         None
@@ -210,7 +231,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let sample_dt = recorder.as_ref().map(|_| 1e-4);
     let mut runner = Runner::for_scenario(params, &scenario, SimConfig::default(), sample_dt)?;
     let mut picture = |runner: &Runner| -> anyhow::Result<image::RgbImage> {
-        let state = SceneState::from_snapshot(&scene, &runner.snapshot());
+        let state = SceneState::in_colours(&scene, &runner.snapshot(), colours, true);
         Ok(overlay::frame(
             &mut gpu,
             &state,
@@ -497,6 +518,15 @@ mod tests {
         assert!(parse_size("12").is_err());
         assert!(parse_size("axb").is_err());
         assert!(parse_camera("isometric").is_ok());
+        assert_eq!(
+            parse_pressure_colours("difference").unwrap(),
+            PressureColours::Difference
+        );
+        let e = parse_pressure_colours("relative").unwrap_err().to_string();
+        assert!(
+            e.contains("--pressure-colours `relative`") && e.contains("absolute, difference"),
+            "{e}"
+        );
         let e = parse_camera("top").unwrap_err().to_string();
         assert!(e.contains("section, isometric, damper"));
     }

@@ -45,6 +45,8 @@ pub struct ClipRequest {
     pub overlay: bool,
     pub dark: bool,
     pub camera: Camera,
+    /// The oil's colours (the difference colours with a range fixed for the clip).
+    pub pressure_colours: hydropos_scene::PressureColours,
 }
 
 impl ClipRequest {
@@ -205,7 +207,15 @@ impl ClipInput {
                 title,
                 time_scale: r.time_scale,
                 duration: r.t1,
-                pressure_map: PressureMap::for_supply(scene.layout.p_z, scene.layout.p0),
+                pressure_map: match r.pressure_colours {
+                    hydropos_scene::PressureColours::Absolute => {
+                        PressureMap::for_supply(scene.layout.p_z, scene.layout.p0)
+                    }
+                    // the legend counts from the mean: which mean does not matter
+                    hydropos_scene::PressureColours::Difference => {
+                        PressureMap::clip_difference(scene.layout.p_z, scene.layout.p0, 0.0, 0.0)
+                    }
+                },
                 strip,
                 captions,
             },
@@ -246,7 +256,8 @@ fn make_clip(
         let Some(c) = cursor.as_ref() else {
             bail!("the run has no history to draw yet");
         };
-        let mut state = SceneState::from_snapshot(&input.scene, &c.snapshot());
+        let mut state =
+            SceneState::in_colours(&input.scene, &c.snapshot(), r.pressure_colours, true);
         for &(z, y, colour) in input.ghosts.get(k as usize).into_iter().flatten() {
             state.add_ghost(&input.scene, z, y, colour);
         }

@@ -78,6 +78,21 @@ pub const VIRIDIS_SRGB: [Srgb; 9] = [
     [0.993, 0.906, 0.144],
 ];
 
+/// Cool–warm (Moreland's diverging map, as matplotlib's "coolwarm"), sampled at 9 evenly
+/// spaced points (sRGB): the pressure colours relative to the chambers' mean, blue below it,
+/// the neutral grey at it (the middle entry), red above.
+pub const DIVERGING_SRGB: [Srgb; 9] = [
+    [0.230, 0.299, 0.754],
+    [0.384, 0.510, 0.918],
+    [0.553, 0.690, 0.996],
+    [0.722, 0.816, 0.976],
+    [0.867, 0.867, 0.867],
+    [0.961, 0.769, 0.678],
+    [0.957, 0.604, 0.482],
+    [0.871, 0.376, 0.302],
+    [0.706, 0.016, 0.150],
+];
+
 /// The window (egui).
 #[cfg(feature = "egui")]
 pub mod ui {

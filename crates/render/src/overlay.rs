@@ -15,7 +15,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use hydropos_core::units;
 use hydropos_palette::overlay as pal;
-use hydropos_scene::colormap::{viridis_srgb, PressureMap};
+use hydropos_scene::colormap::PressureMap;
 use hydropos_scene::{Camera, SceneState};
 
 use crate::{Headless, RenderError, RenderStyle};
@@ -181,7 +181,7 @@ impl Overlay {
             pal::PANEL.filled(),
         ))?;
         root.draw(&Text::new(
-            "p [MPa]",
+            self.pressure_map.legend_title(),
             (bx - px(4.0), px(16.0)),
             font(18.0).color(&pal::TEXT),
         ))?;
@@ -189,7 +189,7 @@ impl Overlay {
         for k in 0..steps {
             let u0 = k as f64 / steps as f64;
             let u1 = (k + 1) as f64 / steps as f64;
-            let c = pal::srgb(viridis_srgb(1.0 - (u0 + u1) / 2.0));
+            let c = pal::srgb(self.pressure_map.bar_srgb(1.0 - (u0 + u1) / 2.0));
             root.draw(&Rectangle::new(
                 [
                     (bx, by + (u0 * bar_h as f64) as i32),

@@ -26,7 +26,7 @@ mod state;
 
 pub use build::{PartMesh, SceneMeshes};
 pub use camera::{Camera, CameraPreset};
-pub use colormap::PressureMap;
+pub use colormap::{PressureColours, PressureMap};
 pub use layout::{opening_angle, Layout};
 pub use mesh::Mesh;
 pub use state::{

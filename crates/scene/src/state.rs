@@ -10,7 +10,7 @@ use hydropos_core::model::geometry::{detent_weight, Group};
 use super::build::{lin, SceneMeshes};
 use super::layout::opening_angle;
 use super::mesh;
-use super::{Part, PressureMap, MM};
+use super::{Part, PressureColours, PressureMap, MM};
 use hydropos_palette::scene::{ARROW_LINEAR, CLOSED, OFF, OPEN};
 
 /// A drawn flow arrow.
@@ -152,10 +152,36 @@ fn arrow(origin: [f64; 3], dir: [f64; 3], q: f64, color: [f32; 4]) -> Option<Arr
 }
 
 impl SceneState {
-    /// Transforms and colours of every part for a snapshot.
+    /// Transforms and colours of every part for a snapshot, the oil in absolute colours.
     pub fn from_snapshot(scene: &SceneMeshes, s: &Snapshot) -> Self {
         let l = &scene.layout;
-        let map = PressureMap::for_supply(l.p_z, l.p0);
+        Self::coloured(scene, s, PressureMap::for_supply(l.p_z, l.p0))
+    }
+
+    /// [`Self::from_snapshot`] with the oil in `colours`: the difference colours auto-ranged
+    /// on this snapshot's chambers (the window), or with `fixed_range` the range of
+    /// [`PressureMap::clip_difference`] (a clip, whose legend is drawn once).
+    pub fn in_colours(
+        scene: &SceneMeshes,
+        s: &Snapshot,
+        colours: PressureColours,
+        fixed_range: bool,
+    ) -> Self {
+        let l = &scene.layout;
+        let (p1, p2) = (s.state.p1, s.state.p2);
+        let map = match (colours, fixed_range) {
+            (PressureColours::Absolute, _) => PressureMap::for_supply(l.p_z, l.p0),
+            (PressureColours::Difference, false) => PressureMap::chambers(p1, p2),
+            (PressureColours::Difference, true) => {
+                PressureMap::clip_difference(l.p_z, l.p0, p1, p2)
+            }
+        };
+        Self::coloured(scene, s, map)
+    }
+
+    /// Transforms and colours of every part for a snapshot, the oil coloured by `map`.
+    pub fn coloured(scene: &SceneMeshes, s: &Snapshot, map: PressureMap) -> Self {
+        let l = &scene.layout;
         let x = &s.state;
         let c = &s.controls;
         let oil = |p: f64| {

@@ -63,7 +63,14 @@ impl HydroUi {
             size: SIZES[d.size_index.min(SIZES.len() - 1)],
             overlay: d.overlay,
             dark: self.dark,
-            camera: self.camera,
+            // a clip's frame has its own shape: the preset's framing for it, unless the user
+            // turned the camera
+            camera: if self.camera_framed {
+                self.core.run.scene.camera(self.preset)
+            } else {
+                self.camera
+            },
+            pressure_colours: self.pressure_colours,
         }
     }
 

@@ -40,7 +40,7 @@ use eframe::egui;
 
 use super::core::{AppCore, Command};
 use hydropos_core::sim::ControlChange;
-use hydropos_scene::{Camera, CameraPreset};
+use hydropos_scene::{Camera, CameraPreset, PressureColours};
 
 pub use bondgraph::{BondPanel, Painted, PaintedText, View as BondView, MIN_TEXT as MIN_BOND_TEXT};
 pub use help::SHORTCUTS;
@@ -109,6 +109,10 @@ pub struct Persisted {
     pub ui_zoom: f32,
     #[serde(default = "default_present_zoom")]
     pub present_zoom: f32,
+    /// The oil's colours: absolute or relative to the chambers' mean (absent in older
+    /// files: absolute).
+    #[serde(default)]
+    pub pressure_colours: PressureColours,
 }
 
 fn default_zoom() -> f32 {
@@ -137,6 +141,8 @@ pub struct HydroUi {
     pub camera_framed: bool,
     framed_for: Option<([u32; 2], [u32; 4], u64)>,
     pub dark: bool,
+    /// How the oil is coloured by its pressure (the side panel's choice).
+    pub pressure_colours: PressureColours,
     pub range: PlotRange,
     pub follow_window_s: f64,
     pub show_help: bool,
@@ -206,6 +212,7 @@ impl HydroUi {
             camera_framed: true,
             framed_for: None,
             dark: true,
+            pressure_colours: PressureColours::Absolute,
             range: PlotRange::Follow,
             follow_window_s: 0.5,
             show_help: false,
@@ -254,6 +261,7 @@ impl HydroUi {
             plot_width: self.plot_fraction,
             ui_zoom: self.present.ui_zoom,
             present_zoom: self.present.present_zoom,
+            pressure_colours: self.pressure_colours,
         }
     }
 
@@ -263,6 +271,7 @@ impl HydroUi {
         self.framed_for = None;
         self.preset = p.preset;
         self.dark = p.dark;
+        self.pressure_colours = p.pressure_colours;
         self.range = p.range;
         self.follow_window_s = p.follow_window_s.clamp(0.01, 100.0);
         self.panes = p.panes.clone();
@@ -453,6 +462,7 @@ mod tests {
         .unwrap();
         let mut ui = HydroUi::new(core);
         ui.dark = false;
+        ui.pressure_colours = PressureColours::Difference;
         ui.range = PlotRange::Full;
         ui.camera.orbit(0.4, 0.2);
         let p = ui.persisted();
@@ -470,6 +480,7 @@ mod tests {
         assert!(!fresh.dark);
         assert_eq!(fresh.camera, ui.camera);
         assert_eq!(fresh.range, PlotRange::Full);
+        assert_eq!(fresh.pressure_colours, PressureColours::Difference);
     }
 
     /// A file of an older version (the plots below the view, `plot_fraction` a share of the
@@ -485,8 +496,10 @@ mod tests {
         let mut v = serde_json::to_value(HydroUi::new(core).persisted()).unwrap();
         let o = v.as_object_mut().unwrap();
         o.remove("plot_width");
+        o.remove("pressure_colours");
         o.insert("plot_fraction".into(), serde_json::json!(0.66));
         let back: Persisted = serde_json::from_value(v).unwrap();
         assert_eq!(back.plot_width, DEFAULT_PLOT_FRACTION);
+        assert_eq!(back.pressure_colours, PressureColours::Absolute);
     }
 }

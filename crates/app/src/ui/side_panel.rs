@@ -73,6 +73,20 @@ impl HydroUi {
             }
         });
         ui.label("drag: orbit · right/middle drag: pan · wheel: zoom · double-click: reset");
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Pressure colours:");
+            for c in hydropos_scene::PressureColours::ALL {
+                ui.selectable_value(&mut self.pressure_colours, c, c.name())
+                    .on_hover_text(match c {
+                        hydropos_scene::PressureColours::Absolute => {
+                            "tank to supply pressure, 0 to 15 MPa on the paper's circuit"
+                        }
+                        hydropos_scene::PressureColours::Difference => {
+                            "relative to the chambers' mean: red above it, blue below, so p1 > p2 reads at a glance"
+                        }
+                    });
+            }
+        });
         ui.separator();
         self.factors_ui(ui);
         ui.separator();

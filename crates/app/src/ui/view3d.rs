@@ -13,7 +13,7 @@ use super::HydroUi;
 use hydropos_palette::ui as colors;
 use hydropos_render::callback::SceneCallback;
 use hydropos_render::RenderStyle;
-use hydropos_scene::{colormap, SceneState};
+use hydropos_scene::SceneState;
 
 const VIEW_RECT_ID: &str = "hydropos.view3d.rect";
 const LEGEND_RECTS_ID: &str = "hydropos.view3d.legends";
@@ -79,7 +79,8 @@ impl HydroUi {
             self.frame_preset(self.preset);
         }
         let snap = self.drawn_snapshot();
-        let mut state = SceneState::from_snapshot(&self.core.run.scene, &snap);
+        let mut state =
+            SceneState::in_colours(&self.core.run.scene, &snap, self.pressure_colours, false);
         let ghosts = ghost::add_ghosts(&self.core, &mut state);
         let painter = ui.painter_at(rect);
         let legend = Legend::lay_out(&painter, rect, &state, self.core.controls().damper, &ghosts);
@@ -177,7 +178,21 @@ impl Legend {
             egui::pos2(bar.left() - 6.0, bar.top() - 24.0),
             egui::pos2(rect.right() - 4.0, bar.bottom() + 8.0),
         );
+        let map = state.pressure_map;
+        let mpa = hydropos_core::units::MPA;
         let mut lines = vec![
+            match map.colours {
+                hydropos_scene::PressureColours::Absolute => format!(
+                    "pressure colours: absolute, {:.1} to {:.1} MPa",
+                    mpa.from_si(map.p_min),
+                    mpa.from_si(map.p_max)
+                ),
+                hydropos_scene::PressureColours::Difference => format!(
+                    "pressure colours: difference Δp from the chambers' mean {:.2} MPa, ±{:.2} MPa (red above, blue below)",
+                    mpa.from_si(map.centre()),
+                    mpa.from_si(0.5 * (map.p_max - map.p_min))
+                ),
+            },
             "section plane z = 0 (front half cut away)".to_string(),
             format!(
                 "flow arrows: length grows with log |Q|, {:.0e} to {:.0e} m³/s",
@@ -232,7 +247,7 @@ impl Legend {
         for k in 0..steps {
             let u0 = k as f32 / steps as f32;
             let u1 = (k + 1) as f32 / steps as f32;
-            let c = colormap::viridis_srgb(1.0 - (u0 as f64 + 0.5 / steps as f64));
+            let c = map.bar_srgb(1.0 - (u0 as f64 + 0.5 / steps as f64));
             let r = egui::Rect::from_min_max(
                 egui::pos2(bar.left(), bar.top() + u0 * bar.height()),
                 egui::pos2(bar.right(), bar.top() + u1 * bar.height()),
@@ -242,7 +257,7 @@ impl Legend {
         painter.text(
             egui::pos2(bar.left() - 2.0, bar.top() - 20.0),
             egui::Align2::LEFT_TOP,
-            "p [MPa]",
+            map.legend_title(),
             egui::FontId::proportional(12.0),
             text,
         );
