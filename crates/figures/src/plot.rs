@@ -187,18 +187,75 @@ pub struct Pane {
 /// Writes `panes` stacked over one time axis \[s\] as a PNG (1400 px wide, 200 px per pane): the
 /// window's plots as a figure for a report.
 pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::Result<()> {
+    write_panes_figure_over(path, title, panes, None)
+}
+
+/// The time range a figure of `panes` shows \[s\]: `over` (the window's zoomed range), or
+/// the points' own; None when there is nothing to plot.
+pub fn figure_time_range(panes: &[Pane], over: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    let over = over.filter(|(a, b)| a.is_finite() && b.is_finite());
+    let (t0, t1) = over.unwrap_or_else(|| {
+        panes
+            .iter()
+            .flat_map(|p| p.points.iter())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p[0]), b.max(p[0]))
+            })
+    });
+    let any = panes.iter().any(|p| !p.points.is_empty());
+    (any && t0.is_finite() && t1.is_finite()).then(|| (t0, if t1 > t0 { t1 } else { t0 + 1e-3 }))
+}
+
+/// A pane's values' range over `t0 ..= t1` \[display unit\]: the points and references in
+/// it (not those just outside, which a decimated history carries for the line's ends) and
+/// the values it always includes.
+pub fn pane_value_range(pane: &Pane, t0: f64, t1: f64) -> (f64, f64) {
+    let inside = |p: &&[f64; 2]| p[0] >= t0 && p[0] <= t1;
+    let (lo, hi) = pane
+        .points
+        .iter()
+        .filter(inside)
+        .map(|p| p[1])
+        .chain(
+            pane.references
+                .iter()
+                .flat_map(|r| r.1.iter().filter(inside).map(|p| p[1])),
+        )
+        .chain(pane.include_y.iter().copied())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
+    if lo.is_finite() && hi.is_finite() {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+/// A tick label with as many decimals as the axis's `span` needs, never "-0.0".
+pub fn tick_label(v: f64, span: f64) -> String {
+    let digits = (2 - span.abs().max(1e-12).log10().floor() as i32).clamp(0, 6) as usize;
+    let s = format!("{v:.digits$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
+/// [`write_panes_figure`] over the time range `over` \[s\] when given (the window's Save PNG
+/// while zoomed: the figure shows what the plots show, its values' range included).
+pub fn write_panes_figure_over(
+    path: &Path,
+    title: &str,
+    panes: &[Pane],
+    over: Option<(f64, f64)>,
+) -> anyhow::Result<()> {
     register_font();
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing the figure `{}`: {e}", path.display());
-    let (t0, t1) = panes
-        .iter()
-        .flat_map(|p| p.points.iter())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p[0]), b.max(p[0]))
-        });
-    if panes.is_empty() || !(t0.is_finite() && t1.is_finite()) {
+    let Some((t0, t1)) = figure_time_range(panes, over) else {
         return Err(anyhow!("nothing to plot yet: run the simulation first"));
-    }
-    let t1 = if t1 > t0 { t1 } else { t0 + 1e-3 };
+    };
     let height = 60 + 200 * panes.len() as u32;
     let size = (1400u32, height);
     let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
@@ -210,25 +267,11 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
             .map_err(|e| err(&e))?;
         let areas = root.split_evenly((panes.len(), 1));
         for (pane, area) in panes.iter().zip(&areas) {
-            let (lo, hi) = pane
-                .points
-                .iter()
-                .map(|p| p[1])
-                .chain(
-                    pane.references
-                        .iter()
-                        .flat_map(|r| r.1.iter().map(|p| p[1])),
-                )
-                .chain(pane.include_y.iter().copied())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-                    (a.min(y), b.max(y))
-                });
-            let (lo, hi) = if lo.is_finite() && hi.is_finite() {
-                (lo, hi)
-            } else {
-                (0.0, 1.0)
-            };
+            let (lo, hi) = pane_value_range(pane, t0, t1);
             let pad = 0.05 * (hi - lo).max(1e-9);
+            let (x_span, y_span) = (t1 - t0, hi - lo + 2.0 * pad);
+            let x_fmt = |v: &f64| tick_label(*v, x_span);
+            let y_fmt = |v: &f64| tick_label(*v, y_span);
             let mut chart = ChartBuilder::on(area)
                 .margin(10)
                 .x_label_area_size(32)
@@ -239,6 +282,8 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
                 .configure_mesh()
                 .x_desc("t [s]")
                 .y_desc(pane.title.as_str())
+                .x_label_formatter(&x_fmt)
+                .y_label_formatter(&y_fmt)
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(|e| err(&e))?;
@@ -246,7 +291,9 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
                 let color = palette::REFERENCES[k % palette::REFERENCES.len()];
                 chart
                     .draw_series(DashedLineSeries::new(
-                        pts.iter().map(|p| (p[0], p[1])),
+                        pts.iter()
+                            .filter(|p| p[0] >= t0 && p[0] <= t1)
+                            .map(|p| (p[0], p[1])),
                         8,
                         5,
                         color.stroke_width(2),
@@ -259,7 +306,10 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
             }
             let line = chart
                 .draw_series(LineSeries::new(
-                    pane.points.iter().map(|p| (p[0], p[1])),
+                    pane.points
+                        .iter()
+                        .filter(|p| p[0] >= t0 && p[0] <= t1)
+                        .map(|p| (p[0], p[1])),
                     palette::LINE.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?;
@@ -283,4 +333,45 @@ pub fn write_panes_figure(path: &Path, title: &str, panes: &[Pane]) -> anyhow::R
         hydropos_core::outputs::encode_png_rgb(w, &pixels, [size.0, size.1])
     })?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 25: a figure saved while the window is zoomed shows the zoomed time range and
+    /// the values in it, not the points just outside it (nor the whole run's), and its tick
+    /// labels never read "-0.0".
+    #[test]
+    fn a_figure_saved_zoomed_has_the_zoomed_range() {
+        let pane = Pane {
+            title: "z [mm]".into(),
+            // a decimated history's points: one before and one after the range shown
+            points: vec![
+                [0.0, 40.0],
+                [0.021, 1.0],
+                [0.03, -1.0],
+                [0.039, 0.5],
+                [0.1, -30.0],
+            ],
+            include_y: vec![],
+            references: vec![],
+        };
+        let panes = [pane];
+        assert_eq!(
+            figure_time_range(&panes, Some((0.02, 0.04))),
+            Some((0.02, 0.04))
+        );
+        assert_eq!(figure_time_range(&panes, None), Some((0.0, 0.1)));
+        assert_eq!(pane_value_range(&panes[0], 0.02, 0.04), (-1.0, 1.0));
+        let dir = std::env::temp_dir().join(format!("hydropos-fig-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("zoomed.png");
+        write_panes_figure_over(&path, "zoomed", &panes, Some((0.02, 0.04))).unwrap();
+        assert!(std::fs::metadata(&path).unwrap().len() > 1000);
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(tick_label(-0.0001, 2.0), "0.00");
+        assert_eq!(tick_label(-0.5, 2.0), "-0.50");
+        assert_eq!(tick_label(0.025, 0.02), "0.0250");
+    }
 }

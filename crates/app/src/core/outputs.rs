@@ -150,7 +150,15 @@ impl WindowOutputs {
         );
         std::fs::create_dir_all(&dir)
             .map_err(|e| anyhow::anyhow!("cannot create the folder `{}`: {e}", dir.display()))
-            .and_then(|()| hydropos_figures::plot::write_panes_figure(&path, &title, &panes))
+            .and_then(|()| {
+                // over the range shown, even where no sample falls at its ends
+                hydropos_figures::plot::write_panes_figure_over(
+                    &path,
+                    &title,
+                    &panes,
+                    Some((t0, t1)),
+                )
+            })
             .map(|()| format!("saved the plots to {}", path.display()))
             .map_err(|e| format!("the plots were not saved: {e:#}"))
     }
