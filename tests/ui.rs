@@ -1012,3 +1012,39 @@ fn the_difference_colours_are_chosen_in_the_side_panel() {
         hydropos::scene::PressureColours::Difference
     );
 }
+
+/// Issue 25, item 7: with all six panes and a probe's three at 1280×800 and 1920×1080,
+/// every pane shown is at least 80 px tall; those that do not fit are folded (listed, not
+/// squeezed), and all are shown or folded.
+#[test]
+fn every_pane_is_80_px_tall_or_folded() {
+    use hydropos::app::ui::Pane;
+    for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+        let mut h = first_start(size);
+        h.state_mut().panes = Pane::ALL.to_vec();
+        h.state_mut().toggle_probe("1_A-TF_A");
+        h.run_steps(4);
+        let app = h.state();
+        let chosen = app.visible_panes();
+        assert_eq!(chosen.len(), 9, "six panes and a probe's three: {chosen:?}");
+        let rects = app.pane_rects();
+        for (p, r) in &rects {
+            assert!(
+                r.height() >= 80.0,
+                "at {size:?} the {} pane is {:.0} px tall",
+                p.title(),
+                r.height()
+            );
+        }
+        let folded = &app.plots.folded;
+        for p in &chosen {
+            let shown = rects.iter().any(|(q, _)| q == p);
+            assert!(
+                shown != folded.contains(p),
+                "{p:?}: shown {shown}, folded {folded:?}"
+            );
+        }
+        // the probe asked for last is what stays
+        assert!(rects.iter().any(|(p, _)| matches!(p, Pane::Probe(_))));
+    }
+}

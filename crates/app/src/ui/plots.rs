@@ -140,6 +140,8 @@ pub struct PlotState {
     pub hover: Option<Hover>,
     /// The time range shown \[s\].
     pub shown: (f64, f64),
+    /// The panes chosen but folded for want of room in the last frame.
+    pub folded: Vec<Pane>,
     /// The friction dead band around a target [m], cached for (scene generation, target,
     /// damper): finding it takes a few hundred steady-state solutions.
     dead_band: Option<(DeadBandKey, Option<(f64, f64)>)>,
@@ -154,6 +156,7 @@ impl Default for PlotState {
             frames: Vec::new(),
             hover: None,
             shown: (0.0, 1e-3),
+            folded: Vec::new(),
             dead_band: None,
         }
     }
@@ -322,6 +325,29 @@ struct PaneOut {
     hide: bool,
     /// instrument: the pane was clicked at this time [s] (the cursor goes there).
     clicked: Option<f64>,
+}
+
+/// The least height of a pane [points]: below it the panes that do not fit are folded.
+pub const MIN_PANE_H: f32 = 88.0;
+/// The line listing the folded panes [points].
+const FOLDED_LINE_H: f32 = 24.0;
+
+/// The panes shown (`keep` of them, in their stacking order) and those folded: the probes'
+/// panes are kept first, then the others in their order.
+fn fold_panes(panes: &[Pane], keep: usize) -> (Vec<Pane>, Vec<Pane>) {
+    let mut by_priority: Vec<Pane> = panes
+        .iter()
+        .copied()
+        .filter(|p| matches!(p, Pane::Probe(_)))
+        .collect();
+    by_priority.extend(
+        panes
+            .iter()
+            .copied()
+            .filter(|p| !matches!(p, Pane::Probe(_))),
+    );
+    let kept = &by_priority[..keep.min(by_priority.len())];
+    panes.iter().partition(|p| kept.contains(p))
 }
 
 /// Height of the bottom pane's time axis and its title [points].
@@ -533,8 +559,36 @@ impl HydroUi {
         if panes.is_empty() {
             ui.weak("no pane chosen: switch one on above");
         }
-        let n = panes.len().max(1) as f32;
+        // Every pane at least MIN_PANE_H tall (readable ticks and titles): those that do not
+        // fit are folded into a line of buttons, the probes' panes (asked for last) kept.
         let gap = ui.spacing().item_spacing.y;
+        let room = ui.available_height() - X_AXIS_H;
+        let fits = |room: f32| ((room + gap) / (MIN_PANE_H + gap)).floor().max(1.0) as usize;
+        let keep = if fits(room) >= panes.len() {
+            panes.len()
+        } else {
+            fits(room - FOLDED_LINE_H)
+        };
+        let (panes, folded) = fold_panes(&panes, keep);
+        self.plots.folded = folded.clone();
+        if !folded.is_empty() {
+            ui.horizontal_wrapped(|ui| {
+                ui.weak("folded for room:");
+                for &p in &folded {
+                    if ui
+                        .small_button(p.short())
+                        .on_hover_text(format!(
+                            "show the {} pane alone (M restores); a wider plot column or fewer panes unfold it",
+                            p.title()
+                        ))
+                        .clicked()
+                    {
+                        self.maximised = Some(p);
+                    }
+                }
+            });
+        }
+        let n = panes.len().max(1) as f32;
         let h = ((ui.available_height() - X_AXIS_H - gap * n) / n).max(40.0);
         let width_px = ui.available_width().max(50.0) as usize;
         let mut frames = Vec::with_capacity(panes.len());
