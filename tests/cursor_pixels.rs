@@ -39,6 +39,13 @@ fn window_at(t: f64) -> (RgbaImage, [u32; 4], u32) {
     let mut app = HydroUi::new(common::window::core_played(SCENARIO));
     // the plots at their smallest: a big 3D view to compare
     app.plot_fraction = 0.2;
+    // the camera `render` uses (the window's own frames the drawing to its view's shape)
+    app.camera = app
+        .core
+        .run
+        .scene
+        .camera(hydropos::scene::CameraPreset::Section);
+    app.camera_framed = false;
     let (mut h, samples) = common::window::harness_3d_and_samples(app, [1280.0, 800.0]);
     h.run_steps(2);
     h.state_mut().core.push(Command::SetCursor(t));
@@ -88,8 +95,8 @@ fn differing_blocks(a: &RgbaImage, at: [u32; 4], b: &RgbaImage) -> f64 {
     for by in 0..h / B {
         for bx in 0..w / B {
             let (x, y) = (bx * B, by * B);
-            // the labels button (top left), the pressure bar (right), the legend (bottom left)
-            let legend = (x < 150 && y < 48) || (x + 90 > w && y < 320) || (x < 520 && y + 80 > h);
+            // the labels button and the legend (top left), the pressure bar (right)
+            let legend = (y < 90 && x < 620) || (x + 90 > w && y < 320);
             if legend {
                 continue;
             }

@@ -86,12 +86,17 @@ fn dragging_the_timeline_shows_the_simulations_state_at_that_time() {
     let rows = csv_z();
     let mut h = played();
     settle(&mut h);
+    // the layout settled (the panels take their sizes over the first frames)
+    h.run_steps(6);
     let strip = h.get_by_label("timeline").rect();
     let end = h.state().core.time();
-    // press at 20 % of the strip, drag to 40 %
-    let at = |u: f32| egui::pos2(strip.left() + u * strip.width(), strip.center().y);
-    h.drag_at(at(0.2));
+    // press at 20 % of the strip, drag to 40 % (of the strip as it is then: the controls at
+    // its left may widen for the factors at the cursor, moving the strip's left end)
+    let at = |strip: egui::Rect, u: f32| egui::pos2(strip.left() + u * strip.width(), strip.center().y);
+    h.drag_at(at(strip, 0.2));
     settle(&mut h);
+    let strip = h.get_by_label("timeline").rect();
+    let at = |u: f32| at(strip, u);
     h.hover_at(at(0.4));
     settle(&mut h);
     h.drop_at(at(0.4));
@@ -336,7 +341,12 @@ fn factors_are_provisional_until_the_piston_has_settled() {
 
 #[test]
 fn a_pinned_run_is_drawn_and_its_factors_shown() {
-    let mut h = harness_with_3d();
+    // the plots wide (their default column beside the 3D view is narrow): the pin's line
+    // has pixels enough to count
+    let core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+    let mut app = HydroUi::new(core);
+    app.plot_fraction = 0.7;
+    let mut h = common::window::harness_3d(app, [1280.0, 800.0]);
     settle(&mut h);
     h.get_by_label("Paper A/B").click();
     settle(&mut h);
@@ -393,7 +403,8 @@ fn a_pinned_run_is_drawn_and_its_factors_shown() {
         "pin A's pixels: {shown} shown, {hidden} hidden"
     );
     assert!(
-        shown_error > hidden_error + 50,
+        // (the error pane's share of the pin's line: a narrower column than before issue 25)
+        shown_error > hidden_error + 25,
         "pin A's pixels in z − z_target: {shown_error} shown, {hidden_error} hidden"
     );
 }

@@ -1048,3 +1048,19 @@ fn every_pane_is_80_px_tall_or_folded() {
         assert!(rects.iter().any(|(p, _)| matches!(p, Pane::Probe(_))));
     }
 }
+
+/// Issue 25, item 3: the window in the difference colours mid-move (p1 > p2 or the other way
+/// round, the chambers on opposite sides of the neutral grey), with its legend.
+#[test]
+fn snapshot_of_the_difference_colours() {
+    let mut app = HydroUi::new(common::window::core_played("paper_damper.toml"));
+    app.pressure_colours = hydropos::scene::PressureColours::Difference;
+    let mut h = common::window::harness_3d(app, [1280.0, 800.0]);
+    h.run_steps(2);
+    h.state_mut().core.push(Command::SetCursor(0.02));
+    h.run_steps(3);
+    h.snapshot_options(
+        "hydropos_window_difference_colours",
+        &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
+    );
+}

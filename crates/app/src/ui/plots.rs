@@ -97,6 +97,19 @@ impl Pane {
         format!("{} [{}]", self.label(), self.unit())
     }
 
+    /// The y axis title for a pane `height` tall [points]: the full title where it fits along
+    /// the axis, else the short name and unit ("p_a [MPa]"), so that the rotated titles of
+    /// stacked panes never run into each other.
+    pub fn axis_title(self, height: f32) -> String {
+        let full = self.title();
+        // ~6 points a character at the axis' type size, with room for the ends
+        if 6.0 * full.chars().count() as f32 + 8.0 <= height {
+            full
+        } else {
+            format!("{} [{}]", self.short(), self.unit())
+        }
+    }
+
     /// The smallest span of values the pane shows, so that a resting signal is a flat line
     /// rather than magnified noise [display unit].
     fn min_span(self) -> f64 {
@@ -746,13 +759,14 @@ impl HydroUi {
             .x_grid_spacer(nice_spacer(16.0, 100.0))
             .custom_y_axes(vec![AxisHints::new_y()
                 .formatter(tick_label)
-                .label(pane.title())
+                .label(pane.axis_title(height))
                 .min_thickness(Y_AXIS_W)
                 .label_spacing(18.0..=30.0)])
             .custom_x_axes(vec![AxisHints::new_x()
                 .formatter(tick_label)
                 .label("t [s]")
-                .label_spacing(70.0..=90.0)])
+                // three labels or more in a narrow column beside the 3D view
+                .label_spacing(45.0..=70.0)])
             .show_axes([last, true]);
         // The values the pane shows: the error pane's own range, else the data's, widened to
         // the pane's smallest span (a single sample or a resting signal included).
@@ -1006,6 +1020,21 @@ mod tests {
         assert_eq!(fmt_value(12.3456), "12.35");
         assert_eq!(fmt_value(-0.0012345), "-0.001234");
         assert_eq!(fmt_value(1234.4), "1234");
+    }
+
+    /// Issue 25: a short pane's axis title is short enough not to run into its neighbours'.
+    #[test]
+    fn short_panes_get_short_axis_titles() {
+        for p in Pane::ALL {
+            let t = p.axis_title(MIN_PANE_H);
+            assert!(
+                6.0 * t.chars().count() as f32 + 8.0 <= MIN_PANE_H,
+                "{t} in a pane of {MIN_PANE_H}"
+            );
+            assert!(t.ends_with(&format!("[{}]", p.unit())));
+        }
+        assert_eq!(Pane::Pa.axis_title(400.0), "accumulator p_a [MPa]");
+        assert_eq!(Pane::Pa.axis_title(MIN_PANE_H), "p_a [MPa]");
     }
 
     #[test]

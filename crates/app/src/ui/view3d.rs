@@ -180,26 +180,23 @@ impl Legend {
         );
         let map = state.pressure_map;
         let mpa = hydropos_core::units::MPA;
-        let mut lines = vec![
-            match map.colours {
-                hydropos_scene::PressureColours::Absolute => format!(
-                    "pressure colours: absolute, {:.1} to {:.1} MPa",
-                    mpa.from_si(map.p_min),
-                    mpa.from_si(map.p_max)
-                ),
-                hydropos_scene::PressureColours::Difference => format!(
-                    "pressure colours: difference Δp from the chambers' mean {:.2} MPa, ±{:.2} MPa (red above, blue below)",
-                    mpa.from_si(map.centre()),
-                    mpa.from_si(0.5 * (map.p_max - map.p_min))
-                ),
-            },
+        let mut lines = Vec::new();
+        // the absolute colours' range is the bar's; the difference colours' mean is not on it
+        if map.colours == hydropos_scene::PressureColours::Difference {
+            lines.push(format!(
+                "pressure colours: difference Δp from the chambers' mean {:.2} MPa, ±{:.2} MPa (red above, blue below)",
+                mpa.from_si(map.centre()),
+                mpa.from_si(0.5 * (map.p_max - map.p_min))
+            ));
+        }
+        lines.extend([
             "section plane z = 0 (front half cut away)".to_string(),
             format!(
                 "flow arrows: length grows with log |Q|, {:.0e} to {:.0e} m³/s",
                 hydropos_scene::ARROW_Q_MIN,
                 hydropos_scene::ARROW_Q_MAX
             ),
-        ];
+        ]);
         if damper {
             lines.push(format!(
                 "spool travel drawn ×{:.0}",
