@@ -92,7 +92,8 @@ fn dragging_the_timeline_shows_the_simulations_state_at_that_time() {
     let end = h.state().core.time();
     // press at 20 % of the strip, drag to 40 % (of the strip as it is then: the controls at
     // its left may widen for the factors at the cursor, moving the strip's left end)
-    let at = |strip: egui::Rect, u: f32| egui::pos2(strip.left() + u * strip.width(), strip.center().y);
+    let at =
+        |strip: egui::Rect, u: f32| egui::pos2(strip.left() + u * strip.width(), strip.center().y);
     h.drag_at(at(strip, 0.2));
     settle(&mut h);
     let strip = h.get_by_label("timeline").rect();

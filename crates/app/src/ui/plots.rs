@@ -756,7 +756,8 @@ impl HydroUi {
             .show_y(false)
             .auto_bounds([false, !error_auto])
             .y_grid_spacer(nice_spacer(10.0, 22.0))
-            .x_grid_spacer(nice_spacer(16.0, 100.0))
+            // labels 50 points apart: three or more in the narrow column beside the 3D view
+            .x_grid_spacer(nice_spacer(16.0, 50.0))
             .custom_y_axes(vec![AxisHints::new_y()
                 .formatter(tick_label)
                 .label(pane.axis_title(height))
