@@ -203,7 +203,7 @@ pub fn figure_time_range(panes: &[Pane], over: Option<(f64, f64)>) -> Option<(f6
             })
     });
     let any = panes.iter().any(|p| !p.points.is_empty());
-    (any && t0.is_finite() && t1.is_finite()).then(|| (t0, if t1 > t0 { t1 } else { t0 + 1e-3 }))
+    (any && t0.is_finite() && t1.is_finite()).then_some((t0, if t1 > t0 { t1 } else { t0 + 1e-3 }))
 }
 
 /// A pane's values' range over `t0 ..= t1` \[display unit\]: the points and references in
