@@ -97,6 +97,19 @@ impl Pane {
         format!("{} [{}]", self.label(), self.unit())
     }
 
+    /// The y axis title for a pane `height` tall [points]: the full title where it fits along
+    /// the axis, else the short name and unit ("p_a [MPa]"), so that the rotated titles of
+    /// stacked panes never run into each other.
+    pub fn axis_title(self, height: f32) -> String {
+        let full = self.title();
+        // ~6 points a character at the axis' type size, with room for the ends
+        if 6.0 * full.chars().count() as f32 + 8.0 <= height {
+            full
+        } else {
+            format!("{} [{}]", self.short(), self.unit())
+        }
+    }
+
     /// The smallest span of values the pane shows, so that a resting signal is a flat line
     /// rather than magnified noise [display unit].
     fn min_span(self) -> f64 {
@@ -140,6 +153,8 @@ pub struct PlotState {
     pub hover: Option<Hover>,
     /// The time range shown \[s\].
     pub shown: (f64, f64),
+    /// The panes chosen but folded for want of room in the last frame.
+    pub folded: Vec<Pane>,
     /// The friction dead band around a target [m], cached for (scene generation, target,
     /// damper): finding it takes a few hundred steady-state solutions.
     dead_band: Option<(DeadBandKey, Option<(f64, f64)>)>,
@@ -154,6 +169,7 @@ impl Default for PlotState {
             frames: Vec::new(),
             hover: None,
             shown: (0.0, 1e-3),
+            folded: Vec::new(),
             dead_band: None,
         }
     }
@@ -322,6 +338,29 @@ struct PaneOut {
     hide: bool,
     /// instrument: the pane was clicked at this time [s] (the cursor goes there).
     clicked: Option<f64>,
+}
+
+/// The least height of a pane [points]: below it the panes that do not fit are folded.
+pub const MIN_PANE_H: f32 = 88.0;
+/// The line listing the folded panes [points].
+const FOLDED_LINE_H: f32 = 24.0;
+
+/// The panes shown (`keep` of them, in their stacking order) and those folded: the probes'
+/// panes are kept first, then the others in their order.
+fn fold_panes(panes: &[Pane], keep: usize) -> (Vec<Pane>, Vec<Pane>) {
+    let mut by_priority: Vec<Pane> = panes
+        .iter()
+        .copied()
+        .filter(|p| matches!(p, Pane::Probe(_)))
+        .collect();
+    by_priority.extend(
+        panes
+            .iter()
+            .copied()
+            .filter(|p| !matches!(p, Pane::Probe(_))),
+    );
+    let kept = &by_priority[..keep.min(by_priority.len())];
+    panes.iter().partition(|p| kept.contains(p))
 }
 
 /// Height of the bottom pane's time axis and its title [points].
@@ -533,8 +572,36 @@ impl HydroUi {
         if panes.is_empty() {
             ui.weak("no pane chosen: switch one on above");
         }
-        let n = panes.len().max(1) as f32;
+        // Every pane at least MIN_PANE_H tall (readable ticks and titles): those that do not
+        // fit are folded into a line of buttons, the probes' panes (asked for last) kept.
         let gap = ui.spacing().item_spacing.y;
+        let room = ui.available_height() - X_AXIS_H;
+        let fits = |room: f32| ((room + gap) / (MIN_PANE_H + gap)).floor().max(1.0) as usize;
+        let keep = if fits(room) >= panes.len() {
+            panes.len()
+        } else {
+            fits(room - FOLDED_LINE_H)
+        };
+        let (panes, folded) = fold_panes(&panes, keep);
+        self.plots.folded = folded.clone();
+        if !folded.is_empty() {
+            ui.horizontal_wrapped(|ui| {
+                ui.weak("folded for room:");
+                for &p in &folded {
+                    if ui
+                        .small_button(p.short())
+                        .on_hover_text(format!(
+                            "show the {} pane alone (M restores); a wider plot column or fewer panes unfold it",
+                            p.title()
+                        ))
+                        .clicked()
+                    {
+                        self.maximised = Some(p);
+                    }
+                }
+            });
+        }
+        let n = panes.len().max(1) as f32;
         let h = ((ui.available_height() - X_AXIS_H - gap * n) / n).max(40.0);
         let width_px = ui.available_width().max(50.0) as usize;
         let mut frames = Vec::with_capacity(panes.len());
@@ -689,16 +756,18 @@ impl HydroUi {
             .show_y(false)
             .auto_bounds([false, !error_auto])
             .y_grid_spacer(nice_spacer(10.0, 22.0))
-            .x_grid_spacer(nice_spacer(16.0, 100.0))
+            // labels 50 points apart: three or more in the narrow column beside the 3D view
+            .x_grid_spacer(nice_spacer(16.0, 50.0))
             .custom_y_axes(vec![AxisHints::new_y()
                 .formatter(tick_label)
-                .label(pane.title())
+                .label(pane.axis_title(height))
                 .min_thickness(Y_AXIS_W)
                 .label_spacing(18.0..=30.0)])
             .custom_x_axes(vec![AxisHints::new_x()
                 .formatter(tick_label)
                 .label("t [s]")
-                .label_spacing(70.0..=90.0)])
+                // three labels or more in a narrow column beside the 3D view
+                .label_spacing(45.0..=70.0)])
             .show_axes([last, true]);
         // The values the pane shows: the error pane's own range, else the data's, widened to
         // the pane's smallest span (a single sample or a resting signal included).
@@ -952,6 +1021,21 @@ mod tests {
         assert_eq!(fmt_value(12.3456), "12.35");
         assert_eq!(fmt_value(-0.0012345), "-0.001234");
         assert_eq!(fmt_value(1234.4), "1234");
+    }
+
+    /// Issue 25: a short pane's axis title is short enough not to run into its neighbours'.
+    #[test]
+    fn short_panes_get_short_axis_titles() {
+        for p in Pane::ALL {
+            let t = p.axis_title(MIN_PANE_H);
+            assert!(
+                6.0 * t.chars().count() as f32 + 8.0 <= MIN_PANE_H,
+                "{t} in a pane of {MIN_PANE_H}"
+            );
+            assert!(t.ends_with(&format!("[{}]", p.unit())));
+        }
+        assert_eq!(Pane::Pa.axis_title(400.0), "accumulator p_a [MPa]");
+        assert_eq!(Pane::Pa.axis_title(MIN_PANE_H), "p_a [MPa]");
     }
 
     #[test]
