@@ -96,11 +96,19 @@ fn dragging_the_timeline_shows_the_simulations_state_at_that_time() {
         |strip: egui::Rect, u: f32| egui::pos2(strip.left() + u * strip.width(), strip.center().y);
     h.drag_at(at(strip, 0.2));
     settle(&mut h);
-    let strip = h.get_by_label("timeline").rect();
-    let at = |u: f32| at(strip, u);
-    h.hover_at(at(0.4));
-    settle(&mut h);
-    h.drop_at(at(0.4));
+    // the strip may move again as the cursor's factors change the controls' width: the
+    // pointer follows it to 40 % of the strip as it is drawn, as a user's hand would
+    let mut strip = h.get_by_label("timeline").rect();
+    for _ in 0..4 {
+        h.hover_at(at(strip, 0.4));
+        settle(&mut h);
+        let now = h.get_by_label("timeline").rect();
+        if now == strip {
+            break;
+        }
+        strip = now;
+    }
+    h.drop_at(at(strip, 0.4));
     settle(&mut h);
     let core = &h.state().core;
     let t = core.shown_time();
