@@ -55,6 +55,9 @@ pub use side_panel::move_label;
 /// the right of the 3D view, which keeps the drawing's near-square shape and gets over half
 /// the window (issue 25: the cutaway is the centrepiece, readable from the back of a hall).
 pub const DEFAULT_PLOT_FRACTION: f32 = 0.26;
+/// The plots' narrowest width while the window has room for it \[points\]: three tick labels
+/// and the pane titles fit.
+pub const PLOTS_MIN_WIDTH: f32 = 260.0;
 /// The controls panel's width on a first start [points].
 pub const CONTROLS_WIDTH: f32 = 220.0;
 
@@ -373,7 +376,10 @@ impl HydroUi {
         // The plots' split: dragged by the user, kept as a fraction of the width so a
         // bigger window gives the plots their share of it.
         let total = ui.available_width().max(1.0);
-        let size = clamp_fraction(self.plot_fraction) * total;
+        // with the Modes or Compare panel open the share alone would leave the plots a sliver:
+        // they keep a readable width while the view keeps more than half of what is left
+        let size =
+            (clamp_fraction(self.plot_fraction) * total).max(PLOTS_MIN_WIDTH.min(0.45 * total));
         let mut panel = egui::Panel::right("plots")
             .resizable(true)
             .size_range(160.0_f32.min(total)..=(total - 160.0).max(160.0_f32.min(total)))
