@@ -58,7 +58,7 @@ pub const DEFAULT_PLOT_FRACTION: f32 = 0.26;
 /// The plots' narrowest width while the window has room for it \[points\]: three tick labels
 /// and the pane titles fit.
 pub const PLOTS_MIN_WIDTH: f32 = 260.0;
-/// The controls panel's width on a first start [points].
+/// The controls panel's width on a first start \[points\].
 pub const CONTROLS_WIDTH: f32 = 220.0;
 
 const TOOLBAR_RECT_ID: &str = "hydropos.toolbar.rect";

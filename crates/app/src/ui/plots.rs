@@ -97,8 +97,8 @@ impl Pane {
         format!("{} [{}]", self.label(), self.unit())
     }
 
-    /// The y axis title for a pane `height` tall [points]: the full title where it fits along
-    /// the axis, else the short name and unit ("p_a [MPa]"), so that the rotated titles of
+    /// The y axis title for a pane `height` tall \[points\]: the full title where it fits along
+    /// the axis, else the short name and unit ("p_a \[MPa\]"), so that the rotated titles of
     /// stacked panes never run into each other.
     pub fn axis_title(self, height: f32) -> String {
         let full = self.title();

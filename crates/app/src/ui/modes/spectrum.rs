@@ -31,7 +31,7 @@ impl Default for SpectrumView {
 /// A spectrum as the view draws it.
 pub struct Found {
     key: (Series, u64, u64, usize),
-    /// (log10 f [Hz], amplitude [display unit]) and the largest peaks (f [Hz], amplitude).
+    /// (log10 f \[Hz\], amplitude \[display unit\]) and the largest peaks (f \[Hz\], amplitude).
     pub points: Vec<[f64; 2]>,
     pub peaks: Vec<(f64, f64)>,
     /// The samples in the range.

@@ -9,7 +9,7 @@
 //! - [`mod@along`]: the modes at a row of instants of a run, tracked;
 //! - [`sink`]: the same as a sink of the run driver, as the run is made (the window, the
 //!   recording).
-//! - [`locus`]: the root locus, the modes at one state as one parameter varies;
+//! - [`mod@locus`]: the root locus, the modes at one state as one parameter varies;
 //! - [`bode`]: the frequency response of the linearisation from an input to an output;
 //! - [`sweep`]: the same response measured on the nonlinear model by a simulated sine sweep.
 //!
