@@ -6,7 +6,7 @@
 
 use std::collections::HashMap;
 
-use hydropos_core::analysis::modes::{naming, sink::EVERY_S, ModesAlong};
+use hydropos_core::analysis::modes::{naming, sink::EVERY_S, symlog, ModesAlong};
 use hydropos_core::model::{CylinderModel, Params};
 use hydropos_core::run::Sink;
 use hydropos_core::sim::Snapshot;
@@ -18,11 +18,6 @@ use super::{LogError, TIMELINE};
 pub const FREQ: &str = "modes/freq_hz";
 pub const ZETA: &str = "modes/zeta";
 pub const POLE_MAP: &str = "modes/pole_map";
-
-/// symlog(v) = sign(v)·log10(1 + |v|): the pole map's axes (as the window's).
-fn symlog(v: f64) -> f64 {
-    v.signum() * (1.0 + v.abs()).log10()
-}
 
 /// The modes of the recorded run, logged as they are found.
 pub(super) struct ModesLog {

@@ -13,15 +13,7 @@ use super::locus::Overlay;
 use hydropos_core::analysis::modes::{naming, Mode};
 use hydropos_palette::ui as colors;
 
-/// symlog(v) = sign(v)·log10(1 + |v|).
-pub fn symlog(v: f64) -> f64 {
-    v.signum() * (1.0 + v.abs()).log10()
-}
-
-/// The inverse of [`symlog`].
-pub fn unsymlog(u: f64) -> f64 {
-    u.signum() * (10f64.powf(u.abs()) - 1.0)
-}
+pub use hydropos_core::analysis::modes::{symlog, unsymlog};
 
 /// A decade's value as a tick label: 0, 10, 100, 1k, 10k, 1e5 … with the sign as "−".
 pub fn decade_label(v: f64) -> String {

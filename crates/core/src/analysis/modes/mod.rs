@@ -151,6 +151,18 @@ pub fn modes_at(model: &CylinderModel, snap: &Snapshot) -> Result<ModesAt, Eigen
     })
 }
 
+/// symlog(v) = sign(v)·log10(1 + |v|): the pole map's coordinate in the window and in
+/// recordings (linear near zero, decades beyond ten), so the loop at a few 1/s and the
+/// conduits at 10⁶ 1/s read off one picture.
+pub fn symlog(v: f64) -> f64 {
+    v.signum() * (1.0 + v.abs()).log10()
+}
+
+/// The inverse of [`symlog`].
+pub fn unsymlog(u: f64) -> f64 {
+    u.signum() * (10f64.powf(u.abs()) - 1.0)
+}
+
 /// The name of a friction regime as the command line prints it.
 pub fn friction_name(f: Friction) -> &'static str {
     match f {
