@@ -1,7 +1,8 @@
 //! Benchmark: `hydropos simulate` of the paper's move with and without `--record`.
 //! Run with `cargo bench --bench record` (or `cargo bench --profile dev --bench record` to skip
 //! the long release build); it prints the wall times (median of 5 runs each), their ratio
-//! against the goal of at most 1.2 and the file size per simulated second. Under `cargo test`
+//! against the goal of at most 1.2 and the file size per simulated second, and the peak memory
+//! of recording the tour over 30, 300 and 1000 simulated seconds. Under `cargo test`
 //! it does nothing: speed is reported, never asserted.
 // A test or benchmark that cannot go on fails with its message: unwrapping is its way to say so.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -80,6 +81,41 @@ fn long_recording_memory(path: &std::path::Path) {
     );
 }
 
+/// Peak resident memory [MB] and wall time of one `hydropos simulate` of the tour over
+/// `duration` seconds with `--record` (issue 23: at most 60 MB however long the run), and the
+/// file's size [bytes]. The peak is the child's own (`wait4`'s `ru_maxrss`).
+fn recording_peak(dir: &std::path::Path, duration: &str) -> (f64, Duration, u64) {
+    let rrd = dir.join(format!("long_{duration}.rrd"));
+    let start = Instant::now();
+    let child = Command::new(env!("CARGO_BIN_EXE_hydropos"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "simulate",
+            "--scenario",
+            "assets/scenarios/tour_all_positions.toml",
+        ])
+        .args(["--duration", duration, "--record"])
+        .arg(&rrd)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let pid = i32::try_from(child.id()).unwrap();
+    let mut status = 0;
+    // SAFETY: zeroed rusage is a valid value, and the pointers live across the call.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    let wall = start.elapsed();
+    assert_eq!(r, pid, "wait4: {}", std::io::Error::last_os_error());
+    assert!(
+        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+        "status {status}"
+    );
+    let bytes = std::fs::metadata(&rrd).unwrap().len();
+    std::fs::remove_file(&rrd).unwrap();
+    // ru_maxrss is in KiB on Linux
+    (usage.ru_maxrss as f64 * 1024.0 / 1e6, wall, bytes)
+}
+
 fn median(mut v: Vec<Duration>) -> Duration {
     v.sort();
     v[v.len() / 2]
@@ -156,4 +192,16 @@ fn main() {
         if ratio <= 1.2 { "met" } else { "not met" }
     );
     long_recording_memory(&dir.path().join("memory.rrd"));
+    for duration in ["30", "300", "1000"] {
+        let (mb, wall, bytes) = recording_peak(dir.path(), duration);
+        println!(
+            "simulate --record of the tour over {duration} s simulated: peak resident memory \
+             {mb:.1} MB (goal at most 60 MB -> {}), {:.1} s wall, file {:.1} MB = {:.2} MB per \
+             simulated second",
+            if mb <= 60.0 { "met" } else { "not met" },
+            wall.as_secs_f64(),
+            bytes as f64 / 1e6,
+            bytes as f64 / 1e6 / duration.parse::<f64>().unwrap()
+        );
+    }
 }

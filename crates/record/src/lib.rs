@@ -173,6 +173,12 @@ impl RecordStatus {
 /// Samples per batch before it is handed over, and the real time after which a smaller one is.
 const BATCH_SAMPLES: usize = 8192;
 const BATCH_AGE: Duration = Duration::from_millis(250);
+/// The same for a lossless recording (the command line's, fed as fast as it is written):
+/// each batch is one chunk per series, and the file's footer indexes every chunk in memory
+/// until the end, so fewer, longer chunks keep that index small (issue 23: ≤ 60 MB however
+/// long the run). Two batches are still in flight at once, so the run and the writing overlap.
+const LOSSLESS_BATCH_SAMPLES: usize = MAX_IN_FLIGHT_SAMPLES / 2;
+const LOSSLESS_BATCH_AGE: Duration = Duration::from_secs(1);
 /// Batches that may wait for the worker, and the samples that may be on their way to it
 /// (pending and queued together: 6.5 s simulated at the window's 1e-4 s grid; a snapshot is
 /// 328 bytes, so 21 MB).
@@ -344,7 +350,12 @@ impl Recorder {
         // The clock is read every 64 samples only: at the batch runner's pace a sample takes
         // a microsecond or two.
         let n = self.pending.samples.len();
-        if n >= BATCH_SAMPLES || (n.is_multiple_of(64) && self.since.elapsed() >= BATCH_AGE) {
+        let (most, age) = if self.lossless {
+            (LOSSLESS_BATCH_SAMPLES, LOSSLESS_BATCH_AGE)
+        } else {
+            (BATCH_SAMPLES, BATCH_AGE)
+        };
+        if n >= most || (n.is_multiple_of(64) && self.since.elapsed() >= age) {
             self.hand_over();
         }
     }

@@ -54,7 +54,12 @@ impl ModesLog {
         let _ = self.along.sample(s);
     }
 
-    /// Logs the points found since the last call.
+    /// How many points wait to be logged.
+    pub(super) fn unlogged(&self) -> usize {
+        self.along.points().len().saturating_sub(self.logged)
+    }
+
+    /// Logs the points found since the last call, and keeps only the last.
     pub(super) fn log_new(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
         for p in &self.along.points()[self.logged..] {
             rec.set_duration_secs(TIMELINE, p.at.t);
@@ -70,6 +75,8 @@ impl ModesLog {
                 rec.log(format!("{ZETA}/{name}"), &rerun::Scalars::single(m.zeta))?;
             }
         }
+        // what is logged is let go: the recorder's memory stays bounded (issue 23)
+        self.along.forget_logged();
         self.logged = self.along.points().len();
         Ok(())
     }

@@ -208,88 +208,121 @@ impl SceneLog {
         if samples.is_empty() {
             return Ok(());
         }
-        let states: Vec<SceneState> = samples
-            .iter()
-            .map(|s| SceneState::from_snapshot(&self.meshes, s))
-            .collect();
-        for (k, part) in Part::ALL.iter().enumerate() {
-            let (mut tt, mut tr, mut tm) = (Vec::new(), Vec::new(), Vec::new());
-            let (mut ct, mut cc) = (Vec::new(), Vec::new());
-            for (s, st) in samples.iter().zip(&states) {
-                let Some(ps) = st.parts.get(k) else { continue };
-                let prev = self.last.get(k).copied().flatten();
-                if prev.is_none_or(|(p, _)| p.transform != ps.transform) {
-                    let (t, m) = split(&ps.transform);
-                    tt.push(s.t);
-                    tr.push(t);
-                    tm.push(m);
-                }
-                // sRGB bytes (three powf) only when the linear colour moved; logged only
-                // when the bytes changed.
-                let rgba = match prev {
-                    Some((p, logged)) if p.color == ps.color => logged,
-                    _ => color(ps.color),
-                };
-                if prev.is_none_or(|(_, logged)| logged != rgba) {
-                    ct.push(s.t);
-                    cc.push(rgba);
-                }
-                if let Some(slot) = self.last.get_mut(k) {
-                    *slot = Some((*ps, rgba));
+        let mut parts: Vec<PartColumns> =
+            Part::ALL.iter().map(|_| PartColumns::default()).collect();
+        let mut arrows = ArrowColumns::default();
+        // the scene's states a slice at a time: a long batch never holds them all
+        for slice in samples.chunks(STATES_AT_ONCE) {
+            let states: Vec<SceneState> = slice
+                .iter()
+                .map(|s| SceneState::from_snapshot(&self.meshes, s))
+                .collect();
+            for (k, c) in parts.iter_mut().enumerate() {
+                for (s, st) in slice.iter().zip(&states) {
+                    let Some(ps) = st.parts.get(k) else { continue };
+                    let prev = self.last.get(k).copied().flatten();
+                    if prev.is_none_or(|(p, _)| p.transform != ps.transform) {
+                        let (t, m) = split(&ps.transform);
+                        c.tt.push(s.t);
+                        c.tr.push(t);
+                        c.tm.push(m);
+                    }
+                    // sRGB bytes (three powf) only when the linear colour moved; logged only
+                    // when the bytes changed.
+                    let rgba = match prev {
+                        Some((p, logged)) if p.color == ps.color => logged,
+                        _ => color(ps.color),
+                    };
+                    if prev.is_none_or(|(_, logged)| logged != rgba) {
+                        c.ct.push(s.t);
+                        c.cc.push(rgba);
+                    }
+                    if let Some(slot) = self.last.get_mut(k) {
+                        *slot = Some((*ps, rgba));
+                    }
                 }
             }
+            self.collect_arrows(slice, &states, &mut arrows);
+        }
+        for (part, c) in Part::ALL.iter().zip(parts) {
             let p = path(*part);
-            if !tt.is_empty() {
+            if !c.tt.is_empty() {
                 let cols = rerun::Transform3D::update_fields()
-                    .with_many_translation(tr)
-                    .with_many_mat3x3(tm)
+                    .with_many_translation(c.tr)
+                    .with_many_mat3x3(c.tm)
                     .columns_of_unit_batches()?;
-                rec.send_columns(p.as_str(), on_timeline(tt), cols)?;
+                rec.send_columns(p.as_str(), on_timeline(c.tt), cols)?;
             }
-            if !ct.is_empty() {
+            if !c.ct.is_empty() {
                 let cols = rerun::Mesh3D::update_fields()
-                    .with_many_albedo_factor(cc)
+                    .with_many_albedo_factor(c.cc)
                     .columns_of_unit_batches()?;
-                rec.send_columns(p.as_str(), on_timeline(ct), cols)?;
+                rec.send_columns(p.as_str(), on_timeline(c.ct), cols)?;
             }
         }
-        self.log_arrows(rec, samples, &states)
+        arrows.send(rec)
     }
 
     /// The flow arrows, one row (of any length, empty when nothing flows) per change.
-    fn log_arrows(
+    fn collect_arrows(
         &mut self,
-        rec: &RecordingStream,
         samples: &[Snapshot],
         states: &[SceneState],
-    ) -> Result<(), LogError> {
-        let (mut ts, mut lengths) = (Vec::new(), Vec::new());
-        let (mut origins, mut vectors, mut colors) = (Vec::new(), Vec::new(), Vec::new());
+        a: &mut ArrowColumns,
+    ) {
         for (s, st) in samples.iter().zip(states) {
             let now = arrows(st);
             if self.last_arrows.as_ref() == Some(&now) {
                 continue;
             }
-            ts.push(s.t);
-            lengths.push(now.len());
+            a.ts.push(s.t);
+            a.lengths.push(now.len());
             for (o, v, c) in &now {
-                origins.push(*o);
-                vectors.push(*v);
-                colors.push(*c);
+                a.origins.push(*o);
+                a.vectors.push(*v);
+                a.colors.push(*c);
             }
             self.last_arrows = Some(now);
         }
-        if ts.is_empty() {
+    }
+}
+
+/// The scene states made at once while a batch is logged.
+const STATES_AT_ONCE: usize = 512;
+
+/// One part's poses and colours where they changed, gathered over a batch.
+#[derive(Default)]
+struct PartColumns {
+    tt: Vec<f64>,
+    tr: Vec<[f32; 3]>,
+    tm: Vec<rerun::components::TransformMat3x3>,
+    ct: Vec<f64>,
+    cc: Vec<rerun::Rgba32>,
+}
+
+/// The flow arrows where they changed, gathered over a batch.
+#[derive(Default)]
+struct ArrowColumns {
+    ts: Vec<f64>,
+    lengths: Vec<usize>,
+    origins: Vec<[f32; 3]>,
+    vectors: Vec<[f32; 3]>,
+    colors: Vec<rerun::Rgba32>,
+}
+
+impl ArrowColumns {
+    fn send(self, rec: &RecordingStream) -> Result<(), LogError> {
+        if self.ts.is_empty() {
             return Ok(());
         }
-        let radii = vec![ARROW_RADIUS; vectors.len()];
+        let radii = vec![ARROW_RADIUS; self.vectors.len()];
         let cols = rerun::Arrows3D::update_fields()
-            .with_vectors(vectors)
-            .with_origins(origins)
-            .with_colors(colors)
+            .with_vectors(self.vectors)
+            .with_origins(self.origins)
+            .with_colors(self.colors)
             .with_radii(radii)
-            .columns(lengths)?;
-        rec.send_columns(FLOWS, on_timeline(ts), cols)?;
+            .columns(self.lengths)?;
+        rec.send_columns(FLOWS, on_timeline(self.ts), cols)?;
         Ok(())
     }
 }

@@ -115,6 +115,9 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
             return;
         }
     };
+    // Everything is on `sim_time`; the wall clock Rerun adds to each logged row would only
+    // grow the file and the footer's index, which is held in memory to the end.
+    rec.set_log_time_enabled(false);
     let mut w = Worker::new(rec, file, scene, status, failed, &params);
     // The documents and the scene go first (while the run starts), flushed at
     // once so that even a run killed early leaves them.
@@ -256,6 +259,23 @@ impl Worker {
         }
     }
 
+    /// Waits for Rerun to encode what was sent; the file's own error says more than the
+    /// stream's.
+    fn drain(&self) -> Result<(), LogError> {
+        let flushed = self.rec.flush_with_timeout(FLUSH_TIMEOUT);
+        match (
+            self.file.as_ref().and_then(|f| Some((f, f.error()?))),
+            flushed,
+        ) {
+            (Some((f, io)), _) => Err(LogError::Write {
+                path: f.path.clone(),
+                source: SinkError::Write(io),
+            }),
+            (None, Err(e)) => Err(LogError::Flush(e)),
+            (None, Ok(())) => Ok(()),
+        }
+    }
+
     fn update_bytes(&self) {
         if let (Some(f), Ok(mut s)) = (&self.file, self.status.lock()) {
             s.bytes = f.bytes();
@@ -360,6 +380,10 @@ impl Worker {
                 params.next();
             }
             self.modes.sample(s);
+            // logged as they come, so a long batch does not hold its modes
+            if self.modes.unlogged() >= 64 {
+                self.modes.log_new(&self.rec)?;
+            }
         }
         for &(_, t) in branches {
             self.modes.branch(t);
@@ -378,6 +402,9 @@ impl Worker {
                 let cols = rerun::Scalars::new(values).columns_of_unit_batches()?;
                 self.rec
                     .send_columns(s.path.as_str(), [times.clone()], cols)?;
+                // one series at a time through Rerun's unbounded queue: the batch is never
+                // held twice over, as columns waiting to be encoded
+                self.drain()?;
             }
             self.write_controls(&b.samples)?;
         }

@@ -36,6 +36,8 @@ pub struct ModesAlong {
     next: f64,
     tracker: Tracker,
     points: Vec<Point>,
+    /// Whether points before the last were let go ([`ModesAlong::forget_logged`]).
+    forgot: bool,
     /// The first instant whose modes could not be found, and why (kept, not fatal: the
     /// run and its other outputs go on).
     pub failed: Option<(f64, String)>,
@@ -54,6 +56,7 @@ impl ModesAlong {
             next: f64::NEG_INFINITY,
             tracker: Tracker::new(),
             points: Vec::new(),
+            forgot: false,
             failed: None,
         }
     }
@@ -78,6 +81,7 @@ impl ModesAlong {
     /// A new run: nothing linearised yet.
     pub fn clear(&mut self) {
         self.points.clear();
+        self.forgot = false;
         self.tracker = Tracker::new();
         self.next = f64::NEG_INFINITY;
         self.failed = None;
@@ -93,6 +97,9 @@ impl ModesAlong {
                 self.tracker = p.tracker.clone();
                 self.next = p.at.t + self.every;
             }
+            // the points to restore from were let go: the tracks go on from their newest
+            // state, so the ids stay those of the run so far
+            None if self.forgot => self.next = f64::NEG_INFINITY,
             None => {
                 self.tracker = Tracker::new();
                 self.next = f64::NEG_INFINITY;
@@ -100,6 +107,20 @@ impl ModesAlong {
         }
         if self.failed.as_ref().is_some_and(|(tf, _)| *tf > t) {
             self.failed = None;
+        }
+    }
+}
+
+impl ModesAlong {
+    /// Lets go of every point but the last, for an output that has written them (the
+    /// recorder): its memory then stays bounded however long the run (issue 23). A later
+    /// [`ModesAlong::truncate_after`] before the last point keeps the tracker's newest state
+    /// rather than restoring an older one.
+    pub fn forget_logged(&mut self) {
+        let n = self.points.len();
+        if n > 1 {
+            self.points.drain(..n - 1);
+            self.forgot = true;
         }
     }
 }
@@ -183,5 +204,48 @@ mod tests {
         for (a, b) in sink.points().iter().zip(whole.points()) {
             assert_eq!(a.tracks, b.tracks, "at {}", a.at.t);
         }
+    }
+
+    /// A sink that lets go of what was written keeps one point, finds the same modes and
+    /// ids as one that keeps all, and a cut back before that point goes on with the ids.
+    #[test]
+    fn forgetting_the_logged_points_keeps_the_modes_and_their_ids() {
+        let mut r = runner();
+        let (mut all, mut lean) = (
+            ModesAlong::new(r.model().clone(), 1e-3),
+            ModesAlong::new(r.model().clone(), 1e-3),
+        );
+        let mut last = Vec::new();
+        for k in 1..=30 {
+            let t = f64::from(k) * 1e-3;
+            r.advance_to(t, None, &mut crate::run::Fanout(&mut [&mut all, &mut lean]))
+                .unwrap();
+            last.extend(
+                lean.points()
+                    .iter()
+                    .map(|p| (p.at.clone(), p.tracks.clone())),
+            );
+            lean.forget_logged();
+            assert!(lean.points().len() <= 1, "{}", lean.points().len());
+        }
+        let kept: Vec<_> = all
+            .points()
+            .iter()
+            .map(|p| (p.at.clone(), p.tracks.clone()))
+            .collect();
+        last.dedup_by(|a, b| a.0.t == b.0.t);
+        assert_eq!(last, kept);
+        let ids = lean.points()[0].tracks.clone();
+        lean.truncate_after(0.0105);
+        assert!(lean.points().is_empty());
+        let mut r2 = runner();
+        let mut none = Log::default();
+        r2.advance_to(0.0105, None, &mut none).unwrap();
+        r2.advance_to(0.012, None, &mut lean).unwrap();
+        let mut now = lean.points()[0].tracks.clone();
+        let mut was = ids;
+        now.sort_unstable();
+        was.sort_unstable();
+        assert_eq!(now, was, "the tracks go on with the ids they had");
     }
 }
