@@ -1064,3 +1064,121 @@ fn snapshot_of_the_difference_colours() {
         &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
     );
 }
+
+/// Issue 25, item 6: a message in the status line never moves the layout — a long one is
+/// cut to the line (its whole text on hover), so the 3D view and the timeline stay where the
+/// pointer expects them, at both window sizes, for a plain message and an error.
+#[test]
+fn a_long_status_message_moves_nothing_under_the_toolbar() {
+    for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+        let mut h = first_start(size);
+        let view = hydropos::app::ui::view_rect(&h.ctx).unwrap();
+        let toolbar = hydropos::app::ui::toolbar_rect(&h.ctx).unwrap();
+        let strip = h.get_by_label("timeline").rect();
+        for error in [false, true] {
+            let text = format!(
+                "{} the end of a message longer than any window is wide",
+                "a long message, ".repeat(40)
+            );
+            h.state_mut().core.notice = Some(hydropos::app::core::Notice { text, error });
+            h.run_steps(3);
+            let what = format!("at {size:?} with a long message (error: {error})");
+            assert_eq!(
+                hydropos::app::ui::toolbar_rect(&h.ctx).unwrap(),
+                toolbar,
+                "the toolbar grew {what}"
+            );
+            assert_eq!(
+                hydropos::app::ui::view_rect(&h.ctx).unwrap(),
+                view,
+                "the 3D view moved {what}"
+            );
+            assert_eq!(
+                h.get_by_label("timeline").rect(),
+                strip,
+                "the timeline moved {what}"
+            );
+        }
+    }
+}
+
+/// Issue 25, item 4: a pause on a model event shows it on the drawing — a ring round the
+/// part (the piston where it sticks) at the part's place on the screen, and its words beside
+/// it inside the view, clear of the keys — at both sizes; a moment later the mark is gone.
+#[test]
+fn a_pause_on_an_event_marks_its_part_on_the_drawing() {
+    let sc = hydropos::scenario::builtin("paper_no_damper.toml").unwrap();
+    let stick = {
+        let core = common::window::core_played("paper_no_damper.toml");
+        core.run
+            .log
+            .events
+            .iter()
+            .find(|e| e.kind == hydropos::run::EventKind::Stick)
+            .expect("the paper's move sticks")
+            .t
+    };
+    for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+        let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+        core.start_at(&sc, stick).unwrap();
+        let mut h = Harness::builder()
+            .with_size(size)
+            .with_step_dt(1.0 / 60.0)
+            .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
+        h.run_steps(4);
+        let marks = hydropos::app::ui::event_marks::marks(&h.ctx);
+        let m = marks
+            .iter()
+            .find(|m| m.kind == hydropos::run::EventKind::Stick)
+            .unwrap_or_else(|| panic!("no mark of the stick at {size:?}: {marks:?}"));
+        assert_eq!(m.words, "piston sticks");
+        let view = hydropos::app::ui::view_rect(&h.ctx).unwrap();
+        let app = h.state();
+        let s = app.core.snapshot();
+        let q = hydropos::scene::labels::project(
+            &app.camera,
+            [view.width() as f64, view.height() as f64],
+            hydropos::scene::labels::anchor(
+                hydropos::scene::labels::Label::Piston,
+                &app.core.run.scene.layout,
+                &s,
+            ),
+        )
+        .unwrap();
+        let piston = view.min + egui::vec2(q[0] as f32, q[1] as f32);
+        assert!(
+            m.at.distance(piston) < 0.5,
+            "{:?} is not at the piston {piston:?}",
+            m.at
+        );
+        assert!(
+            view.contains_rect(m.caption),
+            "{:?} outside {view:?}",
+            m.caption
+        );
+        for key in hydropos::app::ui::legend_rects(&h.ctx) {
+            assert!(
+                !key.intersects(m.caption),
+                "{:?} covers the key {key:?}",
+                m.caption
+            );
+        }
+        // a moment later (more than the mark's span of simulated time) it is gone
+        let span =
+            hydropos::app::ui::event_marks::SHOWN_WALL_S * h.state().core.playback.time_scale();
+        let mut later = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+        later.start_at(&sc, stick + 1.5 * span).unwrap();
+        let mut h = Harness::builder()
+            .with_size(size)
+            .with_step_dt(1.0 / 60.0)
+            .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(later));
+        h.run_steps(4);
+        assert!(
+            hydropos::app::ui::event_marks::marks(&h.ctx)
+                .iter()
+                .all(|m| m.t != stick),
+            "the stick is still marked {} s after it",
+            1.5 * span
+        );
+    }
+}

@@ -118,6 +118,16 @@ impl Label {
     }
 }
 
+/// Where the opening `kind` of target number `target` is now \[m\] (the sleeve turns the
+/// openings with it): the place an event of that opening is marked at.
+pub fn opening_anchor(l: &Layout, kind: OpeningKind, target: u8, s: &Snapshot) -> Option<[f64; 3]> {
+    let theta = s.controls.sleeve_deg.to_radians();
+    l.openings
+        .iter()
+        .find(|o| o.target.number() == target && o.kind == kind)
+        .map(|o| polar(0.5 * (o.s0 + o.s1), l.r_bore, opening_angle(o) + theta))
+}
+
 /// Where a label points \[m\], in the scene's coordinates, for a state.
 pub fn anchor(label: Label, l: &Layout, s: &Snapshot) -> [f64; 3] {
     let z = s.state.z;

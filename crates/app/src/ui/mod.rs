@@ -71,7 +71,7 @@ pub fn toolbar_rect(ctx: &egui::Context) -> Option<egui::Rect> {
 /// A source of wall-clock time \[s\], for the real-time factor (tests give a slow one).
 pub type WallClock = Box<dyn FnMut() -> f64>;
 // The labelled cutaway (issue 11).
-pub use view3d::{ghost, legend_rects, view_rect};
+pub use view3d::{event_marks, ghost, legend_rects, view_rect};
 pub use view3d::{labels_on, laid_out, set_labels_on, LaidOut};
 
 /// How the plots choose their time range.

@@ -978,13 +978,8 @@ fn draw_cursor(pui: &mut PlotUi, x: (f64, f64), t: f64, v: f64, pane: Pane) {
             .radius(3.5)
             .color(colors::CURSOR_MARK),
     );
-    // the label on the side with room
-    let right_half = t > 0.5 * (x.0 + x.1);
-    let anchor = if right_half {
-        egui::Align2::RIGHT_BOTTOM
-    } else {
-        egui::Align2::LEFT_BOTTOM
-    };
+    let r = pui.plot_bounds().range_y();
+    let anchor = cursor_anchor(t, v, x, (*r.start(), *r.end()));
     pui.text(
         Text::new(
             "",
@@ -998,9 +993,39 @@ fn draw_cursor(pui: &mut PlotUi, x: (f64, f64), t: f64, v: f64, pane: Pane) {
     );
 }
 
+/// Where the cursor's value label hangs from its point: towards the middle of the pane on
+/// both axes, so that it stays inside the pane (issue 25: a value near a pane's top was cut
+/// off above it).
+fn cursor_anchor(t: f64, v: f64, x: (f64, f64), y: (f64, f64)) -> egui::Align2 {
+    let right_half = t > 0.5 * (x.0 + x.1);
+    let upper_half = v > 0.5 * (y.0 + y.1);
+    match (right_half, upper_half) {
+        (true, true) => egui::Align2::RIGHT_TOP,
+        (true, false) => egui::Align2::RIGHT_BOTTOM,
+        (false, true) => egui::Align2::LEFT_TOP,
+        (false, false) => egui::Align2::LEFT_BOTTOM,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The label hangs from its point towards the pane's middle: below a point near the top,
+    /// above one near the bottom, left of one near the right edge.
+    #[test]
+    fn the_cursor_s_value_hangs_into_the_pane() {
+        let (x, y) = ((0.0, 1.0), (-2.0, 2.0));
+        let a = cursor_anchor(0.9, 1.9, x, y);
+        assert_eq!(
+            a,
+            egui::Align2::RIGHT_TOP,
+            "near the top right: left of and below it"
+        );
+        assert_eq!(cursor_anchor(0.1, -1.9, x, y), egui::Align2::LEFT_BOTTOM);
+        assert_eq!(cursor_anchor(0.1, 1.9, x, y), egui::Align2::LEFT_TOP);
+        assert_eq!(cursor_anchor(0.9, -1.9, x, y), egui::Align2::RIGHT_BOTTOM);
+    }
 
     #[test]
     fn a_pane_shows_at_least_its_smallest_span() {

@@ -129,43 +129,47 @@ impl HydroUi {
             ui.toggle_value(&mut self.modes.open, "Modes")
                 .on_hover_text("O: the linearised modes at the time shown; ▶ animates one in the cutaway");
         });
-        ui.horizontal_wrapped(|ui| {
-            let c = &self.core;
-            ui.label(format!("t = {:.4} s", c.shown_time()));
-            ui.separator();
-            let (text, warn) = c.playback.status();
-            let shown = if warn {
-                ui.colored_label(colors::WARNING, text)
-            } else {
-                ui.label(text)
-            };
-            shown.on_hover_text(
-                "simulated time over wall-clock time and the frame rate, measured over the last half second",
-            );
-            ui.separator();
-            match c.target() {
-                Some(t) => ui.label(format!("active target {t}")),
-                None => {
-                    ui.label("no active target (sleeve between detents or valves not one-open)")
-                }
-            };
-            if let Some(name) = c.scenario_name() {
-                ui.separator();
-                ui.label(format!("scenario: {name}"));
+        // One line whatever is said: the whole line is one text cut with "…" (all of it on
+        // hover) rather than wrapped, so that nothing under the toolbar moves when a message
+        // comes or goes (issue 25: a wrapped line pushed the UI down under the pointer). The
+        // message comes before the lasting facts, which the cut reaches first.
+        let c = &self.core;
+        let style = ui.style().clone();
+        let font = egui::TextStyle::Body.resolve(&style);
+        let plain = style.visuals.text_color();
+        let weak = style.visuals.weak_text_color();
+        let mut job = egui::text::LayoutJob::default();
+        let mut add = |text: &str, color: egui::Color32| {
+            if !job.text.is_empty() {
+                job.append("  |  ", 0.0, egui::TextFormat::simple(font.clone(), weak));
             }
-            if let Some(r) = &self.renderer {
-                ui.separator();
-                ui.weak(r);
-            }
-            if let Some(n) = &c.notice {
-                ui.separator();
-                if n.error {
-                    ui.colored_label(colors::ERROR, &n.text);
-                } else {
-                    ui.label(&n.text);
-                }
-            }
-        });
+            job.append(text, 0.0, egui::TextFormat::simple(font.clone(), color));
+        };
+        add(&format!("t = {:.4} s", c.shown_time()), plain);
+        let (text, warn) = c.playback.status();
+        add(&text, if warn { colors::WARNING } else { plain });
+        if let Some(n) = &c.notice {
+            add(&n.text, if n.error { colors::ERROR } else { plain });
+        }
+        match c.target() {
+            Some(t) => add(&format!("active target {t}"), plain),
+            None => add(
+                "no active target (sleeve between detents or valves not one-open)",
+                plain,
+            ),
+        }
+        if let Some(name) = c.scenario_name() {
+            add(&format!("scenario: {name}"), plain);
+        }
+        if let Some(r) = &self.renderer {
+            add(r, weak);
+        }
+        let whole = job.text.replace("  |  ", "\n");
+        job.wrap = egui::text::TextWrapping::truncate_at_width(ui.available_width());
+        ui.add(egui::Label::new(job).truncate())
+            .on_hover_text(format!(
+            "{whole}\n(the real-time factor and frame rate are measured over the last half second)"
+        ));
     }
 }
 

@@ -4,6 +4,7 @@
 use eframe::egui::{self, Sense};
 
 // The labelled cutaway (issue 11): its own module, hooked in below.
+pub mod event_marks;
 mod labels;
 pub use labels::{labels_on, laid_out, set_labels_on, LaidOut};
 // The pinned runs' ghosts (issue 10, item 4).
@@ -129,6 +130,21 @@ impl HydroUi {
             &snap,
         );
         labels::toggle_ui(ui, rect);
+        // the model's events on the drawing, clear of the keys and the labels
+        let mut avoid = legend.rects.clone();
+        avoid.extend(labels::laid_out(ui.ctx()).labels.iter().map(|(_, b)| *b));
+        let span = event_marks::SHOWN_WALL_S * self.core.playback.time_scale();
+        event_marks::marks_ui(
+            ui.ctx(),
+            &painter,
+            rect,
+            &self.core.run.scene,
+            &self.camera,
+            &snap,
+            &self.core.events_shown(),
+            span,
+            &avoid,
+        );
         if let Some(a) = &self.modes.animation {
             caption_ui(&painter, rect, &a.caption());
         }
