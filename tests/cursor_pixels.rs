@@ -34,8 +34,9 @@ fn scenario_file() -> std::path::PathBuf {
 }
 
 /// The window (1280×800, the 3D view made tall) after the paper's move, paused with the
-/// cursor at `t`; its picture, the 3D view's rect in pixels and its multisampling.
-fn window_at(t: f64) -> (RgbaImage, [u32; 4], u32) {
+/// cursor at `t`; its picture, the 3D view's rect in pixels, its multisampling and where the
+/// window marks the model's events over the drawing (pixels, in the view).
+fn window_at(t: f64) -> (RgbaImage, [u32; 4], u32, Vec<[u32; 4]>) {
     let mut app = HydroUi::new(common::window::core_played(SCENARIO));
     // the plots at their smallest: a big 3D view to compare
     app.plot_fraction = 0.2;
@@ -64,7 +65,21 @@ fn window_at(t: f64) -> (RgbaImage, [u32; 4], u32) {
         px(r.right()) - px(r.left()),
         px(r.bottom()) - px(r.top()),
     ];
-    (h.render().unwrap(), rect, samples)
+    // each event mark's ring, leader and words: painted over the drawing, not rendered
+    let marks = hydropos::app::ui::event_marks::marks(&h.ctx)
+        .iter()
+        .map(|m| {
+            let b = m.ring.union(m.caption).expand(2.0);
+            let rel = |v: f32, o: f32| ((v - o).max(0.0) * ppp).round() as u32;
+            [
+                rel(b.left(), r.left()),
+                rel(b.top(), r.top()),
+                rel(b.right(), r.left()),
+                rel(b.bottom(), r.top()),
+            ]
+        })
+        .collect();
+    (h.render().unwrap(), rect, samples, marks)
 }
 
 /// `hydropos render --at t --size WxH` of the scenario.
@@ -86,8 +101,9 @@ fn rendered_at(t: f64, size: [u32; 2], samples: u32, dir: &std::path::Path) -> R
 
 /// The share of 4×4 blocks whose mean colour differs by more than [`BLOCK_LEVELS`] between
 /// `a` (the window's picture, the view at `at`) and `b` (a `render` picture of the view's
-/// size), leaving out the corners where the window draws its legends and buttons.
-fn differing_blocks(a: &RgbaImage, at: [u32; 4], b: &RgbaImage) -> f64 {
+/// size), leaving out the corners where the window draws its legends and buttons, and
+/// `marks` (the events marked over the drawing).
+fn differing_blocks(a: &RgbaImage, at: [u32; 4], b: &RgbaImage, marks: &[[u32; 4]]) -> f64 {
     let [x0, y0, w, h] = at;
     assert_eq!([b.width(), b.height()], [w, h]);
     const B: u32 = 4;
@@ -97,7 +113,10 @@ fn differing_blocks(a: &RgbaImage, at: [u32; 4], b: &RgbaImage) -> f64 {
             let (x, y) = (bx * B, by * B);
             // the labels button and the legend (top left), the pressure bar (right)
             let legend = (y < 90 && x < 620) || (x + 90 > w && y < 320);
-            if legend {
+            let marked = marks
+                .iter()
+                .any(|m| x + B > m[0] && x < m[2] && y + B > m[1] && y < m[3]);
+            if legend || marked {
                 continue;
             }
             let mut d = [0.0f64; 3];
@@ -127,12 +146,12 @@ fn the_paused_windows_3d_view_is_the_render_at_that_time() {
     let dir = tempfile::tempdir().unwrap();
     // mid-move: the piston runs at about 0.2 m/s, the chambers' pressures change fast
     let t = 0.06;
-    let (win, rect, samples) = window_at(t);
+    let (win, rect, samples, marks) = window_at(t);
     let size = [rect[2], rect[3]];
     let render = |t: f64| rendered_at(t, size, samples, dir.path());
-    let same = differing_blocks(&win, rect, &render(t));
-    let later = differing_blocks(&win, rect, &render(t + 0.005));
-    let earlier = differing_blocks(&win, rect, &render(t - 0.005));
+    let same = differing_blocks(&win, rect, &render(t), &marks);
+    let later = differing_blocks(&win, rect, &render(t + 0.005), &marks);
+    let earlier = differing_blocks(&win, rect, &render(t - 0.005), &marks);
     eprintln!(
         "3D view {}x{} px: blocks differing from render --at {t}: {:.3} %, at t + 5 ms: {:.3} %, \
          at t − 5 ms: {:.3} % (tolerance {:.3} %)",

@@ -31,8 +31,9 @@ pub struct Mark {
     pub t: f64,
     pub kind: EventKind,
     pub words: String,
-    /// The marked part on the screen.
+    /// The marked part on the screen, and the ring round it.
     pub at: Pos2,
+    pub ring: Rect,
     /// The box of the words.
     pub caption: Rect,
 }
@@ -184,6 +185,7 @@ pub fn marks_ui(
             kind: e.kind,
             words: text,
             at,
+            ring: Rect::from_center_size(at, egui::Vec2::splat(2.0 * r + 4.0)),
             caption: b,
         });
     }
@@ -282,6 +284,7 @@ mod tests {
                 kind: EventKind::Turn,
                 words: String::new(),
                 at: Pos2::ZERO,
+                ring: Rect::NOTHING,
                 caption: b,
             });
         }
