@@ -13,12 +13,15 @@
 //! - [`bode`]: the frequency response of the linearisation from an input to an output;
 //! - [`sweep`]: the same response measured on the nonlinear model by a simulated sine sweep.
 //!
-//! **Why faer.** nalgebra's Schur decomposition gives eigenvalues only; the modes' make-up
-//! needs the eigenvectors too. faer's `eigen` gives both; built without default features it
-//! adds 32 small crates and cost 43 s of wall time (55 s of CPU) on the 2-core build machine
-//! under load for a debug build (measured for this module), against inverse iteration
-//! written here on top of nalgebra — more code of our own to get right for near-equal
-//! eigenvalues, which the chamber modes of both sides are at mid-stroke.
+//! **Why nalgebra's Schur form and eigenvectors of our own, faer behind.** nalgebra's Schur
+//! decomposition gives Q and T but no eigenvectors, which the modes' make-up needs; faer's
+//! `eigen` gives them (its 32 small crates cost 43 s of a debug build on the 2-core machine)
+//! and was the first choice over inverse iteration of our own. At n = 11 it took 18.1 µs and
+//! the inverse of its complex eigenvectors 4.0 µs, most of an instant's 24 µs against issue
+//! 22's 16.6 µs goal; nalgebra's Schur with Q takes 6.0 µs. So [`eigen`] finds the right and
+//! left eigenvectors of nalgebra's T by substitution (LAPACK's dtrevc, a few dozen lines,
+//! held to 1e-10 in eigenvalues and 1e-8 in vectors and shares against faer's results by its
+//! tests), and faer answers where nalgebra's iteration does not converge.
 //!
 //! **Scaling.** Neither solver balances the matrix, and the states span fourteen decades
 //! (pressures of 1e7 Pa beside positions of 1e-2 m): the Jacobian is taken in states scaled
@@ -82,6 +85,19 @@ pub struct Mode {
 impl Mode {
     /// The mode of eigenvalue `lambda` with participation `shares` of states `symbols`.
     pub fn new(lambda: c64, symbols: &[&'static str], shares: &[f64], shape: Vec<c64>) -> Self {
+        let name = naming::Parts::of(symbols).name(shares);
+        Self::named(lambda, symbols, shares, shape, name)
+    }
+
+    /// The same with its name given (made from `symbols`' [`naming::Parts`], looked up once
+    /// for all the modes of an instant).
+    pub fn named(
+        lambda: c64,
+        symbols: &[&'static str],
+        shares: &[f64],
+        shape: Vec<c64>,
+        name: String,
+    ) -> Self {
         let (re, im) = (lambda.re, lambda.im.abs());
         let mag = re.hypot(im);
         let participation: Vec<(&'static str, f64)> = symbols
@@ -95,7 +111,7 @@ impl Mode {
             freq_hz: im / std::f64::consts::TAU,
             zeta: if mag > 0.0 { -re / mag } else { 0.0 },
             tau_s: -1.0 / re,
-            name: naming::name(&participation),
+            name,
             participation,
             shape,
         }
@@ -125,16 +141,17 @@ pub struct ModesAt {
 /// The modes of a linearisation whose states are called `symbols`.
 pub fn modes_of(lin: &Linearisation, symbols: &[&'static str]) -> Result<Vec<Mode>, EigenError> {
     let pairs = eigen::eigen_pairs(&lin.a, lin.dim())?;
+    let parts = naming::Parts::of(symbols);
     Ok(pairs
         .into_iter()
         .map(|p| {
-            let shape = p
-                .vector
-                .iter()
+            let mut shape = p.vector;
+            shape
+                .iter_mut()
                 .zip(&lin.scales)
-                .map(|(v, s)| v * *s)
-                .collect();
-            Mode::new(p.lambda, symbols, &p.shares, shape)
+                .for_each(|(v, s)| *v *= *s);
+            let name = parts.name(&p.shares);
+            Mode::named(p.lambda, symbols, &p.shares, shape, name)
         })
         .collect())
 }

@@ -32,26 +32,65 @@ pub const MAX_PARTS: usize = 3;
 /// the circuit holding a large share, largest first, joined by " + " ("chamber pressure p1 +
 /// conduit flow Q_l1"). Symbols of no part (a test system's) are parts of their own.
 pub fn name(shares: &[(&'static str, f64)]) -> String {
-    let mut parts: Vec<(&str, f64)> = Vec::new();
-    for &(sym, share) in shares {
-        let part = PARTS
+    let symbols: Vec<&'static str> = shares.iter().map(|s| s.0).collect();
+    let values: Vec<f64> = shares.iter().map(|s| s.1).collect();
+    Parts::of(&symbols).name(&values)
+}
+
+/// The parts of a list of states, looked up once: every mode of an instant has the same
+/// states, and the look-up by symbol was most of the cost of naming them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parts {
+    /// The distinct parts in the order the states first name them.
+    labels: Vec<&'static str>,
+    /// Each state's index into `labels`.
+    of_state: Vec<usize>,
+}
+
+impl Parts {
+    /// The parts of states `symbols`.
+    pub fn of(symbols: &[&'static str]) -> Self {
+        let mut labels: Vec<&'static str> = Vec::new();
+        let of_state = symbols
             .iter()
-            .find(|(_, states)| states.contains(&sym))
-            .map_or(sym, |(name, _)| name);
-        match parts.iter_mut().find(|(n, _)| *n == part) {
-            Some((_, s)) => *s += share,
-            None => parts.push((part, share)),
-        }
+            .map(|&sym| {
+                let part = PARTS
+                    .iter()
+                    .find(|(_, states)| states.contains(&sym))
+                    .map_or(sym, |(name, _)| name);
+                labels.iter().position(|&l| l == part).unwrap_or_else(|| {
+                    labels.push(part);
+                    labels.len() - 1
+                })
+            })
+            .collect();
+        Self { labels, of_state }
     }
-    parts.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let named: Vec<&str> = parts
-        .iter()
-        .enumerate()
-        .filter(|(k, (_, s))| *k == 0 || *s >= NAMED_SHARE)
-        .take(MAX_PARTS)
-        .map(|(_, (n, _))| *n)
-        .collect();
-    named.join(" + ")
+
+    /// The name ([`name`]) of a mode whose states, in the order given to [`Parts::of`], hold
+    /// `shares`.
+    pub fn name(&self, shares: &[f64]) -> String {
+        let mut sums = vec![0.0; self.labels.len()];
+        for (&k, &share) in self.of_state.iter().zip(shares) {
+            sums[k] += share;
+        }
+        // a stable sort of the parts in first-named order: ties as the sort of (part, share)
+        let mut order: Vec<usize> = (0..sums.len()).collect();
+        order.sort_by(|&a, &b| sums[b].total_cmp(&sums[a]));
+        let mut out = String::new();
+        for (k, &p) in order
+            .iter()
+            .enumerate()
+            .filter(|&(k, &p)| k == 0 || sums[p] >= NAMED_SHARE)
+            .take(MAX_PARTS)
+        {
+            if k > 0 {
+                out.push_str(" + ");
+            }
+            out.push_str(self.labels[p]);
+        }
+        out
+    }
 }
 
 /// The families of parts a mode's colour and legend go by (the window's pole map and
@@ -81,6 +120,54 @@ pub fn family(symbol: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The name as it was made before [`Parts`] (the reference of the test below).
+    fn name_before(shares: &[(&'static str, f64)]) -> String {
+        let mut parts: Vec<(&str, f64)> = Vec::new();
+        for &(sym, share) in shares {
+            let part = PARTS
+                .iter()
+                .find(|(_, states)| states.contains(&sym))
+                .map_or(sym, |(name, _)| name);
+            match parts.iter_mut().find(|(n, _)| *n == part) {
+                Some((_, s)) => *s += share,
+                None => parts.push((part, share)),
+            }
+        }
+        parts.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let named: Vec<&str> = parts
+            .iter()
+            .enumerate()
+            .filter(|(k, (_, s))| *k == 0 || *s >= NAMED_SHARE)
+            .take(MAX_PARTS)
+            .map(|(_, (n, _))| *n)
+            .collect();
+        named.join(" + ")
+    }
+
+    #[test]
+    fn parts_name_as_before_ties_included() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+        let syms: Vec<&'static str> = SYMBOLS.iter().copied().chain(["x", "x", "w"]).collect();
+        let parts = Parts::of(&syms);
+        for case in 0..2000 {
+            // coarse shares make ties between parts common
+            let v: Vec<f64> = syms
+                .iter()
+                .map(|_| {
+                    if case % 2 == 0 {
+                        f64::from(rng.random_range(0..4u8)) / 8.0
+                    } else {
+                        rng.random::<f64>()
+                    }
+                })
+                .collect();
+            let pairs: Vec<(&'static str, f64)> = syms.iter().copied().zip(v.clone()).collect();
+            assert_eq!(parts.name(&v), name_before(&pairs));
+            assert_eq!(name(&pairs), name_before(&pairs));
+        }
+    }
 
     #[test]
     fn the_largest_part_names_the_mode() {
