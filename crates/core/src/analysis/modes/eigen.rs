@@ -165,7 +165,7 @@ fn upper_vector(
         };
         if sz == 1 {
             let mut den = Complex64::new(t(i, i), 0.0) - lambda;
-            if den.norm() < smin {
+            if den.l1_norm() < smin {
                 den = Complex64::new(smin, 0.0);
             }
             x[i] = rhs(i) / den;
@@ -189,24 +189,24 @@ fn upper_vector(
 }
 
 /// The 2 × 2 complex system m·y = r by elimination with complete pivoting, pivots below
-/// `smin` raised to it (LAPACK's dlaln2).
+/// `smin` (in |re| + |im|) raised to it (LAPACK's dlaln2).
 fn solve22(m: [[Complex64; 2]; 2], r: [Complex64; 2], smin: f64) -> [Complex64; 2] {
     let mut piv = (0, 0);
     for (i, row) in m.iter().enumerate() {
         for (j, v) in row.iter().enumerate() {
-            if v.norm() > m[piv.0][piv.1].norm() {
+            if v.l1_norm() > m[piv.0][piv.1].l1_norm() {
                 piv = (i, j);
             }
         }
     }
     let (pi, pj) = piv;
-    if m[pi][pj].norm() < smin {
+    if m[pi][pj].l1_norm() < smin {
         return [r[0] / smin, r[1] / smin];
     }
     let (oi, oj) = (1 - pi, 1 - pj);
     let l = m[oi][pj] / m[pi][pj];
     let mut u = m[oi][oj] - l * m[pi][oj];
-    if u.norm() < smin {
+    if u.l1_norm() < smin {
         u = Complex64::new(smin, 0.0);
     }
     let mut y = [Complex64::new(0.0, 0.0); 2];
@@ -266,7 +266,12 @@ fn from_schur(
                     l.iter_mut().zip(col).for_each(|(l, &q)| *l += z[j] * q);
                 }
             }
-            let mut p: Vec<f64> = r.iter().zip(&l).map(|(r, l)| r.norm() * l.norm()).collect();
+            // |r|·|l| by one root (hypot is the slower)
+            let mut p: Vec<f64> = r
+                .iter()
+                .zip(&l)
+                .map(|(r, l)| (r.norm_sqr() * l.norm_sqr()).sqrt())
+                .collect();
             let sum: f64 = p.iter().sum();
             if !(sum > 0.0 && sum.is_finite()) {
                 p = r.iter().map(|v| v.norm_sqr()).collect();
@@ -290,7 +295,7 @@ fn from_schur(
 fn scaled(mut v: Vec<Complex64>) -> Vec<Complex64> {
     let mut big = (0.0, Complex64::new(1.0, 0.0));
     for &e in &v {
-        let m = e.norm();
+        let m = e.norm_sqr();
         if m >= big.0 {
             big = (m, e);
         }
