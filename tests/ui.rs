@@ -535,8 +535,8 @@ fn the_real_time_factor_is_the_achieved_one_under_a_slow_clock() {
     assert!((r - 0.02).abs() < 1e-6, "{r}");
     // the frame rate holds it back, not the simulation: said so, and not as a warning
     assert!(
-        h.query_by_label(
-            "playing at 1/50× (asked 1/20×): the frame rate limits it (4.0 frames/s; a frame moves the run by at most 0.1 s of wall time)"
+        h.query_by_label_contains(
+            "  |  playing at 1/50× (asked 1/20×): the frame rate limits it (4.0 frames/s; a frame moves the run by at most 0.1 s of wall time)  |  "
         )
         .is_some(),
         "the status line shows the achieved factor and what limits it"
