@@ -1182,3 +1182,88 @@ fn a_pause_on_an_event_marks_its_part_on_the_drawing() {
         );
     }
 }
+
+/// Whether segments a–b and c–d cross (touching ends do not count).
+fn segments_cross(a: egui::Pos2, b: egui::Pos2, c: egui::Pos2, d: egui::Pos2) -> bool {
+    let side = |p: egui::Pos2, q: egui::Pos2, r: egui::Pos2| {
+        ((q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x)) as f64
+    };
+    let (d1, d2) = (side(c, d, a), side(c, d, b));
+    let (d3, d4) = (side(a, b, c), side(a, b, d));
+    d1 * d2 < -1e-6 && d3 * d4 < -1e-6
+}
+
+/// Issue 25, item 2: with labels on, at 1280×800 and 1920×1080, in normal and presentation
+/// mode, mid-move with the damper on (every label wanted): every box is inside the view, off
+/// every other box, the gauge, the note and the keys over the view; no two leader lines cross;
+/// and what had no room is counted and said.
+#[test]
+fn labels_never_collide_and_their_leaders_never_cross() {
+    for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+        for present in [false, true] {
+            let core = common::window::core_played("paper_damper.toml");
+            let mut h = Harness::builder()
+                .with_size(size)
+                .with_step_dt(1.0 / 60.0)
+                .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
+            h.run_steps(2);
+            h.state_mut().core.push(Command::SetCursor(0.03));
+            hydropos::app::ui::set_labels_on(&h.ctx, true);
+            if present {
+                let ctx = h.ctx.clone();
+                h.state_mut().set_presenting(&ctx, true);
+            }
+            h.run_steps(4);
+            let what = format!("at {size:?} (presenting: {present})");
+            let view = hydropos::app::ui::view_rect(&h.ctx).unwrap();
+            let out = hydropos::app::ui::laid_out(&h.ctx);
+            let keys = hydropos::app::ui::legend_rects(&h.ctx);
+            assert!(
+                out.boxes.len() >= 6,
+                "only {} boxes {what}",
+                out.boxes.len()
+            );
+            assert_eq!(out.badges.len(), 2, "both valves' badges {what}");
+            let gauge = out.gauge_rect.expect("the gauge");
+            for (i, b) in out.boxes.iter().enumerate() {
+                assert!(
+                    view.contains_rect(*b),
+                    "{b:?} outside the view {view:?} {what}"
+                );
+                for c in &out.boxes[i + 1..] {
+                    assert!(!b.intersects(*c), "{b:?} and {c:?} overlap {what}");
+                }
+                assert!(
+                    !b.intersects(gauge),
+                    "{b:?} under the gauge {gauge:?} {what}"
+                );
+                if let Some(n) = out.note {
+                    assert!(!b.intersects(n), "{b:?} under the note {n:?} {what}");
+                }
+                for k in &keys {
+                    assert!(!b.intersects(*k), "{b:?} over the key {k:?} {what}");
+                }
+            }
+            for k in &keys {
+                assert!(!gauge.intersects(*k), "the gauge over the key {k:?} {what}");
+            }
+            if let Some(n) = out.note {
+                assert!(
+                    view.contains_rect(n),
+                    "the note {n:?} outside {view:?} {what}"
+                );
+                assert!(!n.intersects(gauge), "the note {n:?} over the gauge {what}");
+            }
+            for (i, l) in out.leaders.iter().enumerate() {
+                for m in &out.leaders[i + 1..] {
+                    assert!(
+                        !segments_cross(l.0, l.1, m.0, m.1),
+                        "leaders {l:?} and {m:?} cross {what}"
+                    );
+                }
+            }
+            assert_eq!(out.note.is_some(), out.hidden > 0, "{what}");
+            eprintln!("{what}: {} boxes, {} left out", out.boxes.len(), out.hidden);
+        }
+    }
+}

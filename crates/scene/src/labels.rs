@@ -191,26 +191,57 @@ pub struct Placed {
     pub size: [f64; 2],
 }
 
+/// Which labels go first when a row has no room for all (issue 25: labels ran out of the view
+/// and over each other): the valves' badges and the moving parts, then the passive ones. What
+/// has no room is left out and counted; hovering a part still names it.
+pub const PRIORITY: [Label; 16] = [
+    Label::Valve1,
+    Label::Valve2,
+    Label::Piston,
+    Label::Chamber1,
+    Label::Chamber2,
+    Label::Spool,
+    Label::Sleeve,
+    Label::Accumulator,
+    Label::Conduit1,
+    Label::Conduit2,
+    Label::Throttle1,
+    Label::Throttle2,
+    Label::TravelHole,
+    Label::Slot1,
+    Label::Slot2,
+    Label::Drains,
+];
+
 /// Lays labels out in a row above and a row below the drawing (by which side of the
-/// cylinder's axis the part is on), each row pushed apart so no two boxes overlap, with the
-/// leader line from the box to the anchor. `width_of` gives a box's width for a name;
-/// `axis_y` is the axis's height in the picture; `rows` = [top, bottom] of the rows' boxes.
+/// cylinder's axis the part is on), each row within `x_range` = [left, right], its boxes in
+/// the order of their anchors and pushed apart so no two overlap — so no two leader lines of
+/// a row cross. A row with no room for all keeps the first by [`PRIORITY`]; the rest are
+/// returned as hidden. `width_of` gives a box's width for a label; `axis_y` is the axis's
+/// height in the picture; `rows` = [top, bottom] of the rows' boxes.
 pub fn place(
     anchors: &[(Label, [f64; 2])],
-    view: [f64; 2],
+    x_range: [f64; 2],
     box_h: f64,
     rows: [f64; 2],
     axis_y: f64,
-    width_of: &dyn Fn(&str) -> f64,
-) -> Vec<Placed> {
+    width_of: &dyn Fn(Label) -> f64,
+) -> (Vec<Placed>, Vec<Label>) {
     let gap = 0.25 * box_h;
-    let mut out = Vec::new();
+    let room = x_range[1] - x_range[0];
+    let rank = |l: Label| {
+        PRIORITY
+            .iter()
+            .position(|p| *p == l)
+            .unwrap_or(PRIORITY.len())
+    };
+    let (mut out, mut hidden) = (Vec::new(), Vec::new());
     for above in [true, false] {
         let mut row: Vec<Placed> = anchors
             .iter()
             .filter(|(_, a)| (a[1] <= axis_y) == above)
             .map(|&(label, a)| {
-                let w = width_of(label.name());
+                let w = width_of(label);
                 Placed {
                     label,
                     anchor: a,
@@ -219,31 +250,73 @@ pub fn place(
                 }
             })
             .collect();
+        let width = |row: &[Placed]| {
+            row.iter().map(|p| p.size[0]).sum::<f64>() + gap * row.len().saturating_sub(1) as f64
+        };
+        while width(&row) > room {
+            let Some(last) = (0..row.len()).max_by_key(|&k| rank(row[k].label)) else {
+                break;
+            };
+            hidden.push(row.remove(last).label);
+        }
         row.sort_by(|a, b| a.anchor[0].total_cmp(&b.anchor[0]));
-        spread(&mut row, view[0], gap);
+        spread(&mut row, x_range, gap);
+        untangle(&mut row, x_range, gap);
         out.extend(row);
     }
-    out
+    (out, hidden)
 }
 
-/// Pushes boxes in a row apart (keeping their order) and inside [0, width].
-fn spread(row: &mut [Placed], width: f64, gap: f64) {
-    // Left to right: no overlap; right to left: inside the view; again left to right for a
-    // row wider than the view (then it starts at 0 and may overflow on the right).
-    let mut x = 0.0f64;
+/// Where a placed label's leader leaves its box: the middle of the side towards its anchor.
+pub fn leader_start(p: &Placed) -> [f64; 2] {
+    let x = p.at[0] + 0.5 * p.size[0];
+    if p.anchor[1] < p.at[1] {
+        [x, p.at[1]]
+    } else {
+        [x, p.at[1] + p.size[1]]
+    }
+}
+
+/// Whether segments a–b and c–d cross (touching does not count).
+fn cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let side = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+        (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+    };
+    side(c, d, a) * side(c, d, b) < 0.0 && side(a, b, c) * side(a, b, d) < 0.0
+}
+
+/// Swaps neighbours whose leaders cross (anchors at about the same x but different depths
+/// cross though the boxes keep the anchors' order) and spreads the row again, until none
+/// cross (a bounded number of passes).
+fn untangle(row: &mut [Placed], x_range: [f64; 2], gap: f64) {
+    for _ in 0..row.len() * row.len() {
+        let mut swapped = false;
+        for k in 1..row.len() {
+            let (a, b) = (&row[k - 1], &row[k]);
+            if cross(leader_start(a), a.anchor, leader_start(b), b.anchor) {
+                row.swap(k - 1, k);
+                swapped = true;
+            }
+        }
+        if !swapped {
+            return;
+        }
+        spread(row, x_range, gap);
+    }
+}
+
+/// Pushes boxes in a row apart (keeping their order) and inside `x_range`: left to right no
+/// overlap, then right to left inside the range (the row fits, [`place`] saw to it).
+fn spread(row: &mut [Placed], x_range: [f64; 2], gap: f64) {
+    let mut x = x_range[0];
     for p in row.iter_mut() {
         p.at[0] = p.at[0].max(x);
         x = p.at[0] + p.size[0] + gap;
     }
-    let mut right = width;
+    let mut right = x_range[1];
     for p in row.iter_mut().rev() {
         p.at[0] = p.at[0].min(right - p.size[0]);
         right = p.at[0] - gap;
-    }
-    let mut x = 0.0f64;
-    for p in row.iter_mut() {
-        p.at[0] = p.at[0].max(x);
-        x = p.at[0] + p.size[0] + gap;
     }
 }
 
@@ -284,9 +357,10 @@ mod tests {
         for (_, a) in &anchors {
             assert!((0.0..=view[0]).contains(&a[0]) && (0.0..=view[1]).contains(&a[1]));
         }
-        let placed = place(&anchors, view, 24.0, [8.0, 680.0], axis, &|s| {
-            9.0 * s.len() as f64
+        let (placed, hidden) = place(&anchors, [0.0, view[0]], 24.0, [8.0, 680.0], axis, &|l| {
+            9.0 * l.name().len() as f64
         });
+        assert!(hidden.is_empty(), "{hidden:?}");
         for (i, a) in placed.iter().enumerate() {
             for b in &placed[i + 1..] {
                 let apart = a.at[0] + a.size[0] <= b.at[0]
@@ -294,6 +368,37 @@ mod tests {
                     || a.at[1] != b.at[1];
                 assert!(apart, "{:?} and {:?} overlap", a.label, b.label);
             }
+        }
+    }
+
+    /// A row without room for all keeps the first by priority, inside its range, apart.
+    #[test]
+    fn a_crowded_row_keeps_the_first_labels_inside_and_apart() {
+        let anchors: Vec<(Label, [f64; 2])> = Label::ALL
+            .iter()
+            .enumerate()
+            .map(|(k, &l)| (l, [300.0 + 10.0 * k as f64, 50.0]))
+            .collect();
+        let (placed, hidden) = place(&anchors, [20.0, 620.0], 24.0, [8.0, 680.0], 100.0, &|_| {
+            110.0
+        });
+        assert_eq!(placed.len() + hidden.len(), Label::ALL.len());
+        assert_eq!(
+            placed.len(),
+            4,
+            "four boxes of 110 and three gaps of 6 fit in 600"
+        );
+        for p in &placed {
+            assert!(p.at[0] >= 20.0 && p.at[0] + p.size[0] <= 620.0, "{p:?}");
+            assert!(
+                PRIORITY[..4].contains(&p.label),
+                "{:?} kept before a higher one",
+                p.label
+            );
+        }
+        for w in placed.windows(2) {
+            assert!(w[0].at[0] + w[0].size[0] <= w[1].at[0], "{w:?}");
+            assert!(w[0].anchor[0] <= w[1].anchor[0], "the order of the anchors");
         }
     }
 

@@ -125,6 +125,7 @@ impl HydroUi {
             ui,
             &painter,
             rect,
+            &legend.rects,
             &self.core.run.scene,
             &self.camera,
             &snap,

@@ -33,7 +33,14 @@ pub fn set_labels_on(ctx: &egui::Context, on: bool) {
 pub struct LaidOut {
     pub labels: Vec<(&'static str, Rect)>,
     pub badges: Vec<String>,
+    /// Every box drawn (names and badges), and each one's leader line (box, anchor).
+    pub boxes: Vec<Rect>,
+    pub leaders: Vec<(Pos2, Pos2)>,
     pub gauge: Option<String>,
+    pub gauge_rect: Option<Rect>,
+    /// Labels left out for room, and the note that says so.
+    pub hidden: usize,
+    pub note: Option<Rect>,
     pub hovered: Option<String>,
 }
 
@@ -60,11 +67,13 @@ pub fn toggle_ui(ui: &mut egui::Ui, rect: Rect) {
     set_labels_on(&ctx, on);
 }
 
-/// Draws the labels over the view `rect` for the snapshot `s` seen through `camera`.
+/// Draws the labels over the view `rect` for the snapshot `s` seen through `camera`, clear of
+/// `keys` (the colour bar, the info box, the toggle).
 pub fn labels_ui(
     ui: &egui::Ui,
     painter: &egui::Painter,
     rect: Rect,
+    keys: &[Rect],
     scene: &SceneMeshes,
     camera: &Camera,
     s: &Snapshot,
@@ -108,9 +117,10 @@ pub fn labels_ui(
         );
     }
 
-    // Labels in a row above and below the drawing, with leader lines.
-    // The valves' badges take their place in the rows like the labels, so that the rows'
-    // spreading keeps every box apart (placed on their own they covered their neighbours).
+    // One row of boxes above the drawing and one below it, the valves' badges in the top row
+    // with the parts' names: each row keeps its anchors' order, so no two leaders cross. The
+    // rows keep clear of the keys over the view (the colour bar bounds them at the right, the
+    // info box and the toggle push the top row down); what has no room is left out, said.
     let anchors: Vec<(Label, [f64; 2])> = labels::shown(s)
         .filter_map(|lb| {
             to_screen(labels::anchor(lb, l, s))
@@ -119,7 +129,7 @@ pub fn labels_ui(
         })
         .collect();
     let axis_y = labels::project(camera, view, [0.0, 0.0, 0.0]).map_or(view[1] / 2.0, |p| p[1]);
-    let big = FontId::proportional(size * 1.25);
+    let big = FontId::proportional(size * 1.1);
     let badge_text = |lb: Label| {
         let (open, name) = match lb {
             Label::Valve1 => (s.controls.valve_1, "I"),
@@ -130,47 +140,58 @@ pub fn labels_ui(
             format!("valve {name}: {}", if open { "OPEN" } else { "CLOSED" }),
         )
     };
-    let valve_named = |name: &str| {
-        [Label::Valve1, Label::Valve2]
-            .into_iter()
-            .find(|lb| lb.name() == name)
+    let is_valve = |lb: Label| matches!(lb, Label::Valve1 | Label::Valve2);
+    let width_of = |lb: Label| {
+        let (text, f) = if is_valve(lb) {
+            (badge_text(lb).1, big.clone())
+        } else {
+            (lb.name().to_string(), font.clone())
+        };
+        painter.layout_no_wrap(text, f, colors::LABEL_TEXT).size().x as f64 + 0.8 * size as f64
     };
-    let width_of = |name: &str| match valve_named(name) {
-        Some(lb) => {
-            painter
-                .layout_no_wrap(badge_text(lb).1, big.clone(), colors::LABEL_TEXT)
-                .size()
-                .x as f64
-                + 1.0 * size as f64
-        }
-        None => {
-            painter
-                .layout_no_wrap(name.to_string(), font.clone(), colors::LABEL_TEXT)
-                .size()
-                .x as f64
-                + 0.8 * size as f64
-        }
-    };
-    // Top row below the toggle button; bottom row just below the lowest part under the
-    // axis (inside the view). Neither row reaches under the pressure legend on the right.
+    let bar = keys.iter().max_by(|a, b| a.left().total_cmp(&b.left()));
+    let right = bar.map_or(rect.right(), |b| b.left()) - rect.left() - 8.0;
+    let top = keys
+        .iter()
+        .filter(|k| Some(*k) != bar)
+        .map(|k| k.bottom() - rect.top() + 6.0)
+        .fold(44.0f32, f32::max) as f64;
     let lowest = anchors
         .iter()
         .filter(|(_, a)| a[1] > axis_y)
         .map(|(_, a)| a[1])
         .fold(axis_y, f64::max);
-    let rows = [44.0, (lowest + 0.6 * box_h).min(view[1] - box_h - 4.0)];
-    let row_view = [view[0] - 86.0, view[1]];
-    // The parts' names in the rows; the valves' badges in a row of their own under the top
-    // row (one row of both is wider than the view at 1280×800, and badges placed apart
-    // covered their neighbours), each row spread so that no boxes overlap.
-    let is_valve = |lb: &Label| matches!(lb, Label::Valve1 | Label::Valve2);
-    let (valves, parts): (Vec<_>, Vec<_>) = anchors.iter().partition(|(lb, _)| is_valve(lb));
-    let badge_rows = [rows[0] + 1.35 * box_h, rows[1]];
-    let placed = labels::place(&parts, row_view, box_h, rows, axis_y, &width_of)
-        .into_iter()
-        .chain(labels::place(
-            &valves, row_view, box_h, badge_rows, axis_y, &width_of,
-        ));
+    let rows = [top, (lowest + 0.6 * box_h).min(view[1] - box_h - 4.0)];
+    let (placed, hidden) = labels::place(
+        &anchors,
+        [8.0, right as f64],
+        box_h,
+        rows,
+        axis_y,
+        &width_of,
+    );
+    out.hidden = hidden.len();
+    // the gauge under the top row at the left, drawn before the leaders so they stay seen
+    let gauge_top = rect.top() + (top + box_h) as f32 + 10.0;
+    let (gauge, gauge_rect) = gauge_ui(painter, rect, gauge_top, s, &l.targets, size);
+    out.gauge = Some(gauge);
+    out.gauge_rect = Some(gauge_rect);
+    if !hidden.is_empty() {
+        let note = format!(
+            "{} label{} left out for room: point at a part for its name",
+            hidden.len(),
+            if hidden.len() == 1 { "" } else { "s" }
+        );
+        let g = painter.layout_no_wrap(note, FontId::proportional(size * 0.7), colors::LEGEND_TEXT);
+        // under the gauge, in the corner the drawing leaves free
+        let b = Rect::from_min_size(
+            Pos2::new(gauge_rect.left(), gauge_rect.bottom() + 4.0),
+            g.size() + egui::vec2(8.0, 4.0),
+        );
+        painter.rect_filled(b, 3.0, colors::LABEL_BACKGROUND);
+        painter.galley(b.min + egui::vec2(4.0, 2.0), g, colors::LEGEND_TEXT);
+        out.note = Some(b);
+    }
     for p in placed {
         let b = Rect::from_min_size(
             rect.min + egui::vec2(p.at[0] as f32, p.at[1] as f32),
@@ -190,6 +211,8 @@ pub fn labels_ui(
                 colors::BADGE_CLOSED
             };
             painter.line_segment([from, a], Stroke::new(2.0, fill));
+            out.leaders.push((from, a));
+            out.boxes.push(b);
             painter.rect_filled(b, 5.0, fill);
             painter.text(
                 b.center(),
@@ -202,6 +225,8 @@ pub fn labels_ui(
             continue;
         }
         painter.line_segment([from, a], Stroke::new(2.0, colors::LEADER));
+        out.leaders.push((from, a));
+        out.boxes.push(b);
         painter.circle_filled(a, 3.5, colors::LEADER);
         painter.rect_filled(b, 4.0, colors::LABEL_BACKGROUND);
         painter.text(
@@ -213,8 +238,6 @@ pub fn labels_ui(
         );
         out.labels.push((p.label.name(), b));
     }
-
-    out.gauge = Some(gauge_ui(painter, rect, s, &l.targets, size));
 
     // The part under the pointer: its name and live values.
     if let Some(pointer) = ui.ctx().pointer_hover_pos().filter(|p| rect.contains(*p)) {
@@ -264,17 +287,15 @@ fn gauge_height(size: f32) -> f32 {
 fn gauge_ui(
     painter: &egui::Painter,
     rect: Rect,
+    top: f32,
     s: &Snapshot,
     targets: &[f64; 4],
     size: f32,
-) -> String {
+) -> (String, Rect) {
     let w = (size * 16.0).min(rect.width() * 0.45);
     let h = gauge_height(size);
     // Top left, under the row of labels (the drawing is centred, the corner is free).
-    let b = Rect::from_min_size(
-        Pos2::new(rect.left() + 8.0, rect.top() + 44.0 + size * 1.5 + 12.0),
-        egui::vec2(w, h),
-    );
+    let b = Rect::from_min_size(Pos2::new(rect.left() + 8.0, top), egui::vec2(w, h));
     painter.rect_filled(b, 5.0, colors::LABEL_BACKGROUND);
     let Some(target) = s.target else {
         let text = "z − z_target: no target selected".to_string();
@@ -285,7 +306,7 @@ fn gauge_ui(
             FontId::proportional(size),
             colors::LABEL_TEXT,
         );
-        return text;
+        return (text, b);
     };
     let dz = s.state.z - targets[target.number() as usize - 1];
     let dz_mm = units::MM.from_si(dz);
@@ -328,5 +349,5 @@ fn gauge_ui(
         [Pos2::new(x, y - size * 1.1), Pos2::new(x, y + size * 0.2)],
         Stroke::new(4.0, colors::NEEDLE),
     );
-    text
+    (text, b)
 }
