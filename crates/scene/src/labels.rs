@@ -385,13 +385,13 @@ mod tests {
         assert_eq!(placed.len() + hidden.len(), Label::ALL.len());
         assert_eq!(
             placed.len(),
-            4,
-            "four boxes of 110 and three gaps of 6 fit in 600"
+            5,
+            "five boxes of 110 and four gaps of 6 fit in 600, six do not"
         );
         for p in &placed {
             assert!(p.at[0] >= 20.0 && p.at[0] + p.size[0] <= 620.0, "{p:?}");
             assert!(
-                PRIORITY[..4].contains(&p.label),
+                PRIORITY[..5].contains(&p.label),
                 "{:?} kept before a higher one",
                 p.label
             );
