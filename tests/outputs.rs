@@ -123,9 +123,9 @@ const SPECTROGRAM: &[&str] = &[
 ];
 const BONDGRAPH: &[&str] = &["bondgraph", "--scenario", "s.toml", "--params", "p.toml"];
 
-/// Every output flag of every command (`hydropos --help`, docs/cli.md), but the window's
-/// (`--screenshot`, `--frame-stats`, `--record`: they need a display; the window checks its
-/// outputs with the same plan, crates/app/src/lib.rs).
+/// Every output flag of every command (`hydropos --help`, docs/cli.md); the window's
+/// (`--screenshot`, `--frame-stats`, `--record`) need a display and have their rows in
+/// [`WINDOW_ROWS`], checked under Xvfb.
 const ROWS: &[Row] = &[
     Row {
         cmd: SIM,
@@ -740,4 +740,157 @@ fn a_full_disk_mid_sequence_says_so_and_leaves_no_partial_frame() {
     );
     let left: Vec<_> = std::fs::read_dir(&tiny.0).unwrap().collect();
     assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+/// The window's own output flags, under a virtual display: `--screenshot`, `--frame-stats`
+/// and `--record FILE` follow the one rule as the commands' do (the window checks them with
+/// the same plan before it opens, crates/app/src/lib.rs).
+struct WindowRow {
+    flag: &'static str,
+    name: &'static str,
+    holds: Holds,
+    wrong: &'static str,
+}
+
+const WINDOW_ROWS: &[WindowRow] = &[
+    WindowRow {
+        flag: "--screenshot",
+        name: "shot.png",
+        holds: Holds::Png,
+        wrong: "shot.jpg",
+    },
+    WindowRow {
+        flag: "--frame-stats",
+        name: "frames.csv",
+        holds: Holds::Csv,
+        wrong: "frames.png",
+    },
+    WindowRow {
+        flag: "--record",
+        name: "session.rrd",
+        holds: Holds::Rrd,
+        wrong: "session.csv",
+    },
+];
+
+/// The window on the 2 ms scenario, paused at 1 ms, closed after three frames, with its
+/// output `flag` named `out`, on a virtual display of its own (its home and runtime folders
+/// in a folder of their own, outside `dir`).
+fn window_run(dir: &Path, flag: &str, out: &str, extra: &[&str]) -> Output {
+    static HOME: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
+    let env = HOME.get_or_init(|| tempfile::tempdir().unwrap()).path();
+    let (home, xdg) = (env.join("home"), env.join("xdg"));
+    std::fs::create_dir_all(&home).unwrap();
+    std::fs::create_dir_all(&xdg).unwrap();
+    Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x800x24", BIN])
+        .args([
+            "--scenario",
+            "s.toml",
+            "--params",
+            "p.toml",
+            "--at",
+            "0.001",
+        ])
+        .args(["--quit-after-frames", "3", "--window-size", "1024x700"])
+        .args([flag, out])
+        .args(extra)
+        .current_dir(dir)
+        .env("HOME", &home)
+        .env("XDG_RUNTIME_DIR", &xdg)
+        .env_remove("RERUN")
+        .stdin(Stdio::null())
+        .output()
+        .expect("run xvfb-run")
+}
+
+#[test]
+fn the_window_s_outputs_follow_the_same_rule() {
+    if Command::new("xvfb-run").arg("--help").output().is_err() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "xvfb-run is missing (apt-get install xvfb xauth)"
+        );
+        eprintln!("skipped: no xvfb-run");
+        return;
+    }
+    use std::os::unix::fs::PermissionsExt;
+    let d = workspace();
+    let ro = ReadOnly::new(d.path());
+    let mut failures = Vec::new();
+    for row in WINDOW_ROWS {
+        let label = format!("window {} {}", row.flag, row.name);
+        // an input as output
+        let link = format!("input_{}", row.name);
+        std::fs::hard_link(d.path().join("p.toml"), d.path().join(&link)).unwrap();
+        let before = snapshot(d.path());
+        let o = window_run(d.path(), row.flag, &link, &[]);
+        if let Some(why) = not_refused(&o, &[row.flag, &link, "is the --params file"]) {
+            failures.push(format!("{label} as an input: {why}"));
+        } else if snapshot(d.path()) != before {
+            failures.push(format!("{label} as an input: files changed"));
+        }
+        // an unwritable folder
+        if ro.is_some() {
+            let out = format!("ro/{}", row.name);
+            if let Some(why) = not_refused(
+                &window_run(d.path(), row.flag, &out, &[]),
+                &[row.flag, &out],
+            ) {
+                failures.push(format!("{label} in a read-only folder: {why}"));
+            }
+        }
+        // a name promising another format
+        let wrong = format!("wrong_{}", row.wrong);
+        let o = window_run(d.path(), row.flag, &wrong, &[]);
+        if let Some(why) = not_refused(&o, &[row.flag, &wrong]) {
+            failures.push(format!("{label} as {wrong}: {why}"));
+        } else if d.path().join(&wrong).exists() {
+            failures.push(format!("{label} as {wrong}: the file was made"));
+        }
+        // held by another run: refused at once, nothing changed
+        let path = d.path().join(row.name);
+        std::fs::write(&path, b"the user's file").unwrap();
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600)).unwrap();
+        let before = snapshot(d.path());
+        let claim = hydropos_core::outputs::claim("the other run", &path).unwrap();
+        let started = Instant::now();
+        let o = window_run(d.path(), row.flag, row.name, &[]);
+        let took = started.elapsed();
+        drop(claim);
+        if let Some(why) = not_refused(&o, &[row.flag, "being written by another run"]) {
+            failures.push(format!("{label} claimed: {why}"));
+        } else if took > Duration::from_secs(10) {
+            failures.push(format!("{label} claimed: refused only after {took:?}"));
+        } else if snapshot(d.path()) != before {
+            failures.push(format!("{label} claimed: files changed"));
+        }
+        // refused for another reason: the file as it was; then replaced whole, its mode kept
+        let o = window_run(d.path(), row.flag, row.name, &["--set", "m=-1"]);
+        if let Some(why) = not_refused(&o, &["--set m=-1"]) {
+            failures.push(format!("{label} refused: {why}"));
+        }
+        if std::fs::read(&path).unwrap() != b"the user's file" {
+            failures.push(format!("{label}: a refused run changed the file"));
+        }
+        let o = window_run(d.path(), row.flag, row.name, &[]);
+        if !o.status.success() {
+            failures.push(format!("{label}: failed: {}", stderr(&o)));
+            continue;
+        }
+        if let Some(why) = row.holds.wrong(&path) {
+            failures.push(format!("{label}: {why}"));
+        }
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        if mode != 0o600 {
+            failures.push(format!("{label}: the mode became {mode:o}"));
+        }
+    }
+    drop(ro);
+    assert!(
+        failures.is_empty(),
+        "{} failures of the window's outputs:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
