@@ -94,7 +94,7 @@ fn recording_peak(dir: &std::path::Path, duration: &str) -> (f64, Duration, u64)
             "--scenario",
             "assets/scenarios/tour_all_positions.toml",
         ])
-        .args(["--duration", duration, "--record"])
+        .args(["--duration", duration, "--max-rows", "20000000", "--record"])
         .arg(&rrd)
         .stdout(std::process::Stdio::null())
         .spawn()
