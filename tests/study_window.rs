@@ -97,6 +97,7 @@ fn f_c_study(n: usize) -> Setup {
         n,
         log: false,
         scenario: ScenarioChoice::PaperNoDamper,
+        ..Setup::default()
     }
 }
 
@@ -215,6 +216,7 @@ fn a_refused_value_shows_its_error_and_the_rest_complete() {
             n: 3,
             log: false,
             scenario: ScenarioChoice::PaperNoDamper,
+            ..Setup::default()
         },
     );
     finish(&mut h);
@@ -443,4 +445,84 @@ fn snapshot_of_the_study_panel_with_its_curves() {
         "study_panel",
         &egui_kittest::SnapshotOptions::new().max_failed_pixels(500),
     );
+}
+
+/// Issue 25, item 8: a tolerance study from the panel — the parameter drawn about its value —
+/// shows the share of runs within the limit and the factors' spread exactly as `hydropos
+/// sweep --vary NAME=normal:VALUE:SD --samples N --seed S --spec LIMIT` prints them, and a
+/// histogram of each factor holding every run that ran.
+#[test]
+fn a_tolerance_study_in_the_panel_is_the_sweeps() {
+    use hydropos::app::study::setup::Kind;
+    let mut h = window();
+    run_study(
+        &mut h,
+        Setup {
+            kind: Kind::Tolerance,
+            name: "F_c".into(),
+            sd: "15".into(),
+            runs: 12,
+            seed: 7,
+            spec: "deviation_mm<=1.5".into(),
+            scenario: ScenarioChoice::PaperNoDamper,
+            ..Setup::default()
+        },
+    );
+    finish(&mut h);
+    h.run_steps(2);
+    let out = Process::new(env!("CARGO_BIN_EXE_hydropos"))
+        .args(["sweep", "--scenario"])
+        .arg(root().join("assets/scenarios/paper_no_damper.toml"))
+        .args([
+            "--vary",
+            "F_c=normal:100:15",
+            "--samples",
+            "12",
+            "--seed",
+            "7",
+        ])
+        .args(["--spec", "deviation_mm<=1.5", "--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let printed = String::from_utf8(out.stdout).unwrap();
+    let within = printed
+        .lines()
+        .find(|l| l.starts_with("within deviation_mm<=1.5"))
+        .unwrap_or_else(|| panic!("no share in:\n{printed}"));
+    assert!(
+        h.query_by_label(within).is_some(),
+        "the panel lacks `{within}`; sweep printed:\n{printed}"
+    );
+    // each factor's spread: sweep's mean, sd, min and max to the printed digits
+    let job = h.state().study.job.as_ref().unwrap();
+    let rows: Vec<&hydropos::study::run::Row> = job.rows.iter().flatten().collect();
+    for row in &ROWS {
+        let v = hydropos::app::ui::study_tolerance::values(&rows, row);
+        let Some(sp) = hydropos::app::ui::study_tolerance::spread(&v) else {
+            continue;
+        };
+        assert_eq!(
+            sp.bins.iter().map(|b| b.2).sum::<usize>(),
+            v.len(),
+            "{}",
+            row.field
+        );
+        let line = format!(
+            "{:<22} {:>10.3} {:>10.3} {:>10.3} {:>10.3}",
+            format!("{} [{}]", row.field, row.unit),
+            sp.mean,
+            sp.sd,
+            sp.min,
+            sp.max
+        );
+        assert!(
+            printed.contains(&line),
+            "sweep did not print `{line}`:\n{printed}"
+        );
+    }
 }

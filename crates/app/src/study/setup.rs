@@ -10,6 +10,7 @@ use hydropos_core::model::Params;
 use hydropos_core::scenario::Scenario;
 use hydropos_core::sim::SimConfig;
 use hydropos_core::study::run::{params_with, CaseError, Study};
+use hydropos_core::study::spec::Spec;
 use hydropos_core::study::vary::{Plan, Vary};
 use hydropos_core::study::StudyError;
 use hydropos_core::units::Unit;
@@ -53,9 +54,20 @@ impl ScenarioChoice {
     }
 }
 
+/// What a study does: the factors over a range of the parameter (as `sweep --vary
+/// NAME=LO:HI:N`), or a tolerance study: runs with the parameter drawn about its value (as
+/// `sweep --vary NAME=normal:MEAN:SD --samples N --seed S`), their spread and the share of
+/// runs within a limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Sweep,
+    Tolerance,
+}
+
 /// The form as the user filled it in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setup {
+    pub kind: Kind,
     /// The parameter, as `--set` names it.
     pub name: String,
     /// LO and HI as typed, in [`Setup::unit`].
@@ -64,11 +76,24 @@ pub struct Setup {
     pub n: usize,
     pub log: bool,
     pub scenario: ScenarioChoice,
+    /// A tolerance study's standard deviation as typed, in [`Setup::unit`] (its mean is the
+    /// parameter's value in force), its runs and the seed of its draw.
+    pub sd: String,
+    pub runs: usize,
+    pub seed: u64,
+    /// Limits on the factors, as `sweep --spec` takes them ("deviation_mm<=2"), comma
+    /// separated; the share of runs within each is shown.
+    pub spec: String,
 }
 
 impl Default for Setup {
     fn default() -> Self {
         Self {
+            kind: Kind::Sweep,
+            sd: "10".into(),
+            runs: 50,
+            seed: 1,
+            spec: "deviation_mm<=2".into(),
             name: "F_c".into(),
             lo: "50".into(),
             hi: "150".into(),
@@ -124,6 +149,8 @@ impl Setup {
         let (lo, hi) = (lo.min(hi), lo.max(hi));
         self.lo = fmt_display(lo);
         self.hi = fmt_display(hi);
+        // a tenth of the value (1 display unit at a value of 0)
+        self.sd = fmt_display(if v == 0.0 { 1.0 } else { 0.1 * v.abs() });
     }
 
     /// The form of a `--vary NAME=LO:HI:N[:log]` argument (SI, as `hydropos sweep` takes it;
@@ -153,6 +180,7 @@ impl Setup {
             log: v.log,
             name: v.name,
             scenario: ScenarioChoice::PaperNoDamper,
+            ..Self::default()
         })
     }
 
@@ -224,12 +252,66 @@ impl Setup {
         ))
     }
 
+    /// The `--vary` argument of this tolerance study (SI), e.g. `F_c=normal:100:10`: the
+    /// parameter's value in `base` as the mean.
+    pub fn tolerance_arg(&self, base: &Params) -> Result<String, String> {
+        let u = self.unit();
+        let mean = match (spec_of(&self.name), base.scalar(&self.name)) {
+            (Some(_), Some(v)) => v,
+            _ => {
+                return Err(format!(
+                    "parameter: `{}` is not one the panel can vary; choose one of {}",
+                    self.name,
+                    names().join(", ")
+                ))
+            }
+        };
+        let sd: f64 = self.sd.trim().parse().map_err(|_| {
+            format!(
+                "SD: `{}` is not a number (give the standard deviation of {} in {})",
+                self.sd.trim(),
+                self.name,
+                u.symbol
+            )
+        })?;
+        if !(sd.is_finite() && sd > 0.0) {
+            return Err(format!(
+                "SD = {} {}: it must be > 0",
+                self.sd.trim(),
+                u.symbol
+            ));
+        }
+        if !(2..=MAX_N).contains(&self.runs) {
+            return Err(format!(
+                "runs = {} must be in 2 ..= {MAX_N} (for more runs use `hydropos sweep --samples`)",
+                self.runs
+            ));
+        }
+        Ok(format!("{}=normal:{mean}:{}", self.name, u.to_si(sd)))
+    }
+
+    /// The limits of [`Setup::spec`], or which one is wrong.
+    pub fn specs(&self) -> Result<Vec<Spec>, String> {
+        self.spec
+            .split(',')
+            .map(str::trim)
+            .filter(|t| !t.is_empty())
+            .map(|t| Spec::parse(t).map_err(|e| format!("limit: {}", arg_message(e))))
+            .collect()
+    }
+
     /// The study this form asks for, with `base` for every other parameter; `current` is the
     /// scenario the window's history was started from, if any (also after it has ended).
     pub fn build(&self, base: &Params, current: Option<&Scenario>) -> Result<Study, String> {
-        let arg = self.vary_arg(base)?;
+        let (arg, samples) = match self.kind {
+            Kind::Sweep => (self.vary_arg(base)?, None),
+            Kind::Tolerance => {
+                self.specs()?;
+                (self.tolerance_arg(base)?, Some(self.runs))
+            }
+        };
         let vary = Vary::parse(&arg).map_err(arg_message)?;
-        let plan = Plan::new(&[vary], None, 0).map_err(arg_message)?;
+        let plan = Plan::new(&[vary], samples, self.seed).map_err(arg_message)?;
         let scenario = match (self.scenario.file(), current) {
             (Some(f), _) => hydropos_core::scenario::builtin(f)
                 .ok_or_else(|| format!("scenario: the shipped `{f}` is missing"))?,
@@ -308,6 +390,34 @@ mod tests {
         assert!(e.starts_with("scenario: no scenario was played"), "{e}");
         let e = with(&|s| s.name = "nope".into());
         assert!(e.starts_with("parameter: `nope`"), "{e}");
+    }
+
+    /// A tolerance study is `sweep --vary NAME=normal:VALUE:SD --samples N --seed S`: the same
+    /// plan, value for value; bad fields are refused by name.
+    #[test]
+    fn a_tolerance_study_is_the_sweeps_random_plan() {
+        let p = paper();
+        let s = Setup {
+            kind: Kind::Tolerance,
+            sd: "10".into(),
+            runs: 20,
+            seed: 7,
+            ..Setup::default()
+        };
+        let st = s.build(&p, None).unwrap();
+        let cli = Plan::new(&[Vary::parse("F_c=normal:100:10").unwrap()], Some(20), 7).unwrap();
+        assert_eq!(st.plan.points, cli.points);
+        assert_eq!(s.specs().unwrap().len(), 1);
+        let with = |f: &dyn Fn(&mut Setup)| {
+            let mut t = s.clone();
+            f(&mut t);
+            t.build(&p, None).unwrap_err()
+        };
+        assert!(with(&|t| t.sd = "x".into()).starts_with("SD: `x` is not a number"));
+        assert!(with(&|t| t.sd = "-1".into()).starts_with("SD = -1 N: it must be > 0"));
+        assert!(with(&|t| t.runs = 1).starts_with("runs = 1"));
+        let e = with(&|t| t.spec = "nonsense<=2".into());
+        assert!(e.starts_with("limit: "), "{e}");
     }
 
     #[test]

@@ -32,6 +32,7 @@ mod params_panel;
 mod side_panel;
 // The Study panel (issue 12).
 pub mod study_panel;
+pub mod study_tolerance;
 mod timeline;
 mod toolbar;
 mod view3d;

@@ -14,7 +14,7 @@ use super::HydroUi;
 use crate::core::Notice;
 use crate::study::job::{threads, Job, Wake};
 use crate::study::pin::PinJob;
-use crate::study::setup::{fmt_display, unit_of, ScenarioChoice, Setup, MAX_N};
+use crate::study::setup::{fmt_display, unit_of, Kind, ScenarioChoice, Setup, MAX_N};
 use hydropos_core::analysis::paper::{FactorRow, PAPER_DAMPER, PAPER_NO_DAMPER, ROWS};
 use hydropos_core::analysis::quality::QualityFactors;
 use hydropos_core::study::run::{CaseError, Row};
@@ -44,6 +44,8 @@ pub struct StudyPanel {
     pub plot_frames: Vec<egui::Rect>,
     /// The names of the paper's two scenarios (their factors are marked).
     paper_names: [String; 2],
+    /// The limits of the tolerance study running or last run.
+    pub specs: Vec<hydropos_core::study::spec::Spec>,
 }
 
 impl Default for StudyPanel {
@@ -62,6 +64,7 @@ impl Default for StudyPanel {
                 paper_name(ScenarioChoice::PaperNoDamper),
                 paper_name(ScenarioChoice::PaperDamper),
             ],
+            specs: Vec::new(),
         }
     }
 }
@@ -167,6 +170,7 @@ impl HydroUi {
         match self.study.setup.build(self.core.params(), current.as_ref()) {
             Ok(study) => {
                 self.study.message = None;
+                self.study.specs = self.study.setup.specs().unwrap_or_default();
                 self.study.job = Some(Job::start(study, self.study.threads, wake));
             }
             Err(e) => {
@@ -264,6 +268,11 @@ impl HydroUi {
         let mut run = false;
         ui.horizontal_wrapped(|ui| {
             let s = &mut self.study.setup;
+            ui.selectable_value(&mut s.kind, Kind::Sweep, "Sweep")
+                .on_hover_text("the factors over a range of one parameter (sweep --vary NAME=LO:HI:N)");
+            ui.selectable_value(&mut s.kind, Kind::Tolerance, "Tolerance study")
+                .on_hover_text("runs with the parameter drawn about its value: the factors' spread and the share within a limit (sweep --samples)");
+            ui.separator();
             ui.label("vary");
             egui::ComboBox::new("study parameter", "")
                 .selected_text(&s.name)
@@ -282,6 +291,24 @@ impl HydroUi {
                     }
                 });
             let unit = s.unit().symbol;
+            if s.kind == Kind::Tolerance {
+                let value = params
+                    .scalar(&s.name)
+                    .map_or("?".to_string(), |v| fmt_display(s.unit().from_si(v)));
+                ui.label(format!("normal about {value} {unit}, SD"));
+                ui.add(egui::TextEdit::singleline(&mut s.sd).desired_width(60.0))
+                    .on_hover_text(format!("the standard deviation [{unit}]"));
+                ui.label(unit);
+                ui.label("runs");
+                ui.add(egui::DragValue::new(&mut s.runs).range(2..=MAX_N));
+                ui.label("seed");
+                ui.add(egui::DragValue::new(&mut s.seed))
+                    .on_hover_text("the same seed draws the same values");
+                ui.label("limit");
+                ui.add(egui::TextEdit::singleline(&mut s.spec).desired_width(130.0))
+                    .on_hover_text("e.g. deviation_mm<=2, overshoot_pct<=5 (comma separated; as sweep --spec)");
+                return;
+            }
             ui.label("from");
             ui.add(egui::TextEdit::singleline(&mut s.lo).desired_width(70.0))
                 .on_hover_text(format!("LO [{unit}]"));
@@ -382,6 +409,13 @@ impl HydroUi {
         );
         if let Some(e) = &job.error {
             ui.colored_label(colors::ERROR, e);
+        }
+        if matches!(
+            job.study.plan.kind,
+            hydropos_core::study::vary::PlanKind::Random { .. }
+        ) {
+            super::study_tolerance::tolerance_results(ui, job, &self.study.specs);
+            return;
         }
         let name = job.study.plan.names.first().cloned().unwrap_or_default();
         ui.horizontal_wrapped(|ui| {
