@@ -27,6 +27,53 @@ pub struct Marker {
     pub text: String,
 }
 
+/// An event's word beside its tick on the plots (where there is room for it).
+pub fn tick_word(k: hydropos_core::run::EventKind) -> &'static str {
+    use hydropos_core::run::EventKind::*;
+    match k {
+        Valve1 => "valve I",
+        Valve2 => "valve II",
+        Sleeve => "sleeve",
+        Damper => "damper",
+        MoveStart => "move",
+        MoveEnd => "end",
+        Slip => "slip",
+        Turn => "turn",
+        Stick => "stick",
+        HoleCovered => "covered",
+        HoleUncovered => "uncovered",
+        BypassOpen => "bypass",
+        BypassClosed => "bypass shut",
+        SpoolStop => "spool stop",
+    }
+}
+
+/// The type size of the ticks' words [points], and the room a word takes (a proportional
+/// font's mean advance is about 0.55 of its size, a space either side).
+const TICK_WORD_SIZE: f32 = 12.0;
+fn word_width(w: &str) -> f32 {
+    (w.chars().count() as f32 + 2.0) * 0.55 * TICK_WORD_SIZE
+}
+
+/// Which ticks at screen x `xs` (in time order) get their word, right of the tick: each
+/// whose word clears the word before it, the next tick and the pane's right edge `right`.
+pub fn words_with_room(xs: &[f32], words: &[&str], right: f32) -> Vec<bool> {
+    let mut free = f32::NEG_INFINITY;
+    xs.iter()
+        .zip(words)
+        .enumerate()
+        .map(|(i, (&x, w))| {
+            let end = x + word_width(w);
+            let next = xs.get(i + 1).copied().unwrap_or(f32::INFINITY);
+            let fits = x >= free && end <= right && next >= end;
+            if fits {
+                free = end;
+            }
+            fits
+        })
+        .collect()
+}
+
 /// The ticks every pane draws over `[a, b]`: one per event of the run, in time order.
 pub fn event_markers(events: &[hydropos_core::run::ModelEvent], a: f64, b: f64) -> Vec<Marker> {
     events
@@ -155,18 +202,38 @@ impl Overlay<'_> {
             .pointer_coordinate()
             .filter(|_| pui.response().hovered());
         let mut hovered = None;
-        for e in event_markers(self.events, a, b) {
+        let markers = event_markers(self.events, a, b);
+        let xs: Vec<f32> = markers
+            .iter()
+            .map(|e| pui.screen_from_plot(PlotPoint::new(e.t, y0)).x)
+            .collect();
+        let words: Vec<&str> = markers.iter().map(|e| tick_word(e.kind)).collect();
+        let right = pui.screen_from_plot(PlotPoint::new(b, y0)).x;
+        let room = words_with_room(&xs, &words, right);
+        for ((e, word), labelled) in markers.iter().zip(&words).zip(room) {
             pui.line(
                 Line::new("", PlotPoints::from(vec![[e.t, y0], [e.t, y0 + tick]]))
                     .color(e.color)
                     .width(2.0)
                     .allow_hover(false),
             );
+            if labelled {
+                pui.text(
+                    egui_plot::Text::new(
+                        "",
+                        PlotPoint::new(e.t, y0 + tick),
+                        egui::RichText::new(format!(" {word}")).size(TICK_WORD_SIZE),
+                    )
+                    .color(e.color)
+                    .anchor(egui::Align2::LEFT_TOP)
+                    .allow_hover(false),
+                );
+            }
             if let Some(p) = pointer {
                 let at = pui.screen_from_plot(PlotPoint::new(e.t, p.y));
                 let here = pui.screen_from_plot(p);
                 if (at.x - here.x).abs() <= HOVER_PX {
-                    hovered = Some(e.text);
+                    hovered = Some(e.text.clone());
                 }
             }
         }
@@ -178,5 +245,21 @@ impl Overlay<'_> {
         if let Some(text) = &r.hovered {
             resp.clone().on_hover_text_at_pointer(text);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tick gets its word where the word clears the one before it and the pane's edge; a
+    /// burst of ticks gets one word.
+    #[test]
+    fn tick_words_where_there_is_room() {
+        let w = ["stick"; 5];
+        // a burst 5 px apart: only its last tick has room; the last runs off the right edge
+        let room = words_with_room(&[0.0, 5.0, 200.0, 205.0, 395.0], &w, 400.0);
+        assert_eq!(room, vec![false, true, false, true, false]);
+        assert!(word_width("stick") < 200.0);
     }
 }
