@@ -87,6 +87,8 @@ fn long_recording_memory(path: &std::path::Path) {
 fn recording_peak(dir: &std::path::Path, duration: &str) -> (f64, Duration, u64) {
     let rrd = dir.join(format!("long_{duration}.rrd"));
     let start = Instant::now();
+    // reaped by `wait4` below, for its resource usage (std's wait does not give it)
+    #[allow(clippy::zombie_processes)]
     let child = Command::new(env!("CARGO_BIN_EXE_hydropos"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .args([

@@ -48,7 +48,7 @@ pub fn marks(ctx: &egui::Context) -> Vec<Mark> {
         .unwrap_or_default()
 }
 
-/// The events to mark at time `t` \[s\]: the newest [`MOST`] in `(t − span, t]`, oldest first.
+/// The events to mark at time `t` \[s\]: the newest three in `(t − span, t]`, oldest first.
 pub fn due<'a>(events: &[&'a ModelEvent], t: f64, span: f64) -> Vec<&'a ModelEvent> {
     let mut due: Vec<&ModelEvent> = events
         .iter()
