@@ -502,8 +502,8 @@ fn a_tolerance_study_in_the_panel_is_the_sweeps() {
     let job = h.state().study.job.as_ref().unwrap();
     let rows: Vec<&hydropos::study::run::Row> = job.rows.iter().flatten().collect();
     for row in &ROWS {
-        let v = hydropos::app::ui::study_tolerance::values(&rows, row);
-        let Some(sp) = hydropos::app::ui::study_tolerance::spread(&v) else {
+        let v = hydropos::study::spread::values(&rows, row);
+        let Some(sp) = hydropos::study::spread::spread(&v) else {
             continue;
         };
         assert_eq!(

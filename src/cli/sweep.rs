@@ -16,6 +16,7 @@ use hydropos_core::model::Params;
 use hydropos_core::outputs::{self, Kept};
 use hydropos_core::study::run::{run_study, CaseError, Row, Study, NOT_RUN};
 use hydropos_core::study::spec::{shares, Share, Spec};
+use hydropos_core::study::spread;
 use hydropos_core::study::vary::{unit_of, Plan, PlanKind, Vary};
 use hydropos_figures::study::{check_plottable, fmt_value, write_study_figure, Marks};
 
@@ -387,34 +388,18 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
                 "{:<22} {:>10} {:>10} {:>10} {:>10}\n",
                 "factor", "mean", "sd", "min", "max"
             ));
+            let ran: Vec<&Row> = rows.iter().collect();
             for row in &ROWS {
-                let (f, unit) = (row.field, row.unit);
-                let v: Vec<f64> = rows
-                    .iter()
-                    .filter_map(|r| r.outcome.as_ref().ok())
-                    .filter_map(|m| m.first())
-                    .filter_map(|m| m.factor(row))
-                    .filter(|v| v.is_finite())
-                    .collect();
-                if v.is_empty() {
+                let Some(sp) = spread::spread(&spread::values(&ran, row)) else {
                     continue;
-                }
-                let mean = v.iter().sum::<f64>() / v.len() as f64;
-                let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
-                    / (v.len().max(2) - 1) as f64)
-                    .sqrt();
-                let (lo, hi) = v
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                        (a.min(x), b.max(x))
-                    });
+                };
                 out.push_str(&format!(
                     "{:<22} {:>10.3} {:>10.3} {:>10.3} {:>10.3}\n",
-                    format!("{f} [{unit}]"),
-                    mean,
-                    sd,
-                    lo,
-                    hi
+                    format!("{} [{}]", row.field, row.unit),
+                    sp.mean,
+                    sp.sd,
+                    sp.min,
+                    sp.max
                 ));
             }
             for r in &failed {
@@ -439,18 +424,8 @@ fn text(study: &Study, rows: &[Row], shares: &[Share]) -> String {
     if !shares.is_empty() {
         out.push('\n');
         for s in shares {
-            out.push_str(&format!(
-                "within {}: {} of {} runs ({:.1} %){}\n",
-                s.spec,
-                s.within,
-                s.runs,
-                100.0 * s.share,
-                if s.failed > 0 {
-                    format!("; the {} failed runs count as outside", s.failed)
-                } else {
-                    String::new()
-                }
-            ));
+            out.push_str(&s.line());
+            out.push('\n');
         }
     }
     out

@@ -6,6 +6,7 @@
 //!   which runs a plan on every core and reports each finished run through a callback (a
 //!   progress bar, or a panel filling in its curves);
 //! - [`spec`]: limits on the quality factors and the share of runs within them;
+//! - [`spread`]: a tolerance study's spread of each factor (mean, sd, range, histogram);
 //! - [`fit`]: Levenberg–Marquardt on the trajectory error, with ±1σ;
 //!
 //! A study's PNG figures (factor curves, heat maps, histograms) are drawn by the figures
@@ -18,6 +19,7 @@
 pub mod fit;
 pub mod run;
 pub mod spec;
+pub mod spread;
 pub mod vary;
 
 /// A study that cannot start.

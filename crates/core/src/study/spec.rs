@@ -117,6 +117,25 @@ pub struct Share {
     pub share: f64,
 }
 
+impl Share {
+    /// The share in words, as `sweep` prints it and the Study panel shows it:
+    /// "within deviation_mm<=2: 45 of 50 runs (90.0 %)".
+    pub fn line(&self) -> String {
+        format!(
+            "within {}: {} of {} runs ({:.1} %){}",
+            self.spec,
+            self.within,
+            self.runs,
+            100.0 * self.share,
+            if self.failed > 0 {
+                format!("; the {} failed runs count as outside", self.failed)
+            } else {
+                String::new()
+            }
+        )
+    }
+}
+
 /// The share of runs within each limit, and within all of them (the last entry, when there
 /// is more than one limit).
 pub fn shares(specs: &[Spec], rows: &[Row]) -> Vec<Share> {
