@@ -1267,3 +1267,42 @@ fn labels_never_collide_and_their_leaders_never_cross() {
         }
     }
 }
+
+/// Issue 25, item 1: the event list, the Study panel and the Measurement window first open
+/// over the plots at the right, clear of the middle of the 3D view, at both sizes.
+#[test]
+fn pop_up_windows_open_clear_of_the_cutaway_s_middle() {
+    for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+        for which in 0..3 {
+            let mut h = first_start(size);
+            let view = hydropos::app::ui::view_rect(&h.ctx).unwrap();
+            let title = match which {
+                0 => {
+                    h.state_mut().show_events = true;
+                    "Events — the model's events (click: show that instant)"
+                }
+                1 => {
+                    h.state_mut().study.open = true;
+                    "Study (S)"
+                }
+                _ => {
+                    h.state_mut().measured.open = true;
+                    "Measurement"
+                }
+            };
+            h.run_steps(3);
+            // the window's title bar (the highest of the nodes so named: the Study button
+            // under the plots has the title's name too): the window starts right of the
+            // view's middle
+            let r = h
+                .get_all_by_label(title)
+                .map(|n| n.rect())
+                .min_by(|a, b| a.top().total_cmp(&b.top()))
+                .unwrap();
+            assert!(
+                r.left() > view.center().x,
+                "{title} opens at {r:?}, over the middle of the 3D view {view:?} at {size:?}"
+            );
+        }
+    }
+}

@@ -164,7 +164,7 @@ impl HydroUi {
         let mut open = true;
         egui::Window::new("Measurement")
             .open(&mut open)
-            .default_pos([320.0, 90.0])
+            .default_pos(super::popup_pos(ctx, 520.0))
             .default_width(520.0)
             .show(ctx, |ui| self.measured_ui(ui));
         self.measured.open = open;

@@ -65,6 +65,18 @@ pub const CONTROLS_WIDTH: f32 = 220.0;
 const TOOLBAR_RECT_ID: &str = "hydropos.toolbar.rect";
 
 /// Where the last frame drew the toolbar (with the status line) \[points\].
+/// Where a pop-up window `width` wide first opens: at the window's right edge under the
+/// toolbar, over the plots, so that it hides the cutaway's middle the least (issue 25: the
+/// event list and the Study and Measurement windows opened over the drawing). It can be
+/// dragged anywhere; egui remembers where.
+pub fn popup_pos(ctx: &egui::Context, width: f32) -> egui::Pos2 {
+    let screen = ctx.content_rect();
+    egui::pos2(
+        (screen.right() - width - 16.0).max(screen.left()),
+        screen.top() + 80.0,
+    )
+}
+
 pub fn toolbar_rect(ctx: &egui::Context) -> Option<egui::Rect> {
     ctx.data(|d| d.get_temp(egui::Id::unique(TOOLBAR_RECT_ID)))
 }

@@ -251,8 +251,8 @@ impl HydroUi {
         let mut open = true;
         egui::Window::new("Study (S)")
             .open(&mut open)
-            .default_pos([310.0, 70.0])
-            .default_size([660.0, 640.0])
+            .default_pos(super::popup_pos(ctx, 640.0))
+            .default_size([640.0, 640.0])
             .resizable(true)
             .show(ctx, |ui| {
                 self.study_form_ui(ui);

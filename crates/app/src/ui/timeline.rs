@@ -170,9 +170,8 @@ impl HydroUi {
         egui::Window::new("Events — the model's events (click: show that instant)")
             .open(&mut open)
             .default_size([520.0, 300.0])
-            // below the toolbar, right of the controls: over the 3D view's corner, not the
-            // toolbar or the panels
-            .default_pos([270.0, 80.0])
+            // at the right, over the plots, clear of the cutaway's middle (issue 25)
+            .default_pos(super::popup_pos(ctx, 520.0))
             .show(ctx, |ui| {
                 let shown = self.core.shown_time();
                 let n = self.core.run.log.events.len();
