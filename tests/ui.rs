@@ -1263,6 +1263,15 @@ fn labels_never_collide_and_their_leaders_never_cross() {
                 }
             }
             assert_eq!(out.note.is_some(), out.hidden > 0, "{what}");
+            assert_eq!(out.targets.len(), 4, "the four targets' marks {what}");
+            for (i, a) in out.targets.iter().enumerate() {
+                for b in &out.targets[i + 1..] {
+                    assert!(
+                        !a.intersects(*b),
+                        "target marks {a:?} and {b:?} touch {what}"
+                    );
+                }
+            }
             eprintln!("{what}: {} boxes, {} left out", out.boxes.len(), out.hidden);
         }
     }

@@ -38,6 +38,8 @@ pub struct LaidOut {
     pub leaders: Vec<(Pos2, Pos2)>,
     pub gauge: Option<String>,
     pub gauge_rect: Option<Rect>,
+    /// The targets' marks (their discs).
+    pub targets: Vec<Rect>,
     /// Labels left out for room, and the note that says so.
     pub hidden: usize,
     pub note: Option<Rect>,
@@ -94,20 +96,37 @@ pub fn labels_ui(
     let font = FontId::proportional(size);
     let box_h = (size * 1.5) as f64;
 
-    // Targets 1–4 along the stroke, the active one highlighted.
-    for (k, _) in l.targets.iter().enumerate() {
-        let Some(p) = to_screen(labels::target_mark(l, k)) else {
-            continue;
-        };
-        let active = s.target.map(|t| t.number() as usize) == Some(k + 1);
-        let (c, r) = if active {
-            (colors::TARGET_ACTIVE, size * 0.75)
+    // Targets 1–4 along the stroke, the active one highlighted; a mark that would touch its
+    // neighbour along the stroke stands higher on a longer stem (targets 3 and 4 are 10 mm
+    // apart: their discs overlapped).
+    let mut marks: Vec<(usize, Pos2, bool, f32)> = (0..l.targets.len())
+        .filter_map(|k| {
+            let p = to_screen(labels::target_mark(l, k))?;
+            let active = s.target.map(|t| t.number() as usize) == Some(k + 1);
+            let r = if active { size * 0.75 } else { size * 0.55 };
+            Some((k, p, active, r))
+        })
+        .collect();
+    marks.sort_by(|a, b| a.1.x.total_cmp(&b.1.x));
+    let mut raised = vec![0.0f32; marks.len()];
+    for i in 1..marks.len() {
+        let (a, b) = (&marks[i - 1], &marks[i]);
+        if b.1.x - a.1.x < a.3 + b.3 + 2.0 && raised[i - 1] == 0.0 {
+            // b's disc centre a clear gap above a's (the centres stand 2.2 r over the stroke)
+            raised[i] = 2.2 * (a.3 - b.3) + a.3 + b.3 + 4.0;
+        }
+    }
+    for ((k, p, active, r), up) in marks.into_iter().zip(raised) {
+        let c = if active {
+            colors::TARGET_ACTIVE
         } else {
-            (colors::TARGET_MARK, size * 0.55)
+            colors::TARGET_MARK
         };
-        painter.line_segment([p, p - egui::vec2(0.0, r * 1.2)], Stroke::new(3.0, c));
-        let centre = p - egui::vec2(0.0, r * 2.2);
+        painter.line_segment([p, p - egui::vec2(0.0, r * 1.2 + up)], Stroke::new(3.0, c));
+        let centre = p - egui::vec2(0.0, r * 2.2 + up);
         painter.circle_filled(centre, r, c);
+        out.targets
+            .push(Rect::from_center_size(centre, egui::Vec2::splat(2.0 * r)));
         painter.text(
             centre,
             Align2::CENTER_CENTER,
