@@ -59,10 +59,23 @@ impl ModesLog {
         self.along.points().len().saturating_sub(self.logged)
     }
 
-    /// Logs the points found since the last call, and keeps only the last.
+    /// Logs the points found since the last call as one column per track and series (one
+    /// row each through Rerun's batcher was most of a long batch's writing), and keeps only
+    /// the last point.
     pub(super) fn log_new(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
+        // entity → (times, values), in the order the tracks first appear
+        let mut columns: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+        let mut push = |entity: String, t: f64, v: f64| match columns
+            .iter_mut()
+            .find(|(e, _, _)| *e == entity)
+        {
+            Some((_, ts, vs)) => {
+                ts.push(t);
+                vs.push(v);
+            }
+            None => columns.push((entity, vec![t], vec![v])),
+        };
         for p in &self.along.points()[self.logged..] {
-            rec.set_duration_secs(TIMELINE, p.at.t);
             for (m, &id) in p.at.modes.iter().zip(&p.tracks) {
                 if m.freq_hz <= 0.0 {
                     continue;
@@ -71,9 +84,17 @@ impl ModesLog {
                     let fam = naming::FAMILIES[m.dominant().map_or(1, naming::family)];
                     format!("{}_{id}", fam.replace(' ', "_"))
                 });
-                rec.log(format!("{FREQ}/{name}"), &rerun::Scalars::single(m.freq_hz))?;
-                rec.log(format!("{ZETA}/{name}"), &rerun::Scalars::single(m.zeta))?;
+                push(format!("{FREQ}/{name}"), p.at.t, m.freq_hz);
+                push(format!("{ZETA}/{name}"), p.at.t, m.zeta);
             }
+        }
+        for (entity, ts, vs) in columns {
+            let cols = rerun::Scalars::new(vs).columns_of_unit_batches()?;
+            rec.send_columns(
+                entity.as_str(),
+                [rerun::TimeColumn::new_duration_secs(TIMELINE, ts)],
+                cols,
+            )?;
         }
         // what is logged is let go: the recorder's memory stays bounded (issue 23)
         self.along.forget_logged();

@@ -119,6 +119,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
     // grow the file and the footer's index, which is held in memory to the end.
     rec.set_log_time_enabled(false);
     let mut w = Worker::new(rec, file, scene, status, failed, &params);
+    w.cutoff = cutoff.clone();
     // The documents and the scene go first (while the run starts), flushed at
     // once so that even a run killed early leaves them.
     let r = (|| -> Result<(), LogError> {
@@ -158,6 +159,9 @@ struct Worker {
     scene: scene::SceneLog,
     /// The modes along the run (issue 22).
     modes: super::modes::ModesLog,
+    /// After this moment (an interrupt) nothing more is written, not even the rest of the
+    /// batch being written: a long batch must not hold up the run's stop.
+    cutoff: Arc<Mutex<Option<Instant>>>,
 }
 
 impl Worker {
@@ -180,6 +184,7 @@ impl Worker {
             t_safe: None,
             scene: scene::SceneLog::new(scene),
             modes: super::modes::ModesLog::new(params),
+            cutoff: Arc::new(Mutex::new(None)),
         }
     }
 
@@ -257,6 +262,15 @@ impl Worker {
                 s.t_safe = self.t_safe;
             }
         }
+    }
+
+    /// Whether an interrupt's deadline has passed.
+    fn cut(&self) -> bool {
+        self.cutoff
+            .lock()
+            .ok()
+            .and_then(|c| *c)
+            .is_some_and(|c| Instant::now() >= c)
     }
 
     /// Waits for Rerun to encode what was sent; the file's own error says more than the
@@ -380,9 +394,13 @@ impl Worker {
                 params.next();
             }
             self.modes.sample(s);
-            // logged as they come, so a long batch does not hold its modes
-            if self.modes.unlogged() >= 64 {
+            // logged as they come, so a long batch does not hold its modes; an interrupt
+            // stops the batch here too
+            if self.modes.unlogged() >= 256 {
                 self.modes.log_new(&self.rec)?;
+                if self.cut() {
+                    return Ok(());
+                }
             }
         }
         for &(_, t) in branches {
@@ -405,8 +423,15 @@ impl Worker {
                 // one series at a time through Rerun's unbounded queue: the batch is never
                 // held twice over, as columns waiting to be encoded
                 self.drain()?;
+                if self.cut() {
+                    // the batch is left part written; `t_safe` stays at the last whole one
+                    return Ok(());
+                }
             }
             self.write_controls(&b.samples)?;
+        }
+        if self.cut() {
+            return Ok(());
         }
         // The scene up to each parameter change with the meshes before it, then the new ones.
         let mut rest = &b.samples[..];
