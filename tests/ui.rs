@@ -776,7 +776,10 @@ fn labels_name_the_parts_and_follow_the_controls() {
     assert!(hydropos::app::ui::labels_on(&h.ctx));
     let out = hydropos::app::ui::laid_out(&h.ctx);
     let names: Vec<&str> = out.labels.iter().map(|l| l.0).collect();
-    for part in [
+    // every part (the damper's are not shown while it is off) is named, or counted among
+    // those left out for room and said so (issue 25: the rows ran out of the view), the
+    // most important first
+    let parts = [
         "chamber 1",
         "chamber 2",
         "piston",
@@ -789,7 +792,15 @@ fn labels_name_the_parts_and_follow_the_controls() {
         "throttle 2",
         "conduit 1",
         "conduit 2",
-    ] {
+    ];
+    assert_eq!(
+        names.len() + out.hidden,
+        parts.len(),
+        "{names:?} and {} left out",
+        out.hidden
+    );
+    assert_eq!(out.note.is_some(), out.hidden > 0);
+    for part in ["chamber 1", "piston"] {
         assert!(names.contains(&part), "{part} is not labelled: {names:?}");
     }
     // no two label boxes overlap
