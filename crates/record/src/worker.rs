@@ -119,7 +119,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
     // grow the file and the footer's index, which is held in memory to the end.
     rec.set_log_time_enabled(false);
     let mut w = Worker::new(rec, file, scene, status, failed, &params);
-    w.cutoff = cutoff.clone();
+    w.cutoff = cutoff;
     // The documents and the scene go first (while the run starts), flushed at
     // once so that even a run killed early leaves them.
     let r = (|| -> Result<(), LogError> {
@@ -134,7 +134,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
         w.fail(&e);
     }
     w.flush();
-    w.run(rx, &in_flight, &closed, &cutoff);
+    w.run(rx, &in_flight, &closed);
 }
 
 /// The last sample seen of a control series, and whether it was written.
@@ -188,23 +188,10 @@ impl Worker {
         }
     }
 
-    fn run(
-        mut self,
-        rx: &Receiver<Msg>,
-        in_flight: &AtomicUsize,
-        closed: &AtomicBool,
-        cutoff: &Mutex<Option<Instant>>,
-    ) {
-        let past_cutoff = || {
-            cutoff
-                .lock()
-                .ok()
-                .and_then(|c| *c)
-                .is_some_and(|c| Instant::now() >= c)
-        };
+    fn run(mut self, rx: &Receiver<Msg>, in_flight: &AtomicUsize, closed: &AtomicBool) {
         loop {
             match rx.recv_timeout(FLUSH_EVERY) {
-                Ok(Msg::Batch(b)) if past_cutoff() => {
+                Ok(Msg::Batch(b)) if self.cut() => {
                     in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
                 }
                 Ok(Msg::Batch(b)) => {

@@ -21,8 +21,7 @@ pub fn tolerance_results(ui: &mut egui::Ui, job: &Job, specs: &[Spec]) {
         .flatten()
         .filter(|r| !matches!(r.outcome, Err(CaseError::NotRun)))
         .collect();
-    let owned: Vec<Row> = rows.iter().map(|r| (*r).clone()).collect();
-    for s in spec::shares(specs, &owned) {
+    for s in spec::shares(specs, &rows) {
         ui.label(RichText::new(s.line()).strong().size(16.0));
     }
     if specs.is_empty() {

@@ -138,7 +138,8 @@ impl Share {
 
 /// The share of runs within each limit, and within all of them (the last entry, when there
 /// is more than one limit).
-pub fn shares(specs: &[Spec], rows: &[Row]) -> Vec<Share> {
+pub fn shares<R: std::borrow::Borrow<Row>>(specs: &[Spec], rows: &[R]) -> Vec<Share> {
+    let rows: Vec<&Row> = rows.iter().map(|r| r.borrow()).collect();
     let runs = rows.len();
     let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
     let share = |spec: String, within: usize| Share {
