@@ -1326,3 +1326,39 @@ fn pop_up_windows_open_clear_of_the_cutaway_s_middle() {
         }
     }
 }
+
+/// Issue 25, item 9: on a software rasteriser every pixel egui paints runs its shader, and
+/// the panels' fills were a whole window of them. The real window clears the frame to the
+/// panels' colour and paints no fill over it (`panels_on_clear`): egui's painted area falls
+/// from about 1.9 windows to about 1 at 1280×800 and 1920×1080, playing the paper's move.
+#[test]
+fn the_real_window_paints_no_panel_fill_over_its_clear_colour() {
+    for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+        let painted = |on_clear: bool| {
+            let mut core = common::window::core_played("paper_damper.toml");
+            core.play_scenario(&hydropos::scenario::builtin("paper_damper.toml").unwrap())
+                .unwrap();
+            let mut app = HydroUi::new(core);
+            app.panels_on_clear = on_clear;
+            let mut h = Harness::builder()
+                .with_size(size)
+                .with_step_dt(1.0 / 60.0)
+                .build_ui_state(
+                    |ui, (app, painted): &mut (HydroUi, f64)| {
+                        app.ui(ui);
+                        *painted = hydropos::app::frame_stats::painted_windows(ui.ctx());
+                    },
+                    (app, 0.0),
+                );
+            h.run_steps(6);
+            h.state().1
+        };
+        let (filled, on_clear) = (painted(false), painted(true));
+        eprintln!("{size:?}: painted {filled:.2} windows filled, {on_clear:.2} on the clear");
+        assert!(
+            on_clear <= 1.1 && on_clear <= filled - 0.7,
+            "at {size:?} egui paints {on_clear:.2} windows of pixels on the clear colour, \
+             {filled:.2} with the panels filled"
+        );
+    }
+}

@@ -11,6 +11,8 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use eframe::egui;
+
 /// The parts of one frame that `HydroUi::ui` measures itself [s of the UI thread's CPU].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FrameParts {
@@ -25,6 +27,8 @@ pub struct FrameParts {
     pub ui: f64,
     /// The 3D view's size in pixels.
     pub view_px: [u32; 2],
+    /// egui's painted area, in windows ([`painted_windows`]).
+    pub painted: f64,
 }
 
 pub use hydropos_render::cpu_time::{process_cpu, thread_cpu, PassCpu};
@@ -57,15 +61,52 @@ pub struct FrameRow {
     /// The other threads outside the 3D pass: on a software rasteriser, egui's pass.
     pub raster_ms: f64,
     pub view_px: [u32; 2],
+    /// egui's painted area, in windows ([`painted_windows`]).
+    pub painted_windows: f64,
 }
 
 pub const CSV_HEADER: &str = "frame,t_s,frame_ms,cpu_ms,sim_ms,plots_ms,view_ms,egui_layout_ms,\
-scene3d_ms,tessellate_paint_ms,raster_ms,view_w,view_h";
+scene3d_ms,tessellate_paint_ms,raster_ms,view_w,view_h,painted_windows";
+
+/// The area egui's shapes of this frame cover, in windows: each shape's bounding box inside
+/// its clip rectangle (a text's rows, not its whole box), summed over every layer, over the
+/// window's area. A software rasteriser (llvmpipe) shades every one of these pixels, so its
+/// time per frame follows this; the frame's clear colour is not counted (a memset, not a
+/// shader run). Read within the frame, before egui hands its shapes on.
+pub fn painted_windows(ctx: &egui::Context) -> f64 {
+    let screen = ctx.content_rect();
+    let inside = |r: egui::Rect, clip: egui::Rect| {
+        let r = r.intersect(clip).intersect(screen);
+        if r.is_positive() {
+            r.area()
+        } else {
+            0.0
+        }
+    };
+    let layers: Vec<egui::LayerId> = ctx.memory(|m| m.layer_ids().collect());
+    let area: f32 = ctx.graphics(|g| {
+        layers
+            .iter()
+            .filter_map(|l| g.get(*l))
+            .flat_map(|list| list.all_entries())
+            .map(|c| match &c.shape {
+                egui::Shape::Text(t) => t
+                    .galley
+                    .rows
+                    .iter()
+                    .map(|row| inside(row.rect().translate(t.pos.to_vec2()), c.clip_rect))
+                    .sum(),
+                shape => inside(shape.visual_bounding_rect(), c.clip_rect),
+            })
+            .sum()
+    });
+    f64::from(area / screen.area().max(1.0))
+}
 
 impl FrameRow {
     fn csv(&self) -> String {
         format!(
-            "{},{:.4},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{},{}",
+            "{},{:.4},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{},{},{:.3}",
             self.frame,
             self.t_s,
             self.frame_ms,
@@ -78,7 +119,8 @@ impl FrameRow {
             self.tessellate_paint_ms,
             self.raster_ms,
             self.view_px[0],
-            self.view_px[1]
+            self.view_px[1],
+            self.painted_windows
         )
     }
 }
@@ -143,6 +185,7 @@ impl FrameStats {
                 tessellate_paint_ms: (thread - p.ui - pass.thread).max(0.0) * ms,
                 raster_ms: (process - thread - (pass.process - pass.thread)).max(0.0) * ms,
                 view_px: p.view_px,
+                painted_windows: p.painted,
             });
         }
         self.open = Some((now, FrameParts::default()));
@@ -166,7 +209,8 @@ impl FrameStats {
             "{} frames: {:.1} frames/s ({frame:.1} ms a frame, wall); CPU {cpu:.1} ms a frame \
              (every thread; {:.1} frames per CPU-second): simulation {:.1}, plots {:.1}, \
              3D view UI {:.1}, egui layout {:.1}, 3D pass {:.1}, tessellation + paint + present \
-             {:.1}, egui's pass rasterised {:.1} ms; 3D view {}×{} px",
+             {:.1}, egui's pass rasterised {:.1} ms; 3D view {}×{} px; egui painted {:.2} \
+             windows of pixels",
             r.len(),
             1e3 / frame,
             1e3 / cpu,
@@ -179,6 +223,7 @@ impl FrameStats {
             mean(|x| x.raster_ms),
             r[r.len() - 1].view_px[0],
             r[r.len() - 1].view_px[1],
+            mean(|x| x.painted_windows),
         ))
     }
 

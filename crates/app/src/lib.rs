@@ -106,6 +106,13 @@ pub struct HydroApp {
 }
 
 impl eframe::App for HydroApp {
+    /// The panels' colour: they are not filled again on top of it (`HydroUi::panels_on_clear`).
+    fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
+        ui::theme_visuals(self.ui.dark)
+            .panel_fill
+            .to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         if let Some(s) = self.stats.as_mut() {
             s.frame_start(hydropos_render::callback::last_pass_cpu());
@@ -124,7 +131,10 @@ impl eframe::App for HydroApp {
         }
         self.ui.ui(ui);
         if let Some(s) = self.stats.as_mut() {
-            s.parts(self.ui.frame_parts);
+            s.parts(frame_stats::FrameParts {
+                painted: frame_stats::painted_windows(ui.ctx()),
+                ..self.ui.frame_parts
+            });
         }
         self.frames += 1;
         let ctx = ui.ctx().clone();
@@ -322,6 +332,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         native,
         Box::new(move |cc| {
             let mut ui = HydroUi::new(core);
+            ui.panels_on_clear = true;
             // eframe keeps the window's size under "window" (its STORAGE_WINDOW_KEY)
             let remembered = cc.storage.and_then(|s| s.get_string("window")).is_some();
             let fit_to_monitor = !scripted && !sized && !remembered;

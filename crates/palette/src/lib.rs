@@ -125,6 +125,8 @@ pub mod ui {
     pub const CURSOR_MARK: Color32 = Color32::from_rgb(235, 60, 200);
     /// A parameter whose value differs from the paper's (its row in the panel).
     pub const CHANGED: Color32 = Color32::from_rgb(230, 120, 40);
+    /// The panels' fill on the real window: none, the frame is cleared to their colour.
+    pub const PANEL_ON_CLEAR: Color32 = Color32::TRANSPARENT;
     /// Where the 3D view would be without a GPU renderer, and its text.
     pub const NO_VIEW_BACKGROUND: Color32 = Color32::from_gray(30);
     pub const NO_VIEW_TEXT: Color32 = Color32::LIGHT_GRAY;

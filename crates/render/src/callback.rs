@@ -1,8 +1,7 @@
 //! The scene inside egui: an egui-wgpu paint callback whose `prepare` renders the scene with
 //! the same [`SceneRenderer`] as the headless path into its own target, and whose `paint`
-//! draws that picture into the egui pass (encoding to sRGB on a non-sRGB surface).
+//! draws that picture into the egui pass (as it is stored, sRGB bytes, on a non-sRGB surface).
 
-use std::num::NonZeroU64;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 
@@ -40,7 +39,9 @@ pub struct WindowScene {
     blit: wgpu::RenderPipeline,
     blit_bgl: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
-    params: wgpu::Buffer,
+    /// The surface encodes to sRGB itself: the blit samples the picture decoded to linear
+    /// ([`Target::resolved_view`]); else as its stored sRGB bytes ([`Target::encoded_view`]).
+    surface_srgb: bool,
     blit_bg: Option<wgpu::BindGroup>,
     generation: u64,
     /// Whether a software rasteriser draws (the view is then drawn smaller while moving).
@@ -74,16 +75,6 @@ impl WindowScene {
                     binding: 1,
                     visibility: wgpu::ShaderStages::FRAGMENT,
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: NonZeroU64::new(16),
-                    },
                     count: None,
                 },
             ],
@@ -121,25 +112,13 @@ impl WindowScene {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let encode_srgb = !rs.target_format.is_srgb();
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("blit params"),
-            size: 16,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        rs.queue.write_buffer(
-            &params,
-            0,
-            bytemuck::cast_slice(&[f32::from(u8::from(encode_srgb)), 0.0, 0.0, 0.0]),
-        );
         let me = Self {
             renderer: SceneRenderer::new(device, scene, window_samples(&rs.adapter.get_info())),
             target: None,
             blit,
             blit_bgl,
             sampler,
-            params,
+            surface_srgb: rs.target_format.is_srgb(),
             blit_bg: None,
             generation,
             software: rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu,
@@ -211,15 +190,15 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
-                        resource: wgpu::BindingResource::TextureView(&t.resolved_view),
+                        resource: wgpu::BindingResource::TextureView(if ws.surface_srgb {
+                            &t.resolved_view
+                        } else {
+                            &t.encoded_view
+                        }),
                     },
                     wgpu::BindGroupEntry {
                         binding: 1,
                         resource: wgpu::BindingResource::Sampler(&ws.sampler),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: ws.params.as_entire_binding(),
                     },
                 ],
             }));

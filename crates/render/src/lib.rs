@@ -20,6 +20,8 @@ use hydropos_scene::{Camera, GhostShape, Part, SceneMeshes, SceneState};
 
 /// Colour format of the scene target (sampled as linear by the blit, read back as sRGB).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// [`COLOR_FORMAT`] without the sRGB decoding: a view of the picture as its stored bytes.
+const ENCODED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Depth format of the scene target.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Multisampling of the scene on a GPU, and of every off-screen picture.
@@ -161,6 +163,10 @@ pub struct Target {
     /// The resolved picture: sampled by the window's blit and copied out by the headless path.
     pub resolved: wgpu::Texture,
     pub resolved_view: wgpu::TextureView,
+    /// The same picture read as its stored bytes (sRGB-encoded, not decoded): the window's
+    /// blit copies them to a non-sRGB surface as they are, with no decode and encode per
+    /// pixel (on a software rasteriser that pair was 6 ms of a frame's CPU at 1280×800).
+    pub encoded_view: wgpu::TextureView,
     depth: wgpu::TextureView,
 }
 
@@ -172,7 +178,7 @@ impl Target {
             height: size[1],
             depth_or_array_layers: 1,
         };
-        let tex = |label: &str, format, samples, usage| {
+        let tex = |label: &str, format, samples, usage, view_formats: &[wgpu::TextureFormat]| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: extent,
@@ -181,7 +187,7 @@ impl Target {
                 dimension: wgpu::TextureDimension::D2,
                 format,
                 usage,
-                view_formats: &[],
+                view_formats,
             })
         };
         let msaa = (samples > 1).then(|| {
@@ -190,6 +196,7 @@ impl Target {
                 COLOR_FORMAT,
                 samples,
                 wgpu::TextureUsages::RENDER_ATTACHMENT,
+                &[],
             )
         });
         let resolved = tex(
@@ -199,17 +206,23 @@ impl Target {
             wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_SRC,
+            &[ENCODED_FORMAT],
         );
         let depth = tex(
             "scene depth",
             DEPTH_FORMAT,
             samples,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
+            &[],
         );
         Self {
             size,
             msaa: msaa.map(|t| t.create_view(&Default::default())),
             resolved_view: resolved.create_view(&Default::default()),
+            encoded_view: resolved.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(ENCODED_FORMAT),
+                ..Default::default()
+            }),
             resolved,
             depth: depth.create_view(&Default::default()),
         }

@@ -77,6 +77,15 @@ pub fn popup_pos(ctx: &egui::Context, width: f32) -> egui::Pos2 {
     )
 }
 
+/// The theme's visuals, dark or light: one place, so the window's clear colour is the panels'.
+pub fn theme_visuals(dark: bool) -> egui::Visuals {
+    if dark {
+        egui::Visuals::dark()
+    } else {
+        egui::Visuals::light()
+    }
+}
+
 pub fn toolbar_rect(ctx: &egui::Context) -> Option<egui::Rect> {
     ctx.data(|d| d.get_temp(egui::Id::unique(TOOLBAR_RECT_ID)))
 }
@@ -157,6 +166,12 @@ pub struct HydroUi {
     pub camera_framed: bool,
     framed_for: Option<([u32; 2], [u32; 4], u64)>,
     pub dark: bool,
+    /// The panels are not filled: the frame is cleared to their colour instead
+    /// (`HydroApp::clear_color`, the real window; kittest clears to transparent, so there they
+    /// are filled). On a software rasteriser every painted pixel runs egui's shader, and the
+    /// panels' fills were a whole window of them, 40 % of its raster time
+    /// (docs/speed-notebook.md).
+    pub panels_on_clear: bool,
     /// How the oil is coloured by its pressure (the side panel's choice).
     pub pressure_colours: PressureColours,
     pub range: PlotRange,
@@ -228,6 +243,7 @@ impl HydroUi {
             camera_framed: true,
             framed_for: None,
             dark: true,
+            panels_on_clear: false,
             pressure_colours: PressureColours::Absolute,
             range: PlotRange::Follow,
             follow_window_s: 0.5,
@@ -349,11 +365,11 @@ impl HydroUi {
             install_fonts(ui.ctx());
         }
         if self.theme_applied != Some(self.dark) {
-            ui.ctx().set_visuals(if self.dark {
-                egui::Visuals::dark()
-            } else {
-                egui::Visuals::light()
-            });
+            let mut visuals = theme_visuals(self.dark);
+            if self.panels_on_clear {
+                visuals.panel_fill = hydropos_palette::ui::PANEL_ON_CLEAR;
+            }
+            ui.ctx().set_visuals(visuals);
             self.theme_applied = Some(self.dark);
         }
         self.keys(ui);

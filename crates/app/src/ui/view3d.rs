@@ -88,11 +88,11 @@ impl HydroUi {
         ui.ctx()
             .data_mut(|d| d.insert_temp(egui::Id::unique(LEGEND_RECTS_ID), legend.rects.clone()));
         self.frame_camera(rect, &legend);
+        // the pixels egui-wgpu gives the callback (its rounded corners), so the picture is
+        // drawn at that size and shown 1:1, never resampled by a pixel's difference
         let ppp = ui.ctx().pixels_per_point();
-        let size_px = [
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        ];
+        let px = |a: f32, b: f32| ((b * ppp).round() - (a * ppp).round()).max(1.0) as u32;
+        let size_px = [px(rect.min.x, rect.max.x), px(rect.min.y, rect.max.y)];
         self.frame_parts.view_px = size_px;
         if self.gpu_ready {
             let cb = SceneCallback {
