@@ -324,13 +324,48 @@ fn the_query_engine_reads_the_recording() {
 /// the pose it comes from, a time on the timeline, not static data.
 #[test]
 fn a_latest_at_query_finds_the_chambers_coloured_by_their_pressure() {
+    chambers_coloured_as_the_window(hydropos::scene::PressureColours::Absolute);
+}
+
+/// Issue 25, item 3: `--pressure-colours difference` records the oil in the difference
+/// colours (the clips' span: the chambers' mean ± a tenth of the supply), says so in
+/// `controls/log`, and p1 above p2 reads as chamber 1 redder than chamber 2.
+#[test]
+fn a_recording_keeps_the_difference_colours() {
+    chambers_coloured_as_the_window(hydropos::scene::PressureColours::Difference);
+}
+
+fn chambers_coloured_as_the_window(colours: hydropos::scene::PressureColours) {
+    use hydropos::scene::{PressureColours, PressureMap};
     use rerun::dataframe::external::re_chunk_store::{ChunkTrackingMode, LatestAtQuery};
     use rerun::dataframe::{EntityPath, QueryEngine, TimeInt, TimelineName};
 
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
-    let out = simulate("paper_no_damper.toml", &["--record", rrd.to_str().unwrap()]);
+    let out = simulate(
+        "paper_no_damper.toml",
+        &[
+            "--record",
+            rrd.to_str().unwrap(),
+            "--pressure-colours",
+            colours.name(),
+        ],
+    );
     assert!(out.status.success(), "{}", text(&out.stderr));
+    let log = read_rrd(&rrd).unwrap();
+    let said = log
+        .entity("controls/log")
+        .map(|e| {
+            e.texts
+                .iter()
+                .any(|t| t.contains("pressure colours: difference"))
+        })
+        .unwrap_or(false);
+    assert_eq!(
+        said,
+        colours == PressureColours::Difference,
+        "controls/log names the difference colours when they are shown"
+    );
     let engines = QueryEngine::from_rrd_filepath(&rerun::ChunkStoreConfig::DEFAULT, &rrd).unwrap();
     let engine = engines
         .iter()
@@ -344,17 +379,24 @@ fn a_latest_at_query_finds_the_chambers_coloured_by_their_pressure() {
     let at =
         |t_ns: i64| LatestAtQuery::new(TimelineName::from("sim_time"), TimeInt::new_temporal(t_ns));
 
-    // The window's colour map, from the parameters the run used.
+    // The window's colour map, from the parameters the run used (a clip's fixed span for
+    // the difference colours).
     let scene = hydropos::scene::SceneMeshes::build(&hydropos::model::Params::paper().unwrap());
-    let map = hydropos::scene::PressureMap::for_supply(scene.layout.p_z, scene.layout.p0);
-    let window_colour = |p: f64| {
+    let (p_z, p0) = (scene.layout.p_z, scene.layout.p0);
+    let window_colour = |p: f64, p1: f64, p2: f64| {
+        let map = match colours {
+            PressureColours::Absolute => PressureMap::for_supply(p_z, p0),
+            PressureColours::Difference => PressureMap::clip_difference(p_z, p0, p1, p2),
+        };
         let c = map.linear(p);
         hydropos::palette::recording::rgba([c[0], c[1], c[2], 1.0])
     };
     let mut seen = Vec::new();
+    let mut redder_where_higher = 0;
     for t in [0.0, 0.05, 0.3] {
         let t_ns = (t * 1e9_f64).round() as i64;
-        for (part, signal) in [("oil/chamber1", "p1"), ("oil/chamber2", "p2")] {
+        let mut at_pose = Vec::new();
+        for part in ["oil/chamber1", "oil/chamber2"] {
             let entity = EntityPath::from(format!("scene/{part}"));
             let r = cache.latest_at(ChunkTrackingMode::Ignore, &at(t_ns), &entity, [albedo]);
             let colour = r
@@ -366,31 +408,55 @@ fn a_latest_at_query_finds_the_chambers_coloured_by_their_pressure() {
                 "{entity}: the colour at t = {t} is static data, the same at every time"
             );
             assert!(t_pose.as_i64() <= t_ns);
-            // The pressure at the pose the colour was logged with (a sample of the grid).
-            let sig = EntityPath::from(format!("signals/{signal}"));
-            let rp = cache.latest_at(
-                ChunkTrackingMode::Ignore,
-                &at(t_pose.as_i64()),
-                &sig,
-                [scalars],
-            );
-            assert_eq!(rp.max_index().0, t_pose, "{sig} has a sample at the pose");
-            let p = rp
-                .component_mono::<rerun::components::Scalar>(scalars)
-                .unwrap()
-                .0
-                 .0;
+            // The pressures at the pose the colour was logged with (a sample of the grid).
+            let p = |signal: &str| {
+                let sig = EntityPath::from(format!("signals/{signal}"));
+                let rp = cache.latest_at(
+                    ChunkTrackingMode::Ignore,
+                    &at(t_pose.as_i64()),
+                    &sig,
+                    [scalars],
+                );
+                assert_eq!(rp.max_index().0, t_pose, "{sig} has a sample at the pose");
+                rp.component_mono::<rerun::components::Scalar>(scalars)
+                    .unwrap()
+                    .0
+                     .0
+            };
+            at_pose.push((entity, colour.0, p("p1"), p("p2")));
+        }
+        for (k, (entity, colour, p1, p2)) in at_pose.iter().enumerate() {
+            let p = if k == 0 { *p1 } else { *p2 };
             assert_eq!(
-                colour.0,
-                window_colour(p),
-                "{entity} at t = {t}: colour vs the window's colour of {signal} = {p} Pa"
+                *colour,
+                window_colour(p, *p1, *p2),
+                "{entity} at t = {t}: colour vs the window's colour of {p} Pa"
             );
-            seen.push(colour.0);
+            seen.push(*colour);
+        }
+        // red above the mean, blue below it
+        let rb = |c: rerun::datatypes::Rgba32| {
+            let [r, _, b, _] = c.to_array();
+            (i32::from(r), i32::from(b))
+        };
+        let (c1, c2) = (rb(at_pose[0].1), rb(at_pose[1].1));
+        let (p1, p2) = (at_pose[0].2, at_pose[0].3);
+        if (p1 - p2).abs() > 0.05 * (p0 - p_z) {
+            let (hi, lo) = if p1 > p2 { (c1, c2) } else { (c2, c1) };
+            if hi.0 - hi.1 > lo.0 - lo.1 {
+                redder_where_higher += 1;
+            }
         }
     }
     // The move changes the pressures, so the oil's colours change over time.
     assert_ne!(seen[0], seen[2], "chamber 1 at 0 and 0.05 s");
     assert_ne!(seen[1], seen[3], "chamber 2 at 0 and 0.05 s");
+    if colours == PressureColours::Difference {
+        assert!(
+            redder_where_higher >= 1,
+            "the chamber at the higher pressure is the redder one"
+        );
+    }
 }
 
 fn spawn_long_recording(rrd: &Path) -> std::process::Child {
@@ -790,4 +856,27 @@ fn the_recording_carries_the_modes_along_the_run() {
         "{:?}",
         map.components
     );
+}
+
+/// A colour mode that does not exist is refused before anything is written.
+#[test]
+fn an_unknown_pressure_colour_mode_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let out = simulate(
+        "paper_no_damper.toml",
+        &[
+            "--record",
+            rrd.to_str().unwrap(),
+            "--pressure-colours",
+            "relative",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("--pressure-colours `relative`") && err.contains("absolute, difference"),
+        "{err}"
+    );
+    assert!(!rrd.exists(), "nothing is written");
 }

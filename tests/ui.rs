@@ -220,6 +220,49 @@ fn recording_harness(dir: &std::path::Path) -> Harness<'static, HydroUi> {
     h
 }
 
+/// Issue 25, item 3: the window's recording shows the oil in the colours the side panel
+/// chose — from its start, and again from a change made while it records (in `controls/log`
+/// and in the chambers' colours).
+#[test]
+fn the_window_s_recording_keeps_the_pressure_colours_chosen() {
+    use hydropos::scene::PressureColours;
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness();
+    h.state_mut().core.outputs.record_dir = dir.path().to_path_buf();
+    h.state_mut().pressure_colours = PressureColours::Difference;
+    settle(&mut h);
+    h.get_by_label("Record").click();
+    settle(&mut h);
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(30);
+    h.state_mut().pressure_colours = PressureColours::Absolute;
+    h.run_steps(30);
+    h.get_by_label("Stop recording").click();
+    settle(&mut h);
+    let status = h.state().core.outputs.last_recording.clone().unwrap();
+    assert!(status.error.is_none(), "{status:?}");
+    let rb = hydropos::record::readback::read_rrd(&status.path.unwrap()).unwrap();
+    let log = &rb.entity("controls/log").expect("a controls log").texts;
+    let at = |what: &str| log.iter().position(|t| t.contains(what));
+    let (diff, abs) = (
+        at("pressure colours: difference"),
+        at("operator: pressure colours: absolute"),
+    );
+    assert!(
+        diff.is_some() && abs.is_some() && diff < abs,
+        "the recording starts in the difference colours, then the absolute: {log:?}"
+    );
+    let chamber = rb.entity("scene/oil/chamber1").expect("chamber 1 recorded");
+    let colours = chamber
+        .component_times
+        .get("Mesh3D:albedo_factor")
+        .map_or(0, Vec::len);
+    assert!(
+        colours >= 2,
+        "chamber 1's colour changed: {colours} colours"
+    );
+}
+
 #[test]
 fn record_button_writes_a_readable_recording() {
     let dir = tempfile::tempdir().unwrap();

@@ -11,7 +11,7 @@ use hydropos_core::model::Params;
 use hydropos_core::outputs::{Format, Kept, OutputPlan};
 use hydropos_core::scenario::Scenario;
 use hydropos_record::{self as record, RecordOptions, RecordStatus, Recorder};
-use hydropos_scene::SceneMeshes;
+use hydropos_scene::{PressureColours, SceneMeshes};
 
 #[derive(Debug, Clone, Args)]
 pub struct RecordArgs {
@@ -52,8 +52,9 @@ impl RecordArgs {
         scenario: Option<&Scenario>,
         stem: &str,
         scene: Option<Arc<SceneMeshes>>,
+        colours: PressureColours,
     ) -> anyhow::Result<Option<Recorder>> {
-        self.start_measured(params, scenario, stem, scene, None)
+        self.start_measured(params, scenario, stem, scene, None, colours)
     }
 
     /// [`RecordArgs::start`] with a measurement logged beside the run (`measured/*`).
@@ -64,6 +65,7 @@ impl RecordArgs {
         stem: &str,
         scene: Option<Arc<SceneMeshes>>,
         measured: Option<&hydropos_core::measured::Measurement>,
+        colours: PressureColours,
     ) -> anyhow::Result<Option<Recorder>> {
         if !self.wanted() {
             return Ok(None);
@@ -90,6 +92,7 @@ impl RecordArgs {
             lossless: true,
             measured: measured.cloned().map(std::sync::Arc::new),
             start_time: 0.0,
+            colours,
         };
         let scene = scene.unwrap_or_else(|| Arc::new(SceneMeshes::build(params)));
         Ok(Some(Recorder::start(&opts, params, scenario, scene)?))

@@ -97,7 +97,7 @@ pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
     Ok([w, h])
 }
 
-fn parse_pressure_colours(s: &str) -> anyhow::Result<PressureColours> {
+pub fn parse_pressure_colours(s: &str) -> anyhow::Result<PressureColours> {
     PressureColours::from_name(s).ok_or_else(|| {
         let names: Vec<&str> = PressureColours::ALL.iter().map(|c| c.name()).collect();
         anyhow::anyhow!(
@@ -224,9 +224,13 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         .scenario
         .file_stem()
         .map_or("render".into(), |s| s.to_string_lossy());
-    let mut recorder = a
-        .rec
-        .start(&params, Some(&scenario), &stem, Some(scene.clone()))?;
+    let mut recorder = a.rec.start(
+        &params,
+        Some(&scenario),
+        &stem,
+        Some(scene.clone()),
+        colours,
+    )?;
     // The recording samples the run on the CSV's grid, whatever the frame rate.
     let sample_dt = recorder.as_ref().map(|_| 1e-4);
     let mut runner = Runner::for_scenario(params, &scenario, SimConfig::default(), sample_dt)?;

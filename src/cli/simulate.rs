@@ -53,6 +53,11 @@ pub struct SimulateArgs {
     pub solver: SolverArgs,
     #[command(flatten)]
     pub rec: RecordArgs,
+    /// The recording's oil colours (with --record, --connect or --spawn), as `render
+    /// --pressure-colours`: absolute (tank to supply on viridis) or difference (relative to
+    /// the chambers' mean on a diverging map, ± a tenth of the supply pressure).
+    #[arg(long, value_name = "NAME", default_value = "absolute")]
+    pub pressure_colours: String,
     /// Write the run's p1 − p2, z and v_z against time as PNG (with --measured, its points
     /// over the curves).
     #[arg(long, value_name = "FILE.png")]
@@ -228,6 +233,7 @@ fn write_events(
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     // Limits first: a value that would run away is refused before anything is read.
     limits::sample_dt(a.sample_dt)?;
+    let colours = super::render::parse_pressure_colours(&a.pressure_colours)?;
     let config = a.solver.config()?;
     let params = a.params.load()?;
     let sc = load_scenario(&a.scenario, a.damper, a.duration)?;
@@ -280,9 +286,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         // before the recorder starts: Ctrl-C while it waits for a viewer ends the run too
         record::catch_interrupt();
     }
-    let mut recorder = a
-        .rec
-        .start_measured(&params, Some(&sc), &stem, None, measured.as_ref())?;
+    let mut recorder =
+        a.rec
+            .start_measured(&params, Some(&sc), &stem, None, measured.as_ref(), colours)?;
     // Without outputs the samples only drive the progress bar.
     let sample_dt = if outputs { a.sample_dt } else { 1e-3 };
     let mut progress = Progress {

@@ -44,7 +44,7 @@ use hydropos_core::model::Params;
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::scenario::Scenario;
 use hydropos_core::sim::Snapshot;
-use hydropos_scene::SceneMeshes;
+use hydropos_scene::{PressureColours, SceneMeshes};
 
 pub use documents::{describe_change, describe_params_change};
 pub use paths::{check_folder, default_path, stamped_path};
@@ -52,6 +52,18 @@ pub use run_sink::{EVENTS_LOG, EVENT_MARKERS};
 pub use sink::{FileHandle, SinkError};
 pub use viewer::{install_hint, parse_viewer_addr, probe_viewer, DEFAULT_PORT};
 use worker::{Batch, Msg};
+
+/// What a recording's `controls/log` says of its oil colours.
+fn colours_line(c: PressureColours) -> String {
+    match c {
+        PressureColours::Absolute => {
+            "pressure colours: absolute (tank to supply pressure on viridis)".into()
+        }
+        PressureColours::Difference => "pressure colours: difference (Δp from the chambers' \
+            mean on a diverging map, ± a tenth of the supply pressure; red above the mean)"
+            .into(),
+    }
+}
 
 /// The Rerun version whose viewer reads our recordings.
 pub const RERUN_VERSION: &str = "0.36.3";
@@ -89,6 +101,10 @@ pub struct RecordOptions {
     /// The run's simulated time when recording starts \[s\]: the parameter set and the meshes
     /// are logged there (a scenario starts at 0, the window records from wherever it is).
     pub start_time: f64,
+    /// How the oil is coloured by its pressure from the start ([`Recorder::colours_changed`]
+    /// for a change): the difference colours over the clips' fixed span (the chambers' mean
+    /// ± a tenth of the supply), so one colour means one Δp all along the recording.
+    pub colours: PressureColours,
 }
 
 /// A recorder that could not start.
@@ -312,10 +328,18 @@ impl Recorder {
             .name("recorder".into())
             .spawn(move || worker::run_thread(setup, &rx))
             .map_err(|e| RecordError::Rerun(e.to_string()))?;
+        let mut pending = Batch::default();
+        if opts.colours != PressureColours::Absolute {
+            let t = opts.start_time;
+            pending
+                .texts
+                .push((t, "controls/log".into(), colours_line(opts.colours)));
+            pending.colours.push((t, opts.colours));
+        }
         Ok(Self {
             tx: Some(tx),
             worker: Some(worker),
-            pending: Batch::default(),
+            pending,
             since: Instant::now(),
             dropped: 0,
             lossless: opts.lossless,
@@ -400,6 +424,18 @@ impl Recorder {
                 "operator: branch: continue from t = {t:.6} s (the run recorded from there to t = {discarded_to:.6} s was discarded in the window)"
             ),
         ));
+    }
+
+    /// Records that the oil's colours changed to `colours` at `t` \[s\] (the window's choice):
+    /// the parts are logged in them from the first pose at or after `t`, with a
+    /// `controls/log` entry.
+    pub fn colours_changed(&mut self, t: f64, colours: PressureColours) {
+        self.pending.texts.push((
+            t,
+            "controls/log".into(),
+            format!("operator: {}", colours_line(colours)),
+        ));
+        self.pending.colours.push((t, colours));
     }
 
     /// Records a finished move's quality factors at its end.

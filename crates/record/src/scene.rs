@@ -1,7 +1,8 @@
 //! The 3D cutaway in a recording: the meshes of [`hydropos_scene::SceneMeshes`] (the very ones
 //! the renderer draws, shared by `Arc`) logged under `scene/<part>` at the start and again when
 //! a parameter change rebuilds them, and every [`SCENE_DT`] each part's transform and colour
-//! and the flow arrows (`scene/flows`) from [`SceneState::from_snapshot`], written only when
+//! and the flow arrows (`scene/flows`) from [`SceneState::in_colours`] (absolute, or the
+//! difference colours the window or `--pressure-colours` chose), written only when
 //! they change.
 //!
 //! Nothing here is static: in Rerun static data hides the temporal values of the same
@@ -12,6 +13,7 @@
 //! triangles behind the plane z = 0 of its own frame (the half the renderer keeps). A part
 //! that turns (the sleeve) turns its cut with it.
 
+use std::collections::VecDeque;
 use std::sync::Arc;
 
 use rerun::{RecordingStream, TimeColumn};
@@ -20,7 +22,7 @@ use rustc_hash::FxHashMap;
 use super::LogError;
 use hydropos_core::sim::Snapshot;
 use hydropos_palette::recording::rgba as color;
-use hydropos_scene::{Part, PartState, SceneMeshes, SceneState};
+use hydropos_scene::{Part, PartState, PressureColours, SceneMeshes, SceneState};
 
 /// Root of the 3D view.
 pub const ROOT: &str = "scene";
@@ -126,6 +128,9 @@ pub struct SceneLog {
     next_t: Option<f64>,
     /// The newest sample, when it fell between two poses.
     unlogged: Option<Snapshot>,
+    /// How the oil is coloured now, and the changes still to come `(t [s], colours)`.
+    colours: PressureColours,
+    colour_changes: VecDeque<(f64, PressureColours)>,
 }
 
 impl SceneLog {
@@ -137,7 +142,15 @@ impl SceneLog {
             last_arrows: None,
             next_t: None,
             unlogged: None,
+            colours: PressureColours::Absolute,
+            colour_changes: VecDeque::new(),
         }
+    }
+
+    /// The oil in `colours` from the first pose at or after `t` \[s\] on (the difference
+    /// colours over the clips' fixed span: one colour, one Δp, all along the recording).
+    pub fn colours_from(&mut self, t: f64, colours: PressureColours) {
+        self.colour_changes.push_back((t, colours));
     }
 
     /// The view's axes (y up, as the renderer), static: they never change.
@@ -215,7 +228,16 @@ impl SceneLog {
         for slice in samples.chunks(STATES_AT_ONCE) {
             let states: Vec<SceneState> = slice
                 .iter()
-                .map(|s| SceneState::from_snapshot(&self.meshes, s))
+                .map(|s| {
+                    while let Some(&(t, c)) = self.colour_changes.front() {
+                        if t > s.t {
+                            break;
+                        }
+                        self.colours = c;
+                        self.colour_changes.pop_front();
+                    }
+                    SceneState::in_colours(&self.meshes, s, self.colours, true)
+                })
                 .collect();
             for (k, c) in parts.iter_mut().enumerate() {
                 for (s, st) in slice.iter().zip(&states) {

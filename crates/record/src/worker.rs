@@ -31,6 +31,8 @@ pub(super) struct Batch {
     pub(super) params: Vec<ParamChange>,
     /// Branches: (the number of `samples` before it, the time the run goes on from \[s\]).
     pub(super) branches: Vec<(usize, f64)>,
+    /// The oil's colours from `t` \[s\] on.
+    pub(super) colours: Vec<(f64, hydropos_scene::PressureColours)>,
 }
 
 /// A parameter set in use from `t` on (the worker builds its meshes).
@@ -419,6 +421,9 @@ impl Worker {
         }
         if self.cut() {
             return Ok(());
+        }
+        for &(t, c) in &b.colours {
+            self.scene.colours_from(t, c);
         }
         // The scene up to each parameter change with the meshes before it, then the new ones.
         let mut rest = &b.samples[..];

@@ -9,6 +9,7 @@ use hydropos_core::run::{ControlChanged, ModelEvent, Runner, Sink, SinkError};
 use hydropos_core::scenario::moves::Move;
 use hydropos_core::sim::Snapshot;
 use hydropos_record::{self as record, RecordOptions, RecordStatus, Recorder};
+use hydropos_scene::PressureColours;
 
 use super::run::Run;
 use crate::history::History;
@@ -23,6 +24,8 @@ pub struct WindowOutputs {
     pub record_file: Option<PathBuf>,
     /// What the last finished recording holds.
     pub last_recording: Option<RecordStatus>,
+    /// The oil's colours a recording shows ([`Self::set_colours`]).
+    colours: PressureColours,
 }
 
 impl Default for WindowOutputs {
@@ -32,6 +35,7 @@ impl Default for WindowOutputs {
             record_dir: PathBuf::from("recordings"),
             record_file: None,
             last_recording: None,
+            colours: PressureColours::Absolute,
         }
     }
 }
@@ -66,6 +70,17 @@ impl WindowOutputs {
         }
     }
 
+    /// The oil's colours from the run's time `t` \[s\] on (the side panel's choice): a
+    /// recording going on is told, a new one starts in them.
+    pub fn set_colours(&mut self, t: f64, colours: PressureColours) {
+        if colours != self.colours {
+            self.colours = colours;
+            if let Some(r) = self.recorder.as_mut() {
+                r.colours_changed(t, colours);
+            }
+        }
+    }
+
     /// Starts recording `run` from its present. Returns what to tell the user (Err: why not).
     pub fn start_recording(&mut self, run: &Run) -> Result<String, String> {
         if self.recorder.is_some() {
@@ -89,6 +104,7 @@ impl WindowOutputs {
             footer: false,
             lossless: false,
             start_time: runner.time(),
+            colours: self.colours,
             ..Default::default()
         };
         let mut r = Recorder::start(&opts, run.params(), runner.scenario(), run.scene.clone())

@@ -359,6 +359,9 @@ impl HydroUi {
         let dt = self.last_wall.map_or(0.0, |t| now - t);
         self.last_wall = Some(now);
         let started = crate::frame_stats::thread_cpu();
+        // the recording shows the oil in the colours the side panel chose
+        let t = self.core.run.runner.time();
+        self.core.outputs.set_colours(t, self.pressure_colours);
         crate::frame_stats::timed(&mut self.frame_parts.sim, || self.core.frame(dt));
         self.lesson_modes();
         if self.theme_applied.is_none() {
