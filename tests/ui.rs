@@ -263,6 +263,40 @@ fn the_window_s_recording_keeps_the_pressure_colours_chosen() {
     );
 }
 
+/// Issue 22, item 6: a spectrum the user stops on in the Modes panel goes into the recording
+/// once — its bars at `analysis/spectrum/<signal>` (amplitude over f in Hz) and a line with
+/// its range and peaks in `analysis/log` — and not the spectra of a playing run's frames.
+#[test]
+fn a_spectrum_stopped_on_while_recording_is_recorded_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = recording_harness(dir.path());
+    h.state_mut().modes.open = true;
+    h.get_by_label("Reverse valves").click();
+    h.run_steps(40);
+    h.state_mut().core.push(Command::Pause);
+    h.run_steps(10);
+    h.get_by_label("Stop recording").click();
+    settle(&mut h);
+    let status = h.state().core.outputs.last_recording.clone().unwrap();
+    assert!(status.error.is_none(), "{status:?}");
+    let rb = hydropos::record::readback::read_rrd(&status.path.unwrap()).unwrap();
+    let bars = rb
+        .entity("analysis/spectrum/p1_minus_p2")
+        .unwrap_or_else(|| panic!("no spectrum: {:?}", rb.entities.keys().collect::<Vec<_>>()));
+    assert!(
+        bars.components.iter().any(|c| c == "BarChart:values")
+            && bars.components.iter().any(|c| c == "BarChart:abscissa"),
+        "{:?}",
+        bars.components
+    );
+    assert_eq!(bars.rows, 1, "one spectrum, the one stopped on");
+    let log = &rb.entity("analysis/log").expect("an analysis log").texts;
+    assert!(
+        log.len() == 1 && log[0].starts_with("spectrum of p1 − p2 [MPa] over"),
+        "{log:?}"
+    );
+}
+
 #[test]
 fn record_button_writes_a_readable_recording() {
     let dir = tempfile::tempdir().unwrap();

@@ -2,8 +2,8 @@
 //! quality factors and modes in tabs under the 3D view.
 
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextDocumentView,
-    TextLogView, TimeSeriesView, Vertical,
+    BarChartView, Blueprint, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, Tabs,
+    TextDocumentView, TextLogView, TimeSeriesView, Vertical,
 };
 
 use super::signals;
@@ -24,7 +24,12 @@ pub fn layout() -> Blueprint {
             .into(),
         Tabs::new([
             TextLogView::new("Events, control changes and moves")
-                .with_contents(["/events/log", "/controls/log", "/quality/log"])
+                .with_contents([
+                    "/events/log",
+                    "/controls/log",
+                    "/quality/log",
+                    &format!("/{}", super::ANALYSIS_LOG),
+                ])
                 .into(),
             TextDocumentView::new("Parameters")
                 .with_contents(["/docs/params"])
@@ -41,6 +46,10 @@ pub fn layout() -> Blueprint {
             series("Mode damping ζ", &[&format!("/{}/**", super::modes::ZETA)]),
             Spatial2DView::new("Pole map (symlog Re λ → , f ↑)")
                 .with_contents([format!("/{}", super::modes::POLE_MAP)])
+                .into(),
+            // the spectra made in the window's Modes panel: amplitude over f [Hz]
+            BarChartView::new("Spectra (made in the window)")
+                .with_contents([format!("/{}/**", super::SPECTRA)])
                 .into(),
         ])
         .into(),

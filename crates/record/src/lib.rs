@@ -53,6 +53,28 @@ pub use sink::{FileHandle, SinkError};
 pub use viewer::{install_hint, parse_viewer_addr, probe_viewer, DEFAULT_PORT};
 use worker::{Batch, Msg};
 
+/// Where the spectra made in the window go: a bar chart per signal (`analysis/spectrum/<name>`,
+/// the amplitude over the frequency in Hz) at the run's time at the end of its range.
+pub const SPECTRA: &str = "analysis/spectrum";
+/// A text entry per analysis made in the window (what, over which range, the peaks).
+pub const ANALYSIS_LOG: &str = "analysis/log";
+
+/// A spectrum the user made in the window (the Modes panel's spectrum view, paused).
+#[derive(Debug, Clone, Default)]
+pub struct SpectrumShown {
+    /// The signal's name in the signal table (`signals/<name>`) and its label with its unit.
+    pub signal: &'static str,
+    pub label: String,
+    /// The range it was taken over \[s\]; it is logged at `t1`.
+    pub t0: f64,
+    pub t1: f64,
+    /// The amplitude spectrum: frequencies \[Hz\] and amplitudes \[the label's unit\].
+    pub freq_hz: Vec<f64>,
+    pub amplitude: Vec<f64>,
+    /// Its largest peaks (f \[Hz\], amplitude), as the window lists them.
+    pub peaks: Vec<(f64, f64)>,
+}
+
 /// What a recording's `controls/log` says of its oil colours.
 fn colours_line(c: PressureColours) -> String {
     match c {
@@ -436,6 +458,32 @@ impl Recorder {
             format!("operator: {}", colours_line(colours)),
         ));
         self.pending.colours.push((t, colours));
+    }
+
+    /// Records a spectrum the user made in the window: its bars at `analysis/spectrum/<signal>`
+    /// and a line in `analysis/log`, at the end of its range.
+    pub fn spectrum_shown(&mut self, s: SpectrumShown) {
+        let peaks: Vec<String> = s
+            .peaks
+            .iter()
+            .map(|(f, a)| format!("{f:.1} Hz ({a:.4})"))
+            .collect();
+        self.pending.texts.push((
+            s.t1,
+            ANALYSIS_LOG.into(),
+            format!(
+                "spectrum of {} over {:.1} … {:.1} ms: peaks {}",
+                s.label,
+                s.t0 * 1e3,
+                s.t1 * 1e3,
+                if peaks.is_empty() {
+                    "none".into()
+                } else {
+                    peaks.join(", ")
+                }
+            ),
+        ));
+        self.pending.spectra.push(s);
     }
 
     /// Records a finished move's quality factors at its end.

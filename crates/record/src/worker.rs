@@ -33,6 +33,8 @@ pub(super) struct Batch {
     pub(super) branches: Vec<(usize, f64)>,
     /// The oil's colours from `t` \[s\] on.
     pub(super) colours: Vec<(f64, hydropos_scene::PressureColours)>,
+    /// Spectra made in the window.
+    pub(super) spectra: Vec<super::SpectrumShown>,
 }
 
 /// A parameter set in use from `t` on (the worker builds its meshes).
@@ -442,6 +444,13 @@ impl Worker {
             self.rec.set_duration_secs(TIMELINE, *t);
             self.rec
                 .log(path.as_str(), &rerun::TextLog::new(text.as_str()))?;
+        }
+        for s in &b.spectra {
+            self.rec.set_duration_secs(TIMELINE, s.t1);
+            self.rec.log(
+                format!("{}/{}", super::SPECTRA, s.signal),
+                &rerun::BarChart::new(s.amplitude.as_slice()).with_abscissa(s.freq_hz.as_slice()),
+            )?;
         }
         for (t, z_mm) in &b.markers {
             self.rec.set_duration_secs(TIMELINE, *t);

@@ -81,6 +81,13 @@ impl WindowOutputs {
         }
     }
 
+    /// A spectrum the user made (the Modes panel, paused): recorded when a recording is going.
+    pub fn spectrum_shown(&mut self, s: record::SpectrumShown) {
+        if let Some(r) = self.recorder.as_mut() {
+            r.spectrum_shown(s);
+        }
+    }
+
     /// Starts recording `run` from its present. Returns what to tell the user (Err: why not).
     pub fn start_recording(&mut self, run: &Run) -> Result<String, String> {
         if self.recorder.is_some() {

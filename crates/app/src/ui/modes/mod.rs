@@ -286,6 +286,12 @@ impl HydroUi {
         self.modes
             .spectrum
             .ui(ui, &self.core.run.history, t0, t1, &at.modes);
+        // a spectrum the user stopped on goes into the recording (issue 22, item 6)
+        if self.core.outputs.recorder.is_some() && !self.core.playback.playing {
+            if let Some(s) = self.modes.spectrum.to_record() {
+                self.core.outputs.spectrum_shown(s);
+            }
+        }
         if let Some((t, e)) = &self.core.run.modes.failed {
             ui.colored_label(
                 colors::ERROR,

@@ -17,6 +17,8 @@ use hydropos_palette::ui as colors;
 pub struct SpectrumView {
     pub series: Series,
     found: Option<Found>,
+    /// The spectrum last handed to the recording ([`Self::to_record`]).
+    recorded: Option<SpectrumKey>,
 }
 
 impl Default for SpectrumView {
@@ -24,13 +26,23 @@ impl Default for SpectrumView {
         Self {
             series: Series::Dp,
             found: None,
+            recorded: None,
         }
     }
 }
 
+/// What a spectrum was found for: the signal, its range \[s, as bits\], the samples held.
+type SpectrumKey = (Series, u64, u64, usize);
+
 /// A spectrum as the view draws it.
 pub struct Found {
-    key: (Series, u64, u64, usize),
+    key: SpectrumKey,
+    /// The range \[s\].
+    t0: f64,
+    t1: f64,
+    /// The spectrum: frequencies \[Hz\] and amplitudes \[display unit\].
+    freq_hz: Vec<f64>,
+    amplitude: Vec<f64>,
     /// (log10 f \[Hz\], amplitude \[display unit\]) and the largest peaks (f \[Hz\], amplitude).
     pub points: Vec<[f64; 2]>,
     pub peaks: Vec<(f64, f64)>,
@@ -141,10 +153,34 @@ impl SpectrumView {
             .collect();
         Found {
             key,
+            t0,
+            t1,
+            freq_hz: s.freq_hz,
+            amplitude: s.amplitude,
             points,
             peaks,
             samples,
         }
+    }
+
+    /// The spectrum shown, once, for the recording: a spectrum the user stopped on (the
+    /// caller asks only while paused), not every one of a playing run's frames.
+    pub fn to_record(&mut self) -> Option<hydropos_record::SpectrumShown> {
+        let f = self.found.as_ref().filter(|f| f.samples >= MIN_SAMPLES)?;
+        if self.recorded == Some(f.key) {
+            return None;
+        }
+        self.recorded = Some(f.key);
+        let signal = self.series.signal();
+        Some(hydropos_record::SpectrumShown {
+            signal: signal.name,
+            label: self.series.title(),
+            t0: f.t0,
+            t1: f.t1,
+            freq_hz: f.freq_hz.clone(),
+            amplitude: f.amplitude.clone(),
+            peaks: f.peaks.clone(),
+        })
     }
 }
 
