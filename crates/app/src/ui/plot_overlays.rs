@@ -210,6 +210,14 @@ impl Overlay<'_> {
         let words: Vec<&str> = markers.iter().map(|e| tick_word(e.kind)).collect();
         let right = pui.screen_from_plot(PlotPoint::new(b, y0)).x;
         let room = words_with_room(&xs, &words, right);
+        // the plot's own background behind a word: a curve or the target line at the pane's
+        // foot runs behind it, not through it
+        let backing = pui
+            .ctx()
+            .global_style()
+            .visuals
+            .extreme_bg_color
+            .gamma_multiply(0.85);
         for ((e, word), labelled) in markers.iter().zip(&words).zip(room) {
             pui.line(
                 Line::new("", PlotPoints::from(vec![[e.t, y0], [e.t, y0 + tick]]))
@@ -218,11 +226,16 @@ impl Overlay<'_> {
                     .allow_hover(false),
             );
             if labelled {
+                // just right of the tick, so its backing never hides the tick
+                let top = pui.screen_from_plot(PlotPoint::new(e.t, y0 + tick));
+                let at = pui.plot_from_screen(top + egui::vec2(3.0, 0.0));
                 pui.text(
                     egui_plot::Text::new(
                         "",
-                        PlotPoint::new(e.t, y0 + tick),
-                        egui::RichText::new(format!(" {word}")).size(TICK_WORD_SIZE),
+                        at,
+                        egui::RichText::new(format!(" {word} "))
+                            .size(TICK_WORD_SIZE)
+                            .background_color(backing),
                     )
                     .color(e.color)
                     .anchor(egui::Align2::LEFT_TOP)
