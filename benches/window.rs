@@ -63,18 +63,23 @@ fn main() {
             let csv = dir.path().join(format!("{size}-{}.csv", extra.join("_")));
             let xdg = dir.path().join("xdg");
             std::fs::create_dir_all(&xdg).unwrap();
-            let out = Command::new("xvfb-run")
-                .args(["-a", "-s", &format!("-screen 0 {size}x24")])
-                .arg(&bin)
-                .arg("--scenario")
-                .arg(&scenario)
-                .args(extra)
-                .args(["--window-size", size, "--quit-after-frames"])
-                .arg(frames.to_string())
+            // the window for `n` frames of this case under its own virtual display
+            let window = |n: u64| {
+                let mut c = Command::new("xvfb-run");
+                c.args(["-a", "-s", &format!("-screen 0 {size}x24")])
+                    .arg(&bin)
+                    .arg("--scenario")
+                    .arg(&scenario)
+                    .args(extra)
+                    .args(["--window-size", size, "--quit-after-frames"])
+                    .arg(n.to_string())
+                    .env("XDG_RUNTIME_DIR", &xdg)
+                    .env("HOME", dir.path());
+                c
+            };
+            let out = window(frames)
                 .arg("--frame-stats")
                 .arg(&csv)
-                .env("XDG_RUNTIME_DIR", &xdg)
-                .env("HOME", dir.path())
                 .output()
                 .unwrap();
             let err = String::from_utf8_lossy(&out.stderr);
@@ -86,20 +91,7 @@ fn main() {
             // the frame rate as a user gets it is the wall time of `frames` more frames
             let wall = |n: u64| {
                 let t0 = std::time::Instant::now();
-                let ok = Command::new("xvfb-run")
-                    .args(["-a", "-s", &format!("-screen 0 {size}x24")])
-                    .arg(&bin)
-                    .arg("--scenario")
-                    .arg(&scenario)
-                    .args(extra)
-                    .args(["--window-size", size, "--quit-after-frames"])
-                    .arg(n.to_string())
-                    .env("XDG_RUNTIME_DIR", &xdg)
-                    .env("HOME", dir.path())
-                    .output()
-                    .unwrap()
-                    .status
-                    .success();
+                let ok = window(n).output().unwrap().status.success();
                 ok.then(|| t0.elapsed().as_secs_f64())
             };
             match (wall(20), wall(20 + frames)) {

@@ -335,6 +335,19 @@ fn a_recording_keeps_the_difference_colours() {
     chambers_coloured_as_the_window(hydropos::scene::PressureColours::Difference);
 }
 
+/// The paper's move without the damper recorded to `rrd` in the colours named `colours`.
+fn record_in_colours(rrd: &Path, colours: &str) -> Output {
+    simulate(
+        "paper_no_damper.toml",
+        &[
+            "--record",
+            rrd.to_str().unwrap(),
+            "--pressure-colours",
+            colours,
+        ],
+    )
+}
+
 fn chambers_coloured_as_the_window(colours: hydropos::scene::PressureColours) {
     use hydropos::scene::{PressureColours, PressureMap};
     use rerun::dataframe::external::re_chunk_store::{ChunkTrackingMode, LatestAtQuery};
@@ -342,15 +355,7 @@ fn chambers_coloured_as_the_window(colours: hydropos::scene::PressureColours) {
 
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
-    let out = simulate(
-        "paper_no_damper.toml",
-        &[
-            "--record",
-            rrd.to_str().unwrap(),
-            "--pressure-colours",
-            colours.name(),
-        ],
-    );
+    let out = record_in_colours(&rrd, colours.name());
     assert!(out.status.success(), "{}", text(&out.stderr));
     let log = read_rrd(&rrd).unwrap();
     let said = log
@@ -863,15 +868,7 @@ fn the_recording_carries_the_modes_along_the_run() {
 fn an_unknown_pressure_colour_mode_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
-    let out = simulate(
-        "paper_no_damper.toml",
-        &[
-            "--record",
-            rrd.to_str().unwrap(),
-            "--pressure-colours",
-            "relative",
-        ],
-    );
+    let out = record_in_colours(&rrd, "relative");
     assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
     let err = text(&out.stderr);
     assert!(

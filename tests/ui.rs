@@ -220,6 +220,15 @@ fn recording_harness(dir: &std::path::Path) -> Harness<'static, HydroUi> {
     h
 }
 
+/// Stops the window's recording and reads its file back; it must have ended without error.
+fn stop_and_read_back(h: &mut Harness<'static, HydroUi>) -> hydropos::record::readback::Readback {
+    h.get_by_label("Stop recording").click();
+    settle(h);
+    let status = h.state().core.outputs.last_recording.clone().unwrap();
+    assert!(status.error.is_none(), "{status:?}");
+    hydropos::record::readback::read_rrd(&status.path.unwrap()).unwrap()
+}
+
 /// Issue 25, item 3: the window's recording shows the oil in the colours the side panel
 /// chose — from its start, and again from a change made while it records (in `controls/log`
 /// and in the chambers' colours).
@@ -237,11 +246,7 @@ fn the_window_s_recording_keeps_the_pressure_colours_chosen() {
     h.run_steps(30);
     h.state_mut().pressure_colours = PressureColours::Absolute;
     h.run_steps(30);
-    h.get_by_label("Stop recording").click();
-    settle(&mut h);
-    let status = h.state().core.outputs.last_recording.clone().unwrap();
-    assert!(status.error.is_none(), "{status:?}");
-    let rb = hydropos::record::readback::read_rrd(&status.path.unwrap()).unwrap();
+    let rb = stop_and_read_back(&mut h);
     let log = &rb.entity("controls/log").expect("a controls log").texts;
     let at = |what: &str| log.iter().position(|t| t.contains(what));
     let (diff, abs) = (
@@ -275,11 +280,7 @@ fn a_spectrum_stopped_on_while_recording_is_recorded_once() {
     h.run_steps(40);
     h.state_mut().core.push(Command::Pause);
     h.run_steps(10);
-    h.get_by_label("Stop recording").click();
-    settle(&mut h);
-    let status = h.state().core.outputs.last_recording.clone().unwrap();
-    assert!(status.error.is_none(), "{status:?}");
-    let rb = hydropos::record::readback::read_rrd(&status.path.unwrap()).unwrap();
+    let rb = stop_and_read_back(&mut h);
     let bars = rb
         .entity("analysis/spectrum/p1_minus_p2")
         .unwrap_or_else(|| panic!("no spectrum: {:?}", rb.entities.keys().collect::<Vec<_>>()));

@@ -86,6 +86,7 @@ fn the_real_window_under_xvfb_shows_the_3d_view_and_the_plots() {
     let (code, text) = run_with_timeout(cmd, Duration::from_secs(300));
     assert_eq!(code, 0, "{text}");
     check_screenshot(&shot);
+    check_panels_are_the_clear_colour(&shot);
 }
 
 fn check_screenshot(path: &Path) {
@@ -152,19 +153,8 @@ fn the_window_records_from_the_start_with_record() {
 /// The real window clears each frame to the panels' colour and does not fill the panels
 /// again (issue 25, item 9): the empty corners of the side panel and the status line show
 /// the dark theme's panel colour exactly, not eframe's default clear.
-#[test]
-#[ignore = "needs Xvfb"]
-fn the_window_s_clear_colour_is_the_panels_colour() {
-    need_xvfb();
-    let dir = tempfile::tempdir().unwrap();
-    let shot = dir.path().join("window.png");
-    let mut cmd = under_xvfb(dir.path());
-    cmd.arg("--screenshot")
-        .arg(&shot)
-        .args(["--quit-after-frames", "8"]);
-    let (code, text) = run_with_timeout(cmd, Duration::from_secs(300));
-    assert_eq!(code, 0, "{text}");
-    let img = image::open(&shot).unwrap().to_rgba8();
+fn check_panels_are_the_clear_colour(shot: &Path) {
+    let img = image::open(shot).unwrap().to_rgba8();
     let (w, h) = img.dimensions();
     let panel = eframe::egui::Visuals::dark().panel_fill.to_array();
     for (x, y) in [(3, h - 3), (3, h - 20), (w - 3, 3 * h / 4)] {
