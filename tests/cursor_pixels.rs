@@ -69,7 +69,7 @@ fn window_at(t: f64) -> (RgbaImage, [u32; 4], u32, Vec<[u32; 4]>) {
     let marks = hydropos::app::ui::event_marks::marks(&h.ctx)
         .iter()
         .map(|m| {
-            let b = m.ring.union(m.caption).expand(2.0);
+            let b = m.caption.map_or(m.ring, |c| m.ring.union(c)).expand(2.0);
             let rel = |v: f32, o: f32| ((v - o).max(0.0) * ppp).round() as u32;
             [
                 rel(b.left(), r.left()),

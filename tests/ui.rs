@@ -1240,16 +1240,12 @@ fn a_pause_on_an_event_marks_its_part_on_the_drawing() {
             "{:?} is not at the piston {piston:?}",
             m.at
         );
-        assert!(
-            view.contains_rect(m.caption),
-            "{:?} outside {view:?}",
-            m.caption
-        );
+        let caption = m.caption.expect("room for the stick's words");
+        assert!(view.contains_rect(caption), "{caption:?} outside {view:?}");
         for key in hydropos::app::ui::legend_rects(&h.ctx) {
             assert!(
-                !key.intersects(m.caption),
-                "{:?} covers the key {key:?}",
-                m.caption
+                !key.intersects(caption),
+                "{caption:?} covers the key {key:?}"
             );
         }
         // a moment later (more than the mark's span of simulated time) it is gone
@@ -1438,5 +1434,60 @@ fn the_real_window_paints_no_panel_fill_over_its_clear_colour() {
             "at {size:?} egui paints {on_clear:.2} windows of pixels on the clear colour, \
              {filled:.2} with the panels filled"
         );
+    }
+}
+
+/// Issue 25, items 2 and 4: with the labels on, the events' captions on the drawing keep
+/// clear of everything the labels placed (names, badges, the gauge, its note, the targets'
+/// marks), of the keys and of each other — at both sizes, in both modes, at the paper's
+/// damper move 50 ms in (the bypass opens, slots covered and uncovered).
+#[test]
+fn event_captions_keep_clear_of_the_labels() {
+    for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
+        for present in [false, true] {
+            let sc = hydropos::scenario::builtin("paper_damper.toml").unwrap();
+            let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
+            core.start_at(&sc, 0.05).unwrap();
+            let mut h = Harness::builder()
+                .with_size(size)
+                .with_step_dt(1.0 / 60.0)
+                .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
+            h.run_steps(2);
+            hydropos::app::ui::set_labels_on(&h.ctx, true);
+            if present {
+                let ctx = h.ctx.clone();
+                h.state_mut().set_presenting(&ctx, true);
+            }
+            h.run_steps(4);
+            let what = format!("at {size:?} (presenting: {present})");
+            let marks = hydropos::app::ui::event_marks::marks(&h.ctx);
+            assert!(
+                marks.iter().any(|m| m.caption.is_some()),
+                "no event's words on the drawing {what}: {marks:?}"
+            );
+            let out = hydropos::app::ui::laid_out(&h.ctx);
+            let mut taken: Vec<egui::Rect> = out.boxes.clone();
+            taken.extend(out.gauge_rect);
+            taken.extend(out.note);
+            taken.extend(out.targets.iter().copied());
+            taken.extend(hydropos::app::ui::legend_rects(&h.ctx));
+            let view = hydropos::app::ui::view_rect(&h.ctx).unwrap();
+            for (i, m) in marks.iter().enumerate() {
+                // words with no free place are left out (the ring stays)
+                let Some(c) = m.caption else { continue };
+                assert!(view.contains_rect(c), "{c:?} outside {view:?} {what}");
+                for r in &taken {
+                    assert!(!c.intersects(*r), "`{}` {c:?} covers {r:?} {what}", m.words);
+                }
+                for o in marks[i + 1..].iter().filter(|o| o.caption.is_some()) {
+                    assert!(
+                        !o.caption.is_some_and(|oc| c.intersects(oc)),
+                        "`{}` and `{}` {what}",
+                        m.words,
+                        o.words
+                    );
+                }
+            }
+        }
     }
 }

@@ -216,8 +216,8 @@ pub const PRIORITY: [Label; 16] = [
 /// Lays labels out in a row above and a row below the drawing (by which side of the
 /// cylinder's axis the part is on), each row within `x_range` = [left, right], its boxes in
 /// the order of their anchors and pushed apart so no two overlap — so no two leader lines of
-/// a row cross. A row with no room for all keeps the first by [`PRIORITY`]; the rest are
-/// returned as hidden. `width_of` gives a box's width for a label; `axis_y` is the axis's
+/// a row cross. Labels go in by [`PRIORITY`]: one with no room in its own row takes the
+/// other row's, and what neither has room for is returned as hidden. `width_of` gives a box's width for a label; `axis_y` is the axis's
 /// height in the picture; `rows` = [top, bottom] of the rows' boxes.
 pub fn place(
     anchors: &[(Label, [f64; 2])],
@@ -235,36 +235,71 @@ pub fn place(
             .position(|p| *p == l)
             .unwrap_or(PRIORITY.len())
     };
-    let (mut out, mut hidden) = (Vec::new(), Vec::new());
-    for above in [true, false] {
-        let mut row: Vec<Placed> = anchors
-            .iter()
-            .filter(|(_, a)| (a[1] <= axis_y) == above)
-            .map(|&(label, a)| {
-                let w = width_of(label);
-                Placed {
-                    label,
-                    anchor: a,
-                    at: [a[0] - 0.5 * w, if above { rows[0] } else { rows[1] }],
-                    size: [w, box_h],
-                }
-            })
-            .collect();
-        let width = |row: &[Placed]| {
-            row.iter().map(|p| p.size[0]).sum::<f64>() + gap * row.len().saturating_sub(1) as f64
-        };
-        while width(&row) > room {
-            let Some(last) = (0..row.len()).max_by_key(|&k| rank(row[k].label)) else {
-                break;
-            };
-            hidden.push(row.remove(last).label);
-        }
+    let width = |row: &[Placed]| {
+        row.iter().map(|p| p.size[0]).sum::<f64>() + gap * row.len().saturating_sub(1) as f64
+    };
+    let settle = |row: &mut Vec<Placed>| {
         row.sort_by(|a, b| a.anchor[0].total_cmp(&b.anchor[0]));
-        spread(&mut row, x_range, gap);
-        untangle(&mut row, x_range, gap);
-        out.extend(row);
+        spread(row, x_range, gap);
+        untangle(row, x_range, gap);
+    };
+    let mut order: Vec<&(Label, [f64; 2])> = anchors.iter().collect();
+    order.sort_by_key(|(l, _)| rank(*l));
+    // By priority, each label into its own row (the side of the axis its part is on) while
+    // that row has room, else (a part near the axis, not `kept_home`) into the other row: a
+    // chamber keeps its name before a throttle keeps its side.
+    let lay = |kept_home: &[Label]| {
+        let (mut rows_of, mut hidden): ([Vec<Placed>; 2], Vec<Label>) = Default::default();
+        for &&(label, a) in &order {
+            let w = width_of(label);
+            let own = usize::from(a[1] > axis_y);
+            let fits = |row: &[Placed]| width(row) + gap + w <= room || row.is_empty() && w <= room;
+            // only a part near the axis crosses it: a long leader over the drawing does not
+            // name a part, it hides it
+            let near = (a[1] - axis_y).abs() <= 0.2 * (rows[1] - rows[0]).abs();
+            let other = (near && !kept_home.contains(&label)).then_some(1 - own);
+            let Some(k) = [Some(own), other]
+                .into_iter()
+                .flatten()
+                .find(|&k| fits(&rows_of[k]))
+            else {
+                hidden.push(label);
+                continue;
+            };
+            rows_of[k].push(Placed {
+                label,
+                anchor: a,
+                at: [a[0] - 0.5 * w, rows[k]],
+                size: [w, box_h],
+            });
+        }
+        rows_of.iter_mut().for_each(settle);
+        (rows_of, hidden)
+    };
+    // A label in the other row reaches across the axis; while such a leader crosses another
+    // one, the least of them keeps to its own row and all are laid out again.
+    let crosses = |p: &Placed, rows_of: &[Vec<Placed>; 2]| {
+        rows_of
+            .iter()
+            .flatten()
+            .filter(|o| o.label != p.label)
+            .any(|o| cross(leader_start(p), p.anchor, leader_start(o), o.anchor))
+    };
+    let mut kept_home = Vec::new();
+    loop {
+        let (rows_of, hidden) = lay(&kept_home);
+        let worst = (0..2)
+            .flat_map(|k| rows_of[k].iter().map(move |p| (k, p)))
+            .filter(|&(k, p)| usize::from(p.anchor[1] > axis_y) != k && crosses(p, &rows_of))
+            .max_by_key(|(_, p)| rank(p.label));
+        match worst {
+            Some((_, p)) if kept_home.len() < anchors.len() => kept_home.push(p.label),
+            _ => {
+                let [top, bottom] = rows_of;
+                return (top.into_iter().chain(bottom).collect(), hidden);
+            }
+        }
     }
-    (out, hidden)
 }
 
 /// Where a placed label's leader leaves its box: the middle of the side towards its anchor.
@@ -371,7 +406,8 @@ mod tests {
         }
     }
 
-    /// A row without room for all keeps the first by priority, inside its range, apart.
+    /// Rows without room for all keep the first by priority, inside their range, apart:
+    /// every part here is above the axis, and what its row has no room for goes below.
     #[test]
     fn a_crowded_row_keeps_the_first_labels_inside_and_apart() {
         let anchors: Vec<(Label, [f64; 2])> = Label::ALL
@@ -385,20 +421,29 @@ mod tests {
         assert_eq!(placed.len() + hidden.len(), Label::ALL.len());
         assert_eq!(
             placed.len(),
-            5,
-            "five boxes of 110 and four gaps of 6 fit in 600, six do not"
+            10,
+            "five boxes of 110 and four gaps of 6 fit in 600 in each of the two rows"
         );
         for p in &placed {
             assert!(p.at[0] >= 20.0 && p.at[0] + p.size[0] <= 620.0, "{p:?}");
             assert!(
-                PRIORITY[..5].contains(&p.label),
+                PRIORITY[..10].contains(&p.label),
                 "{:?} kept before a higher one",
                 p.label
             );
         }
-        for w in placed.windows(2) {
-            assert!(w[0].at[0] + w[0].size[0] <= w[1].at[0], "{w:?}");
-            assert!(w[0].anchor[0] <= w[1].anchor[0], "the order of the anchors");
+        let top: Vec<&Placed> = placed.iter().filter(|p| p.at[1] == 8.0).collect();
+        assert!(
+            top.iter().all(|p| PRIORITY[..5].contains(&p.label)),
+            "the first five keep their own row: {top:?}"
+        );
+        for row in [8.0, 680.0] {
+            let row: Vec<&Placed> = placed.iter().filter(|p| p.at[1] == row).collect();
+            assert_eq!(row.len(), 5);
+            for w in row.windows(2) {
+                assert!(w[0].at[0] + w[0].size[0] <= w[1].at[0], "{w:?}");
+                assert!(w[0].anchor[0] <= w[1].anchor[0], "the order of the anchors");
+            }
         }
     }
 

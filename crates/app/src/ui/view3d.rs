@@ -133,7 +133,7 @@ impl HydroUi {
         labels::toggle_ui(ui, rect);
         // the model's events on the drawing, clear of the keys and the labels
         let mut avoid = legend.rects.clone();
-        avoid.extend(labels::laid_out(ui.ctx()).labels.iter().map(|(_, b)| *b));
+        avoid.extend(labels::laid_out(ui.ctx()).occupied());
         let span = event_marks::SHOWN_WALL_S * self.core.playback.time_scale();
         event_marks::marks_ui(
             ui.ctx(),

@@ -34,8 +34,8 @@ pub struct Mark {
     /// The marked part on the screen, and the ring round it.
     pub at: Pos2,
     pub ring: Rect,
-    /// The box of the words.
-    pub caption: Rect,
+    /// The box of the words (none when the view has no free place for them).
+    pub caption: Option<Rect>,
 }
 
 fn marks_id() -> egui::Id {
@@ -173,13 +173,16 @@ pub fn marks_ui(
             avoid,
             &out,
         );
-        painter.line_segment(
-            [at + (b.center() - at).normalized() * r, b.center()],
-            Stroke::new(2.0, c),
-        );
-        painter.rect_filled(b, 4.0, colors::LABEL_BACKGROUND);
-        painter.rect_stroke(b, 4.0, Stroke::new(2.0, c), egui::StrokeKind::Inside);
-        painter.galley(b.min + egui::vec2(6.0, 3.0), galley, colors::LABEL_TEXT);
+        // no room for the words: the ring alone (the plots' tick and the event list say it)
+        if let Some(b) = b {
+            painter.line_segment(
+                [at + (b.center() - at).normalized() * r, b.center()],
+                Stroke::new(2.0, c),
+            );
+            painter.rect_filled(b, 4.0, colors::LABEL_BACKGROUND);
+            painter.rect_stroke(b, 4.0, Stroke::new(2.0, c), egui::StrokeKind::Inside);
+            painter.galley(b.min + egui::vec2(6.0, 3.0), galley, colors::LABEL_TEXT);
+        }
         out.push(Mark {
             t: e.t,
             kind: e.kind,
@@ -193,8 +196,17 @@ pub fn marks_ui(
 }
 
 /// The words' box beside the ring: up and to the right first, then the other corners, then
-/// stepped down, the first place inside the view that covers no key and no earlier mark.
-fn place(at: Pos2, r: f32, size: egui::Vec2, view: Rect, avoid: &[Rect], placed: &[Mark]) -> Rect {
+/// stepped away from the ring, the first place inside the view that covers nothing in
+/// `avoid` (the keys, the labels' boxes, gauge, note and marks) and no earlier mark's words;
+/// none if there is no such place.
+fn place(
+    at: Pos2,
+    r: f32,
+    size: egui::Vec2,
+    view: Rect,
+    avoid: &[Rect],
+    placed: &[Mark],
+) -> Option<Rect> {
     let gap = r + 6.0;
     let corners = [
         (Align2::LEFT_BOTTOM, egui::vec2(gap, -gap)),
@@ -205,24 +217,18 @@ fn place(at: Pos2, r: f32, size: egui::Vec2, view: Rect, avoid: &[Rect], placed:
     let fits = |b: &Rect| {
         view.shrink(2.0).contains_rect(*b)
             && !avoid.iter().any(|a| a.intersects(*b))
-            && !placed.iter().any(|m| m.caption.expand(2.0).intersects(*b))
+            && !placed
+                .iter()
+                .filter_map(|m| m.caption)
+                .any(|c| c.expand(2.0).intersects(*b))
     };
-    for step in 0..8 {
-        for (align, off) in corners {
-            let down = egui::vec2(0.0, step as f32 * (size.y + 4.0));
+    (0..12).find_map(|step| {
+        corners.into_iter().find_map(|(align, off)| {
+            let away = egui::vec2(0.0, step as f32 * (size.y + 4.0));
             let sign = if off.y < 0.0 { -1.0 } else { 1.0 };
-            let b = align.anchor_size(at + off + sign * down, size);
-            if fits(&b) {
-                return b;
-            }
-        }
-    }
-    // nowhere free: inside the view at least
-    let b = Align2::LEFT_BOTTOM.anchor_size(at + corners[0].1, size);
-    b.translate(egui::vec2(
-        (view.right() - 2.0 - b.right()).min(0.0) + (view.left() + 2.0 - b.left()).max(0.0),
-        (view.bottom() - 2.0 - b.bottom()).min(0.0) + (view.top() + 2.0 - b.top()).max(0.0),
-    ))
+            Some(align.anchor_size(at + off + sign * away, size)).filter(|b| fits(b))
+        })
+    })
 }
 
 #[cfg(test)]
@@ -263,6 +269,22 @@ mod tests {
         assert_eq!(words(&open), "valve I opens");
     }
 
+    /// No place free of the keys: no words (the ring alone), never words over a key.
+    #[test]
+    fn no_room_means_no_words() {
+        let view = Rect::from_min_size(Pos2::ZERO, egui::vec2(200.0, 100.0));
+        let key = view.shrink(20.0);
+        let b = place(
+            view.center(),
+            10.0,
+            egui::vec2(150.0, 60.0),
+            view,
+            &[key],
+            &[],
+        );
+        assert_eq!(b, None);
+    }
+
     /// The words keep inside the view and off the keys and each other.
     #[test]
     fn the_words_keep_clear() {
@@ -272,11 +294,15 @@ mod tests {
         let mut placed: Vec<Mark> = Vec::new();
         for k in 0..3 {
             // near the top right corner, by the key
-            let b = place(egui::pos2(320.0, 20.0), 16.0, size, view, &[key], &placed);
+            let b = place(egui::pos2(320.0, 20.0), 16.0, size, view, &[key], &placed)
+                .expect("room in the view");
             assert!(view.contains_rect(b), "{b:?}");
             assert!(!b.intersects(key), "{b:?}");
             assert!(
-                placed.iter().all(|m| !m.caption.intersects(b)),
+                placed
+                    .iter()
+                    .flat_map(|m| m.caption)
+                    .all(|c| !c.intersects(b)),
                 "{k}: {b:?}"
             );
             placed.push(Mark {
@@ -285,7 +311,7 @@ mod tests {
                 words: String::new(),
                 at: Pos2::ZERO,
                 ring: Rect::NOTHING,
-                caption: b,
+                caption: Some(b),
             });
         }
     }

@@ -46,6 +46,18 @@ pub struct LaidOut {
     pub hovered: Option<String>,
 }
 
+impl LaidOut {
+    /// Everything placed on the drawing: the boxes (names and badges), the gauge, its note
+    /// and the targets' marks — what other words over the view must keep clear of.
+    pub fn occupied(&self) -> Vec<Rect> {
+        let mut v = self.boxes.clone();
+        v.extend(self.gauge_rect);
+        v.extend(self.note);
+        v.extend(self.targets.iter().copied());
+        v
+    }
+}
+
 pub fn laid_out(ctx: &egui::Context) -> LaidOut {
     ctx.data(|d| d.get_temp::<LaidOut>(egui::Id::unique("hydropos.labels_laid_out")))
         .unwrap_or_default()
