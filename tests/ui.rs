@@ -1287,18 +1287,7 @@ fn labels_never_collide_and_their_leaders_never_cross() {
     for size in [[1280.0, 800.0], [1920.0, 1080.0]] {
         for present in [false, true] {
             let core = common::window::core_played("paper_damper.toml");
-            let mut h = Harness::builder()
-                .with_size(size)
-                .with_step_dt(1.0 / 60.0)
-                .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
-            h.run_steps(2);
-            h.state_mut().core.push(Command::SetCursor(0.03));
-            hydropos::app::ui::set_labels_on(&h.ctx, true);
-            if present {
-                let ctx = h.ctx.clone();
-                h.state_mut().set_presenting(&ctx, true);
-            }
-            h.run_steps(4);
+            let h = labelled_window(core, size, present, Some(0.03));
             let what = format!("at {size:?} (presenting: {present})");
             let view = hydropos::app::ui::view_rect(&h.ctx).unwrap();
             let out = hydropos::app::ui::laid_out(&h.ctx);
@@ -1448,17 +1437,7 @@ fn event_captions_keep_clear_of_the_labels() {
             let sc = hydropos::scenario::builtin("paper_damper.toml").unwrap();
             let mut core = AppCore::new(Params::paper().unwrap(), Target::T3, false).unwrap();
             core.start_at(&sc, 0.05).unwrap();
-            let mut h = Harness::builder()
-                .with_size(size)
-                .with_step_dt(1.0 / 60.0)
-                .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
-            h.run_steps(2);
-            hydropos::app::ui::set_labels_on(&h.ctx, true);
-            if present {
-                let ctx = h.ctx.clone();
-                h.state_mut().set_presenting(&ctx, true);
-            }
-            h.run_steps(4);
+            let h = labelled_window(core, size, present, None);
             let what = format!("at {size:?} (presenting: {present})");
             let marks = hydropos::app::ui::event_marks::marks(&h.ctx);
             assert!(
@@ -1490,4 +1469,29 @@ fn event_captions_keep_clear_of_the_labels() {
             }
         }
     }
+}
+
+/// The window at `size` on `core` with the labels on, in presentation mode if `present`, the
+/// cursor put at `cursor` if given; laid out.
+fn labelled_window(
+    core: AppCore,
+    size: [f32; 2],
+    present: bool,
+    cursor: Option<f64>,
+) -> Harness<'static, HydroUi> {
+    let mut h = Harness::builder()
+        .with_size(size)
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(|ui, app: &mut HydroUi| app.ui(ui), HydroUi::new(core));
+    h.run_steps(2);
+    if let Some(t) = cursor {
+        h.state_mut().core.push(Command::SetCursor(t));
+    }
+    hydropos::app::ui::set_labels_on(&h.ctx, true);
+    if present {
+        let ctx = h.ctx.clone();
+        h.state_mut().set_presenting(&ctx, true);
+    }
+    h.run_steps(4);
+    h
 }
