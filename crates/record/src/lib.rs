@@ -352,11 +352,7 @@ impl Recorder {
             .map_err(|e| RecordError::Rerun(e.to_string()))?;
         let mut pending = Batch::default();
         if opts.colours != PressureColours::Absolute {
-            let t = opts.start_time;
-            pending
-                .texts
-                .push((t, "controls/log".into(), colours_line(opts.colours)));
-            pending.colours.push((t, opts.colours));
+            pending.colours_from(opts.start_time, opts.colours, colours_line(opts.colours));
         }
         Ok(Self {
             tx: Some(tx),
@@ -452,12 +448,8 @@ impl Recorder {
     /// the parts are logged in them from the first pose at or after `t`, with a
     /// `controls/log` entry.
     pub fn colours_changed(&mut self, t: f64, colours: PressureColours) {
-        self.pending.texts.push((
-            t,
-            "controls/log".into(),
-            format!("operator: {}", colours_line(colours)),
-        ));
-        self.pending.colours.push((t, colours));
+        let line = format!("operator: {}", colours_line(colours));
+        self.pending.colours_from(t, colours, line);
     }
 
     /// Records a spectrum the user made in the window: its bars at `analysis/spectrum/<signal>`

@@ -37,6 +37,19 @@ pub(super) struct Batch {
     pub(super) spectra: Vec<super::SpectrumShown>,
 }
 
+impl Batch {
+    /// The oil in `colours` from `t` \[s\] on, said in `controls/log` as `line`.
+    pub(super) fn colours_from(
+        &mut self,
+        t: f64,
+        colours: hydropos_scene::PressureColours,
+        line: String,
+    ) {
+        self.texts.push((t, "controls/log".into(), line));
+        self.colours.push((t, colours));
+    }
+}
+
 /// A parameter set in use from `t` on (the worker builds its meshes).
 pub(super) struct ParamChange {
     pub(super) t: f64,

@@ -18,7 +18,8 @@ pub use headless::{Headless, RenderError};
 
 use hydropos_scene::{Camera, GhostShape, Part, SceneMeshes, SceneState};
 
-/// Colour format of the scene target (sampled as linear by the blit, read back as sRGB).
+/// Colour format of the scene target (read back as sRGB; the window's blit samples it
+/// decoded on an sRGB surface, else as its bytes through a plain Rgba8Unorm view).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 /// [`COLOR_FORMAT`] without the sRGB decoding: a view of the picture as its stored bytes.
 const ENCODED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;

@@ -217,8 +217,9 @@ pub const PRIORITY: [Label; 16] = [
 /// cylinder's axis the part is on), each row within `x_range` = [left, right], its boxes in
 /// the order of their anchors and pushed apart so no two overlap — so no two leader lines of
 /// a row cross. Labels go in by [`PRIORITY`]: one with no room in its own row takes the
-/// other row's, and what neither has room for is returned as hidden. `width_of` gives a box's width for a label; `axis_y` is the axis's
-/// height in the picture; `rows` = [top, bottom] of the rows' boxes.
+/// other row's, and what neither has room for is returned as hidden. `width_of` gives a
+/// box's width for a label; `axis_y` is the axis's height in the picture; `rows` = [top,
+/// bottom] of the rows' boxes.
 pub fn place(
     anchors: &[(Label, [f64; 2])],
     x_range: [f64; 2],
@@ -235,9 +236,10 @@ pub fn place(
             .position(|p| *p == l)
             .unwrap_or(PRIORITY.len())
     };
-    let width = |row: &[Placed]| {
-        row.iter().map(|p| p.size[0]).sum::<f64>() + gap * row.len().saturating_sub(1) as f64
-    };
+    // the row a part's own side of the axis puts it in: 0 above, 1 below
+    let side = |a: [f64; 2]| usize::from(a[1] > axis_y);
+    // the width a row takes with a box of width `w` more
+    let with = |row: &[Placed], w: f64| row.iter().map(|p| p.size[0] + gap).sum::<f64>() + w;
     let settle = |row: &mut Vec<Placed>| {
         row.sort_by(|a, b| a.anchor[0].total_cmp(&b.anchor[0]));
         spread(row, x_range, gap);
@@ -252,8 +254,8 @@ pub fn place(
         let (mut rows_of, mut hidden): ([Vec<Placed>; 2], Vec<Label>) = Default::default();
         for &&(label, a) in &order {
             let w = width_of(label);
-            let own = usize::from(a[1] > axis_y);
-            let fits = |row: &[Placed]| width(row) + gap + w <= room || row.is_empty() && w <= room;
+            let own = side(a);
+            let fits = |row: &[Placed]| with(row, w) <= room;
             // only a part near the axis crosses it: a long leader over the drawing does not
             // name a part, it hides it
             let near = (a[1] - axis_y).abs() <= 0.2 * (rows[1] - rows[0]).abs();
@@ -290,7 +292,7 @@ pub fn place(
         let (rows_of, hidden) = lay(&kept_home);
         let worst = (0..2)
             .flat_map(|k| rows_of[k].iter().map(move |p| (k, p)))
-            .filter(|&(k, p)| usize::from(p.anchor[1] > axis_y) != k && crosses(p, &rows_of))
+            .filter(|&(k, p)| side(p.anchor) != k && crosses(p, &rows_of))
             .max_by_key(|(_, p)| rank(p.label));
         match worst {
             Some((_, p)) if kept_home.len() < anchors.len() => kept_home.push(p.label),

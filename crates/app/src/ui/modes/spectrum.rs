@@ -9,7 +9,9 @@ use egui_plot::{AxisHints, Line, Plot, PlotPoints, VLine};
 use super::mode_colour;
 use crate::history::{History, Series, HISTORY_DT};
 use hydropos_core::analysis::modes::Mode;
-use hydropos_core::analysis::spectrum::{amplitude_spectrum, peaks, resample, Window, MIN_SAMPLES};
+use hydropos_core::analysis::spectrum::{
+    amplitude_spectrum, peaks, resample, Spectrum, Window, MIN_SAMPLES,
+};
 use hydropos_core::units::fixed;
 use hydropos_palette::ui as colors;
 
@@ -41,10 +43,8 @@ pub struct Found {
     t0: f64,
     t1: f64,
     /// The spectrum: frequencies \[Hz\] and amplitudes \[display unit\].
-    freq_hz: Vec<f64>,
-    amplitude: Vec<f64>,
-    /// (log10 f \[Hz\], amplitude \[display unit\]) and the largest peaks (f \[Hz\], amplitude).
-    pub points: Vec<[f64; 2]>,
+    spectrum: Spectrum,
+    /// The largest peaks (f \[Hz\], amplitude \[display unit\]).
     pub peaks: Vec<(f64, f64)>,
     /// The samples in the range.
     pub samples: usize,
@@ -106,8 +106,17 @@ impl SpectrumView {
                         .width(1.5),
                 );
             }
+            // on the log-frequency axis: (log10 f, amplitude), the f = 0 bin left out
+            let points: Vec<[f64; 2]> = f
+                .spectrum
+                .freq_hz
+                .iter()
+                .zip(&f.spectrum.amplitude)
+                .filter(|(fr, _)| **fr > 0.0)
+                .map(|(fr, a)| [fr.log10(), *a])
+                .collect();
             pui.line(
-                Line::new("", PlotPoints::from(f.points.clone()))
+                Line::new("", PlotPoints::from(points))
                     .color(colors::CURVE_DARK)
                     .width(1.5),
             );
@@ -140,13 +149,6 @@ impl SpectrumView {
         let samples = y_si.len();
         let y: Vec<f64> = y_si.iter().map(|v| series.display(*v)).collect();
         let s = amplitude_spectrum(&y, HISTORY_DT, Window::Hann);
-        let points = s
-            .freq_hz
-            .iter()
-            .zip(&s.amplitude)
-            .filter(|(f, _)| **f > 0.0)
-            .map(|(f, a)| [f.log10(), *a])
-            .collect();
         let peaks = peaks(&s, 3)
             .iter()
             .map(|p| (p.freq_hz, p.amplitude))
@@ -155,9 +157,7 @@ impl SpectrumView {
             key,
             t0,
             t1,
-            freq_hz: s.freq_hz,
-            amplitude: s.amplitude,
-            points,
+            spectrum: s,
             peaks,
             samples,
         }
@@ -177,8 +177,8 @@ impl SpectrumView {
             label: self.series.title(),
             t0: f.t0,
             t1: f.t1,
-            freq_hz: f.freq_hz.clone(),
-            amplitude: f.amplitude.clone(),
+            freq_hz: f.spectrum.freq_hz.clone(),
+            amplitude: f.spectrum.amplitude.clone(),
             peaks: f.peaks.clone(),
         })
     }
