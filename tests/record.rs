@@ -91,6 +91,11 @@ fn paper_move_recording_matches_its_csv() {
     let rb = read_rrd(&rrd).unwrap();
     assert!(rb.truncated.is_none(), "{:?}", rb.truncated);
     assert!(rb.has_blueprint, "the layout travels with the file");
+    assert_eq!(
+        rb.indexed,
+        Some(rb.chunks),
+        "the footer indexes every chunk"
+    );
 
     let (head, rows) = read_csv(&csv);
     assert_eq!(rows.len(), 3001);

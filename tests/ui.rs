@@ -226,7 +226,14 @@ fn stop_and_read_back(h: &mut Harness<'static, HydroUi>) -> hydropos::record::re
     settle(h);
     let status = h.state().core.outputs.last_recording.clone().unwrap();
     assert!(status.error.is_none(), "{status:?}");
-    hydropos::record::readback::read_rrd(&status.path.unwrap()).unwrap()
+    let rb = hydropos::record::readback::read_rrd(&status.path.unwrap()).unwrap();
+    // issue 23: the window's recording is closed with a footer that indexes every chunk
+    assert_eq!(
+        rb.indexed,
+        Some(rb.chunks),
+        "the window's recording has no whole footer"
+    );
+    rb
 }
 
 /// Issue 25, item 3: the window's recording shows the oil in the colours the side panel

@@ -148,6 +148,12 @@ fn the_window_records_from_the_start_with_record() {
     );
     assert!(rb.entity("scene/piston").is_some());
     assert!(!rb.series("signals/z").is_empty());
+    // issue 23: closed with a footer, as `rerun rrd verify` asks
+    assert_eq!(
+        rb.indexed,
+        Some(rb.chunks),
+        "the footer indexes every chunk"
+    );
 }
 
 /// The real window clears each frame to the panels' colour and does not fill the panels

@@ -145,6 +145,13 @@ pub fn report(st: &RecordStatus, t_sim: f64, duration: f64) -> Option<String> {
             record::RERUN_VERSION
         );
     }
+    if let Some(n) = st.index_dropped {
+        eprintln!(
+            "recording: past {n} chunks it went on without Rerun's index at its end (the \
+             index's memory grows with the recording); the viewer reads it whole, and \
+             `rerun rrd verify` says the footer is missing"
+        );
+    }
     if let Some(Kept::Beside { target, kept }) = &st.kept {
         eprintln!(
             "recording: `{}` was left as it was; this run's incomplete recording is in `{}`",

@@ -3,14 +3,16 @@
 //! and/or a live Rerun viewer.
 //!
 //! The simulation never waits for the recorder: samples are gathered into batches on the
-//! caller's thread and handed to a worker thread, which writes them as columns (one chunk per
-//! series and batch) and flushes the file after each batch (at least every half second of real
-//! time when idle). If the
+//! caller's thread and handed to a worker thread, which holds the scalar series and writes
+//! them as long columns (one chunk per series and 65536 samples, or 10 s of real time; every
+//! batch when a viewer watches live) and flushes the file after each write (at least every
+//! half second of real time when idle). If the
 //! worker falls behind, batches wait in a bounded queue; past its bound samples are dropped
 //! and counted. A failing sink (full disk, viewer gone) is reported once and ends the
 //! recording, never the run.
 //!
-//! Here: the [`Recorder`] API and its types. `worker`: the thread that writes; `paths`:
+//! Here: the [`Recorder`] API and its types. `worker`: the thread that writes; `held`: the
+//! series it holds until a chunk is due; `paths`:
 //! file names and folders; `viewer`: viewer addresses, connecting and spawning;
 //! `documents`: what is logged once and control changes in words; [`scene`], [`signals`],
 //! `blueprint`: what the 3D view, the series and the layout hold; `sink`: the file.
@@ -18,6 +20,7 @@
 mod blueprint;
 mod documents;
 pub mod handshake;
+mod held;
 mod measured;
 // The modes along the run (issue 22).
 pub mod modes;
@@ -49,7 +52,7 @@ use hydropos_scene::{PressureColours, SceneMeshes};
 pub use documents::{describe_change, describe_params_change};
 pub use paths::{check_folder, default_path, stamped_path};
 pub use run_sink::{EVENTS_LOG, EVENT_MARKERS};
-pub use sink::{FileHandle, SinkError};
+pub use sink::{FileHandle, SinkError, FOOTER_MAX_CHUNKS};
 pub use viewer::{install_hint, parse_viewer_addr, probe_viewer, DEFAULT_PORT};
 use worker::{Batch, Msg};
 
@@ -193,6 +196,10 @@ pub struct RecordStatus {
     /// Simulated time up to which everything was written and flushed (the last flush that
     /// succeeded).
     pub t_safe: Option<f64>,
+    /// The file's footer was given up after this many chunks, to keep the recorder's memory
+    /// bounded ([`FOOTER_MAX_CHUNKS`]): the viewer reads the file whole, and `rerun rrd
+    /// verify` reports the missing footer.
+    pub index_dropped: Option<u64>,
     /// After [`Recorder::finish`]: where the file's data ended up (at its name, beside an
     /// existing file that was left as it was, or nowhere).
     pub kept: Option<hydropos_core::outputs::Kept>,
@@ -211,15 +218,17 @@ impl RecordStatus {
 /// Samples per batch before it is handed over, and the real time after which a smaller one is.
 const BATCH_SAMPLES: usize = 8192;
 const BATCH_AGE: Duration = Duration::from_millis(250);
-/// The same for a lossless recording (the command line's, fed as fast as it is written):
-/// each batch is one chunk per series, and the file's footer indexes every chunk in memory
-/// until the end, so fewer, longer chunks keep that index small (issue 23: ≤ 60 MB however
-/// long the run). Two batches are still in flight at once, so the run and the writing overlap.
-const LOSSLESS_BATCH_SAMPLES: usize = MAX_IN_FLIGHT_SAMPLES / 2;
+/// The same for a lossless recording (the command line's, fed as fast as it is written). The
+/// worker holds the series as columns until a long chunk is due (the file's footer indexes
+/// every chunk in memory until the end), so the batches themselves are short: a snapshot is
+/// 328 bytes, a held sample 208 (issue 23: ≤ 60 MB however long the run). Two batches are in
+/// flight at once, so the run and the writing overlap.
+const LOSSLESS_BATCH_SAMPLES: usize = 8192;
 const LOSSLESS_BATCH_AGE: Duration = Duration::from_secs(1);
+const LOSSLESS_IN_FLIGHT_SAMPLES: usize = 2 * LOSSLESS_BATCH_SAMPLES;
 /// Batches that may wait for the worker, and the samples that may be on their way to it
 /// (pending and queued together: 6.5 s simulated at the window's 1e-4 s grid; a snapshot is
-/// 328 bytes, so 21 MB).
+/// 328 bytes, so 21 MB: the window never waits for its recorder, it drops past this).
 const QUEUE_BATCHES: usize = 16;
 const MAX_IN_FLIGHT_SAMPLES: usize = 1 << 16;
 /// How long a lossless recorder waits for room before it drops samples after all.
@@ -319,6 +328,7 @@ impl Recorder {
                 "no destination: give a file, a viewer address or spawn".into(),
             ));
         }
+        let live = viewer.is_some();
         let status = Arc::new(Mutex::new(RecordStatus {
             path,
             viewer,
@@ -345,6 +355,7 @@ impl Recorder {
             closed: closed.clone(),
             cutoff: cutoff.clone(),
             measured: opts.measured.clone(),
+            live,
         };
         let worker = std::thread::Builder::new()
             .name("recorder".into())
@@ -377,13 +388,13 @@ impl Recorder {
             return;
         }
         if self.pending.samples.len() + self.in_flight.load(Ordering::Relaxed)
-            >= MAX_IN_FLIGHT_SAMPLES
+            >= self.in_flight_limit()
         {
             self.make_room();
         }
         self.last_z = s.state.z;
         if self.pending.samples.len() + self.in_flight.load(Ordering::Relaxed)
-            >= MAX_IN_FLIGHT_SAMPLES
+            >= self.in_flight_limit()
         {
             self.dropped += 1;
         } else {
@@ -497,6 +508,15 @@ impl Recorder {
         s
     }
 
+    /// The samples that may be on their way to the worker.
+    fn in_flight_limit(&self) -> usize {
+        if self.lossless {
+            LOSSLESS_IN_FLIGHT_SAMPLES
+        } else {
+            MAX_IN_FLIGHT_SAMPLES
+        }
+    }
+
     /// A lossless recorder waits (bounded) for the worker to catch up.
     fn make_room(&mut self) {
         if !self.lossless {
@@ -506,7 +526,7 @@ impl Recorder {
         loop {
             self.hand_over();
             let used = self.pending.samples.len() + self.in_flight.load(Ordering::Relaxed);
-            if used < MAX_IN_FLIGHT_SAMPLES
+            if used < self.in_flight_limit()
                 || self.failed.load(Ordering::Relaxed)
                 || start.elapsed() >= MAX_WAIT
             {
@@ -698,14 +718,14 @@ mod tests {
         Arc::new(SceneMeshes::build(p))
     }
 
-    /// A disk that is full from `full_at` on.
+    /// A disk that is full once `full` is set.
     struct FillingDisk {
-        full_at: Instant,
+        full: Arc<AtomicBool>,
     }
 
     impl std::io::Write for FillingDisk {
         fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-            if Instant::now() >= self.full_at {
+            if self.full.load(Ordering::Relaxed) {
                 return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
             }
             Ok(buf.len())
@@ -718,38 +738,46 @@ mod tests {
     #[test]
     fn a_disk_filling_up_mid_run_ends_the_recording_not_the_run() {
         let params = Params::paper().unwrap();
-        let sc = hydropos_core::scenario::builtin("paper_no_damper.toml").unwrap();
+        let sim = hydropos_core::sim::Simulation::at_rest(
+            params.clone(),
+            hydropos_core::model::geometry::Target::T3,
+            false,
+            hydropos_core::sim::SimConfig::default(),
+        )
+        .unwrap();
+        let snap = sim.snapshot();
         let path = Path::new("filling.rrd");
+        let full = Arc::new(AtomicBool::new(false));
         let sink = sink::RrdFileSink::with_writer(
             path,
-            Box::new(FillingDisk {
-                full_at: Instant::now() + Duration::from_millis(1200),
-            }),
-            true,
+            Box::new(FillingDisk { full: full.clone() }),
+            Some(sink::FOOTER_MAX_CHUNKS),
         )
         .unwrap();
         let opts = RecordOptions {
             name: "filling disk".into(),
+            lossless: true,
             ..RecordOptions::default()
         };
         let mut rec =
-            Recorder::start_with(&opts, &params, Some(&sc), scene(&params), Some(sink), None)
-                .unwrap();
+            Recorder::start_with(&opts, &params, None, scene(&params), Some(sink), None).unwrap();
         let started = Instant::now();
-        let res = hydropos_core::run::run_scenario(
-            &params,
-            &sc,
-            hydropos_core::sim::SimConfig::default(),
-            Some(1e-4),
-            &mut hydropos_core::run::on_sample(|s| {
-                // Paced like a live run, so that the worker flushes during it.
-                std::thread::sleep(Duration::from_micros(500));
-                rec.sample(s);
-                Ok(())
-            }),
-        )
-        .unwrap();
-        assert!((res.last.t - 0.3).abs() < 1e-12, "the run went to its end");
+        // three chunks' worth of samples; the disk fills once the first chunk is written
+        let n = 3 * held::CHUNK_SAMPLES;
+        for k in 0..n {
+            let s = Snapshot {
+                t: k as f64 * 1e-4,
+                ..snap
+            };
+            rec.sample(&s);
+            if k == held::CHUNK_SAMPLES + 10 {
+                while rec.status().t_safe.is_none() {
+                    assert!(started.elapsed() < Duration::from_secs(60));
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+                full.store(true, Ordering::Relaxed);
+            }
+        }
         let st = rec.finish();
         let err = st.error.expect("the failure is reported");
         assert!(
@@ -763,8 +791,128 @@ mod tests {
             .and_then(|r| r.split(' ').next())
             .and_then(|v| v.parse::<f64>().ok())
             .unwrap_or_else(|| panic!("{err}"));
-        assert!(at > 0.0 && at < 0.3, "{err}");
+        let end = (n - 1) as f64 * 1e-4;
+        assert!(at > 0.0 && at < end, "{err}");
         assert!(started.elapsed() < Duration::from_secs(60));
+    }
+
+    #[test]
+    fn a_recording_past_its_index_bound_goes_on_without_a_footer() {
+        let params = Params::paper().unwrap();
+        let sim = hydropos_core::sim::Simulation::at_rest(
+            params.clone(),
+            hydropos_core::model::geometry::Target::T3,
+            false,
+            hydropos_core::sim::SimConfig::default(),
+        )
+        .unwrap();
+        let snap = sim.snapshot();
+        let dir = tempfile::tempdir().unwrap();
+        let n = 2 * held::CHUNK_SAMPLES + 100;
+        for (cap, kept) in [(FOOTER_MAX_CHUNKS, true), (12, false)] {
+            let path = dir.path().join(format!("cap_{cap}.rrd"));
+            let file = std::fs::File::create(&path).unwrap();
+            let sink = sink::RrdFileSink::with_writer(&path, Box::new(file), Some(cap)).unwrap();
+            let opts = RecordOptions {
+                name: "index bound".into(),
+                lossless: true,
+                ..RecordOptions::default()
+            };
+            let mut rec =
+                Recorder::start_with(&opts, &params, None, scene(&params), Some(sink), None)
+                    .unwrap();
+            for k in 0..n {
+                let mut s = Snapshot {
+                    t: k as f64 * 1e-4,
+                    ..snap
+                };
+                s.state.z += 1e-6 * k as f64;
+                rec.sample(&s);
+            }
+            let st = rec.finish();
+            assert!(st.error.is_none() && st.dropped == 0, "{st:?}");
+            let back = readback::read_rrd(&path).unwrap();
+            assert!(back.truncated.is_none(), "{:?}", back.truncated);
+            // every sample is there either way, in chunks of the held length
+            assert_eq!(back.series("signals/z").len(), n, "cap {cap}");
+            assert!(back.chunks > 3 * 26, "{}", back.chunks);
+            // held and sent in chunks of the held length, not batch by batch (the index)
+            let chunks = |e: &str| back.entity(e).map_or(0, |d| d.chunks);
+            // (and one static chunk each: the series' name and unit, or the part's mesh)
+            assert_eq!(chunks("signals/z"), 3 + 1);
+            assert_eq!(chunks("signals_display/p1"), 3 + 1);
+            for e in ["controls/valve_1", "scene/piston", "scene/oil/chamber1"] {
+                assert!(
+                    (1..=3 + 2).contains(&chunks(e)),
+                    "{e}: {} chunks",
+                    chunks(e)
+                );
+            }
+            if kept {
+                assert_eq!(st.index_dropped, None);
+                assert_eq!(
+                    back.indexed,
+                    Some(back.chunks),
+                    "the footer indexes every chunk"
+                );
+            } else {
+                assert_eq!(st.index_dropped, Some(12));
+                assert_eq!(back.indexed, None, "no footer past the bound");
+            }
+        }
+    }
+
+    /// The window's recorder hands over short batches (8192 samples or a quarter second):
+    /// written batch by batch, each series, the scene's parts and the logs made a chunk each
+    /// time, and Rerun's footer holds a row for each until the file closes (issue 23).
+    #[test]
+    fn a_window_s_short_batches_are_written_in_long_chunks() {
+        let params = Params::paper().unwrap();
+        let sim = hydropos_core::sim::Simulation::at_rest(
+            params.clone(),
+            hydropos_core::model::geometry::Target::T3,
+            false,
+            hydropos_core::sim::SimConfig::default(),
+        )
+        .unwrap();
+        let snap = sim.snapshot();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("window.rrd");
+        let file = std::fs::File::create(&path).unwrap();
+        let sink =
+            sink::RrdFileSink::with_writer(&path, Box::new(file), Some(FOOTER_MAX_CHUNKS)).unwrap();
+        let opts = RecordOptions {
+            name: "window".into(),
+            ..RecordOptions::default()
+        };
+        let mut rec =
+            Recorder::start_with(&opts, &params, None, scene(&params), Some(sink), None).unwrap();
+        let n = 3 * BATCH_SAMPLES;
+        for k in 0..n {
+            let mut s = Snapshot {
+                t: k as f64 * 1e-4,
+                ..snap
+            };
+            s.state.z += 1e-6 * k as f64;
+            s.controls.valve_1 = k % 5000 < 2500;
+            rec.sample(&s);
+            if k % 3000 == 0 {
+                rec.control_change(s.t, &snap.controls, &s.controls, "operator");
+            }
+        }
+        let st = rec.finish();
+        assert!(st.error.is_none() && st.dropped == 0, "{st:?}");
+        let back = readback::read_rrd(&path).unwrap();
+        assert_eq!(back.series("signals/z").len(), n);
+        assert_eq!(back.indexed, Some(back.chunks), "closed with its footer");
+        let chunks = |e: &str| back.entity(e).map_or(0, |d| d.chunks);
+        // one chunk of samples (beside the static one of the name and unit, or the mesh)
+        // where batch by batch made three
+        for e in ["signals/z", "controls/valve_1", "controls/log"] {
+            assert!(chunks(e) <= 2, "{e}: {} chunks", chunks(e));
+        }
+        // the mesh, then one chunk of poses and one of colours
+        assert!(chunks("scene/piston") <= 3, "{}", chunks("scene/piston"));
     }
 
     /// A disk that takes 5 ms per write.
@@ -791,7 +939,7 @@ mod tests {
         )
         .unwrap();
         let snap = sim.snapshot();
-        let sink = sink::RrdFileSink::with_writer(Path::new("slow.rrd"), Box::new(SlowDisk), false)
+        let sink = sink::RrdFileSink::with_writer(Path::new("slow.rrd"), Box::new(SlowDisk), None)
             .unwrap();
         let opts = RecordOptions {
             name: "slow disk".into(),

@@ -12,6 +12,7 @@ use hydropos_core::run::Sink;
 use hydropos_core::sim::Snapshot;
 use rerun::RecordingStream;
 
+use super::held::HeldSeries;
 use super::{LogError, TIMELINE};
 
 /// The entities of the mode series and of the pole map.
@@ -59,22 +60,11 @@ impl ModesLog {
         self.along.points().len().saturating_sub(self.logged)
     }
 
-    /// Logs the points found since the last call as one column per track and series (one
-    /// row each through Rerun's batcher was most of a long batch's writing), and keeps only
-    /// the last point.
-    pub(super) fn log_new(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
-        // entity → (times, values), in the order the tracks first appear
-        let mut columns: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-        let mut push = |entity: String, t: f64, v: f64| match columns
-            .iter_mut()
-            .find(|(e, _, _)| *e == entity)
-        {
-            Some((_, ts, vs)) => {
-                ts.push(t);
-                vs.push(v);
-            }
-            None => columns.push((entity, vec![t], vec![v])),
-        };
+    /// Moves the points found since the last call into `held` (a column per track and
+    /// series, sent with the signals: one row each through Rerun's batcher was most of a long
+    /// batch's writing, and a chunk each batch most of the footer's index), and keeps only the
+    /// last point.
+    pub(super) fn collect(&mut self, held: &mut HeldSeries) {
         for p in &self.along.points()[self.logged..] {
             for (m, &id) in p.at.modes.iter().zip(&p.tracks) {
                 if m.freq_hz <= 0.0 {
@@ -84,28 +74,18 @@ impl ModesLog {
                     let fam = naming::FAMILIES[m.dominant().map_or(1, naming::family)];
                     format!("{}_{id}", fam.replace(' ', "_"))
                 });
-                push(format!("{FREQ}/{name}"), p.at.t, m.freq_hz);
-                push(format!("{ZETA}/{name}"), p.at.t, m.zeta);
+                held.push(&format!("{FREQ}/{name}"), p.at.t, m.freq_hz);
+                held.push(&format!("{ZETA}/{name}"), p.at.t, m.zeta);
             }
         }
-        for (entity, ts, vs) in columns {
-            let cols = rerun::Scalars::new(vs).columns_of_unit_batches()?;
-            rec.send_columns(
-                entity.as_str(),
-                [rerun::TimeColumn::new_duration_secs(TIMELINE, ts)],
-                cols,
-            )?;
-        }
-        // what is logged is let go: the recorder's memory stays bounded (issue 23)
+        // what is held as columns is let go: the recorder's memory stays bounded (issue 23)
         self.along.forget_logged();
         self.logged = self.along.points().len();
-        Ok(())
     }
 
     /// The pole map of the last point, at its time: each eigenvalue at (symlog Re λ,
     /// symlog f) with its name, frequency and ζ as its label.
-    pub(super) fn finish(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
-        self.log_new(rec)?;
+    pub(super) fn pole_map(&self, rec: &RecordingStream) -> Result<(), LogError> {
         let Some(p) = self.along.points().last() else {
             return Ok(());
         };

@@ -19,8 +19,9 @@ pub struct EntityData {
     pub components: Vec<String>,
     /// Whether any of its data is static.
     pub is_static: bool,
-    /// Rows on the `sim_time` timeline.
+    /// Rows on the `sim_time` timeline, and the chunks that hold them.
     pub rows: usize,
+    pub chunks: usize,
     /// `(sim_time [s], value)` of a scalar series, in time order.
     pub scalars: Vec<(f64, f64)>,
     /// Texts (text logs and documents).
@@ -40,6 +41,9 @@ pub struct Readback {
     pub has_blueprint: bool,
     /// The decoding error that ended the file early, if any (a cut-short file).
     pub truncated: Option<String>,
+    /// The chunks of the run the file's footer indexes (none: the file has no footer, and
+    /// `rerun rrd verify` reports it).
+    pub indexed: Option<usize>,
 }
 
 impl Readback {
@@ -76,7 +80,7 @@ pub fn read_rrd(path: &Path) -> Result<Readback, ReadError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let it = DecoderApp::decode_eager(BufReader::new(f)).map_err(|e| ReadError::NotRrd {
+    let mut it = DecoderApp::decode_eager(BufReader::new(f)).map_err(|e| ReadError::NotRrd {
         path: path.to_path_buf(),
         reason: e.to_string(),
     })?;
@@ -84,7 +88,7 @@ pub fn read_rrd(path: &Path) -> Result<Readback, ReadError> {
     let scalars_id = rerun::Scalars::descriptor_scalars().component;
     let log_text_id = rerun::TextLog::descriptor_text().component;
     let doc_text_id = rerun::TextDocument::descriptor_text().component;
-    for msg in it {
+    for msg in it.by_ref() {
         let msg = match msg {
             Ok(m) => m,
             Err(e) => {
@@ -116,6 +120,7 @@ pub fn read_rrd(path: &Path) -> Result<Readback, ReadError> {
             }
         }
         e.is_static |= chunk.is_static();
+        e.chunks += 1;
         let times: Vec<f64> = chunk
             .timelines()
             .get(&rerun::TimelineName::from(super::TIMELINE))
@@ -147,5 +152,14 @@ pub fn read_rrd(path: &Path) -> Result<Readback, ReadError> {
     for e in out.entities.values_mut() {
         e.scalars.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
+    out.indexed = it
+        .rrd_manifests()
+        .map_err(|e| ReadError::NotRrd {
+            path: path.to_path_buf(),
+            reason: format!("its footer: {e}"),
+        })?
+        .iter()
+        .find(|m| !m.store_id.is_blueprint())
+        .map(|m| m.data.num_rows());
     Ok(out)
 }

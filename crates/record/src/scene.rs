@@ -131,6 +131,10 @@ pub struct SceneLog {
     /// How the oil is coloured now, and the changes still to come `(t [s], colours)`.
     colours: PressureColours,
     colour_changes: VecDeque<(f64, PressureColours)>,
+    /// Poses, colours and arrows not yet sent: they go with the signals' chunk (the worker's
+    /// hold), not batch by batch, so the footer's index stays short.
+    held: Vec<PartColumns>,
+    held_arrows: ArrowColumns,
 }
 
 impl SceneLog {
@@ -144,6 +148,8 @@ impl SceneLog {
             unlogged: None,
             colours: PressureColours::Absolute,
             colour_changes: VecDeque::new(),
+            held: Part::ALL.iter().map(|_| PartColumns::default()).collect(),
+            held_arrows: ArrowColumns::default(),
         }
     }
 
@@ -190,12 +196,9 @@ impl SceneLog {
         Ok(())
     }
 
-    /// Poses, colours and arrows for a batch of samples (those due by [`SCENE_DT`]).
-    pub fn log_batch(
-        &mut self,
-        rec: &RecordingStream,
-        samples: &[Snapshot],
-    ) -> Result<(), LogError> {
+    /// Poses, colours and arrows for a batch of samples (those due by [`SCENE_DT`]), held
+    /// until [`Self::send`].
+    pub fn hold_batch(&mut self, samples: &[Snapshot]) {
         let mut due = Vec::new();
         for s in samples {
             if self.next_t.is_none_or(|t| s.t >= t) {
@@ -206,24 +209,19 @@ impl SceneLog {
                 self.unlogged = Some(*s);
             }
         }
-        self.log_poses(rec, &due)
+        self.hold_poses(&due);
     }
 
-    /// Logs the newest sample if it fell between two poses; call when the run ends.
-    pub fn finish(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
-        match self.unlogged.take() {
-            Some(s) => self.log_poses(rec, &[s]),
-            None => Ok(()),
+    /// Holds the newest sample too if it fell between two poses; call when the run ends.
+    pub fn hold_last(&mut self) {
+        if let Some(s) = self.unlogged.take() {
+            self.hold_poses(&[s]);
         }
     }
 
-    fn log_poses(&mut self, rec: &RecordingStream, samples: &[Snapshot]) -> Result<(), LogError> {
-        if samples.is_empty() {
-            return Ok(());
-        }
-        let mut parts: Vec<PartColumns> =
-            Part::ALL.iter().map(|_| PartColumns::default()).collect();
-        let mut arrows = ArrowColumns::default();
+    fn hold_poses(&mut self, samples: &[Snapshot]) {
+        let mut parts = std::mem::take(&mut self.held);
+        let mut arrows = std::mem::take(&mut self.held_arrows);
         // the scene's states a slice at a time: a long batch never holds them all
         for slice in samples.chunks(STATES_AT_ONCE) {
             let states: Vec<SceneState> = slice
@@ -266,6 +264,16 @@ impl SceneLog {
             }
             self.collect_arrows(slice, &states, &mut arrows);
         }
+        self.held = parts;
+        self.held_arrows = arrows;
+    }
+
+    /// Sends what is held, a chunk per part and column, and lets it go.
+    pub fn send(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
+        let parts = std::mem::replace(
+            &mut self.held,
+            Part::ALL.iter().map(|_| PartColumns::default()).collect(),
+        );
         for (part, c) in Part::ALL.iter().zip(parts) {
             let p = path(*part);
             if !c.tt.is_empty() {
@@ -282,7 +290,7 @@ impl SceneLog {
                 rec.send_columns(p.as_str(), on_timeline(c.ct), cols)?;
             }
         }
-        arrows.send(rec)
+        std::mem::take(&mut self.held_arrows).send(rec)
     }
 
     /// The flow arrows, one row (of any length, empty when nothing flows) per change.

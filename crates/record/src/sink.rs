@@ -4,7 +4,7 @@
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -28,6 +28,14 @@ pub enum SinkError {
     #[error("the recording's writer panicked")]
     Poisoned,
 }
+
+/// The most chunks the file's footer indexes. Rerun keeps the index in memory until the file
+/// closes (a row of about 1.6 KB per chunk, and its copy as the footer is built): past this a
+/// recording goes on without one, so the recorder's memory stays under 60 MB however long it
+/// runs (issue 23; 1800 s simulated with a bound of 16 000 peaked at 59.9 MB). A lossless
+/// recording writes about 10 chunks per simulated second, the window's about 7 per second of
+/// real time: the footer lasts about 1400 s simulated and half an hour of the window.
+pub const FOOTER_MAX_CHUNKS: u64 = 14_000;
 
 /// A writer that counts bytes and remembers the first error.
 struct Counting {
@@ -68,6 +76,10 @@ pub struct FileHandle {
     written: Arc<AtomicU64>,
     error: Arc<Mutex<Option<String>>>,
     encoder: Arc<Mutex<Option<Encoder<Counting>>>>,
+    /// Chunks written, whether the footer still indexes them all, and at most how many it may.
+    chunks: Arc<AtomicU64>,
+    indexed: Arc<AtomicBool>,
+    max_indexed: Option<u64>,
     /// How the file was created (see [`hydropos_core::outputs`]): settled when the recording ends.
     staged: Arc<Mutex<Option<Staged>>>,
 }
@@ -76,6 +88,12 @@ impl FileHandle {
     /// Bytes handed to the OS so far.
     pub fn bytes(&self) -> u64 {
         self.written.load(Ordering::Relaxed)
+    }
+
+    /// Whether the file's footer was given up, and after how many chunks (its memory bound).
+    pub fn index_dropped(&self) -> Option<u64> {
+        let max = self.max_indexed?;
+        (!self.indexed.load(Ordering::Relaxed)).then_some(max)
     }
 
     /// The first write error, if any.
@@ -162,7 +180,7 @@ impl RrdFileSink {
         let (sink, handle) = Self::with_writer(
             &path,
             Box::new(BufWriter::with_capacity(1 << 16, file)),
-            footer,
+            footer.then_some(FOOTER_MAX_CHUNKS),
         )
         .map_err(|e| CreateError::Write {
             path,
@@ -174,11 +192,12 @@ impl RrdFileSink {
         Ok((sink, handle))
     }
 
-    /// The same on any writer; `path` names it in messages.
+    /// The same on any writer; `path` names it in messages; `footer`: the most chunks it
+    /// indexes (none: no footer).
     pub fn with_writer(
         path: &Path,
         out: Box<dyn Write + Send>,
-        footer: bool,
+        footer: Option<u64>,
     ) -> Result<(Self, FileHandle), SinkError> {
         let written = Arc::new(AtomicU64::new(0));
         let error = Arc::new(Mutex::new(None));
@@ -195,7 +214,7 @@ impl RrdFileSink {
                 Some(io) => SinkError::Write(io),
                 None => SinkError::Encode(e),
             })?;
-        if !footer {
+        if footer.is_none() {
             enc.do_not_emit_footer();
         }
         let handle = FileHandle {
@@ -203,6 +222,9 @@ impl RrdFileSink {
             written,
             error,
             encoder: Arc::new(Mutex::new(Some(enc))),
+            chunks: Arc::new(AtomicU64::new(0)),
+            indexed: Arc::new(AtomicBool::new(footer.is_some())),
+            max_indexed: footer,
             staged: Arc::new(Mutex::new(None)),
         };
         Ok((
@@ -223,8 +245,17 @@ impl LogSink for RrdFileSink {
             return;
         }
         if let Some(enc) = guard.as_mut() {
+            let h = &self.handle;
+            if matches!(msg, LogMsg::ArrowMsg(..))
+                && h.max_indexed
+                    .is_some_and(|max| h.chunks.fetch_add(1, Ordering::Relaxed) >= max)
+                && h.indexed.swap(false, Ordering::Relaxed)
+            {
+                // the footer's index lets its memory go; the file stays readable whole
+                enc.do_not_emit_footer();
+            }
             if let Err(e) = enc.append(&msg) {
-                if let Ok(mut slot) = self.handle.error.lock() {
+                if let Ok(mut slot) = h.error.lock() {
                     slot.get_or_insert_with(|| e.to_string());
                 }
             }

@@ -1,5 +1,6 @@
 //! The recorder's worker thread: it builds the recording stream, logs the documents and the
-//! scene, then writes each batch as columns and flushes after it.
+//! scene, then takes each batch: the scene, texts and events are logged at once, the scalar
+//! series are held ([`super::held`]) and written as long columns.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::Receiver;
@@ -10,6 +11,7 @@ use rerun::sink::LogSink;
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
 
 use super::documents::{log_params, log_static};
+use super::held::{HeldSeries, HeldSignals, HeldTexts, HoldPolicy, CHUNK_SAMPLES};
 use super::{
     blueprint, scene, signals, FileHandle, LogError, RecordStatus, SinkError, APP_ID, TIMELINE,
 };
@@ -96,6 +98,8 @@ pub(super) struct Setup {
     pub(super) cutoff: Arc<Mutex<Option<Instant>>>,
     /// A measurement logged beside the run.
     pub(super) measured: Option<Arc<hydropos_core::measured::Measurement>>,
+    /// A viewer watches live (it gets each batch as it comes).
+    pub(super) live: bool,
 }
 
 /// The worker thread's body.
@@ -114,6 +118,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
         closed,
         cutoff,
         measured,
+        live,
     } = setup;
     // The stream and its layout are built here, not on the caller's thread:
     // the run starts while they are made.
@@ -137,6 +142,7 @@ pub(super) fn run_thread(setup: Setup, rx: &Receiver<Msg>) {
     rec.set_log_time_enabled(false);
     let mut w = Worker::new(rec, file, scene, status, failed, &params);
     w.cutoff = cutoff;
+    w.policy = HoldPolicy::for_sinks(live);
     // The documents and the scene go first (while the run starts), flushed at
     // once so that even a run killed early leaves them.
     let r = (|| -> Result<(), LogError> {
@@ -176,6 +182,15 @@ struct Worker {
     scene: scene::SceneLog,
     /// The modes along the run (issue 22).
     modes: super::modes::ModesLog,
+    /// The signals, the controls' changes and the modes not yet written, and since when.
+    held: HeldSignals,
+    held_controls: HeldSeries,
+    held_modes: HeldSeries,
+    /// The event markers, and the logs (controls, events, analyses).
+    held_markers: HeldSeries,
+    held_texts: HeldTexts,
+    held_since: Option<Instant>,
+    policy: HoldPolicy,
     /// After this moment (an interrupt) nothing more is written, not even the rest of the
     /// batch being written: a long batch must not hold up the run's stop.
     cutoff: Arc<Mutex<Option<Instant>>>,
@@ -195,6 +210,13 @@ impl Worker {
             file,
             status,
             failed,
+            held: HeldSignals::new(signals::signals().len()),
+            held_controls: HeldSeries::default(),
+            held_modes: HeldSeries::default(),
+            held_markers: HeldSeries::default(),
+            held_texts: HeldTexts::default(),
+            held_since: None,
+            policy: HoldPolicy::for_sinks(false),
             signals: signals::signals(),
             controls: signals::controls(),
             last_controls: vec![None; signals::controls().len()],
@@ -213,7 +235,7 @@ impl Worker {
                 }
                 Ok(Msg::Batch(b)) => {
                     if !self.failed.load(Ordering::Relaxed) {
-                        if let Err(e) = self.write(&b) {
+                        if let Err(e) = self.write(&b).and_then(|()| self.send_if_due()) {
                             self.fail(&e);
                         }
                     }
@@ -223,14 +245,25 @@ impl Worker {
                     in_flight.fetch_sub(b.samples.len(), Ordering::Relaxed);
                 }
                 Ok(Msg::Finish) | Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
-                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => self.flush(),
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                    if let Err(e) = self.send_if_due() {
+                        self.fail(&e);
+                    }
+                    self.flush();
+                }
             }
         }
         if !self.failed.load(Ordering::Relaxed) {
-            if let Err(e) = self.modes.finish(&self.rec) {
-                self.fail(&e);
-            }
-            if let Err(e) = self.scene.finish(&self.rec) {
+            // after an interrupt's deadline what is held is dropped with the rest
+            let r = (|| -> Result<(), LogError> {
+                if !self.cut() {
+                    self.modes.collect(&mut self.held_modes);
+                    self.scene.hold_last();
+                    self.send_held()?;
+                }
+                self.modes.pole_map(&self.rec)
+            })();
+            if let Err(e) = r {
                 self.fail(&e);
             }
         }
@@ -268,6 +301,11 @@ impl Worker {
         }
     }
 
+    /// Whether an interrupt asked the worker to finish (its deadline may not have come yet).
+    fn cut_asked(&self) -> bool {
+        self.cutoff.lock().ok().is_some_and(|c| c.is_some())
+    }
+
     /// Whether an interrupt's deadline has passed.
     fn cut(&self) -> bool {
         self.cutoff
@@ -297,6 +335,7 @@ impl Worker {
     fn update_bytes(&self) {
         if let (Some(f), Ok(mut s)) = (&self.file, self.status.lock()) {
             s.bytes = f.bytes();
+            s.index_dropped = f.index_dropped();
         }
     }
 
@@ -326,11 +365,13 @@ impl Worker {
     }
 
     /// The controls hold still most of the time, so each series gets a point where it changes
-    /// (the last sample before the change and the first after it: a step one sample wide) and
-    /// at the end of each batch.
-    fn write_controls(&mut self, samples: &[Snapshot]) -> Result<(), LogError> {
+    /// (the last sample before the change and the first after it: a step one sample wide),
+    /// held until the signals are written; then each also gets its latest value
+    /// ([`Self::close_controls`]).
+    fn hold_controls(&mut self, samples: &[Snapshot]) {
         for (k, s) in self.controls.iter().enumerate() {
-            let (mut ts, mut vs) = (Vec::new(), Vec::new());
+            let held = &mut self.held_controls;
+            let mut push = |t: f64, v: f64| held.push(&s.path, t, v);
             let mut state = self.last_controls.get(k).copied().flatten();
             for snap in samples {
                 let v = s.value(snap);
@@ -341,11 +382,9 @@ impl Worker {
                     }
                     Some(st) => {
                         if !st.logged {
-                            ts.push(st.t);
-                            vs.push(st.v);
+                            push(st.t, st.v);
                         }
-                        ts.push(snap.t);
-                        vs.push(v);
+                        push(snap.t, v);
                         *st = ControlPoint {
                             t: snap.t,
                             v,
@@ -353,8 +392,7 @@ impl Worker {
                         };
                     }
                     None => {
-                        ts.push(snap.t);
-                        vs.push(v);
+                        push(snap.t, v);
                         state = Some(ControlPoint {
                             t: snap.t,
                             v,
@@ -363,24 +401,81 @@ impl Worker {
                     }
                 }
             }
-            if let Some(st) = state.as_mut() {
-                if !st.logged {
-                    ts.push(st.t);
-                    vs.push(st.v);
-                    st.logged = true;
-                }
-            }
             if let Some(slot) = self.last_controls.get_mut(k) {
                 *slot = state;
             }
-            let cols = rerun::Scalars::new(vs).columns_of_unit_batches()?;
-            self.rec.send_columns(
-                s.path.as_str(),
-                [TimeColumn::new_duration_secs(TIMELINE, ts)],
-                cols,
-            )?;
+        }
+    }
+
+    /// Each control series' latest value, so that its line reaches the held signals' end.
+    fn close_controls(&mut self) {
+        for (s, state) in self.controls.iter().zip(&mut self.last_controls) {
+            if let Some(st) = state.as_mut().filter(|st| !st.logged) {
+                self.held_controls.push(&s.path, st.t, st.v);
+                st.logged = true;
+            }
+        }
+    }
+
+    /// Writes what is held if it is due: a full chunk, its age, a live viewer, an interrupt,
+    /// too many sparse points.
+    fn send_if_due(&mut self) -> Result<(), LogError> {
+        // sparse series with many tracks (modes appearing and going) are bounded too
+        let sparse =
+            self.held_modes.points() + self.held_controls.points() + self.held_markers.points();
+        if self.held_since.is_some()
+            && (self.held.room() == 0
+                || self.policy.due(self.held_since)
+                || self.cut_asked()
+                || sparse >= CHUNK_SAMPLES)
+        {
+            self.send_held()?;
         }
         Ok(())
+    }
+
+    /// Writes the held signals, one series at a time; whether all were written (an
+    /// interrupt's deadline may cut the chunk, left part written: `t_last` stays at the last
+    /// whole one).
+    fn send_signals(&self) -> Result<bool, LogError> {
+        let (ts, vs) = self.held.columns();
+        let (Some(&first), Some(&last)) = (ts.first(), ts.last()) else {
+            return Ok(true);
+        };
+        let times = TimeColumn::new_duration_secs(TIMELINE, ts.iter().copied());
+        for (s, values) in self.signals.iter().zip(vs) {
+            let cols = rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?;
+            self.rec
+                .send_columns(s.path.as_str(), [times.clone()], cols)?;
+            self.drain()?;
+            if self.cut() {
+                return Ok(false);
+            }
+        }
+        if let Ok(mut s) = self.status.lock() {
+            s.t_first.get_or_insert(first);
+            s.t_last = Some(last);
+            s.samples += ts.len() as u64;
+        }
+        Ok(true)
+    }
+
+    /// Writes the held signals (one series at a time through Rerun's unbounded queue: the
+    /// columns are never held twice over, waiting to be encoded), then the controls, the
+    /// modes, the events, the logs and the scene up to them.
+    fn send_held(&mut self) -> Result<(), LogError> {
+        self.held_since = None;
+        let whole = self.send_signals();
+        self.held.clear();
+        if !whole? {
+            return Ok(());
+        }
+        self.close_controls();
+        self.held_controls.send(&self.rec)?;
+        self.held_modes.send(&self.rec)?;
+        self.held_markers.send(&self.rec)?;
+        self.held_texts.send(&self.rec)?;
+        self.scene.send(&self.rec)
     }
 
     /// Feeds the batch's samples to the modes in their order, with its branches (by their
@@ -398,10 +493,10 @@ impl Worker {
                 params.next();
             }
             self.modes.sample(s);
-            // logged as they come, so a long batch does not hold its modes; an interrupt
-            // stops the batch here too
+            // held as columns as they come, so a long batch does not hold its modes; an
+            // interrupt stops the batch here too
             if self.modes.unlogged() >= 256 {
-                self.modes.log_new(&self.rec)?;
+                self.modes.collect(&mut self.held_modes);
                 if self.cut() {
                     return Ok(());
                 }
@@ -413,27 +508,36 @@ impl Worker {
         for pc in params {
             self.modes.params(&pc.params);
         }
-        self.modes.log_new(&self.rec)
+        self.modes.collect(&mut self.held_modes);
+        Ok(())
     }
 
     fn write(&mut self, b: &Batch) -> Result<(), LogError> {
-        if !b.samples.is_empty() {
-            let times = TimeColumn::new_duration_secs(TIMELINE, b.samples.iter().map(|s| s.t));
-            for s in &self.signals {
-                let values: Vec<f64> = b.samples.iter().map(|x| s.value(x)).collect();
-                let cols = rerun::Scalars::new(values).columns_of_unit_batches()?;
-                self.rec
-                    .send_columns(s.path.as_str(), [times.clone()], cols)?;
-                // one series at a time through Rerun's unbounded queue: the batch is never
-                // held twice over, as columns waiting to be encoded
-                self.drain()?;
+        if !b.is_empty() {
+            self.held_since.get_or_insert_with(Instant::now);
+        }
+        // chunks of exactly the held length: a batch may end one and start the next
+        let mut rest = &b.samples[..];
+        while !rest.is_empty() {
+            if self.held.room() == 0 {
+                self.send_held()?;
                 if self.cut() {
-                    // the batch is left part written; `t_safe` stays at the last whole one
                     return Ok(());
                 }
+                self.held_since = Some(Instant::now());
             }
-            self.write_controls(&b.samples)?;
+            let (piece, after) = rest.split_at(self.held.room().min(rest.len()));
+            for s in piece {
+                self.held.push(s.t, self.signals.iter().map(|x| x.value(s)));
+            }
+            self.hold_controls(piece);
+            rest = after;
         }
+        self.write_others(b)
+    }
+
+    /// The scene, the modes, the texts and the events of a batch.
+    fn write_others(&mut self, b: &Batch) -> Result<(), LogError> {
         if self.cut() {
             return Ok(());
         }
@@ -445,18 +549,16 @@ impl Worker {
         for pc in &b.params {
             let k = rest.partition_point(|s| s.t < pc.t);
             let (before, after) = rest.split_at(k);
-            self.scene.log_batch(&self.rec, before)?;
+            self.scene.hold_batch(before);
             rest = after;
             self.scene
                 .set_meshes(&self.rec, pc.t, Arc::new(SceneMeshes::build(&pc.params)))?;
             log_params(&self.rec, pc.t, &pc.params)?;
         }
-        self.scene.log_batch(&self.rec, rest)?;
+        self.scene.hold_batch(rest);
         self.write_modes(b)?;
         for (t, path, text) in &b.texts {
-            self.rec.set_duration_secs(TIMELINE, *t);
-            self.rec
-                .log(path.as_str(), &rerun::TextLog::new(text.as_str()))?;
+            self.held_texts.push(path, *t, text.clone());
         }
         for s in &b.spectra {
             self.rec.set_duration_secs(TIMELINE, s.t1);
@@ -465,10 +567,8 @@ impl Worker {
                 &rerun::BarChart::new(s.amplitude.as_slice()).with_abscissa(s.freq_hz.as_slice()),
             )?;
         }
-        for (t, z_mm) in &b.markers {
-            self.rec.set_duration_secs(TIMELINE, *t);
-            self.rec
-                .log(super::EVENT_MARKERS, &rerun::Scalars::single(*z_mm))?;
+        for &(t, z_mm) in &b.markers {
+            self.held_markers.push(super::EVENT_MARKERS, t, z_mm);
         }
         for m in &b.moves {
             self.rec.set_duration_secs(TIMELINE, m.t_end);
@@ -489,13 +589,6 @@ impl Worker {
                 m.factors_text(", ")
             );
             self.rec.log("quality/log", &rerun::TextLog::new(text))?;
-        }
-        if let Ok(mut s) = self.status.lock() {
-            if let (Some(first), Some(last)) = (b.samples.first(), b.samples.last()) {
-                s.t_first.get_or_insert(first.t);
-                s.t_last = Some(last.t);
-                s.samples += b.samples.len() as u64;
-            }
         }
         Ok(())
     }

@@ -106,9 +106,11 @@ impl WindowOutputs {
         let opts = RecordOptions {
             file: Some(file.clone()),
             name: "session".into(),
-            // a window session has no end to index: no footer, bounded memory; drop rather
-            // than stall the frame if the disk is slow
-            footer: false,
+            // closed with a footer (Rerun's index of its chunks); the recorder holds its series
+            // in long chunks and gives the footer up past its bound, so its memory stays
+            // bounded however long the session; drop rather than stall the frame if the disk
+            // is slow
+            footer: true,
             lossless: false,
             start_time: runner.time(),
             colours: self.colours,
@@ -136,6 +138,12 @@ impl WindowOutputs {
         );
         if let Some(w) = why {
             msg = format!("{w}; {msg}");
+        }
+        if let Some(n) = st.index_dropped {
+            msg = format!(
+                "{msg}; written without Rerun's index at its end (over {n} chunks): the viewer \
+                 reads it whole"
+            );
         }
         let failed = st.error.is_some();
         if let Some(e) = &st.error {
