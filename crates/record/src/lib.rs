@@ -848,6 +848,18 @@ mod tests {
                     chunks(e)
                 );
             }
+            // a control that holds still still gets a point each batch (the viewer draws a
+            // straight line between points far apart, through a step)
+            let valve = back.series("controls/valve_1");
+            let gap = valve
+                .windows(2)
+                .map(|w| w[1].0 - w[0].0)
+                .fold(0.0, f64::max);
+            assert!(
+                valve.len() > 2 && gap <= LOSSLESS_BATCH_SAMPLES as f64 * 1e-4 + 1e-9,
+                "{} points, largest gap {gap} s",
+                valve.len()
+            );
             if kept {
                 assert_eq!(st.index_dropped, None);
                 assert_eq!(

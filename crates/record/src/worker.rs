@@ -365,9 +365,8 @@ impl Worker {
     }
 
     /// The controls hold still most of the time, so each series gets a point where it changes
-    /// (the last sample before the change and the first after it: a step one sample wide),
-    /// held until the signals are written; then each also gets its latest value
-    /// ([`Self::close_controls`]).
+    /// (the last sample before the change and the first after it: a step one sample wide) and
+    /// at the end of each batch, held until the signals are written.
     fn hold_controls(&mut self, samples: &[Snapshot]) {
         for (k, s) in self.controls.iter().enumerate() {
             let held = &mut self.held_controls;
@@ -401,18 +400,15 @@ impl Worker {
                     }
                 }
             }
+            // and its value at the batch's end: the viewer draws a straight line between
+            // points far apart even where the value held (it averages the points that share
+            // a pixel), so a held value gets a point each batch
+            if let Some(st) = state.as_mut().filter(|st| !st.logged) {
+                push(st.t, st.v);
+                st.logged = true;
+            }
             if let Some(slot) = self.last_controls.get_mut(k) {
                 *slot = state;
-            }
-        }
-    }
-
-    /// Each control series' latest value, so that its line reaches the held signals' end.
-    fn close_controls(&mut self) {
-        for (s, state) in self.controls.iter().zip(&mut self.last_controls) {
-            if let Some(st) = state.as_mut().filter(|st| !st.logged) {
-                self.held_controls.push(&s.path, st.t, st.v);
-                st.logged = true;
             }
         }
     }
@@ -470,7 +466,6 @@ impl Worker {
         if !whole? {
             return Ok(());
         }
-        self.close_controls();
         self.held_controls.send(&self.rec)?;
         self.held_modes.send(&self.rec)?;
         self.held_markers.send(&self.rec)?;
