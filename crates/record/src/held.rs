@@ -69,16 +69,28 @@ impl HeldSignals {
     }
 }
 
-/// Sparse series (a point where something changed), each with its own times.
-#[derive(Default)]
-pub(super) struct HeldSeries {
+/// Sparse rows (a point where something changed, a log's entry), each entity with its own
+/// times: scalar series ([`HeldSeries`]) or texts ([`HeldTexts`]).
+pub(super) struct HeldRows<T> {
     /// entity → (times, values), in the order the entities first appear.
-    series: Vec<(String, Vec<f64>, Vec<f64>)>,
+    series: Vec<(String, Vec<f64>, Vec<T>)>,
     points: usize,
 }
 
-impl HeldSeries {
-    pub(super) fn push(&mut self, entity: &str, t: f64, v: f64) {
+pub(super) type HeldSeries = HeldRows<f64>;
+pub(super) type HeldTexts = HeldRows<String>;
+
+impl<T> Default for HeldRows<T> {
+    fn default() -> Self {
+        Self {
+            series: Vec::new(),
+            points: 0,
+        }
+    }
+}
+
+impl<T> HeldRows<T> {
+    pub(super) fn push(&mut self, entity: &str, t: f64, v: T) {
         match self.series.iter_mut().find(|(e, _, _)| e == entity) {
             Some((_, ts, vs)) => {
                 ts.push(t);
@@ -93,51 +105,41 @@ impl HeldSeries {
         self.points
     }
 
-    /// Sends every series held as one chunk each, and lets them go.
-    pub(super) fn send(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
+    /// Sends every entity held as one chunk each (`columns`: its values as Rerun's columns),
+    /// and lets them go.
+    fn send_with(
+        &mut self,
+        rec: &RecordingStream,
+        columns: impl Fn(Vec<T>) -> rerun::SerializationResult<Vec<rerun::SerializedComponentColumn>>,
+    ) -> Result<(), LogError> {
         self.points = 0;
         for (entity, ts, vs) in std::mem::take(&mut self.series) {
-            let cols = rerun::Scalars::new(vs).columns_of_unit_batches()?;
             rec.send_columns(
                 entity.as_str(),
                 [TimeColumn::new_duration_secs(TIMELINE, ts)],
-                cols,
+                columns(vs)?,
             )?;
         }
         Ok(())
     }
 }
 
-/// Text entries (the logs), each entity with its own times.
-#[derive(Default)]
-pub(super) struct HeldTexts {
-    logs: Vec<(String, Vec<f64>, Vec<String>)>,
+impl HeldSeries {
+    pub(super) fn send(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
+        self.send_with(rec, |vs| {
+            Ok(rerun::Scalars::new(vs).columns_of_unit_batches()?.collect())
+        })
+    }
 }
 
 impl HeldTexts {
-    pub(super) fn push(&mut self, entity: &str, t: f64, text: String) {
-        match self.logs.iter_mut().find(|(e, _, _)| e == entity) {
-            Some((_, ts, texts)) => {
-                ts.push(t);
-                texts.push(text);
-            }
-            None => self.logs.push((entity.to_string(), vec![t], vec![text])),
-        }
-    }
-
-    /// Sends every log held as one chunk each, and lets them go.
     pub(super) fn send(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
-        for (entity, ts, texts) in std::mem::take(&mut self.logs) {
-            let cols = rerun::TextLog::update_fields()
+        self.send_with(rec, |texts| {
+            Ok(rerun::TextLog::update_fields()
                 .with_many_text(texts)
-                .columns_of_unit_batches()?;
-            rec.send_columns(
-                entity.as_str(),
-                [TimeColumn::new_duration_secs(TIMELINE, ts)],
-                cols,
-            )?;
-        }
-        Ok(())
+                .columns_of_unit_batches()?
+                .collect())
+        })
     }
 }
 

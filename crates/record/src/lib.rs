@@ -718,6 +718,32 @@ mod tests {
         Arc::new(SceneMeshes::build(p))
     }
 
+    /// The paper's parameters and the piston at rest at target 3.
+    fn at_rest() -> (Params, Snapshot) {
+        let params = Params::paper().unwrap();
+        let sim = hydropos_core::sim::Simulation::at_rest(
+            params.clone(),
+            hydropos_core::model::geometry::Target::T3,
+            false,
+            hydropos_core::sim::SimConfig::default(),
+        )
+        .unwrap();
+        let snap = sim.snapshot();
+        (params, snap)
+    }
+
+    /// A recorder to the file `path`, its footer indexing at most `cap` chunks.
+    fn recording_to(path: &Path, cap: u64, lossless: bool, params: &Params) -> Recorder {
+        let file = std::fs::File::create(path).unwrap();
+        let sink = sink::RrdFileSink::with_writer(path, Box::new(file), Some(cap)).unwrap();
+        let opts = RecordOptions {
+            name: "held chunks".into(),
+            lossless,
+            ..RecordOptions::default()
+        };
+        Recorder::start_with(&opts, params, None, scene(params), Some(sink), None).unwrap()
+    }
+
     /// A disk that is full once `full` is set.
     struct FillingDisk {
         full: Arc<AtomicBool>,
@@ -737,15 +763,7 @@ mod tests {
 
     #[test]
     fn a_disk_filling_up_mid_run_ends_the_recording_not_the_run() {
-        let params = Params::paper().unwrap();
-        let sim = hydropos_core::sim::Simulation::at_rest(
-            params.clone(),
-            hydropos_core::model::geometry::Target::T3,
-            false,
-            hydropos_core::sim::SimConfig::default(),
-        )
-        .unwrap();
-        let snap = sim.snapshot();
+        let (params, snap) = at_rest();
         let path = Path::new("filling.rrd");
         let full = Arc::new(AtomicBool::new(false));
         let sink = sink::RrdFileSink::with_writer(
@@ -798,29 +816,12 @@ mod tests {
 
     #[test]
     fn a_recording_past_its_index_bound_goes_on_without_a_footer() {
-        let params = Params::paper().unwrap();
-        let sim = hydropos_core::sim::Simulation::at_rest(
-            params.clone(),
-            hydropos_core::model::geometry::Target::T3,
-            false,
-            hydropos_core::sim::SimConfig::default(),
-        )
-        .unwrap();
-        let snap = sim.snapshot();
+        let (params, snap) = at_rest();
         let dir = tempfile::tempdir().unwrap();
         let n = 2 * held::CHUNK_SAMPLES + 100;
         for (cap, kept) in [(FOOTER_MAX_CHUNKS, true), (12, false)] {
             let path = dir.path().join(format!("cap_{cap}.rrd"));
-            let file = std::fs::File::create(&path).unwrap();
-            let sink = sink::RrdFileSink::with_writer(&path, Box::new(file), Some(cap)).unwrap();
-            let opts = RecordOptions {
-                name: "index bound".into(),
-                lossless: true,
-                ..RecordOptions::default()
-            };
-            let mut rec =
-                Recorder::start_with(&opts, &params, None, scene(&params), Some(sink), None)
-                    .unwrap();
+            let mut rec = recording_to(&path, cap, true, &params);
             for k in 0..n {
                 let mut s = Snapshot {
                     t: k as f64 * 1e-4,
@@ -879,26 +880,10 @@ mod tests {
     /// time, and Rerun's footer holds a row for each until the file closes (issue 23).
     #[test]
     fn a_window_s_short_batches_are_written_in_long_chunks() {
-        let params = Params::paper().unwrap();
-        let sim = hydropos_core::sim::Simulation::at_rest(
-            params.clone(),
-            hydropos_core::model::geometry::Target::T3,
-            false,
-            hydropos_core::sim::SimConfig::default(),
-        )
-        .unwrap();
-        let snap = sim.snapshot();
+        let (params, snap) = at_rest();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("window.rrd");
-        let file = std::fs::File::create(&path).unwrap();
-        let sink =
-            sink::RrdFileSink::with_writer(&path, Box::new(file), Some(FOOTER_MAX_CHUNKS)).unwrap();
-        let opts = RecordOptions {
-            name: "window".into(),
-            ..RecordOptions::default()
-        };
-        let mut rec =
-            Recorder::start_with(&opts, &params, None, scene(&params), Some(sink), None).unwrap();
+        let mut rec = recording_to(&path, FOOTER_MAX_CHUNKS, false, &params);
         let n = 3 * BATCH_SAMPLES;
         for k in 0..n {
             let mut s = Snapshot {
@@ -942,15 +927,7 @@ mod tests {
 
     #[test]
     fn a_slow_disk_never_holds_up_the_caller_and_memory_stays_bounded() {
-        let params = Params::paper().unwrap();
-        let sim = hydropos_core::sim::Simulation::at_rest(
-            params.clone(),
-            hydropos_core::model::geometry::Target::T3,
-            false,
-            hydropos_core::sim::SimConfig::default(),
-        )
-        .unwrap();
-        let snap = sim.snapshot();
+        let (params, snap) = at_rest();
         let sink = sink::RrdFileSink::with_writer(Path::new("slow.rrd"), Box::new(SlowDisk), None)
             .unwrap();
         let opts = RecordOptions {
