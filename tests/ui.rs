@@ -251,6 +251,14 @@ fn the_window_s_recording_keeps_the_pressure_colours_chosen() {
     settle(&mut h);
     h.get_by_label("Reverse valves").click();
     h.run_steps(30);
+    // the toolbar shows the span taken, though the file gets it in chunks (issue 23)
+    let st = h.state().core.outputs.recorder.as_ref().unwrap().status();
+    assert!(st.span_taken() > 0.0, "{st:?}");
+    assert!(h.query_by_label_contains("recording session").is_some());
+    assert!(
+        h.query_by_label_contains(": 0.000 s").is_none(),
+        "the toolbar shows no span yet"
+    );
     h.state_mut().pressure_colours = PressureColours::Absolute;
     h.run_steps(30);
     let rb = stop_and_read_back(&mut h);

@@ -196,6 +196,9 @@ pub struct RecordStatus {
     /// Simulated time up to which everything was written and flushed (the last flush that
     /// succeeded).
     pub t_safe: Option<f64>,
+    /// The first and the newest sample the worker has taken (held to be written, or written)
+    /// \[s\]: what a display of the recording's progress shows.
+    pub taken: Option<(f64, f64)>,
     /// The file's footer was given up after this many chunks, to keep the recorder's memory
     /// bounded ([`FOOTER_MAX_CHUNKS`]): the viewer reads the file whole, and `rerun rrd
     /// verify` reports the missing footer.
@@ -206,6 +209,11 @@ pub struct RecordStatus {
 }
 
 impl RecordStatus {
+    /// Simulated span taken so far \[s\] (in the file within the worker's hold, 10 s at most).
+    pub fn span_taken(&self) -> f64 {
+        self.taken.map_or(0.0, |(a, b)| b - a)
+    }
+
     /// Recorded simulated span \[s\].
     pub fn span(&self) -> f64 {
         match (self.t_first, self.t_last) {

@@ -528,6 +528,12 @@ impl Worker {
             self.hold_controls(piece);
             rest = after;
         }
+        if let (Some(first), Some(last), Ok(mut s)) =
+            (b.samples.first(), b.samples.last(), self.status.lock())
+        {
+            let from = s.taken.map_or(first.t, |(a, _)| a);
+            s.taken = Some((from, last.t));
+        }
         self.write_others(b)
     }
 

@@ -30,9 +30,10 @@ impl HydroUi {
                     .as_ref()
                     .and_then(|p| p.file_name())
                     .map_or("".into(), |f| f.to_string_lossy());
+                // the span taken (the file gets it in chunks, at most 10 s of real time later)
                 let text = format!(
                     "recording {file}: {:.3} s, {:.1} MB",
-                    st.span(),
+                    st.span_taken(),
                     hydropos_core::units::MB.from_si(st.bytes as f64)
                 );
                 match &st.error {
