@@ -156,6 +156,77 @@ fn the_window_records_from_the_start_with_record() {
     );
 }
 
+/// SIGTERM (a logout, `kill`) closes the window as its close button does: the recording is
+/// finished with its footer and nothing of the run is left behind (issue 23).
+#[test]
+#[ignore = "needs Xvfb"]
+fn sigterm_closes_the_window_and_its_recording() {
+    need_xvfb();
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("sigterm-session.rrd");
+    let mut cmd = under_xvfb(dir.path());
+    cmd.arg("--record").arg(&rrd);
+    let mut child = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start the program");
+    // the program itself, not xvfb-run: its arguments name the recording
+    let t0 = Instant::now();
+    let pid = loop {
+        let out = Command::new("pgrep")
+            .args(["-f", &format!("hydropos.*{}", rrd.display())])
+            .output()
+            .expect("pgrep (procps)");
+        let pids: Vec<i32> = String::from_utf8_lossy(&out.stdout)
+            .split_whitespace()
+            .filter_map(|p| p.parse().ok())
+            .filter(|&p| {
+                std::fs::read_to_string(format!("/proc/{p}/comm"))
+                    .is_ok_and(|c| c.trim() == "hydropos")
+            })
+            .collect();
+        if let (Some(&p), true) = (pids.first(), rrd.exists()) {
+            break p;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "the window did not start"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    // a few seconds of the run into the recording (held: none of it written yet)
+    std::thread::sleep(Duration::from_secs(3));
+    // SAFETY: kill(2) on a process id we found; no memory is involved
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(180),
+            "the window did not close on SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert!(status.success(), "{status:?}: {err}");
+    let rb = hydropos::record::readback::read_rrd(&rrd).unwrap();
+    assert_eq!(rb.indexed, Some(rb.chunks), "closed with its footer: {err}");
+    assert!(
+        !rb.series("signals/z").is_empty(),
+        "the held samples were written"
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains("sigterm-session") && n != "sigterm-session.rrd")
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
 /// The real window clears each frame to the panels' colour and does not fill the panels
 /// again (issue 25, item 9): the empty corners of the side panel and the status line show
 /// the dark theme's panel colour exactly, not eframe's default clear.

@@ -138,6 +138,11 @@ impl eframe::App for HydroApp {
         }
         self.frames += 1;
         let ctx = ui.ctx().clone();
+        if hydropos_core::interrupt::interrupted() {
+            // SIGTERM or Ctrl-C closes the window as its close button does: the recording
+            // and the frame statistics are finished and closed (`on_exit`)
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
         if let Some(shot) = self.shot.as_mut() {
             if !shot.requested && self.frames >= shot.after {
                 shot.requested = true;
@@ -327,10 +332,20 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         opts.quit_after_frames
     };
     let present = opts.present;
+    hydropos_core::interrupt::catch_interrupt();
     eframe::run_native(
         "hydropos",
         native,
         Box::new(move |cc| {
+            // an idle window draws no frame: a signal wakes it, and the frame closes it
+            let waker = cc.egui_ctx.clone();
+            std::thread::spawn(move || loop {
+                if hydropos_core::interrupt::interrupted() {
+                    waker.request_repaint();
+                    return;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            });
             let mut ui = HydroUi::new(core);
             ui.panels_on_clear = true;
             // eframe keeps the window's size under "window" (its STORAGE_WINDOW_KEY)
