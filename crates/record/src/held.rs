@@ -1,5 +1,6 @@
-//! Scalar series held on the worker until a long chunk has gathered. Rerun's footer keeps a
-//! row of about 1.4 KB for every chunk of the file until it closes, and every `send_columns`
+//! What the worker holds until a long chunk has gathered: the signals, the sparse series and
+//! the logs (the scene's poses are held in [`super::scene::SceneLog`]). Rerun's footer keeps a
+//! row of about 1.6 KB for every chunk of the file until it closes, and every `send_columns`
 //! is a chunk: sent batch by batch, the window's quarter-second batches and the sparse series
 //! (controls, modes) made most of a long recording's index (issue 23). Held here, each series
 //! goes out in chunks of [`CHUNK_SAMPLES`] samples, or sooner when a viewer watches live or
@@ -59,8 +60,8 @@ impl HeldSignals {
         (&self.ts, &self.vs)
     }
 
-    /// Empties the columns and keeps their memory for the next chunk (a fresh 13 MB each
-    /// chunk costs the kernel's page faults more than the writing).
+    /// Empties the columns and keeps their memory for the next chunk (a fresh 6.8 MB each
+    /// chunk costs the kernel's page faults).
     pub(super) fn clear(&mut self) {
         self.ts.clear();
         for v in &mut self.vs {
@@ -74,7 +75,6 @@ impl HeldSignals {
 pub(super) struct HeldRows<T> {
     /// entity → (times, values), in the order the entities first appear.
     series: Vec<(String, Vec<f64>, Vec<T>)>,
-    points: usize,
 }
 
 pub(super) type HeldSeries = HeldRows<f64>;
@@ -82,10 +82,7 @@ pub(super) type HeldTexts = HeldRows<String>;
 
 impl<T> Default for HeldRows<T> {
     fn default() -> Self {
-        Self {
-            series: Vec::new(),
-            points: 0,
-        }
+        Self { series: Vec::new() }
     }
 }
 
@@ -98,11 +95,10 @@ impl<T> HeldRows<T> {
             }
             None => self.series.push((entity.to_string(), vec![t], vec![v])),
         }
-        self.points += 1;
     }
 
     pub(super) fn points(&self) -> usize {
-        self.points
+        self.series.iter().map(|(_, ts, _)| ts.len()).sum()
     }
 
     /// Sends every entity held as one chunk each (`columns`: its values as Rerun's columns),
@@ -112,7 +108,6 @@ impl<T> HeldRows<T> {
         rec: &RecordingStream,
         columns: impl Fn(Vec<T>) -> rerun::SerializationResult<Vec<rerun::SerializedComponentColumn>>,
     ) -> Result<(), LogError> {
-        self.points = 0;
         for (entity, ts, vs) in std::mem::take(&mut self.series) {
             rec.send_columns(
                 entity.as_str(),

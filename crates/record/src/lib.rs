@@ -4,7 +4,7 @@
 //!
 //! The simulation never waits for the recorder: samples are gathered into batches on the
 //! caller's thread and handed to a worker thread, which holds the scalar series and writes
-//! them as long columns (one chunk per series and 65536 samples, or 10 s of real time; every
+//! them as long columns (one chunk per series and 32768 samples, or 10 s of real time; every
 //! batch when a viewer watches live) and flushes the file after each write (at least every
 //! half second of real time when idle). If the
 //! worker falls behind, batches wait in a bounded queue; past its bound samples are dropped

@@ -148,7 +148,7 @@ impl SceneLog {
             unlogged: None,
             colours: PressureColours::Absolute,
             colour_changes: VecDeque::new(),
-            held: Part::ALL.iter().map(|_| PartColumns::default()).collect(),
+            held: PartColumns::each_part(),
             held_arrows: ArrowColumns::default(),
         }
     }
@@ -270,10 +270,7 @@ impl SceneLog {
 
     /// Sends what is held, a chunk per part and column, and lets it go.
     pub fn send(&mut self, rec: &RecordingStream) -> Result<(), LogError> {
-        let parts = std::mem::replace(
-            &mut self.held,
-            Part::ALL.iter().map(|_| PartColumns::default()).collect(),
-        );
+        let parts = std::mem::replace(&mut self.held, PartColumns::each_part());
         for (part, c) in Part::ALL.iter().zip(parts) {
             let p = path(*part);
             if !c.tt.is_empty() {
@@ -320,7 +317,7 @@ impl SceneLog {
 /// The scene states made at once while a batch is logged.
 const STATES_AT_ONCE: usize = 512;
 
-/// One part's poses and colours where they changed, gathered over a batch.
+/// One part's poses and colours where they changed, held until sent.
 #[derive(Default)]
 struct PartColumns {
     tt: Vec<f64>,
@@ -330,7 +327,14 @@ struct PartColumns {
     cc: Vec<rerun::Rgba32>,
 }
 
-/// The flow arrows where they changed, gathered over a batch.
+impl PartColumns {
+    /// Empty columns for each part, in the order of [`Part::ALL`].
+    fn each_part() -> Vec<Self> {
+        Part::ALL.iter().map(|_| Self::default()).collect()
+    }
+}
+
+/// The flow arrows where they changed, held until sent.
 #[derive(Default)]
 struct ArrowColumns {
     ts: Vec<f64>,

@@ -4,7 +4,7 @@
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -76,9 +76,8 @@ pub struct FileHandle {
     written: Arc<AtomicU64>,
     error: Arc<Mutex<Option<String>>>,
     encoder: Arc<Mutex<Option<Encoder<Counting>>>>,
-    /// Chunks written, whether the footer still indexes them all, and at most how many it may.
+    /// Chunks written, and at most how many the footer indexes (none: no footer).
     chunks: Arc<AtomicU64>,
-    indexed: Arc<AtomicBool>,
     max_indexed: Option<u64>,
     /// How the file was created (see [`hydropos_core::outputs`]): settled when the recording ends.
     staged: Arc<Mutex<Option<Staged>>>,
@@ -92,8 +91,8 @@ impl FileHandle {
 
     /// Whether the file's footer was given up, and after how many chunks (its memory bound).
     pub fn index_dropped(&self) -> Option<u64> {
-        let max = self.max_indexed?;
-        (!self.indexed.load(Ordering::Relaxed)).then_some(max)
+        self.max_indexed
+            .filter(|&max| self.chunks.load(Ordering::Relaxed) > max)
     }
 
     /// The first write error, if any.
@@ -223,7 +222,6 @@ impl RrdFileSink {
             error,
             encoder: Arc::new(Mutex::new(Some(enc))),
             chunks: Arc::new(AtomicU64::new(0)),
-            indexed: Arc::new(AtomicBool::new(footer.is_some())),
             max_indexed: footer,
             staged: Arc::new(Mutex::new(None)),
         };
@@ -246,10 +244,9 @@ impl LogSink for RrdFileSink {
         }
         if let Some(enc) = guard.as_mut() {
             let h = &self.handle;
+            // the chunk one past the bound
             if matches!(msg, LogMsg::ArrowMsg(..))
-                && h.max_indexed
-                    .is_some_and(|max| h.chunks.fetch_add(1, Ordering::Relaxed) >= max)
-                && h.indexed.swap(false, Ordering::Relaxed)
+                && Some(h.chunks.fetch_add(1, Ordering::Relaxed)) == h.max_indexed
             {
                 // the footer's index lets its memory go; the file stays readable whole
                 enc.do_not_emit_footer();
