@@ -339,13 +339,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
         Box::new(move |cc| {
             // an idle window draws no frame: a signal wakes it, and the frame closes it
             let waker = cc.egui_ctx.clone();
-            std::thread::spawn(move || loop {
-                if hydropos_core::interrupt::interrupted() {
-                    waker.request_repaint();
-                    return;
-                }
-                std::thread::sleep(std::time::Duration::from_millis(100));
-            });
+            hydropos_core::interrupt::on_interrupt(move || waker.request_repaint());
             let mut ui = HydroUi::new(core);
             ui.panels_on_clear = true;
             // eframe keeps the window's size under "window" (its STORAGE_WINDOW_KEY)
