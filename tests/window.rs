@@ -21,11 +21,16 @@ fn need_xvfb() {
 }
 
 fn run_with_timeout(mut cmd: Command, limit: Duration) -> (i32, String) {
-    let mut child = cmd
+    let child = cmd
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("start the program");
+    wait_with_timeout(child, limit)
+}
+
+/// The exit code and the output of `child`, which must end within `limit`.
+fn wait_with_timeout(mut child: std::process::Child, limit: Duration) -> (i32, String) {
     let t0 = Instant::now();
     loop {
         if let Some(status) = child.try_wait().expect("wait") {
@@ -166,27 +171,29 @@ fn sigterm_closes_the_window_and_its_recording() {
     let rrd = dir.path().join("sigterm-session.rrd");
     let mut cmd = under_xvfb(dir.path());
     cmd.arg("--record").arg(&rrd);
-    let mut child = cmd
+    let child = cmd
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .expect("start the program");
-    // the program itself, not xvfb-run: its arguments name the recording
+    // the program itself, not xvfb-run: the process named hydropos whose arguments name the
+    // recording (read from /proc: a fresh Debian has no pgrep)
+    let ours = |p: &std::fs::DirEntry| {
+        let dir = p.path();
+        std::fs::read_to_string(dir.join("comm")).is_ok_and(|c| c.trim() == "hydropos")
+            && std::fs::read(dir.join("cmdline")).is_ok_and(|c| {
+                c.split(|&b| b == 0)
+                    .any(|a| a == rrd.as_os_str().as_encoded_bytes())
+            })
+    };
     let t0 = Instant::now();
     let pid = loop {
-        let out = Command::new("pgrep")
-            .args(["-f", &format!("hydropos.*{}", rrd.display())])
-            .output()
-            .expect("pgrep (procps)");
-        let pids: Vec<i32> = String::from_utf8_lossy(&out.stdout)
-            .split_whitespace()
-            .filter_map(|p| p.parse().ok())
-            .filter(|&p| {
-                std::fs::read_to_string(format!("/proc/{p}/comm"))
-                    .is_ok_and(|c| c.trim() == "hydropos")
-            })
-            .collect();
-        if let (Some(&p), true) = (pids.first(), rrd.exists()) {
+        let found = std::fs::read_dir("/proc")
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(ours)
+            .find_map(|e| e.file_name().to_str()?.parse::<i32>().ok());
+        if let (Some(p), true) = (found, rrd.exists()) {
             break p;
         }
         assert!(
@@ -199,19 +206,11 @@ fn sigterm_closes_the_window_and_its_recording() {
     std::thread::sleep(Duration::from_secs(3));
     // SAFETY: kill(2) on a process id we found; no memory is involved
     assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            t0.elapsed() < Duration::from_secs(180),
-            "the window did not close on SIGTERM"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    };
-    let mut err = String::new();
-    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
-    assert!(status.success(), "{status:?}: {err}");
+    let (code, err) = wait_with_timeout(child, Duration::from_secs(180));
+    assert_eq!(
+        code, 0,
+        "the window did not close on SIGTERM as on a close: {err}"
+    );
     let rb = hydropos::record::readback::read_rrd(&rrd).unwrap();
     assert_eq!(rb.indexed, Some(rb.chunks), "closed with its footer: {err}");
     assert!(
