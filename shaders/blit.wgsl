@@ -1,4 +1,5 @@
-// Shows the rendered scene texture inside the egui pass (one full-viewport triangle).
+// Shows a picture inside the egui pass (one full-viewport triangle): the rendered scene, and
+// the window's retained Modes panel (hydropos-app's retained.rs, drawn in the surface's format).
 // The scene is stored sRGB-encoded. On a non-sRGB surface (eframe's Bgra8Unorm) it is bound
 // through a plain Rgba8Unorm view, so its bytes are copied as they are; on an sRGB surface
 // through its sRGB view, decoded here and encoded again by the surface. Either way the window

@@ -226,6 +226,72 @@ fn sigterm_closes_the_window_and_its_recording() {
     assert!(left.is_empty(), "left behind: {left:?}");
 }
 
+/// The Modes panel is painted from its picture while it stays the same (`retained.rs`,
+/// issue 22's frame-time goal), and that picture is the panel as painted live: the same
+/// pixels, to the dithering's one level, in the same place.
+#[test]
+#[ignore = "needs Xvfb"]
+fn the_modes_panel_from_its_picture_is_the_panel_painted_live() {
+    need_xvfb();
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/scenarios/paper_damper.toml"
+    );
+    let window = |name: &str, retained: &str| {
+        let png = dir.path().join(format!("{name}.png"));
+        let csv = dir.path().join(format!("{name}.csv"));
+        let mut cmd = under_xvfb(dir.path());
+        cmd.args(["--scenario", scenario, "--at", "0.1", "--modes"])
+            .args(["--window-size", "1280x800", "--quit-after-frames", "12"])
+            .arg("--screenshot")
+            .arg(&png)
+            .arg("--frame-stats")
+            .arg(&csv)
+            .env("HYDROPOS_RETAINED", retained);
+        let (code, text) = run_with_timeout(cmd, Duration::from_secs(300));
+        assert_eq!(code, 0, "{text}");
+        let stats = std::fs::read_to_string(&csv).unwrap();
+        let from_picture: Vec<bool> = stats
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next() == Some("1"))
+            .collect();
+        (image::open(&png).unwrap().to_rgba8(), from_picture)
+    };
+    let (picture, from_picture) = window("picture", "1");
+    let (live, from_live) = window("live", "0");
+    // paused and untouched, every frame after the first two shows the picture
+    assert!(
+        from_picture.len() >= 10 && from_picture[3..].iter().all(|&p| p),
+        "{from_picture:?}"
+    );
+    assert!(from_live.iter().all(|&p| !p), "{from_live:?}");
+    // the panel: the right 30 % of the window, below the toolbar, above the timeline
+    let (w, h) = picture.dimensions();
+    let bg = picture.get_pixel(w - 3, h - 3).0;
+    let (mut drawn, mut worst) = (0, 0);
+    for y in 70..h - 90 {
+        for x in w * 7 / 10 + 6..w - 2 {
+            let (a, b) = (picture.get_pixel(x, y).0, live.get_pixel(x, y).0);
+            worst = (0..3)
+                .map(|k| a[k].abs_diff(b[k]))
+                .max()
+                .unwrap()
+                .max(worst);
+            drawn += usize::from((0..3).any(|k| a[k].abs_diff(bg[k]) > 40));
+        }
+    }
+    assert!(
+        drawn > 5000,
+        "the panel shows only {drawn} pixels of text and plots"
+    );
+    assert!(
+        worst <= 2,
+        "the panel from its picture differs from the panel painted live by {worst} levels"
+    );
+}
+
 /// The real window clears each frame to the panels' colour and does not fill the panels
 /// again (issue 25, item 9): the empty corners of the side panel and the status line show
 /// the dark theme's panel colour exactly, not eframe's default clear.

@@ -29,6 +29,8 @@ pub struct FrameParts {
     pub view_px: [u32; 2],
     /// egui's painted area, in windows ([`painted_windows`]).
     pub painted: f64,
+    /// The Modes panel was painted from its picture (`crate::retained`).
+    pub from_picture: bool,
 }
 
 pub use hydropos_render::cpu_time::{process_cpu, thread_cpu, PassCpu};
@@ -63,10 +65,12 @@ pub struct FrameRow {
     pub view_px: [u32; 2],
     /// egui's painted area, in windows ([`painted_windows`]).
     pub painted_windows: f64,
+    /// The Modes panel was painted from its picture (1) or live (0) (`crate::retained`).
+    pub panel_from_picture: bool,
 }
 
 pub const CSV_HEADER: &str = "frame,t_s,frame_ms,cpu_ms,sim_ms,plots_ms,view_ms,egui_layout_ms,\
-scene3d_ms,tessellate_paint_ms,raster_ms,view_w,view_h,painted_windows";
+scene3d_ms,tessellate_paint_ms,raster_ms,view_w,view_h,painted_windows,panel_from_picture";
 
 /// The area egui's shapes of this frame cover, in windows: each shape's bounding box inside
 /// its clip rectangle (a text's rows, not its whole box), summed over every layer, over the
@@ -106,7 +110,7 @@ pub fn painted_windows(ctx: &egui::Context) -> f64 {
 impl FrameRow {
     fn csv(&self) -> String {
         format!(
-            "{},{:.4},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{},{},{:.3}",
+            "{},{:.4},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{},{},{:.3},{}",
             self.frame,
             self.t_s,
             self.frame_ms,
@@ -120,7 +124,8 @@ impl FrameRow {
             self.raster_ms,
             self.view_px[0],
             self.view_px[1],
-            self.painted_windows
+            self.painted_windows,
+            u8::from(self.panel_from_picture)
         )
     }
 }
@@ -186,6 +191,7 @@ impl FrameStats {
                 raster_ms: (process - thread - (pass.process - pass.thread)).max(0.0) * ms,
                 view_px: p.view_px,
                 painted_windows: p.painted,
+                panel_from_picture: p.from_picture,
             });
         }
         self.open = Some((now, FrameParts::default()));
@@ -210,7 +216,7 @@ impl FrameStats {
              (every thread; {:.1} frames per CPU-second): simulation {:.1}, plots {:.1}, \
              3D view UI {:.1}, egui layout {:.1}, 3D pass {:.1}, tessellation + paint + present \
              {:.1}, egui's pass rasterised {:.1} ms; 3D view {}×{} px; egui painted {:.2} \
-             windows of pixels",
+             windows of pixels; the Modes panel from its picture in {} frames",
             r.len(),
             1e3 / frame,
             1e3 / cpu,
@@ -224,6 +230,7 @@ impl FrameStats {
             r[r.len() - 1].view_px[0],
             r[r.len() - 1].view_px[1],
             mean(|x| x.painted_windows),
+            r.iter().filter(|x| x.panel_from_picture).count(),
         ))
     }
 

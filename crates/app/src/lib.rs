@@ -15,6 +15,7 @@ pub mod lesson;
 pub mod minmax;
 pub mod pins;
 pub mod probes;
+pub mod retained;
 // The Study panel's form, background runs and pins (issue 12).
 pub mod study;
 pub mod timeline;
@@ -103,6 +104,9 @@ pub struct HydroApp {
     /// With `--record`: set on exit to what went wrong with the recording, if anything (the
     /// window then exits non-zero and says so).
     record_problem: Option<Arc<Mutex<Option<String>>>>,
+    /// The Modes panel painted from a picture while it stays the same (none with
+    /// `HYDROPOS_RETAINED=0`).
+    retained: Option<retained::Retained>,
 }
 
 impl eframe::App for HydroApp {
@@ -113,7 +117,7 @@ impl eframe::App for HydroApp {
             .to_normalized_gamma_f32()
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         if let Some(s) = self.stats.as_mut() {
             s.frame_start(hydropos_render::callback::last_pass_cpu());
         }
@@ -130,9 +134,19 @@ impl eframe::App for HydroApp {
             }
         }
         self.ui.ui(ui);
+        if let Some(r) = self.retained.as_mut() {
+            let clear = ui::theme_visuals(self.ui.dark).panel_fill;
+            r.apply(
+                ui.ctx(),
+                frame.wgpu_render_state(),
+                self.ui.modes_region,
+                clear,
+            );
+        }
         if let Some(s) = self.stats.as_mut() {
             s.parts(frame_stats::FrameParts {
                 painted: frame_stats::painted_windows(ui.ctx()),
+                from_picture: self.retained.as_ref().is_some_and(|r| r.from_picture),
                 ..self.ui.frame_parts
             });
         }
@@ -395,6 +409,7 @@ pub fn run_window(opts: WindowOptions) -> anyhow::Result<()> {
                 stats,
                 stats_result: stats_slot,
                 record_problem: problem_slot,
+                retained: retained::enabled().then(retained::Retained::default),
             }))
         }),
     )

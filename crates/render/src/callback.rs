@@ -36,9 +36,7 @@ pub fn last_pass_cpu() -> crate::cpu_time::PassCpu {
 pub struct WindowScene {
     renderer: SceneRenderer,
     target: Option<Target>,
-    blit: wgpu::RenderPipeline,
-    blit_bgl: wgpu::BindGroupLayout,
-    sampler: wgpu::Sampler,
+    blit: crate::blit::Blit,
     /// The surface encodes to sRGB itself: the blit samples the picture decoded to linear
     /// ([`Target::resolved_view`]); else as its stored sRGB bytes ([`Target::encoded_view`]).
     surface_srgb: bool,
@@ -54,70 +52,10 @@ impl WindowScene {
     /// Creates the resources and stores them in the render state's callback resources.
     pub fn install(rs: &egui_wgpu::RenderState, scene: &SceneMeshes, generation: u64) {
         let device = &rs.device;
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("blit.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/blit.wgsl").into()),
-        });
-        let blit_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("blit"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("blit"),
-            bind_group_layouts: &[Some(&blit_bgl)],
-            immediate_size: 0,
-        });
-        let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("blit"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            // the egui pass: no depth buffer, one sample (NativeOptions in the app)
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(rs.target_format.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("blit"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
         let me = Self {
             renderer: SceneRenderer::new(device, scene, window_samples(&rs.adapter.get_info())),
             target: None,
-            blit,
-            blit_bgl,
-            sampler,
+            blit: crate::blit::Blit::new(device, rs.target_format),
             surface_srgb: rs.target_format.is_srgb(),
             blit_bg: None,
             generation,
@@ -184,24 +122,12 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
             .map(|v| ((v as f32 * scale).round() as u32).max(1));
         if ws.target.as_ref().map(|t| t.size) != Some(size) {
             let t = ws.renderer.new_target(device, size);
-            ws.blit_bg = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("blit"),
-                layout: &ws.blit_bgl,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(if ws.surface_srgb {
-                            &t.resolved_view
-                        } else {
-                            &t.encoded_view
-                        }),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::Sampler(&ws.sampler),
-                    },
-                ],
-            }));
+            let view = if ws.surface_srgb {
+                &t.resolved_view
+            } else {
+                &t.encoded_view
+            };
+            ws.blit_bg = Some(ws.blit.bind(device, view));
             ws.target = Some(t);
             ws.drawn = None;
         }
@@ -249,8 +175,6 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         let Some(bg) = ws.blit_bg.as_ref() else {
             return;
         };
-        render_pass.set_pipeline(&ws.blit);
-        render_pass.set_bind_group(0, bg, &[]);
-        render_pass.draw(0..3, 0..1);
+        ws.blit.draw(render_pass, bg);
     }
 }

@@ -2,6 +2,7 @@
 //! (multisampled, depth-tested, sRGB); the headless path reads that target back to an image,
 //! the window shows the same target inside egui through a paint callback ([`callback`]).
 
+pub mod blit;
 pub mod callback;
 pub mod cpu_time;
 pub mod gif_palette;

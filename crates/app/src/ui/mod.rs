@@ -214,6 +214,9 @@ pub struct HydroUi {
     pub clip: clip::ClipDialog,
     /// What this frame's parts cost (`--frame-stats`; measured always, it is cheap).
     pub frame_parts: crate::frame_stats::FrameParts,
+    /// Where this frame painted the Modes panel's contents, if it is open: the window paints
+    /// them from a picture while they stay the same (`crate::retained`).
+    pub modes_region: Option<crate::retained::Region>,
     /// Presentation mode and the interface's scales (ui/present.rs).
     pub present: present::Present,
     /// The bond-graph panel (B).
@@ -266,6 +269,7 @@ impl HydroUi {
             timeline_was_shown: false,
             clip: clip::ClipDialog::default(),
             frame_parts: Default::default(),
+            modes_region: None,
             present: Default::default(),
             bondgraph: BondPanel::default(),
             study: Default::default(),
@@ -358,6 +362,7 @@ impl HydroUi {
         };
         let dt = self.last_wall.map_or(0.0, |t| now - t);
         self.last_wall = Some(now);
+        self.modes_region = None;
         let started = crate::frame_stats::thread_cpu();
         // the recording shows the oil in the colours the side panel chose
         let t = self.core.run.runner.time();

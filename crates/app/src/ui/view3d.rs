@@ -147,14 +147,15 @@ impl HydroUi {
             &avoid,
         );
         if let Some(a) = &self.modes.animation {
-            caption_ui(&painter, rect, &a.caption());
+            caption_ui(&painter, rect, &legend.rects, &a.caption());
         }
     }
 }
 
-/// The animated mode's caption under the labels' toggle in large type (read from the back
-/// of a lecture hall), wrapped clear of the colour bar.
-fn caption_ui(painter: &egui::Painter, rect: egui::Rect, text: &str) {
+/// The animated mode's caption in large type (read from the back of a lecture hall), at the
+/// view's top left under the keys there (the labels' toggle, the info box: `keys`), wrapped
+/// clear of the colour bar.
+fn caption_ui(painter: &egui::Painter, rect: egui::Rect, keys: &[egui::Rect], text: &str) {
     let galley = painter.layout(
         text.to_string(),
         egui::FontId::proportional(18.0),
@@ -162,10 +163,47 @@ fn caption_ui(painter: &egui::Painter, rect: egui::Rect, text: &str) {
         // clear of the colour bar at the right
         (rect.width() - 130.0).max(100.0),
     );
-    let pos = egui::pos2(rect.left() + 12.0, rect.top() + 40.0);
+    let pos = caption_at(rect, keys, galley.size());
     let back = egui::Rect::from_min_size(pos, galley.size()).expand(6.0);
     painter.rect_filled(back, 4.0, colors::LEGEND_BACKGROUND);
     painter.galley(pos, galley, colors::LEGEND_TEXT);
+}
+
+/// Where a caption of `size` goes in the view `rect`: 12 points in from its left, under
+/// every key of the view's upper half that it would cover (and at least 40 points down, under
+/// the labels' toggle).
+fn caption_at(rect: egui::Rect, keys: &[egui::Rect], size: egui::Vec2) -> egui::Pos2 {
+    let left = rect.left() + 12.0;
+    let below = keys
+        .iter()
+        .filter(|k| k.left() < left + size.x && k.right() > left && k.top() < rect.center().y)
+        .map(|k| k.bottom() + 10.0)
+        .fold(rect.top() + 40.0, f32::max);
+    egui::pos2(left, below)
+}
+
+#[cfg(test)]
+mod caption_tests {
+    use super::*;
+
+    #[test]
+    fn the_mode_caption_goes_under_the_info_box_it_would_cover() {
+        let view = egui::Rect::from_min_size(egui::pos2(240.0, 70.0), egui::vec2(400.0, 650.0));
+        let size = egui::vec2(360.0, 44.0);
+        // the info box at the top, four lines tall at 1280×800; the colour bar at the right
+        let info = egui::Rect::from_min_max(egui::pos2(385.0, 76.0), egui::pos2(550.0, 178.0));
+        let bar = egui::Rect::from_min_max(egui::pos2(560.0, 76.0), egui::pos2(636.0, 370.0));
+        let at = caption_at(view, &[info, bar], size);
+        let caption = egui::Rect::from_min_size(at, size).expand(6.0);
+        assert!(
+            !caption.intersects(info),
+            "{caption:?} over the info box {info:?}"
+        );
+        assert_eq!(at.x, 252.0);
+        // a key beside it, or in the lower half, leaves it where it was
+        let low = egui::Rect::from_min_size(egui::pos2(250.0, 500.0), egui::vec2(80.0, 30.0));
+        assert_eq!(caption_at(view, &[low], size), egui::pos2(252.0, 110.0));
+    }
 }
 
 /// The keys over the view, laid out before the drawing is framed so the framing keeps clear

@@ -18,6 +18,7 @@ pub mod locus;
 mod pole_map;
 pub mod spectrum;
 mod strip;
+mod unfilled;
 
 use eframe::egui::{self, RichText};
 
@@ -175,7 +176,10 @@ impl HydroUi {
             .resizable(false)
             .exact_size(width)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.modes_ui(ui));
+                let (_, region) = crate::retained::Region::around(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| self.modes_ui(ui))
+                });
+                self.modes_region = Some(region);
             });
     }
 
@@ -332,8 +336,9 @@ impl HydroUi {
     fn modes_table(&mut self, ui: &mut egui::Ui, at: &ModesAt) -> Option<Option<usize>> {
         let animated = self.animated_index(at);
         let mut pressed = None;
+        // unstriped: each row's participation bar sets it apart, and stripes would fill
+        // the table's whole area every frame (`unfilled`)
         egui::Grid::new("modes_table")
-            .striped(true)
             .num_columns(5)
             .spacing([8.0, 4.0])
             .show(ui, |ui| {

@@ -94,7 +94,11 @@ pub fn pole_map(
         .include_y(symlog(3e3))
         .x_grid_spacer(Box::new(decade_marks))
         .y_grid_spacer(Box::new(decade_marks))
-        .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftTop))
+        .legend(
+            egui_plot::Legend::default()
+                .position(egui_plot::Corner::LeftTop)
+                .background_alpha(0.0),
+        )
         .custom_x_axes(vec![AxisHints::new_x()
             .formatter(|m, _| decade_label(unsymlog(m.value)))
             .label("Re λ [1/s]  (decays ← | → grows)")])
@@ -102,7 +106,7 @@ pub fn pole_map(
             .formatter(|m, _| decade_label(unsymlog(m.value)))
             .label("f = Im λ / 2π [Hz]")
             .min_thickness(44.0)]);
-    plot.show(ui, |pui| {
+    super::unfilled::show(plot, ui, |pui| {
         pui.vline(VLine::new("", 0.0).color(colors::BAND).width(1.0));
         for path in &locus.paths {
             pui.line(

@@ -97,7 +97,7 @@ impl SpectrumView {
             .custom_y_axes(vec![AxisHints::new_y()
                 .label(format!("amplitude [{unit}]"))
                 .min_thickness(44.0)]);
-        plot.show(ui, |pui| {
+        super::unfilled::show(plot, ui, |pui| {
             for m in modes.iter().filter(|m| m.freq_hz > 0.0) {
                 pui.vline(
                     VLine::new("", m.freq_hz.log10())

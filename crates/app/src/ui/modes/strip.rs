@@ -114,7 +114,7 @@ pub fn strip(
         } else {
             plot = plot.include_y(0.0).include_y(0.5);
         }
-        let resp = plot.show(ui, |pui| {
+        let resp = super::unfilled::show(plot, ui, |pui| {
             for (color, tracks) in &pinned {
                 for t in tracks.values() {
                     pui.line(
