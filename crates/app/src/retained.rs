@@ -123,11 +123,60 @@ impl egui_wgpu::CallbackTrait for ShowPicture {
 pub struct Retained {
     /// The region's shapes the frame before.
     last: Option<Key>,
-    /// Where the picture goes on the window (x, y, width, height \[pixels\]), if it shows
-    /// the shapes of `last`.
-    current: Option<[u32; 4]>,
+    /// The picture: where it goes on the window (x, y, width, height \[pixels\]) and what
+    /// it shows.
+    picture: Option<([u32; 4], Shows)>,
     /// This frame's region came from the picture.
     pub from_picture: bool,
+}
+
+/// What the picture shows, against the frame before's shapes (`Retained::last`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shows {
+    /// Those shapes.
+    Last,
+    /// Older ones, drawn the frame before from the shapes of the frame before that.
+    Older,
+    /// Older ones, shown once already.
+    Stale,
+}
+
+/// What a frame does with the region.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Plan {
+    /// Paints its shapes as they are.
+    Live,
+    /// Draws this frame's shapes (the same as the frame before's) into the picture, shows it.
+    DrawNow,
+    /// Draws the frame before's shapes into the picture, shows it (the region changes from
+    /// frame to frame: it is shown a frame late, and drawn every other frame).
+    DrawLast,
+    /// Shows the picture as it is.
+    Show,
+}
+
+/// The frame's plan: `same`, its shapes are the frame before's; `last_drawable`, the frame
+/// before's shapes can be drawn into a picture; `shows`, what the picture shows.
+fn plan(same: bool, last_drawable: bool, shows: Option<Shows>) -> Plan {
+    match (same, shows) {
+        (_, _) if !last_drawable => Plan::Live,
+        (true, Some(Shows::Last)) => Plan::Show,
+        (true, _) => Plan::DrawNow,
+        (false, Some(Shows::Older)) => Plan::Show,
+        (false, _) => Plan::DrawLast,
+    }
+}
+
+/// What the picture shows after a frame of `plan` (it showed `shows`).
+fn shows_after(plan: Plan, shows: Option<Shows>) -> Option<Shows> {
+    match plan {
+        Plan::Live => None,
+        Plan::DrawNow => Some(Shows::Last),
+        Plan::DrawLast => Some(Shows::Older),
+        // shown once more: a picture of older shapes is then due again
+        Plan::Show if shows == Some(Shows::Older) => Some(Shows::Stale),
+        Plan::Show => shows,
+    }
 }
 
 /// Whether pictures are used (`HYDROPOS_RETAINED=0`: never).
@@ -136,9 +185,12 @@ pub fn enabled() -> bool {
 }
 
 impl Retained {
-    /// After the frame's layout: paints `region` from its picture if its shapes are the
-    /// frame before's, drawing the picture first if it does not show them yet. `clear` is
-    /// what lies under the region: the frame's clear colour (the panels are not filled).
+    /// After the frame's layout: paints `region` from its picture. While its shapes are the
+    /// frame before's the picture shows them, drawn once; while they change from frame to
+    /// frame (playing), it shows the frame before's, drawn every other frame, so the region is
+    /// a frame or two late and costs half. Its glyphs are always ones the renderer has: those
+    /// of a frame already painted. `clear` is what lies under the region: the frame's clear
+    /// colour (the panels are not filled).
     pub fn apply(
         &mut self,
         ctx: &egui::Context,
@@ -149,6 +201,7 @@ impl Retained {
         self.from_picture = false;
         let (Some(render), Some(region)) = (render, region) else {
             self.last = None;
+            self.picture = None;
             return;
         };
         let shapes: Vec<ClippedShape> = ctx.graphics(|g| {
@@ -166,25 +219,26 @@ impl Retained {
             atlas: ctx.fonts(|f| f.font_image_size()),
             clear,
         };
-        if self.last.as_ref() != Some(&key) {
-            // painted live this frame; the picture is drawn if the next frame is the same
-            self.last = Some(key);
-            self.current = None;
-            return;
-        }
-        // a callback draws on its own; a transform applies after the pixel grid
-        let live = key.shapes.iter().any(|c| {
-            matches!(c.shape, egui::Shape::Callback(_))
-                || c.transform_after_tessellation != egui::emath::TSTransform::IDENTITY
-        });
-        let Some(px) = pixel_rect(&key, ctx.viewport_rect()).filter(|_| !live) else {
-            return;
+        let window = ctx.viewport_rect();
+        let last_px = self.last.as_ref().and_then(|l| drawable(l, window));
+        let same = self.last.as_ref() == Some(&key);
+        let shows = self.picture.map(|(_, s)| s);
+        let plan = plan(same, last_px.is_some(), shows);
+        let px = match plan {
+            Plan::Live => None,
+            Plan::DrawNow | Plan::DrawLast => {
+                let (Some(last), Some(px)) = (&self.last, last_px) else {
+                    return;
+                };
+                draw(ctx, render, last, px);
+                Some(px)
+            }
+            Plan::Show => self.picture.map(|(px, _)| px),
         };
-        if self.current != Some(px) {
-            draw(ctx, render, &key, px);
-            self.current = Some(px);
-        }
-        let ppp = key.pixels_per_point;
+        self.picture = px.zip(shows_after(plan, shows));
+        self.last = Some(key);
+        let Some(px) = px else { return };
+        let ppp = ctx.pixels_per_point();
         let rect = egui::Rect::from_min_size(
             egui::pos2(px[0] as f32, px[1] as f32) / ppp,
             egui::vec2(px[2] as f32, px[3] as f32) / ppp,
@@ -202,6 +256,16 @@ impl Retained {
         });
         self.from_picture = true;
     }
+}
+
+/// Where a key's picture goes, if it can be drawn into one: not with a paint callback in it
+/// (which draws on its own), nor a transform (applied after the pixel grid), nor nothing.
+fn drawable(key: &Key, window: egui::Rect) -> Option<[u32; 4]> {
+    let live = key.shapes.iter().any(|c| {
+        matches!(c.shape, egui::Shape::Callback(_))
+            || c.transform_after_tessellation != egui::emath::TSTransform::IDENTITY
+    });
+    pixel_rect(key, window).filter(|_| !live)
 }
 
 /// Draws the key's shapes into the picture at `px` (x, y, width, height \[pixels\]) over
@@ -321,6 +385,36 @@ mod tests {
             shape,
             transform_after_tessellation: egui::emath::TSTransform::IDENTITY,
         }
+    }
+
+    #[test]
+    fn a_still_region_is_drawn_once_and_a_changing_one_every_other_frame() {
+        // frames of (same as the frame before?) with the picture's state carried along
+        let mut shows = None;
+        let mut plans = Vec::new();
+        for same in [
+            false, true, true, true, false, false, false, false, false, true, true,
+        ] {
+            let p = plan(same, true, shows);
+            shows = shows_after(p, shows);
+            plans.push(p);
+        }
+        use Plan::*;
+        assert_eq!(
+            plans,
+            [
+                // a change, then still: drawn once as it is, then shown
+                DrawLast, DrawNow, Show, Show,
+                // changing: drawn every other frame, a frame late
+                DrawLast, Show, DrawLast, Show, DrawLast,
+                // still again: drawn as it is now, then shown
+                DrawNow, Show,
+            ]
+        );
+        // nothing the frame before to draw from (the panel just opened), or shapes that
+        // cannot be drawn into a picture: painted live
+        assert_eq!(plan(false, false, None), Live);
+        assert_eq!(plan(true, false, Some(Shows::Last)), Live);
     }
 
     #[test]
