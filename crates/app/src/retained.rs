@@ -10,10 +10,12 @@
 //! tessellates and rasterises all of it every frame, by design), hence this.
 //!
 //! The region is still laid out every frame, so hover and clicks work as before; only its
-//! painting is replaced. A frame whose shapes differ from the last is painted live, and so is
-//! one with a paint callback or a transform in the region, one at another pixel scale and one
-//! laid out against a font atlas of another size (the renderer's copy of the atlas is a frame
-//! behind).
+//! painting is replaced. While its shapes change from frame to frame (playing, scrubbing), the
+//! picture shows the frame before's, drawn every other frame: the region is a frame or two late
+//! and is shaded half as often. It is painted live when it holds a paint callback or a
+//! transform, and on a frame whose pixel scale or font atlas size is not the frame before's
+//! (only the glyphs of a frame already painted are sure to be in the renderer's atlas, so a
+//! picture is only ever drawn from such a frame's shapes).
 //! `HYDROPOS_RETAINED=0` paints it live always (to compare; `cargo bench --bench window`).
 
 use eframe::egui::{self, epaint::ClippedShape, layers::ShapeIdx, LayerId};
@@ -220,7 +222,13 @@ impl Retained {
             clear,
         };
         let window = ctx.viewport_rect();
-        let last_px = self.last.as_ref().and_then(|l| drawable(l, window));
+        // the frame before's shapes are drawn now against this frame's pixel scale and font
+        // atlas (tessellation scales the glyphs' places by the atlas's size): both unchanged
+        let last_px = self
+            .last
+            .as_ref()
+            .filter(|l| l.pixels_per_point == key.pixels_per_point && l.atlas == key.atlas)
+            .and_then(|l| drawable(l, window));
         let same = self.last.as_ref() == Some(&key);
         let shows = self.picture.map(|(_, s)| s);
         let plan = plan(same, last_px.is_some(), shows);
@@ -238,7 +246,7 @@ impl Retained {
         self.picture = px.zip(shows_after(plan, shows));
         self.last = Some(key);
         let Some(px) = px else { return };
-        let ppp = ctx.pixels_per_point();
+        let ppp = self.last.as_ref().map_or(1.0, |k| k.pixels_per_point);
         let rect = egui::Rect::from_min_size(
             egui::pos2(px[0] as f32, px[1] as f32) / ppp,
             egui::vec2(px[2] as f32, px[3] as f32) / ppp,
