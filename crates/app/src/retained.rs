@@ -383,7 +383,7 @@ mod tests {
             shapes,
             pixels_per_point,
             atlas: [0, 0],
-            clear: egui::Color32::BLACK,
+            clear: hydropos_palette::ui::PANEL_ON_CLEAR,
         }
     }
 
@@ -433,7 +433,7 @@ mod tests {
             egui::Shape::rect_filled(
                 egui::Rect::from_min_max(egui::pos2(x0, y0), egui::pos2(x1, y1)),
                 0.0,
-                egui::Color32::RED,
+                hydropos_palette::ui::ERROR,
             )
         };
         // one shape runs past its clip's left edge, one past the window's bottom
