@@ -182,30 +182,6 @@ fn caption_at(rect: egui::Rect, keys: &[egui::Rect], size: egui::Vec2) -> egui::
     egui::pos2(left, below)
 }
 
-#[cfg(test)]
-mod caption_tests {
-    use super::*;
-
-    #[test]
-    fn the_mode_caption_goes_under_the_info_box_it_would_cover() {
-        let view = egui::Rect::from_min_size(egui::pos2(240.0, 70.0), egui::vec2(400.0, 650.0));
-        let size = egui::vec2(360.0, 44.0);
-        // the info box at the top, four lines tall at 1280×800; the colour bar at the right
-        let info = egui::Rect::from_min_max(egui::pos2(385.0, 76.0), egui::pos2(550.0, 178.0));
-        let bar = egui::Rect::from_min_max(egui::pos2(560.0, 76.0), egui::pos2(636.0, 370.0));
-        let at = caption_at(view, &[info, bar], size);
-        let caption = egui::Rect::from_min_size(at, size).expand(6.0);
-        assert!(
-            !caption.intersects(info),
-            "{caption:?} over the info box {info:?}"
-        );
-        assert_eq!(at.x, 252.0);
-        // a key beside it, or in the lower half, leaves it where it was
-        let low = egui::Rect::from_min_size(egui::pos2(250.0, 500.0), egui::vec2(80.0, 30.0));
-        assert_eq!(caption_at(view, &[low], size), egui::pos2(252.0, 110.0));
-    }
-}
-
 /// The keys over the view, laid out before the drawing is framed so the framing keeps clear
 /// of them: the pressure colour bar (MPa) at the right; the spool
 /// magnification, the arrow scale and the pinned runs' ghosts (each in its colour) at the top.
@@ -355,5 +331,29 @@ impl HydroUi {
                 fill: 0.94,
             },
         );
+    }
+}
+
+#[cfg(test)]
+mod caption_tests {
+    use super::*;
+
+    #[test]
+    fn the_mode_caption_goes_under_the_info_box_it_would_cover() {
+        let view = egui::Rect::from_min_size(egui::pos2(240.0, 70.0), egui::vec2(400.0, 650.0));
+        let size = egui::vec2(360.0, 44.0);
+        // the info box at the top, four lines tall at 1280×800; the colour bar at the right
+        let info = egui::Rect::from_min_max(egui::pos2(385.0, 76.0), egui::pos2(550.0, 178.0));
+        let bar = egui::Rect::from_min_max(egui::pos2(560.0, 76.0), egui::pos2(636.0, 370.0));
+        let at = caption_at(view, &[info, bar], size);
+        let caption = egui::Rect::from_min_size(at, size).expand(6.0);
+        assert!(
+            !caption.intersects(info),
+            "{caption:?} over the info box {info:?}"
+        );
+        assert_eq!(at.x, 252.0);
+        // a key beside it, or in the lower half, leaves it where it was
+        let low = egui::Rect::from_min_size(egui::pos2(250.0, 500.0), egui::vec2(80.0, 30.0));
+        assert_eq!(caption_at(view, &[low], size), egui::pos2(252.0, 110.0));
     }
 }
