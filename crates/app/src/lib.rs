@@ -109,12 +109,17 @@ pub struct HydroApp {
     retained: Option<retained::Retained>,
 }
 
+impl HydroApp {
+    /// The panels' colour, which the frame is cleared to (`HydroUi::panels_on_clear`).
+    fn panel_colour(&self) -> egui::Color32 {
+        ui::theme_visuals(self.ui.dark).panel_fill
+    }
+}
+
 impl eframe::App for HydroApp {
     /// The panels' colour: they are not filled again on top of it (`HydroUi::panels_on_clear`).
     fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
-        ui::theme_visuals(self.ui.dark)
-            .panel_fill
-            .to_normalized_gamma_f32()
+        self.panel_colour().to_normalized_gamma_f32()
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
@@ -134,8 +139,8 @@ impl eframe::App for HydroApp {
             }
         }
         self.ui.ui(ui);
+        let clear = self.panel_colour();
         if let Some(r) = self.retained.as_mut() {
-            let clear = ui::theme_visuals(self.ui.dark).panel_fill;
             r.apply(
                 ui.ctx(),
                 frame.wgpu_render_state(),

@@ -137,10 +137,9 @@ pub struct Retained {
 enum Shows {
     /// Those shapes.
     Last,
-    /// Older ones, drawn the frame before from the shapes of the frame before that.
+    /// Older ones, drawn the frame before from the shapes of the frame before that (shown
+    /// once more, it is let go: a picture is then due again).
     Older,
-    /// Older ones, shown once already.
-    Stale,
 }
 
 /// What a frame does with the region.
@@ -176,7 +175,7 @@ fn shows_after(plan: Plan, shows: Option<Shows>) -> Option<Shows> {
         Plan::DrawNow => Some(Shows::Last),
         Plan::DrawLast => Some(Shows::Older),
         // shown once more: a picture of older shapes is then due again
-        Plan::Show if shows == Some(Shows::Older) => Some(Shows::Stale),
+        Plan::Show if shows == Some(Shows::Older) => None,
         Plan::Show => shows,
     }
 }
@@ -244,9 +243,9 @@ impl Retained {
             Plan::Show => self.picture.map(|(px, _)| px),
         };
         self.picture = px.zip(shows_after(plan, shows));
+        let ppp = key.pixels_per_point;
         self.last = Some(key);
         let Some(px) = px else { return };
-        let ppp = self.last.as_ref().map_or(1.0, |k| k.pixels_per_point);
         let rect = egui::Rect::from_min_size(
             egui::pos2(px[0] as f32, px[1] as f32) / ppp,
             egui::vec2(px[2] as f32, px[3] as f32) / ppp,
