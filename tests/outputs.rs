@@ -775,11 +775,10 @@ const WINDOW_ROWS: &[WindowRow] = &[
 
 /// The window on the 2 ms scenario, paused at 1 ms, closed after three frames, with its
 /// output `flag` named `out`, on a virtual display of its own (its home and runtime folders
-/// in a folder of their own, outside `dir`).
+/// in a folder of their own, outside `dir`, removed when it ends).
 fn window_run(dir: &Path, flag: &str, out: &str, extra: &[&str]) -> Output {
-    static HOME: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
-    let env = HOME.get_or_init(|| tempfile::tempdir().unwrap()).path();
-    let (home, xdg) = (env.join("home"), env.join("xdg"));
+    let env = tempfile::tempdir().unwrap();
+    let (home, xdg) = (env.path().join("home"), env.path().join("xdg"));
     std::fs::create_dir_all(&home).unwrap();
     std::fs::create_dir_all(&xdg).unwrap();
     Command::new("xvfb-run")

@@ -178,9 +178,15 @@ pub fn python_with(modules: &[&str]) -> PathBuf {
 /// Runs pytest on `tests/python/FILE` with `python`, the command line named by HYDROPOS_BIN;
 /// fails with pytest's output.
 pub fn pytest(python: &Path, file: &str, env: &[(&str, &std::ffi::OsStr)]) {
+    // The run's temp folder is its own, so that what it leaves behind is seen (FMPy's
+    // extract() once left 23 MB in the system's temp each run) and then removed.
+    let temp = tempfile::tempdir().unwrap();
     let mut cmd = Command::new(python);
     cmd.args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
+        .arg("--basetemp")
+        .arg(temp.path().join("pytest"))
         .arg(root().join("tests/python").join(file))
+        .env("TMPDIR", temp.path())
         .env("HYDROPOS_BIN", BIN)
         .env("HYDROPOS_ROOT", root())
         // no __pycache__ left in the source tree
@@ -195,5 +201,14 @@ pub fn pytest(python: &Path, file: &str, env: &[(&str, &std::ffi::OsStr)]) {
         "pytest {file} failed:\n{}\n{}",
         text(&o.stdout),
         stderr(&o)
+    );
+    let left: Vec<_> = std::fs::read_dir(temp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|name| name != "pytest")
+        .collect();
+    assert!(
+        left.is_empty(),
+        "pytest {file} left {left:?} in the temp folder"
     );
 }

@@ -26,6 +26,12 @@ def simulate_csv(tmp_path, scenario, *extra):
     return np.genfromtxt(out, delimiter=",", names=True)
 
 
+def unzipped(fmu, tmp_path):
+    """The FMU extracted under the test's own folder: FMPy's default, a fresh folder in the
+    system's temp that nothing removes, left 23 MB behind each run."""
+    return extract(str(fmu), unzipdir=tmp_path / "unzipped")
+
+
 def inputs(rows):
     """FMPy's input signals: (t, valve_1, valve_2, sleeve_deg, damper) rows; a change at a
     communication point is two rows at its time (before, after)."""
@@ -101,7 +107,7 @@ def test_a_refused_parameter_is_an_fmi_error_with_the_cli_message(fmu, tmp_path)
     def logger(env, status, category, text):
         logged.append((status, category.decode(), text.decode()))
 
-    slave = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu)),
+    slave = FMU3Slave(guid=md.guid, unzipDirectory=unzipped(fmu, tmp_path),
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="refused")
     slave.instantiate(logMessage=logger)
     slave.setFloat64([vr["F_c"]], [-5.0])
@@ -112,11 +118,11 @@ def test_a_refused_parameter_is_an_fmi_error_with_the_cli_message(fmu, tmp_path)
     slave.freeInstance()
 
 
-def test_a_start_position_out_of_range_is_refused(fmu):
+def test_a_start_position_out_of_range_is_refused(fmu, tmp_path):
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     logged = []
-    slave = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu)),
+    slave = FMU3Slave(guid=md.guid, unzipDirectory=unzipped(fmu, tmp_path),
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="start")
     slave.instantiate(logMessage=lambda env, s, c, m: logged.append(m.decode()))
     slave.setInt32([vr["start_position"]], [5])
