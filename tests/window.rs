@@ -252,10 +252,13 @@ fn the_modes_panel_from_its_picture_is_the_panel_painted_live() {
         let (code, text) = run_with_timeout(cmd, Duration::from_secs(300));
         assert_eq!(code, 0, "{text}");
         let stats = std::fs::read_to_string(&csv).unwrap();
-        let from_picture: Vec<bool> = stats
-            .lines()
-            .skip(1)
-            .map(|l| l.rsplit(',').next() == Some("1"))
+        let mut lines = stats.lines();
+        let column = lines
+            .next()
+            .and_then(|h| h.split(',').position(|c| c == "panel_from_picture"))
+            .expect("a panel_from_picture column");
+        let from_picture: Vec<bool> = lines
+            .map(|l| l.split(',').nth(column) == Some("1"))
             .collect();
         (image::open(&png).unwrap().to_rgba8(), from_picture)
     };

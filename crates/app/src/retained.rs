@@ -223,24 +223,22 @@ impl Retained {
         let window = ctx.viewport_rect();
         // the frame before's shapes are drawn now against this frame's pixel scale and font
         // atlas (tessellation scales the glyphs' places by the atlas's size): both unchanged
-        let last_px = self
+        let last = self
             .last
             .as_ref()
             .filter(|l| l.pixels_per_point == key.pixels_per_point && l.atlas == key.atlas)
-            .and_then(|l| drawable(l, window));
+            .and_then(|l| drawable(l, window).map(|px| (l, px)));
         let same = self.last.as_ref() == Some(&key);
         let shows = self.picture.map(|(_, s)| s);
-        let plan = plan(same, last_px.is_some(), shows);
-        let px = match plan {
-            Plan::Live => None,
-            Plan::DrawNow | Plan::DrawLast => {
-                let (Some(last), Some(px)) = (&self.last, last_px) else {
-                    return;
-                };
+        let plan = plan(same, last.is_some(), shows);
+        let px = match (plan, last) {
+            (Plan::DrawNow | Plan::DrawLast, Some((last, px))) => {
                 draw(ctx, render, last, px);
                 Some(px)
             }
-            Plan::Show => self.picture.map(|(px, _)| px),
+            (Plan::Show, _) => self.picture.map(|(px, _)| px),
+            // live (a plan to draw has the frame before's shapes: `plan`)
+            _ => None,
         };
         self.picture = px.zip(shows_after(plan, shows));
         let ppp = key.pixels_per_point;
